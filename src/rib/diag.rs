@@ -1,0 +1,132 @@
+//! Source locations and diagnostics. Every message the library produces is a value carrying a
+//! [`Loc`]; only the CLI turns them into text and exit codes.
+
+use std::collections::HashSet;
+use std::fmt;
+use std::sync::Arc;
+
+/// A position in a RIB stream: file, 1-based line and column.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Loc {
+    pub file: Arc<str>,
+    pub line: u32,
+    pub col: u32,
+}
+
+impl Loc {
+    pub fn new(file: Arc<str>, line: u32, col: u32) -> Self {
+        Loc { file, line, col }
+    }
+    /// A location for requests that do not come from a file (C API, internal).
+    pub fn internal(what: &str) -> Self {
+        Loc {
+            file: Arc::from(what),
+            line: 0,
+            col: 0,
+        }
+    }
+}
+
+impl fmt::Display for Loc {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.col)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    pub loc: Loc,
+    pub message: String,
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let sev = match self.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+        };
+        write!(f, "{}: {}: {}", self.loc, sev, self.message)
+    }
+}
+
+/// What `ErrorHandler` asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ErrorMode {
+    #[default]
+    Print,
+    Ignore,
+    Abort,
+}
+
+/// Collects diagnostics. Cheap to pass around as `&mut`; the CLI drains it.
+#[derive(Debug, Default)]
+pub struct Diagnostics {
+    pub items: Vec<Diagnostic>,
+    pub errors: usize,
+    pub warnings: usize,
+    pub mode: ErrorMode,
+    /// Set once an error is reported under `ErrorHandler "abort"`; parsing stops.
+    pub aborted: bool,
+    warned_once: HashSet<String>,
+    /// Hard cap so hostile input cannot grow the list without bound.
+    pub max_items: usize,
+}
+
+impl Diagnostics {
+    pub fn new() -> Self {
+        Diagnostics {
+            max_items: 10_000,
+            ..Default::default()
+        }
+    }
+
+    pub fn error(&mut self, loc: &Loc, message: impl Into<String>) {
+        self.errors += 1;
+        if self.mode == ErrorMode::Abort {
+            self.aborted = true;
+        }
+        if self.mode != ErrorMode::Ignore {
+            self.push(Severity::Error, loc, message.into());
+        }
+    }
+
+    pub fn warning(&mut self, loc: &Loc, message: impl Into<String>) {
+        self.warnings += 1;
+        if self.mode != ErrorMode::Ignore {
+            self.push(Severity::Warning, loc, message.into());
+        }
+    }
+
+    /// A warning that is reported only the first time `key` is seen.
+    pub fn warning_once(&mut self, key: &str, loc: &Loc, message: impl Into<String>) {
+        if self.warned_once.insert(key.to_string()) {
+            self.warning(loc, message);
+        }
+    }
+
+    fn push(&mut self, severity: Severity, loc: &Loc, message: String) {
+        if self.items.len() < self.max_items.max(1) {
+            self.items.push(Diagnostic {
+                severity,
+                loc: loc.clone(),
+                message,
+            });
+        }
+    }
+
+    pub fn has_errors(&self) -> bool {
+        self.errors > 0
+    }
+
+    /// Removes and returns the diagnostics collected so far (counts are kept).
+    pub fn drain(&mut self) -> Vec<Diagnostic> {
+        std::mem::take(&mut self.items)
+    }
+}

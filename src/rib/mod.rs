@@ -1,0 +1,15 @@
+//! The RIB front end: lexer, parser, request table, parameter lists, declarations,
+//! diagnostics, the [`RiHandler`] trait, and a writer for normalised RIB.
+
+pub mod diag;
+pub mod lexer;
+pub mod params;
+pub mod parser;
+pub mod requests;
+pub mod source;
+pub mod writer;
+
+pub use diag::{Diagnostic, Diagnostics, ErrorMode, Loc, Severity};
+pub use params::{Class, Decl, Declarations, Param, ParamList, Type, Values};
+pub use parser::{ParseEnd, RiHandler, parse, parse_framed};
+pub use requests::{Arg, ArgSpec, Kind, Request};

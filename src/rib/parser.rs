@@ -1,0 +1,785 @@
+//! Turns tokens into [`Request`]s by the request table, and feeds them to a [`RiHandler`].
+//! On a bad request it reports one located error, skips to the next request name and goes on.
+
+use std::sync::Arc;
+
+use super::diag::{Diagnostics, ErrorMode, Loc};
+use super::lexer::{LexError, Lexer, Tok, Token};
+use super::params::{Declarations, Param, ParamList, Type, Values, parse_decl};
+use super::requests::{Arg, ArgSpec, Kind, Request};
+
+/// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
+pub trait RiHandler {
+    fn request(&mut self, req: Request, diags: &mut Diagnostics);
+    /// The declaration table the parser types parameters with. It belongs to the handler so
+    /// that archives read from inside a stream share the declarations of that stream.
+    fn declarations(&mut self) -> &mut Declarations;
+}
+
+/// How a parse ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParseEnd {
+    Eof,
+    /// A `\377` frame end was met (framed mode); the offset just past it.
+    ReplyEnd(usize),
+    /// `ErrorHandler "abort"` stopped the parse.
+    Aborted,
+}
+
+/// Parses a whole RIB stream into `handler`.
+pub fn parse(
+    src: &[u8],
+    file: &str,
+    handler: &mut dyn RiHandler,
+    diags: &mut Diagnostics,
+) -> ParseEnd {
+    Parser::new(Lexer::new(src), file).run(handler, diags)
+}
+
+/// Parses a RunProgram reply: RIB up to the `\377` frame end.
+pub fn parse_framed(
+    src: &[u8],
+    file: &str,
+    handler: &mut dyn RiHandler,
+    diags: &mut Diagnostics,
+) -> ParseEnd {
+    Parser::new(Lexer::framed(src), file).run(handler, diags)
+}
+
+struct Parser<'a> {
+    lexer: Lexer<'a>,
+    file: Arc<str>,
+    peeked: Option<Token<'a>>,
+    /// Set by a fatal lexer error: nothing more can be read.
+    dead: bool,
+}
+
+/// Why a request could not be parsed: a message and where.
+struct Bad {
+    line: u32,
+    col: u32,
+    message: String,
+}
+
+type PResult<T> = Result<T, Bad>;
+
+impl<'a> Parser<'a> {
+    fn new(lexer: Lexer<'a>, file: &str) -> Self {
+        Parser {
+            lexer,
+            file: Arc::from(file),
+            peeked: None,
+            dead: false,
+        }
+    }
+
+    fn loc(&self, line: u32, col: u32) -> Loc {
+        Loc::new(self.file.clone(), line, col)
+    }
+
+    fn report_lex(&mut self, e: LexError, diags: &mut Diagnostics) {
+        if e.fatal {
+            self.dead = true;
+        }
+        let loc = self.loc(e.line, e.col);
+        diags.error(&loc, e.message);
+    }
+
+    /// Next token; lexer errors are reported and skipped.
+    fn next(&mut self, diags: &mut Diagnostics) -> Token<'a> {
+        if let Some(t) = self.peeked.take() {
+            return t;
+        }
+        loop {
+            if self.dead {
+                return Token {
+                    tok: Tok::Eof,
+                    line: 0,
+                    col: 0,
+                };
+            }
+            match self.lexer.next_token() {
+                Ok(t) => return t,
+                Err(e) => self.report_lex(e, diags),
+            }
+        }
+    }
+
+    fn peek(&mut self, diags: &mut Diagnostics) -> &Token<'a> {
+        if self.peeked.is_none() {
+            let t = self.next(diags);
+            self.peeked = Some(t);
+        }
+        self.peeked.as_ref().expect("just filled")
+    }
+
+    fn at_request_boundary(t: &Tok) -> bool {
+        matches!(
+            t,
+            Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_)
+        )
+    }
+
+    /// Skips tokens up to the next request name (or the end).
+    fn recover(&mut self, diags: &mut Diagnostics) {
+        while !Self::at_request_boundary(&self.peek(diags).tok) {
+            self.next(diags);
+        }
+    }
+
+    fn run(mut self, handler: &mut dyn RiHandler, diags: &mut Diagnostics) -> ParseEnd {
+        loop {
+            if diags.aborted {
+                return ParseEnd::Aborted;
+            }
+            let t = self.next(diags);
+            match t.tok {
+                Tok::Eof => return ParseEnd::Eof,
+                Tok::ReplyEnd => return ParseEnd::ReplyEnd(self.lexer.offset()),
+                Tok::Structure(text) => {
+                    let req = Request::new(
+                        Kind::ArchiveRecord,
+                        self.loc(t.line, t.col),
+                        vec![
+                            Arg::Str("structure".into()),
+                            Arg::List(vec![Arg::Str(text.to_string())]),
+                        ],
+                        ParamList::default(),
+                    );
+                    handler.request(req, diags);
+                }
+                Tok::Name(name) => {
+                    let loc = self.loc(t.line, t.col);
+                    let Some(kind) = Kind::lookup(name) else {
+                        diags.error(&loc, format!("unknown request `{name}`"));
+                        self.recover(diags);
+                        continue;
+                    };
+                    match self.request(kind, loc.clone(), handler, diags) {
+                        Ok(req) => self.dispatch(req, handler, diags),
+                        Err(bad) => {
+                            let at = if bad.line == 0 {
+                                loc
+                            } else {
+                                self.loc(bad.line, bad.col)
+                            };
+                            diags.error(&at, format!("{}: {}", kind.name(), bad.message));
+                            self.recover(diags);
+                        }
+                    }
+                }
+                other => {
+                    let loc = self.loc(t.line, t.col);
+                    diags.error(
+                        &loc,
+                        format!("expected a request, found {}", describe(&other)),
+                    );
+                    self.recover(diags);
+                }
+            }
+        }
+    }
+
+    /// Requests that change how the rest of the stream is read are applied here, before
+    /// the handler sees them.
+    fn dispatch(&mut self, req: Request, handler: &mut dyn RiHandler, diags: &mut Diagnostics) {
+        match req.kind {
+            Kind::Declare => match parse_decl(req.str(1)) {
+                Ok((decl, None)) => handler.declarations().declare(req.str(0), decl),
+                Ok((_, Some(extra))) => {
+                    diags.error(
+                        &req.loc,
+                        format!("Declare: unexpected name `{extra}` in declaration"),
+                    );
+                    return;
+                }
+                Err(e) => {
+                    diags.error(&req.loc, format!("Declare: {e}"));
+                    return;
+                }
+            },
+            Kind::ErrorHandler => {
+                diags.mode = match req.str(0) {
+                    "abort" => ErrorMode::Abort,
+                    "ignore" => ErrorMode::Ignore,
+                    "print" => ErrorMode::Print,
+                    other => {
+                        diags.warning(
+                            &req.loc,
+                            format!("ErrorHandler: unknown handler `{other}`, using \"print\""),
+                        );
+                        ErrorMode::Print
+                    }
+                }
+            }
+            _ => {}
+        }
+        handler.request(req, diags);
+    }
+
+    fn bad_at(t: &Token, message: String) -> Bad {
+        Bad {
+            line: t.line,
+            col: t.col,
+            message,
+        }
+    }
+
+    fn request(
+        &mut self,
+        kind: Kind,
+        loc: Loc,
+        handler: &mut dyn RiHandler,
+        diags: &mut Diagnostics,
+    ) -> PResult<Request> {
+        let mut args = Vec::with_capacity(kind.signature().len());
+        for (i, spec) in kind.signature().iter().enumerate() {
+            let arg = self.arg(*spec, diags).map_err(|mut b| {
+                if b.message.is_empty() {
+                    b.message = format!("argument {} should be {}", i + 1, spec_name(*spec));
+                }
+                b
+            })?;
+            args.push(arg);
+        }
+        let params = if kind.takes_params() {
+            self.params(handler.declarations(), diags)?
+        } else {
+            ParamList::default()
+        };
+        if !Self::at_request_boundary(&self.peek(diags).tok) {
+            let t = self.next(diags);
+            return Err(Self::bad_at(
+                &t,
+                format!("unexpected {} after the arguments", describe(&t.tok)),
+            ));
+        }
+        Ok(Request::new(kind, loc, args, params))
+    }
+
+    fn number(&mut self, diags: &mut Diagnostics) -> PResult<f64> {
+        let t = self.next(diags);
+        match t.tok {
+            Tok::Num(v, _) => Ok(v),
+            ref other => Err(Self::bad_at(
+                &t,
+                format!("expected a number, found {}", describe(other)),
+            )),
+        }
+    }
+
+    fn arg(&mut self, spec: ArgSpec, diags: &mut Diagnostics) -> PResult<Arg> {
+        match spec {
+            ArgSpec::Int => {
+                let t = self.next(diags);
+                match t.tok {
+                    Tok::Num(v, _) => to_int(v)
+                        .map(Arg::Int)
+                        .ok_or_else(|| Self::bad_at(&t, format!("expected an integer, found {v}"))),
+                    Tok::Open => {
+                        // Some writers bracket single values.
+                        let v = self.number(diags)?;
+                        self.close(&t, diags)?;
+                        to_int(v).map(Arg::Int).ok_or_else(|| {
+                            Self::bad_at(&t, format!("expected an integer, found {v}"))
+                        })
+                    }
+                    ref other => Err(Self::bad_at(
+                        &t,
+                        format!("expected an integer, found {}", describe(other)),
+                    )),
+                }
+            }
+            ArgSpec::OptInt => match self.peek(diags).tok {
+                Tok::Num(..) => self.arg(ArgSpec::Int, diags),
+                _ => Ok(Arg::None),
+            },
+            ArgSpec::Float => {
+                let t = self.next(diags);
+                match t.tok {
+                    Tok::Num(v, _) => Ok(Arg::Float(v)),
+                    Tok::Open => {
+                        let v = self.number(diags)?;
+                        self.close(&t, diags)?;
+                        Ok(Arg::Float(v))
+                    }
+                    ref other => Err(Self::bad_at(
+                        &t,
+                        format!("expected a number, found {}", describe(other)),
+                    )),
+                }
+            }
+            ArgSpec::Str => {
+                let t = self.next(diags);
+                match t.tok {
+                    Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
+                    Tok::Open => {
+                        let inner = self.next(diags);
+                        let Tok::Str(s) = inner.tok else {
+                            return Err(Self::bad_at(&inner, "expected a string".into()));
+                        };
+                        self.close(&t, diags)?;
+                        Ok(Arg::Str(s.into_owned()))
+                    }
+                    ref other => Err(Self::bad_at(
+                        &t,
+                        format!("expected a string, found {}", describe(other)),
+                    )),
+                }
+            }
+            ArgSpec::Handle => {
+                let t = self.next(diags);
+                match t.tok {
+                    Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
+                    Tok::Num(v, _) => to_int(v)
+                        .map(Arg::Int)
+                        .ok_or_else(|| Self::bad_at(&t, format!("expected a handle, found {v}"))),
+                    ref other => Err(Self::bad_at(
+                        &t,
+                        format!(
+                            "expected a handle (integer or string), found {}",
+                            describe(other)
+                        ),
+                    )),
+                }
+            }
+            ArgSpec::Floats(n) => {
+                let first = self.peek(diags).clone();
+                let v = if first.tok == Tok::Open {
+                    self.next(diags);
+                    let v = self.float_array_body(&first, diags)?;
+                    v
+                } else {
+                    let mut v = Vec::with_capacity(n);
+                    for _ in 0..n {
+                        v.push(self.number(diags)?);
+                    }
+                    v
+                };
+                if v.len() != n {
+                    return Err(Self::bad_at(
+                        &first,
+                        format!("expected {n} numbers, found {}", v.len()),
+                    ));
+                }
+                Ok(Arg::Floats(v))
+            }
+            ArgSpec::FloatArray => {
+                let first = self.peek(diags).clone();
+                if first.tok == Tok::Open {
+                    self.next(diags);
+                    Ok(Arg::Floats(self.float_array_body(&first, diags)?))
+                } else {
+                    let mut v = Vec::new();
+                    while let Tok::Num(x, _) = self.peek(diags).tok {
+                        v.push(x);
+                        self.next(diags);
+                    }
+                    if v.is_empty() {
+                        return Err(Self::bad_at(
+                            &first,
+                            format!(
+                                "expected an array of numbers, found {}",
+                                describe(&first.tok)
+                            ),
+                        ));
+                    }
+                    Ok(Arg::Floats(v))
+                }
+            }
+            ArgSpec::IntArray => {
+                let first = self.peek(diags).clone();
+                let v = match first.tok {
+                    Tok::Open => {
+                        self.next(diags);
+                        self.float_array_body(&first, diags)?
+                    }
+                    Tok::Num(x, _) => {
+                        self.next(diags);
+                        vec![x]
+                    }
+                    ref other => {
+                        return Err(Self::bad_at(
+                            &first,
+                            format!("expected an array of integers, found {}", describe(other)),
+                        ));
+                    }
+                };
+                let ints: Option<Vec<i32>> = v.iter().map(|&x| to_int(x)).collect();
+                ints.map(Arg::Ints)
+                    .ok_or_else(|| Self::bad_at(&first, "expected integers in the array".into()))
+            }
+            ArgSpec::StrArray => {
+                let first = self.next(diags);
+                match first.tok {
+                    Tok::Str(s) => Ok(Arg::Strs(vec![s.into_owned()])),
+                    Tok::Open => {
+                        let mut v = Vec::new();
+                        loop {
+                            let t = self.next(diags);
+                            match t.tok {
+                                Tok::Str(s) => v.push(s.into_owned()),
+                                Tok::Close => return Ok(Arg::Strs(v)),
+                                Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_) => {
+                                    self.peeked = Some(t);
+                                    return Err(Self::bad_at(&first, "unterminated array".into()));
+                                }
+                                ref other => {
+                                    return Err(Self::bad_at(
+                                        &t,
+                                        format!(
+                                            "expected a string in the array, found {}",
+                                            describe(other)
+                                        ),
+                                    ));
+                                }
+                            }
+                        }
+                    }
+                    ref other => Err(Self::bad_at(
+                        &first,
+                        format!("expected an array of strings, found {}", describe(other)),
+                    )),
+                }
+            }
+            ArgSpec::Basis => {
+                let t = self.peek(diags).clone();
+                match t.tok {
+                    Tok::Str(_) => self.arg(ArgSpec::Str, diags),
+                    _ => self.arg(ArgSpec::Floats(16), diags),
+                }
+            }
+            ArgSpec::Rest => {
+                let mut rest = Vec::new();
+                loop {
+                    let t = self.peek(diags).clone();
+                    match t.tok {
+                        Tok::Num(v, _) => {
+                            self.next(diags);
+                            rest.push(Arg::Float(v));
+                        }
+                        Tok::Str(ref s) => {
+                            rest.push(Arg::Str(s.to_string()));
+                            self.next(diags);
+                        }
+                        Tok::Open => {
+                            self.next(diags);
+                            let (nums, strs) = self.mixed_array_body(&t, diags)?;
+                            rest.push(if strs.is_empty() {
+                                Arg::Floats(nums)
+                            } else {
+                                Arg::Strs(strs)
+                            });
+                        }
+                        Tok::Close => return Err(Self::bad_at(&t, "unexpected `]`".into())),
+                        _ => return Ok(Arg::List(rest)),
+                    }
+                }
+            }
+        }
+    }
+
+    fn close(&mut self, open: &Token, diags: &mut Diagnostics) -> PResult<()> {
+        let t = self.next(diags);
+        match t.tok {
+            Tok::Close => Ok(()),
+            _ => {
+                self.peeked = Some(t);
+                Err(Self::bad_at(open, "unterminated array".into()))
+            }
+        }
+    }
+
+    /// Reads numbers up to `]`. An array that runs into a request name is unterminated, and
+    /// that is reported where it opened.
+    fn float_array_body(&mut self, open: &Token, diags: &mut Diagnostics) -> PResult<Vec<f64>> {
+        let mut v = Vec::new();
+        loop {
+            let t = self.next(diags);
+            match t.tok {
+                Tok::Num(x, _) => v.push(x),
+                Tok::Close => return Ok(v),
+                Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_) => {
+                    self.peeked = Some(t);
+                    return Err(Self::bad_at(open, "unterminated array".into()));
+                }
+                ref other => {
+                    return Err(Self::bad_at(
+                        &t,
+                        format!("expected a number in the array, found {}", describe(other)),
+                    ));
+                }
+            }
+        }
+    }
+
+    fn mixed_array_body(
+        &mut self,
+        open: &Token,
+        diags: &mut Diagnostics,
+    ) -> PResult<(Vec<f64>, Vec<String>)> {
+        let (mut nums, mut strs) = (Vec::new(), Vec::new());
+        loop {
+            let t = self.next(diags);
+            match t.tok {
+                Tok::Num(x, _) => nums.push(x),
+                Tok::Str(s) => strs.push(s.into_owned()),
+                Tok::Close => {
+                    if !nums.is_empty() && !strs.is_empty() {
+                        return Err(Self::bad_at(open, "array mixes numbers and strings".into()));
+                    }
+                    return Ok((nums, strs));
+                }
+                Tok::Open => return Err(Self::bad_at(&t, "nested arrays are not allowed".into())),
+                _ => {
+                    self.peeked = Some(t);
+                    return Err(Self::bad_at(open, "unterminated array".into()));
+                }
+            }
+        }
+    }
+
+    fn params(&mut self, decls: &Declarations, diags: &mut Diagnostics) -> PResult<ParamList> {
+        let mut list = Vec::new();
+        loop {
+            let t = self.peek(diags).clone();
+            let token = match t.tok {
+                Tok::Str(ref s) => s.to_string(),
+                ref b if Self::at_request_boundary(b) => return Ok(ParamList(list)),
+                ref other => {
+                    self.next(diags);
+                    return Err(Self::bad_at(
+                        &t,
+                        format!("expected a parameter name, found {}", describe(other)),
+                    ));
+                }
+            };
+            self.next(diags);
+            let (name, decl, inline) = decls.resolve(&token).map_err(|e| Self::bad_at(&t, e))?;
+            let vt = self.next(diags);
+            let (nums, strs) = match vt.tok.clone() {
+                Tok::Open => self.mixed_array_body(&vt, diags)?,
+                Tok::Num(x, _) => (vec![x], vec![]),
+                Tok::Str(s) => (vec![], vec![s.into_owned()]),
+                ref other => {
+                    let found = describe(other);
+                    self.peeked = Some(vt.clone());
+                    return Err(Self::bad_at(
+                        &t,
+                        format!("parameter `{name}` has no value (found {found})"),
+                    ));
+                }
+            };
+            let values = match decl.ty {
+                Type::String => {
+                    if !nums.is_empty() {
+                        return Err(Self::bad_at(
+                            &vt,
+                            format!("parameter `{name}` is a string but has numbers"),
+                        ));
+                    }
+                    Values::Str(strs)
+                }
+                Type::Int | Type::Bool => {
+                    if !strs.is_empty() {
+                        return Err(Self::bad_at(
+                            &vt,
+                            format!("parameter `{name}` is {} but has strings", decl.ty.name()),
+                        ));
+                    }
+                    let ints: Option<Vec<i32>> = nums.iter().map(|&x| to_int(x)).collect();
+                    Values::Int(ints.ok_or_else(|| {
+                        Self::bad_at(&vt, format!("parameter `{name}` needs integers"))
+                    })?)
+                }
+                _ => {
+                    if !strs.is_empty() {
+                        return Err(Self::bad_at(
+                            &vt,
+                            format!("parameter `{name}` is {} but has strings", decl.ty.name()),
+                        ));
+                    }
+                    Values::Float(nums)
+                }
+            };
+            let size = decl.size();
+            if values.len() % size != 0 {
+                return Err(Self::bad_at(
+                    &vt,
+                    format!(
+                        "parameter `{name}` has {} values, not a multiple of {size} ({decl})",
+                        values.len()
+                    ),
+                ));
+            }
+            list.push(Param {
+                name,
+                decl,
+                inline,
+                values,
+            });
+        }
+    }
+}
+
+fn to_int(v: f64) -> Option<i32> {
+    (v.fract() == 0.0 && v >= i32::MIN as f64 && v <= i32::MAX as f64).then_some(v as i32)
+}
+
+fn describe(t: &Tok) -> String {
+    match t {
+        Tok::Name(n) => format!("`{n}`"),
+        Tok::Num(v, _) => format!("number {v}"),
+        Tok::Str(s) => format!("string \"{}\"", s.escape_debug()),
+        Tok::Open => "`[`".into(),
+        Tok::Close => "`]`".into(),
+        Tok::Structure(_) => "a structure comment".into(),
+        Tok::ReplyEnd => "the end of the reply".into(),
+        Tok::Eof => "the end of the file".into(),
+    }
+}
+
+fn spec_name(s: ArgSpec) -> &'static str {
+    match s {
+        ArgSpec::Int | ArgSpec::OptInt => "an integer",
+        ArgSpec::Float => "a number",
+        ArgSpec::Str => "a string",
+        ArgSpec::Floats(_) => "numbers",
+        ArgSpec::FloatArray => "an array of numbers",
+        ArgSpec::IntArray => "an array of integers",
+        ArgSpec::StrArray => "an array of strings",
+        ArgSpec::Handle => "a handle",
+        ArgSpec::Basis => "a basis name or matrix",
+        ArgSpec::Rest => "values",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Records every request it is given.
+    #[derive(Default)]
+    struct Recorder {
+        reqs: Vec<Request>,
+        decls: Declarations,
+    }
+    impl RiHandler for Recorder {
+        fn request(&mut self, req: Request, _: &mut Diagnostics) {
+            self.reqs.push(req);
+        }
+        fn declarations(&mut self) -> &mut Declarations {
+            &mut self.decls
+        }
+    }
+
+    fn run(src: &str) -> (Vec<Request>, Diagnostics) {
+        let mut rec = Recorder::default();
+        let mut d = Diagnostics::new();
+        parse(src.as_bytes(), "t.rib", &mut rec, &mut d);
+        (rec.reqs, d)
+    }
+
+    fn messages(d: &Diagnostics) -> Vec<String> {
+        d.items.iter().map(|x| x.to_string()).collect()
+    }
+
+    #[test]
+    fn parses_requests_and_params() {
+        let (r, d) = run(
+            "Sphere 1 -1 1 360 \"Cs\" [1 0 0]\nTranslate 0 0 15\nLightSource \"pointlight\" 1 \"intensity\" .4",
+        );
+        assert!(d.items.is_empty(), "{:?}", messages(&d));
+        assert_eq!(r.len(), 3);
+        assert_eq!(r[0].kind, Kind::Sphere);
+        assert_eq!(r[0].floats(0), &[1.0, -1.0, 1.0, 360.0]);
+        assert_eq!(r[0].params.floats("Cs"), Some(&[1.0, 0.0, 0.0][..]));
+        assert_eq!(r[1].loc.line, 2);
+        assert_eq!(r[2].handle(1), "1");
+        assert_eq!(r[2].params.float("intensity"), Some(0.4));
+    }
+
+    #[test]
+    fn bracketed_and_bare_fixed_arrays() {
+        let (r, d) = run(
+            "Color [0 1 0] Color 0 1 0 Bound -1 1 -1 1 -1 1 Procedural \"DelayedReadArchive\" [\"a.rib\"] [-1 1 -1 1 -1 1]",
+        );
+        assert!(d.items.is_empty(), "{:?}", messages(&d));
+        assert_eq!(r[0], r[1]);
+        assert_eq!(r[3].strs(1), &["a.rib".to_string()]);
+    }
+
+    #[test]
+    fn declarations_type_params() {
+        let (r, d) = run(
+            "Declare \"Kx\" \"uniform float[2]\"\nSurface \"x\" \"Kx\" [1 2] \"uniform string tex\" \"a.tx\"",
+        );
+        assert!(d.items.is_empty(), "{:?}", messages(&d));
+        assert_eq!(r[1].params.floats("Kx"), Some(&[1.0, 2.0][..]));
+        assert_eq!(r[1].params.string("tex"), Some("a.tx"));
+    }
+
+    #[test]
+    fn errors_are_located_and_parsing_recovers() {
+        let (r, d) = run(
+            "Sphere 1 -1 \"x\" 360\nFooBar 1 2\nPolygon \"P\" [0 0 0 1 1]\nSurface \"m\" \"undeclared\" 1\nSphere 1 -1 1 360",
+        );
+        let m = messages(&d);
+        assert_eq!(d.errors, 4, "{m:?}");
+        assert!(m[0].starts_with("t.rib:1:13: error: Sphere:"), "{}", m[0]);
+        assert!(
+            m[1].starts_with("t.rib:2:1: error: unknown request `FooBar`"),
+            "{}",
+            m[1]
+        );
+        assert!(
+            m[2].contains("Polygon") && m[2].contains("multiple of 3"),
+            "{}",
+            m[2]
+        );
+        assert!(m[3].contains("undeclared parameter"), "{}", m[3]);
+        assert_eq!(r.len(), 1);
+        assert_eq!(r[0].loc.line, 5);
+    }
+
+    #[test]
+    fn unterminated_array_reported_where_it_opens() {
+        let (r, d) = run("Polygon \"P\" [0 0 0\n1 1 1\nWorldEnd");
+        let m = messages(&d);
+        assert_eq!(m.len(), 1);
+        assert!(
+            m[0].starts_with("t.rib:1:13: error: Polygon: unterminated array"),
+            "{}",
+            m[0]
+        );
+        assert_eq!(r.len(), 1);
+        assert_eq!(r[0].kind, Kind::WorldEnd);
+    }
+
+    #[test]
+    fn error_handler_abort_stops() {
+        let (r, d) = run("ErrorHandler \"abort\"\nFoo\nWorldBegin");
+        assert!(d.aborted);
+        assert_eq!(r.len(), 1);
+    }
+
+    #[test]
+    fn malformed_inline_declaration() {
+        let (_, d) = run("Surface \"m\" \"uniform flot x\" 1");
+        assert!(
+            messages(&d)[0].contains("unknown type"),
+            "{:?}",
+            messages(&d)
+        );
+    }
+
+    #[test]
+    fn framed_parse_stops_at_reply_end() {
+        let mut rec = Recorder::default();
+        let mut d = Diagnostics::new();
+        let src = b"Sphere 1 -1 1 360\n\xffSphere 2 -2 2 360";
+        let end = parse_framed(src, "reply", &mut rec, &mut d);
+        assert_eq!(end, ParseEnd::ReplyEnd(19));
+        assert_eq!(rec.reqs.len(), 1);
+    }
+}

@@ -1,0 +1,287 @@
+//! The one request table: every RIB request's name, argument signature, whether it takes a
+//! parameter list, and whether Streak implements it. The parser, `streak cat` and the scene
+//! builder all read this table.
+
+use super::diag::Loc;
+use super::params::ParamList;
+
+/// How one positional argument is written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArgSpec {
+    Int,
+    Float,
+    Str,
+    /// Exactly n floats, bracketed or bare.
+    Floats(usize),
+    /// A bracketed array of floats of any length (a bare run of numbers is accepted too).
+    FloatArray,
+    /// A bracketed array of integers (a single bare integer is accepted).
+    IntArray,
+    /// A bracketed array of strings (a single bare string is accepted).
+    StrArray,
+    /// A light or object handle: an integer or a string.
+    Handle,
+    /// A basis: a name or 16 floats.
+    Basis,
+    /// An optional integer (FrameBegin).
+    OptInt,
+    /// Everything up to the next request, kept as generic values.
+    Rest,
+}
+
+/// A parsed positional argument.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Arg {
+    Int(i32),
+    Float(f64),
+    Str(String),
+    Floats(Vec<f64>),
+    Ints(Vec<i32>),
+    Strs(Vec<String>),
+    /// The generic values of a `Rest` argument, in order.
+    List(Vec<Arg>),
+    /// An absent optional argument.
+    None,
+}
+
+macro_rules! request_table {
+    ($( $kind:ident $name:literal [$($spec:expr),*] $params:literal $supported:literal ;)*) => {
+        /// Every request Streak knows by name.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum Kind { $($kind),* }
+
+        impl Kind {
+            pub const ALL: &'static [Kind] = &[$(Kind::$kind),*];
+            pub fn name(self) -> &'static str {
+                match self { $(Kind::$kind => $name),* }
+            }
+            pub fn signature(self) -> &'static [ArgSpec] {
+                use ArgSpec::*;
+                match self { $(Kind::$kind => &[$($spec),*]),* }
+            }
+            /// Whether a parameter list follows the positional arguments.
+            pub fn takes_params(self) -> bool {
+                match self { $(Kind::$kind => $params),* }
+            }
+            /// Whether the scene builder implements it (otherwise it warns once and skips).
+            pub fn supported(self) -> bool {
+                match self { $(Kind::$kind => $supported),* }
+            }
+            pub fn lookup(name: &str) -> Option<Kind> {
+                match name { $($name => Some(Kind::$kind),)* _ => None }
+            }
+        }
+    };
+}
+
+request_table! {
+    Version "version" [Float] false true;
+    Declare "Declare" [Str, Str] false true;
+    FrameBegin "FrameBegin" [OptInt] false true;
+    FrameEnd "FrameEnd" [] false true;
+    WorldBegin "WorldBegin" [] false true;
+    WorldEnd "WorldEnd" [] false true;
+    AttributeBegin "AttributeBegin" [] false true;
+    AttributeEnd "AttributeEnd" [] false true;
+    TransformBegin "TransformBegin" [] false true;
+    TransformEnd "TransformEnd" [] false true;
+    Format "Format" [Int, Int, Float] false true;
+    FrameAspectRatio "FrameAspectRatio" [Float] false true;
+    ScreenWindow "ScreenWindow" [Floats(4)] false true;
+    CropWindow "CropWindow" [Floats(4)] false true;
+    Projection "Projection" [Str] true true;
+    Clipping "Clipping" [Float, Float] false true;
+    ClippingPlane "ClippingPlane" [Floats(6)] false false;
+    Shutter "Shutter" [Float, Float] false true;
+    PixelSamples "PixelSamples" [Float, Float] false true;
+    PixelVariance "PixelVariance" [Float] false true;
+    PixelFilter "PixelFilter" [Str, Float, Float] false true;
+    Exposure "Exposure" [Float, Float] false true;
+    Quantize "Quantize" [Str, Float, Float, Float, Float] false true;
+    Display "Display" [Str, Str, Str] true true;
+    DisplayChannel "DisplayChannel" [Str] true false;
+    Hider "Hider" [Str] true true;
+    ColorSamples "ColorSamples" [FloatArray, FloatArray] false false;
+    RelativeDetail "RelativeDetail" [Float] false true;
+    DepthOfField "DepthOfField" [Rest] false true;
+    Option "Option" [Str] true true;
+    Attribute "Attribute" [Str] true true;
+    Color "Color" [Floats(3)] false true;
+    Opacity "Opacity" [Floats(3)] false true;
+    TextureCoordinates "TextureCoordinates" [Floats(8)] false false;
+    LightSource "LightSource" [Str, Handle] true true;
+    AreaLightSource "AreaLightSource" [Str, Handle] true false;
+    Illuminate "Illuminate" [Handle, Int] false true;
+    Surface "Surface" [Str] true true;
+    Displacement "Displacement" [Str] true false;
+    Atmosphere "Atmosphere" [Str] true false;
+    Interior "Interior" [Str] true false;
+    Exterior "Exterior" [Str] true false;
+    Imager "Imager" [Str] true false;
+    Shader "Shader" [Str, Str] true false;
+    ShadingRate "ShadingRate" [Float] false true;
+    ShadingInterpolation "ShadingInterpolation" [Str] false true;
+    Matte "Matte" [Int] false true;
+    Bound "Bound" [Floats(6)] false true;
+    Detail "Detail" [Floats(6)] false false;
+    DetailRange "DetailRange" [Floats(4)] false false;
+    GeometricApproximation "GeometricApproximation" [Str, Float] false true;
+    Orientation "Orientation" [Str] false true;
+    ReverseOrientation "ReverseOrientation" [] false true;
+    Sides "Sides" [Int] false true;
+    Identity "Identity" [] false true;
+    Transform "Transform" [Floats(16)] false true;
+    ConcatTransform "ConcatTransform" [Floats(16)] false true;
+    Perspective "Perspective" [Float] false true;
+    Translate "Translate" [Floats(3)] false true;
+    Rotate "Rotate" [Floats(4)] false true;
+    Scale "Scale" [Floats(3)] false true;
+    Skew "Skew" [Floats(7)] false true;
+    Deformation "Deformation" [Str] true false;
+    CoordinateSystem "CoordinateSystem" [Str] false true;
+    ScopedCoordinateSystem "ScopedCoordinateSystem" [Str] false true;
+    CoordSysTransform "CoordSysTransform" [Str] false true;
+    MotionBegin "MotionBegin" [FloatArray] false true;
+    MotionEnd "MotionEnd" [] false true;
+    Sphere "Sphere" [Floats(4)] true true;
+    Cone "Cone" [Floats(3)] true true;
+    Cylinder "Cylinder" [Floats(4)] true true;
+    Hyperboloid "Hyperboloid" [Floats(7)] true true;
+    Paraboloid "Paraboloid" [Floats(4)] true true;
+    Disk "Disk" [Floats(3)] true true;
+    Torus "Torus" [Floats(5)] true true;
+    Polygon "Polygon" [] true true;
+    GeneralPolygon "GeneralPolygon" [IntArray] true false;
+    PointsPolygons "PointsPolygons" [IntArray, IntArray] true true;
+    PointsGeneralPolygons "PointsGeneralPolygons" [IntArray, IntArray, IntArray] true false;
+    Basis "Basis" [Basis, Int, Basis, Int] false true;
+    Patch "Patch" [Str] true false;
+    PatchMesh "PatchMesh" [Str, Int, Str, Int, Str] true false;
+    NuPatch "NuPatch" [Int, Int, FloatArray, Float, Float, Int, Int, FloatArray, Float, Float] true false;
+    TrimCurve "TrimCurve" [IntArray, IntArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray, FloatArray] false false;
+    SubdivisionMesh "SubdivisionMesh" [Rest] false false;
+    HierarchicalSubdivisionMesh "HierarchicalSubdivisionMesh" [Rest] false false;
+    Points "Points" [] true false;
+    Curves "Curves" [Str, IntArray, Str] true false;
+    Blobby "Blobby" [Rest] false false;
+    Geometry "Geometry" [Str] true false;
+    SolidBegin "SolidBegin" [Str] false false;
+    SolidEnd "SolidEnd" [] false false;
+    ObjectBegin "ObjectBegin" [Handle] false true;
+    ObjectEnd "ObjectEnd" [] false true;
+    ObjectInstance "ObjectInstance" [Handle] false true;
+    MakeTexture "MakeTexture" [Rest] false false;
+    MakeBump "MakeBump" [Rest] false false;
+    MakeLatLongEnvironment "MakeLatLongEnvironment" [Rest] false false;
+    MakeCubeFaceEnvironment "MakeCubeFaceEnvironment" [Rest] false false;
+    MakeShadow "MakeShadow" [Rest] false false;
+    MakeBrickMap "MakeBrickMap" [Rest] false false;
+    ErrorHandler "ErrorHandler" [Str] false true;
+    ArchiveRecord "ArchiveRecord" [Str, Rest] false true;
+    ReadArchive "ReadArchive" [Str] true true;
+    ArchiveBegin "ArchiveBegin" [Str] true true;
+    ArchiveEnd "ArchiveEnd" [] false true;
+    Procedural "Procedural" [Str, StrArray, Floats(6)] false true;
+    Procedural2 "Procedural2" [Str, Str] true true;
+    IfBegin "IfBegin" [Str] true false;
+    ElseIf "ElseIf" [Str] true false;
+    Else "Else" [] false false;
+    IfEnd "IfEnd" [] false false;
+    System "System" [Str] false false;
+    Resource "Resource" [Str, Str] true false;
+    ResourceBegin "ResourceBegin" [] false false;
+    ResourceEnd "ResourceEnd" [] false false;
+    Camera "Camera" [Str] true false;
+}
+
+/// One parsed request: its kind, positional arguments (matching the signature) and
+/// parameter list.
+#[derive(Clone, Debug)]
+pub struct Request {
+    pub kind: Kind,
+    pub loc: Loc,
+    pub args: Vec<Arg>,
+    pub params: ParamList,
+}
+
+/// Requests compare by content; where they came from does not matter.
+impl PartialEq for Request {
+    fn eq(&self, other: &Self) -> bool {
+        self.kind == other.kind && self.args == other.args && self.params == other.params
+    }
+}
+
+impl Request {
+    pub fn new(kind: Kind, loc: Loc, args: Vec<Arg>, params: ParamList) -> Self {
+        Request {
+            kind,
+            loc,
+            args,
+            params,
+        }
+    }
+
+    /// The i-th argument as a float (ints widen). The signature guarantees the shape, so a
+    /// mismatch here is a bug in the caller; it yields 0 rather than a panic.
+    pub fn float(&self, i: usize) -> f64 {
+        match self.args.get(i) {
+            Some(Arg::Float(v)) => *v,
+            Some(Arg::Int(v)) => *v as f64,
+            _ => 0.0,
+        }
+    }
+    pub fn int(&self, i: usize) -> i32 {
+        match self.args.get(i) {
+            Some(Arg::Int(v)) => *v,
+            Some(Arg::Float(v)) => *v as i32,
+            _ => 0,
+        }
+    }
+    pub fn str(&self, i: usize) -> &str {
+        match self.args.get(i) {
+            Some(Arg::Str(s)) => s,
+            _ => "",
+        }
+    }
+    pub fn floats(&self, i: usize) -> &[f64] {
+        match self.args.get(i) {
+            Some(Arg::Floats(v)) => v,
+            _ => &[],
+        }
+    }
+    pub fn ints(&self, i: usize) -> &[i32] {
+        match self.args.get(i) {
+            Some(Arg::Ints(v)) => v,
+            _ => &[],
+        }
+    }
+    pub fn strs(&self, i: usize) -> &[String] {
+        match self.args.get(i) {
+            Some(Arg::Strs(v)) => v,
+            _ => &[],
+        }
+    }
+    /// A handle argument as text ("1" for integer handles), so both kinds share one table.
+    pub fn handle(&self, i: usize) -> String {
+        match self.args.get(i) {
+            Some(Arg::Int(v)) => v.to_string(),
+            Some(Arg::Str(s)) => s.clone(),
+            Some(Arg::Float(v)) => v.to_string(),
+            _ => String::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_names_round_trip() {
+        for &k in Kind::ALL {
+            assert_eq!(Kind::lookup(k.name()), Some(k));
+        }
+        assert_eq!(Kind::lookup("Sphere"), Some(Kind::Sphere));
+        assert_eq!(Kind::lookup("sphere"), None);
+    }
+}
