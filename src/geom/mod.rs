@@ -1,0 +1,67 @@
+//! Geometric primitives that bound, split and dice themselves. Everything here works in the
+//! primitive's own object space and knows nothing of cameras or buckets; each primitive
+//! carries all of its deformation-motion keys with identical topology.
+
+pub mod aabb;
+pub mod patch;
+pub mod polygon;
+pub mod quadric;
+pub mod vars;
+
+pub use aabb::Aabb;
+pub use vars::CornerVars;
+
+use glam::{DVec3, Vec2, Vec3};
+use smallvec::SmallVec;
+use std::fmt::Debug;
+use std::sync::Arc;
+
+/// Which parametric direction to split in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dir {
+    U,
+    V,
+}
+
+/// A diced grid in object space: `(nu+1) * (nv+1)` vertices, row-major in v then u.
+#[derive(Clone, Debug, Default)]
+pub struct Diced {
+    pub nu: usize,
+    pub nv: usize,
+    /// Positions, one list per deformation key.
+    pub p: SmallVec<[Vec<DVec3>; 1]>,
+    /// Normals at the first key, by the lh rule `dPdu x dPdv`; not normalised.
+    pub n: Vec<DVec3>,
+    pub cs: Option<Vec<Vec3>>,
+    pub os: Option<Vec<Vec3>>,
+    pub st: Vec<Vec2>,
+}
+
+impl Diced {
+    pub fn verts(&self) -> usize {
+        (self.nu + 1) * (self.nv + 1)
+    }
+}
+
+/// A surface primitive in the split/dice pipeline.
+pub trait Surface: Send + Sync + Debug {
+    /// Times of the deformation keys; empty when the shape does not deform.
+    fn key_times(&self) -> &[f64];
+    /// Object-space bound at each deformation key (one entry when static).
+    fn bounds(&self) -> SmallVec<[Aabb; 1]>;
+    /// Whether `dice` may be called; aggregates (meshes) must split first.
+    fn diceable(&self) -> bool {
+        true
+    }
+    /// Splits into pieces that together cover exactly this surface. `dir` is the preferred
+    /// parametric direction; aggregates ignore it.
+    fn split(&self, dir: Dir) -> Vec<Arc<dyn Surface>>;
+    /// Evaluates an `nu` x `nv` micropolygon grid.
+    fn dice(&self, nu: usize, nv: usize) -> Diced;
+}
+
+/// Linear blend used for parameter ranges.
+#[inline]
+pub fn mix(a: f64, b: f64, t: f64) -> f64 {
+    a + (b - a) * t
+}

@@ -1,0 +1,683 @@
+//! The seven RenderMan quadrics as surfaces of revolution over a `(u, v)` range.
+//! Bounds are exact boxes of the annular sector each piece sweeps, so split children are
+//! bounded as tightly as the renderer's own bounds and never by a rotated box.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::sync::Arc;
+
+use glam::DVec3;
+use smallvec::{SmallVec, smallvec};
+
+use super::{Aabb, CornerVars, Diced, Dir, Surface, mix};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    Sphere {
+        r: f64,
+        zmin: f64,
+        zmax: f64,
+        thetamax: f64,
+    },
+    Cylinder {
+        r: f64,
+        zmin: f64,
+        zmax: f64,
+        thetamax: f64,
+    },
+    Cone {
+        h: f64,
+        r: f64,
+        thetamax: f64,
+    },
+    Disk {
+        h: f64,
+        r: f64,
+        thetamax: f64,
+    },
+    Paraboloid {
+        rmax: f64,
+        zmin: f64,
+        zmax: f64,
+        thetamax: f64,
+    },
+    Hyperboloid {
+        p1: DVec3,
+        p2: DVec3,
+        thetamax: f64,
+    },
+    Torus {
+        rmaj: f64,
+        rmin: f64,
+        phimin: f64,
+        phimax: f64,
+        thetamax: f64,
+    },
+}
+
+impl Shape {
+    /// The sweep angle in radians.
+    pub fn thetamax(&self) -> f64 {
+        let deg = match *self {
+            Shape::Sphere { thetamax, .. }
+            | Shape::Cylinder { thetamax, .. }
+            | Shape::Cone { thetamax, .. }
+            | Shape::Disk { thetamax, .. }
+            | Shape::Paraboloid { thetamax, .. }
+            | Shape::Hyperboloid { thetamax, .. }
+            | Shape::Torus { thetamax, .. } => thetamax,
+        };
+        deg.to_radians()
+    }
+
+    /// Whether two keys can be blended (same kind of quadric).
+    pub fn same_kind(&self, o: &Shape) -> bool {
+        std::mem::discriminant(self) == std::mem::discriminant(o)
+    }
+
+    fn sphere_phi(r: f64, z: f64) -> f64 {
+        if r == 0.0 {
+            0.0
+        } else {
+            (z / r).clamp(-1.0, 1.0).asin()
+        }
+    }
+
+    /// Profile at `v`: radius from the axis, height, and their v-derivatives (up to a
+    /// positive factor). Not used for the hyperboloid.
+    fn profile(&self, v: f64) -> (f64, f64, f64, f64) {
+        match *self {
+            Shape::Sphere { r, zmin, zmax, .. } => {
+                let (a, b) = (Self::sphere_phi(r, zmin), Self::sphere_phi(r, zmax));
+                let phi = mix(a, b, v);
+                let d = b - a;
+                (
+                    r * phi.cos(),
+                    r * phi.sin(),
+                    -r * phi.sin() * d,
+                    r * phi.cos() * d,
+                )
+            }
+            Shape::Cylinder { r, zmin, zmax, .. } => (r, mix(zmin, zmax, v), 0.0, zmax - zmin),
+            Shape::Cone { h, r, .. } => ((1.0 - v) * r, v * h, -r, h),
+            Shape::Disk { h, r, .. } => ((1.0 - v) * r, h, -r, 0.0),
+            Shape::Paraboloid {
+                rmax, zmin, zmax, ..
+            } => {
+                let z = mix(zmin, zmax, v);
+                let q = if zmax != 0.0 {
+                    (z / zmax).max(0.0)
+                } else {
+                    0.0
+                };
+                let rho = rmax * q.sqrt();
+                // d(rho)/dz = rho / (2z) is infinite at the apex; scale the pair by
+                // 2 sqrt(z zmax) / rmax so the normal stays finite there.
+                let dz = zmax - zmin;
+                let s = if rmax != 0.0 {
+                    2.0 * (z * zmax).abs().sqrt() / rmax.abs()
+                } else {
+                    1.0
+                };
+                (rho, z, dz.signum() * rmax.signum(), s * dz.signum())
+            }
+            Shape::Torus {
+                rmaj,
+                rmin,
+                phimin,
+                phimax,
+                ..
+            } => {
+                let (a, b) = (phimin.to_radians(), phimax.to_radians());
+                let phi = mix(a, b, v);
+                let d = b - a;
+                (
+                    rmaj + rmin * phi.cos(),
+                    rmin * phi.sin(),
+                    -rmin * phi.sin() * d,
+                    rmin * phi.cos() * d,
+                )
+            }
+            Shape::Hyperboloid { .. } => (0.0, 0.0, 0.0, 0.0),
+        }
+    }
+
+    /// The sign of the profile radius away from the axis, which fixes the normal's side.
+    fn rho_sign(&self) -> f64 {
+        let s = match *self {
+            Shape::Sphere { r, .. }
+            | Shape::Cylinder { r, .. }
+            | Shape::Cone { r, .. }
+            | Shape::Disk { r, .. } => r,
+            Shape::Paraboloid { rmax, .. } => rmax,
+            Shape::Torus {
+                rmaj,
+                rmin,
+                phimin,
+                phimax,
+                ..
+            } => rmaj + rmin * (0.5 * (phimin + phimax)).to_radians().cos(),
+            Shape::Hyperboloid { .. } => 1.0,
+        };
+        if s < 0.0 { -1.0 } else { 1.0 }
+    }
+
+    /// Ranges over `v in [v0, v1]`: (rho_min, rho_max, z_min, z_max, angle offset min, max).
+    fn ranges(&self, v0: f64, v1: f64) -> [f64; 6] {
+        let sorted = |a: f64, b: f64| (a.min(b), a.max(b));
+        match *self {
+            Shape::Sphere { r, zmin, zmax, .. } => {
+                let (a, b) = (Self::sphere_phi(r, zmin), Self::sphere_phi(r, zmax));
+                let (p0, p1) = sorted(mix(a, b, v0), mix(a, b, v1));
+                let (c0, c1) = cos_range(p0, p1);
+                let (s0, s1) = sin_range(p0, p1);
+                let (r0, r1) = sorted(r * c0, r * c1);
+                let (z0, z1) = sorted(r * s0, r * s1);
+                [r0, r1, z0, z1, 0.0, 0.0]
+            }
+            Shape::Torus {
+                rmaj,
+                rmin,
+                phimin,
+                phimax,
+                ..
+            } => {
+                let (a, b) = (phimin.to_radians(), phimax.to_radians());
+                let (p0, p1) = sorted(mix(a, b, v0), mix(a, b, v1));
+                let (c0, c1) = cos_range(p0, p1);
+                let (s0, s1) = sin_range(p0, p1);
+                let (r0, r1) = sorted(rmaj + rmin * c0, rmaj + rmin * c1);
+                let (z0, z1) = sorted(rmin * s0, rmin * s1);
+                [r0, r1, z0, z1, 0.0, 0.0]
+            }
+            Shape::Hyperboloid { p1, p2, .. } => {
+                let q0 = p1.lerp(p2, v0);
+                let q1 = p1.lerp(p2, v1);
+                let d = q1 - q0;
+                let dd = d.x * d.x + d.y * d.y;
+                let t = if dd > 0.0 {
+                    (-(q0.x * d.x + q0.y * d.y) / dd).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let closest = q0 + d * t;
+                let rmin = (closest.x * closest.x + closest.y * closest.y).sqrt();
+                let rmax = (q0.x * q0.x + q0.y * q0.y)
+                    .sqrt()
+                    .max((q1.x * q1.x + q1.y * q1.y).sqrt());
+                let a0 = q0.y.atan2(q0.x);
+                let mut da = q1.y.atan2(q1.x) - a0;
+                if da > PI {
+                    da -= TAU;
+                } else if da < -PI {
+                    da += TAU;
+                }
+                let (z0, z1) = sorted(q0.z, q1.z);
+                let (o0, o1) = sorted(a0, a0 + da);
+                [rmin, rmax, z0, z1, o0, o1]
+            }
+            _ => {
+                let (ra, za, ..) = self.profile(v0);
+                let (rb, zb, ..) = self.profile(v1);
+                let (r0, r1) = sorted(ra, rb);
+                let (z0, z1) = sorted(za, zb);
+                [r0, r1, z0, z1, 0.0, 0.0]
+            }
+        }
+    }
+
+    fn blend(&self, o: &Shape, t: f64) -> Shape {
+        use Shape::*;
+        let m = |a: f64, b: f64| mix(a, b, t);
+        match (*self, *o) {
+            (
+                Sphere {
+                    r,
+                    zmin,
+                    zmax,
+                    thetamax,
+                },
+                Sphere {
+                    r: r2,
+                    zmin: a2,
+                    zmax: b2,
+                    thetamax: t2,
+                },
+            ) => Sphere {
+                r: m(r, r2),
+                zmin: m(zmin, a2),
+                zmax: m(zmax, b2),
+                thetamax: m(thetamax, t2),
+            },
+            (
+                Cylinder {
+                    r,
+                    zmin,
+                    zmax,
+                    thetamax,
+                },
+                Cylinder {
+                    r: r2,
+                    zmin: a2,
+                    zmax: b2,
+                    thetamax: t2,
+                },
+            ) => Cylinder {
+                r: m(r, r2),
+                zmin: m(zmin, a2),
+                zmax: m(zmax, b2),
+                thetamax: m(thetamax, t2),
+            },
+            (
+                Cone { h, r, thetamax },
+                Cone {
+                    h: h2,
+                    r: r2,
+                    thetamax: t2,
+                },
+            ) => Cone {
+                h: m(h, h2),
+                r: m(r, r2),
+                thetamax: m(thetamax, t2),
+            },
+            (
+                Disk { h, r, thetamax },
+                Disk {
+                    h: h2,
+                    r: r2,
+                    thetamax: t2,
+                },
+            ) => Disk {
+                h: m(h, h2),
+                r: m(r, r2),
+                thetamax: m(thetamax, t2),
+            },
+            (
+                Paraboloid {
+                    rmax,
+                    zmin,
+                    zmax,
+                    thetamax,
+                },
+                Paraboloid {
+                    rmax: r2,
+                    zmin: a2,
+                    zmax: b2,
+                    thetamax: t2,
+                },
+            ) => Paraboloid {
+                rmax: m(rmax, r2),
+                zmin: m(zmin, a2),
+                zmax: m(zmax, b2),
+                thetamax: m(thetamax, t2),
+            },
+            (
+                Hyperboloid { p1, p2, thetamax },
+                Hyperboloid {
+                    p1: q1,
+                    p2: q2,
+                    thetamax: t2,
+                },
+            ) => Hyperboloid {
+                p1: p1.lerp(q1, t),
+                p2: p2.lerp(q2, t),
+                thetamax: m(thetamax, t2),
+            },
+            (
+                Torus {
+                    rmaj,
+                    rmin,
+                    phimin,
+                    phimax,
+                    thetamax,
+                },
+                Torus {
+                    rmaj: a,
+                    rmin: b,
+                    phimin: c,
+                    phimax: d,
+                    thetamax: e,
+                },
+            ) => Torus {
+                rmaj: m(rmaj, a),
+                rmin: m(rmin, b),
+                phimin: m(phimin, c),
+                phimax: m(phimax, d),
+                thetamax: m(thetamax, e),
+            },
+            _ => *self,
+        }
+    }
+}
+
+impl crate::motion::Lerp for Shape {
+    fn lerp(&self, other: &Self, t: f64) -> Self {
+        self.blend(other, t)
+    }
+}
+
+/// Range of cos over an angle interval (radians, lo <= hi).
+pub fn cos_range(lo: f64, hi: f64) -> (f64, f64) {
+    if hi - lo >= TAU {
+        return (-1.0, 1.0);
+    }
+    let (a, b) = (lo.cos(), hi.cos());
+    let mut mn = a.min(b);
+    let mut mx = a.max(b);
+    // Extremes of cos sit at multiples of pi.
+    let k0 = (lo / PI).ceil() as i64;
+    let k1 = (hi / PI).floor() as i64;
+    for k in k0..=k1.min(k0 + 3) {
+        if k.rem_euclid(2) == 0 {
+            mx = 1.0
+        } else {
+            mn = -1.0
+        }
+    }
+    (mn, mx)
+}
+
+/// Range of sin over an angle interval (radians, lo <= hi).
+pub fn sin_range(lo: f64, hi: f64) -> (f64, f64) {
+    cos_range(lo - FRAC_PI_2, hi - FRAC_PI_2)
+}
+
+/// Box of the planar sector `{rho (cos a, sin a)}` for rho in `[r0, r1]`, a in `[a0, a1]`.
+fn sector_xy(r0: f64, r1: f64, a0: f64, a1: f64) -> (f64, f64, f64, f64) {
+    if r0 < 0.0 || a1 - a0 >= TAU {
+        let r = r0.abs().max(r1.abs());
+        return (-r, r, -r, r);
+    }
+    let (c0, c1) = cos_range(a0, a1);
+    let (s0, s1) = sin_range(a0, a1);
+    // x = rho cos a: extremes are at rho extremes times cos extremes.
+    let xs = [r0 * c0, r0 * c1, r1 * c0, r1 * c1];
+    let ys = [r0 * s0, r0 * s1, r1 * s0, r1 * s1];
+    let mnx = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    let mxx = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mny = ys.iter().copied().fold(f64::INFINITY, f64::min);
+    let mxy = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    (mnx, mxx, mny, mxy)
+}
+
+/// A quadric, or a parametric piece of one, with its deformation keys.
+#[derive(Clone, Debug)]
+pub struct Quadric {
+    pub keys: SmallVec<[Shape; 1]>,
+    pub times: SmallVec<[f64; 2]>,
+    pub u: (f64, f64),
+    pub v: (f64, f64),
+    pub vars: CornerVars,
+}
+
+impl Quadric {
+    pub fn new(shape: Shape, vars: CornerVars) -> Self {
+        Quadric {
+            keys: smallvec![shape],
+            times: SmallVec::new(),
+            u: (0.0, 1.0),
+            v: (0.0, 1.0),
+            vars,
+        }
+    }
+
+    pub fn with_motion(
+        keys: SmallVec<[Shape; 1]>,
+        times: SmallVec<[f64; 2]>,
+        vars: CornerVars,
+    ) -> Self {
+        Quadric {
+            keys,
+            times,
+            u: (0.0, 1.0),
+            v: (0.0, 1.0),
+            vars,
+        }
+    }
+
+    fn key_bound(&self, s: &Shape) -> Aabb {
+        let th = s.thetamax();
+        let [r0, r1, z0, z1, o0, o1] = s.ranges(self.v.0, self.v.1);
+        let (ta, tb) = (self.u.0 * th, self.u.1 * th);
+        let (a0, a1) = (ta.min(tb) + o0, ta.max(tb) + o1);
+        let (x0, x1, y0, y1) = sector_xy(r0, r1, a0, a1);
+        Aabb::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1))
+    }
+
+    fn piece(&self, u: (f64, f64), v: (f64, f64), rel: (f64, f64, f64, f64)) -> Arc<dyn Surface> {
+        Arc::new(Quadric {
+            keys: self.keys.clone(),
+            times: self.times.clone(),
+            u,
+            v,
+            vars: self.vars.sub(rel.0, rel.1, rel.2, rel.3),
+        })
+    }
+}
+
+impl Surface for Quadric {
+    fn key_times(&self) -> &[f64] {
+        &self.times
+    }
+
+    fn bounds(&self) -> SmallVec<[Aabb; 1]> {
+        self.keys.iter().map(|s| self.key_bound(s)).collect()
+    }
+
+    fn split(&self, dir: Dir) -> Vec<Arc<dyn Surface>> {
+        match dir {
+            Dir::U => {
+                let m = 0.5 * (self.u.0 + self.u.1);
+                vec![
+                    self.piece((self.u.0, m), self.v, (0.0, 0.5, 0.0, 1.0)),
+                    self.piece((m, self.u.1), self.v, (0.5, 1.0, 0.0, 1.0)),
+                ]
+            }
+            Dir::V => {
+                let m = 0.5 * (self.v.0 + self.v.1);
+                vec![
+                    self.piece(self.u, (self.v.0, m), (0.0, 1.0, 0.0, 0.5)),
+                    self.piece(self.u, (m, self.v.1), (0.0, 1.0, 0.5, 1.0)),
+                ]
+            }
+        }
+    }
+
+    fn dice(&self, nu: usize, nv: usize) -> Diced {
+        let (nu, nv) = (nu.max(1), nv.max(1));
+        let mut d = Diced {
+            nu,
+            nv,
+            ..Default::default()
+        };
+        let verts = d.verts();
+        for (k, s) in self.keys.iter().enumerate() {
+            let th = s.thetamax();
+            let trig: Vec<(f64, f64)> = (0..=nu)
+                .map(|i| {
+                    let a = th * mix(self.u.0, self.u.1, i as f64 / nu as f64);
+                    (a.cos(), a.sin())
+                })
+                .collect();
+            let mut p = Vec::with_capacity(verts);
+            let want_n = k == 0 && self.vars.n.is_none();
+            if want_n {
+                d.n.reserve(verts);
+            }
+            let sign = th.signum() * s.rho_sign();
+            for j in 0..=nv {
+                let v = mix(self.v.0, self.v.1, j as f64 / nv as f64);
+                if let Shape::Hyperboloid { p1, p2, .. } = *s {
+                    let q = p1.lerp(p2, v);
+                    let dq = p2 - p1;
+                    for &(c, sn) in &trig {
+                        let x = q.x * c - q.y * sn;
+                        let y = q.x * sn + q.y * c;
+                        p.push(DVec3::new(x, y, q.z));
+                        if want_n {
+                            let dx = dq.x * c - dq.y * sn;
+                            let dy = dq.x * sn + dq.y * c;
+                            let mut n =
+                                DVec3::new(x * dq.z, y * dq.z, -(x * dx + y * dy)) * th.signum();
+                            if n.length_squared() == 0.0 {
+                                // On the axis the sweep is degenerate; the line's own
+                                // direction rotated a quarter turn gives the side.
+                                n = DVec3::new(-dy, dx, 0.0).cross(DVec3::new(dx, dy, dq.z))
+                                    * th.signum();
+                            }
+                            d.n.push(n);
+                        }
+                    }
+                } else {
+                    let (rho, z, dr, dz) = s.profile(v);
+                    for &(c, sn) in &trig {
+                        p.push(DVec3::new(rho * c, rho * sn, z));
+                        if want_n {
+                            d.n.push(DVec3::new(dz * c, dz * sn, -dr) * sign);
+                        }
+                    }
+                }
+            }
+            d.p.push(p);
+        }
+        self.vars.dice_into(&mut d);
+        d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all_shapes() -> Vec<Shape> {
+        vec![
+            Shape::Sphere {
+                r: 1.0,
+                zmin: -0.5,
+                zmax: 0.9,
+                thetamax: 300.0,
+            },
+            Shape::Cylinder {
+                r: 0.5,
+                zmin: -1.0,
+                zmax: 1.0,
+                thetamax: 360.0,
+            },
+            Shape::Cone {
+                h: 2.0,
+                r: 1.0,
+                thetamax: 200.0,
+            },
+            Shape::Disk {
+                h: 0.3,
+                r: 1.0,
+                thetamax: 360.0,
+            },
+            Shape::Paraboloid {
+                rmax: 1.0,
+                zmin: 0.0,
+                zmax: 2.0,
+                thetamax: 270.0,
+            },
+            Shape::Hyperboloid {
+                p1: DVec3::new(1.0, -0.5, -1.0),
+                p2: DVec3::new(0.2, 1.0, 1.0),
+                thetamax: 360.0,
+            },
+            Shape::Torus {
+                rmaj: 1.0,
+                rmin: 0.3,
+                phimin: -90.0,
+                phimax: 270.0,
+                thetamax: 360.0,
+            },
+            Shape::Sphere {
+                r: 1.0,
+                zmin: -1.0,
+                zmax: 1.0,
+                thetamax: -90.0,
+            },
+        ]
+    }
+
+    /// Every diced point of every split piece lies in that piece's bound.
+    #[test]
+    fn bounds_contain_diced_points_of_pieces() {
+        for s in all_shapes() {
+            let q = Quadric::new(s, CornerVars::default());
+            let mut pieces: Vec<Arc<dyn Surface>> = vec![Arc::new(q)];
+            for round in 0..4 {
+                let dir = if round % 2 == 0 { Dir::U } else { Dir::V };
+                pieces = pieces.iter().flat_map(|p| p.split(dir)).collect();
+            }
+            for p in &pieces {
+                let b = p.bounds()[0];
+                let d = p.dice(16, 16);
+                for pt in &d.p[0] {
+                    assert!(
+                        b.grown(1e-9).contains_box(&Aabb::new(*pt, *pt), 0.0),
+                        "{s:?} {pt} {b:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The bound is tight: it is the box of densely diced points, to within the sagitta.
+    #[test]
+    fn bounds_are_tight() {
+        for s in all_shapes() {
+            let q = Quadric::new(s, CornerVars::default());
+            let b = q.bounds()[0];
+            let d = q.dice(720, 200);
+            let pb = Aabb::from_points(&d.p[0]);
+            assert!(
+                (b.min - pb.min).abs().max_element() < 2e-2,
+                "{s:?} {b:?} {pb:?}"
+            );
+            assert!(
+                (b.max - pb.max).abs().max_element() < 2e-2,
+                "{s:?} {b:?} {pb:?}"
+            );
+        }
+    }
+
+    /// Normals agree with the lh rule dPdu x dPdv taken by finite differences.
+    #[test]
+    fn normals_follow_the_cross_rule() {
+        for s in all_shapes() {
+            let q = Quadric::new(s, CornerVars::default());
+            let d = q.dice(8, 8);
+            let w = 9;
+            for j in 1..8 {
+                for i in 1..8 {
+                    let p = &d.p[0];
+                    let du = p[j * w + i + 1] - p[j * w + i - 1];
+                    let dv = p[(j + 1) * w + i] - p[(j - 1) * w + i];
+                    let fd = du.cross(dv);
+                    let n = d.n[j * w + i];
+                    assert!(
+                        fd.normalize().dot(n.normalize()) > 0.9,
+                        "{s:?} at {i},{j}: {fd} vs {n}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sphere_normal_points_outward() {
+        let q = Quadric::new(
+            Shape::Sphere {
+                r: 2.0,
+                zmin: -2.0,
+                zmax: 2.0,
+                thetamax: 360.0,
+            },
+            CornerVars::default(),
+        );
+        let d = q.dice(4, 4);
+        for (p, n) in d.p[0].iter().zip(&d.n) {
+            assert!(p.dot(*n) > 0.0);
+        }
+    }
+}

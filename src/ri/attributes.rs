@@ -1,0 +1,154 @@
+//! The attribute state carried by every primitive: colour, shading, sidedness, lights.
+//! Shaders are described here by name and parameters; `reyes::shade` runs them.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use smallvec::SmallVec;
+
+use crate::geom::Aabb;
+use crate::rib::ParamList;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SurfaceShader {
+    Constant,
+    Matte {
+        ka: f32,
+        kd: f32,
+    },
+    Plastic {
+        ka: f32,
+        kd: f32,
+        ks: f32,
+        roughness: f32,
+        specular: Vec3,
+    },
+    Metal {
+        ka: f32,
+        ks: f32,
+        roughness: f32,
+    },
+    Default,
+    ShowN,
+    ShowSt,
+}
+
+impl SurfaceShader {
+    /// Builds a built-in surface from its name and parameters. `None` for unknown names.
+    pub fn from_request(name: &str, p: &ParamList) -> Option<SurfaceShader> {
+        let f = |n: &str, d: f32| p.float(n).map_or(d, |v| v as f32);
+        let c = |n: &str, d: Vec3| {
+            p.floats(n)
+                .filter(|v| v.len() >= 3)
+                .map_or(d, |v| Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+        };
+        Some(match name {
+            "constant" => SurfaceShader::Constant,
+            "matte" => SurfaceShader::Matte {
+                ka: f("Ka", 1.0),
+                kd: f("Kd", 1.0),
+            },
+            "plastic" | "paintedplastic" => SurfaceShader::Plastic {
+                ka: f("Ka", 1.0),
+                kd: f("Kd", 0.5),
+                ks: f("Ks", 0.5),
+                roughness: f("roughness", 0.1),
+                specular: c("specularcolor", Vec3::ONE),
+            },
+            "metal" | "shinymetal" => SurfaceShader::Metal {
+                ka: f("Ka", 1.0),
+                ks: f("Ks", 1.0),
+                roughness: f("roughness", 0.1),
+            },
+            "defaultsurface" => SurfaceShader::Default,
+            "showN" | "shownormals" => SurfaceShader::ShowN,
+            "showst" | "showSt" => SurfaceShader::ShowSt,
+            _ => return None,
+        })
+    }
+}
+
+/// Which rule a surface's normals follow.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Handedness {
+    Left,
+    Right,
+}
+
+impl Handedness {
+    pub fn flipped(self) -> Self {
+        match self {
+            Handedness::Left => Handedness::Right,
+            Handedness::Right => Handedness::Left,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Attributes {
+    pub color: Vec3,
+    pub opacity: Vec3,
+    pub surface: Arc<SurfaceShader>,
+    pub shading_rate: f64,
+    pub relative_detail: f64,
+    /// 1 or 2.
+    pub sides: u8,
+    pub orientation: Handedness,
+    pub matte: bool,
+    /// Indices into the frame's light list that illuminate this primitive.
+    pub lights: SmallVec<[u32; 4]>,
+    pub name: Option<Arc<str>>,
+    pub displacement_bound: f64,
+    pub motion_factor: f64,
+    /// From `Bound`; informational.
+    pub bound: Option<Aabb>,
+    pub smooth_shading: bool,
+}
+
+impl Default for Attributes {
+    fn default() -> Self {
+        Attributes {
+            color: Vec3::ONE,
+            opacity: Vec3::ONE,
+            surface: Arc::new(SurfaceShader::Default),
+            shading_rate: 1.0,
+            relative_detail: 1.0,
+            sides: 2,
+            orientation: Handedness::Left,
+            matte: false,
+            lights: SmallVec::new(),
+            name: None,
+            displacement_bound: 0.0,
+            motion_factor: 0.0,
+            bound: None,
+            smooth_shading: false,
+        }
+    }
+}
+
+/// A light, already in camera space (at shutter open).
+#[derive(Clone, Debug, PartialEq)]
+pub enum LightKind {
+    Ambient,
+    /// Direction the light travels (unit).
+    Distant {
+        dir: Vec3,
+    },
+    Point {
+        pos: Vec3,
+    },
+    Spot {
+        pos: Vec3,
+        dir: Vec3,
+        cos_outer: f32,
+        cos_inner: f32,
+        beam: f32,
+    },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    pub kind: LightKind,
+    /// intensity times lightcolor.
+    pub color: Vec3,
+}

@@ -1,0 +1,1203 @@
+//! The scene builder: graphics state, options, attribute and transform stacks, motion
+//! blocks, instances and archives. It implements [`RiHandler`], so the RIB parser, the C
+//! API and procedural expansion all drive it the same way.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{DMat4, DVec3, Vec3};
+
+use crate::geom::Aabb;
+use crate::motion::Motion;
+use crate::rib::{self, Arg, Declarations, Diagnostics, Kind, Loc, Request, RiHandler, Values};
+
+use super::attributes::{Attributes, Handedness, Light, SurfaceShader};
+use super::options::{Display, FilterDesc, MAX_RES, MAX_SAMPLES, Options, Projection, Quantize};
+use super::scene::{FrameShared, Prim, PrimKind, ProcKind, Procedural, SavedState, Scene};
+use super::transform::{Chain, Op, rib_matrix};
+use super::{lights, prims, searchpath};
+
+/// ReadArchive and instance nesting deeper than this is refused.
+pub const MAX_NESTING: usize = 64;
+/// Procedurals expanding procedurals deeper than this are refused.
+pub const MAX_PROCEDURAL_DEPTH: u32 = 64;
+
+/// What WorldEnd hands the renderer.
+pub type FrameSink<'a> = Box<dyn FnMut(Scene, &mut Diagnostics) + 'a>;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Scope {
+    Attribute,
+    Transform,
+    Frame,
+    World,
+}
+
+struct MotionBlock {
+    times: Vec<f64>,
+    loc: Loc,
+    reqs: Vec<Request>,
+}
+
+struct Recording {
+    is_object: bool,
+    name: String,
+    reqs: Vec<Request>,
+    /// Nested ArchiveBegin blocks inside an archive being recorded.
+    depth: usize,
+}
+
+struct Saved {
+    scope: Scope,
+    attrs: Arc<Attributes>,
+    xform: Arc<Chain>,
+    options: Option<Box<Options>>,
+}
+
+pub struct Context<'a> {
+    options: Options,
+    decls: Declarations,
+    in_world: bool,
+    /// Building a procedural's children: no world block, options fixed.
+    expanding: bool,
+    camera: Arc<Chain>,
+    attrs: Arc<Attributes>,
+    xform: Arc<Chain>,
+    stack: Vec<Saved>,
+    motion: Option<MotionBlock>,
+    lights: Vec<Light>,
+    shared: FrameShared,
+    coordsys: HashMap<String, (Arc<Chain>, bool)>,
+    recording: Option<Recording>,
+    /// Files being read, innermost last, to refuse an archive that includes itself.
+    files: Vec<PathBuf>,
+    nesting: usize,
+    base_dir: Option<PathBuf>,
+    proc_depth: u32,
+    prims: Vec<Prim>,
+    frame_count: i32,
+    sink: Option<FrameSink<'a>>,
+}
+
+impl<'a> Context<'a> {
+    /// A top-level builder; every WorldEnd hands a [`Scene`] to `sink`.
+    pub fn new(sink: FrameSink<'a>) -> Self {
+        Context {
+            options: Options::default(),
+            decls: Declarations::default(),
+            in_world: false,
+            expanding: false,
+            camera: Arc::new(Chain::identity()),
+            attrs: Arc::new(Attributes::default()),
+            xform: Arc::new(Chain::identity()),
+            stack: Vec::new(),
+            motion: None,
+            lights: Vec::new(),
+            shared: FrameShared::default(),
+            coordsys: HashMap::new(),
+            recording: None,
+            files: Vec::new(),
+            nesting: 0,
+            base_dir: None,
+            proc_depth: 0,
+            prims: Vec::new(),
+            frame_count: 0,
+            sink: Some(sink),
+        }
+    }
+
+    /// A builder for one procedural's children, restored to its saved graphics state.
+    pub fn for_expansion(
+        state: &SavedState,
+        options: &Options,
+        camera: Arc<Chain>,
+        shared: &FrameShared,
+    ) -> Context<'static> {
+        let mut c = Context::new(Box::new(|_, _| {}));
+        c.sink = None;
+        c.options = options.clone();
+        c.decls = (*state.decls).clone();
+        c.in_world = true;
+        c.expanding = true;
+        c.camera = camera;
+        c.attrs = state.attrs.clone();
+        c.xform = state.xform.clone();
+        c.base_dir = state.base_dir.clone();
+        c.proc_depth = state.depth + 1;
+        c.shared.light_handles = shared.light_handles.clone();
+        c.shared.objects = shared.objects.clone();
+        c.shared.inline_archives = shared.inline_archives.clone();
+        c
+    }
+
+    /// The primitives made so far (what an expansion produced).
+    pub fn take_prims(&mut self) -> Vec<Prim> {
+        std::mem::take(&mut self.prims)
+    }
+
+    /// Sets the folder relative names resolve against (the top-level file's).
+    pub fn set_base_dir(&mut self, dir: Option<PathBuf>) {
+        self.base_dir = dir;
+    }
+
+    /// Reads and parses a RIB file into this context.
+    pub fn read_file(&mut self, path: &Path, loc: &Loc, diags: &mut Diagnostics) {
+        let canon = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
+        if self.files.contains(&canon) {
+            diags.error(
+                loc,
+                format!("ReadArchive: `{}` includes itself", path.display()),
+            );
+            return;
+        }
+        if self.nesting >= MAX_NESTING {
+            diags.error(
+                loc,
+                format!("ReadArchive: archives nested deeper than {MAX_NESTING}"),
+            );
+            return;
+        }
+        let bytes = match rib::source::read_rib(path) {
+            Ok(b) => b,
+            Err(e) => {
+                diags.error(loc, format!("cannot read `{}`: {e}", path.display()));
+                return;
+            }
+        };
+        let old_base = std::mem::replace(&mut self.base_dir, path.parent().map(Path::to_path_buf));
+        self.files.push(canon);
+        self.nesting += 1;
+        rib::parse(&bytes, &path.to_string_lossy(), self, diags);
+        self.nesting -= 1;
+        self.files.pop();
+        self.base_dir = old_base;
+    }
+
+    /// Checks that the stream ended with every block closed.
+    pub fn finish(&mut self, loc: &Loc, diags: &mut Diagnostics) {
+        if self.motion.is_some() {
+            diags.error(
+                loc,
+                "MotionBegin without MotionEnd at the end of the stream",
+            );
+        }
+        if let Some(r) = &self.recording {
+            let what = if r.is_object {
+                "ObjectBegin"
+            } else {
+                "ArchiveBegin"
+            };
+            diags.error(loc, format!("{what} \"{}\" is never closed", r.name));
+        }
+        if self.in_world && !self.expanding {
+            diags.error(loc, "WorldBegin without WorldEnd at the end of the stream");
+        }
+        if let Some(s) = self.stack.last() {
+            diags.error(
+                loc,
+                format!(
+                    "{:?}Begin without a matching End at the end of the stream",
+                    s.scope
+                ),
+            );
+        }
+    }
+
+    fn attrs_mut(&mut self) -> &mut Attributes {
+        Arc::make_mut(&mut self.attrs)
+    }
+
+    /// The current space to camera, at shutter open.
+    fn to_camera_open(&self) -> DMat4 {
+        let t = self.options.shutter.0;
+        if self.in_world {
+            self.camera.at(t) * self.xform.at(t)
+        } else {
+            self.xform.at(t)
+        }
+    }
+
+    fn push(&mut self, scope: Scope) {
+        let options = matches!(scope, Scope::Frame).then(|| Box::new(self.options.clone()));
+        self.stack.push(Saved {
+            scope,
+            attrs: self.attrs.clone(),
+            xform: self.xform.clone(),
+            options,
+        });
+    }
+
+    fn pop(&mut self, scope: Scope, req: &Request, diags: &mut Diagnostics) {
+        match self.stack.last() {
+            None => diags.error(
+                &req.loc,
+                format!("{} without a matching Begin", req.kind.name()),
+            ),
+            Some(s) if s.scope != scope => diags.error(
+                &req.loc,
+                format!("{} closes a {:?}Begin block", req.kind.name(), s.scope),
+            ),
+            Some(_) => {
+                let s = self.stack.pop().expect("checked");
+                if scope != Scope::Transform {
+                    self.attrs = s.attrs;
+                }
+                self.xform = s.xform;
+                if let Some(o) = s.options {
+                    self.options = *o;
+                }
+            }
+        }
+    }
+
+    fn option_allowed(&self, req: &Request, diags: &mut Diagnostics) -> bool {
+        if self.in_world {
+            diags.error(
+                &req.loc,
+                format!(
+                    "{}: options cannot change inside the world block",
+                    req.kind.name()
+                ),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn add_prim(&mut self, kind: PrimKind, loc: &Loc) {
+        self.prims.push(Prim {
+            kind,
+            attrs: self.attrs.clone(),
+            xform: self.xform.clone(),
+            loc: loc.clone(),
+        });
+    }
+
+    fn push_transform(&mut self, f: Motion<Op>) {
+        Arc::make_mut(&mut self.xform).push(f);
+    }
+
+    fn op_of(req: &Request) -> Result<Option<Op>, String> {
+        let a = req.floats(0);
+        let v3 = |i: usize| DVec3::new(a[i], a[i + 1], a[i + 2]);
+        Ok(Some(match req.kind {
+            Kind::Translate => Op::Translate(v3(0)),
+            Kind::Rotate => Op::Rotate(a[0], v3(1)),
+            Kind::Scale => Op::Scale(v3(0)),
+            Kind::Skew => {
+                if super::transform::skew_matrix(a[0], v3(1), v3(4)).is_none() {
+                    return Err(
+                        "the skew angle reaches the second vector, or a vector is zero".into(),
+                    );
+                }
+                Op::Skew(a[0], v3(1), v3(4))
+            }
+            Kind::ConcatTransform | Kind::Transform => Op::Matrix(rib_matrix(a)),
+            Kind::Perspective => Op::Perspective(req.float(0)),
+            _ => return Ok(None),
+        }))
+    }
+
+    fn transform(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
+        let ops: Result<Vec<Op>, String> = reqs
+            .iter()
+            .map(|r| Self::op_of(r).map(|o| o.expect("transform kind")))
+            .collect();
+        let ops = match ops {
+            Ok(o) => o,
+            Err(e) => {
+                diags.error(&reqs[0].loc, format!("{}: {e}", reqs[0].kind.name()));
+                return;
+            }
+        };
+        if let Op::Matrix(m) = &ops[0] {
+            if m.determinant().abs() < 1e-300 || !m.is_finite() {
+                diags.warning(
+                    &reqs[0].loc,
+                    format!("{}: the matrix is singular", reqs[0].kind.name()),
+                );
+            }
+        }
+        let f = if ops.len() == 1 {
+            Motion::Static(ops[0].clone())
+        } else {
+            Motion::from_keys(times, ops)
+        };
+        if reqs[0].kind == Kind::Transform {
+            // Transform replaces the current transform (object to world inside the world).
+            self.xform = Arc::new(Chain::identity());
+        }
+        self.push_transform(f);
+    }
+
+    fn geometry(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
+        match prims::build(reqs, times, diags) {
+            Ok(s) => self.add_prim(PrimKind::Surface(s), &reqs[0].loc),
+            Err(e) => diags.error(&reqs[0].loc, format!("{}: {e}", reqs[0].kind.name())),
+        }
+    }
+
+    fn motion_end(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let Some(block) = self.motion.take() else {
+            diags.error(&req.loc, "MotionEnd without MotionBegin");
+            return;
+        };
+        if block.reqs.is_empty() {
+            diags.warning(&block.loc, "MotionBegin: empty motion block");
+            return;
+        }
+        if block.reqs.len() != block.times.len() {
+            diags.error(
+                &block.loc,
+                format!(
+                    "MotionBegin: {} times but {} {} requests",
+                    block.times.len(),
+                    block.reqs.len(),
+                    block.reqs[0].kind.name()
+                ),
+            );
+            return;
+        }
+        let kind = block.reqs[0].kind;
+        if Self::op_of(&block.reqs[0]).ok().flatten().is_some() {
+            self.transform(&block.reqs, &block.times, diags);
+        } else if prims::is_geometry(kind) {
+            self.geometry(&block.reqs, &block.times, diags);
+        } else {
+            diags.warning_once(
+                &format!("motion:{}", kind.name()),
+                &block.loc,
+                format!(
+                    "MotionBegin: motion of {} is not supported; using the first key",
+                    kind.name()
+                ),
+            );
+            let mut first = block.reqs.into_iter().next().expect("non-empty");
+            first.loc = block.loc;
+            self.execute(first, diags);
+        }
+    }
+
+    fn motion_begin(&mut self, req: &Request, diags: &mut Diagnostics) {
+        if self.motion.is_some() {
+            diags.error(&req.loc, "MotionBegin: motion blocks cannot nest");
+            return;
+        }
+        let times = req.floats(0).to_vec();
+        if times.is_empty() || times.windows(2).any(|w| w[1] < w[0]) {
+            diags.error(
+                &req.loc,
+                "MotionBegin: times must be given in increasing order",
+            );
+            // Swallow the block so its requests are not applied one by one.
+        }
+        self.motion = Some(MotionBlock {
+            times,
+            loc: req.loc.clone(),
+            reqs: Vec::new(),
+        });
+    }
+
+    fn set_option(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let name = req.str(0);
+        for p in req.params.iter() {
+            let key = format!("{name}:{}", p.name);
+            let int = |i: usize| match &p.values {
+                Values::Int(v) => v.get(i).copied(),
+                Values::Float(v) => v.get(i).map(|&f| f as i32),
+                _ => None,
+            };
+            match (name, p.name.as_str()) {
+                (
+                    "searchpath",
+                    which @ ("archive" | "procedural" | "shader" | "texture" | "display"
+                    | "resource"),
+                ) => {
+                    let Some(v) = p.strings().and_then(|s| s.first()) else {
+                        diags.error(
+                            &req.loc,
+                            format!("Option: searchpath \"{which}\" needs a string"),
+                        );
+                        continue;
+                    };
+                    let sp = &mut self.options.search;
+                    match which {
+                        "archive" => sp.archive = searchpath::expand(v, &sp.archive),
+                        "procedural" => sp.procedural = searchpath::expand(v, &sp.procedural),
+                        "shader" => sp.shader = searchpath::expand(v, &sp.shader),
+                        _ => {}
+                    }
+                }
+                ("limits", "bucketsize") => {
+                    if let (Some(x), Some(y)) = (int(0), int(1).or(int(0))) {
+                        if x >= 1 && y >= 1 && x <= 1024 && y <= 1024 {
+                            self.options.bucket_size = (x as u32, y as u32);
+                        } else {
+                            diags.error(
+                                &req.loc,
+                                "Option: limits bucketsize must be between 1 and 1024",
+                            );
+                        }
+                    }
+                }
+                ("limits", "gridsize") => match int(0) {
+                    Some(g) if (1..=1 << 20).contains(&g) => self.options.grid_size = g as u32,
+                    _ => diags.error(&req.loc, "Option: limits gridsize must be positive"),
+                },
+                ("limits", "eyesplits") => match int(0) {
+                    Some(g) if (0..=64).contains(&g) => self.options.eye_splits = g as u32,
+                    _ => diags.error(
+                        &req.loc,
+                        "Option: limits eyesplits must be between 0 and 64",
+                    ),
+                },
+                ("limits", "texturememory" | "geocachememory" | "threads") => {}
+                ("statistics", "endofframe") => self.options.statistics = int(0).unwrap_or(0),
+                ("statistics", "filelog" | "xmlfilename") => {}
+                _ => diags.warning_once(
+                    &format!("option:{key}"),
+                    &req.loc,
+                    format!("Option: unknown option \"{name}\" \"{}\"", p.name),
+                ),
+            }
+        }
+    }
+
+    fn set_attribute(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let name = req.str(0);
+        for p in req.params.iter() {
+            match (name, p.name.as_str()) {
+                ("identifier", "name") => {
+                    let n = p
+                        .strings()
+                        .and_then(|s| s.first())
+                        .cloned()
+                        .unwrap_or_default();
+                    self.attrs_mut().name = Some(Arc::from(n));
+                }
+                ("displacementbound", "sphere") => {
+                    self.attrs_mut().displacement_bound =
+                        p.floats().and_then(|f| f.first()).copied().unwrap_or(0.0);
+                }
+                ("displacementbound", "coordinatesystem") => {}
+                ("dice", _)
+                | ("trimcurve", _)
+                | ("cull", _)
+                | ("visibility", _)
+                | ("shade", _)
+                | ("sides", _) => {}
+                _ => diags.warning_once(
+                    &format!("attribute:{name}:{}", p.name),
+                    &req.loc,
+                    format!("Attribute: unknown attribute \"{name}\" \"{}\"", p.name),
+                ),
+            }
+        }
+    }
+
+    fn light_source(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let name = req.str(0);
+        let handle = req.handle(1);
+        let Some(light) = lights::build(name, &req.params, &self.to_camera_open()) else {
+            diags.warning_once(
+                &format!("light:{name}"),
+                &req.loc,
+                format!("LightSource: unknown light shader \"{name}\"; it gives no light"),
+            );
+            return;
+        };
+        if self.expanding {
+            diags.warning(
+                &req.loc,
+                "LightSource: lights cannot be added by a procedural; ignored",
+            );
+            return;
+        }
+        let idx = self.lights.len() as u32;
+        self.lights.push(light);
+        self.shared.light_handles.insert(handle, idx);
+        self.attrs_mut().lights.push(idx);
+    }
+
+    fn illuminate(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let handle = req.handle(0);
+        let Some(&idx) = self.shared.light_handles.get(&handle) else {
+            diags.error(
+                &req.loc,
+                format!("Illuminate: no light with handle {handle}"),
+            );
+            return;
+        };
+        let on = req.int(1) != 0;
+        let lights = &mut self.attrs_mut().lights;
+        lights.retain(|&mut l| l != idx);
+        if on {
+            lights.push(idx);
+            lights.sort_unstable();
+        }
+    }
+
+    fn display(&mut self, req: &Request) {
+        let name = req.str(0);
+        let d = Display {
+            name: name.trim_start_matches('+').to_string(),
+            driver: req.str(1).to_string(),
+            mode: req.str(2).to_string(),
+            params: req.params.clone(),
+        };
+        if !name.starts_with('+') {
+            self.options.displays.clear();
+        }
+        self.options.displays.push(d);
+    }
+
+    fn procedural(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let (kind, data, bound) = if req.kind == Kind::Procedural {
+            (
+                req.str(0).to_string(),
+                req.strs(1).to_vec(),
+                Some(req.floats(2).to_vec()),
+            )
+        } else {
+            let p = &req.params;
+            let bound = ["__bound", "bound", "___bound"]
+                .iter()
+                .find_map(|n| p.floats(n))
+                .map(|b| b.to_vec());
+            let filename = p.string("filename").map(str::to_string);
+            (
+                req.str(0).to_string(),
+                filename.into_iter().collect(),
+                bound,
+            )
+        };
+        let Some(bound) = bound.filter(|b| b.len() == 6) else {
+            diags.error(
+                &req.loc,
+                format!("{}: needs a bound of 6 numbers", req.kind.name()),
+            );
+            return;
+        };
+        match kind.as_str() {
+            "DelayedReadArchive" => {
+                let Some(filename) = data.first().cloned() else {
+                    diags.error(
+                        &req.loc,
+                        format!("{}: DelayedReadArchive needs a file name", req.kind.name()),
+                    );
+                    return;
+                };
+                if self.proc_depth >= MAX_PROCEDURAL_DEPTH {
+                    diags.error(
+                        &req.loc,
+                        format!(
+                            "{}: procedurals nested deeper than {MAX_PROCEDURAL_DEPTH}",
+                            req.kind.name()
+                        ),
+                    );
+                    return;
+                }
+                let state = SavedState {
+                    attrs: self.attrs.clone(),
+                    xform: self.xform.clone(),
+                    decls: Arc::new(self.decls.clone()),
+                    base_dir: self.base_dir.clone(),
+                    depth: self.proc_depth,
+                };
+                let p = Procedural {
+                    kind: ProcKind::DelayedReadArchive { filename },
+                    bound: Aabb::from_rib(&bound),
+                    state,
+                    loc: req.loc.clone(),
+                };
+                self.add_prim(PrimKind::Procedural(Arc::new(p)), &req.loc);
+            }
+            "RunProgram" | "DynamicLoad" => diags.warning_once(
+                &format!("proc:{kind}"),
+                &req.loc,
+                format!(
+                    "{}: \"{kind}\" is not implemented yet; skipped",
+                    req.kind.name()
+                ),
+            ),
+            other => diags.error(
+                &req.loc,
+                format!("{}: unknown procedural \"{other}\"", req.kind.name()),
+            ),
+        }
+    }
+
+    fn read_archive(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let name = req.str(0);
+        if let Some(reqs) = self.shared.inline_archives.get(name).cloned() {
+            self.replay(&reqs, &req.loc, diags);
+            return;
+        }
+        match searchpath::resolve(name, &self.options.search.archive, self.base_dir.as_deref()) {
+            Some(path) => self.read_file(&path, &req.loc, diags),
+            None => diags.error(&req.loc, format!("ReadArchive: cannot find `{name}`")),
+        }
+    }
+
+    fn replay(&mut self, reqs: &[Request], loc: &Loc, diags: &mut Diagnostics) {
+        if self.nesting >= MAX_NESTING {
+            diags.error(loc, format!("instances nested deeper than {MAX_NESTING}"));
+            return;
+        }
+        self.nesting += 1;
+        for r in reqs {
+            self.request(r.clone(), diags);
+        }
+        self.nesting -= 1;
+    }
+
+    fn world_end(&mut self, req: &Request, diags: &mut Diagnostics) {
+        while let Some(s) = self.stack.last() {
+            if s.scope == Scope::World {
+                break;
+            }
+            diags.error(
+                &req.loc,
+                format!("WorldEnd: {:?}Begin is still open", s.scope),
+            );
+            let s = self.stack.pop().expect("checked");
+            self.attrs = s.attrs;
+            self.xform = s.xform;
+        }
+        self.pop(Scope::World, req, diags);
+        self.in_world = false;
+        self.frame_count += 1;
+        let scene = Scene {
+            options: Arc::new(self.options.clone()),
+            camera: self.camera.clone(),
+            lights: Arc::new(std::mem::take(&mut self.lights)),
+            prims: std::mem::take(&mut self.prims),
+            shared: Arc::new(std::mem::take(&mut self.shared)),
+            frame: self.options.frame.unwrap_or(self.frame_count),
+        };
+        self.coordsys
+            .retain(|_, (_, camera_relative)| *camera_relative);
+        if let Some(sink) = self.sink.as_mut() {
+            sink(scene, diags);
+        }
+    }
+
+    /// Applies one request that is not being recorded or gathered into a motion block.
+    fn execute(&mut self, req: Request, diags: &mut Diagnostics) {
+        if !req.kind.supported() {
+            diags.warning_once(
+                req.kind.name(),
+                &req.loc,
+                format!("{} is not supported yet; skipped", req.kind.name()),
+            );
+            return;
+        }
+        let loc = &req.loc;
+        match req.kind {
+            Kind::Version | Kind::Declare | Kind::ErrorHandler | Kind::ArchiveRecord => {}
+            Kind::FrameBegin => {
+                if self.in_world {
+                    diags.error(loc, "FrameBegin inside the world block");
+                    return;
+                }
+                self.push(Scope::Frame);
+                if let Arg::Int(n) = req.args[0] {
+                    self.options.frame = Some(n);
+                }
+            }
+            Kind::FrameEnd => self.pop(Scope::Frame, &req, diags),
+            Kind::WorldBegin => {
+                if self.in_world {
+                    diags.error(loc, "WorldBegin inside the world block");
+                    return;
+                }
+                self.push(Scope::World);
+                self.in_world = true;
+                self.camera = self.xform.clone();
+                self.xform = Arc::new(Chain::identity());
+                self.attrs_mut().relative_detail = self.options.relative_detail;
+            }
+            Kind::WorldEnd => {
+                if !self.in_world || self.expanding {
+                    diags.error(loc, "WorldEnd without WorldBegin");
+                    return;
+                }
+                self.world_end(&req, diags);
+            }
+            Kind::AttributeBegin => self.push(Scope::Attribute),
+            Kind::AttributeEnd => self.pop(Scope::Attribute, &req, diags),
+            Kind::TransformBegin => self.push(Scope::Transform),
+            Kind::TransformEnd => self.pop(Scope::Transform, &req, diags),
+            Kind::Format => {
+                if self.option_allowed(&req, diags) {
+                    let (x, y) = (req.int(0), req.int(1));
+                    if x < 1 || y < 1 || x as u32 > MAX_RES || y as u32 > MAX_RES {
+                        diags.error(
+                            loc,
+                            format!("Format: resolution {x}x{y} is out of range (1 to {MAX_RES})"),
+                        );
+                        return;
+                    }
+                    self.options.xres = x as u32;
+                    self.options.yres = y as u32;
+                    let pa = req.float(2);
+                    self.options.pixel_aspect = if pa > 0.0 { pa } else { 1.0 };
+                }
+            }
+            Kind::FrameAspectRatio => {
+                if self.option_allowed(&req, diags) {
+                    let a = req.float(0);
+                    if a > 0.0 {
+                        self.options.frame_aspect = Some(a);
+                    } else {
+                        diags.error(loc, "FrameAspectRatio: must be positive");
+                    }
+                }
+            }
+            Kind::ScreenWindow => {
+                if self.option_allowed(&req, diags) {
+                    let w = req.floats(0);
+                    if w[0] == w[1] || w[2] == w[3] {
+                        diags.error(loc, "ScreenWindow: the window is empty");
+                        return;
+                    }
+                    self.options.screen_window = Some([w[0], w[1], w[2], w[3]]);
+                }
+            }
+            Kind::CropWindow => {
+                if self.option_allowed(&req, diags) {
+                    let w = req.floats(0);
+                    let c = [
+                        w[0].clamp(0.0, 1.0),
+                        w[1].clamp(0.0, 1.0),
+                        w[2].clamp(0.0, 1.0),
+                        w[3].clamp(0.0, 1.0),
+                    ];
+                    if c[0] >= c[1] || c[2] >= c[3] {
+                        diags.error(loc, "CropWindow: the window is empty");
+                        return;
+                    }
+                    self.options.crop = c;
+                }
+            }
+            Kind::Projection => {
+                if self.option_allowed(&req, diags) {
+                    match req.str(0) {
+                        "perspective" => {
+                            let fov = req.params.float("fov").unwrap_or(90.0);
+                            if !(fov > 0.0 && fov < 180.0) {
+                                diags.error(
+                                    loc,
+                                    format!("Projection: fov {fov} must be between 0 and 180"),
+                                );
+                                return;
+                            }
+                            self.options.projection = Projection::Perspective { fov };
+                        }
+                        "orthographic" => self.options.projection = Projection::Orthographic,
+                        other => {
+                            diags.error(loc, format!("Projection: unknown projection \"{other}\""))
+                        }
+                    }
+                }
+            }
+            Kind::Clipping => {
+                if self.option_allowed(&req, diags) {
+                    let (n, f) = (req.float(0), req.float(1));
+                    if !(n > 0.0 && f > n) {
+                        diags.error(loc, format!("Clipping: need 0 < near < far, got {n} {f}"));
+                        return;
+                    }
+                    self.options.near = n;
+                    self.options.far = f;
+                }
+            }
+            Kind::Shutter => {
+                if self.option_allowed(&req, diags) {
+                    let (a, b) = (req.float(0), req.float(1));
+                    self.options.shutter = (a.min(b), a.max(b));
+                }
+            }
+            Kind::PixelSamples => {
+                if self.option_allowed(&req, diags) {
+                    let (x, y) = (req.float(0), req.float(1));
+                    let c = |v: f64| (v.round().max(1.0) as u32).min(MAX_SAMPLES);
+                    if x > MAX_SAMPLES as f64 || y > MAX_SAMPLES as f64 {
+                        diags.warning(loc, format!("PixelSamples: clamped to {MAX_SAMPLES}"));
+                    }
+                    self.options.samples = (c(x), c(y));
+                }
+            }
+            Kind::PixelVariance => {}
+            Kind::PixelFilter => {
+                if self.option_allowed(&req, diags) {
+                    let name = req.str(0);
+                    let known = [
+                        "box",
+                        "triangle",
+                        "gaussian",
+                        "catmull-rom",
+                        "sinc",
+                        "separable-catmull-rom",
+                        "mitchell",
+                        "blackman-harris",
+                        "disk",
+                        "bessel",
+                    ];
+                    if !known.contains(&name) {
+                        diags.error(loc, format!("PixelFilter: unknown filter \"{name}\""));
+                        return;
+                    }
+                    let (xw, yw) = (req.float(1), req.float(2));
+                    if !(xw > 0.0 && yw > 0.0 && xw <= 16.0 && yw <= 16.0) {
+                        diags.error(loc, "PixelFilter: widths must be between 0 and 16");
+                        return;
+                    }
+                    self.options.filter = FilterDesc {
+                        name: name.to_string(),
+                        xwidth: xw,
+                        ywidth: yw,
+                    };
+                }
+            }
+            Kind::Exposure => {
+                if self.option_allowed(&req, diags) {
+                    let g = req.float(1);
+                    self.options.exposure = (req.float(0), if g > 0.0 { g } else { 1.0 });
+                }
+            }
+            Kind::Quantize => {
+                if self.option_allowed(&req, diags) {
+                    let q = Quantize {
+                        one: req.float(1),
+                        min: req.float(2),
+                        max: req.float(3),
+                        dither: req.float(4),
+                    };
+                    match req.str(0) {
+                        "rgba" => self.options.quantize = Some(q),
+                        "z" => self.options.quantize_z = Some(q),
+                        other => diags.warning(loc, format!("Quantize: unknown type \"{other}\"")),
+                    }
+                }
+            }
+            Kind::Display => {
+                if self.option_allowed(&req, diags) {
+                    self.display(&req);
+                }
+            }
+            Kind::Hider => {
+                if self.option_allowed(&req, diags) {
+                    match req.str(0) {
+                        "hidden" | "stochastic" => {
+                            self.options.hider = "hidden".into();
+                            if let Some(j) = req.params.int("jitter") {
+                                self.options.jitter = j != 0;
+                            }
+                        }
+                        other => diags.warning(
+                            loc,
+                            format!("Hider: unknown hider \"{other}\"; using \"hidden\""),
+                        ),
+                    }
+                }
+            }
+            Kind::DepthOfField => {
+                if self.option_allowed(&req, diags) {
+                    let nums: Vec<f64> = match req.args.first() {
+                        Some(Arg::List(items)) => items
+                            .iter()
+                            .filter_map(|a| {
+                                if let Arg::Float(v) = a {
+                                    Some(*v)
+                                } else {
+                                    None
+                                }
+                            })
+                            .collect(),
+                        _ => Vec::new(),
+                    };
+                    self.options.depth_of_field = match nums.as_slice() {
+                        [] => None,
+                        [f, l, d] if *f > 0.0 && f.is_finite() && *l > 0.0 && *d > 0.0 => {
+                            Some((*f, *l, *d))
+                        }
+                        [f, ..] if f.is_infinite() => None,
+                        _ => {
+                            diags.error(loc, "DepthOfField: needs fstop, focallength and focaldistance (all positive)");
+                            None
+                        }
+                    };
+                    if self.options.depth_of_field.is_some() {
+                        diags.warning_once(
+                            "dof",
+                            loc,
+                            "DepthOfField is not rendered yet; the image is pin-hole",
+                        );
+                    }
+                }
+            }
+            Kind::RelativeDetail => {
+                let d = req.float(0);
+                if d < 0.0 {
+                    diags.error(loc, "RelativeDetail: must not be negative");
+                    return;
+                }
+                if self.in_world {
+                    self.attrs_mut().relative_detail = d;
+                } else {
+                    self.options.relative_detail = d;
+                    self.attrs_mut().relative_detail = d;
+                }
+            }
+            Kind::Option => self.set_option(&req, diags),
+            Kind::Attribute => self.set_attribute(&req, diags),
+            Kind::Color => {
+                let c = req.floats(0);
+                self.attrs_mut().color = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
+            }
+            Kind::Opacity => {
+                let c = req.floats(0);
+                self.attrs_mut().opacity = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
+            }
+            Kind::LightSource => self.light_source(&req, diags),
+            Kind::Illuminate => self.illuminate(&req, diags),
+            Kind::Surface => {
+                let name = req.str(0);
+                let shader = SurfaceShader::from_request(name, &req.params).unwrap_or_else(|| {
+                    diags.warning_once(
+                        &format!("surface:{name}"),
+                        loc,
+                        format!("Surface: unknown shader \"{name}\"; using defaultsurface"),
+                    );
+                    SurfaceShader::Default
+                });
+                self.attrs_mut().surface = Arc::new(shader);
+            }
+            Kind::ShadingRate => {
+                let r = req.float(0);
+                if !(r > 0.0) {
+                    diags.error(loc, "ShadingRate: must be positive");
+                    return;
+                }
+                self.attrs_mut().shading_rate = r;
+            }
+            Kind::ShadingInterpolation => {
+                let smooth = req.str(0) == "smooth";
+                self.attrs_mut().smooth_shading = smooth;
+            }
+            Kind::Matte => self.attrs_mut().matte = req.int(0) != 0,
+            Kind::Bound => self.attrs_mut().bound = Some(Aabb::from_rib(req.floats(0))),
+            Kind::GeometricApproximation => {
+                let v = req.float(1);
+                match req.str(0) {
+                    "motionfactor" => self.attrs_mut().motion_factor = v.max(0.0),
+                    "flatness" | "tesselation" | "tessellation" => {}
+                    other => diags.warning_once(
+                        &format!("geoapprox:{other}"),
+                        loc,
+                        format!("GeometricApproximation: unknown type \"{other}\""),
+                    ),
+                }
+            }
+            Kind::Orientation => {
+                let det_neg = self.to_camera_open().determinant() < 0.0;
+                let current = if det_neg {
+                    Handedness::Right
+                } else {
+                    Handedness::Left
+                };
+                let o = match req.str(0) {
+                    "outside" => current,
+                    "inside" => current.flipped(),
+                    "lh" => Handedness::Left,
+                    "rh" => Handedness::Right,
+                    other => {
+                        diags.error(loc, format!("Orientation: unknown orientation \"{other}\""));
+                        return;
+                    }
+                };
+                self.attrs_mut().orientation = o;
+            }
+            Kind::ReverseOrientation => {
+                let o = self.attrs.orientation.flipped();
+                self.attrs_mut().orientation = o;
+            }
+            Kind::Sides => match req.int(0) {
+                s @ (1 | 2) => self.attrs_mut().sides = s as u8,
+                s => diags.error(loc, format!("Sides: must be 1 or 2, not {s}")),
+            },
+            Kind::Basis => {}
+            Kind::Identity => self.xform = Arc::new(Chain::identity()),
+            Kind::Transform
+            | Kind::ConcatTransform
+            | Kind::Translate
+            | Kind::Rotate
+            | Kind::Scale
+            | Kind::Skew
+            | Kind::Perspective => self.transform(std::slice::from_ref(&req), &[], diags),
+            Kind::CoordinateSystem | Kind::ScopedCoordinateSystem => {
+                self.coordsys
+                    .insert(req.str(0).to_string(), (self.xform.clone(), !self.in_world));
+            }
+            Kind::CoordSysTransform => self.coord_sys_transform(&req, diags),
+            Kind::MotionBegin => self.motion_begin(&req, diags),
+            Kind::MotionEnd => self.motion_end(&req, diags),
+            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(&req), &[], diags),
+            Kind::ObjectBegin => {
+                self.recording = Some(Recording {
+                    is_object: true,
+                    name: req.handle(0),
+                    reqs: Vec::new(),
+                    depth: 0,
+                });
+            }
+            Kind::ObjectEnd => diags.error(loc, "ObjectEnd without ObjectBegin"),
+            Kind::ObjectInstance => {
+                let h = req.handle(0);
+                match self.shared.objects.get(&h).cloned() {
+                    Some(reqs) => {
+                        self.push(Scope::Attribute);
+                        self.replay(&reqs, loc, diags);
+                        let end = Request::new(
+                            Kind::AttributeEnd,
+                            loc.clone(),
+                            vec![],
+                            Default::default(),
+                        );
+                        self.pop(Scope::Attribute, &end, diags);
+                    }
+                    None => diags.error(loc, format!("ObjectInstance: no object with handle {h}")),
+                }
+            }
+            Kind::ArchiveBegin => {
+                self.recording = Some(Recording {
+                    is_object: false,
+                    name: req.str(0).to_string(),
+                    reqs: Vec::new(),
+                    depth: 0,
+                });
+            }
+            Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
+            Kind::ReadArchive => self.read_archive(&req, diags),
+            Kind::Procedural | Kind::Procedural2 => self.procedural(&req, diags),
+            k => diags.warning_once(
+                k.name(),
+                loc,
+                format!("{} is not supported yet; skipped", k.name()),
+            ),
+        }
+    }
+
+    fn coord_sys_transform(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let name = req.str(0);
+        let cam_inv = || Chain::from_matrix(self.camera.at(self.options.shutter.0).inverse());
+        let chain = match name {
+            "world" => Chain::identity(),
+            "object" => return,
+            "camera" if self.in_world => cam_inv(),
+            "camera" => Chain::identity(),
+            _ => match self.coordsys.get(name) {
+                Some((c, camera_relative)) if *camera_relative && self.in_world => {
+                    cam_inv().then(c)
+                }
+                Some((c, _)) => (**c).clone(),
+                None => {
+                    diags.error(
+                        &req.loc,
+                        format!("CoordSysTransform: unknown coordinate system \"{name}\""),
+                    );
+                    return;
+                }
+            },
+        };
+        self.xform = Arc::new(chain);
+    }
+
+    fn check_finite(req: &Request) -> bool {
+        fn arg_ok(a: &Arg) -> bool {
+            match a {
+                Arg::Float(v) => v.is_finite(),
+                Arg::Floats(v) => v.iter().all(|x| x.is_finite()),
+                Arg::List(items) => items.iter().all(arg_ok),
+                _ => true,
+            }
+        }
+        req.args.iter().all(arg_ok)
+            && req.params.iter().all(|p| match &p.values {
+                Values::Float(v) => v.iter().all(|x| x.is_finite()),
+                _ => true,
+            })
+    }
+}
+
+impl RiHandler for Context<'_> {
+    fn request(&mut self, req: Request, diags: &mut Diagnostics) {
+        if let Some(rec) = self.recording.as_mut() {
+            let ends = if rec.is_object {
+                req.kind == Kind::ObjectEnd
+            } else if req.kind == Kind::ArchiveBegin {
+                rec.depth += 1;
+                false
+            } else if req.kind == Kind::ArchiveEnd {
+                if rec.depth == 0 {
+                    true
+                } else {
+                    rec.depth -= 1;
+                    false
+                }
+            } else {
+                false
+            };
+            if rec.is_object && req.kind == Kind::ObjectBegin {
+                diags.error(&req.loc, "ObjectBegin: objects cannot nest");
+                return;
+            }
+            if !ends {
+                rec.reqs.push(req);
+                return;
+            }
+            let rec = self.recording.take().expect("checked");
+            let map = if rec.is_object {
+                &mut self.shared.objects
+            } else {
+                &mut self.shared.inline_archives
+            };
+            map.insert(rec.name, Arc::new(rec.reqs));
+            return;
+        }
+        if !Self::check_finite(&req) {
+            diags.error(
+                &req.loc,
+                format!("{}: a value is NaN or infinite", req.kind.name()),
+            );
+            return;
+        }
+        if let Some(block) = self.motion.as_mut() {
+            if req.kind != Kind::MotionEnd {
+                if let Some(first) = block.reqs.first() {
+                    if first.kind != req.kind {
+                        diags.error(
+                            &req.loc,
+                            format!(
+                                "{}: a motion block cannot mix {} and {}",
+                                req.kind.name(),
+                                first.kind.name(),
+                                req.kind.name()
+                            ),
+                        );
+                        return;
+                    }
+                }
+                block.reqs.push(req);
+                return;
+            }
+        }
+        self.execute(req, diags);
+    }
+
+    fn declarations(&mut self) -> &mut Declarations {
+        &mut self.decls
+    }
+}

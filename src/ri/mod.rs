@@ -1,0 +1,17 @@
+//! The graphics state: options, attributes, transforms under motion, instancing, and the
+//! scene builder ([`Context`]) that implements the RIB handler trait.
+
+pub mod attributes;
+pub mod context;
+pub mod lights;
+pub mod options;
+pub mod prims;
+pub mod scene;
+pub mod searchpath;
+pub mod transform;
+
+pub use attributes::{Attributes, Handedness, Light, LightKind, SurfaceShader};
+pub use context::{Context, FrameSink};
+pub use options::{Display, Options, Projection, Quantize};
+pub use scene::{FrameShared, Prim, PrimKind, ProcKind, Procedural, SavedState, Scene};
+pub use transform::Chain;

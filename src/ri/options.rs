@@ -1,0 +1,148 @@
+//! Frame options: camera, image, sampling, output. They are set before WorldBegin and
+//! frozen there.
+
+use crate::rib::ParamList;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    Perspective { fov: f64 },
+    Orthographic,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Display {
+    pub name: String,
+    pub driver: String,
+    pub mode: String,
+    pub params: ParamList,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quantize {
+    pub one: f64,
+    pub min: f64,
+    pub max: f64,
+    pub dither: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct FilterDesc {
+    pub name: String,
+    pub xwidth: f64,
+    pub ywidth: f64,
+}
+
+/// Colon-separated search paths, already expanded (`@`, `&`, `$VAR`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SearchPaths {
+    pub archive: Vec<String>,
+    pub procedural: Vec<String>,
+    pub shader: Vec<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Options {
+    pub xres: u32,
+    pub yres: u32,
+    pub pixel_aspect: f64,
+    pub frame_aspect: Option<f64>,
+    pub screen_window: Option<[f64; 4]>,
+    pub crop: [f64; 4],
+    pub projection: Projection,
+    pub near: f64,
+    pub far: f64,
+    pub shutter: (f64, f64),
+    pub samples: (u32, u32),
+    pub filter: FilterDesc,
+    pub exposure: (f64, f64),
+    /// Set by an explicit `Quantize "rgba"`; otherwise each driver picks its default.
+    pub quantize: Option<Quantize>,
+    pub quantize_z: Option<Quantize>,
+    pub displays: Vec<Display>,
+    pub hider: String,
+    pub jitter: bool,
+    /// fstop, focal length, focal distance.
+    pub depth_of_field: Option<(f64, f64, f64)>,
+    pub bucket_size: (u32, u32),
+    pub grid_size: u32,
+    pub eye_splits: u32,
+    pub relative_detail: f64,
+    pub search: SearchPaths,
+    pub statistics: i32,
+    pub frame: Option<i32>,
+}
+
+/// Largest values accepted for the image, so hostile input cannot ask for terabytes.
+pub const MAX_RES: u32 = 32768;
+pub const MAX_SAMPLES: u32 = 64;
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            xres: 640,
+            yres: 480,
+            pixel_aspect: 1.0,
+            frame_aspect: None,
+            screen_window: None,
+            crop: [0.0, 1.0, 0.0, 1.0],
+            projection: Projection::Orthographic,
+            near: f64::EPSILON,
+            far: f64::INFINITY,
+            shutter: (0.0, 0.0),
+            samples: (2, 2),
+            filter: FilterDesc {
+                name: "gaussian".into(),
+                xwidth: 2.0,
+                ywidth: 2.0,
+            },
+            exposure: (1.0, 1.0),
+            quantize: None,
+            quantize_z: None,
+            displays: Vec::new(),
+            hider: "hidden".into(),
+            jitter: true,
+            depth_of_field: None,
+            bucket_size: (16, 16),
+            grid_size: 256,
+            eye_splits: 6,
+            relative_detail: 1.0,
+            search: SearchPaths::default(),
+            statistics: 0,
+            frame: None,
+        }
+    }
+}
+
+impl Options {
+    pub fn aspect(&self) -> f64 {
+        self.frame_aspect
+            .unwrap_or(self.xres as f64 * self.pixel_aspect / self.yres.max(1) as f64)
+    }
+
+    /// The screen window: given, or derived from the frame aspect ratio.
+    pub fn window(&self) -> [f64; 4] {
+        if let Some(w) = self.screen_window {
+            return w;
+        }
+        let a = self.aspect();
+        if a >= 1.0 {
+            [-a, a, -1.0, 1.0]
+        } else {
+            [-1.0, 1.0, -1.0 / a, 1.0 / a]
+        }
+    }
+
+    /// Whether the shutter is open long enough for anything to move.
+    pub fn has_motion_blur(&self) -> bool {
+        self.shutter.1 > self.shutter.0
+    }
+
+    /// The crop window in pixels: `[x0, x1) x [y0, y1)`, as RenderMan rounds it.
+    pub fn crop_pixels(&self) -> (u32, u32, u32, u32) {
+        let c = self.crop;
+        let px = |f: f64, n: u32| ((f * n as f64).ceil().clamp(0.0, n as f64)) as u32;
+        let (x0, x1) = (px(c[0], self.xres), px(c[1], self.xres));
+        let (y0, y1) = (px(c[2], self.yres), px(c[3], self.yres));
+        (x0, x1.max(x0), y0, y1.max(y0))
+    }
+}

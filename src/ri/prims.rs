@@ -1,0 +1,420 @@
+//! Builds geometry from primitive requests: quadrics, Polygon and PointsPolygons, with
+//! their primitive variables checked against the counts each class requires. A list of
+//! requests of one kind is a deformation-motion block (one request per key).
+
+use std::sync::Arc;
+
+use glam::{DVec3, Vec2, Vec3};
+use smallvec::SmallVec;
+
+use crate::geom::patch::Mesh;
+use crate::geom::polygon::{self, Corner};
+use crate::geom::quadric::{Quadric, Shape};
+use crate::geom::{CornerVars, Surface};
+use crate::rib::{Class, Diagnostics, Kind, Param, ParamList, Request, Type, Values};
+
+/// Parameters the built-in pipeline reads on geometry.
+const GEOMETRY_VARS: &[&str] = &["P", "Pw", "N", "Cs", "Os", "s", "t", "st"];
+
+/// Element counts a primitive offers each class.
+#[derive(Clone, Copy)]
+struct Counts {
+    uniform: usize,
+    varying: usize,
+    vertex: usize,
+    facevarying: usize,
+}
+
+fn expected(c: Counts, class: Class) -> usize {
+    match class {
+        Class::Constant => 1,
+        Class::Uniform => c.uniform,
+        Class::Varying => c.varying,
+        Class::Vertex => c.vertex,
+        Class::FaceVarying | Class::FaceVertex => c.facevarying,
+    }
+}
+
+/// Checks every parameter's element count against its class; warns about unused ones.
+fn check_counts(req: &Request, c: Counts, diags: &mut Diagnostics) -> Result<(), String> {
+    for p in req.params.iter() {
+        let want = expected(c, p.decl.class);
+        let got = p.values.len() / p.decl.size().max(1);
+        if got != want {
+            return Err(format!(
+                "parameter `{}` ({}) has {got} values, {} needs {want}",
+                p.name,
+                p.decl,
+                req.kind.name()
+            ));
+        }
+        if !GEOMETRY_VARS.contains(&p.name.as_str()) {
+            diags.warning_once(
+                &format!("unused:{}:{}", req.kind.name(), p.name),
+                &req.loc,
+                format!("{}: parameter `{}` is not used", req.kind.name(), p.name),
+            );
+        }
+    }
+    Ok(())
+}
+
+fn floats<'a>(p: &'a Param, ty: &[Type]) -> Result<&'a [f64], String> {
+    match &p.values {
+        Values::Float(v) if ty.contains(&p.decl.ty) || ty.is_empty() => Ok(v),
+        _ => Err(format!(
+            "parameter `{}` has the wrong type ({})",
+            p.name, p.decl
+        )),
+    }
+}
+
+/// A per-element accessor for one variable of a primitive.
+struct Var<'a> {
+    vals: &'a [f64],
+    size: usize,
+    class: Class,
+}
+
+impl<'a> Var<'a> {
+    fn get(
+        params: &'a ParamList,
+        name: &str,
+        ty: &[Type],
+        size: usize,
+    ) -> Result<Option<Var<'a>>, String> {
+        let Some(p) = params.get(name) else {
+            return Ok(None);
+        };
+        let vals = floats(p, ty)?;
+        if p.decl.size() != size {
+            return Err(format!(
+                "parameter `{name}` must have {size} components, not {}",
+                p.decl.size()
+            ));
+        }
+        Ok(Some(Var {
+            vals,
+            size,
+            class: p.decl.class,
+        }))
+    }
+
+    /// The element for a face `f`, vertex index `v` and face-vertex index `fv`.
+    fn at(&self, f: usize, v: usize, fv: usize) -> &'a [f64] {
+        let i = match self.class {
+            Class::Constant => 0,
+            Class::Uniform => f,
+            Class::Varying | Class::Vertex => v,
+            Class::FaceVarying | Class::FaceVertex => fv,
+        };
+        &self.vals[i * self.size..(i + 1) * self.size]
+    }
+}
+
+fn v3(s: &[f64]) -> Vec3 {
+    Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
+}
+
+/// The geometric variables of a primitive, looked up once.
+struct Vars<'a> {
+    cs: Option<Var<'a>>,
+    os: Option<Var<'a>>,
+    s: Option<Var<'a>>,
+    t: Option<Var<'a>>,
+    st: Option<Var<'a>>,
+    n: Option<Var<'a>>,
+}
+
+impl<'a> Vars<'a> {
+    fn new(p: &'a ParamList) -> Result<Self, String> {
+        Ok(Vars {
+            cs: Var::get(p, "Cs", &[Type::Color], 3)?,
+            os: Var::get(p, "Os", &[Type::Color], 3)?,
+            s: Var::get(p, "s", &[Type::Float], 1)?,
+            t: Var::get(p, "t", &[Type::Float], 1)?,
+            st: Var::get(p, "st", &[Type::Float], 2)?,
+            n: Var::get(p, "N", &[Type::Normal, Type::Vector, Type::Point], 3)?,
+        })
+    }
+
+    fn st_at(&self, f: usize, v: usize, fv: usize) -> Option<Vec2> {
+        if let Some(st) = &self.st {
+            let e = st.at(f, v, fv);
+            return Some(Vec2::new(e[0] as f32, e[1] as f32));
+        }
+        if self.s.is_none() && self.t.is_none() {
+            return None;
+        }
+        let s = self.s.as_ref().map_or(0.0, |x| x.at(f, v, fv)[0]);
+        let t = self.t.as_ref().map_or(0.0, |x| x.at(f, v, fv)[0]);
+        Some(Vec2::new(s as f32, t as f32))
+    }
+
+    fn corner(&self, f: usize, v: usize, fv: usize) -> Corner {
+        Corner {
+            pos: SmallVec::new(),
+            cs: self.cs.as_ref().map(|x| v3(x.at(f, v, fv))),
+            os: self.os.as_ref().map(|x| v3(x.at(f, v, fv))),
+            st: self.st_at(f, v, fv),
+            n: self.n.as_ref().map(|x| {
+                let e = x.at(f, v, fv);
+                DVec3::new(e[0], e[1], e[2])
+            }),
+        }
+    }
+}
+
+fn shape_of(req: &Request) -> Result<Shape, String> {
+    let a = req.floats(0);
+    Ok(match req.kind {
+        Kind::Sphere => Shape::Sphere {
+            r: a[0],
+            zmin: a[1],
+            zmax: a[2],
+            thetamax: a[3],
+        },
+        Kind::Cylinder => Shape::Cylinder {
+            r: a[0],
+            zmin: a[1],
+            zmax: a[2],
+            thetamax: a[3],
+        },
+        Kind::Cone => Shape::Cone {
+            h: a[0],
+            r: a[1],
+            thetamax: a[2],
+        },
+        Kind::Disk => Shape::Disk {
+            h: a[0],
+            r: a[1],
+            thetamax: a[2],
+        },
+        Kind::Paraboloid => Shape::Paraboloid {
+            rmax: a[0],
+            zmin: a[1],
+            zmax: a[2],
+            thetamax: a[3],
+        },
+        Kind::Hyperboloid => Shape::Hyperboloid {
+            p1: DVec3::new(a[0], a[1], a[2]),
+            p2: DVec3::new(a[3], a[4], a[5]),
+            thetamax: a[6],
+        },
+        Kind::Torus => Shape::Torus {
+            rmaj: a[0],
+            rmin: a[1],
+            phimin: a[2],
+            phimax: a[3],
+            thetamax: a[4],
+        },
+        k => return Err(format!("{} is not a quadric", k.name())),
+    })
+}
+
+pub fn is_geometry(kind: Kind) -> bool {
+    matches!(
+        kind,
+        Kind::Sphere
+            | Kind::Cylinder
+            | Kind::Cone
+            | Kind::Disk
+            | Kind::Paraboloid
+            | Kind::Hyperboloid
+            | Kind::Torus
+            | Kind::Polygon
+            | Kind::PointsPolygons
+    )
+}
+
+/// Builds one surface from one request per deformation key (one request when static).
+pub fn build(
+    keys: &[Request],
+    times: &[f64],
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    let first = &keys[0];
+    let times: SmallVec<[f64; 2]> = if keys.len() > 1 {
+        times.iter().copied().collect()
+    } else {
+        SmallVec::new()
+    };
+    match first.kind {
+        Kind::Polygon => polygon(keys, times, diags),
+        Kind::PointsPolygons => points_polygons(keys, times, diags),
+        _ => quadric(keys, times, diags),
+    }
+}
+
+fn quadric(
+    keys: &[Request],
+    times: SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    let first = &keys[0];
+    let c = Counts {
+        uniform: 1,
+        varying: 4,
+        vertex: 4,
+        facevarying: 4,
+    };
+    check_counts(first, c, diags)?;
+    let shapes: SmallVec<[Shape; 1]> = keys.iter().map(shape_of).collect::<Result<_, _>>()?;
+    let vars = Vars::new(&first.params)?;
+    let corner = |i: usize| vars.corner(0, i, i);
+    let cs = [corner(0), corner(1), corner(2), corner(3)];
+    let cv = CornerVars {
+        cs: vars
+            .cs
+            .as_ref()
+            .map(|_| cs.clone().map(|c| c.cs.unwrap_or(Vec3::ONE))),
+        os: vars
+            .os
+            .as_ref()
+            .map(|_| cs.clone().map(|c| c.os.unwrap_or(Vec3::ONE))),
+        st: if vars.st.is_some() || vars.s.is_some() || vars.t.is_some() {
+            cs.clone().map(|c| c.st.unwrap_or(Vec2::ZERO))
+        } else {
+            CornerVars::default().st
+        },
+        n: None,
+    };
+    // Collapse identical keys: a still motion block is a static primitive.
+    if shapes.iter().all(|s| *s == shapes[0]) {
+        return Ok(Arc::new(Quadric::new(shapes[0], cv)));
+    }
+    Ok(Arc::new(Quadric::with_motion(shapes, times, cv)))
+}
+
+/// Positions of a request: P, or Pw divided by w.
+fn positions(req: &Request) -> Result<Vec<DVec3>, String> {
+    if let Some(p) = req.params.get("P") {
+        let v = floats(p, &[Type::Point])?;
+        return Ok(v
+            .chunks_exact(3)
+            .map(|c| DVec3::new(c[0], c[1], c[2]))
+            .collect());
+    }
+    if let Some(p) = req.params.get("Pw") {
+        let v = floats(p, &[Type::HPoint])?;
+        return Ok(v
+            .chunks_exact(4)
+            .map(|c| {
+                let w = if c[3] != 0.0 { c[3] } else { 1.0 };
+                DVec3::new(c[0] / w, c[1] / w, c[2] / w)
+            })
+            .collect());
+    }
+    Err("needs a \"P\" or \"Pw\" parameter".into())
+}
+
+fn key_positions(keys: &[Request]) -> Result<Vec<Vec<DVec3>>, String> {
+    let all: Vec<Vec<DVec3>> = keys.iter().map(positions).collect::<Result<_, _>>()?;
+    if all.iter().any(|p| p.len() != all[0].len()) {
+        return Err("motion keys have different numbers of vertices".into());
+    }
+    Ok(all)
+}
+
+fn static_if_same(pos: &mut Vec<Vec<DVec3>>, times: &mut SmallVec<[f64; 2]>) {
+    if pos.iter().all(|p| *p == pos[0]) {
+        pos.truncate(1);
+        times.clear();
+    }
+}
+
+fn polygon(
+    keys: &[Request],
+    mut times: SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    let mut pos = key_positions(keys)?;
+    let n = pos[0].len();
+    if n < 3 {
+        return Err(format!("a polygon needs at least 3 vertices, not {n}"));
+    }
+    check_counts(
+        &keys[0],
+        Counts {
+            uniform: 1,
+            varying: n,
+            vertex: n,
+            facevarying: n,
+        },
+        diags,
+    )?;
+    static_if_same(&mut pos, &mut times);
+    let vars = Vars::new(&keys[0].params)?;
+    let corners: Vec<Corner> = (0..n)
+        .map(|i| {
+            let mut c = vars.corner(0, i, i);
+            c.pos = pos.iter().map(|k| k[i]).collect();
+            c
+        })
+        .collect();
+    let mut pieces = polygon::pieces(&corners, &times);
+    if pieces.len() == 1 {
+        return Ok(pieces.remove(0));
+    }
+    Ok(Arc::new(Mesh::new(pieces, times)))
+}
+
+fn points_polygons(
+    keys: &[Request],
+    mut times: SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    let first = &keys[0];
+    let (nverts, verts) = (first.ints(0), first.ints(1));
+    for k in &keys[1..] {
+        if k.ints(0) != nverts || k.ints(1) != verts {
+            return Err("motion keys have different topology".into());
+        }
+    }
+    if nverts.iter().any(|&n| n < 3) {
+        return Err("every polygon needs at least 3 vertices".into());
+    }
+    let total: usize = nverts.iter().map(|&n| n as usize).sum();
+    if total != verts.len() {
+        return Err(format!(
+            "nvertices adds up to {total} but there are {} vertex indices",
+            verts.len()
+        ));
+    }
+    if verts.iter().any(|&v| v < 0) {
+        return Err("negative vertex index".into());
+    }
+    let nv = verts.iter().map(|&v| v as usize + 1).max().unwrap_or(0);
+    let mut pos = key_positions(keys)?;
+    if pos[0].len() < nv {
+        return Err(format!(
+            "vertex index {} is out of range ({} positions)",
+            nv - 1,
+            pos[0].len()
+        ));
+    }
+    let c = Counts {
+        uniform: nverts.len(),
+        varying: pos[0].len(),
+        vertex: pos[0].len(),
+        facevarying: total,
+    };
+    check_counts(first, c, diags)?;
+    static_if_same(&mut pos, &mut times);
+    let vars = Vars::new(&first.params)?;
+    let mut pieces = Vec::new();
+    let mut fv = 0;
+    for (f, &n) in nverts.iter().enumerate() {
+        let corners: Vec<Corner> = (0..n as usize)
+            .map(|k| {
+                let vi = verts[fv + k] as usize;
+                let mut c = vars.corner(f, vi, fv + k);
+                c.pos = pos.iter().map(|p| p[vi]).collect();
+                c
+            })
+            .collect();
+        fv += n as usize;
+        pieces.extend(polygon::pieces(&corners, &times));
+    }
+    Ok(Arc::new(Mesh::new(pieces, times)))
+}

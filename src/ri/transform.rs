@@ -1,0 +1,363 @@
+//! Transforms under motion: a chain of factors, each one request with its own keys.
+//! Rotate keeps angles, Translate vectors, ConcatTransform matrices, so the chain can be
+//! evaluated exactly at any time: a moving Rotate under a moving Translate sweeps an arc,
+//! and a Rotate of several turns turns several times. Static neighbours are multiplied
+//! together, so a static chain is a single matrix.
+
+use glam::{DMat3, DMat4, DQuat, DVec3, DVec4};
+use smallvec::{SmallVec, smallvec};
+
+use crate::motion::{Lerp, Motion};
+
+/// One transform request's value at one key.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Op {
+    Translate(DVec3),
+    /// Angle in degrees, about an axis.
+    Rotate(f64, DVec3),
+    Scale(DVec3),
+    /// Angle in degrees, then the two direction vectors.
+    Skew(f64, DVec3, DVec3),
+    Matrix(DMat4),
+    Perspective(f64),
+}
+
+/// RIB matrices are row-major for row vectors, which is glam's column-major layout.
+pub fn rib_matrix(m: &[f64]) -> DMat4 {
+    let mut a = [0.0; 16];
+    a.copy_from_slice(&m[..16]);
+    DMat4::from_cols_array(&a)
+}
+
+pub fn to_rib_matrix(m: &DMat4) -> [f64; 16] {
+    m.to_cols_array()
+}
+
+/// The shear that rotates `d1` by `angle` towards `d2` (RISpec Skew), or None when the
+/// angle reaches or passes `d2` (an infinite shear).
+pub fn skew_matrix(angle: f64, d1: DVec3, d2: DVec3) -> Option<DMat4> {
+    let a = d2.try_normalize()?;
+    let d1 = d1.try_normalize()?;
+    let along = d1.dot(a);
+    let perp = d1 - a * along;
+    let q = perp.length();
+    if q < 1e-12 {
+        return None;
+    }
+    let n = perp / q;
+    let alpha = along.atan2(q);
+    let target = alpha + angle.to_radians();
+    if target.abs() >= std::f64::consts::FRAC_PI_2 - 1e-9 {
+        return None;
+    }
+    let s = target.tan() - alpha.tan();
+    // x' = x + s (x . n) a
+    let m3 = DMat3::IDENTITY + DMat3::from_cols(a * n.x * s, a * n.y * s, a * n.z * s);
+    Some(DMat4::from_mat3(m3))
+}
+
+impl Op {
+    pub fn matrix(&self) -> DMat4 {
+        match self {
+            Op::Translate(v) => DMat4::from_translation(*v),
+            Op::Rotate(deg, axis) => match axis.try_normalize() {
+                Some(a) => DMat4::from_axis_angle(a, deg.to_radians()),
+                None => DMat4::IDENTITY,
+            },
+            Op::Scale(s) => DMat4::from_scale(*s),
+            Op::Skew(deg, d1, d2) => skew_matrix(*deg, *d1, *d2).unwrap_or(DMat4::IDENTITY),
+            Op::Matrix(m) => *m,
+            Op::Perspective(fov) => {
+                let t = (fov.to_radians() * 0.5).tan();
+                // x/(z t), y/(z t), with z kept for depth ordering (RISpec Perspective).
+                DMat4::from_cols(
+                    DVec4::new(1.0 / t, 0.0, 0.0, 0.0),
+                    DVec4::new(0.0, 1.0 / t, 0.0, 0.0),
+                    DVec4::new(0.0, 0.0, 1.0, 1.0),
+                    DVec4::new(0.0, 0.0, -1.0, 0.0),
+                )
+            }
+        }
+    }
+
+    pub fn same_kind(&self, o: &Op) -> bool {
+        std::mem::discriminant(self) == std::mem::discriminant(o)
+    }
+}
+
+/// A matrix split into translation, rotation and scale/shear, for interpolating raw matrix
+/// keys. The rotation is blended along the shorter arc, so two raw-matrix keys can express
+/// at most half a turn between them.
+#[derive(Clone, Copy, Debug)]
+struct Decomposed {
+    t: DVec3,
+    r: DQuat,
+    /// Upper-triangular scale and shear (columns).
+    s: DMat3,
+    /// The projective row, blended linearly.
+    w: DVec4,
+}
+
+fn decompose(m: &DMat4) -> Decomposed {
+    let m3 = DMat3::from_mat4(*m);
+    // Gram-Schmidt QR: m3 = Q R with Q a rotation and R upper triangular.
+    let (c0, c1, c2) = (m3.x_axis, m3.y_axis, m3.z_axis);
+    let q0 = c0.try_normalize().unwrap_or(DVec3::X);
+    let c1o = c1 - q0 * q0.dot(c1);
+    let q1 = c1o
+        .try_normalize()
+        .unwrap_or_else(|| q0.any_orthonormal_vector());
+    let c2o = c2 - q0 * q0.dot(c2) - q1 * q1.dot(c2);
+    let mut q2 = c2o.try_normalize().unwrap_or_else(|| q0.cross(q1));
+    let mut r = DMat3::from_cols(
+        DVec3::new(q0.dot(c0), 0.0, 0.0),
+        DVec3::new(q0.dot(c1), q1.dot(c1), 0.0),
+        DVec3::new(q0.dot(c2), q1.dot(c2), q2.dot(c2)),
+    );
+    if DMat3::from_cols(q0, q1, q2).determinant() < 0.0 {
+        // Keep Q a proper rotation; the mirror moves into R's last row.
+        q2 = -q2;
+        r.x_axis.z = -r.x_axis.z;
+        r.y_axis.z = -r.y_axis.z;
+        r.z_axis.z = -r.z_axis.z;
+    }
+    let rot = DQuat::from_mat3(&DMat3::from_cols(q0, q1, q2)).normalize();
+    Decomposed {
+        t: m.w_axis.truncate(),
+        r: rot,
+        s: r,
+        w: m.row(3),
+    }
+}
+
+fn recompose(d: &Decomposed) -> DMat4 {
+    let m3 = DMat3::from_quat(d.r) * d.s;
+    let mut m = DMat4::from_mat3(m3);
+    m.w_axis = d.t.extend(1.0);
+    let row = d.w;
+    // Put back the projective row (normally 0 0 0 1).
+    m.x_axis.w = row.x;
+    m.y_axis.w = row.y;
+    m.z_axis.w = row.z;
+    m.w_axis.w = row.w;
+    m
+}
+
+impl Lerp for Op {
+    fn lerp(&self, o: &Self, t: f64) -> Self {
+        let m = |a: f64, b: f64| a + (b - a) * t;
+        match (self, o) {
+            (Op::Translate(a), Op::Translate(b)) => Op::Translate(DVec3::lerp(*a, *b, t)),
+            (Op::Rotate(a, x), Op::Rotate(b, y)) => {
+                // Angles blend as numbers (several turns stay several turns); axes blend
+                // directionally.
+                let axis = if x == y {
+                    *x
+                } else {
+                    x.normalize_or_zero().lerp(y.normalize_or_zero(), t)
+                };
+                Op::Rotate(m(*a, *b), axis)
+            }
+            (Op::Scale(a), Op::Scale(b)) => Op::Scale(DVec3::lerp(*a, *b, t)),
+            (Op::Skew(a, x1, x2), Op::Skew(b, y1, y2)) => Op::Skew(
+                m(*a, *b),
+                DVec3::lerp(*x1, *y1, t),
+                DVec3::lerp(*x2, *y2, t),
+            ),
+            (Op::Perspective(a), Op::Perspective(b)) => Op::Perspective(m(*a, *b)),
+            (Op::Matrix(a), Op::Matrix(b)) => {
+                let (da, db) = (decompose(a), decompose(b));
+                let mut rb = db.r;
+                if da.r.dot(rb) < 0.0 {
+                    rb = -rb;
+                }
+                let s = DMat3::from_cols(
+                    da.s.x_axis.lerp(db.s.x_axis, t),
+                    da.s.y_axis.lerp(db.s.y_axis, t),
+                    da.s.z_axis.lerp(db.s.z_axis, t),
+                );
+                Op::Matrix(recompose(&Decomposed {
+                    t: da.t.lerp(db.t, t),
+                    r: da.r.slerp(rb, t),
+                    s,
+                    w: da.w.lerp(db.w, t),
+                }))
+            }
+            _ => self.clone(),
+        }
+    }
+}
+
+/// The current transform: `factors[0] * factors[1] * ...`, mapping the current space to
+/// its parent space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chain {
+    factors: SmallVec<[Motion<Op>; 2]>,
+}
+
+impl Default for Chain {
+    fn default() -> Self {
+        Chain::identity()
+    }
+}
+
+impl Chain {
+    pub fn identity() -> Self {
+        Chain {
+            factors: smallvec![Motion::Static(Op::Matrix(DMat4::IDENTITY))],
+        }
+    }
+
+    pub fn from_matrix(m: DMat4) -> Self {
+        Chain {
+            factors: smallvec![Motion::Static(Op::Matrix(m))],
+        }
+    }
+
+    pub fn is_static(&self) -> bool {
+        self.factors.iter().all(Motion::is_static)
+    }
+
+    /// Every key time of every moving factor, sorted and deduplicated.
+    pub fn key_times(&self) -> SmallVec<[f64; 4]> {
+        let mut t: SmallVec<[f64; 4]> = self
+            .factors
+            .iter()
+            .flat_map(|f| f.times().iter().copied())
+            .collect();
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        t
+    }
+
+    /// Appends a factor on the object side (RenderMan's concatenation order).
+    pub fn push(&mut self, f: Motion<Op>) {
+        match (&f, self.factors.last_mut()) {
+            (Motion::Static(op), Some(Motion::Static(last))) => {
+                *last = Op::Matrix(last.matrix() * op.matrix());
+            }
+            _ => self.factors.push(f),
+        }
+    }
+
+    /// Composes `self * other`.
+    pub fn then(&self, other: &Chain) -> Chain {
+        let mut c = self.clone();
+        for f in &other.factors {
+            c.push(f.clone());
+        }
+        c
+    }
+
+    /// The matrix at time `t`.
+    pub fn at(&self, t: f64) -> DMat4 {
+        let mut m = DMat4::IDENTITY;
+        let mut first = true;
+        for f in &self.factors {
+            let fm = match f {
+                Motion::Static(op) => op.matrix(),
+                keyed => keyed.at(t).matrix(),
+            };
+            m = if first { fm } else { m * fm };
+            first = false;
+        }
+        m
+    }
+
+    /// The matrix when the chain is static.
+    pub fn static_matrix(&self) -> Option<DMat4> {
+        self.is_static().then(|| self.at(0.0))
+    }
+
+    pub fn factors(&self) -> &[Motion<Op>] {
+        &self.factors
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: DMat4, b: DMat4) -> bool {
+        a.abs_diff_eq(b, 1e-9)
+    }
+
+    #[test]
+    fn static_factors_collapse() {
+        let mut c = Chain::identity();
+        c.push(Motion::Static(Op::Translate(DVec3::new(1.0, 2.0, 3.0))));
+        c.push(Motion::Static(Op::Scale(DVec3::splat(2.0))));
+        assert_eq!(c.factors().len(), 1);
+        let p = c.at(0.0).transform_point3(DVec3::ONE);
+        assert!((p - DVec3::new(3.0, 4.0, 5.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn moving_rotate_under_moving_translate_sweeps_an_arc() {
+        let mut c = Chain::identity();
+        c.push(Motion::from_keys(
+            &[0.0, 1.0],
+            vec![
+                Op::Translate(DVec3::ZERO),
+                Op::Translate(DVec3::new(0.0, 0.0, 10.0)),
+            ],
+        ));
+        c.push(Motion::from_keys(
+            &[0.0, 1.0],
+            vec![Op::Rotate(0.0, DVec3::Z), Op::Rotate(180.0, DVec3::Z)],
+        ));
+        let p = c.at(0.5).transform_point3(DVec3::X);
+        // Half way: rotated 90 degrees, translated 5: on the arc, not the chord.
+        assert!((p - DVec3::new(0.0, 1.0, 5.0)).length() < 1e-12, "{p}");
+    }
+
+    #[test]
+    fn several_turns_stay_several_turns() {
+        let mut c = Chain::identity();
+        c.push(Motion::from_keys(
+            &[0.0, 1.0],
+            vec![Op::Rotate(0.0, DVec3::Z), Op::Rotate(1080.0, DVec3::Z)],
+        ));
+        for i in 0..=12 {
+            let t = i as f64 / 12.0;
+            let a = (1080.0 * t as f64).to_radians();
+            let p = c.at(t).transform_point3(DVec3::X);
+            assert!((p - DVec3::new(a.cos(), a.sin(), 0.0)).length() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn matrix_keys_decompose_and_interpolate() {
+        let a = DMat4::from_scale_rotation_translation(
+            DVec3::new(1.0, 2.0, 3.0),
+            DQuat::from_rotation_y(0.3),
+            DVec3::new(1.0, 0.0, 0.0),
+        );
+        let b = DMat4::from_scale_rotation_translation(
+            DVec3::new(2.0, 2.0, 1.0),
+            DQuat::from_rotation_y(1.3),
+            DVec3::new(0.0, 5.0, 0.0),
+        );
+        let ia = Op::Matrix(a).lerp(&Op::Matrix(b), 0.0).matrix();
+        let ib = Op::Matrix(a).lerp(&Op::Matrix(b), 1.0).matrix();
+        assert!(close(ia, a) && close(ib, b));
+        let mid = Op::Matrix(a).lerp(&Op::Matrix(b), 0.5).matrix();
+        let want = DMat4::from_scale_rotation_translation(
+            DVec3::new(1.5, 2.0, 2.0),
+            DQuat::from_rotation_y(0.8),
+            DVec3::new(0.5, 2.5, 0.0),
+        );
+        assert!(close(mid, want), "{mid} {want}");
+        // A mirror survives the round trip.
+        let m = DMat4::from_scale(DVec3::new(-1.0, 1.0, 1.0));
+        assert!(close(Op::Matrix(m).lerp(&Op::Matrix(m), 0.5).matrix(), m));
+    }
+
+    #[test]
+    fn skew_moves_along_second_vector() {
+        let m = skew_matrix(45.0, DVec3::Y, DVec3::X).unwrap();
+        let p = m.transform_point3(DVec3::Y);
+        assert!((p - DVec3::new(1.0, 1.0, 0.0)).length() < 1e-12, "{p}");
+        assert!(skew_matrix(90.0, DVec3::Y, DVec3::X).is_none());
+    }
+}
