@@ -1,1 +1,56 @@
-fn main() {}
+//! The `streak` command line. All rendering lives in the library; this file only parses
+//! arguments, prints diagnostics and sets the exit status.
+
+mod cli;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "streak",
+    version,
+    about = "A REYES renderer for motion-blurred procedural scenes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render every frame of the RIB stream (several files are one stream; `-` is stdin).
+    Render(cli::render::RenderArgs),
+    /// Print the parsed requests as normalised RIB.
+    Cat {
+        /// RIB files (`-` for standard input).
+        #[arg(required = true)]
+        files: Vec<String>,
+    },
+    /// Print configuration values.
+    Config {
+        /// Print what $ARCH expands to.
+        #[arg(long)]
+        arch: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let ok = match cli.command {
+        Command::Render(args) => cli::render::run(args),
+        Command::Cat { files } => cli::cat::run(&files),
+        Command::Config { arch } => {
+            if arch {
+                println!("{}", cli::arch());
+            }
+            true
+        }
+    };
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}

@@ -56,6 +56,11 @@ pub trait Surface: Send + Sync + Debug {
     /// Splits into pieces that together cover exactly this surface. `dir` is the preferred
     /// parametric direction; aggregates ignore it.
     fn split(&self, dir: Dir) -> Vec<Arc<dyn Surface>>;
+    /// The piece between parameters `t0` and `t1` (in 0..1 of this piece) along `dir`, for
+    /// parametric surfaces; None for aggregates.
+    fn sub_range(&self, _dir: Dir, _t0: f64, _t1: f64) -> Option<Arc<dyn Surface>> {
+        None
+    }
     /// Evaluates an `nu` x `nv` micropolygon grid.
     fn dice(&self, nu: usize, nv: usize) -> Diced;
 }

@@ -85,6 +85,13 @@ impl Surface for Bilinear {
         }
     }
 
+    fn sub_range(&self, dir: Dir, t0: f64, t1: f64) -> Option<Arc<dyn Surface>> {
+        Some(match dir {
+            Dir::U => self.sub(t0, t1, 0.0, 1.0),
+            Dir::V => self.sub(0.0, 1.0, t0, t1),
+        })
+    }
+
     fn dice(&self, nu: usize, nv: usize) -> Diced {
         let (nu, nv) = (nu.max(1), nv.max(1));
         let mut d = Diced {

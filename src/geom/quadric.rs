@@ -443,6 +443,22 @@ impl Quadric {
         Aabb::new(DVec3::new(x0, y0, z0), DVec3::new(x1, y1, z1))
     }
 
+    /// The parameter ranges to dice: edges shared with a split sibling (or a seam where
+    /// the sweep closes on itself) reach half a micropolygon past the piece. Curved edges
+    /// diced at different rates on the two sides would otherwise leave slivers between
+    /// their chords for the background to show through.
+    fn overlapped_ranges(&self, s: &Shape, nu: usize, nv: usize) -> ((f64, f64), (f64, f64)) {
+        let closed_u = (s.thetamax().abs() - TAU).abs() < 1e-9;
+        let closed_v = matches!(*s, Shape::Torus { phimin, phimax, .. } if ((phimax - phimin).abs() - 360.0).abs() < 1e-9);
+        let grow = |r: (f64, f64), n: usize, closed: bool| {
+            let e = 0.5 * (r.1 - r.0) / n as f64;
+            let lo = if closed || r.0 > 0.0 { r.0 - e } else { r.0 };
+            let hi = if closed || r.1 < 1.0 { r.1 + e } else { r.1 };
+            (lo, hi)
+        };
+        (grow(self.u, nu, closed_u), grow(self.v, nv, closed_v))
+    }
+
     fn piece(&self, u: (f64, f64), v: (f64, f64), rel: (f64, f64, f64, f64)) -> Arc<dyn Surface> {
         Arc::new(Quadric {
             keys: self.keys.clone(),
@@ -482,6 +498,21 @@ impl Surface for Quadric {
         }
     }
 
+    fn sub_range(&self, dir: Dir, t0: f64, t1: f64) -> Option<Arc<dyn Surface>> {
+        Some(match dir {
+            Dir::U => self.piece(
+                (mix(self.u.0, self.u.1, t0), mix(self.u.0, self.u.1, t1)),
+                self.v,
+                (t0, t1, 0.0, 1.0),
+            ),
+            Dir::V => self.piece(
+                self.u,
+                (mix(self.v.0, self.v.1, t0), mix(self.v.0, self.v.1, t1)),
+                (0.0, 1.0, t0, t1),
+            ),
+        })
+    }
+
     fn dice(&self, nu: usize, nv: usize) -> Diced {
         let (nu, nv) = (nu.max(1), nv.max(1));
         let mut d = Diced {
@@ -491,10 +522,11 @@ impl Surface for Quadric {
         };
         let verts = d.verts();
         for (k, s) in self.keys.iter().enumerate() {
+            let (ur, vr) = self.overlapped_ranges(s, nu, nv);
             let th = s.thetamax();
             let trig: Vec<(f64, f64)> = (0..=nu)
                 .map(|i| {
-                    let a = th * mix(self.u.0, self.u.1, i as f64 / nu as f64);
+                    let a = th * mix(ur.0, ur.1, i as f64 / nu as f64);
                     (a.cos(), a.sin())
                 })
                 .collect();
@@ -505,7 +537,7 @@ impl Surface for Quadric {
             }
             let sign = th.signum() * s.rho_sign();
             for j in 0..=nv {
-                let v = mix(self.v.0, self.v.1, j as f64 / nv as f64);
+                let v = mix(vr.0, vr.1, j as f64 / nv as f64);
                 if let Shape::Hyperboloid { p1, p2, .. } = *s {
                     let q = p1.lerp(p2, v);
                     let dq = p2 - p1;
@@ -612,11 +644,16 @@ mod tests {
             for p in &pieces {
                 let b = p.bounds()[0];
                 let d = p.dice(16, 16);
-                for pt in &d.p[0] {
-                    assert!(
-                        b.grown(1e-9).contains_box(&Aabb::new(*pt, *pt), 0.0),
-                        "{s:?} {pt} {b:?}"
-                    );
+                // Edge rows reach half a micropolygon into the neighbours (the crack
+                // overlap); every other vertex lies on this piece.
+                for j in 1..16 {
+                    for i in 1..16 {
+                        let pt = d.p[0][j * 17 + i];
+                        assert!(
+                            b.grown(1e-9).contains_box(&Aabb::new(pt, pt), 0.0),
+                            "{s:?} {pt} {b:?}"
+                        );
+                    }
                 }
             }
         }

@@ -104,7 +104,7 @@ impl Default for Options {
             depth_of_field: None,
             bucket_size: (16, 16),
             grid_size: 256,
-            eye_splits: 6,
+            eye_splits: 10,
             relative_detail: 1.0,
             search: SearchPaths::default(),
             statistics: 0,

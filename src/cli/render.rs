@@ -1,0 +1,233 @@
+//! `streak render`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use streak::output::{self, Channels, Encoding};
+use streak::reyes::{Counts, RenderConfig, render};
+use streak::ri::{Context, Options, Scene};
+use streak::rib::{Diagnostics, Loc};
+
+use super::stats_json::{Times, to_json};
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// RIB files, one stream (`-` for standard input).
+    #[arg(required = true)]
+    files: Vec<String>,
+    /// Replaces the first Display's file name; `#` becomes the frame number.
+    #[arg(short = 'o', value_name = "FILE")]
+    output: Option<String>,
+    /// Worker threads (default: all cores). The image is the same for every count.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Draw a progress bar on the terminal.
+    #[arg(long)]
+    progress: bool,
+    /// Write frame statistics as JSON.
+    #[arg(long, value_name = "FILE")]
+    stats_json: Option<PathBuf>,
+}
+
+struct State<'a> {
+    args: &'a RenderArgs,
+    threads: usize,
+    counts: Counts,
+    times: Times,
+    frames: usize,
+    failed: bool,
+    warned_framebuffer: bool,
+}
+
+fn frame_name(template: &str, frame: i32) -> String {
+    template.replace('#', &frame.to_string())
+}
+
+impl State<'_> {
+    fn frame(&mut self, scene: Scene, diags: &mut Diagnostics) {
+        super::print_diagnostics(&diags.drain());
+        let o = scene.options.clone();
+        let bar = self.args.progress.then(|| {
+            let pb = ProgressBar::new(0);
+            pb.set_style(
+                ProgressStyle::with_template("{bar:40} {pos}/{len} buckets {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            pb
+        });
+        let progress = |done: usize, total: usize| {
+            if let Some(pb) = &bar {
+                pb.set_length(total as u64);
+                pb.set_position(done as u64);
+            }
+        };
+        let cfg = RenderConfig {
+            threads: self.threads,
+            progress: Some(&progress),
+        };
+        let r = render(&scene, &cfg);
+        if let Some(pb) = bar {
+            pb.finish_and_clear();
+        }
+        super::print_diagnostics(&r.diagnostics);
+        if r.errors > 0 {
+            self.failed = true;
+        }
+        let c = &r.counts;
+        let total_ns = c.bucket_ns.max(1) as f64;
+        let share = |ns: u64| r.sampling_s * (ns as f64 / total_ns).min(1.0);
+        let (geo, shade) = (share(c.geometry_ns), share(c.shading_ns));
+        self.times.geometry += geo;
+        self.times.shading += shade;
+        self.times.sampling += (r.sampling_s - geo - shade).max(0.0);
+        self.times.filter += r.filter_s;
+        let t = Instant::now();
+        self.write_displays(&o, &scene, &r.image);
+        self.times.output += t.elapsed().as_secs_f64();
+        if o.statistics > 0 {
+            eprintln!(
+                "streak: frame {}: {} grids, {} micropolygons, {} sample tests, {} hits ({:.1}%), {:.3}s",
+                scene.frame,
+                c.grids,
+                c.micropolygons,
+                c.sample_tests,
+                c.sample_hits,
+                100.0 * c.sample_hits as f64 / c.sample_tests.max(1) as f64,
+                r.sampling_s + r.filter_s
+            );
+        }
+        self.counts.add(&r.counts);
+        self.frames += 1;
+    }
+
+    fn write_displays(&mut self, o: &Options, scene: &Scene, img: &streak::film::Image) {
+        let mut displays = o.displays.clone();
+        if displays.is_empty() {
+            displays.push(streak::ri::Display {
+                name: "ri.tif".into(),
+                driver: "file".into(),
+                mode: "rgba".into(),
+                params: Default::default(),
+            });
+        }
+        let here = Loc::new("<render>".into(), 0, 0);
+        for (i, d) in displays.iter().enumerate() {
+            let mut name = d.name.clone();
+            let mut driver = d.driver.clone();
+            if i == 0 {
+                if let Some(out) = &self.args.output {
+                    if self.frames > 0 && !out.contains('#') {
+                        eprintln!(
+                            "{here}: error: -o must contain `#` when the stream has several frames; frame {} not written",
+                            scene.frame
+                        );
+                        self.failed = true;
+                        continue;
+                    }
+                    name = frame_name(out, scene.frame);
+                    // A known extension on -o says what the user wants, whatever the
+                    // RIB's driver was.
+                    let ext = Path::new(&name)
+                        .extension()
+                        .and_then(|e| e.to_str())
+                        .unwrap_or("")
+                        .to_ascii_lowercase();
+                    if driver == "framebuffer"
+                        || matches!(ext.as_str(), "exr" | "png" | "tif" | "tiff")
+                    {
+                        driver = "file".into();
+                    }
+                }
+            }
+            if driver == "framebuffer" {
+                name = Path::new(&name)
+                    .with_extension("png")
+                    .to_string_lossy()
+                    .into_owned();
+                if !self.warned_framebuffer {
+                    eprintln!("streak: note: no framebuffer window here; writing `{name}` instead");
+                    self.warned_framebuffer = true;
+                }
+                driver = "png".into();
+            }
+            let path = PathBuf::from(&name);
+            let format = output::format_for(&driver, &path);
+            let Some(ch) = Channels::parse(&d.mode) else {
+                eprintln!(
+                    "{here}: error: Display \"{name}\": unknown mode \"{}\"",
+                    d.mode
+                );
+                self.failed = true;
+                continue;
+            };
+            let q = o.quantize.map_or([0.0; 4], |q| {
+                [q.one as f32, q.min as f32, q.max as f32, q.dither as f32]
+            });
+            let q = if q[0] == 0.0 && format != output::Format::Exr {
+                [255.0, 0.0, 255.0, 0.5]
+            } else {
+                q
+            };
+            let enc = Encoding {
+                gain: o.exposure.0 as f32,
+                gamma: o.exposure.1 as f32,
+                quantize: q,
+                frame: scene.frame as i64,
+            };
+            if let Err(e) = output::write(img, &path, format, ch, &enc) {
+                eprintln!("{here}: error: Display: {e}");
+                self.failed = true;
+            }
+        }
+    }
+}
+
+pub fn run(args: RenderArgs) -> bool {
+    let t0 = Instant::now();
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let mut state = State {
+        args: &args,
+        threads,
+        counts: Counts::default(),
+        times: Times::default(),
+        frames: 0,
+        failed: false,
+        warned_framebuffer: false,
+    };
+    let mut diags = Diagnostics::new();
+    {
+        let mut ctx = Context::new(Box::new(|scene, d| state.frame(scene, d)));
+        let mut last = String::from("<stdin>");
+        super::for_each_input(&args.files, &mut diags, |bytes, label, d| {
+            ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
+            streak::rib::parse(bytes, label, &mut ctx, d);
+            last = label.to_string();
+        });
+        let end = Loc::new(last.as_str().into(), 0, 0);
+        ctx.finish(&end, &mut diags);
+    }
+    super::print_diagnostics(&diags.drain());
+    let mut times = state.times;
+    times.total = t0.elapsed().as_secs_f64();
+    times.parse = (times.total
+        - times.geometry
+        - times.shading
+        - times.sampling
+        - times.filter
+        - times.output)
+        .max(0.0);
+    if let Some(path) = &args.stats_json {
+        let json = to_json(&state.counts, &times, state.frames, threads);
+        if let Err(e) = std::fs::write(path, json) {
+            eprintln!("streak: error: cannot write `{}`: {e}", path.display());
+            return false;
+        }
+    }
+    !(diags.has_errors() || state.failed)
+}

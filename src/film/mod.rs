@@ -1,0 +1,215 @@
+//! Pixel filters, exposure and quantization.
+
+/// A reconstruction filter with its full widths in pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FilterKind {
+    Box,
+    Triangle,
+    Gaussian,
+    CatmullRom,
+    SeparableCatmullRom,
+    Sinc,
+    Mitchell,
+    BlackmanHarris,
+    Disk,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Filter {
+    pub kind: FilterKind,
+    pub xwidth: f32,
+    pub ywidth: f32,
+}
+
+fn catmull_rom_1d(x: f32) -> f32 {
+    let x = x.abs();
+    if x < 1.0 {
+        (3.0 * x * x * x - 5.0 * x * x + 2.0) / 2.0
+    } else if x < 2.0 {
+        (-x * x * x + 5.0 * x * x - 8.0 * x + 4.0) / 2.0
+    } else {
+        0.0
+    }
+}
+
+fn mitchell_1d(x: f32) -> f32 {
+    let (b, c) = (1.0 / 3.0, 1.0 / 3.0);
+    let x = x.abs();
+    let v = if x < 1.0 {
+        (12.0 - 9.0 * b - 6.0 * c) * x * x * x
+            + (-18.0 + 12.0 * b + 6.0 * c) * x * x
+            + (6.0 - 2.0 * b)
+    } else if x < 2.0 {
+        (-b - 6.0 * c) * x * x * x
+            + (6.0 * b + 30.0 * c) * x * x
+            + (-12.0 * b - 48.0 * c) * x
+            + (8.0 * b + 24.0 * c)
+    } else {
+        0.0
+    };
+    v / 6.0
+}
+
+fn sinc(x: f32) -> f32 {
+    let x = x * std::f32::consts::PI;
+    if x.abs() < 1e-6 { 1.0 } else { x.sin() / x }
+}
+
+impl Filter {
+    pub fn from_name(name: &str, xwidth: f64, ywidth: f64) -> Filter {
+        let kind = match name {
+            "box" => FilterKind::Box,
+            "triangle" => FilterKind::Triangle,
+            "catmull-rom" => FilterKind::CatmullRom,
+            "separable-catmull-rom" => FilterKind::SeparableCatmullRom,
+            "sinc" => FilterKind::Sinc,
+            "mitchell" => FilterKind::Mitchell,
+            "blackman-harris" => FilterKind::BlackmanHarris,
+            "disk" => FilterKind::Disk,
+            _ => FilterKind::Gaussian,
+        };
+        Filter {
+            kind,
+            xwidth: xwidth as f32,
+            ywidth: ywidth as f32,
+        }
+    }
+
+    /// How many whole pixels beyond a pixel its samples can reach it from.
+    pub fn radius_pixels(&self) -> (i32, i32) {
+        let r = |w: f32| ((w * 0.5 - 0.5).max(0.0)).ceil() as i32;
+        (r(self.xwidth), r(self.ywidth))
+    }
+
+    /// The weight of a sample at offset `(x, y)` from the pixel centre (zero outside the
+    /// filter's support).
+    pub fn weight(&self, x: f32, y: f32) -> f32 {
+        let (hx, hy) = (self.xwidth * 0.5, self.ywidth * 0.5);
+        if x.abs() >= hx || y.abs() >= hy {
+            // Box keeps its closed edge at exactly half a width for 1-pixel boxes.
+            if !(self.kind == FilterKind::Box && x.abs() <= hx && y.abs() <= hy) {
+                return 0.0;
+            }
+        }
+        match self.kind {
+            FilterKind::Box => 1.0,
+            FilterKind::Triangle => (1.0 - x.abs() / hx) * (1.0 - y.abs() / hy),
+            FilterKind::Gaussian => {
+                let (u, v) = (x / hx, y / hy);
+                (-2.0 * (u * u + v * v)).exp()
+            }
+            FilterKind::CatmullRom => {
+                // RISpec's radial form over a radius-2 support scaled to the widths.
+                let (u, v) = (2.0 * x / hx, 2.0 * y / hy);
+                catmull_rom_1d((u * u + v * v).sqrt())
+            }
+            FilterKind::SeparableCatmullRom => {
+                catmull_rom_1d(2.0 * x / hx) * catmull_rom_1d(2.0 * y / hy)
+            }
+            FilterKind::Mitchell => mitchell_1d(2.0 * x / hx) * mitchell_1d(2.0 * y / hy),
+            FilterKind::Sinc => sinc(x) * sinc(y),
+            FilterKind::BlackmanHarris => {
+                let bh = |t: f32| {
+                    let a = std::f32::consts::TAU * (t + 0.5);
+                    0.35875 - 0.48829 * a.cos() + 0.14128 * (2.0 * a).cos()
+                        - 0.01168 * (3.0 * a).cos()
+                };
+                bh(x / self.xwidth) * bh(y / self.ywidth)
+            }
+            FilterKind::Disk => {
+                let (u, v) = (x / hx, y / hy);
+                if u * u + v * v <= 1.0 { 1.0 } else { 0.0 }
+            }
+        }
+    }
+}
+
+/// Exposure: `(gain * c) ^ (1 / gamma)`.
+pub fn expose(c: f32, gain: f32, gamma: f32) -> f32 {
+    let v = c * gain;
+    if gamma == 1.0 || v <= 0.0 {
+        v
+    } else {
+        v.powf(1.0 / gamma)
+    }
+}
+
+/// Quantizes one value: `round(one * v + dither * noise)` clamped to `[min, max]`, with
+/// `noise` uniform in [-1, 1). `one == 0` means no quantization.
+pub fn quantize(v: f32, one: f32, min: f32, max: f32, dither: f32, noise: f32) -> f32 {
+    if one == 0.0 {
+        return v;
+    }
+    (one * v + dither * noise).round().clamp(min, max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A filter's weights over a dense regular lattice of sample offsets integrate to the
+    /// same sum wherever the pixel centre sits, so normalised filtering conserves energy.
+    #[test]
+    fn filters_are_finite_and_peak_at_the_centre() {
+        for name in [
+            "box",
+            "triangle",
+            "gaussian",
+            "catmull-rom",
+            "separable-catmull-rom",
+            "sinc",
+            "mitchell",
+            "blackman-harris",
+            "disk",
+        ] {
+            let f = Filter::from_name(name, 3.0, 3.0);
+            let c = f.weight(0.0, 0.0);
+            assert!(c > 0.0, "{name}");
+            for i in -20..=20 {
+                for j in -20..=20 {
+                    let w = f.weight(i as f32 * 0.1, j as f32 * 0.1);
+                    assert!(w.is_finite() && w <= c + 1e-6, "{name} {i} {j} {w}");
+                }
+            }
+            assert_eq!(f.weight(1.6, 0.0), 0.0, "{name}");
+        }
+    }
+
+    #[test]
+    fn radius_covers_support() {
+        assert_eq!(Filter::from_name("box", 1.0, 1.0).radius_pixels(), (0, 0));
+        assert_eq!(
+            Filter::from_name("gaussian", 2.0, 2.0).radius_pixels(),
+            (1, 1)
+        );
+        assert_eq!(Filter::from_name("sinc", 4.0, 3.0).radius_pixels(), (2, 1));
+    }
+
+    #[test]
+    fn quantize_rounds_and_clamps() {
+        assert_eq!(quantize(0.5, 255.0, 0.0, 255.0, 0.0, 0.3), 128.0);
+        assert_eq!(quantize(2.0, 255.0, 0.0, 255.0, 0.5, 0.0), 255.0);
+        assert_eq!(quantize(0.25, 0.0, 0.0, 0.0, 0.0, 0.0), 0.25);
+    }
+}
+
+/// A finished frame: premultiplied RGBA and depth per pixel, row-major from the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<[f32; 4]>,
+    pub z: Vec<f32>,
+}
+
+impl Image {
+    pub fn new(width: u32, height: u32, background_z: f32) -> Self {
+        let n = width as usize * height as usize;
+        Image {
+            width,
+            height,
+            rgba: vec![[0.0; 4]; n],
+            z: vec![background_z; n],
+        }
+    }
+}

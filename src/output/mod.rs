@@ -1,0 +1,228 @@
+//! Image output: OpenEXR floats, 8-bit PNG and TIFF. Every file is written under a
+//! temporary name beside its final one and renamed when complete, so a failed render
+//! never leaves a half-written image under the final name.
+
+use std::path::{Path, PathBuf};
+
+use crate::film::{Image, expose, quantize};
+use crate::sample::{Rng, pixel_seed};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    Exr,
+    Png,
+    Tiff,
+}
+
+/// Which channels a display wants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Channels {
+    pub rgb: bool,
+    pub a: bool,
+    pub z: bool,
+}
+
+impl Channels {
+    pub fn parse(mode: &str) -> Option<Channels> {
+        Some(match mode {
+            "rgb" => Channels {
+                rgb: true,
+                a: false,
+                z: false,
+            },
+            "rgba" => Channels {
+                rgb: true,
+                a: true,
+                z: false,
+            },
+            "rgbz" => Channels {
+                rgb: true,
+                a: false,
+                z: true,
+            },
+            "rgbaz" => Channels {
+                rgb: true,
+                a: true,
+                z: true,
+            },
+            "a" => Channels {
+                rgb: false,
+                a: true,
+                z: false,
+            },
+            "z" => Channels {
+                rgb: false,
+                a: false,
+                z: true,
+            },
+            "az" => Channels {
+                rgb: false,
+                a: true,
+                z: true,
+            },
+            _ => return None,
+        })
+    }
+}
+
+/// How pixel values are turned into file values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Encoding {
+    pub gain: f32,
+    pub gamma: f32,
+    /// one, min, max, dither; `one == 0` writes floats as they are.
+    pub quantize: [f32; 4],
+    pub frame: i64,
+}
+
+/// The format a file name and driver ask for.
+pub fn format_for(driver: &str, path: &Path) -> Format {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match driver {
+        "exr" | "openexr" => Format::Exr,
+        "png" => Format::Png,
+        "tiff" | "tif" => Format::Tiff,
+        _ => match ext.as_str() {
+            "exr" => Format::Exr,
+            "png" => Format::Png,
+            _ => Format::Tiff,
+        },
+    }
+}
+
+fn temp_name(path: &Path) -> PathBuf {
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
+    name.push(format!(".streak-{}.tmp", std::process::id()));
+    path.with_file_name(name)
+}
+
+/// Writes `img` to `path` in `format` with the channels `ch`.
+pub fn write(
+    img: &Image,
+    path: &Path,
+    format: Format,
+    ch: Channels,
+    enc: &Encoding,
+) -> Result<(), String> {
+    let tmp = temp_name(path);
+    let result = match format {
+        Format::Exr => write_exr(img, &tmp, ch, enc),
+        Format::Png | Format::Tiff => write_8bit(img, &tmp, format, ch, enc),
+    };
+    match result {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            format!("cannot rename to `{}`: {e}", path.display())
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Applies exposure and quantization to one channel value of pixel `i`.
+fn encode(v: f32, i: usize, c: usize, img: &Image, enc: &Encoding, is_alpha: bool) -> f32 {
+    let e = if is_alpha {
+        v
+    } else {
+        expose(v, enc.gain, enc.gamma)
+    };
+    let [one, min, max, dither] = enc.quantize;
+    if one == 0.0 {
+        return e;
+    }
+    let (x, y) = ((i as u32 % img.width) as i64, (i as u32 / img.width) as i64);
+    let mut r = Rng::new(pixel_seed(x, y, enc.frame, 100 + c as u64));
+    let noise = r.next_f32() * 2.0 - 1.0;
+    quantize(e, one, min, max, dither, noise)
+}
+
+fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(), String> {
+    use exr::prelude::*;
+    let n = img.rgba.len();
+    let one = enc.quantize[0];
+    let scale = if one != 0.0 { 1.0 / one } else { 1.0 };
+    let chan = |c: usize, is_alpha: bool| -> Vec<f32> {
+        (0..n)
+            .map(|i| encode(img.rgba[i][c], i, c, img, enc, is_alpha) * scale)
+            .collect()
+    };
+    let mut list: smallvec::SmallVec<[AnyChannel<FlatSamples>; 4]> = smallvec::SmallVec::new();
+    if ch.rgb {
+        list.push(AnyChannel::new("R", FlatSamples::F32(chan(0, false))));
+        list.push(AnyChannel::new("G", FlatSamples::F32(chan(1, false))));
+        list.push(AnyChannel::new("B", FlatSamples::F32(chan(2, false))));
+    }
+    if ch.a {
+        list.push(AnyChannel::new("A", FlatSamples::F32(chan(3, true))));
+    }
+    if ch.z {
+        list.push(AnyChannel::new("Z", FlatSamples::F32(img.z.clone())));
+    }
+    let layer = Layer::new(
+        (img.width as usize, img.height as usize),
+        LayerAttributes::default(),
+        Encoding::SMALL_LOSSLESS,
+        AnyChannels::sort(list),
+    );
+    exr::image::Image::from_layer(layer)
+        .write()
+        .to_file(path)
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+}
+
+fn write_8bit(
+    img: &Image,
+    path: &Path,
+    format: Format,
+    ch: Channels,
+    enc: &Encoding,
+) -> Result<(), String> {
+    let (w, h) = (img.width, img.height);
+    let mut enc = *enc;
+    if enc.quantize[0] == 0.0 {
+        enc.quantize = [255.0, 0.0, 255.0, 0.0];
+    }
+    let q = |i: usize, c: usize, a: bool| {
+        encode(img.rgba[i][c], i, c, img, &enc, a).clamp(0.0, 255.0) as u8
+    };
+    let n = img.rgba.len();
+    let fmt = match format {
+        Format::Png => image::ImageFormat::Png,
+        _ => image::ImageFormat::Tiff,
+    };
+    let result = if ch.rgb && ch.a {
+        let buf: Vec<u8> = (0..n)
+            .flat_map(|i| {
+                [
+                    q(i, 0, false),
+                    q(i, 1, false),
+                    q(i, 2, false),
+                    q(i, 3, true),
+                ]
+            })
+            .collect();
+        image::RgbaImage::from_raw(w, h, buf).map(|im| im.save_with_format(path, fmt))
+    } else if ch.rgb {
+        let buf: Vec<u8> = (0..n)
+            .flat_map(|i| [q(i, 0, false), q(i, 1, false), q(i, 2, false)])
+            .collect();
+        image::RgbImage::from_raw(w, h, buf).map(|im| im.save_with_format(path, fmt))
+    } else {
+        let buf: Vec<u8> = (0..n).map(|i| q(i, 3, true)).collect();
+        image::GrayImage::from_raw(w, h, buf).map(|im| im.save_with_format(path, fmt))
+    };
+    match result {
+        Some(Ok(())) => Ok(()),
+        Some(Err(e)) => Err(format!("cannot write `{}`: {e}", path.display())),
+        None => Err("image buffer has the wrong size".into()),
+    }
+}

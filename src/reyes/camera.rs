@@ -1,0 +1,119 @@
+//! The camera: world to camera (possibly moving), projection to raster space, clipping.
+
+use std::sync::Arc;
+
+use glam::{DMat4, Vec3};
+
+use crate::geom::Aabb;
+use crate::ri::{Chain, Options, Projection};
+
+#[derive(Clone, Debug)]
+pub struct Camera {
+    pub world_to_camera: Arc<Chain>,
+    pub perspective: bool,
+    /// raster x = ax * (x / z) + bx (perspective) or ax * x + bx (orthographic).
+    pub ax: f64,
+    pub bx: f64,
+    pub ay: f64,
+    pub by: f64,
+    pub near: f64,
+    pub far: f64,
+    /// Depth at or below which a point cannot be projected.
+    pub eye_eps: f64,
+    pub xres: u32,
+    pub yres: u32,
+    pub shutter: (f64, f64),
+}
+
+/// Raster coordinates are kept inside this range so f32 stays exact enough and finite.
+pub const RASTER_LIMIT: f64 = 1e9;
+
+impl Camera {
+    pub fn new(opts: &Options, world_to_camera: Arc<Chain>) -> Camera {
+        let [l, r, b, t] = opts.window();
+        let (perspective, k) = match opts.projection {
+            Projection::Perspective { fov } => (true, 1.0 / (fov.to_radians() * 0.5).tan()),
+            Projection::Orthographic => (false, 1.0),
+        };
+        let (xr, yr) = (opts.xres as f64, opts.yres as f64);
+        Camera {
+            world_to_camera,
+            perspective,
+            ax: k * xr / (r - l),
+            bx: -l * xr / (r - l),
+            ay: -k * yr / (t - b),
+            by: t * yr / (t - b),
+            near: opts.near,
+            far: opts.far,
+            eye_eps: if perspective {
+                opts.near.min(1e-10)
+            } else {
+                f64::NEG_INFINITY
+            },
+            xres: opts.xres,
+            yres: opts.yres,
+            shutter: opts.shutter,
+        }
+    }
+
+    /// Object to camera at time `t`.
+    pub fn object_to_camera(&self, object_to_world: &Chain, t: f64) -> DMat4 {
+        self.world_to_camera.at(t) * object_to_world.at(t)
+    }
+
+    /// Raster x, y and camera depth of a camera-space point in front of the eye.
+    #[inline]
+    pub fn project(&self, p: Vec3) -> [f32; 3] {
+        if self.perspective {
+            let iz = 1.0 / p.z as f64;
+            [
+                (self.ax * p.x as f64 * iz + self.bx) as f32,
+                (self.ay * p.y as f64 * iz + self.by) as f32,
+                p.z,
+            ]
+        } else {
+            [
+                (self.ax * p.x as f64 + self.bx) as f32,
+                (self.ay * p.y as f64 + self.by) as f32,
+                p.z,
+            ]
+        }
+    }
+
+    /// Whether a camera-space box reaches the eye plane, where projection breaks down.
+    pub fn crosses_eye(&self, b: &Aabb) -> bool {
+        self.perspective && b.min.z <= self.eye_eps
+    }
+
+    /// The raster rectangle `[x0, x1, y0, y1]` of a camera-space box entirely in front of
+    /// the eye, clamped to +-RASTER_LIMIT.
+    pub fn raster_rect(&self, b: &Aabb) -> [f64; 4] {
+        let mut r = [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let zs: &[f64] = if self.perspective {
+            &[b.min.z, b.max.z]
+        } else {
+            &[1.0]
+        };
+        for &z in zs {
+            for x in [b.min.x, b.max.x] {
+                for y in [b.min.y, b.max.y] {
+                    let (px, py) = if self.perspective {
+                        (self.ax * x / z + self.bx, self.ay * y / z + self.by)
+                    } else {
+                        (self.ax * x + self.bx, self.ay * y + self.by)
+                    };
+                    r[0] = r[0].min(px);
+                    r[1] = r[1].max(px);
+                    r[2] = r[2].min(py);
+                    r[3] = r[3].max(py);
+                }
+            }
+        }
+        r.map(|v| v.clamp(-RASTER_LIMIT, RASTER_LIMIT))
+    }
+}

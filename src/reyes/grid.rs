@@ -1,0 +1,243 @@
+//! Shaded grids: a diced surface moved into camera space at each of its time keys, shaded
+//! once at shutter open, with per-micropolygon colour and facing.
+
+use glam::{DMat3, DMat4, DVec3, Vec2, Vec3};
+use smallvec::SmallVec;
+
+use crate::geom::{Diced, Surface};
+use crate::motion::segment;
+use crate::ri::{Attributes, Chain, Handedness, Light};
+
+use super::camera::Camera;
+use super::shade::{ShadeInput, shade};
+
+/// A grid ready for the hider.
+#[derive(Debug)]
+pub struct Grid {
+    pub nu: usize,
+    pub nv: usize,
+    /// Tie-break key of the grid (from its node's ID).
+    pub key: u64,
+    /// Absolute times of the position keys; empty when the grid does not move.
+    pub times: SmallVec<[f32; 4]>,
+    /// Camera-space vertex positions, one list per time key.
+    pub pos: SmallVec<[Vec<Vec3>; 1]>,
+    /// Projected vertices (raster x, y, camera z) of a static grid; empty when moving.
+    pub raster: Vec<[f32; 3]>,
+    /// Per micropolygon: premultiplied colour and opacity.
+    pub color: Vec<[f32; 3]>,
+    pub opacity: Vec<[f32; 3]>,
+    /// Per micropolygon: false when backface culling removes it.
+    pub visible: Vec<bool>,
+    pub matte: bool,
+}
+
+impl Grid {
+    pub fn micropolygons(&self) -> usize {
+        self.nu * self.nv
+    }
+    pub fn is_moving(&self) -> bool {
+        !self.times.is_empty()
+    }
+    /// Bytes held, for the memory report.
+    pub fn bytes(&self) -> usize {
+        self.pos.iter().map(|p| p.len() * 12).sum::<usize>()
+            + self.raster.len() * 12
+            + self.color.len() * 25
+    }
+}
+
+/// The times a node's grid keeps positions at: shutter open, close, and every key of the
+/// transforms and deformation inside the shutter. One time when nothing moves.
+pub fn grid_times(cam: &Camera, xform: &Chain, surface: &dyn Surface) -> SmallVec<[f64; 4]> {
+    let (open, close) = cam.shutter;
+    let mut t: SmallVec<[f64; 4]> = SmallVec::new();
+    t.push(open);
+    let moving =
+        !xform.is_static() || !cam.world_to_camera.is_static() || !surface.key_times().is_empty();
+    if close > open && moving {
+        let keys = xform.key_times();
+        let cam_keys = cam.world_to_camera.key_times();
+        for &k in keys
+            .iter()
+            .chain(cam_keys.iter())
+            .chain(surface.key_times())
+        {
+            if k > open && k < close {
+                t.push(k);
+            }
+        }
+        t.push(close);
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+    }
+    t
+}
+
+/// Positions of the deformation at time `t` (object space).
+fn deformed<'d>(d: &'d Diced, key_times: &[f64], t: f64) -> std::borrow::Cow<'d, [DVec3]> {
+    if d.p.len() == 1 || key_times.len() != d.p.len() {
+        return std::borrow::Cow::Borrowed(&d.p[0]);
+    }
+    let (i, u) = segment(key_times, t);
+    std::borrow::Cow::Owned(
+        d.p[i]
+            .iter()
+            .zip(&d.p[i + 1])
+            .map(|(a, b)| a.lerp(*b, u))
+            .collect(),
+    )
+}
+
+pub struct GridInput<'a> {
+    pub surface: &'a dyn Surface,
+    pub attrs: &'a Attributes,
+    pub xform: &'a Chain,
+    pub lights: &'a [Light],
+    pub key: u64,
+}
+
+/// Dices, moves and shades. Also returns the nanoseconds spent on geometry and shading.
+pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u64, u64) {
+    let t0 = std::time::Instant::now();
+    let diced = g.surface.dice(nu, nv);
+    let (nu, nv) = (diced.nu, diced.nv);
+    let times = grid_times(cam, g.xform, g.surface);
+    let key_times = g.surface.key_times();
+    let mut pos: SmallVec<[Vec<Vec3>; 1]> = SmallVec::new();
+    let mut m_open = DMat4::IDENTITY;
+    for (k, &t) in times.iter().enumerate() {
+        let m = cam.object_to_camera(g.xform, t);
+        if k == 0 {
+            m_open = m;
+        }
+        let p = deformed(&diced, key_times, t);
+        pos.push(p.iter().map(|q| m.transform_point3(*q).as_vec3()).collect());
+    }
+    // Normals: the inverse transpose carries object normals to camera space; the
+    // orientation attribute and the transform's handedness decide the side.
+    let nm = DMat3::from_mat4(m_open).inverse().transpose();
+    let det_neg = m_open.determinant() < 0.0;
+    let flip = det_neg != (g.attrs.orientation == Handedness::Right);
+    let sign = if flip { -1.0 } else { 1.0 };
+    let t1 = std::time::Instant::now();
+    let lights: Vec<&Light> = g
+        .attrs
+        .lights
+        .iter()
+        .filter_map(|&i| g.lights.get(i as usize))
+        .collect();
+    let p0 = &pos[0];
+    let nverts = p0.len();
+    let mut ci = Vec::with_capacity(nverts);
+    let mut oi = Vec::with_capacity(nverts);
+    for v in 0..nverts {
+        let p = p0[v];
+        let n = diced.n.get(v).map_or(Vec3::ZERO, |n| {
+            (nm * *n * sign).as_vec3().normalize_or_zero()
+        });
+        let i = if cam.perspective {
+            p.normalize_or_zero()
+        } else {
+            Vec3::Z
+        };
+        let input = ShadeInput {
+            p,
+            n,
+            i,
+            cs: diced.cs.as_ref().map_or(g.attrs.color, |c| c[v]),
+            os: diced.os.as_ref().map_or(g.attrs.opacity, |c| c[v]),
+            st: diced.st.get(v).copied().unwrap_or(Vec2::ZERO),
+        };
+        let (c, o) = shade(&g.attrs.surface, &lights, &input);
+        ci.push(c);
+        oi.push(o);
+    }
+    let w = nu + 1;
+    let nmp = nu * nv;
+    let mut color = Vec::with_capacity(nmp);
+    let mut opacity = Vec::with_capacity(nmp);
+    for j in 0..nv {
+        for i in 0..nu {
+            let idx = [
+                j * w + i,
+                j * w + i + 1,
+                (j + 1) * w + i,
+                (j + 1) * w + i + 1,
+            ];
+            let c = idx.iter().map(|&k| ci[k]).sum::<Vec3>() * 0.25;
+            let o = idx.iter().map(|&k| oi[k]).sum::<Vec3>() * 0.25;
+            color.push(c.to_array());
+            opacity.push(o.to_array());
+        }
+    }
+    let visible = facing(cam, &pos, nu, nv, g.attrs);
+    let moving = times.len() > 1;
+    let raster = if moving
+        || p0
+            .iter()
+            .any(|p| cam.perspective && (p.z as f64) <= cam.eye_eps)
+    {
+        Vec::new()
+    } else {
+        p0.iter().map(|p| cam.project(*p)).collect()
+    };
+    let grid = Grid {
+        nu,
+        nv,
+        key: g.key,
+        times: if moving {
+            times.iter().map(|&t| t as f32).collect()
+        } else {
+            SmallVec::new()
+        },
+        pos,
+        raster,
+        color,
+        opacity,
+        visible,
+        matte: g.attrs.matte,
+    };
+    let t2 = std::time::Instant::now();
+    (
+        grid,
+        (t1 - t0).as_nanos() as u64,
+        (t2 - t1).as_nanos() as u64,
+    )
+}
+
+/// Backface culling for one-sided surfaces: a micropolygon survives if it faces the eye
+/// at any time key (a moving grid can turn towards the camera mid-shutter).
+fn facing(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize, attrs: &Attributes) -> Vec<bool> {
+    if attrs.sides == 2 {
+        return Vec::new();
+    }
+    let w = nu + 1;
+    // The lh-rule normal in camera space is the plain cross product of camera tangents;
+    // Orientation picks its side (the transform's handedness is already in the tangents).
+    let o = if attrs.orientation == Handedness::Right {
+        -1.0
+    } else {
+        1.0
+    };
+    let mut vis = vec![false; nu * nv];
+    for p in pos {
+        for j in 0..nv {
+            for i in 0..nu {
+                let a = p[j * w + i];
+                let du = p[j * w + i + 1] - a + (p[(j + 1) * w + i + 1] - p[(j + 1) * w + i]);
+                let dv = p[(j + 1) * w + i] - a + (p[(j + 1) * w + i + 1] - p[j * w + i + 1]);
+                let ng = du.cross(dv) * o;
+                let view = if cam.perspective {
+                    a + p[(j + 1) * w + i + 1]
+                } else {
+                    Vec3::Z
+                };
+                if ng.dot(view) < 0.0 {
+                    vis[j * nu + i] = true;
+                }
+            }
+        }
+    }
+    vis
+}

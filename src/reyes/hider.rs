@@ -1,0 +1,507 @@
+//! The hider: a bucket's samples on a sub-pixel stratum grid, micropolygon sampling in
+//! x, y and t, and filtering of samples into pixels.
+//!
+//! Samples sit one per stratum cell, so a micropolygon's raster box selects exactly the
+//! cells whose samples could fall inside it.
+
+use glam::Vec3;
+
+use crate::film::Filter;
+use crate::motion::segment;
+use crate::sample::pixel_pattern;
+
+use super::camera::Camera;
+use super::grid::Grid;
+
+/// What a sample sees nearest: depth, tie-break key, colour and opacity.
+#[derive(Clone, Copy, Debug)]
+struct Visible {
+    z: f32,
+    key: u64,
+    color: [f32; 3],
+    alpha: f32,
+}
+
+const EMPTY: Visible = Visible {
+    z: f32::INFINITY,
+    key: u64::MAX,
+    color: [0.0; 3],
+    alpha: 0.0,
+};
+
+/// Per-bucket sample storage, reused across buckets by one worker.
+pub struct Samples {
+    /// Region origin and size in pixels (the bucket plus the filter apron).
+    pub px0: i32,
+    pub py0: i32,
+    pub pw: i32,
+    pub ph: i32,
+    pub sx: u32,
+    pub sy: u32,
+    /// Cells per row (pw * sx).
+    cw: usize,
+    pos: Vec<[f32; 2]>,
+    time: Vec<f32>,
+    vis: Vec<Visible>,
+    /// Per region pixel: the farthest visible depth of its samples (infinite if any is
+    /// empty), recomputed when dirty. This is what occlusion culling tests against.
+    pix_maxz: Vec<f32>,
+    pix_dirty: Vec<bool>,
+    pub tests: u64,
+    pub hits: u64,
+}
+
+impl Samples {
+    pub fn new() -> Self {
+        Samples {
+            px0: 0,
+            py0: 0,
+            pw: 0,
+            ph: 0,
+            sx: 1,
+            sy: 1,
+            cw: 0,
+            pos: Vec::new(),
+            time: Vec::new(),
+            vis: Vec::new(),
+            pix_maxz: Vec::new(),
+            pix_dirty: Vec::new(),
+            tests: 0,
+            hits: 0,
+        }
+    }
+
+    /// Lays out the samples of region `[px0, px0+pw) x [py0, py0+ph)`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn reset(
+        &mut self,
+        px0: i32,
+        py0: i32,
+        pw: i32,
+        ph: i32,
+        sx: u32,
+        sy: u32,
+        frame: i64,
+        jitter: bool,
+        shutter: (f64, f64),
+    ) {
+        self.px0 = px0;
+        self.py0 = py0;
+        self.pw = pw;
+        self.ph = ph;
+        self.sx = sx;
+        self.sy = sy;
+        self.cw = pw as usize * sx as usize;
+        let n = self.cw * ph as usize * sy as usize;
+        self.pos.clear();
+        self.pos.resize(n, [0.0; 2]);
+        self.time.clear();
+        self.time.resize(n, shutter.0 as f32);
+        self.vis.clear();
+        self.vis.resize(n, EMPTY);
+        let npix = (pw * ph) as usize;
+        self.pix_maxz.clear();
+        self.pix_maxz.resize(npix, f32::INFINITY);
+        self.pix_dirty.clear();
+        self.pix_dirty.resize(npix, false);
+        self.tests = 0;
+        self.hits = 0;
+        let span = (shutter.1 - shutter.0) as f32;
+        for py in 0..ph {
+            for px in 0..pw {
+                let (x, y) = (px0 + px, py0 + py);
+                let pat = pixel_pattern(x as i64, y as i64, frame, sx, sy, jitter);
+                for j in 0..sy {
+                    for i in 0..sx {
+                        let k = (j * sx + i) as usize;
+                        let cell = self.cell(
+                            px as usize * sx as usize + i as usize,
+                            py as usize * sy as usize + j as usize,
+                        );
+                        let o = pat.offsets[k];
+                        self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
+                        self.time[cell] = shutter.0 as f32 + span * pat.times[k];
+                    }
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn cell(&self, cx: usize, cy: usize) -> usize {
+        cy * self.cw + cx
+    }
+
+    /// Cell range `[c0, c1]` covering raster span `[lo, hi]` on one axis, or None.
+    #[inline]
+    fn cell_range(
+        lo: f32,
+        hi: f32,
+        origin: i32,
+        per_pixel: u32,
+        cells: usize,
+    ) -> Option<(usize, usize)> {
+        let s = per_pixel as f32;
+        let a = ((lo - origin as f32) * s).floor();
+        let b = ((hi - origin as f32) * s).floor();
+        if b < 0.0 || a >= cells as f32 || !(a <= b) {
+            return None;
+        }
+        Some((a.max(0.0) as usize, (b as usize).min(cells - 1)))
+    }
+
+    /// The farthest depth over the region pixels in raster rect `r`.
+    pub fn max_depth_in(&mut self, r: [f64; 4]) -> f32 {
+        let x0 = ((r[0].floor() as i64 - self.px0 as i64).max(0)) as i32;
+        let x1 = ((r[1].floor() as i64 - self.px0 as i64).min(self.pw as i64 - 1)) as i32;
+        let y0 = ((r[2].floor() as i64 - self.py0 as i64).max(0)) as i32;
+        let y1 = ((r[3].floor() as i64 - self.py0 as i64).min(self.ph as i64 - 1)) as i32;
+        let mut m: f32 = f32::NEG_INFINITY;
+        for py in y0..=y1 {
+            for px in x0..=x1 {
+                let pi = (py * self.pw + px) as usize;
+                if self.pix_dirty[pi] {
+                    self.pix_dirty[pi] = false;
+                    let mut mz = f32::NEG_INFINITY;
+                    for j in 0..self.sy as usize {
+                        let row = (py as usize * self.sy as usize + j) * self.cw
+                            + px as usize * self.sx as usize;
+                        for v in &self.vis[row..row + self.sx as usize] {
+                            mz = mz.max(if v.alpha >= 1.0 { v.z } else { f32::INFINITY });
+                        }
+                    }
+                    self.pix_maxz[pi] = mz;
+                }
+                m = m.max(self.pix_maxz[pi]);
+                if m == f32::INFINITY {
+                    return m;
+                }
+            }
+        }
+        m
+    }
+
+    #[inline]
+    fn record(&mut self, cell: usize, z: f32, key: u64, color: [f32; 3], opacity: [f32; 3]) {
+        let v = &mut self.vis[cell];
+        if z < v.z || (z == v.z && key < v.key) {
+            // Opaque compositing: the nearest point wins. Opacity below one is kept as
+            // coverage so partially transparent surfaces still show; full front-to-back
+            // compositing of several points comes with the transparency work.
+            let alpha = (opacity[0] + opacity[1] + opacity[2]) / 3.0;
+            *v = Visible {
+                z,
+                key,
+                color,
+                alpha,
+            };
+            let cx = cell % self.cw / self.sx as usize;
+            let cy = cell / self.cw / self.sy as usize;
+            self.pix_dirty[cy * self.pw as usize + cx] = true;
+        }
+    }
+
+    /// Samples every micropolygon of a grid that falls in this region.
+    pub fn sample_grid(&mut self, g: &Grid, cam: &Camera) {
+        if g.is_moving() || g.raster.is_empty() {
+            self.sample_moving(g, cam);
+        } else {
+            self.sample_static(g, cam);
+        }
+    }
+
+    fn sample_static(&mut self, g: &Grid, cam: &Camera) {
+        let w = g.nu + 1;
+        let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
+        let cells_x = self.cw;
+        let cells_y = self.ph as usize * self.sy as usize;
+        // Region bounds in raster space, to skip micropolygons quickly.
+        let (rx0, rx1) = (self.px0 as f32, (self.px0 + self.pw) as f32);
+        let (ry0, ry1) = (self.py0 as f32, (self.py0 + self.ph) as f32);
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let m = j * g.nu + i;
+                if !g.visible.is_empty() && !g.visible[m] {
+                    continue;
+                }
+                let a = g.raster[j * w + i];
+                let b = g.raster[j * w + i + 1];
+                let c = g.raster[(j + 1) * w + i];
+                let d = g.raster[(j + 1) * w + i + 1];
+                let minx = a[0].min(b[0]).min(c[0]).min(d[0]);
+                let maxx = a[0].max(b[0]).max(c[0]).max(d[0]);
+                if maxx < rx0 || minx >= rx1 {
+                    continue;
+                }
+                let miny = a[1].min(b[1]).min(c[1]).min(d[1]);
+                let maxy = a[1].max(b[1]).max(c[1]).max(d[1]);
+                if maxy < ry0 || miny >= ry1 {
+                    continue;
+                }
+                let Some((cx0, cx1)) = Self::cell_range(minx, maxx, self.px0, self.sx, cells_x)
+                else {
+                    continue;
+                };
+                let Some((cy0, cy1)) = Self::cell_range(miny, maxy, self.py0, self.sy, cells_y)
+                else {
+                    continue;
+                };
+                let t1 = Tri::new(a, b, d);
+                let t2 = Tri::new(a, d, c);
+                if t1.is_none() && t2.is_none() {
+                    continue;
+                }
+                let key = g.key.wrapping_add(m as u64);
+                for cy in cy0..=cy1 {
+                    for cx in cx0..=cx1 {
+                        let cell = cy * self.cw + cx;
+                        let p = self.pos[cell];
+                        self.tests += 1;
+                        let z = match (
+                            t1.as_ref().and_then(|t| t.depth_at(p)),
+                            t2.as_ref().and_then(|t| t.depth_at(p)),
+                        ) {
+                            (Some(z), _) | (None, Some(z)) => z,
+                            _ => continue,
+                        };
+                        if z < near || z > far {
+                            continue;
+                        }
+                        self.hits += 1;
+                        self.record(cell, z, key, g.color[m], g.opacity[m]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Moving micropolygons: bounded over the whole shutter, then interpolated in camera
+    /// space at each sample's time and projected there.
+    fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
+        let w = g.nu + 1;
+        let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
+        let cells_x = self.cw;
+        let cells_y = self.ph as usize * self.sy as usize;
+        let times: Vec<f64> = if g.times.is_empty() {
+            vec![0.0]
+        } else {
+            g.times.iter().map(|&t| t as f64).collect()
+        };
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let m = j * g.nu + i;
+                if !g.visible.is_empty() && !g.visible[m] {
+                    continue;
+                }
+                let idx = [
+                    j * w + i,
+                    j * w + i + 1,
+                    (j + 1) * w + i,
+                    (j + 1) * w + i + 1,
+                ];
+                let mut bb = [
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                    f32::INFINITY,
+                    f32::NEG_INFINITY,
+                ];
+                let mut unbounded = false;
+                for p in &g.pos {
+                    for &k in &idx {
+                        if cam.perspective && (p[k].z as f64) <= cam.eye_eps {
+                            unbounded = true;
+                            continue;
+                        }
+                        let r = cam.project(p[k]);
+                        bb = [
+                            bb[0].min(r[0]),
+                            bb[1].max(r[0]),
+                            bb[2].min(r[1]),
+                            bb[3].max(r[1]),
+                        ];
+                    }
+                }
+                if unbounded {
+                    bb = [
+                        self.px0 as f32,
+                        (self.px0 + self.pw) as f32,
+                        self.py0 as f32,
+                        (self.py0 + self.ph) as f32,
+                    ];
+                }
+                let Some((cx0, cx1)) = Self::cell_range(bb[0], bb[1], self.px0, self.sx, cells_x)
+                else {
+                    continue;
+                };
+                let Some((cy0, cy1)) = Self::cell_range(bb[2], bb[3], self.py0, self.sy, cells_y)
+                else {
+                    continue;
+                };
+                let key = g.key.wrapping_add(m as u64);
+                for cy in cy0..=cy1 {
+                    for cx in cx0..=cx1 {
+                        let cell = cy * self.cw + cx;
+                        self.tests += 1;
+                        let t = self.time[cell] as f64;
+                        let (s, u) = if g.pos.len() > 1 {
+                            segment(&times, t)
+                        } else {
+                            (0, 0.0)
+                        };
+                        let at = |k: usize| -> Vec3 {
+                            if g.pos.len() > 1 {
+                                g.pos[s][k].lerp(g.pos[s + 1][k], u as f32)
+                            } else {
+                                g.pos[0][k]
+                            }
+                        };
+                        let v = idx.map(at);
+                        if cam.perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
+                            continue;
+                        }
+                        let r = v.map(|p| cam.project(p));
+                        let p = self.pos[cell];
+                        let z = match (
+                            Tri::new(r[0], r[1], r[3]).and_then(|t| t.depth_at(p)),
+                            Tri::new(r[0], r[3], r[2]).and_then(|t| t.depth_at(p)),
+                        ) {
+                            (Some(z), _) | (None, Some(z)) => z,
+                            _ => continue,
+                        };
+                        if z < near || z > far {
+                            continue;
+                        }
+                        self.hits += 1;
+                        self.record(cell, z, key, g.color[m], g.opacity[m]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Filters the samples into the pixels `[x0, x1) x [y0, y1)` (absolute), writing
+    /// premultiplied RGBA and the nearest depth.
+    pub fn filter_into(
+        &self,
+        f: &Filter,
+        x0: i32,
+        x1: i32,
+        y0: i32,
+        y1: i32,
+        out: &mut [[f32; 4]],
+        zout: &mut [f32],
+        background_z: f32,
+    ) {
+        let (rx, ry) = f.radius_pixels();
+        let (sx, sy) = (self.sx as usize, self.sy as usize);
+        let tw = (x1 - x0) as usize;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let (cxp, cyp) = (x as f32 + 0.5, y as f32 + 0.5);
+                let mut acc = [0.0f32; 4];
+                let mut wsum = 0.0f32;
+                let mut zmin = f32::INFINITY;
+                for qy in (y - ry).max(self.py0)..=(y + ry).min(self.py0 + self.ph - 1) {
+                    for qx in (x - rx).max(self.px0)..=(x + rx).min(self.px0 + self.pw - 1) {
+                        let (lx, ly) = ((qx - self.px0) as usize, (qy - self.py0) as usize);
+                        for j in 0..sy {
+                            let row = (ly * sy + j) * self.cw + lx * sx;
+                            for c in row..row + sx {
+                                let p = self.pos[c];
+                                let wgt = f.weight(p[0] - cxp, p[1] - cyp);
+                                if wgt == 0.0 {
+                                    continue;
+                                }
+                                let v = &self.vis[c];
+                                wsum += wgt;
+                                acc[0] += wgt * v.color[0];
+                                acc[1] += wgt * v.color[1];
+                                acc[2] += wgt * v.color[2];
+                                acc[3] += wgt * v.alpha;
+                                if qx == x && qy == y {
+                                    zmin = zmin.min(v.z);
+                                }
+                            }
+                        }
+                    }
+                }
+                let i = (y - y0) as usize * tw + (x - x0) as usize;
+                out[i] = if wsum != 0.0 {
+                    acc.map(|a| a / wsum)
+                } else {
+                    [0.0; 4]
+                };
+                zout[i] = if zmin.is_finite() { zmin } else { background_z };
+            }
+        }
+    }
+}
+
+impl Default for Samples {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A raster triangle's edge functions, oriented so inside is positive, and its depth plane.
+struct Tri {
+    e: [[f32; 3]; 3],
+    /// z = zx * x + zy * y + zc
+    zx: f32,
+    zy: f32,
+    zc: f32,
+}
+
+impl Tri {
+    #[inline]
+    fn new(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> Option<Tri> {
+        let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        if area == 0.0 || !area.is_finite() {
+            return None;
+        }
+        let s = area.signum();
+        let edge = |p: [f32; 3], q: [f32; 3]| {
+            // e(x, y) = (q - p) x (r - p), positive inside after orienting by s.
+            let ex = -(q[1] - p[1]) * s;
+            let ey = (q[0] - p[0]) * s;
+            [ex, ey, -(ex * p[0] + ey * p[1])]
+        };
+        let inv = 1.0 / area;
+        // Plane through the three depths.
+        let zx = ((b[2] - a[2]) * (c[1] - a[1]) - (c[2] - a[2]) * (b[1] - a[1])) * inv;
+        let zy = ((c[2] - a[2]) * (b[0] - a[0]) - (b[2] - a[2]) * (c[0] - a[0])) * inv;
+        let zc = a[2] - zx * a[0] - zy * a[1];
+        Some(Tri {
+            e: [edge(a, b), edge(b, c), edge(c, a)],
+            zx,
+            zy,
+            zc,
+        })
+    }
+
+    #[inline]
+    fn depth_at(&self, p: [f32; 2]) -> Option<f32> {
+        for e in &self.e {
+            if e[0] * p[0] + e[1] * p[1] + e[2] < 0.0 {
+                return None;
+            }
+        }
+        Some(self.zx * p[0] + self.zy * p[1] + self.zc)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triangle_inside_and_depth() {
+        let t = Tri::new([0.0, 0.0, 1.0], [4.0, 0.0, 1.0], [0.0, 4.0, 5.0]).unwrap();
+        assert!((t.depth_at([1.0, 1.0]).unwrap() - 2.0).abs() < 1e-5);
+        assert!(t.depth_at([3.0, 3.0]).is_none());
+        // Reversed winding behaves the same.
+        let r = Tri::new([0.0, 0.0, 1.0], [0.0, 4.0, 5.0], [4.0, 0.0, 1.0]).unwrap();
+        assert!(r.depth_at([1.0, 1.0]).is_some());
+        assert!(Tri::new([0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 1.0]).is_none());
+    }
+}

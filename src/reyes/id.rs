@@ -1,0 +1,55 @@
+//! Hierarchical stable IDs: a child's ID is its parent's plus its index. No global counter
+//! or push order is involved, so IDs are the same for any thread count.
+
+use smallvec::SmallVec;
+
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Id(SmallVec<[u32; 8]>);
+
+impl Id {
+    pub fn root(i: u32) -> Id {
+        let mut v = SmallVec::new();
+        v.push(i);
+        Id(v)
+    }
+
+    pub fn child(&self, i: u32) -> Id {
+        let mut v = self.0.clone();
+        v.push(i);
+        Id(v)
+    }
+
+    pub fn path(&self) -> &[u32] {
+        &self.0
+    }
+
+    /// A 64-bit digest used to break depth ties between visible points. Any fixed
+    /// function of the path works; this one is FNV-1a.
+    pub fn key(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for &x in &self.0 {
+            for b in x.to_le_bytes() {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x100_0000_01b3);
+            }
+            h ^= 0xff;
+            h = h.wrapping_mul(0x100_0000_01b3);
+        }
+        h
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_order_and_differ() {
+        let a = Id::root(3);
+        let b = a.child(0);
+        let c = a.child(1);
+        assert!(a < b && b < c);
+        assert_ne!(b.key(), c.key());
+        assert_ne!(Id::root(0).child(1).key(), Id::root(1).child(0).key());
+    }
+}

@@ -1,0 +1,14 @@
+//! The REYES pipeline: bucket scheduling, bound, cull, split, dice, shade, sample, filter.
+//! It reads the scene from `ri` and never the RIB text itself.
+
+pub mod camera;
+pub mod grid;
+pub mod hider;
+pub mod id;
+pub mod node;
+pub mod render;
+pub mod shade;
+pub mod stats;
+
+pub use render::{RenderConfig, RenderResult, render};
+pub use stats::Counts;

@@ -1,0 +1,486 @@
+//! The split tree. A node is a surface or a procedural with its camera-space bound over the
+//! shutter. Each node decides once whether it is culled, split, expanded or diced; its
+//! children and its grid are made at most once and shared by every bucket that reaches it.
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use smallvec::SmallVec;
+
+use crate::geom::{Aabb, Dir, Surface};
+use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
+
+use super::grid::{Grid, GridInput, grid_times, make_grid};
+use super::id::Id;
+use super::render::Frame;
+use super::stats::bump;
+
+#[derive(Clone, Debug)]
+pub enum Item {
+    Surface(Arc<dyn Surface>),
+    Procedural(Arc<Procedural>),
+}
+
+/// What a node does when a bucket reaches it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Action {
+    /// Behind the eye, beyond a clipping plane, or off screen.
+    Cull,
+    /// Still straddling the eye plane after the eye-split limit.
+    Discard,
+    Split(Dir),
+    /// Split across the eye plane along `dir` at the two cuts (0 <= a < b <= 1): the
+    /// pieces before `a` and after `b` lie wholly on one side, the middle one straddles.
+    EyeSplit(Dir, f64, f64),
+    Expand,
+    Dice(u32, u32),
+}
+
+#[derive(Debug)]
+pub enum GridSlot {
+    NotDiced,
+    Ready(Arc<Grid>),
+    Released,
+}
+
+#[derive(Debug)]
+pub struct Node {
+    pub id: Id,
+    pub item: Item,
+    pub attrs: Arc<Attributes>,
+    pub xform: Arc<Chain>,
+    /// Camera-space bound over the shutter.
+    pub cam: Aabb,
+    /// Crosses the eye plane, so it has no raster rectangle of its own.
+    pub eye: bool,
+    /// Raster rectangle `[x0, x1, y0, y1]` (the whole image when `eye`).
+    pub rect: [f64; 4],
+    pub split_depth: u16,
+    pub eye_depth: u16,
+    action: OnceLock<Action>,
+    children: OnceLock<Vec<Arc<Node>>>,
+    pub grid: Mutex<GridSlot>,
+}
+
+/// Splits deeper than this dice whatever they measure, so degenerate input terminates.
+const MAX_SPLIT_DEPTH: u16 = 40;
+
+impl Node {
+    /// Makes a node, or None when its bound shows it can never be seen.
+    pub fn new(
+        frame: &Frame,
+        id: Id,
+        item: Item,
+        attrs: Arc<Attributes>,
+        xform: Arc<Chain>,
+        split_depth: u16,
+        eye_depth: u16,
+    ) -> Option<Arc<Node>> {
+        let cam = camera_bound(frame, &item, &attrs, &xform);
+        if cam.is_empty() || !cam.min.is_finite() || !cam.max.is_finite() {
+            bump(&frame.stats.frustum_culled, 1);
+            return None;
+        }
+        let c = &frame.camera;
+        if cam.max.z < c.near || cam.min.z > c.far {
+            bump(&frame.stats.frustum_culled, 1);
+            return None;
+        }
+        let eye = c.crosses_eye(&cam);
+        let rect = if eye {
+            let m = 1.0;
+            [-m, c.xres as f64 + m, -m, c.yres as f64 + m]
+        } else {
+            // Grids overlap their split siblings by half a micropolygon (see the quadrics),
+            // so the rectangle reaches a micropolygon further.
+            let r = c.raster_rect(&cam);
+            let g = attrs.shading_rate.max(1.0).sqrt();
+            [r[0] - g, r[1] + g, r[2] - g, r[3] + g]
+        };
+        if !eye && !frame.rect_visible(&rect) {
+            bump(&frame.stats.frustum_culled, 1);
+            return None;
+        }
+        Some(Arc::new(Node {
+            id,
+            item,
+            attrs,
+            xform,
+            cam,
+            eye,
+            rect,
+            split_depth,
+            eye_depth,
+            action: OnceLock::new(),
+            children: OnceLock::new(),
+            grid: Mutex::new(GridSlot::NotDiced),
+        }))
+    }
+
+    pub fn from_prim(frame: &Frame, id: Id, p: &Prim) -> Option<Arc<Node>> {
+        let item = match &p.kind {
+            PrimKind::Surface(s) => Item::Surface(s.clone()),
+            PrimKind::Procedural(pr) => Item::Procedural(pr.clone()),
+        };
+        Node::new(frame, id, item, p.attrs.clone(), p.xform.clone(), 0, 0)
+    }
+
+    pub fn action(&self, frame: &Frame) -> Action {
+        *self.action.get_or_init(|| decide(self, frame))
+    }
+
+    /// The node's children, made on first use.
+    pub fn children(&self, frame: &Frame) -> &[Arc<Node>] {
+        self.children.get_or_init(|| {
+            let t = std::time::Instant::now();
+            let c = make_children(self, frame);
+            bump(&frame.stats.geometry_ns, t.elapsed().as_nanos() as u64);
+            c
+        })
+    }
+
+    /// The grid, diced and shaded on first use. None once it has been released.
+    pub fn grid(&self, frame: &Frame, nu: u32, nv: u32) -> Option<Arc<Grid>> {
+        let mut slot = self.grid.lock().unwrap_or_else(|e| e.into_inner());
+        match &*slot {
+            GridSlot::Ready(g) => return Some(g.clone()),
+            GridSlot::Released => return None,
+            GridSlot::NotDiced => {}
+        }
+        let Item::Surface(s) = &self.item else {
+            return None;
+        };
+        let input = GridInput {
+            surface: s.as_ref(),
+            attrs: &self.attrs,
+            xform: &self.xform,
+            lights: &frame.lights,
+            key: self.id.key(),
+        };
+        let (g, geo_ns, shade_ns) = make_grid(&frame.camera, &input, nu as usize, nv as usize);
+        let g = Arc::new(g);
+        bump(&frame.stats.geometry_ns, geo_ns);
+        bump(&frame.stats.shading_ns, shade_ns);
+        bump(&frame.stats.grids, 1);
+        bump(&frame.stats.micropolygons, g.micropolygons() as u64);
+        bump(&frame.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);
+        *slot = GridSlot::Ready(g.clone());
+        Some(g)
+    }
+
+    /// Drops the grid once every bucket that can use it is done.
+    pub fn release_grid(&self) -> bool {
+        let mut slot = self.grid.lock().unwrap_or_else(|e| e.into_inner());
+        let had = matches!(*slot, GridSlot::Ready(_));
+        *slot = GridSlot::Released;
+        had
+    }
+}
+
+/// The times a bound must hold at: shutter open and close and every key between.
+fn bound_times(frame: &Frame, xform: &Chain, keys: &[f64]) -> SmallVec<[f64; 8]> {
+    let c = &frame.camera;
+    let (open, close) = c.shutter;
+    let mut t: SmallVec<[f64; 8]> = SmallVec::new();
+    t.push(open);
+    let moving = !xform.is_static() || !c.world_to_camera.is_static() || !keys.is_empty();
+    if close > open && moving {
+        let chain_keys = xform.key_times();
+        let cam_keys = c.world_to_camera.key_times();
+        for &k in chain_keys.iter().chain(cam_keys.iter()).chain(keys) {
+            if k > open && k < close {
+                t.push(k);
+            }
+        }
+        t.push(close);
+        t.sort_by(f64::total_cmp);
+        t.dedup();
+        // Rotations sweep arcs between keys; sample each segment so the box follows them.
+        if !xform.is_static() || !c.world_to_camera.is_static() {
+            let base = t.clone();
+            for w in base.windows(2) {
+                for s in 1..8 {
+                    t.push(w[0] + (w[1] - w[0]) * s as f64 / 8.0);
+                }
+            }
+            t.sort_by(f64::total_cmp);
+        }
+    }
+    t
+}
+
+fn camera_bound(frame: &Frame, item: &Item, attrs: &Attributes, xform: &Chain) -> Aabb {
+    let (obj_bounds, keys): (SmallVec<[Aabb; 1]>, Vec<f64>) = match item {
+        Item::Surface(s) => (s.bounds(), s.key_times().to_vec()),
+        Item::Procedural(p) => (smallvec::smallvec![p.bound], Vec::new()),
+    };
+    let grow = attrs.displacement_bound.max(0.0);
+    let mut out = Aabb::EMPTY;
+    for t in bound_times(frame, xform, &keys) {
+        let ob = if obj_bounds.len() > 1 && keys.len() == obj_bounds.len() {
+            let (i, u) = crate::motion::segment(&keys, t);
+            obj_bounds[i].lerp(&obj_bounds[i + 1], u)
+        } else {
+            obj_bounds[0]
+        };
+        let m = frame.camera.object_to_camera(xform, t);
+        out = out.union(&ob.grown(grow).transformed(&m));
+    }
+    out
+}
+
+fn decide(n: &Node, frame: &Frame) -> Action {
+    let s = match &n.item {
+        Item::Procedural(_) => return Action::Expand,
+        Item::Surface(s) => s,
+    };
+    if !s.diceable() {
+        return Action::Split(Dir::U);
+    }
+    if n.eye {
+        if n.eye_depth as u32 >= frame.options.eye_splits {
+            return Action::Discard;
+        }
+        // Alternate directions so both parameters shrink, unless only the other direction
+        // shows where the surface crosses the eye plane.
+        let dir = if n.eye_depth % 2 == 0 { Dir::U } else { Dir::V };
+        let other = if dir == Dir::U { Dir::V } else { Dir::U };
+        let cuts = eye_cuts(s.as_ref(), &n.xform, frame, dir);
+        if cuts == (0.5, 0.5) {
+            let alt = eye_cuts(s.as_ref(), &n.xform, frame, other);
+            if alt != (0.5, 0.5) {
+                return Action::EyeSplit(other, alt.0, alt.1);
+            }
+        }
+        return Action::EyeSplit(dir, cuts.0, cuts.1);
+    }
+    let (lu, lv) = raster_lengths(s.as_ref(), &n.xform, frame);
+    let side = n.attrs.shading_rate.max(1e-6).sqrt();
+    let cap = 1e7;
+    let nu = (lu / side).ceil().clamp(1.0, cap);
+    let nv = (lv / side).ceil().clamp(1.0, cap);
+    let grid_max = frame.options.grid_size as f64;
+    if nu * nv > grid_max && n.split_depth < MAX_SPLIT_DEPTH {
+        return Action::Split(if lu >= lv { Dir::U } else { Dir::V });
+    }
+    let limit = grid_max.sqrt().ceil().max(1.0) * 4.0;
+    Action::Dice(nu.min(limit) as u32, nv.min(limit) as u32)
+}
+
+/// Where to cut a surface that straddles the eye plane along `dir`: measured on a test
+/// grid, the cuts fence the rows that cross the near plane, so the outer pieces lie wholly
+/// behind it (and are culled) or wholly in front (and project). Cutting at the crossing
+/// rather than the midpoint is what lets a ground plane reach from behind the camera to
+/// the horizon within a few eye splits. Falls back to the midpoint.
+fn eye_cuts(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> (f64, f64) {
+    // Refine the crossing band a few times inside itself, so each eye split shrinks the
+    // straddling piece by far more than half.
+    let (mut a, mut b) = (0.0, 1.0);
+    for round in 0..3 {
+        let piece = if round == 0 {
+            None
+        } else {
+            s.sub_range(dir, a, b)
+        };
+        let target = piece.as_deref().unwrap_or(s);
+        let Some((ca, cb)) = crossing_band(target, xform, frame, dir) else {
+            break;
+        };
+        let w = b - a;
+        (a, b) = (a + ca * w, a + cb * w);
+        if piece.is_none() && round > 0 {
+            break;
+        }
+    }
+    if a >= b || (a == 0.0 && b == 1.0) {
+        (0.5, 0.5)
+    } else {
+        (a, b)
+    }
+}
+
+/// The parameter band (within 0..1 along `dir`) outside which a test grid of `s` lies
+/// wholly on one side of the near plane; None when every row crosses it.
+fn crossing_band(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> Option<(f64, f64)> {
+    const N: usize = 8;
+    let d = s.dice(N, N);
+    let cam = &frame.camera;
+    let w = N + 1;
+    let mut zmin = [f64::INFINITY; N + 1];
+    let mut zmax = [f64::NEG_INFINITY; N + 1];
+    let keys = s.key_times();
+    for t in grid_times(cam, xform, s) {
+        let m = cam.object_to_camera(xform, t);
+        let p = if d.p.len() > 1 && keys.len() == d.p.len() {
+            let (i, u) = crate::motion::segment(keys, t);
+            d.p[i]
+                .iter()
+                .zip(&d.p[i + 1])
+                .map(|(a, b)| a.lerp(*b, u))
+                .collect::<Vec<_>>()
+        } else {
+            d.p[0].clone()
+        };
+        for j in 0..=N {
+            for i in 0..=N {
+                let z = m.transform_point3(p[j * w + i]).z;
+                let k = if dir == Dir::U { i } else { j };
+                zmin[k] = zmin[k].min(z);
+                zmax[k] = zmax[k].max(z);
+            }
+        }
+    }
+    // -1 behind the near plane, 1 in front, 0 crossing.
+    let side = |k: usize| {
+        if zmax[k] < cam.near {
+            -1
+        } else if zmin[k] > cam.near {
+            1
+        } else {
+            0
+        }
+    };
+    let lo = (0..=N).find(|&k| side(k) == 0 || side(k) != side(0))?;
+    let hi = (0..=N)
+        .rev()
+        .find(|&k| side(k) == 0 || side(k) != side(N))?;
+    let a = if side(0) != 0 && lo >= 1 {
+        (lo - 1) as f64 / N as f64
+    } else {
+        0.0
+    };
+    let b = if side(N) != 0 && hi < N {
+        (hi + 1) as f64 / N as f64
+    } else {
+        1.0
+    };
+    (a < b && !(a == 0.0 && b == 1.0)).then_some((a, b))
+}
+
+/// The largest raster lengths of the surface along u and along v, over the time keys in
+/// the shutter, measured on a coarse test grid.
+fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64) {
+    const N: usize = 4;
+    let d = s.dice(N, N);
+    let cam = &frame.camera;
+    let (mut lu, mut lv) = (0.0f64, 0.0f64);
+    let keys = s.key_times();
+    for t in grid_times(cam, xform, s) {
+        let m = cam.object_to_camera(xform, t);
+        let p = if d.p.len() > 1 && keys.len() == d.p.len() {
+            let (i, u) = crate::motion::segment(keys, t);
+            d.p[i]
+                .iter()
+                .zip(&d.p[i + 1])
+                .map(|(a, b)| a.lerp(*b, u))
+                .collect::<Vec<_>>()
+        } else {
+            d.p[0].clone()
+        };
+        let r: Vec<(f64, f64)> = p
+            .iter()
+            .map(|q| {
+                let c = m.transform_point3(*q);
+                if cam.perspective {
+                    let z = c.z.max(cam.eye_eps.max(1e-300));
+                    (cam.ax * c.x / z + cam.bx, cam.ay * c.y / z + cam.by)
+                } else {
+                    (cam.ax * c.x + cam.bx, cam.ay * c.y + cam.by)
+                }
+            })
+            .collect();
+        let w = N + 1;
+        let dist =
+            |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+        // Edges whose box touches the visible window. A piece reaching far off screen
+        // (near the eye plane, say) is measured by its visible edges only, or it would
+        // split without end on area no bucket will ever sample.
+        let win = frame.visible_window();
+        let visible = |a: (f64, f64), b: (f64, f64)| {
+            a.0.max(b.0) >= win[0]
+                && a.0.min(b.0) <= win[1]
+                && a.1.max(b.1) >= win[2]
+                && a.1.min(b.1) <= win[3]
+        };
+        let (mut vu, mut vv) = (None::<f64>, None::<f64>);
+        for j in 0..=N {
+            let mut row = 0.0;
+            for i in 0..N {
+                let (a, b) = (r[j * w + i], r[j * w + i + 1]);
+                let d = dist(a, b);
+                row += d;
+                if visible(a, b) {
+                    vu = Some(vu.unwrap_or(0.0).max(d * N as f64));
+                }
+            }
+            lu = lu.max(row);
+        }
+        for i in 0..=N {
+            let mut col = 0.0;
+            for j in 0..N {
+                let (a, b) = (r[j * w + i], r[(j + 1) * w + i]);
+                let d = dist(a, b);
+                col += d;
+                if visible(a, b) {
+                    vv = Some(vv.unwrap_or(0.0).max(d * N as f64));
+                }
+            }
+            lv = lv.max(col);
+        }
+        if let Some(v) = vu {
+            lu = lu.min(v);
+        }
+        if let Some(v) = vv {
+            lv = lv.min(v);
+        }
+    }
+    (lu.min(1e12), lv.min(1e12))
+}
+
+fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
+    let action = n.action(frame);
+    let mut out = Vec::new();
+    match (&n.item, action) {
+        (Item::Surface(s), Action::Split(_) | Action::EyeSplit(..)) => {
+            let pieces = match action {
+                Action::EyeSplit(dir, a, b) => {
+                    bump(&frame.stats.eye_splits, 1);
+                    let cuts = [0.0, a, b, 1.0];
+                    let ranged: Option<Vec<_>> = cuts
+                        .windows(2)
+                        .filter(|w| w[1] > w[0])
+                        .map(|w| s.sub_range(dir, w[0], w[1]))
+                        .collect();
+                    ranged.unwrap_or_else(|| s.split(dir))
+                }
+                Action::Split(dir) => s.split(dir),
+                _ => Vec::new(),
+            };
+            let eye_step = u16::from(matches!(action, Action::EyeSplit(..)));
+            bump(&frame.stats.splits, 1);
+            for (i, c) in pieces.into_iter().enumerate() {
+                let id = n.id.child(i as u32);
+                if let Some(node) = Node::new(
+                    frame,
+                    id,
+                    Item::Surface(c),
+                    n.attrs.clone(),
+                    n.xform.clone(),
+                    n.split_depth + 1,
+                    n.eye_depth + eye_step,
+                ) {
+                    out.push(node);
+                }
+            }
+        }
+        (Item::Procedural(p), Action::Expand) => {
+            let prims = frame.expand(p, n);
+            for (i, prim) in prims.iter().enumerate() {
+                if let Some(node) = Node::from_prim(frame, n.id.child(i as u32), prim) {
+                    out.push(node);
+                }
+            }
+        }
+        _ => {}
+    }
+    out
+}

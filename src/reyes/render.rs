@@ -1,0 +1,458 @@
+//! The frame scheduler. Buckets run in parallel in row-major dispatch order; each walks
+//! the split tree lazily, front to back, culling against its own depth buffer. Grids are
+//! released once every bucket that overlaps them is done, so memory follows the buckets
+//! in flight. The image does not depend on the number of threads.
+
+use std::cmp::Ordering as CmpOrdering;
+use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use crate::film::{Filter, Image};
+use crate::ri::{Light, Options, Procedural, Scene};
+use crate::rib::{Diagnostic, Diagnostics};
+
+use super::camera::Camera;
+use super::hider::Samples;
+use super::id::Id;
+use super::node::{Action, Node};
+use super::stats::{Counts, Stats, bump};
+
+/// Depth written where nothing was hit.
+pub const BACKGROUND_Z: f32 = f32::MAX;
+
+pub struct RenderConfig<'a> {
+    pub threads: usize,
+    /// Called with (buckets done, buckets total) as buckets finish.
+    pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+}
+
+impl Default for RenderConfig<'_> {
+    fn default() -> Self {
+        RenderConfig {
+            threads: 1,
+            progress: None,
+        }
+    }
+}
+
+#[derive(Debug)]
+pub struct RenderResult {
+    pub image: Image,
+    pub counts: Counts,
+    pub diagnostics: Vec<Diagnostic>,
+    pub errors: usize,
+    /// Wall seconds: geometry (split, dice) and shading are interleaved with sampling in
+    /// the bucket walk, so they are reported together as `sampling`; `filter` is separate.
+    pub sampling_s: f64,
+    pub filter_s: f64,
+}
+
+/// Everything a bucket needs, shared by all workers of one frame.
+pub struct Frame<'a> {
+    pub options: Arc<Options>,
+    pub camera: Camera,
+    pub lights: Arc<Vec<Light>>,
+    pub stats: Stats,
+    pub filter: Filter,
+    scene: &'a Scene,
+    /// Pixels rendered: the crop window.
+    crop: (i32, i32, i32, i32),
+    /// Filter reach in pixels, as a float margin around the crop window.
+    margin: f64,
+    bw: i32,
+    bh: i32,
+    nbx: usize,
+    nby: usize,
+    diags: Mutex<Diagnostics>,
+    retire: Vec<Mutex<Vec<Arc<Node>>>>,
+    done: Vec<AtomicBool>,
+    watermark: Mutex<usize>,
+}
+
+impl<'a> Frame<'a> {
+    fn new(scene: &'a Scene) -> Frame<'a> {
+        let o = &scene.options;
+        let camera = Camera::new(o, scene.camera.clone());
+        let filter = Filter::from_name(&o.filter.name, o.filter.xwidth, o.filter.ywidth);
+        let (x0, x1, y0, y1) = o.crop_pixels();
+        let (bw, bh) = (o.bucket_size.0 as i32, o.bucket_size.1 as i32);
+        let nbx = ((x1 - x0) as i32 + bw - 1).max(0) as usize / bw as usize;
+        let nby = ((y1 - y0) as i32 + bh - 1).max(0) as usize / bh as usize;
+        let n = nbx * nby;
+        Frame {
+            options: o.clone(),
+            camera,
+            lights: scene.lights.clone(),
+            stats: Stats::default(),
+            filter,
+            scene,
+            crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
+            margin: (filter.xwidth.max(filter.ywidth) * 0.5) as f64,
+            bw,
+            bh,
+            nbx,
+            nby,
+            diags: Mutex::new(Diagnostics::new()),
+            retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
+            done: (0..n).map(|_| AtomicBool::new(false)).collect(),
+            watermark: Mutex::new(0),
+        }
+    }
+
+    /// Whether a raster rectangle can touch any rendered pixel's filter support.
+    pub fn rect_visible(&self, r: &[f64; 4]) -> bool {
+        let m = self.margin;
+        let (x0, x1, y0, y1) = self.crop;
+        r[1] >= x0 as f64 - m
+            && r[0] <= x1 as f64 + m
+            && r[3] >= y0 as f64 - m
+            && r[2] <= y1 as f64 + m
+    }
+
+    /// The raster window whose pixels' filters reach rendered pixels, plus a pixel.
+    pub fn visible_window(&self) -> [f64; 4] {
+        let m = self.margin + 1.0;
+        let (x0, x1, y0, y1) = self.crop;
+        [x0 as f64 - m, x1 as f64 + m, y0 as f64 - m, y1 as f64 + m]
+    }
+
+    /// The buckets (inclusive ranges) a raster rectangle's filter support touches.
+    fn bucket_range(&self, r: &[f64; 4]) -> Option<(usize, usize, usize, usize)> {
+        if !self.rect_visible(r) || self.nbx == 0 || self.nby == 0 {
+            return None;
+        }
+        let m = self.margin;
+        let (x0, _, y0, _) = self.crop;
+        let bx = |v: f64| {
+            (((v - x0 as f64) / self.bw as f64)
+                .floor()
+                .clamp(0.0, (self.nbx - 1) as f64)) as usize
+        };
+        let by = |v: f64| {
+            (((v - y0 as f64) / self.bh as f64)
+                .floor()
+                .clamp(0.0, (self.nby - 1) as f64)) as usize
+        };
+        Some((bx(r[0] - m), bx(r[1] + m), by(r[2] - m), by(r[3] + m)))
+    }
+
+    /// Expands a procedural with its detail; diagnostics are collected for the frame.
+    pub fn expand(&self, p: &Procedural, n: &Node) -> Vec<crate::ri::Prim> {
+        let detail = self.detail(p, n);
+        let mut d = Diagnostics::new();
+        let prims = crate::procedural::expand(
+            p,
+            detail,
+            &self.options,
+            self.camera.world_to_camera.clone(),
+            &self.scene.shared,
+            &mut d,
+        );
+        bump(&self.stats.procs_expanded, 1);
+        bump(&self.stats.procs_freed, 1);
+        bump(&self.stats.primitives, prims.len() as u64);
+        let mut all = self.diags.lock().unwrap_or_else(|e| e.into_inner());
+        all.errors += d.errors;
+        all.warnings += d.warnings;
+        all.items.extend(d.drain());
+        prims
+    }
+
+    /// Raster area of the shutter-open bound's screen rectangle, clipped to the image plus
+    /// the filter apron, times RelativeDetail. A bound through the eye plane gets the whole
+    /// (apron-grown) image: the largest finite value any bound can get.
+    pub fn detail(&self, p: &Procedural, n: &Node) -> f64 {
+        let rd = n.attrs.relative_detail;
+        let c = &self.camera;
+        let m = c.object_to_camera(&p.state.xform, c.shutter.0);
+        let b = p.bound.transformed(&m);
+        let (x0, x1, y0, y1) = self.crop;
+        let mg = self.margin;
+        let (ix0, ix1, iy0, iy1) = (
+            x0 as f64 - mg,
+            x1 as f64 + mg,
+            y0 as f64 - mg,
+            y1 as f64 + mg,
+        );
+        let full = (ix1 - ix0) * (iy1 - iy0);
+        if c.crosses_eye(&b) {
+            bump(&self.stats.detail_clamps, 1);
+            return full * rd;
+        }
+        let r = c.raster_rect(&b);
+        let w = (r[1].min(ix1) - r[0].max(ix0)).max(0.0);
+        let h = (r[3].min(iy1) - r[2].max(iy0)).max(0.0);
+        w * h * rd
+    }
+
+    fn bucket_pixels(&self, b: usize) -> (i32, i32, i32, i32) {
+        let (bx, by) = ((b % self.nbx) as i32, (b / self.nbx) as i32);
+        let (x0, x1, y0, y1) = self.crop;
+        let px0 = x0 + bx * self.bw;
+        let py0 = y0 + by * self.bh;
+        (px0, (px0 + self.bw).min(x1), py0, (py0 + self.bh).min(y1))
+    }
+
+    fn register_grid(&self, node: &Arc<Node>) {
+        match self.bucket_range(&node.rect) {
+            Some((_, bx1, _, by1)) => {
+                let last = by1 * self.nbx + bx1;
+                self.retire[last]
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push(node.clone());
+            }
+            None => {
+                node.release_grid();
+            }
+        }
+    }
+
+    fn bucket_done(&self, b: usize) {
+        self.done[b].store(true, Ordering::Release);
+        let mut wm = self.watermark.lock().unwrap_or_else(|e| e.into_inner());
+        while *wm < self.done.len() && self.done[*wm].load(Ordering::Acquire) {
+            let list =
+                std::mem::take(&mut *self.retire[*wm].lock().unwrap_or_else(|e| e.into_inner()));
+            for n in list {
+                if n.release_grid() {
+                    bump(&self.stats.grids_released, 1);
+                }
+            }
+            *wm += 1;
+        }
+    }
+}
+
+/// A node in a bucket's front-to-back queue: nearest first, ties by ID.
+struct Queued(Arc<Node>);
+
+impl PartialEq for Queued {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == CmpOrdering::Equal
+    }
+}
+impl Eq for Queued {}
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, o: &Self) -> Option<CmpOrdering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Queued {
+    fn cmp(&self, o: &Self) -> CmpOrdering {
+        // BinaryHeap is a max-heap: reverse so the smallest depth comes out first.
+        o.0.cam
+            .min
+            .z
+            .total_cmp(&self.0.cam.min.z)
+            .then_with(|| o.0.id.cmp(&self.0.id))
+    }
+}
+
+struct Tile {
+    x0: i32,
+    x1: i32,
+    y0: i32,
+    y1: i32,
+    rgba: Vec<[f32; 4]>,
+    z: Vec<f32>,
+}
+
+fn overlaps(r: &[f64; 4], region: &[f64; 4]) -> bool {
+    r[1] >= region[0] && r[0] <= region[1] && r[3] >= region[2] && r[2] <= region[3]
+}
+
+fn run_bucket(
+    frame: &Frame,
+    roots: &[Arc<Node>],
+    bin: &[u32],
+    b: usize,
+    samples: &mut Samples,
+) -> Tile {
+    let (x0, x1, y0, y1) = frame.bucket_pixels(b);
+    let (rx, ry) = frame.filter.radius_pixels();
+    let o = &frame.options;
+    let (px0, py0) = (x0 - rx, y0 - ry);
+    let (pw, ph) = (x1 - x0 + 2 * rx, y1 - y0 + 2 * ry);
+    let frame_no = frame.scene.frame as i64;
+    samples.reset(
+        px0,
+        py0,
+        pw,
+        ph,
+        o.samples.0,
+        o.samples.1,
+        frame_no,
+        o.jitter,
+        o.shutter,
+    );
+    // The region a node must touch to matter here: the sample region (the bucket plus the
+    // filter apron), as a raster rectangle.
+    let region = [px0 as f64, (px0 + pw) as f64, py0 as f64, (py0 + ph) as f64];
+    let mut heap = BinaryHeap::new();
+    for &i in bin {
+        let n = &roots[i as usize];
+        if overlaps(&n.rect, &region) {
+            heap.push(Queued(n.clone()));
+        }
+    }
+    while let Some(Queued(node)) = heap.pop() {
+        if !node.eye && (node.cam.min.z as f32) > samples.max_depth_in(node.rect) {
+            bump(&frame.stats.occlusion_culled, 1);
+            continue;
+        }
+        match node.action(frame) {
+            Action::Cull => {}
+            Action::Discard => {}
+            Action::Split(_) | Action::EyeSplit(..) | Action::Expand => {
+                for c in node.children(frame) {
+                    if overlaps(&c.rect, &region) {
+                        heap.push(Queued(c.clone()));
+                    }
+                }
+            }
+            Action::Dice(nu, nv) => {
+                let fresh = matches!(
+                    *node.grid.lock().unwrap_or_else(|e| e.into_inner()),
+                    super::node::GridSlot::NotDiced
+                );
+                if let Some(g) = node.grid(frame, nu, nv) {
+                    if fresh {
+                        frame.register_grid(&node);
+                    }
+                    samples.sample_grid(&g, &frame.camera);
+                }
+            }
+        }
+    }
+    bump(&frame.stats.sample_tests, samples.tests);
+    bump(&frame.stats.sample_hits, samples.hits);
+    let n = ((x1 - x0) * (y1 - y0)).max(0) as usize;
+    let mut rgba = vec![[0.0; 4]; n];
+    let mut z = vec![BACKGROUND_Z; n];
+    samples.filter_into(
+        &frame.filter,
+        x0,
+        x1,
+        y0,
+        y1,
+        &mut rgba,
+        &mut z,
+        BACKGROUND_Z,
+    );
+    Tile {
+        x0,
+        x1,
+        y0,
+        y1,
+        rgba,
+        z,
+    }
+}
+
+/// Renders one frame.
+pub fn render(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
+    let frame = Frame::new(scene);
+    let o = &scene.options;
+    let mut image = Image::new(o.xres, o.yres, BACKGROUND_Z);
+    let t0 = Instant::now();
+    bump(&frame.stats.primitives, scene.prims.len() as u64);
+    let procs = scene
+        .prims
+        .iter()
+        .filter(|p| matches!(p.kind, crate::ri::PrimKind::Procedural(_)))
+        .count();
+    bump(&frame.stats.procs_created, procs as u64);
+
+    let roots: Vec<Arc<Node>> = scene
+        .prims
+        .iter()
+        .enumerate()
+        .filter_map(|(i, p)| Node::from_prim(&frame, Id::root(i as u32), p))
+        .collect();
+    let nb = frame.nbx * frame.nby;
+    let mut bins: Vec<Vec<u32>> = vec![Vec::new(); nb];
+    for (i, n) in roots.iter().enumerate() {
+        if let Some((bx0, bx1, by0, by1)) = frame.bucket_range(&n.rect) {
+            for by in by0..=by1 {
+                for bx in bx0..=bx1 {
+                    bins[by * frame.nbx + bx].push(i as u32);
+                }
+            }
+        }
+    }
+
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    let tiles: Mutex<Vec<Tile>> = Mutex::new(Vec::new());
+    let threads = cfg.threads.max(1);
+    let worker = || {
+        let mut samples = Samples::new();
+        loop {
+            let b = next.fetch_add(1, Ordering::Relaxed);
+            if b >= nb {
+                break;
+            }
+            let t = Instant::now();
+            let tile = run_bucket(&frame, &roots, &bins[b], b, &mut samples);
+            bump(&frame.stats.bucket_ns, t.elapsed().as_nanos() as u64);
+            tiles.lock().unwrap_or_else(|e| e.into_inner()).push(tile);
+            frame.bucket_done(b);
+            let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = cfg.progress {
+                p(done, nb);
+            }
+        }
+    };
+    if threads == 1 {
+        worker();
+    } else {
+        match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+            Ok(pool) => pool.scope(|s| {
+                for _ in 0..threads {
+                    s.spawn(|_| worker());
+                }
+            }),
+            Err(_) => worker(),
+        }
+    }
+    let sampling_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    for t in tiles.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        let tw = (t.x1 - t.x0) as usize;
+        for y in t.y0..t.y1 {
+            for x in t.x0..t.x1 {
+                let src = (y - t.y0) as usize * tw + (x - t.x0) as usize;
+                let dst = y as usize * o.xres as usize + x as usize;
+                image.rgba[dst] = t.rgba[src];
+                image.z[dst] = t.z[src];
+            }
+        }
+    }
+    let filter_s = t1.elapsed().as_secs_f64();
+    let mut counts = frame.stats.snapshot();
+    counts.procs_never_expanded = counts.procs_created.saturating_sub(counts.procs_expanded);
+    // Blind data of procedurals no bucket reached is freed with the frame.
+    counts.procs_freed += counts.procs_never_expanded;
+    let mut d = frame.diags.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut diagnostics = d.drain();
+    diagnostics.sort_by(|a, b| {
+        (&a.loc.file, a.loc.line, a.loc.col, &a.message).cmp(&(
+            &b.loc.file,
+            b.loc.line,
+            b.loc.col,
+            &b.message,
+        ))
+    });
+    diagnostics.dedup();
+    RenderResult {
+        image,
+        counts,
+        diagnostics,
+        errors: d.errors,
+        sampling_s,
+        filter_s,
+    }
+}

@@ -1,0 +1,42 @@
+//! One-call rendering of a RIB stream held in memory: parse, build each frame, render it.
+//! Tests, benches and tools use this; the CLI adds output files and progress on top.
+
+use std::path::Path;
+
+use crate::reyes::{RenderConfig, RenderResult, render};
+use crate::ri::{Context, Options};
+use crate::rib::{Diagnostics, Loc};
+
+/// A rendered frame with the options it was rendered under.
+pub struct Frame {
+    pub options: Options,
+    pub result: RenderResult,
+}
+
+/// Renders every frame of `src` (named `file` in diagnostics; relative archive names
+/// resolve against `file`'s folder) with `threads` workers.
+pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<Frame>, Diagnostics) {
+    let mut frames = Vec::new();
+    let mut diags = Diagnostics::new();
+    {
+        let cfg = RenderConfig {
+            threads,
+            progress: None,
+        };
+        let mut ctx = Context::new(Box::new(|scene, _d| {
+            let result = render(&scene, &cfg);
+            frames.push(Frame {
+                options: (*scene.options).clone(),
+                result,
+            });
+        }));
+        ctx.set_base_dir(Path::new(file).parent().map(Path::to_path_buf));
+        crate::rib::parse(src, file, &mut ctx, &mut diags);
+        ctx.finish(&Loc::new(file.into(), 0, 0), &mut diags);
+    }
+    for f in &frames {
+        diags.errors += f.result.errors;
+        diags.items.extend(f.result.diagnostics.iter().cloned());
+    }
+    (frames, diags)
+}

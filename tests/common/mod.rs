@@ -1,0 +1,87 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use streak::session::{Frame, render_rib};
+
+/// Renders RIB text; panics with the diagnostics if any error was reported.
+pub fn render_ok(src: &str, threads: usize) -> Frame {
+    let (mut frames, d) = render_rib(src.as_bytes(), "test.rib", threads);
+    assert_eq!(
+        d.errors,
+        0,
+        "errors: {:?}",
+        d.items.iter().map(|x| x.to_string()).collect::<Vec<_>>()
+    );
+    assert_eq!(frames.len(), 1, "expected one frame");
+    frames.remove(0)
+}
+
+pub fn alpha(f: &Frame) -> Vec<f32> {
+    f.result.image.rgba.iter().map(|p| p[3]).collect()
+}
+
+/// Asserts that every channel of every pixel is finite.
+pub fn assert_finite(f: &Frame) {
+    for (i, p) in f.result.image.rgba.iter().enumerate() {
+        assert!(p.iter().all(|v| v.is_finite()), "pixel {i} is {p:?}");
+    }
+    for z in &f.result.image.z {
+        assert!(z.is_finite());
+    }
+}
+
+/// The shared folder beside the checkout, if present. Tests that need it print a visible
+/// skip when it is absent.
+pub fn shared_dir() -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared");
+    if p.is_dir() {
+        Some(p)
+    } else {
+        eprintln!("SKIPPED: ../shared is not present beside the checkout");
+        None
+    }
+}
+
+/// Exact area of the intersection of two axis-aligned rectangles.
+pub fn overlap(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let w = (a[1].min(b[1]) - a[0].max(b[0])).max(0.0);
+    let h = (a[3].min(b[3]) - a[2].max(b[2])).max(0.0);
+    w * h
+}
+
+/// Per-pixel coverage of a sphere by brute-force ray casting on an n x n lattice per
+/// pixel: an independent method from the renderer's dicing and sampling.
+/// Perspective camera at the origin looking down +z, fov across the shorter side.
+pub fn raycast_sphere(w: u32, h: u32, fov_deg: f64, c: [f64; 3], r: f64, n: u32) -> Vec<f64> {
+    let aspect = w as f64 / h as f64;
+    let t = (fov_deg.to_radians() / 2.0).tan();
+    let (sw, sh) = if aspect >= 1.0 {
+        (aspect * t, t)
+    } else {
+        (t, t / aspect)
+    };
+    let mut out = vec![0.0; (w * h) as usize];
+    for py in 0..h {
+        for px in 0..w {
+            let mut hit = 0;
+            for j in 0..n {
+                for i in 0..n {
+                    let x = (px as f64 + (i as f64 + 0.5) / n as f64) / w as f64;
+                    let y = (py as f64 + (j as f64 + 0.5) / n as f64) / h as f64;
+                    let d = [(2.0 * x - 1.0) * sw, (1.0 - 2.0 * y) * sh, 1.0];
+                    // |o + s d - c|^2 = r^2 with o = 0.
+                    let a = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    let b = -2.0 * (d[0] * c[0] + d[1] * c[1] + d[2] * c[2]);
+                    let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2] - r * r;
+                    if b * b - 4.0 * a * cc >= 0.0 {
+                        hit += 1;
+                    }
+                }
+            }
+            out[(py * w + px) as usize] = hit as f64 / (n * n) as f64;
+        }
+    }
+    out
+}

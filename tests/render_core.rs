@@ -1,0 +1,201 @@
+//! The REYES core against exact answers: coverage, silhouettes, energy, closed surfaces,
+//! and bit-identical images for any thread count.
+
+mod common;
+use common::*;
+
+/// Orthographic camera where one world unit is one pixel, origin at the top-left corner.
+fn ortho_header(w: u32, h: u32, samples: u32, filter: &str) -> String {
+    format!(
+        "Format {w} {h} 1\nProjection \"orthographic\"\nScreenWindow 0 {w} {neg_h} 0\nPixelSamples {samples} {samples}\nPixelFilter {filter}\nTranslate 0 0 5\nScale 1 -1 1\n",
+        neg_h = -(h as i64)
+    )
+}
+
+fn rect_polygon(x0: f64, x1: f64, y0: f64, y1: f64) -> String {
+    format!("Polygon \"P\" [{x0} {y0} 0  {x1} {y0} 0  {x1} {y1} 0  {x0} {y1} 0]\n")
+}
+
+#[test]
+fn axis_aligned_polygon_coverage_is_exact_under_a_box_filter() {
+    let rects = [
+        [3.3, 17.8, 2.25, 9.6],
+        [20.1, 20.9, 4.0, 30.5],
+        [5.5, 28.75, 12.125, 27.0],
+    ];
+    let mut src = ortho_header(32, 32, 8, "\"box\" 1 1");
+    src.push_str("WorldBegin\nSurface \"constant\"\n");
+    for r in &rects {
+        src.push_str(&rect_polygon(r[0], r[1], r[2], r[3]));
+    }
+    src.push_str("WorldEnd\n");
+    let f = render_ok(&src, 2);
+    let a = alpha(&f);
+    let mut max_err: f64 = 0.0;
+    let mut sum_err = 0.0;
+    for py in 0..32 {
+        for px in 0..32 {
+            let pix = [px as f64, px as f64 + 1.0, py as f64, py as f64 + 1.0];
+            // The rectangles overlap; coverage is of their union, so clip by inclusion.
+            let mut inside = 0usize;
+            let n = 64;
+            for j in 0..n {
+                for i in 0..n {
+                    let (x, y) = (
+                        px as f64 + (i as f64 + 0.5) / n as f64,
+                        py as f64 + (j as f64 + 0.5) / n as f64,
+                    );
+                    if rects
+                        .iter()
+                        .any(|r| x >= r[0] && x < r[1] && y >= r[2] && y < r[3])
+                    {
+                        inside += 1;
+                    }
+                }
+            }
+            let exact = if rects.iter().filter(|r| overlap(pix, **r) > 0.0).count() <= 1 {
+                rects.iter().map(|r| overlap(pix, *r)).sum::<f64>()
+            } else {
+                inside as f64 / (n * n) as f64
+            };
+            let err = (a[py * 32 + px] as f64 - exact).abs();
+            max_err = max_err.max(err);
+            sum_err += err;
+        }
+    }
+    // 8x8 stratified samples: one partial stratum row or column per edge bounds the error.
+    assert!(max_err <= 0.2, "max per-pixel error {max_err}");
+    assert!(sum_err / 1024.0 < 0.01, "mean error {}", sum_err / 1024.0);
+}
+
+#[test]
+fn perspective_sphere_silhouette_matches_ray_casting() {
+    let (w, h) = (64u32, 48u32);
+    let src = format!(
+        "Format {w} {h} 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\nTranslate 0.3 -0.2 5\nSphere 1 -1 1 360\nWorldEnd\n"
+    );
+    let f = render_ok(&src, 2);
+    let a = alpha(&f);
+    let reference = raycast_sphere(w, h, 40.0, [0.3, -0.2, 5.0], 1.0, 16);
+    let mut diff = 0.0;
+    let (mut sa, mut sr) = (0.0, 0.0);
+    for (x, r) in a.iter().zip(&reference) {
+        diff += (*x as f64 - r).abs();
+        sa += *x as f64;
+        sr += r;
+    }
+    let mean = diff / a.len() as f64;
+    assert!(mean < 0.01, "mean abs difference {mean}");
+    assert!((sa - sr).abs() / sr < 0.005, "area {sa} vs {sr}");
+}
+
+#[test]
+fn filtering_conserves_energy() {
+    for filter in [
+        "\"gaussian\" 2 2",
+        "\"triangle\" 2 2",
+        "\"box\" 3 3",
+        "\"catmull-rom\" 3 3",
+        "\"sinc\" 4 4",
+    ] {
+        let mut src = ortho_header(40, 40, 4, filter);
+        src.push_str("WorldBegin\nSurface \"constant\"\n");
+        src.push_str(&rect_polygon(10.3, 25.7, 12.2, 30.1));
+        src.push_str("WorldEnd\n");
+        let f = render_ok(&src, 1);
+        let total: f64 = alpha(&f).iter().map(|&a| a as f64).sum();
+        let exact = (25.7 - 10.3) * (30.1 - 12.2);
+        assert!(
+            (total - exact).abs() / exact < 0.01,
+            "{filter}: {total} vs {exact}"
+        );
+    }
+}
+
+#[test]
+fn closed_surfaces_show_no_background() {
+    // A cube as one PointsPolygons mesh, turned to show three faces, and a sphere that is
+    // split many times (small grid size): every pixel well inside the silhouette is covered.
+    let src = "Format 96 96 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
+        Option \"limits\" \"gridsize\" [16]\nWorldBegin\nSurface \"constant\"\nAttributeBegin\nTranslate -0.9 0 6\nRotate 35 1 1 0\n\
+        PointsPolygons [4 4 4 4 4 4] [0 1 3 2  4 6 7 5  0 4 5 1  2 3 7 6  0 2 6 4  1 5 7 3]\n\
+        \"P\" [-0.6 -0.6 -0.6  0.6 -0.6 -0.6  -0.6 0.6 -0.6  0.6 0.6 -0.6  -0.6 -0.6 0.6  0.6 -0.6 0.6  -0.6 0.6 0.6  0.6 0.6 0.6]\n\
+        AttributeEnd\nAttributeBegin\nTranslate 1.0 0 6\nRotate 70 1 0.3 0\nSphere 0.7 -0.7 0.7 360\nAttributeEnd\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    let a = alpha(&f);
+    let rc = raycast_sphere(96, 96, 40.0, [1.0, 0.0, 6.0], 0.7, 4);
+    let mut checked = 0;
+    // Interior pixels: the ray-cast sphere covers the pixel and all eight neighbours, so
+    // the diced sphere's chords (which lie inside the true silhouette) cannot matter.
+    let interior = |i: usize| {
+        [
+            i - 97,
+            i - 96,
+            i - 95,
+            i - 1,
+            i,
+            i + 1,
+            i + 95,
+            i + 96,
+            i + 97,
+        ]
+        .iter()
+        .all(|&k| rc[k] == 1.0)
+    };
+    for i in 97..rc.len() - 97 {
+        if interior(i) {
+            assert_eq!(a[i], 1.0, "sphere pixel {i} shows background");
+            checked += 1;
+        }
+    }
+    assert!(checked > 200);
+    // The cube: a pixel whose neighbours are all at least partly covered lies inside.
+    let mut holes = 0;
+    for y in 1..95 {
+        for x in 1..47 {
+            let i = y * 96 + x;
+            let ring = [i - 97, i - 96, i - 95, i - 1, i + 1, i + 95, i + 96, i + 97];
+            if ring.iter().all(|&k| a[k] > 0.99) && a[i] < 1.0 {
+                holes += 1;
+            }
+        }
+    }
+    assert_eq!(holes, 0, "background shows through the cube");
+}
+
+#[test]
+fn images_are_bit_identical_for_any_thread_count() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/tests/core/mixed.rib"
+    ))
+    .unwrap();
+    let one = render_ok(&src, 1);
+    for threads in [2, 3, 5] {
+        let many = render_ok(&src, threads);
+        assert!(
+            one.result.image == many.result.image,
+            "{threads} threads differ from 1"
+        );
+        assert_eq!(
+            one.result.counts.micropolygons,
+            many.result.counts.micropolygons
+        );
+    }
+}
+
+#[test]
+fn every_grid_is_shaded_once() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/tests/core/mixed.rib"
+    ))
+    .unwrap();
+    let f = render_ok(&src, 2);
+    let c = &f.result.counts;
+    assert!(c.grids > 0);
+    assert_eq!(
+        c.grids, c.grids_released,
+        "every grid is released by the end of the frame"
+    );
+}

@@ -1,0 +1,159 @@
+//! Hard cases that break naive renderers. Each has an independent expected answer, and
+//! every pixel must stay finite.
+
+mod common;
+use common::*;
+
+fn persp(w: u32, h: u32) -> String {
+    format!(
+        "Format {w} {h} 1\nProjection \"perspective\" \"fov\" [60]\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\n"
+    )
+}
+
+#[test]
+fn ground_plane_from_behind_the_camera_to_the_horizon() {
+    // The plane y = -1 runs from z = -1000 (behind the eye) to z = 1e6. Below the horizon
+    // every pixel sees it; above it, none does.
+    let src = format!(
+        "{}Clipping 0.01 1e7\nWorldBegin\nSurface \"constant\"\nPolygon \"P\" [-1e6 -1 -1000  1e6 -1 -1000  1e6 -1 1e6  -1e6 -1 1e6]\nWorldEnd\n",
+        persp(64, 48)
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    for y in 0..48 {
+        for x in 0..64 {
+            let v = a[y * 64 + x];
+            // The horizon is the middle row (y = 24) for a level camera.
+            if y >= 26 {
+                assert_eq!(v, 1.0, "pixel {x},{y} below the horizon is empty");
+            } else if y < 23 {
+                assert_eq!(v, 0.0, "pixel {x},{y} above the horizon is covered");
+            }
+        }
+    }
+    assert!(f.result.counts.eye_splits > 0);
+}
+
+#[test]
+fn sphere_enclosing_the_eye_covers_every_pixel() {
+    let src = format!(
+        "{}WorldBegin\nSurface \"constant\"\nSphere 3 -3 3 360\nWorldEnd\n",
+        persp(32, 32)
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    assert!(alpha(&f).iter().all(|&a| a == 1.0));
+}
+
+#[test]
+fn wall_grazing_the_eye_covers_half_the_image() {
+    // The plane x = 0.001 seen almost edge-on covers what lies right of the centre line.
+    let src = format!(
+        "{}Clipping 0.0001 1e6\nWorldBegin\nSurface \"constant\"\nPolygon \"P\" [0.001 -100 -5  0.001 100 -5  0.001 100 1000  0.001 -100 1000]\nWorldEnd\n",
+        persp(32, 32)
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    for y in 0..32 {
+        for x in 0..32 {
+            let v = a[y * 32 + x];
+            if x >= 17 {
+                assert_eq!(v, 1.0, "{x},{y}");
+            }
+            if x <= 14 {
+                assert_eq!(v, 0.0, "{x},{y}");
+            }
+        }
+    }
+}
+
+/// A sphere of radius `r` at distance `5r` looks the same at every scale.
+fn sphere_at_scale(r: f64) -> Vec<f32> {
+    let src = format!(
+        "Format 48 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nClipping {} {}\nWorldBegin\nSurface \"constant\"\nTranslate 0 0 {}\nSphere {r} {} {r} 360\nWorldEnd\n",
+        r * 0.01,
+        r * 100.0,
+        5.0 * r,
+        -r
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    alpha(&f)
+}
+
+#[test]
+fn huge_and_tiny_coordinates_render_the_same_picture() {
+    let reference = raycast_sphere(48, 48, 40.0, [0.0, 0.0, 5.0], 1.0, 8);
+    for r in [1e-6, 1.0, 1e6] {
+        let a = sphere_at_scale(r);
+        let mean: f64 = a
+            .iter()
+            .zip(&reference)
+            .map(|(x, y)| (*x as f64 - y).abs())
+            .sum::<f64>()
+            / a.len() as f64;
+        assert!(mean < 0.02, "radius {r}: mean difference {mean}");
+    }
+}
+
+#[test]
+fn sphere_far_from_the_origin_with_the_camera_beside_it() {
+    // World coordinates near 1e6 with the camera next to the object: transforms in f64.
+    let src = "Format 48 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\n\
+        Translate -1000000 -1000000 -1000000\nWorldBegin\nSurface \"constant\"\nTranslate 1000000 1000000 1000005\nSphere 1 -1 1 360\nWorldEnd\n";
+    let f = render_ok(src, 1);
+    let reference = raycast_sphere(48, 48, 40.0, [0.0, 0.0, 5.0], 1.0, 8);
+    let a = alpha(&f);
+    let mean: f64 = a
+        .iter()
+        .zip(&reference)
+        .map(|(x, y)| (*x as f64 - y).abs())
+        .sum::<f64>()
+        / a.len() as f64;
+    assert!(mean < 0.02, "mean difference {mean}");
+}
+
+#[test]
+fn near_singular_transform_flattens_without_nan() {
+    // Squashed to a disc of radius 1 facing the camera; edge-on it vanishes.
+    let face = "Format 48 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nScale 1 1 1e-12\nSphere 1 -1 1 360\nWorldEnd\n";
+    let f = render_ok(face, 2);
+    assert_finite(&f);
+    let covered: f64 = alpha(&f).iter().map(|&a| a as f64).sum();
+    let reference: f64 = raycast_sphere(48, 48, 40.0, [0.0, 0.0, 5.0], 1.0, 8)
+        .iter()
+        .sum();
+    // The flattened sphere's outline is the sphere's own, minus a sliver of perspective.
+    assert!(
+        (covered - reference).abs() / reference < 0.05,
+        "{covered} vs {reference}"
+    );
+    let edge = face.replace("Scale 1 1 1e-12", "Scale 1e-12 1 1");
+    let f = render_ok(&edge, 2);
+    assert_finite(&f);
+    assert!(alpha(&f).iter().map(|&a| a as f64).sum::<f64>() < 1.0);
+}
+
+#[test]
+fn zero_area_and_zero_radius_primitives_render_nothing() {
+    let src = format!(
+        "{}WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nSphere 0 0 0 360\nDisk 0 0 360\nCylinder 1 0 0 360\nPolygon \"P\" [0 0 0  1 1 0  2 2 0]\nPolygon \"P\" [1 1 0 1 1 0 1 1 0 1 1 0]\nTorus 0 0 0 360 360\nWorldEnd\n",
+        persp(32, 32)
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    assert!(alpha(&f).iter().all(|&a| a == 0.0));
+}
+
+#[test]
+fn grid_thinner_than_a_sample_keeps_its_area_on_average() {
+    // A strip 0.05 pixels wide and 30 long, orthographic: its expected coverage is 1.5.
+    let src = "Format 40 40 1\nProjection \"orthographic\"\nScreenWindow 0 40 -40 0\nPixelSamples 16 16\nPixelFilter \"box\" 1 1\nTranslate 0 0 5\nScale 1 -1 1\n\
+        WorldBegin\nSurface \"constant\"\nPolygon \"P\" [5.3 5.0 0  5.35 5.0 0  5.35 35 0  5.3 35 0]\nWorldEnd\n";
+    let f = render_ok(src, 1);
+    assert_finite(&f);
+    let total: f64 = alpha(&f).iter().map(|&a| a as f64).sum();
+    assert!((total - 1.5).abs() < 0.5, "coverage {total}");
+}
