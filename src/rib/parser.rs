@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use super::diag::{Diagnostics, ErrorMode, Loc};
 use super::lexer::{LexError, Lexer, Tok, Token};
-use super::params::{Declarations, Param, ParamList, Type, Values, parse_decl};
+use super::params::{Class, Decl, Declarations, Param, ParamList, Type, Values, parse_decl};
 use super::requests::{Arg, ArgSpec, Kind, Request};
 
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
@@ -163,7 +163,11 @@ impl<'a> Parser<'a> {
                             } else {
                                 self.loc(bad.line, bad.col)
                             };
-                            diags.error(&at, format!("{}: {}", kind.name(), bad.message));
+                            // After a fatal lexer error (binary RIB) the stream has
+                            // ended; that one error says all there is to say.
+                            if !self.dead {
+                                diags.error(&at, format!("{}: {}", kind.name(), bad.message));
+                            }
                             self.recover(diags);
                         }
                     }
@@ -243,7 +247,7 @@ impl<'a> Parser<'a> {
             args.push(arg);
         }
         let params = if kind.takes_params() {
-            self.params(handler.declarations(), diags)?
+            self.params(kind, handler.declarations(), diags)?
         } else {
             ParamList::default()
         };
@@ -539,7 +543,12 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn params(&mut self, decls: &Declarations, diags: &mut Diagnostics) -> PResult<ParamList> {
+    fn params(
+        &mut self,
+        kind: Kind,
+        decls: &Declarations,
+        diags: &mut Diagnostics,
+    ) -> PResult<ParamList> {
         let mut list = Vec::new();
         loop {
             let t = self.peek(diags).clone();
@@ -555,7 +564,13 @@ impl<'a> Parser<'a> {
                 }
             };
             self.next(diags);
-            let (name, decl, inline) = decls.resolve(&token).map_err(|e| Self::bad_at(&t, e))?;
+            // Options, attributes and shader parameters the renderer does not know are
+            // typed from their values, so the consumer can warn and skip them; on
+            // geometry an undeclared parameter is an error, since its class matters.
+            let resolved = match decls.resolve(&token) {
+                Err(_) if infers_types(kind) && !token.trim().contains(char::is_whitespace) => None,
+                r => Some(r.map_err(|e| Self::bad_at(&t, e))?),
+            };
             let vt = self.next(diags);
             let (nums, strs) = match vt.tok.clone() {
                 Tok::Open => self.mixed_array_body(&vt, diags)?,
@@ -566,10 +581,22 @@ impl<'a> Parser<'a> {
                     self.peeked = Some(vt.clone());
                     return Err(Self::bad_at(
                         &t,
-                        format!("parameter `{name}` has no value (found {found})"),
+                        format!("parameter `{token}` has no value (found {found})"),
                     ));
                 }
             };
+            let (name, decl, inline) = resolved.unwrap_or_else(|| {
+                let ty = if strs.is_empty() {
+                    Type::Float
+                } else {
+                    Type::String
+                };
+                (
+                    token.trim().to_string(),
+                    Decl::new(Class::Uniform, ty),
+                    false,
+                )
+            });
             let values = match decl.ty {
                 Type::String => {
                     if !nums.is_empty() {
@@ -620,6 +647,31 @@ impl<'a> Parser<'a> {
             });
         }
     }
+}
+
+/// Requests whose unknown parameters are typed from their values.
+fn infers_types(kind: Kind) -> bool {
+    matches!(
+        kind,
+        Kind::Option
+            | Kind::Attribute
+            | Kind::Display
+            | Kind::DisplayChannel
+            | Kind::Hider
+            | Kind::Projection
+            | Kind::Camera
+            | Kind::Surface
+            | Kind::Displacement
+            | Kind::LightSource
+            | Kind::AreaLightSource
+            | Kind::Atmosphere
+            | Kind::Interior
+            | Kind::Exterior
+            | Kind::Imager
+            | Kind::Shader
+            | Kind::Resource
+            | Kind::Procedural2
+    )
 }
 
 fn to_int(v: f64) -> Option<i32> {

@@ -126,6 +126,10 @@ request_table! {
     Detail "Detail" [Floats(6)] false false;
     DetailRange "DetailRange" [Floats(4)] false false;
     GeometricApproximation "GeometricApproximation" [Str, Float] false true;
+    GeometricRepresentation "GeometricRepresentation" [Str] false false;
+    MakeOcclusion "MakeOcclusion" [Rest] false false;
+    EditBegin "EditBegin" [Str] true false;
+    EditEnd "EditEnd" [] false false;
     Orientation "Orientation" [Str] false true;
     ReverseOrientation "ReverseOrientation" [] false true;
     Sides "Sides" [Int] false true;

@@ -1,0 +1,318 @@
+//! The RIB front end: real files from elsewhere, the `streak cat` round trip as a property,
+//! and robustness against random and mutated input.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use streak::rib::params::parse_decl;
+use streak::rib::writer::RibWriter;
+use streak::rib::{
+    Arg, ArgSpec, Declarations, Diagnostics, Kind, Param, ParamList, Request, RiHandler, Values,
+    parse,
+};
+
+#[derive(Default)]
+struct Recorder {
+    reqs: Vec<Request>,
+    decls: Declarations,
+}
+
+impl RiHandler for Recorder {
+    fn request(&mut self, req: Request, _: &mut Diagnostics) {
+        self.reqs.push(req);
+    }
+    fn declarations(&mut self) -> &mut Declarations {
+        &mut self.decls
+    }
+}
+
+fn parse_all(src: &[u8]) -> (Vec<Request>, Diagnostics) {
+    let mut r = Recorder::default();
+    let mut d = Diagnostics::new();
+    parse(src, "t.rib", &mut r, &mut d);
+    (r.reqs, d)
+}
+
+fn external_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.to_string_lossy().contains(".rib") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Every external file parses; the only ones that fail are binary RIB, each with one clean,
+/// located error.
+#[test]
+fn every_external_scene_parses() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    let files = external_files(&shared.join("scenes-external"));
+    assert!(files.len() >= 30, "found {} files", files.len());
+    let mut failing = Vec::new();
+    for f in &files {
+        let bytes = streak::rib::source::read_rib(f).unwrap();
+        let (reqs, d) = parse_all(&bytes);
+        if d.errors > 0 {
+            let name = f.file_name().unwrap().to_string_lossy().into_owned();
+            for item in &d.items {
+                assert!(
+                    item.loc.line > 0 && item.message.contains("binary RIB"),
+                    "{}: {item}",
+                    f.display()
+                );
+            }
+            failing.push(name);
+        } else {
+            assert!(!reqs.is_empty(), "{}", f.display());
+        }
+    }
+    failing.sort();
+    // Binary RIB (plain and gzipped) is not supported; these three are the binary files.
+    assert_eq!(
+        failing,
+        vec!["binary.rib", "binary_gzip.rib", "testbin.rib"]
+    );
+}
+
+/// Building scenes from the external files: the ones the core cannot render yet warn and go
+/// on; no error is reported except for binary RIB and missing plugins or helpers.
+#[test]
+fn external_scenes_build_with_warnings_only() {
+    let Some(shared) = common::shared_dir() else {
+        return;
+    };
+    for f in external_files(&shared.join("scenes-external")) {
+        let name = f.file_name().unwrap().to_string_lossy().into_owned();
+        if ["binary.rib", "binary_gzip.rib", "testbin.rib"].contains(&name.as_str()) {
+            continue;
+        }
+        let bytes = streak::rib::source::read_rib(&f).unwrap();
+        let mut d = Diagnostics::new();
+        let mut frames = 0;
+        {
+            let mut ctx = streak::ri::Context::new(Box::new(|_scene, _| frames += 1));
+            ctx.set_base_dir(f.parent().map(Path::to_path_buf));
+            parse(&bytes, &f.to_string_lossy(), &mut ctx, &mut d);
+        }
+        let errors: Vec<String> = d
+            .items
+            .iter()
+            .filter(|x| x.severity == streak::rib::Severity::Error)
+            .map(|x| x.to_string())
+            .collect();
+        // testcommands.rib is a writer test full of deliberately odd requests.
+        if name != "testcommands.rib" {
+            assert!(errors.is_empty(), "{name}: {errors:?}");
+        }
+        let _ = frames;
+    }
+}
+
+fn arb_string() -> impl Strategy<Value = String> {
+    prop_oneof![
+        "[a-zA-Z0-9_. ]{0,12}",
+        any::<String>().prop_map(|s| s.chars().take(12).collect()),
+    ]
+}
+
+fn arb_float() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        (-1000i32..1000).prop_map(|i| i as f64),
+        any::<f64>().prop_filter("finite", |v| v.is_finite()),
+        (-1e6f64..1e6),
+    ]
+}
+
+fn arb_arg(spec: ArgSpec) -> BoxedStrategy<Arg> {
+    match spec {
+        ArgSpec::Int => any::<i32>().prop_map(Arg::Int).boxed(),
+        ArgSpec::OptInt => prop_oneof![any::<i32>().prop_map(Arg::Int), Just(Arg::None)].boxed(),
+        ArgSpec::Float => arb_float().prop_map(Arg::Float).boxed(),
+        ArgSpec::Str => arb_string().prop_map(Arg::Str).boxed(),
+        ArgSpec::Floats(n) => proptest::collection::vec(arb_float(), n)
+            .prop_map(Arg::Floats)
+            .boxed(),
+        ArgSpec::FloatArray => proptest::collection::vec(arb_float(), 0..6)
+            .prop_map(Arg::Floats)
+            .boxed(),
+        ArgSpec::IntArray => proptest::collection::vec(any::<i32>(), 0..6)
+            .prop_map(Arg::Ints)
+            .boxed(),
+        ArgSpec::StrArray => proptest::collection::vec(arb_string(), 0..4)
+            .prop_map(Arg::Strs)
+            .boxed(),
+        ArgSpec::Handle => prop_oneof![
+            any::<i32>().prop_map(Arg::Int),
+            arb_string().prop_map(Arg::Str)
+        ]
+        .boxed(),
+        ArgSpec::Basis => prop_oneof![
+            arb_string().prop_map(Arg::Str),
+            proptest::collection::vec(arb_float(), 16).prop_map(Arg::Floats)
+        ]
+        .boxed(),
+        ArgSpec::Rest => proptest::collection::vec(
+            prop_oneof![
+                arb_float().prop_map(Arg::Float),
+                arb_string().prop_map(Arg::Str),
+                proptest::collection::vec(arb_float(), 0..4).prop_map(Arg::Floats),
+                proptest::collection::vec(arb_string(), 1..3).prop_map(Arg::Strs),
+            ],
+            0..4,
+        )
+        .prop_map(Arg::List)
+        .boxed(),
+    }
+}
+
+fn arb_param() -> impl Strategy<Value = Param> {
+    let decls = Declarations::default();
+    let p = decls.get("P").unwrap();
+    let cs = decls.get("Cs").unwrap();
+    prop_oneof![
+        proptest::collection::vec(arb_float(), 0..4).prop_map(move |v| {
+            let v: Vec<f64> = v.into_iter().flat_map(|x| [x, x * 0.5, -x]).collect();
+            Param {
+                name: "P".into(),
+                decl: p,
+                inline: false,
+                values: Values::Float(v),
+            }
+        }),
+        proptest::collection::vec(arb_float(), 3).prop_map(move |v| Param {
+            name: "Cs".into(),
+            decl: cs,
+            inline: false,
+            values: Values::Float(v)
+        }),
+        proptest::collection::vec(any::<i32>(), 2).prop_map(|v| Param {
+            name: "bs".into(),
+            decl: parse_decl("uniform int[2]").unwrap().0,
+            inline: true,
+            values: Values::Int(v)
+        }),
+        arb_string().prop_map(|s| Param {
+            name: "texname".into(),
+            decl: parse_decl("constant string").unwrap().0,
+            inline: true,
+            values: Values::Str(vec![s])
+        }),
+    ]
+}
+
+fn arb_request() -> impl Strategy<Value = Request> {
+    let kinds: Vec<Kind> = Kind::ALL
+        .iter()
+        .copied()
+        .filter(|k| !matches!(k, Kind::Declare | Kind::ErrorHandler | Kind::ArchiveRecord))
+        .collect();
+    proptest::sample::select(kinds).prop_flat_map(|kind| {
+        let args: Vec<BoxedStrategy<Arg>> = kind.signature().iter().map(|s| arb_arg(*s)).collect();
+        let params = if kind.takes_params() {
+            proptest::collection::vec(arb_param(), 0..3).boxed()
+        } else {
+            Just(Vec::new()).boxed()
+        };
+        (args, params).prop_map(move |(args, params)| {
+            Request::new(
+                kind,
+                streak::rib::Loc::internal("gen"),
+                args,
+                ParamList(params),
+            )
+        })
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+
+    /// Writing requests as RIB and parsing them back gives the same requests.
+    #[test]
+    fn cat_output_parses_back_to_the_same_requests(reqs in proptest::collection::vec(arb_request(), 1..12)) {
+        let mut w = RibWriter::new();
+        let mut text = String::new();
+        for r in &reqs {
+            w.write(r, &mut text);
+        }
+        let (back, d) = parse_all(text.as_bytes());
+        prop_assert!(d.items.is_empty(), "diagnostics {:?} for\n{}", d.items, text);
+        prop_assert_eq!(back, reqs, "text:\n{}", text);
+    }
+
+    /// Random bytes never panic or hang the parser or the scene builder.
+    #[test]
+    fn random_bytes_are_handled(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
+        check_robust(&bytes);
+    }
+
+    /// Mutations of a real scene never panic or hang.
+    #[test]
+    fn mutated_scenes_are_handled(seed in any::<u64>(), edits in 1usize..20) {
+        let base = include_bytes!("../scenes/tests/core/mixed.rib");
+        let mut b = base.to_vec();
+        let mut x = seed | 1;
+        for _ in 0..edits {
+            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            let pos = (x as usize) % b.len().max(1);
+            match x % 4 {
+                0 => { b.remove(pos); }
+                1 => b.insert(pos, b"[]\"#0.e-9Z"[(x >> 8) as usize % 10]),
+                2 => b[pos] = (x >> 16) as u8,
+                _ => { let end = (pos + (x >> 20) as usize % 40).min(b.len()); b.drain(pos..end); }
+            }
+        }
+        check_robust(&b);
+    }
+}
+
+/// Parses and builds scenes from `bytes` (without rendering), within a generous time limit.
+fn check_robust(bytes: &[u8]) {
+    let start = Instant::now();
+    let (_, _) = parse_all(bytes);
+    let mut d = Diagnostics::new();
+    {
+        let mut ctx = streak::ri::Context::new(Box::new(|_scene, _| {}));
+        parse(bytes, "fuzz.rib", &mut ctx, &mut d);
+    }
+    assert!(
+        start.elapsed() < Duration::from_secs(10),
+        "took {:?}",
+        start.elapsed()
+    );
+}
+
+#[test]
+fn streak_cat_round_trips_the_bundled_scenes() {
+    for f in ["scenes/spheres.rib", "scenes/tests/core/mixed.rib"] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(f);
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+            .arg("cat")
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let (a, _) = parse_all(&std::fs::read(&path).unwrap());
+        let (b, d) = parse_all(&out.stdout);
+        assert_eq!(d.errors, 0);
+        assert_eq!(a, b, "{f}");
+    }
+}
