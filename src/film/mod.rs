@@ -124,6 +124,89 @@ impl Filter {
     }
 }
 
+/// A filter tabulated for fast lookup: separable filters as two 1D tables, others as one
+/// 2D table, sampled finely enough that the lookup error is far below sampling noise.
+#[derive(Clone, Debug)]
+pub struct FilterTable {
+    hx: f32,
+    hy: f32,
+    /// Table cells per unit offset.
+    sx: f32,
+    sy: f32,
+    n: usize,
+    tx: Vec<f32>,
+    ty: Vec<f32>,
+    t2: Vec<f32>,
+}
+
+const TABLE_1D: usize = 1024;
+const TABLE_2D: usize = 256;
+
+impl FilterTable {
+    pub fn new(f: &Filter) -> Self {
+        let (hx, hy) = (f.xwidth * 0.5, f.ywidth * 0.5);
+        let separable = !matches!(f.kind, FilterKind::CatmullRom | FilterKind::Disk);
+        let n = if separable { TABLE_1D } else { TABLE_2D };
+        let at = |i: usize, h: f32| -h + (i as f32 + 0.5) * (2.0 * h / n as f32);
+        let (mut tx, mut ty, mut t2) = (Vec::new(), Vec::new(), Vec::new());
+        if separable {
+            // weight(x, 0) * weight(0, y) / weight(0, 0) factors every separable kind.
+            let c = f.weight(0.0, 0.0);
+            tx = (0..n).map(|i| f.weight(at(i, hx), 0.0) / c).collect();
+            ty = (0..n).map(|i| f.weight(0.0, at(i, hy))).collect();
+        } else {
+            t2 = (0..n * n)
+                .map(|k| f.weight(at(k % n, hx), at(k / n, hy)))
+                .collect();
+        }
+        FilterTable {
+            hx,
+            hy,
+            sx: n as f32 / (2.0 * hx),
+            sy: n as f32 / (2.0 * hy),
+            n,
+            tx,
+            ty,
+            t2,
+        }
+    }
+
+    /// For separable filters, the x and y factors of the weight (`weight = wx(x) * wy(y)`).
+    pub fn is_separable(&self) -> bool {
+        self.t2.is_empty()
+    }
+
+    #[inline]
+    pub fn wx(&self, x: f32) -> f32 {
+        if x.abs() > self.hx {
+            return 0.0;
+        }
+        self.tx[(((x + self.hx) * self.sx) as usize).min(self.n - 1)]
+    }
+
+    #[inline]
+    pub fn wy(&self, y: f32) -> f32 {
+        if y.abs() > self.hy {
+            return 0.0;
+        }
+        self.ty[(((y + self.hy) * self.sy) as usize).min(self.n - 1)]
+    }
+
+    #[inline]
+    pub fn weight(&self, x: f32, y: f32) -> f32 {
+        if x.abs() > self.hx || y.abs() > self.hy {
+            return 0.0;
+        }
+        let i = (((x + self.hx) * self.sx) as usize).min(self.n - 1);
+        let j = (((y + self.hy) * self.sy) as usize).min(self.n - 1);
+        if self.t2.is_empty() {
+            self.tx[i] * self.ty[j]
+        } else {
+            self.t2[j * self.n + i]
+        }
+    }
+}
+
 /// Exposure: `(gain * c) ^ (1 / gamma)`.
 pub fn expose(c: f32, gain: f32, gamma: f32) -> f32 {
     let v = c * gain;
@@ -172,6 +255,37 @@ mod tests {
                 }
             }
             assert_eq!(f.weight(1.6, 0.0), 0.0, "{name}");
+        }
+    }
+
+    #[test]
+    fn tables_match_the_filters() {
+        for name in [
+            "box",
+            "triangle",
+            "gaussian",
+            "catmull-rom",
+            "separable-catmull-rom",
+            "sinc",
+            "mitchell",
+            "disk",
+        ] {
+            let f = Filter::from_name(name, 2.5, 3.0);
+            let t = FilterTable::new(&f);
+            let mut worst: f32 = 0.0;
+            for i in -30..=30 {
+                for j in -30..=30 {
+                    let (x, y) = (i as f32 * 0.04 + 0.013, j as f32 * 0.05 + 0.007);
+                    worst = worst.max((t.weight(x, y) - f.weight(x, y)).abs());
+                }
+            }
+            // Edges of box and disk are discontinuous; a lookup may land on either side.
+            let limit = if matches!(name, "box" | "disk") {
+                1.0
+            } else {
+                0.03
+            };
+            assert!(worst <= limit, "{name}: {worst}");
         }
     }
 

@@ -170,7 +170,7 @@ fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(
     let layer = Layer::new(
         (img.width as usize, img.height as usize),
         LayerAttributes::default(),
-        Encoding::SMALL_LOSSLESS,
+        Encoding::FAST_LOSSLESS,
         AnyChannels::sort(list),
     );
     exr::image::Image::from_layer(layer)

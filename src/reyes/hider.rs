@@ -6,9 +6,9 @@
 
 use glam::Vec3;
 
-use crate::film::Filter;
+use crate::film::{Filter, FilterTable};
 use crate::motion::segment;
-use crate::sample::pixel_pattern;
+use crate::sample::PixelPattern;
 
 use super::camera::Camera;
 use super::grid::Grid;
@@ -47,6 +47,10 @@ pub struct Samples {
     /// empty), recomputed when dirty. This is what occlusion culling tests against.
     pix_maxz: Vec<f32>,
     pix_dirty: Vec<bool>,
+    /// Region pixel column of each cell column, and row of each cell row.
+    cell_px: Vec<u32>,
+    cell_py: Vec<u32>,
+    pattern: PixelPattern,
     pub tests: u64,
     pub hits: u64,
 }
@@ -66,6 +70,9 @@ impl Samples {
             vis: Vec::new(),
             pix_maxz: Vec::new(),
             pix_dirty: Vec::new(),
+            cell_px: Vec::new(),
+            cell_py: Vec::new(),
+            pattern: PixelPattern::new(),
             tests: 0,
             hits: 0,
         }
@@ -104,13 +111,19 @@ impl Samples {
         self.pix_maxz.resize(npix, f32::INFINITY);
         self.pix_dirty.clear();
         self.pix_dirty.resize(npix, false);
+        self.cell_px.clear();
+        self.cell_px
+            .extend((0..self.cw).map(|c| (c / sx as usize) as u32));
+        self.cell_py.clear();
+        self.cell_py
+            .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
         self.tests = 0;
         self.hits = 0;
         let span = (shutter.1 - shutter.0) as f32;
         for py in 0..ph {
             for px in 0..pw {
                 let (x, y) = (px0 + px, py0 + py);
-                let pat = pixel_pattern(x as i64, y as i64, frame, sx, sy, jitter);
+                self.pattern.fill(x as i64, y as i64, frame, sx, sy, jitter);
                 for j in 0..sy {
                     for i in 0..sx {
                         let k = (j * sx + i) as usize;
@@ -118,9 +131,9 @@ impl Samples {
                             px as usize * sx as usize + i as usize,
                             py as usize * sy as usize + j as usize,
                         );
-                        let o = pat.offsets[k];
+                        let o = self.pattern.offsets[k];
                         self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
-                        self.time[cell] = shutter.0 as f32 + span * pat.times[k];
+                        self.time[cell] = shutter.0 as f32 + span * self.pattern.times[k];
                     }
                 }
             }
@@ -142,12 +155,14 @@ impl Samples {
         cells: usize,
     ) -> Option<(usize, usize)> {
         let s = per_pixel as f32;
-        let a = ((lo - origin as f32) * s).floor();
-        let b = ((hi - origin as f32) * s).floor();
-        if b < 0.0 || a >= cells as f32 || !(a <= b) {
+        let (a, b) = ((lo - origin as f32) * s, (hi - origin as f32) * s);
+        // NaN fails both comparisons and is rejected here too.
+        if !(b >= 0.0 && a < cells as f32 && a <= b) {
             return None;
         }
-        Some((a.max(0.0) as usize, (b as usize).min(cells - 1)))
+        let a = floor_i32(a.max(0.0)) as usize;
+        let b = floor_i32(b.min(cells as f32)) as usize;
+        Some((a, b.min(cells - 1)))
     }
 
     /// The farthest depth over the region pixels in raster rect `r`.
@@ -182,7 +197,16 @@ impl Samples {
     }
 
     #[inline]
-    fn record(&mut self, cell: usize, z: f32, key: u64, color: [f32; 3], opacity: [f32; 3]) {
+    fn record(
+        &mut self,
+        cx: usize,
+        cy: usize,
+        z: f32,
+        key: u64,
+        color: [f32; 3],
+        opacity: [f32; 3],
+    ) {
+        let cell = cy * self.cw + cx;
         let v = &mut self.vis[cell];
         if z < v.z || (z == v.z && key < v.key) {
             // Opaque compositing: the nearest point wins. Opacity below one is kept as
@@ -195,9 +219,8 @@ impl Samples {
                 color,
                 alpha,
             };
-            let cx = cell % self.cw / self.sx as usize;
-            let cy = cell / self.cw / self.sy as usize;
-            self.pix_dirty[cy * self.pw as usize + cx] = true;
+            let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
+            self.pix_dirty[py * self.pw as usize + px] = true;
         }
     }
 
@@ -268,7 +291,7 @@ impl Samples {
                             continue;
                         }
                         self.hits += 1;
-                        self.record(cell, z, key, g.color[m], g.opacity[m]);
+                        self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                     }
                 }
             }
@@ -372,7 +395,7 @@ impl Samples {
                             continue;
                         }
                         self.hits += 1;
-                        self.record(cell, z, key, g.color[m], g.opacity[m]);
+                        self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                     }
                 }
             }
@@ -380,10 +403,14 @@ impl Samples {
     }
 
     /// Filters the samples into the pixels `[x0, x1) x [y0, y1)` (absolute), writing
-    /// premultiplied RGBA and the nearest depth.
+    /// premultiplied RGBA and the nearest depth. Each sample is scattered to the pixels
+    /// whose filter support holds it, visiting samples in a fixed order, so every pixel
+    /// sums the same terms in the same order whichever bucket computes it.
+    #[allow(clippy::too_many_arguments)]
     pub fn filter_into(
         &self,
         f: &Filter,
+        table: &FilterTable,
         x0: i32,
         x1: i32,
         y0: i32,
@@ -392,45 +419,70 @@ impl Samples {
         zout: &mut [f32],
         background_z: f32,
     ) {
-        let (rx, ry) = f.radius_pixels();
-        let (sx, sy) = (self.sx as usize, self.sy as usize);
-        let tw = (x1 - x0) as usize;
-        for y in y0..y1 {
-            for x in x0..x1 {
-                let (cxp, cyp) = (x as f32 + 0.5, y as f32 + 0.5);
-                let mut acc = [0.0f32; 4];
-                let mut wsum = 0.0f32;
-                let mut zmin = f32::INFINITY;
-                for qy in (y - ry).max(self.py0)..=(y + ry).min(self.py0 + self.ph - 1) {
-                    for qx in (x - rx).max(self.px0)..=(x + rx).min(self.px0 + self.pw - 1) {
-                        let (lx, ly) = ((qx - self.px0) as usize, (qy - self.py0) as usize);
-                        for j in 0..sy {
-                            let row = (ly * sy + j) * self.cw + lx * sx;
-                            for c in row..row + sx {
-                                let p = self.pos[c];
-                                let wgt = f.weight(p[0] - cxp, p[1] - cyp);
-                                if wgt == 0.0 {
-                                    continue;
-                                }
-                                let v = &self.vis[c];
-                                wsum += wgt;
-                                acc[0] += wgt * v.color[0];
-                                acc[1] += wgt * v.color[1];
-                                acc[2] += wgt * v.color[2];
-                                acc[3] += wgt * v.alpha;
-                                if qx == x && qy == y {
-                                    zmin = zmin.min(v.z);
-                                }
-                            }
+        let (hx, hy) = (f.xwidth * 0.5, f.ywidth * 0.5);
+        let tw = (x1 - x0).max(0) as usize;
+        let th = (y1 - y0).max(0) as usize;
+        let mut acc = vec![[0.0f32; 5]; tw * th];
+        let cells_y = self.ph as usize * self.sy as usize;
+        for cy in 0..cells_y {
+            let row = cy * self.cw;
+            for cx in 0..self.cw {
+                let c = row + cx;
+                let p = self.pos[c];
+                // Pixels whose centre lies within the support around this sample.
+                let qx0 = ceil_i32(p[0] - hx - 0.5).max(x0);
+                let qx1 = floor_i32(p[0] + hx - 0.5).min(x1 - 1);
+                let qy0 = ceil_i32(p[1] - hy - 0.5).max(y0);
+                let qy1 = floor_i32(p[1] + hy - 0.5).min(y1 - 1);
+                if qx0 > qx1 || qy0 > qy1 {
+                    continue;
+                }
+                let v = &self.vis[c];
+                let terms = [v.color[0], v.color[1], v.color[2], v.alpha, 1.0];
+                let separable = table.is_separable();
+                let mut wxs = [0.0f32; 16];
+                let nx = ((qx1 - qx0 + 1) as usize).min(16);
+                if separable {
+                    for (k, w) in wxs.iter_mut().enumerate().take(nx) {
+                        *w = table.wx(p[0] - ((qx0 + k as i32) as f32 + 0.5));
+                    }
+                }
+                for qy in qy0..=qy1 {
+                    let dy = p[1] - (qy as f32 + 0.5);
+                    let wy = if separable { table.wy(dy) } else { 1.0 };
+                    let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
+                    for k in 0..nx {
+                        let w = if separable {
+                            wxs[k] * wy
+                        } else {
+                            table.weight(p[0] - ((qx0 + k as i32) as f32 + 0.5), dy)
+                        };
+                        let a = &mut acc[base + k];
+                        for t in 0..5 {
+                            a[t] += w * terms[t];
                         }
                     }
                 }
+            }
+        }
+        let (sx, sy) = (self.sx as usize, self.sy as usize);
+        for y in y0..y1 {
+            for x in x0..x1 {
                 let i = (y - y0) as usize * tw + (x - x0) as usize;
-                out[i] = if wsum != 0.0 {
-                    acc.map(|a| a / wsum)
+                let a = acc[i];
+                out[i] = if a[4] != 0.0 {
+                    [a[0] / a[4], a[1] / a[4], a[2] / a[4], a[3] / a[4]]
                 } else {
                     [0.0; 4]
                 };
+                let (lx, ly) = ((x - self.px0) as usize, (y - self.py0) as usize);
+                let mut zmin = f32::INFINITY;
+                for j in 0..sy {
+                    let r = (ly * sy + j) * self.cw + lx * sx;
+                    for v in &self.vis[r..r + sx] {
+                        zmin = zmin.min(v.z);
+                    }
+                }
                 zout[i] = if zmin.is_finite() { zmin } else { background_z };
             }
         }
@@ -441,6 +493,20 @@ impl Default for Samples {
     fn default() -> Self {
         Self::new()
     }
+}
+
+/// `floor` as an integer without a libm call (baseline x86-64 has no rounding
+/// instruction); inputs are clamped to the i32 range.
+#[inline]
+fn floor_i32(x: f32) -> i32 {
+    let x = x.clamp(-2.0e9, 2.0e9);
+    let t = x as i32;
+    t - i32::from((t as f32) > x)
+}
+
+#[inline]
+fn ceil_i32(x: f32) -> i32 {
+    -floor_i32(-x)
 }
 
 /// A raster triangle's edge functions, oriented so inside is positive, and its depth plane.
@@ -493,6 +559,14 @@ impl Tri {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integer_floor_and_ceil() {
+        for x in [-2.5f32, -2.0, -0.1, 0.0, 0.1, 1.0, 1.9, 3e9, -3e9] {
+            assert_eq!(floor_i32(x), x.clamp(-2.0e9, 2.0e9).floor() as i32, "{x}");
+            assert_eq!(ceil_i32(x), x.clamp(-2.0e9, 2.0e9).ceil() as i32, "{x}");
+        }
+    }
 
     #[test]
     fn triangle_inside_and_depth() {

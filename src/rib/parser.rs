@@ -774,7 +774,7 @@ mod tests {
     #[test]
     fn errors_are_located_and_parsing_recovers() {
         let (r, d) = run(
-            "Sphere 1 -1 \"x\" 360\nFooBar 1 2\nPolygon \"P\" [0 0 0 1 1]\nSurface \"m\" \"undeclared\" 1\nSphere 1 -1 1 360",
+            "Sphere 1 -1 \"x\" 360\nFooBar 1 2\nPolygon \"P\" [0 0 0 1 1]\nSphere 1 -1 1 360 \"undeclared\" 1\nSphere 1 -1 1 360",
         );
         let m = messages(&d);
         assert_eq!(d.errors, 4, "{m:?}");

@@ -45,38 +45,61 @@ pub struct PixelPattern {
 }
 
 pub fn pixel_pattern(x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool) -> PixelPattern {
-    let n = (sx * sy) as usize;
-    let mut rng = Rng::new(pixel_seed(x, y, frame, 1));
-    let mut offsets = Vec::with_capacity(n);
-    for j in 0..sy {
-        for i in 0..sx {
-            let (jx, jy) = if jitter {
-                (rng.next_f32(), rng.next_f32())
-            } else {
-                (0.5, 0.5)
-            };
-            // Keep offsets strictly inside the pixel so a sample never lands on its edge.
-            let ox = ((i as f32 + jx) / sx as f32).min(1.0 - f32::EPSILON);
-            let oy = ((j as f32 + jy) / sy as f32).min(1.0 - f32::EPSILON);
-            offsets.push([ox, oy]);
+    let mut p = PixelPattern {
+        offsets: Vec::new(),
+        times: Vec::new(),
+        strata: Vec::new(),
+    };
+    p.fill(x, y, frame, sx, sy, jitter);
+    p
+}
+
+impl PixelPattern {
+    pub fn new() -> Self {
+        PixelPattern {
+            offsets: Vec::new(),
+            times: Vec::new(),
+            strata: Vec::new(),
         }
     }
-    let mut strata: Vec<u16> = (0..n as u16).collect();
-    for k in (1..n).rev() {
-        let r = (rng.next_u64() % (k as u64 + 1)) as usize;
-        strata.swap(k, r);
-    }
-    let times = strata
-        .iter()
-        .map(|&s| {
+
+    /// Recomputes this pattern for another pixel, reusing the storage.
+    pub fn fill(&mut self, x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool) {
+        let n = (sx * sy) as usize;
+        let mut rng = Rng::new(pixel_seed(x, y, frame, 1));
+        self.offsets.clear();
+        for j in 0..sy {
+            for i in 0..sx {
+                let (jx, jy) = if jitter {
+                    (rng.next_f32(), rng.next_f32())
+                } else {
+                    (0.5, 0.5)
+                };
+                // Keep offsets strictly inside the pixel so a sample never lands on its edge.
+                let ox = ((i as f32 + jx) / sx as f32).min(1.0 - f32::EPSILON);
+                let oy = ((j as f32 + jy) / sy as f32).min(1.0 - f32::EPSILON);
+                self.offsets.push([ox, oy]);
+            }
+        }
+        self.strata.clear();
+        self.strata.extend(0..n as u16);
+        for k in (1..n).rev() {
+            // Multiply-shift maps 32 random bits onto 0..=k without a division.
+            let r = (((rng.next_u64() >> 32) * (k as u64 + 1)) >> 32) as usize;
+            self.strata.swap(k, r);
+        }
+        self.times.clear();
+        for &s in &self.strata {
             let j = if jitter { rng.next_f32() } else { 0.5 };
-            ((s as f32 + j) / n as f32).min(1.0 - f32::EPSILON)
-        })
-        .collect();
-    PixelPattern {
-        offsets,
-        times,
-        strata,
+            self.times
+                .push(((s as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
+        }
+    }
+}
+
+impl Default for PixelPattern {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
