@@ -175,6 +175,8 @@ fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(
     );
     exr::image::Image::from_layer(layer)
         .write()
+        // Chunks written in completion order would make files differ between runs.
+        .non_parallel()
         .to_file(path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }

@@ -1,0 +1,197 @@
+//! The command line contract: exit codes, error format, outputs, stats, config.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn streak(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const SMALL: &str = "Format 32 24 1\nProjection \"perspective\" \"fov\" [40]\nDisplay \"small.png\" \"file\" \"rgba\"\nWorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nSphere 1 -1 1 360\nWorldEnd\n";
+
+#[test]
+fn renders_and_writes_stats() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.rib"), SMALL).unwrap();
+    let o = streak(&["render", "a.rib", "--stats-json", "s.json"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("small.png").is_file());
+    let json = std::fs::read_to_string(dir.path().join("s.json")).unwrap();
+    for key in [
+        "\"time_s\"",
+        "\"parse\"",
+        "\"geometry\"",
+        "\"shading\"",
+        "\"sampling\"",
+        "\"filter\"",
+        "\"output\"",
+        "\"total\"",
+        "\"primitives\"",
+        "\"splits\"",
+        "\"eye_splits\"",
+        "\"eye_split_discards\"",
+        "\"detail_clamps\"",
+        "\"occlusion_culled\"",
+        "\"grids\"",
+        "\"micropolygons\"",
+        "\"shaded_points\"",
+        "\"sample_tests\"",
+        "\"sample_hits\"",
+        "\"procedurals\"",
+        "\"created\"",
+        "\"expanded\"",
+        "\"freed\"",
+        "\"never_expanded\"",
+        "\"regenerated\"",
+        "\"peak_rss_bytes\"",
+    ] {
+        assert!(json.contains(key), "missing {key} in {json}");
+    }
+}
+
+#[test]
+fn output_override_picks_the_format_and_reads_stdin() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(["render", "-", "-o", "out.exr"])
+        .current_dir(dir.path())
+        .stdin(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::Write;
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(SMALL.as_bytes())
+        .unwrap();
+    assert!(child.wait().unwrap().success());
+    let bytes = std::fs::read(dir.path().join("out.exr")).unwrap();
+    assert_eq!(&bytes[..4], &[0x76, 0x2f, 0x31, 0x01], "EXR magic");
+    assert!(!dir.path().join("small.png").exists());
+}
+
+#[test]
+fn errors_name_file_line_and_request_and_set_the_exit_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = SMALL.replace(
+        "Sphere 1 -1 1 360",
+        "Sphere 1 -1 \"oops\" 360\nBogus 3\nSphere 1 -1 1 360",
+    );
+    std::fs::write(dir.path().join("bad.rib"), src).unwrap();
+    let o = streak(&["render", "bad.rib"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("bad.rib:7:13: error: Sphere:"), "{e}");
+    assert!(
+        e.contains("bad.rib:8:1: error: unknown request `Bogus`"),
+        "{e}"
+    );
+    // The rest of the scene still rendered.
+    assert!(dir.path().join("small.png").is_file());
+}
+
+#[test]
+fn warnings_do_not_change_the_exit_status() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = SMALL.replace("Surface \"constant\"", "Surface \"nosuchshader\"\nSubdivisionMesh \"catmull-clark\" [4] [0 1 2 3] [] [] [] [] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]");
+    std::fs::write(dir.path().join("w.rib"), src).unwrap();
+    let o = streak(&["render", "w.rib"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("warning: Surface: unknown shader"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_failed_write_leaves_no_file_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.rib"), SMALL).unwrap();
+    let o = streak(
+        &["render", "a.rib", "-o", "missing/dir/out.png"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("error: Display"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the RIB file remains"
+    );
+}
+
+#[test]
+fn several_frames_need_a_hash_in_the_output_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = format!("FrameBegin 1\n{SMALL}FrameEnd\nFrameBegin 2\n{SMALL}FrameEnd\n");
+    std::fs::write(dir.path().join("two.rib"), &two).unwrap();
+    let o = streak(&["render", "two.rib", "-o", "f#.png"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(dir.path().join("f1.png").is_file() && dir.path().join("f2.png").is_file());
+    let o = streak(&["render", "two.rib", "-o", "single.png"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("must contain `#`"), "{}", stderr(&o));
+}
+
+#[test]
+fn images_are_identical_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/core/mixed.rib");
+    let s = scene.to_str().unwrap();
+    for (t, name) in [("1", "one.exr"), ("2", "two.exr"), ("4", "four.exr")] {
+        let o = streak(&["render", s, "--threads", t, "-o", name], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let one = std::fs::read(dir.path().join("one.exr")).unwrap();
+    assert!(
+        one == std::fs::read(dir.path().join("two.exr")).unwrap(),
+        "2 threads differ"
+    );
+    assert!(
+        one == std::fs::read(dir.path().join("four.exr")).unwrap(),
+        "4 threads differ"
+    );
+}
+
+#[test]
+fn config_prints_the_architecture() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = streak(&["config", "--arch"], dir.path());
+    let arch = String::from_utf8_lossy(&o.stdout).trim().to_string();
+    assert_eq!(
+        arch,
+        format!(
+            "{}-{}",
+            std::env::consts::OS,
+            std::env::consts::ARCH.replace('_', "-")
+        )
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(["config", "--arch"])
+        .env("RMAN_ARCHITECTURE", "custom-arch")
+        .output()
+        .unwrap();
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "custom-arch");
+}
+
+#[test]
+fn unreadable_input_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = streak(&["render", "nope.rib"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("nope.rib:0:0: error: cannot read"),
+        "{}",
+        stderr(&o)
+    );
+}
