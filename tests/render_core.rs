@@ -142,6 +142,7 @@ fn closed_surfaces_show_no_background() {
         .iter()
         .all(|&k| rc[k] == 1.0)
     };
+    #[allow(clippy::needless_range_loop)]
     for i in 97..rc.len() - 97 {
         if interior(i) {
             assert_eq!(a[i], 1.0, "sphere pixel {i} shows background");

@@ -117,29 +117,28 @@ impl State<'_> {
         for (i, d) in displays.iter().enumerate() {
             let mut name = d.name.clone();
             let mut driver = d.driver.clone();
-            if i == 0 {
-                if let Some(out) = &self.args.output {
-                    if self.frames > 0 && !out.contains('#') {
-                        eprintln!(
-                            "{here}: error: -o must contain `#` when the stream has several frames; frame {} not written",
-                            scene.frame
-                        );
-                        self.failed = true;
-                        continue;
-                    }
-                    name = frame_name(out, scene.frame);
-                    // A known extension on -o says what the user wants, whatever the
-                    // RIB's driver was.
-                    let ext = Path::new(&name)
-                        .extension()
-                        .and_then(|e| e.to_str())
-                        .unwrap_or("")
-                        .to_ascii_lowercase();
-                    if driver == "framebuffer"
-                        || matches!(ext.as_str(), "exr" | "png" | "tif" | "tiff")
-                    {
-                        driver = "file".into();
-                    }
+            if i == 0
+                && let Some(out) = &self.args.output
+            {
+                if self.frames > 0 && !out.contains('#') {
+                    eprintln!(
+                        "{here}: error: -o must contain `#` when the stream has several frames; frame {} not written",
+                        scene.frame
+                    );
+                    self.failed = true;
+                    continue;
+                }
+                name = frame_name(out, scene.frame);
+                // A known extension on -o says what the user wants, whatever the
+                // RIB's driver was.
+                let ext = Path::new(&name)
+                    .extension()
+                    .and_then(|e| e.to_str())
+                    .unwrap_or("")
+                    .to_ascii_lowercase();
+                if driver == "framebuffer" || matches!(ext.as_str(), "exr" | "png" | "tif" | "tiff")
+                {
+                    driver = "file".into();
                 }
             }
             if driver == "framebuffer" {

@@ -242,7 +242,11 @@ fn decide(n: &Node, frame: &Frame) -> Action {
         }
         // Alternate directions so both parameters shrink, unless only the other direction
         // shows where the surface crosses the eye plane.
-        let dir = if n.eye_depth % 2 == 0 { Dir::U } else { Dir::V };
+        let dir = if n.eye_depth.is_multiple_of(2) {
+            Dir::U
+        } else {
+            Dir::V
+        };
         let other = if dir == Dir::U { Dir::V } else { Dir::U };
         let cuts = eye_cuts(s.as_ref(), &n.xform, frame, dir);
         if cuts == (0.5, 0.5) {

@@ -311,13 +311,13 @@ impl<'a> Context<'a> {
                 return;
             }
         };
-        if let Op::Matrix(m) = &ops[0] {
-            if m.determinant().abs() < 1e-300 || !m.is_finite() {
-                diags.warning(
-                    &reqs[0].loc,
-                    format!("{}: the matrix is singular", reqs[0].kind.name()),
-                );
-            }
+        if let Op::Matrix(m) = &ops[0]
+            && (m.determinant().abs() < 1e-300 || !m.is_finite())
+        {
+            diags.warning(
+                &reqs[0].loc,
+                format!("{}: the matrix is singular", reqs[0].kind.name()),
+            );
         }
         let f = if ops.len() == 1 {
             Motion::Static(ops[0].clone())
@@ -977,7 +977,7 @@ impl<'a> Context<'a> {
             }
             Kind::ShadingRate => {
                 let r = req.float(0);
-                if !(r > 0.0) {
+                if r.is_nan() || r <= 0.0 {
                     diags.error(loc, "ShadingRate: must be positive");
                     return;
                 }
@@ -1174,25 +1174,25 @@ impl RiHandler for Context<'_> {
             );
             return;
         }
-        if let Some(block) = self.motion.as_mut() {
-            if req.kind != Kind::MotionEnd {
-                if let Some(first) = block.reqs.first() {
-                    if first.kind != req.kind {
-                        diags.error(
-                            &req.loc,
-                            format!(
-                                "{}: a motion block cannot mix {} and {}",
-                                req.kind.name(),
-                                first.kind.name(),
-                                req.kind.name()
-                            ),
-                        );
-                        return;
-                    }
-                }
-                block.reqs.push(req);
+        if let Some(block) = self.motion.as_mut()
+            && req.kind != Kind::MotionEnd
+        {
+            if let Some(first) = block.reqs.first()
+                && first.kind != req.kind
+            {
+                diags.error(
+                    &req.loc,
+                    format!(
+                        "{}: a motion block cannot mix {} and {}",
+                        req.kind.name(),
+                        first.kind.name(),
+                        req.kind.name()
+                    ),
+                );
                 return;
             }
+            block.reqs.push(req);
+            return;
         }
         self.execute(req, diags);
     }

@@ -320,7 +320,7 @@ mod tests {
         ));
         for i in 0..=12 {
             let t = i as f64 / 12.0;
-            let a = (1080.0 * t as f64).to_radians();
+            let a = (1080.0 * t).to_radians();
             let p = c.at(t).transform_point3(DVec3::X);
             assert!((p - DVec3::new(a.cos(), a.sin(), 0.0)).length() < 1e-9);
         }

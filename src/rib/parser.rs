@@ -351,8 +351,8 @@ impl<'a> Parser<'a> {
                 let first = self.peek(diags).clone();
                 let v = if first.tok == Tok::Open {
                     self.next(diags);
-                    let v = self.float_array_body(&first, diags)?;
-                    v
+
+                    self.float_array_body(&first, diags)?
                 } else {
                     let mut v = Vec::with_capacity(n);
                     for _ in 0..n {
