@@ -200,3 +200,22 @@ fn every_grid_is_shaded_once() {
         "every grid is released by the end of the frame"
     );
 }
+
+#[test]
+fn raster_coordinate_system_places_geometry_on_pixels() {
+    // A square given in raster space covers exactly pixels 10..20 in x and 5..15 in y.
+    let src = "Format 40 30 1\nProjection \"perspective\" \"fov\" [50]\nClipping 1 10\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nTranslate 0 0 3\nRotate 20 0 1 0\n\
+        WorldBegin\nSurface \"constant\"\nCoordSysTransform \"raster\"\nPolygon \"P\" [10 5 0.5  20 5 0.5  20 15 0.5  10 15 0.5]\nWorldEnd\n";
+    let f = render_ok(src, 1);
+    let a = alpha(&f);
+    for y in 0..30 {
+        for x in 0..40 {
+            let inside = (10..20).contains(&x) && (5..15).contains(&y);
+            assert_eq!(
+                a[y * 40 + x],
+                if inside { 1.0 } else { 0.0 },
+                "pixel {x},{y}"
+            );
+        }
+    }
+}

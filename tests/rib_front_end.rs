@@ -316,3 +316,175 @@ fn streak_cat_round_trips_the_bundled_scenes() {
         assert_eq!(a, b, "{f}");
     }
 }
+
+/// Builds scenes from `src` and returns the diagnostics as text.
+fn build_messages(src: &str, dir: Option<&Path>) -> (Vec<String>, usize) {
+    let mut d = Diagnostics::new();
+    {
+        let mut ctx = streak::ri::Context::new(Box::new(|_scene, _| {}));
+        ctx.set_base_dir(dir.map(Path::to_path_buf));
+        parse(src.as_bytes(), "s.rib", &mut ctx, &mut d);
+        ctx.finish(&streak::rib::Loc::new("s.rib".into(), 0, 0), &mut d);
+    }
+    (d.items.iter().map(|x| x.to_string()).collect(), d.errors)
+}
+
+fn assert_error(src: &str, needle: &str) {
+    let (m, errors) = build_messages(src, None);
+    assert!(errors >= 1, "no error for {src:?}");
+    assert!(
+        m.iter().any(|x| x.contains("error") && x.contains(needle)),
+        "{needle:?} not in {m:?}"
+    );
+}
+
+#[test]
+fn scene_builder_errors_are_located() {
+    assert_error(
+        "AttributeEnd\n",
+        "s.rib:1:1: error: AttributeEnd without a matching Begin",
+    );
+    assert_error(
+        "WorldBegin\nAttributeEnd\nWorldEnd\n",
+        "s.rib:2:1: error: AttributeEnd closes a WorldBegin block",
+    );
+    assert_error(
+        "WorldBegin\nTransformBegin\nAttributeEnd\nWorldEnd\n",
+        "AttributeEnd closes a TransformBegin block",
+    );
+    assert_error(
+        "WorldBegin\nAttributeBegin\nWorldEnd\n",
+        "WorldEnd: AttributeBegin is still open",
+    );
+    assert_error(
+        "WorldBegin\nSphere 1 -1 1 360\n",
+        "WorldBegin without WorldEnd",
+    );
+    assert_error(
+        "WorldBegin\nMotionBegin [0 1]\nTranslate 1 0 0\nRotate 30 0 0 1\nMotionEnd\nWorldEnd\n",
+        "s.rib:4:1: error: Rotate: a motion block cannot mix Translate and Rotate",
+    );
+    assert_error(
+        "WorldBegin\nMotionBegin [0 0.5 1]\nTranslate 1 0 0\nTranslate 2 0 0\nMotionEnd\nWorldEnd\n",
+        "s.rib:2:1: error: MotionBegin: 3 times but 2 Translate requests",
+    );
+    assert_error(
+        "WorldBegin\nMotionBegin [1 0]\nTranslate 1 0 0\nTranslate 2 0 0\nMotionEnd\nWorldEnd\n",
+        "times must be given in increasing order",
+    );
+    assert_error(
+        "WorldBegin\nMotionEnd\nWorldEnd\n",
+        "MotionEnd without MotionBegin",
+    );
+    assert_error(
+        "WorldBegin\nMotionBegin [0 1]\nPolygon \"P\" [0 0 0 1 0 0 1 1 0]\nPolygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\nMotionEnd\nWorldEnd\n",
+        "Polygon: motion keys have different numbers of vertices",
+    );
+    assert_error(
+        "WorldBegin\nFormat 10 10 1\nWorldEnd\n",
+        "Format: options cannot change inside the world block",
+    );
+    assert_error(
+        "WorldBegin\nObjectInstance 7\nWorldEnd\n",
+        "ObjectInstance: no object with handle 7",
+    );
+    assert_error(
+        "WorldBegin\nIlluminate 3 1\nWorldEnd\n",
+        "Illuminate: no light with handle 3",
+    );
+    assert_error(
+        "WorldBegin\nPointsPolygons [3] [0 1 5] \"P\" [0 0 0 1 0 0 1 1 0]\nWorldEnd\n",
+        "vertex index 5 is out of range",
+    );
+    assert_error(
+        "WorldBegin\nSphere 1 -1 1 360 \"Cs\" [1 0 0 0 1 0]\nWorldEnd\n",
+        "parameter `Cs` (varying color) has 2 values, Sphere needs 4",
+    );
+    assert_error("Format 0 10 1\n", "Format: resolution 0x10 is out of range");
+    assert_error(
+        "WorldBegin\nSkew 90 0 1 0 1 0 0\nWorldEnd\n",
+        "Skew: the skew angle reaches the second vector",
+    );
+    assert_error(
+        "WorldBegin\nReadArchive \"does-not-exist.rib\"\nWorldEnd\n",
+        "ReadArchive: cannot find `does-not-exist.rib`",
+    );
+    assert_error(
+        "WorldBegin\nCoordSysTransform \"nowhere\"\nWorldEnd\n",
+        "unknown coordinate system \"nowhere\"",
+    );
+    assert_error("WorldBegin\nSides 3\nWorldEnd\n", "Sides: must be 1 or 2");
+    assert_error(
+        "WorldBegin\nProcedural \"Bogus\" [\"x\"] [0 1 0 1 0 1]\nWorldEnd\n",
+        "unknown procedural \"Bogus\"",
+    );
+    assert_error(
+        "Declare \"x\" \"uniform flaot\"\n",
+        "Declare: unknown type `flaot`",
+    );
+}
+
+#[test]
+fn an_archive_that_includes_itself_is_an_error_not_a_stack_overflow() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("loop.rib"),
+        "Sphere 1 -1 1 360\nReadArchive \"loop.rib\"\n",
+    )
+    .unwrap();
+    let (m, errors) = build_messages(
+        "WorldBegin\nReadArchive \"loop.rib\"\nWorldEnd\n",
+        Some(dir.path()),
+    );
+    assert_eq!(errors, 1, "{m:?}");
+    assert!(
+        m[0].contains("loop.rib:2:1: error: ReadArchive: `") && m[0].contains("includes itself"),
+        "{m:?}"
+    );
+}
+
+#[test]
+fn archives_instances_and_inline_archives_replay() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("child.rib.gz"), {
+        use std::io::Write;
+        let mut e = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+        e.write_all(b"Sphere 1 -1 1 360\n").unwrap();
+        e.finish().unwrap()
+    })
+    .unwrap();
+    let src = "WorldBegin\nReadArchive \"child.rib.gz\"\nObjectBegin \"o\"\nDisk 0 1 360\nCone 1 1 360\nObjectEnd\nObjectInstance \"o\"\nObjectInstance \"o\"\n\
+               ArchiveBegin \"inline\"\nTorus 1 0.2 0 360 360\nArchiveEnd\nReadArchive \"inline\"\nWorldEnd\n";
+    let mut prims = 0;
+    let mut d = Diagnostics::new();
+    {
+        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
+        ctx.set_base_dir(Some(dir.path().to_path_buf()));
+        parse(src.as_bytes(), "s.rib", &mut ctx, &mut d);
+    }
+    assert_eq!(d.errors, 0, "{:?}", d.items);
+    assert_eq!(prims, 1 + 2 * 2 + 1);
+}
+
+#[test]
+fn unsupported_requests_warn_once_per_name() {
+    let (m, errors) = build_messages(
+        "WorldBegin\nCurves \"linear\" [2] \"nonperiodic\" \"P\" [0 0 0 1 1 1]\nCurves \"linear\" [2] \"nonperiodic\" \"P\" [0 0 0 1 1 1]\nIfBegin \"1\"\nIfEnd\nWorldEnd\n",
+        None,
+    );
+    assert_eq!(errors, 0);
+    assert_eq!(
+        m.iter()
+            .filter(|x| x.contains("Curves is not supported yet"))
+            .count(),
+        1,
+        "{m:?}"
+    );
+    assert_eq!(
+        m.iter()
+            .filter(|x| x.contains("IfBegin is not supported yet"))
+            .count(),
+        1,
+        "{m:?}"
+    );
+}

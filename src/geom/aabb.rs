@@ -63,14 +63,14 @@ impl Aabb {
         ]
     }
 
-    /// The box around this box's corners mapped through an affine `m`.
+    /// The box around this box's corners mapped through `m` (with the projective divide).
     pub fn transformed(&self, m: &DMat4) -> Aabb {
         if self.is_empty() {
             return *self;
         }
         let mut out = Aabb::EMPTY;
         for c in self.corners() {
-            out.add(m.transform_point3(c));
+            out.add(m.project_point3(c));
         }
         out
     }

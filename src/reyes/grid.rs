@@ -112,7 +112,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
             m_open = m;
         }
         let p = deformed(&diced, key_times, t);
-        pos.push(p.iter().map(|q| m.transform_point3(*q).as_vec3()).collect());
+        pos.push(p.iter().map(|q| m.project_point3(*q).as_vec3()).collect());
     }
     // Normals: the inverse transpose carries object normals to camera space; the
     // orientation attribute and the transform's handedness decide the side.

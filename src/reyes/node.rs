@@ -326,7 +326,7 @@ fn crossing_band(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> Opt
         };
         for j in 0..=N {
             for i in 0..=N {
-                let z = m.transform_point3(p[j * w + i]).z;
+                let z = m.project_point3(p[j * w + i]).z;
                 let k = if dir == Dir::U { i } else { j };
                 zmin[k] = zmin[k].min(z);
                 zmax[k] = zmax[k].max(z);
@@ -383,7 +383,7 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64) {
         let r: Vec<(f64, f64)> = p
             .iter()
             .map(|q| {
-                let c = m.transform_point3(*q);
+                let c = m.project_point3(*q);
                 if cam.perspective {
                     let z = c.z.max(cam.eye_eps.max(1e-300));
                     (cam.ax * c.x / z + cam.bx, cam.ay * c.y / z + cam.by)

@@ -103,6 +103,72 @@ pub struct Attributes {
     /// From `Bound`; informational.
     pub bound: Option<Aabb>,
     pub smooth_shading: bool,
+    /// u and v bases (RIB matrix order) with their steps, for bicubic patches.
+    pub basis: (Basis, Basis),
+}
+
+/// A cubic basis matrix and its step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Basis {
+    pub matrix: [f64; 16],
+    pub step: i32,
+}
+
+impl Basis {
+    pub const BEZIER: [f64; 16] = [
+        -1.0, 3.0, -3.0, 1.0, 3.0, -6.0, 3.0, 0.0, -3.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+    ];
+
+    /// A standard basis by name, with its conventional step.
+    pub fn named(name: &str) -> Option<Basis> {
+        let s = 1.0 / 6.0;
+        let (matrix, step) = match name {
+            "bezier" => (Self::BEZIER, 3),
+            "b-spline" | "bspline" => (
+                [
+                    -s,
+                    3.0 * s,
+                    -3.0 * s,
+                    s,
+                    3.0 * s,
+                    -6.0 * s,
+                    3.0 * s,
+                    0.0,
+                    -3.0 * s,
+                    0.0,
+                    3.0 * s,
+                    0.0,
+                    s,
+                    4.0 * s,
+                    s,
+                    0.0,
+                ],
+                1,
+            ),
+            "catmull-rom" | "catmullrom" => (
+                [
+                    -0.5, 1.5, -1.5, 0.5, 1.0, -2.5, 2.0, -0.5, -0.5, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0,
+                    0.0,
+                ],
+                1,
+            ),
+            "hermite" => (
+                [
+                    2.0, 1.0, -2.0, 1.0, -3.0, -2.0, 3.0, -1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0,
+                    0.0,
+                ],
+                2,
+            ),
+            "power" => (
+                [
+                    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+                ],
+                4,
+            ),
+            _ => return None,
+        };
+        Some(Basis { matrix, step })
+    }
 }
 
 impl Default for Attributes {
@@ -122,6 +188,10 @@ impl Default for Attributes {
             motion_factor: 0.0,
             bound: None,
             smooth_shading: false,
+            basis: (
+                Basis::named("bezier").expect("built in"),
+                Basis::named("bezier").expect("built in"),
+            ),
         }
     }
 }

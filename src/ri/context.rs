@@ -1028,7 +1028,34 @@ impl<'a> Context<'a> {
                 s @ (1 | 2) => self.attrs_mut().sides = s as u8,
                 s => diags.error(loc, format!("Sides: must be 1 or 2, not {s}")),
             },
-            Kind::Basis => {}
+            Kind::Basis => {
+                let mut pick = |i: usize| -> Option<super::attributes::Basis> {
+                    let step = req.int(i + 1);
+                    let b = match &req.args[i] {
+                        Arg::Str(name) => match super::attributes::Basis::named(name) {
+                            Some(b) => b,
+                            None => {
+                                diags.error(loc, format!("Basis: unknown basis \"{name}\""));
+                                return None;
+                            }
+                        },
+                        Arg::Floats(m) => {
+                            let mut matrix = [0.0; 16];
+                            matrix.copy_from_slice(&m[..16]);
+                            super::attributes::Basis { matrix, step }
+                        }
+                        _ => return None,
+                    };
+                    if step < 1 {
+                        diags.error(loc, "Basis: steps must be positive");
+                        return None;
+                    }
+                    Some(super::attributes::Basis { step, ..b })
+                };
+                if let (Some(u), Some(v)) = (pick(0), pick(2)) {
+                    self.attrs_mut().basis = (u, v);
+                }
+            }
             Kind::Identity => self.xform = Arc::new(Chain::identity()),
             Kind::Transform
             | Kind::ConcatTransform
@@ -1098,6 +1125,14 @@ impl<'a> Context<'a> {
             "object" => return,
             "camera" if self.in_world => cam_inv(),
             "camera" => Chain::identity(),
+            "screen" | "raster" | "NDC" => {
+                let to_camera = self.options.camera_from(name);
+                if self.in_world {
+                    cam_inv().then(&Chain::from_matrix(to_camera))
+                } else {
+                    Chain::from_matrix(to_camera)
+                }
+            }
             _ => match self.coordsys.get(name) {
                 Some((c, camera_relative)) if *camera_relative && self.in_world => {
                     cam_inv().then(c)

@@ -23,8 +23,8 @@ pub fn build(name: &str, p: &ParamList, to_camera: &DMat4) -> Option<Light> {
             Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
         });
     let color = lc * intensity;
-    let from = to_camera.transform_point3(point(p, "from", DVec3::ZERO));
-    let to = to_camera.transform_point3(point(p, "to", DVec3::Z));
+    let from = to_camera.project_point3(point(p, "from", DVec3::ZERO));
+    let to = to_camera.project_point3(point(p, "to", DVec3::Z));
     let dir = (to - from).try_normalize().unwrap_or(DVec3::Z).as_vec3();
     let kind = match name {
         "ambientlight" => LightKind::Ambient,

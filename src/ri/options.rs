@@ -137,6 +137,54 @@ impl Options {
         self.shutter.1 > self.shutter.0
     }
 
+    /// Camera space from screen space (RenderMan's projection, with screen z running from
+    /// 0 at the near plane to 1 at the far plane).
+    pub fn screen_from_camera(&self) -> glam::DMat4 {
+        use glam::{DMat4, DVec4};
+        let (n, f) = (
+            self.near,
+            if self.far.is_finite() {
+                self.far
+            } else {
+                self.near * 1e12
+            },
+        );
+        match self.projection {
+            Projection::Perspective { fov } => {
+                let k = 1.0 / (fov.to_radians() * 0.5).tan();
+                DMat4::from_cols(
+                    DVec4::new(k, 0.0, 0.0, 0.0),
+                    DVec4::new(0.0, k, 0.0, 0.0),
+                    DVec4::new(0.0, 0.0, f / (f - n), 1.0),
+                    DVec4::new(0.0, 0.0, -f * n / (f - n), 0.0),
+                )
+            }
+            Projection::Orthographic => DMat4::from_cols(
+                DVec4::new(1.0, 0.0, 0.0, 0.0),
+                DVec4::new(0.0, 1.0, 0.0, 0.0),
+                DVec4::new(0.0, 0.0, 1.0 / (f - n), 0.0),
+                DVec4::new(0.0, 0.0, -n / (f - n), 1.0),
+            ),
+        }
+    }
+
+    /// Camera space from one of the built-in image spaces: "screen", "raster" or "NDC".
+    pub fn camera_from(&self, space: &str) -> glam::DMat4 {
+        use glam::{DMat4, DVec3};
+        let [l, r, b, t] = self.window();
+        let (xr, yr) = (self.xres as f64, self.yres as f64);
+        // NDC from screen: x to (x - l) / (r - l), y to (t - y) / (t - b).
+        let ndc_from_screen = DMat4::from_translation(DVec3::new(-l / (r - l), t / (t - b), 0.0))
+            * DMat4::from_scale(DVec3::new(1.0 / (r - l), -1.0 / (t - b), 1.0));
+        let screen = self.screen_from_camera();
+        let from_camera = match space {
+            "screen" => screen,
+            "NDC" => ndc_from_screen * screen,
+            _ => DMat4::from_scale(DVec3::new(xr, yr, 1.0)) * ndc_from_screen * screen,
+        };
+        from_camera.inverse()
+    }
+
     /// The crop window in pixels: `[x0, x1) x [y0, y1)`, as RenderMan rounds it.
     pub fn crop_pixels(&self) -> (u32, u32, u32, u32) {
         let c = self.crop;
