@@ -51,6 +51,10 @@ pub struct Samples {
     cell_px: Vec<u32>,
     cell_py: Vec<u32>,
     pattern: PixelPattern,
+    frame: i64,
+    jitter: bool,
+    shutter: (f64, f64),
+    times_ready: bool,
     pub tests: u64,
     pub hits: u64,
 }
@@ -73,6 +77,10 @@ impl Samples {
             cell_px: Vec::new(),
             cell_py: Vec::new(),
             pattern: PixelPattern::new(),
+            frame: 0,
+            jitter: true,
+            shutter: (0.0, 0.0),
+            times_ready: false,
             tests: 0,
             hits: 0,
         }
@@ -119,11 +127,31 @@ impl Samples {
             .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
         self.tests = 0;
         self.hits = 0;
-        let span = (shutter.1 - shutter.0) as f32;
-        for py in 0..ph {
-            for px in 0..pw {
-                let (x, y) = (px0 + px, py0 + py);
-                self.pattern.fill(x as i64, y as i64, frame, sx, sy, jitter);
+        self.frame = frame;
+        self.jitter = jitter;
+        self.shutter = shutter;
+        self.times_ready = false;
+        self.fill_patterns(false);
+    }
+
+    /// Lays out sample positions and, with `times`, sample times: both from each pixel's
+    /// hashed pattern, so positions are the same whether or not times were drawn.
+    fn fill_patterns(&mut self, times: bool) {
+        let (sx, sy) = (self.sx, self.sy);
+        let span = (self.shutter.1 - self.shutter.0) as f32;
+        let open = self.shutter.0 as f32;
+        for py in 0..self.ph {
+            for px in 0..self.pw {
+                let (x, y) = (self.px0 + px, self.py0 + py);
+                self.pattern.fill_with(
+                    x as i64,
+                    y as i64,
+                    self.frame,
+                    sx,
+                    sy,
+                    self.jitter,
+                    times && span > 0.0,
+                );
                 for j in 0..sy {
                     for i in 0..sx {
                         let k = (j * sx + i) as usize;
@@ -131,12 +159,24 @@ impl Samples {
                             px as usize * sx as usize + i as usize,
                             py as usize * sy as usize + j as usize,
                         );
-                        let o = self.pattern.offsets[k];
-                        self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
-                        self.time[cell] = shutter.0 as f32 + span * self.pattern.times[k];
+                        if times {
+                            self.time[cell] = open + span * self.pattern.times[k];
+                        } else {
+                            let o = self.pattern.offsets[k];
+                            self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
+                        }
                     }
                 }
             }
+        }
+    }
+
+    /// Draws the sample times, the first time a moving grid is sampled in this bucket:
+    /// a bucket that sees no motion pays nothing for time sampling.
+    fn ensure_times(&mut self) {
+        if !self.times_ready {
+            self.times_ready = true;
+            self.fill_patterns(true);
         }
     }
 
@@ -241,6 +281,7 @@ impl Samples {
         // Region bounds in raster space, to skip micropolygons quickly.
         let (rx0, rx1) = (self.px0 as f32, (self.px0 + self.pw) as f32);
         let (ry0, ry1) = (self.py0 as f32, (self.py0 + self.ph) as f32);
+        let (mut tests, mut hits) = (0u64, 0u64);
         for j in 0..g.nv {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
@@ -275,32 +316,37 @@ impl Samples {
                     continue;
                 }
                 let key = g.key.wrapping_add(m as u64);
+                let (color, opacity) = (g.color[m], g.opacity[m]);
                 for cy in cy0..=cy1 {
+                    let row = cy * self.cw;
                     for cx in cx0..=cx1 {
-                        let cell = cy * self.cw + cx;
-                        let p = self.pos[cell];
-                        self.tests += 1;
-                        let z = match (
-                            t1.as_ref().and_then(|t| t.depth_at(p)),
-                            t2.as_ref().and_then(|t| t.depth_at(p)),
-                        ) {
-                            (Some(z), _) | (None, Some(z)) => z,
-                            _ => continue,
+                        let p = self.pos[row + cx];
+                        tests += 1;
+                        // The second triangle is only tried when the first misses.
+                        let z = match t1.as_ref().and_then(|t| t.depth_at(p)) {
+                            Some(z) => z,
+                            None => match t2.as_ref().and_then(|t| t.depth_at(p)) {
+                                Some(z) => z,
+                                None => continue,
+                            },
                         };
                         if z < near || z > far {
                             continue;
                         }
-                        self.hits += 1;
-                        self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
+                        hits += 1;
+                        self.record(cx, cy, z, key, color, opacity);
                     }
                 }
             }
         }
+        self.tests += tests;
+        self.hits += hits;
     }
 
     /// Moving micropolygons: bounded over the whole shutter, then interpolated in camera
     /// space at each sample's time and projected there.
     fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
+        self.ensure_times();
         let w = g.nu + 1;
         let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
         let cells_x = self.cw;
@@ -424,6 +470,7 @@ impl Samples {
         let th = (y1 - y0).max(0) as usize;
         let mut acc = vec![[0.0f32; 5]; tw * th];
         let cells_y = self.ph as usize * self.sy as usize;
+        let separable = table.is_separable();
         for cy in 0..cells_y {
             let row = cy * self.cw;
             for cx in 0..self.cw {
@@ -438,28 +485,39 @@ impl Samples {
                     continue;
                 }
                 let v = &self.vis[c];
-                let terms = [v.color[0], v.color[1], v.color[2], v.alpha, 1.0];
-                let separable = table.is_separable();
-                let mut wxs = [0.0f32; 16];
-                let nx = ((qx1 - qx0 + 1) as usize).min(16);
-                if separable {
-                    for (k, w) in wxs.iter_mut().enumerate().take(nx) {
-                        *w = table.wx(p[0] - ((qx0 + k as i32) as f32 + 0.5));
+                let nx = (qx1 - qx0 + 1) as usize;
+                if separable && nx <= 4 {
+                    // The common case: a separable filter reaching at most four columns.
+                    let fx = |k: usize| table.wx(p[0] - ((qx0 + k as i32) as f32 + 0.5));
+                    let wxs = [
+                        fx(0),
+                        if nx > 1 { fx(1) } else { 0.0 },
+                        if nx > 2 { fx(2) } else { 0.0 },
+                        if nx > 3 { fx(3) } else { 0.0 },
+                    ];
+                    for qy in qy0..=qy1 {
+                        let wy = table.wy(p[1] - (qy as f32 + 0.5));
+                        let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
+                        for (k, a) in acc[base..base + nx].iter_mut().enumerate() {
+                            let w = wxs[k] * wy;
+                            a[0] += w * v.color[0];
+                            a[1] += w * v.color[1];
+                            a[2] += w * v.color[2];
+                            a[3] += w * v.alpha;
+                            a[4] += w;
+                        }
                     }
-                }
-                for qy in qy0..=qy1 {
-                    let dy = p[1] - (qy as f32 + 0.5);
-                    let wy = if separable { table.wy(dy) } else { 1.0 };
-                    let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
-                    for k in 0..nx {
-                        let w = if separable {
-                            wxs[k] * wy
-                        } else {
-                            table.weight(p[0] - ((qx0 + k as i32) as f32 + 0.5), dy)
-                        };
-                        let a = &mut acc[base + k];
-                        for t in 0..5 {
-                            a[t] += w * terms[t];
+                } else {
+                    for qy in qy0..=qy1 {
+                        let dy = p[1] - (qy as f32 + 0.5);
+                        let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
+                        for (k, a) in acc[base..base + nx].iter_mut().enumerate() {
+                            let w = table.weight(p[0] - ((qx0 + k as i32) as f32 + 0.5), dy);
+                            a[0] += w * v.color[0];
+                            a[1] += w * v.color[1];
+                            a[2] += w * v.color[2];
+                            a[3] += w * v.alpha;
+                            a[4] += w;
                         }
                     }
                 }

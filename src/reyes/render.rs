@@ -279,6 +279,7 @@ fn run_bucket(
     let (px0, py0) = (x0 - rx, y0 - ry);
     let (pw, ph) = (x1 - x0 + 2 * rx, y1 - y0 + 2 * ry);
     let frame_no = frame.scene.frame as i64;
+    let t_reset = Instant::now();
     samples.reset(
         px0,
         py0,
@@ -290,6 +291,7 @@ fn run_bucket(
         o.jitter,
         o.shutter,
     );
+    bump(&frame.stats.reset_ns, t_reset.elapsed().as_nanos() as u64);
     // The region a node must touch to matter here: the sample region (the bucket plus the
     // filter apron), as a raster rectangle.
     let region = [px0 as f64, (px0 + pw) as f64, py0 as f64, (py0 + ph) as f64];
@@ -334,6 +336,7 @@ fn run_bucket(
     let n = ((x1 - x0) * (y1 - y0)).max(0) as usize;
     let mut rgba = vec![[0.0; 4]; n];
     let mut z = vec![BACKGROUND_Z; n];
+    let t_filter = Instant::now();
     samples.filter_into(
         &frame.filter,
         &frame.filter_table,
@@ -345,6 +348,7 @@ fn run_bucket(
         &mut z,
         BACKGROUND_Z,
     );
+    bump(&frame.stats.filter_ns, t_filter.elapsed().as_nanos() as u64);
     Tile {
         x0,
         x1,

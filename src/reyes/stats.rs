@@ -50,6 +50,8 @@ counters!(
     geometry_ns,
     shading_ns,
     bucket_ns,
+    filter_ns,
+    reset_ns,
 );
 
 #[inline]

@@ -55,6 +55,11 @@ pub fn pixel_pattern(x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool)
 }
 
 impl PixelPattern {
+    /// Recomputes this pattern for another pixel, reusing the storage.
+    pub fn fill(&mut self, x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool) {
+        self.fill_with(x, y, frame, sx, sy, jitter, true);
+    }
+
     pub fn new() -> Self {
         PixelPattern {
             offsets: Vec::new(),
@@ -63,15 +68,29 @@ impl PixelPattern {
         }
     }
 
-    /// Recomputes this pattern for another pixel, reusing the storage.
-    pub fn fill(&mut self, x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool) {
+    /// Without `with_times` (a closed shutter) no time strata are drawn: a still frame pays
+    /// nothing for time sampling, and its times are all zero.
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill_with(
+        &mut self,
+        x: i64,
+        y: i64,
+        frame: i64,
+        sx: u32,
+        sy: u32,
+        jitter: bool,
+        with_times: bool,
+    ) {
         let n = (sx * sy) as usize;
         let mut rng = Rng::new(pixel_seed(x, y, frame, 1));
         self.offsets.clear();
         for j in 0..sy {
             for i in 0..sx {
                 let (jx, jy) = if jitter {
-                    (rng.next_f32(), rng.next_f32())
+                    // One draw gives both coordinates (24 bits each).
+                    let r = rng.next_u64();
+                    let f = |b: u64| (b & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32);
+                    (f(r), f(r >> 32))
                 } else {
                     (0.5, 0.5)
                 };
@@ -82,13 +101,18 @@ impl PixelPattern {
             }
         }
         self.strata.clear();
+        self.times.clear();
+        if !with_times {
+            self.strata.resize(n, 0);
+            self.times.resize(n, 0.0);
+            return;
+        }
         self.strata.extend(0..n as u16);
         for k in (1..n).rev() {
             // Multiply-shift maps 32 random bits onto 0..=k without a division.
             let r = (((rng.next_u64() >> 32) * (k as u64 + 1)) >> 32) as usize;
             self.strata.swap(k, r);
         }
-        self.times.clear();
         for &s in &self.strata {
             let j = if jitter { rng.next_f32() } else { 0.5 };
             self.times
