@@ -55,6 +55,8 @@ pub struct Samples {
     jitter: bool,
     shutter: (f64, f64),
     times_ready: bool,
+    /// For each time stratum and region pixel, the cell of that pixel's sample in it.
+    stratum_cell: Vec<u32>,
     pub tests: u64,
     pub hits: u64,
 }
@@ -81,6 +83,7 @@ impl Samples {
             jitter: true,
             shutter: (0.0, 0.0),
             times_ready: false,
+            stratum_cell: Vec::new(),
             tests: 0,
             hits: 0,
         }
@@ -138,6 +141,11 @@ impl Samples {
     /// hashed pattern, so positions are the same whether or not times were drawn.
     fn fill_patterns(&mut self, times: bool) {
         let (sx, sy) = (self.sx, self.sy);
+        if times {
+            self.stratum_cell.clear();
+            self.stratum_cell
+                .resize((sx * sy) as usize * (self.pw * self.ph) as usize, 0);
+        }
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
         for py in 0..self.ph {
@@ -161,6 +169,10 @@ impl Samples {
                         );
                         if times {
                             self.time[cell] = open + span * self.pattern.times[k];
+                            let st = self.pattern.strata[k] as usize;
+                            let pix = (py * self.pw + px) as usize;
+                            self.stratum_cell[st * (self.pw * self.ph) as usize + pix] =
+                                cell as u32;
                         } else {
                             let o = self.pattern.offsets[k];
                             self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
@@ -343,19 +355,45 @@ impl Samples {
         self.hits += hits;
     }
 
-    /// Moving micropolygons: bounded over the whole shutter, then interpolated in camera
-    /// space at each sample's time and projected there.
+    /// Moving micropolygons. The shutter is cut into as many time strata as a pixel has
+    /// samples, and every pixel has exactly one sample in each stratum. A micropolygon is
+    /// bounded per stratum (its camera-space vertices are linear between keys, and a
+    /// projected segment is a segment, so the box of its projected stratum end points and
+    /// inner keys holds it), and only that stratum's samples inside the box are tested:
+    /// each is interpolated in camera space at its own time and projected there.
     fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
         self.ensure_times();
         let w = g.nu + 1;
         let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
-        let cells_x = self.cw;
-        let cells_y = self.ph as usize * self.sy as usize;
         let times: Vec<f64> = if g.times.is_empty() {
-            vec![0.0]
+            vec![self.shutter.0]
         } else {
             g.times.iter().map(|&t| t as f64).collect()
         };
+        let nstrata = (self.sx * self.sy) as usize;
+        let (open, span) = (self.shutter.0, self.shutter.1 - self.shutter.0);
+        // Stratum boundaries, and which keys fall strictly inside each stratum.
+        let bounds: Vec<f64> = (0..=nstrata)
+            .map(|k| open + span * k as f64 / nstrata as f64)
+            .collect();
+        let region = [
+            self.px0 as f32,
+            (self.px0 + self.pw) as f32,
+            self.py0 as f32,
+            (self.py0 + self.ph) as f32,
+        ];
+        let (mut tests, mut hits) = (0u64, 0u64);
+        // The micropolygon's four vertices at time `t`, with one key search.
+        let verts_at = |idx: &[usize; 4], t: f64| -> [Vec3; 4] {
+            if g.pos.len() > 1 {
+                let (s, u) = segment(&times, t);
+                let (a, b) = (&g.pos[s], &g.pos[s + 1]);
+                idx.map(|k| a[k].lerp(b[k], u as f32))
+            } else {
+                idx.map(|k| g.pos[0][k])
+            }
+        };
+        let mut ends = vec![[Vec3::ZERO; 4]; nstrata + 1];
         for j in 0..g.nv {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
@@ -368,84 +406,90 @@ impl Samples {
                     (j + 1) * w + i,
                     (j + 1) * w + i + 1,
                 ];
-                let mut bb = [
-                    f32::INFINITY,
-                    f32::NEG_INFINITY,
-                    f32::INFINITY,
-                    f32::NEG_INFINITY,
-                ];
-                let mut unbounded = false;
-                for p in &g.pos {
-                    for &k in &idx {
-                        if cam.perspective && (p[k].z as f64) <= cam.eye_eps {
+                for (b, e) in bounds.iter().zip(ends.iter_mut()) {
+                    *e = verts_at(&idx, *b);
+                }
+                let key = g.key.wrapping_add(m as u64);
+                for st in 0..nstrata {
+                    let mut bb = [
+                        f32::INFINITY,
+                        f32::NEG_INFINITY,
+                        f32::INFINITY,
+                        f32::NEG_INFINITY,
+                    ];
+                    let mut unbounded = false;
+                    let mut add = |p: Vec3| {
+                        if cam.perspective && (p.z as f64) <= cam.eye_eps {
                             unbounded = true;
-                            continue;
+                            return;
                         }
-                        let r = cam.project(p[k]);
+                        let r = cam.project(p);
                         bb = [
                             bb[0].min(r[0]),
                             bb[1].max(r[0]),
                             bb[2].min(r[1]),
                             bb[3].max(r[1]),
                         ];
+                    };
+                    for v in ends[st].iter().chain(ends[st + 1].iter()) {
+                        add(*v);
                     }
-                }
-                if unbounded {
-                    bb = [
-                        self.px0 as f32,
-                        (self.px0 + self.pw) as f32,
-                        self.py0 as f32,
-                        (self.py0 + self.ph) as f32,
-                    ];
-                }
-                let Some((cx0, cx1)) = Self::cell_range(bb[0], bb[1], self.px0, self.sx, cells_x)
-                else {
-                    continue;
-                };
-                let Some((cy0, cy1)) = Self::cell_range(bb[2], bb[3], self.py0, self.sy, cells_y)
-                else {
-                    continue;
-                };
-                let key = g.key.wrapping_add(m as u64);
-                for cy in cy0..=cy1 {
-                    for cx in cx0..=cx1 {
-                        let cell = cy * self.cw + cx;
-                        self.tests += 1;
-                        let t = self.time[cell] as f64;
-                        let (s, u) = if g.pos.len() > 1 {
-                            segment(&times, t)
-                        } else {
-                            (0, 0.0)
-                        };
-                        let at = |k: usize| -> Vec3 {
-                            if g.pos.len() > 1 {
-                                g.pos[s][k].lerp(g.pos[s + 1][k], u as f32)
-                            } else {
-                                g.pos[0][k]
+                    for (ki, &kt) in times.iter().enumerate() {
+                        if kt > bounds[st] && kt < bounds[st + 1] && g.pos.len() > 1 {
+                            for &k in &idx {
+                                add(g.pos[ki][k]);
                             }
-                        };
-                        let v = idx.map(at);
-                        if cam.perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
-                            continue;
                         }
-                        let r = v.map(|p| cam.project(p));
-                        let p = self.pos[cell];
-                        let z = match (
-                            Tri::new(r[0], r[1], r[3]).and_then(|t| t.depth_at(p)),
-                            Tri::new(r[0], r[3], r[2]).and_then(|t| t.depth_at(p)),
-                        ) {
-                            (Some(z), _) | (None, Some(z)) => z,
-                            _ => continue,
-                        };
-                        if z < near || z > far {
-                            continue;
+                    }
+                    if unbounded {
+                        bb = region;
+                    }
+                    if bb[1] < region[0]
+                        || bb[0] >= region[1]
+                        || bb[3] < region[2]
+                        || bb[2] >= region[3]
+                    {
+                        continue;
+                    }
+                    let px0 = floor_i32(bb[0].max(region[0])) - self.px0;
+                    let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
+                    let py0 = floor_i32(bb[2].max(region[2])) - self.py0;
+                    let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
+                    for py in py0.max(0)..=py1 {
+                        for px in px0.max(0)..=px1 {
+                            let cell = self.stratum_cell[(st * self.ph as usize + py as usize)
+                                * self.pw as usize
+                                + px as usize] as usize;
+                            tests += 1;
+                            let t = self.time[cell] as f64;
+                            let v = verts_at(&idx, t);
+                            if cam.perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
+                                continue;
+                            }
+                            let r = v.map(|p| cam.project(p));
+                            let p = self.pos[cell];
+                            let z = match Tri::new(r[0], r[1], r[3]).and_then(|t| t.depth_at(p)) {
+                                Some(z) => z,
+                                None => {
+                                    match Tri::new(r[0], r[3], r[2]).and_then(|t| t.depth_at(p)) {
+                                        Some(z) => z,
+                                        None => continue,
+                                    }
+                                }
+                            };
+                            if z < near || z > far {
+                                continue;
+                            }
+                            hits += 1;
+                            let (cx, cy) = (cell % self.cw, cell / self.cw);
+                            self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                         }
-                        self.hits += 1;
-                        self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                     }
                 }
             }
         }
+        self.tests += tests;
+        self.hits += hits;
     }
 
     /// Filters the samples into the pixels `[x0, x1) x [y0, y1)` (absolute), writing

@@ -103,7 +103,8 @@ impl PixelPattern {
         self.strata.clear();
         self.times.clear();
         if !with_times {
-            self.strata.resize(n, 0);
+            // Still a valid assignment of one sample per stratum, with every time zero.
+            self.strata.extend(0..n as u16);
             self.times.resize(n, 0.0);
             return;
         }
