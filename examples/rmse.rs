@@ -3,12 +3,24 @@ use exr::prelude::*;
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let scene = args.next().expect("usage: rmse SCENE.rib REFERENCE.exr [samples]");
+    let scene = args
+        .next()
+        .expect("usage: rmse SCENE.rib REFERENCE.exr [samples]");
     let reference = args.next().expect("reference image");
     let samples = args.next();
     let mut src = std::fs::read_to_string(&scene).expect("scene");
     if let Some(n) = samples {
-        src = src.lines().map(|l| if l.starts_with("PixelSamples") { format!("PixelSamples {n} {n}") } else { l.to_string() }).collect::<Vec<_>>().join("\n");
+        src = src
+            .lines()
+            .map(|l| {
+                if l.starts_with("PixelSamples") {
+                    format!("PixelSamples {n} {n}")
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
     }
     let t = std::time::Instant::now();
     let (frames, d) = streak::session::render_rib(src.as_bytes(), &scene, 2);
@@ -17,7 +29,13 @@ fn main() {
     let img = &frames[0].result.image;
     let r = read_first_flat_layer_from_file(&reference).expect("reference exr");
     let chan = |name: &str| -> Vec<f32> {
-        let c = r.layer_data.channel_data.list.iter().find(|c| c.name.to_string() == name).expect("channel");
+        let c = r
+            .layer_data
+            .channel_data
+            .list
+            .iter()
+            .find(|c| c.name.to_string() == name)
+            .expect("channel");
         c.sample_data.values_as_f32().collect()
     };
     let (rr, gg, bb) = (chan("R"), chan("G"), chan("B"));
@@ -30,5 +48,8 @@ fn main() {
             se += d * d;
         }
     }
-    println!("{scene}: RMSE {:.4} in {secs:.2} s", (se / (3 * n) as f64).sqrt());
+    println!(
+        "{scene}: RMSE {:.4} in {secs:.2} s",
+        (se / (3 * n) as f64).sqrt()
+    );
 }

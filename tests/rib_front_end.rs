@@ -488,3 +488,38 @@ fn unsupported_requests_warn_once_per_name() {
         "{m:?}"
     );
 }
+
+#[test]
+fn nan_or_infinite_values_from_any_source_are_errors() {
+    // The lexer cannot produce NaN, but the C API and procedurals hand requests over
+    // directly; the scene builder checks every value.
+    use streak::rib::{Arg, Kind, Loc, Request};
+    let mut d = Diagnostics::new();
+    let mut prims = 0;
+    {
+        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
+        let loc = Loc::new("api".into(), 3, 1);
+        let req = |kind, args| Request::new(kind, loc.clone(), args, Default::default());
+        ctx.request(req(Kind::WorldBegin, vec![]), &mut d);
+        ctx.request(
+            req(Kind::Translate, vec![Arg::Floats(vec![f64::NAN, 0.0, 0.0])]),
+            &mut d,
+        );
+        ctx.request(
+            req(
+                Kind::Sphere,
+                vec![Arg::Floats(vec![1.0, -1.0, f64::INFINITY, 360.0])],
+            ),
+            &mut d,
+        );
+        ctx.request(req(Kind::WorldEnd, vec![]), &mut d);
+    }
+    let m: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
+    assert_eq!(d.errors, 2, "{m:?}");
+    assert!(
+        m[0].starts_with("api:3:1: error: Translate: a value is NaN or infinite"),
+        "{m:?}"
+    );
+    assert!(m[1].contains("Sphere: a value is NaN or infinite"), "{m:?}");
+    assert_eq!(prims, 0);
+}

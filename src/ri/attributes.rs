@@ -103,6 +103,10 @@ pub struct Attributes {
     /// From `Bound`; informational.
     pub bound: Option<Aabb>,
     pub smooth_shading: bool,
+    /// Displacement, atmosphere, interior and exterior shader names: held and scoped, not
+    /// run (only built-in surfaces and lights are executed).
+    pub displacement: Option<Arc<str>>,
+    pub volumes: [Option<Arc<str>>; 3],
     /// u and v bases (RIB matrix order) with their steps, for bicubic patches.
     pub basis: (Basis, Basis),
 }
@@ -188,6 +192,8 @@ impl Default for Attributes {
             motion_factor: 0.0,
             bound: None,
             smooth_shading: false,
+            displacement: None,
+            volumes: [None, None, None],
             basis: (
                 Basis::named("bezier").expect("built in"),
                 Basis::named("bezier").expect("built in"),

@@ -975,6 +975,30 @@ impl<'a> Context<'a> {
                 });
                 self.attrs_mut().surface = Arc::new(shader);
             }
+            Kind::Displacement | Kind::Atmosphere | Kind::Interior | Kind::Exterior => {
+                let name: Arc<str> = Arc::from(req.str(0));
+                diags.warning_once(
+                    &format!("notrun:{}", req.kind.name()),
+                    loc,
+                    format!("{}: \"{name}\" is kept as an attribute but not run; only built-in surfaces and lights are", req.kind.name()),
+                );
+                let a = self.attrs_mut();
+                match req.kind {
+                    Kind::Displacement => a.displacement = Some(name),
+                    Kind::Atmosphere => a.volumes[0] = Some(name),
+                    Kind::Interior => a.volumes[1] = Some(name),
+                    _ => a.volumes[2] = Some(name),
+                }
+            }
+            Kind::Imager => {
+                if self.option_allowed(&req, diags) {
+                    diags.warning_once(
+                        "imager",
+                        loc,
+                        format!("Imager: \"{}\" is not run", req.str(0)),
+                    );
+                }
+            }
             Kind::ShadingRate => {
                 let r = req.float(0);
                 if r.is_nan() || r <= 0.0 {

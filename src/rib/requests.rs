@@ -113,11 +113,11 @@ request_table! {
     AreaLightSource "AreaLightSource" [Str, Handle] true false;
     Illuminate "Illuminate" [Handle, Int] false true;
     Surface "Surface" [Str] true true;
-    Displacement "Displacement" [Str] true false;
-    Atmosphere "Atmosphere" [Str] true false;
-    Interior "Interior" [Str] true false;
-    Exterior "Exterior" [Str] true false;
-    Imager "Imager" [Str] true false;
+    Displacement "Displacement" [Str] true true;
+    Atmosphere "Atmosphere" [Str] true true;
+    Interior "Interior" [Str] true true;
+    Exterior "Exterior" [Str] true true;
+    Imager "Imager" [Str] true true;
     Shader "Shader" [Str, Str] true false;
     ShadingRate "ShadingRate" [Float] false true;
     ShadingInterpolation "ShadingInterpolation" [Str] false true;
