@@ -1,11 +1,11 @@
 //! Times the hider's filtering step alone (a profiling aid).
-use streak::film::{Filter, FilterTable};
+use streak::film::{Filter, IntFilter};
 use streak::reyes::hider::Samples;
 fn main() {
     for name in ["box", "gaussian"] {
         let w = if name == "box" { 1.0 } else { 2.0 };
         let f = Filter::from_name(name, w, w);
-        let t = FilterTable::new(&f);
+        let t = IntFilter::new(&f);
         let (rx, _) = f.radius_pixels();
         let mut s = Samples::new();
         s.reset(
@@ -27,7 +27,7 @@ fn main() {
             .unwrap_or(2000);
         let t0 = std::time::Instant::now();
         for _ in 0..n {
-            s.filter_into(&f, &t, 0, 16, 0, 16, &mut out, &mut z, 1e30);
+            s.filter_into(&t, 0, 16, 0, 16, &mut out, &mut z, 1e30);
         }
         let per = t0.elapsed().as_nanos() as f64 / n as f64;
         let samples = ((16 + 2 * rx) * (16 + 2 * rx) * 16) as f64;

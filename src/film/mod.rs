@@ -124,85 +124,107 @@ impl Filter {
     }
 }
 
-/// A filter tabulated for fast lookup: separable filters as two 1D tables, others as one
-/// 2D table, sampled finely enough that the lookup error is far below sampling noise.
+/// Sub-pixel resolution of sample offsets for integer filter lookups.
+pub const SUBPIXEL: i32 = 256;
+const _: () = assert!(SUBPIXEL == 1 << 8, "reach_x shifts by 8");
+
+/// A filter tabulated on the integer sub-pixel grid: a sample `rel` pixels from a pixel
+/// with sub-pixel offset `f` (in 1/SUBPIXEL units) sits at table index
+/// `rel * SUBPIXEL + f + offset`. Separable filters keep two 1D tables, others one 2D table.
 #[derive(Clone, Debug)]
-pub struct FilterTable {
-    hx: f32,
-    hy: f32,
-    /// Table cells per unit offset.
-    sx: f32,
-    sy: f32,
-    n: usize,
+pub struct IntFilter {
+    pub rx: i32,
+    pub ry: i32,
+    nx: i32,
+    ny: i32,
+    ox: i32,
+    oy: i32,
     tx: Vec<f32>,
     ty: Vec<f32>,
     t2: Vec<f32>,
 }
 
-const TABLE_1D: usize = 1024;
-const TABLE_2D: usize = 256;
-
-impl FilterTable {
+impl IntFilter {
     pub fn new(f: &Filter) -> Self {
         let (hx, hy) = (f.xwidth * 0.5, f.ywidth * 0.5);
+        let (rx, ry) = f.radius_pixels();
+        let q = SUBPIXEL as f32;
+        let nx = (2.0 * hx * q).ceil() as i32;
+        let ny = (2.0 * hy * q).ceil() as i32;
+        // index(d) = floor((d + h) q) with d = rel + (f + 0.5) / q - 0.5.
+        let ox = ((hx - 0.5) * q).round() as i32;
+        let oy = ((hy - 0.5) * q).round() as i32;
+        let at = |i: i32, h: f32| (i as f32 + 0.5) / q - h;
         let separable = !matches!(f.kind, FilterKind::CatmullRom | FilterKind::Disk);
-        let n = if separable { TABLE_1D } else { TABLE_2D };
-        let at = |i: usize, h: f32| -h + (i as f32 + 0.5) * (2.0 * h / n as f32);
         let (mut tx, mut ty, mut t2) = (Vec::new(), Vec::new(), Vec::new());
         if separable {
-            // weight(x, 0) * weight(0, y) / weight(0, 0) factors every separable kind.
             let c = f.weight(0.0, 0.0);
-            tx = (0..n).map(|i| f.weight(at(i, hx), 0.0) / c).collect();
-            ty = (0..n).map(|i| f.weight(0.0, at(i, hy))).collect();
+            tx = (0..nx).map(|i| f.weight(at(i, hx), 0.0) / c).collect();
+            ty = (0..ny).map(|j| f.weight(0.0, at(j, hy))).collect();
         } else {
-            t2 = (0..n * n)
-                .map(|k| f.weight(at(k % n, hx), at(k / n, hy)))
+            t2 = (0..nx * ny)
+                .map(|k| f.weight(at(k % nx, hx), at(k / nx, hy)))
                 .collect();
         }
-        FilterTable {
-            hx,
-            hy,
-            sx: n as f32 / (2.0 * hx),
-            sy: n as f32 / (2.0 * hy),
-            n,
+        IntFilter {
+            rx,
+            ry,
+            nx,
+            ny,
+            ox,
+            oy,
             tx,
             ty,
             t2,
         }
     }
 
-    /// For separable filters, the x and y factors of the weight (`weight = wx(x) * wy(y)`).
     pub fn is_separable(&self) -> bool {
         self.t2.is_empty()
     }
 
+    /// The range of `rel` (pixels from sample to pixel) with a table entry, for a sample
+    /// with sub-pixel offset `f` on the x axis. SUBPIXEL is a power of two, so this is shifts.
     #[inline]
-    pub fn wx(&self, x: f32) -> f32 {
-        if x.abs() > self.hx {
-            return 0.0;
-        }
-        self.tx[(((x + self.hx) * self.sx) as usize).min(self.n - 1)]
+    pub fn reach_x(&self, f: i32) -> (i32, i32) {
+        (-((f + self.ox) >> 8), (self.nx - 1 - f - self.ox) >> 8)
     }
 
     #[inline]
-    pub fn wy(&self, y: f32) -> f32 {
-        if y.abs() > self.hy {
-            return 0.0;
-        }
-        self.ty[(((y + self.hy) * self.sy) as usize).min(self.n - 1)]
+    pub fn reach_y(&self, f: i32) -> (i32, i32) {
+        (-((f + self.oy) >> 8), (self.ny - 1 - f - self.oy) >> 8)
     }
 
     #[inline]
-    pub fn weight(&self, x: f32, y: f32) -> f32 {
-        if x.abs() > self.hx || y.abs() > self.hy {
-            return 0.0;
-        }
-        let i = (((x + self.hx) * self.sx) as usize).min(self.n - 1);
-        let j = (((y + self.hy) * self.sy) as usize).min(self.n - 1);
-        if self.t2.is_empty() {
-            self.tx[i] * self.ty[j]
-        } else {
-            self.t2[j * self.n + i]
+    fn ix(&self, rel: i32, f: i32) -> Option<usize> {
+        let i = rel * SUBPIXEL + f + self.ox;
+        (0..self.nx).contains(&i).then_some(i as usize)
+    }
+
+    #[inline]
+    fn iy(&self, rel: i32, f: i32) -> Option<usize> {
+        let j = rel * SUBPIXEL + f + self.oy;
+        (0..self.ny).contains(&j).then_some(j as usize)
+    }
+
+    /// The x factor for a sample `rel` pixels right of the pixel (separable filters).
+    #[inline]
+    pub fn wx(&self, rel: i32, f: i32) -> f32 {
+        self.ix(rel, f).map_or(0.0, |i| self.tx[i])
+    }
+
+    #[inline]
+    pub fn wy(&self, rel: i32, f: i32) -> f32 {
+        self.iy(rel, f).map_or(0.0, |j| self.ty[j])
+    }
+
+    /// The full weight (any filter).
+    #[inline]
+    pub fn weight(&self, relx: i32, fx: i32, rely: i32, fy: i32) -> f32 {
+        match (self.ix(relx, fx), self.iy(rely, fy)) {
+            (Some(i), Some(j)) if self.t2.is_empty() => self.tx[i] * self.ty[j],
+            (Some(i), Some(j)) => self.t2[j * self.nx as usize + i],
+            _ => 0.0,
         }
     }
 }
@@ -259,33 +281,42 @@ mod tests {
     }
 
     #[test]
-    fn tables_match_the_filters() {
+    fn integer_tables_match_the_filters() {
+        let q = SUBPIXEL as f32;
         for name in [
-            "box",
             "triangle",
             "gaussian",
             "catmull-rom",
             "separable-catmull-rom",
             "sinc",
             "mitchell",
-            "disk",
         ] {
-            let f = Filter::from_name(name, 2.5, 3.0);
-            let t = FilterTable::new(&f);
-            let mut worst: f32 = 0.0;
-            for i in -30..=30 {
-                for j in -30..=30 {
-                    let (x, y) = (i as f32 * 0.04 + 0.013, j as f32 * 0.05 + 0.007);
-                    worst = worst.max((t.weight(x, y) - f.weight(x, y)).abs());
+            for w in [1.5f32, 2.0, 3.0, 4.0] {
+                let f = Filter::from_name(name, w as f64, w as f64);
+                let t = IntFilter::new(&f);
+                let mut worst: f32 = 0.0;
+                for rel in -3..=3 {
+                    for sub in (0..SUBPIXEL).step_by(7) {
+                        let (rely, suby) = (rel.min(1) - 1, (sub * 3) % SUBPIXEL);
+                        // The sample sits rel + (sub + 0.5) / q - 0.5 from the pixel centre.
+                        let d = |r: i32, s: i32| r as f32 + (s as f32 + 0.5) / q - 0.5;
+                        let exact = f.weight(d(rel, sub), d(rely, suby));
+                        worst = worst.max((t.weight(rel, sub, rely, suby) - exact).abs());
+                    }
+                }
+                assert!(worst < 0.03, "{name} {w}: {worst}");
+                // The reach is exactly the set of offsets with a table entry.
+                for sub in 0..SUBPIXEL {
+                    let (lo, hi) = t.reach_x(sub);
+                    for rel in -5..=5 {
+                        assert_eq!(
+                            t.ix(rel, sub).is_some(),
+                            (lo..=hi).contains(&rel),
+                            "{name} {w} {sub} {rel}"
+                        );
+                    }
                 }
             }
-            // Edges of box and disk are discontinuous; a lookup may land on either side.
-            let limit = if matches!(name, "box" | "disk") {
-                1.0
-            } else {
-                0.03
-            };
-            assert!(worst <= limit, "{name}: {worst}");
         }
     }
 

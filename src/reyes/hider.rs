@@ -6,7 +6,7 @@
 
 use glam::Vec3;
 
-use crate::film::{Filter, FilterTable};
+use crate::film::{IntFilter, SUBPIXEL};
 use crate::motion::segment;
 use crate::sample::PixelPattern;
 
@@ -41,6 +41,8 @@ pub struct Samples {
     /// Cells per row (pw * sx).
     cw: usize,
     pos: Vec<[f32; 2]>,
+    /// Each sample's offset inside its pixel, in 1/SUBPIXEL units (for filtering).
+    sub: Vec<[u16; 2]>,
     time: Vec<f32>,
     vis: Vec<Visible>,
     /// Per region pixel: the farthest visible depth of its samples (infinite if any is
@@ -72,6 +74,7 @@ impl Samples {
             sy: 1,
             cw: 0,
             pos: Vec::new(),
+            sub: Vec::new(),
             time: Vec::new(),
             vis: Vec::new(),
             pix_maxz: Vec::new(),
@@ -113,6 +116,8 @@ impl Samples {
         let n = self.cw * ph as usize * sy as usize;
         self.pos.clear();
         self.pos.resize(n, [0.0; 2]);
+        self.sub.clear();
+        self.sub.resize(n, [0; 2]);
         self.time.clear();
         self.time.resize(n, shutter.0 as f32);
         self.vis.clear();
@@ -176,6 +181,8 @@ impl Samples {
                         } else {
                             let o = self.pattern.offsets[k];
                             self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
+                            let q = SUBPIXEL as f32;
+                            self.sub[cell] = [(o[0] * q) as u16, (o[1] * q) as u16];
                         }
                     }
                 }
@@ -494,13 +501,13 @@ impl Samples {
 
     /// Filters the samples into the pixels `[x0, x1) x [y0, y1)` (absolute), writing
     /// premultiplied RGBA and the nearest depth. Each sample is scattered to the pixels
-    /// whose filter support holds it, visiting samples in a fixed order, so every pixel
-    /// sums the same terms in the same order whichever bucket computes it.
+    /// within the filter's reach, visiting samples in a fixed order, so every pixel sums the
+    /// same terms in the same order whichever bucket computes it. Weights come from
+    /// integer sub-pixel offsets, so no float-to-integer conversion runs per sample.
     #[allow(clippy::too_many_arguments)]
     pub fn filter_into(
         &self,
-        f: &Filter,
-        table: &FilterTable,
+        f: &IntFilter,
         x0: i32,
         x1: i32,
         y0: i32,
@@ -509,59 +516,58 @@ impl Samples {
         zout: &mut [f32],
         background_z: f32,
     ) {
-        let (hx, hy) = (f.xwidth * 0.5, f.ywidth * 0.5);
         let tw = (x1 - x0).max(0) as usize;
         let th = (y1 - y0).max(0) as usize;
         let mut acc = vec![[0.0f32; 5]; tw * th];
         let cells_y = self.ph as usize * self.sy as usize;
-        let separable = table.is_separable();
+        let ry = f.ry;
+        let separable = f.is_separable();
+        let mut wxs = [0.0f32; 33];
+        let mut wys = [0.0f32; 33];
         for cy in 0..cells_y {
+            let sample_y = self.py0 + self.cell_py[cy] as i32;
+            // Pixels whose filters can reach this row of samples, clipped to the tile.
+            if sample_y + ry < y0 || sample_y - ry > y1 - 1 {
+                continue;
+            }
             let row = cy * self.cw;
             for cx in 0..self.cw {
                 let c = row + cx;
-                let p = self.pos[c];
-                // Pixels whose centre lies within the support around this sample.
-                let qx0 = ceil_i32(p[0] - hx - 0.5).max(x0);
-                let qx1 = floor_i32(p[0] + hx - 0.5).min(x1 - 1);
-                let qy0 = ceil_i32(p[1] - hy - 0.5).max(y0);
-                let qy1 = floor_i32(p[1] + hy - 0.5).min(y1 - 1);
+                let [fx, fy] = self.sub[c];
+                let (fx, fy) = (fx as i32, fy as i32);
+                let sample_x = self.px0 + self.cell_px[cx] as i32;
+                // Exactly the pixels inside the filter's support around this sample.
+                let (lx, hx) = f.reach_x(fx);
+                let (ly, hy) = f.reach_y(fy);
+                let qx0 = (sample_x - hx).max(x0);
+                let qx1 = (sample_x - lx).min(x1 - 1);
+                let qy0 = (sample_y - hy).max(y0);
+                let qy1 = (sample_y - ly).min(y1 - 1);
                 if qx0 > qx1 || qy0 > qy1 {
                     continue;
                 }
                 let v = &self.vis[c];
+                let terms = [v.color[0], v.color[1], v.color[2], v.alpha, 1.0];
                 let nx = (qx1 - qx0 + 1) as usize;
-                if separable && nx <= 4 {
-                    // The common case: a separable filter reaching at most four columns.
-                    let fx = |k: usize| table.wx(p[0] - ((qx0 + k as i32) as f32 + 0.5));
-                    let wxs = [
-                        fx(0),
-                        if nx > 1 { fx(1) } else { 0.0 },
-                        if nx > 2 { fx(2) } else { 0.0 },
-                        if nx > 3 { fx(3) } else { 0.0 },
-                    ];
-                    for qy in qy0..=qy1 {
-                        let wy = table.wy(p[1] - (qy as f32 + 0.5));
-                        let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
-                        for (k, a) in acc[base..base + nx].iter_mut().enumerate() {
-                            let w = wxs[k] * wy;
-                            a[0] += w * v.color[0];
-                            a[1] += w * v.color[1];
-                            a[2] += w * v.color[2];
-                            a[3] += w * v.alpha;
-                            a[4] += w;
-                        }
+                if separable {
+                    for (k, w) in wxs.iter_mut().enumerate().take(nx) {
+                        *w = f.wx(sample_x - (qx0 + k as i32), fx);
                     }
-                } else {
-                    for qy in qy0..=qy1 {
-                        let dy = p[1] - (qy as f32 + 0.5);
-                        let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
-                        for (k, a) in acc[base..base + nx].iter_mut().enumerate() {
-                            let w = table.weight(p[0] - ((qx0 + k as i32) as f32 + 0.5), dy);
-                            a[0] += w * v.color[0];
-                            a[1] += w * v.color[1];
-                            a[2] += w * v.color[2];
-                            a[3] += w * v.alpha;
-                            a[4] += w;
+                    for (k, w) in wys.iter_mut().enumerate().take((qy1 - qy0 + 1) as usize) {
+                        *w = f.wy(sample_y - (qy0 + k as i32), fy);
+                    }
+                }
+                for qy in qy0..=qy1 {
+                    let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
+                    let wy = wys[(qy - qy0) as usize];
+                    for (k, a) in acc[base..base + nx].iter_mut().enumerate() {
+                        let w = if separable {
+                            wxs[k] * wy
+                        } else {
+                            f.weight(sample_x - (qx0 + k as i32), fx, sample_y - qy, fy)
+                        };
+                        for t in 0..5 {
+                            a[t] += w * terms[t];
                         }
                     }
                 }
@@ -604,11 +610,6 @@ fn floor_i32(x: f32) -> i32 {
     let x = x.clamp(-2.0e9, 2.0e9);
     let t = x as i32;
     t - i32::from((t as f32) > x)
-}
-
-#[inline]
-fn ceil_i32(x: f32) -> i32 {
-    -floor_i32(-x)
 }
 
 /// A raster triangle's edge functions, oriented so inside is positive, and its depth plane.
@@ -663,10 +664,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn integer_floor_and_ceil() {
+    fn integer_floor() {
         for x in [-2.5f32, -2.0, -0.1, 0.0, 0.1, 1.0, 1.9, 3e9, -3e9] {
             assert_eq!(floor_i32(x), x.clamp(-2.0e9, 2.0e9).floor() as i32, "{x}");
-            assert_eq!(ceil_i32(x), x.clamp(-2.0e9, 2.0e9).ceil() as i32, "{x}");
         }
     }
 

@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use crate::film::{Filter, FilterTable, Image};
+use crate::film::{Filter, Image, IntFilter};
 use crate::ri::{Light, Options, Procedural, Scene};
 use crate::rib::{Diagnostic, Diagnostics};
 
@@ -56,7 +56,7 @@ pub struct Frame<'a> {
     pub lights: Arc<Vec<Light>>,
     pub stats: Stats,
     pub filter: Filter,
-    pub filter_table: FilterTable,
+    pub filter_table: IntFilter,
     scene: &'a Scene,
     /// Pixels rendered: the crop window.
     crop: (i32, i32, i32, i32),
@@ -88,7 +88,7 @@ impl<'a> Frame<'a> {
             lights: scene.lights.clone(),
             stats: Stats::default(),
             filter,
-            filter_table: FilterTable::new(&filter),
+            filter_table: IntFilter::new(&filter),
             scene,
             crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
             margin: (filter.xwidth.max(filter.ywidth) * 0.5) as f64,
@@ -338,7 +338,6 @@ fn run_bucket(
     let mut z = vec![BACKGROUND_Z; n];
     let t_filter = Instant::now();
     samples.filter_into(
-        &frame.filter,
         &frame.filter_table,
         x0,
         x1,
