@@ -4,7 +4,7 @@
 //! Samples sit one per stratum cell, so a micropolygon's raster box selects exactly the
 //! cells whose samples could fall inside it.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 use crate::film::{IntFilter, SUBPIXEL};
 use crate::motion::segment;
@@ -329,13 +329,30 @@ impl Samples {
                 else {
                     continue;
                 };
+                let key = g.key.wrapping_add(m as u64);
+                let (color, opacity) = (g.color[m], g.opacity[m]);
+                if let Some(q) = ConvexQuad::new(a, b, c, d) {
+                    // The common case: one four-lane edge test per sample.
+                    for cy in cy0..=cy1 {
+                        let row = cy * self.cw;
+                        for cx in cx0..=cx1 {
+                            let p = self.pos[row + cx];
+                            tests += 1;
+                            let Some(z) = q.depth_at(p) else { continue };
+                            if z < near || z > far {
+                                continue;
+                            }
+                            hits += 1;
+                            self.record(cx, cy, z, key, color, opacity);
+                        }
+                    }
+                    continue;
+                }
                 let t1 = Tri::new(a, b, d);
                 let t2 = Tri::new(a, d, c);
                 if t1.is_none() && t2.is_none() {
                     continue;
                 }
-                let key = g.key.wrapping_add(m as u64);
-                let (color, opacity) = (g.color[m], g.opacity[m]);
                 for cy in cy0..=cy1 {
                     let row = cy * self.cw;
                     for cx in cx0..=cx1 {
@@ -612,6 +629,93 @@ fn floor_i32(x: f32) -> i32 {
     t - i32::from((t as f32) > x)
 }
 
+/// A convex micropolygon `a b d c` (grid order a=(i,j), b=(i+1,j), c=(i,j+1), d=(i+1,j+1)):
+/// its four edge functions in SIMD lanes, oriented so inside is non-negative, and the depth
+/// planes of its two triangles on either side of the diagonal a-d.
+struct ConvexQuad {
+    ex: Vec4,
+    ey: Vec4,
+    ec: Vec4,
+    /// Diagonal a -> d, positive on b's side.
+    diag: [f32; 3],
+    z1: [f32; 3],
+    z2: [f32; 3],
+}
+
+impl ConvexQuad {
+    #[inline]
+    fn new(a: [f32; 3], b: [f32; 3], c: [f32; 3], d: [f32; 3]) -> Option<ConvexQuad> {
+        let ring = [a, b, d, c];
+        let cross = |o: [f32; 3], p: [f32; 3], q: [f32; 3]| {
+            (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+        };
+        let turns = [
+            cross(a, b, d),
+            cross(b, d, c),
+            cross(d, c, a),
+            cross(c, a, b),
+        ];
+        let pos = turns.iter().all(|&t| t >= 0.0);
+        let neg = turns.iter().all(|&t| t <= 0.0);
+        if !(pos || neg) || turns.iter().all(|&t| t == 0.0) || !turns.iter().all(|t| t.is_finite())
+        {
+            return None;
+        }
+        let s = if pos { 1.0 } else { -1.0 };
+        let mut ex = [0.0; 4];
+        let mut ey = [0.0; 4];
+        let mut ec = [0.0; 4];
+        for k in 0..4 {
+            let (p, q) = (ring[k], ring[(k + 1) % 4]);
+            ex[k] = -(q[1] - p[1]) * s;
+            ey[k] = (q[0] - p[0]) * s;
+            ec[k] = -(ex[k] * p[0] + ey[k] * p[1]);
+        }
+        let plane = |p: [f32; 3], q: [f32; 3], r: [f32; 3]| -> Option<[f32; 3]> {
+            let area = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+            if area == 0.0 {
+                return None;
+            }
+            let inv = 1.0 / area;
+            let zx = ((q[2] - p[2]) * (r[1] - p[1]) - (r[2] - p[2]) * (q[1] - p[1])) * inv;
+            let zy = ((r[2] - p[2]) * (q[0] - p[0]) - (q[2] - p[2]) * (r[0] - p[0])) * inv;
+            Some([zx, zy, p[2] - zx * p[0] - zy * p[1]])
+        };
+        // A triangle with a collapsed edge has one usable plane; use it for both halves.
+        let (z1, z2) = match (plane(a, b, d), plane(a, d, c)) {
+            (Some(p), Some(q)) => (p, q),
+            (Some(p), None) | (None, Some(p)) => (p, p),
+            (None, None) => return None,
+        };
+        let sb = cross(a, d, b).signum();
+        let dx = -(d[1] - a[1]) * sb;
+        let dy = (d[0] - a[0]) * sb;
+        let diag = [dx, dy, -(dx * a[0] + dy * a[1])];
+        Some(ConvexQuad {
+            ex: Vec4::from_array(ex),
+            ey: Vec4::from_array(ey),
+            ec: Vec4::from_array(ec),
+            diag,
+            z1,
+            z2,
+        })
+    }
+
+    #[inline]
+    fn depth_at(&self, p: [f32; 2]) -> Option<f32> {
+        let e = self.ex * p[0] + self.ey * p[1] + self.ec;
+        if !e.cmpge(Vec4::ZERO).all() {
+            return None;
+        }
+        let z = if self.diag[0] * p[0] + self.diag[1] * p[1] + self.diag[2] >= 0.0 {
+            self.z1
+        } else {
+            self.z2
+        };
+        Some(z[0] * p[0] + z[1] * p[1] + z[2])
+    }
+}
+
 /// A raster triangle's edge functions, oriented so inside is positive, and its depth plane.
 struct Tri {
     e: [[f32; 3]; 3],
@@ -668,6 +772,51 @@ mod tests {
         for x in [-2.5f32, -2.0, -0.1, 0.0, 0.1, 1.0, 1.9, 3e9, -3e9] {
             assert_eq!(floor_i32(x), x.clamp(-2.0e9, 2.0e9).floor() as i32, "{x}");
         }
+    }
+
+    #[test]
+    fn convex_quad_agrees_with_its_two_triangles() {
+        let mut x: u32 = 7;
+        let mut r = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x % 1000) as f32 / 100.0
+        };
+        let mut checked = 0;
+        for _ in 0..300 {
+            let (a, b, c, d) = (
+                [r(), r(), r()],
+                [r(), r(), r()],
+                [r(), r(), r()],
+                [r(), r(), r()],
+            );
+            let Some(q) = ConvexQuad::new(a, b, c, d) else {
+                continue;
+            };
+            let (t1, t2) = (Tri::new(a, b, d), Tri::new(a, d, c));
+            for _ in 0..50 {
+                let p = [r(), r()];
+                let tri = t1
+                    .as_ref()
+                    .and_then(|t| t.depth_at(p))
+                    .or_else(|| t2.as_ref().and_then(|t| t.depth_at(p)));
+                let quad = q.depth_at(p);
+                match (tri, quad) {
+                    (Some(zt), Some(zq)) => {
+                        assert!((zt - zq).abs() < 1e-3 * (1.0 + zt.abs()), "{zt} {zq}")
+                    }
+                    (None, None) => {}
+                    // Points on an edge may go either way by a rounding error.
+                    (t, qd) => {
+                        let e = q.ex * p[0] + q.ey * p[1] + q.ec;
+                        assert!(e.min_element().abs() < 1e-3, "{t:?} vs {qd:?} at {p:?}");
+                    }
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000);
     }
 
     #[test]
