@@ -535,7 +535,8 @@ impl Samples {
     ) {
         let tw = (x1 - x0).max(0) as usize;
         let th = (y1 - y0).max(0) as usize;
-        let mut acc = vec![[0.0f32; 5]; tw * th];
+        // Premultiplied RGBA and the weight sum per tile pixel.
+        let mut acc = vec![(Vec4::ZERO, 0.0f32); tw * th];
         let cells_y = self.ph as usize * self.sy as usize;
         let ry = f.ry;
         let separable = f.is_separable();
@@ -564,7 +565,7 @@ impl Samples {
                     continue;
                 }
                 let v = &self.vis[c];
-                let terms = [v.color[0], v.color[1], v.color[2], v.alpha, 1.0];
+                let terms = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
                 let nx = (qx1 - qx0 + 1) as usize;
                 if separable {
                     for (k, w) in wxs.iter_mut().enumerate().take(nx) {
@@ -583,9 +584,8 @@ impl Samples {
                         } else {
                             f.weight(sample_x - (qx0 + k as i32), fx, sample_y - qy, fy)
                         };
-                        for t in 0..5 {
-                            a[t] += w * terms[t];
-                        }
+                        a.0 += terms * w;
+                        a.1 += w;
                     }
                 }
             }
@@ -594,12 +594,8 @@ impl Samples {
         for y in y0..y1 {
             for x in x0..x1 {
                 let i = (y - y0) as usize * tw + (x - x0) as usize;
-                let a = acc[i];
-                out[i] = if a[4] != 0.0 {
-                    [a[0] / a[4], a[1] / a[4], a[2] / a[4], a[3] / a[4]]
-                } else {
-                    [0.0; 4]
-                };
+                let (sum, wsum) = acc[i];
+                out[i] = if wsum != 0.0 { (sum / wsum).to_array() } else { [0.0; 4] };
                 let (lx, ly) = ((x - self.px0) as usize, (y - self.py0) as usize);
                 let mut zmin = f32::INFINITY;
                 for j in 0..sy {
