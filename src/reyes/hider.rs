@@ -156,15 +156,8 @@ impl Samples {
         for py in 0..self.ph {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
-                self.pattern.fill_with(
-                    x as i64,
-                    y as i64,
-                    self.frame,
-                    sx,
-                    sy,
-                    self.jitter,
-                    times && span > 0.0,
-                );
+                self.pattern
+                    .fill_with(x as i64, y as i64, self.frame, sx, sy, self.jitter, times);
                 for j in 0..sy {
                     for i in 0..sx {
                         let k = (j * sx + i) as usize;
@@ -567,18 +560,51 @@ impl Samples {
                 let v = &self.vis[c];
                 let terms = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
                 let nx = (qx1 - qx0 + 1) as usize;
+                let ny = (qy1 - qy0 + 1) as usize;
+                let base = (qy0 - y0) as usize * tw + (qx0 - x0) as usize;
+                if separable && nx <= 2 && ny <= 2 {
+                    // Filters up to two pixels wide reach at most 2x2 pixels: unrolled.
+                    let wx0 = f.wx(sample_x - qx0, fx);
+                    let wx1 = if nx == 2 {
+                        f.wx(sample_x - qx0 - 1, fx)
+                    } else {
+                        0.0
+                    };
+                    let wy0 = f.wy(sample_y - qy0, fy);
+                    let wy1 = if ny == 2 {
+                        f.wy(sample_y - qy0 - 1, fy)
+                    } else {
+                        0.0
+                    };
+                    let mut add = |i: usize, w: f32| {
+                        let a = &mut acc[i];
+                        a.0 += terms * w;
+                        a.1 += w;
+                    };
+                    add(base, wx0 * wy0);
+                    if nx == 2 {
+                        add(base + 1, wx1 * wy0);
+                    }
+                    if ny == 2 {
+                        add(base + tw, wx0 * wy1);
+                        if nx == 2 {
+                            add(base + tw + 1, wx1 * wy1);
+                        }
+                    }
+                    continue;
+                }
                 if separable {
                     for (k, w) in wxs.iter_mut().enumerate().take(nx) {
                         *w = f.wx(sample_x - (qx0 + k as i32), fx);
                     }
-                    for (k, w) in wys.iter_mut().enumerate().take((qy1 - qy0 + 1) as usize) {
+                    for (k, w) in wys.iter_mut().enumerate().take(ny) {
                         *w = f.wy(sample_y - (qy0 + k as i32), fy);
                     }
                 }
                 for qy in qy0..=qy1 {
-                    let base = (qy - y0) as usize * tw + (qx0 - x0) as usize;
+                    let row_base = base + (qy - qy0) as usize * tw;
                     let wy = wys[(qy - qy0) as usize];
-                    for (k, a) in acc[base..base + nx].iter_mut().enumerate() {
+                    for (k, a) in acc[row_base..row_base + nx].iter_mut().enumerate() {
                         let w = if separable {
                             wxs[k] * wy
                         } else {
@@ -595,7 +621,11 @@ impl Samples {
             for x in x0..x1 {
                 let i = (y - y0) as usize * tw + (x - x0) as usize;
                 let (sum, wsum) = acc[i];
-                out[i] = if wsum != 0.0 { (sum / wsum).to_array() } else { [0.0; 4] };
+                out[i] = if wsum != 0.0 {
+                    (sum / wsum).to_array()
+                } else {
+                    [0.0; 4]
+                };
                 let (lx, ly) = ((x - self.px0) as usize, (y - self.py0) as usize);
                 let mut zmin = f32::INFINITY;
                 for j in 0..sy {

@@ -68,8 +68,8 @@ impl PixelPattern {
         }
     }
 
-    /// Without `with_times` (a closed shutter) no time strata are drawn: a still frame pays
-    /// nothing for time sampling, and its times are all zero.
+    /// Without `with_times` no time strata are drawn (`times` and `strata` are left empty):
+    /// a still frame pays nothing for time sampling.
     #[allow(clippy::too_many_arguments)]
     pub fn fill_with(
         &mut self,
@@ -103,9 +103,6 @@ impl PixelPattern {
         self.strata.clear();
         self.times.clear();
         if !with_times {
-            // Still a valid assignment of one sample per stratum, with every time zero.
-            self.strata.extend(0..n as u16);
-            self.times.resize(n, 0.0);
             return;
         }
         self.strata.extend(0..n as u16);
