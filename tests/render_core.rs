@@ -219,3 +219,15 @@ fn raster_coordinate_system_places_geometry_on_pixels() {
         }
     }
 }
+
+#[test]
+fn images_do_not_depend_on_the_bucket_size() {
+    // Filtering crosses bucket edges correctly: every pixel sees the same samples whatever
+    // bucket computes it, so any bucket size gives the same image.
+    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/tests/core/mixed.rib")).unwrap();
+    let reference = render_ok(&src, 2);
+    for size in ["7 5", "64 64", "160 120", "1 1"] {
+        let other = render_ok(&src.replace("[16 16]", &format!("[{size}]")), 2);
+        assert!(reference.result.image == other.result.image, "bucket size {size} changes the image");
+    }
+}
