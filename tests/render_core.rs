@@ -231,3 +231,30 @@ fn images_do_not_depend_on_the_bucket_size() {
         assert!(reference.result.image == other.result.image, "bucket size {size} changes the image");
     }
 }
+
+fn covered_fraction(src: &str) -> f64 {
+    let f = render_ok(src, 2);
+    let a = alpha(&f);
+    a.iter().map(|&x| x as f64).sum::<f64>() / a.len() as f64
+}
+
+#[test]
+fn sides_and_orientation_decide_what_is_culled() {
+    let head = "Format 32 32 1\nProjection \"perspective\" \"fov\" [60]\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\n";
+    // Inside a sphere every surface normal points away from the eye.
+    assert_eq!(covered_fraction(&format!("{head}Sides 1\nSphere 3 -3 3 360\nWorldEnd\n")), 0.0);
+    assert_eq!(covered_fraction(&format!("{head}Sides 1\nReverseOrientation\nSphere 3 -3 3 360\nWorldEnd\n")), 1.0);
+    assert_eq!(covered_fraction(&format!("{head}Sides 1\nOrientation \"inside\"\nSphere 3 -3 3 360\nWorldEnd\n")), 1.0);
+    assert_eq!(covered_fraction(&format!("{head}Sides 2\nSphere 3 -3 3 360\nWorldEnd\n")), 1.0);
+    // A disk's normal is +z: facing away from a camera looking down +z.
+    let away = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nDisk 0 1 360\nWorldEnd\n"));
+    let toward = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nDisk 0 1 360\nWorldEnd\n"));
+    assert_eq!(away, 0.0);
+    assert!(toward > 0.05, "{toward}");
+    // A mirror flips the coordinate system's handedness and with it the normals, unless
+    // Orientation "outside" is given after it.
+    let mirrored = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nScale -1 1 1\nDisk 0 1 360\nWorldEnd\n"));
+    let mirrored_outside = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nScale -1 1 1\nOrientation \"outside\"\nDisk 0 1 360\nWorldEnd\n"));
+    assert_eq!(mirrored, 0.0);
+    assert!((mirrored_outside - toward).abs() < 1e-9);
+}
