@@ -195,3 +195,22 @@ fn unreadable_input_is_an_error() {
         stderr(&o)
     );
 }
+
+#[test]
+fn eight_bit_outputs_are_dithered_without_bias() {
+    // A flat 0.5 grey quantizes to 127 or 128, and the default dither makes the mean 127.5.
+    let dir = tempfile::tempdir().unwrap();
+    let rib = "Format 64 64 1\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nTranslate 0 0 5\n\
+               WorldBegin\nSurface \"constant\"\nColor [0.5 0.5 0.5]\nPolygon \"P\" [-2 -2 0 2 -2 0 2 2 0 -2 2 0]\nWorldEnd\n";
+    std::fs::write(dir.path().join("g.rib"), rib).unwrap();
+    for name in ["g.png", "g.tif"] {
+        let o = streak(&["render", "g.rib", "-o", name], dir.path());
+        assert!(o.status.success(), "{}", stderr(&o));
+        let img = image::open(dir.path().join(name)).unwrap().to_rgba8();
+        let reds: Vec<u8> = img.pixels().map(|p| p[0]).collect();
+        assert!(reds.iter().all(|&r| r == 127 || r == 128), "{name}: values outside 127..128");
+        let mean = reds.iter().map(|&r| r as f64).sum::<f64>() / reds.len() as f64;
+        assert!((mean - 127.5).abs() < 0.1, "{name}: mean {mean}");
+        assert!(img.pixels().all(|p| p[3] == 255), "{name}: alpha");
+    }
+}
