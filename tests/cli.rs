@@ -208,7 +208,10 @@ fn eight_bit_outputs_are_dithered_without_bias() {
         assert!(o.status.success(), "{}", stderr(&o));
         let img = image::open(dir.path().join(name)).unwrap().to_rgba8();
         let reds: Vec<u8> = img.pixels().map(|p| p[0]).collect();
-        assert!(reds.iter().all(|&r| r == 127 || r == 128), "{name}: values outside 127..128");
+        assert!(
+            reds.iter().all(|&r| r == 127 || r == 128),
+            "{name}: values outside 127..128"
+        );
         let mean = reds.iter().map(|&r| r as f64).sum::<f64>() / reds.len() as f64;
         assert!((mean - 127.5).abs() < 0.1, "{name}: mean {mean}");
         assert!(img.pixels().all(|p| p[3] == 255), "{name}: alpha");

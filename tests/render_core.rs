@@ -224,11 +224,18 @@ fn raster_coordinate_system_places_geometry_on_pixels() {
 fn images_do_not_depend_on_the_bucket_size() {
     // Filtering crosses bucket edges correctly: every pixel sees the same samples whatever
     // bucket computes it, so any bucket size gives the same image.
-    let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/tests/core/mixed.rib")).unwrap();
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/tests/core/mixed.rib"
+    ))
+    .unwrap();
     let reference = render_ok(&src, 2);
     for size in ["7 5", "64 64", "160 120", "1 1"] {
         let other = render_ok(&src.replace("[16 16]", &format!("[{size}]")), 2);
-        assert!(reference.result.image == other.result.image, "bucket size {size} changes the image");
+        assert!(
+            reference.result.image == other.result.image,
+            "bucket size {size} changes the image"
+        );
     }
 }
 
@@ -242,19 +249,43 @@ fn covered_fraction(src: &str) -> f64 {
 fn sides_and_orientation_decide_what_is_culled() {
     let head = "Format 32 32 1\nProjection \"perspective\" \"fov\" [60]\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\n";
     // Inside a sphere every surface normal points away from the eye.
-    assert_eq!(covered_fraction(&format!("{head}Sides 1\nSphere 3 -3 3 360\nWorldEnd\n")), 0.0);
-    assert_eq!(covered_fraction(&format!("{head}Sides 1\nReverseOrientation\nSphere 3 -3 3 360\nWorldEnd\n")), 1.0);
-    assert_eq!(covered_fraction(&format!("{head}Sides 1\nOrientation \"inside\"\nSphere 3 -3 3 360\nWorldEnd\n")), 1.0);
-    assert_eq!(covered_fraction(&format!("{head}Sides 2\nSphere 3 -3 3 360\nWorldEnd\n")), 1.0);
+    assert_eq!(
+        covered_fraction(&format!("{head}Sides 1\nSphere 3 -3 3 360\nWorldEnd\n")),
+        0.0
+    );
+    assert_eq!(
+        covered_fraction(&format!(
+            "{head}Sides 1\nReverseOrientation\nSphere 3 -3 3 360\nWorldEnd\n"
+        )),
+        1.0
+    );
+    assert_eq!(
+        covered_fraction(&format!(
+            "{head}Sides 1\nOrientation \"inside\"\nSphere 3 -3 3 360\nWorldEnd\n"
+        )),
+        1.0
+    );
+    assert_eq!(
+        covered_fraction(&format!("{head}Sides 2\nSphere 3 -3 3 360\nWorldEnd\n")),
+        1.0
+    );
     // A disk's normal is +z: facing away from a camera looking down +z.
-    let away = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nDisk 0 1 360\nWorldEnd\n"));
-    let toward = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nDisk 0 1 360\nWorldEnd\n"));
+    let away = covered_fraction(&format!(
+        "{head}Sides 1\nTranslate 0 0 5\nDisk 0 1 360\nWorldEnd\n"
+    ));
+    let toward = covered_fraction(&format!(
+        "{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nDisk 0 1 360\nWorldEnd\n"
+    ));
     assert_eq!(away, 0.0);
     assert!(toward > 0.05, "{toward}");
     // A mirror flips the coordinate system's handedness and with it the normals, unless
     // Orientation "outside" is given after it.
-    let mirrored = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nScale -1 1 1\nDisk 0 1 360\nWorldEnd\n"));
-    let mirrored_outside = covered_fraction(&format!("{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nScale -1 1 1\nOrientation \"outside\"\nDisk 0 1 360\nWorldEnd\n"));
+    let mirrored = covered_fraction(&format!(
+        "{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nScale -1 1 1\nDisk 0 1 360\nWorldEnd\n"
+    ));
+    let mirrored_outside = covered_fraction(&format!(
+        "{head}Sides 1\nTranslate 0 0 5\nRotate 180 1 0 0\nScale -1 1 1\nOrientation \"outside\"\nDisk 0 1 360\nWorldEnd\n"
+    ));
     assert_eq!(mirrored, 0.0);
     assert!((mirrored_outside - toward).abs() < 1e-9);
 }

@@ -14,26 +14,8 @@ use streak::rib::{
     parse,
 };
 
-#[derive(Default)]
-struct Recorder {
-    reqs: Vec<Request>,
-    decls: Declarations,
-}
-
-impl RiHandler for Recorder {
-    fn request(&mut self, req: Request, _: &mut Diagnostics) {
-        self.reqs.push(req);
-    }
-    fn declarations(&mut self) -> &mut Declarations {
-        &mut self.decls
-    }
-}
-
 fn parse_all(src: &[u8]) -> (Vec<Request>, Diagnostics) {
-    let mut r = Recorder::default();
-    let mut d = Diagnostics::new();
-    parse(src, "t.rib", &mut r, &mut d);
-    (r.reqs, d)
+    streak::rib::record(src, "t.rib")
 }
 
 fn external_files(dir: &Path) -> Vec<PathBuf> {

@@ -128,17 +128,53 @@ impl Filter {
 pub const SUBPIXEL: i32 = 256;
 const _: () = assert!(SUBPIXEL == 1 << 8, "reach_x shifts by 8");
 
-/// A filter tabulated on the integer sub-pixel grid: a sample `rel` pixels from a pixel
-/// with sub-pixel offset `f` (in 1/SUBPIXEL units) sits at table index
-/// `rel * SUBPIXEL + f + offset`. Separable filters keep two 1D tables, others one 2D table.
+/// One axis of an integer filter table: `n` entries, and the index offset of a sample
+/// `rel` pixels from the pixel with sub-pixel offset `f`: `rel * SUBPIXEL + f + offset`.
+#[derive(Clone, Debug)]
+struct Axis {
+    n: i32,
+    offset: i32,
+}
+
+impl Axis {
+    fn new(half_width: f32) -> Axis {
+        let q = SUBPIXEL as f32;
+        // index(d) = floor((d + h) q) with d = rel + (f + 0.5) / q - 0.5.
+        Axis {
+            n: (2.0 * half_width * q).ceil() as i32,
+            offset: ((half_width - 0.5) * q).round() as i32,
+        }
+    }
+
+    #[inline]
+    fn index(&self, rel: i32, f: i32) -> Option<usize> {
+        let i = rel * SUBPIXEL + f + self.offset;
+        (0..self.n).contains(&i).then_some(i as usize)
+    }
+
+    /// The range of `rel` with a table entry. SUBPIXEL is 2^8, so this is shifts.
+    #[inline]
+    fn reach(&self, f: i32) -> (i32, i32) {
+        (
+            -((f + self.offset) >> 8),
+            (self.n - 1 - f - self.offset) >> 8,
+        )
+    }
+
+    /// The signed distance from the pixel centre that entry `i` stands for.
+    fn at(&self, i: i32, half_width: f32) -> f32 {
+        (i as f32 + 0.5) / SUBPIXEL as f32 - half_width
+    }
+}
+
+/// A filter tabulated on the integer sub-pixel grid (see [`Axis`]). Separable filters keep
+/// two 1D tables, others one 2D table, so weights need no float-to-integer conversion.
 #[derive(Clone, Debug)]
 pub struct IntFilter {
     pub rx: i32,
     pub ry: i32,
-    nx: i32,
-    ny: i32,
-    ox: i32,
-    oy: i32,
+    x: Axis,
+    y: Axis,
     tx: Vec<f32>,
     ty: Vec<f32>,
     t2: Vec<f32>,
@@ -148,31 +184,24 @@ impl IntFilter {
     pub fn new(f: &Filter) -> Self {
         let (hx, hy) = (f.xwidth * 0.5, f.ywidth * 0.5);
         let (rx, ry) = f.radius_pixels();
-        let q = SUBPIXEL as f32;
-        let nx = (2.0 * hx * q).ceil() as i32;
-        let ny = (2.0 * hy * q).ceil() as i32;
-        // index(d) = floor((d + h) q) with d = rel + (f + 0.5) / q - 0.5.
-        let ox = ((hx - 0.5) * q).round() as i32;
-        let oy = ((hy - 0.5) * q).round() as i32;
-        let at = |i: i32, h: f32| (i as f32 + 0.5) / q - h;
+        let (x, y) = (Axis::new(hx), Axis::new(hy));
         let separable = !matches!(f.kind, FilterKind::CatmullRom | FilterKind::Disk);
         let (mut tx, mut ty, mut t2) = (Vec::new(), Vec::new(), Vec::new());
         if separable {
+            // weight(x, 0) * weight(0, y) / weight(0, 0) factors every separable kind.
             let c = f.weight(0.0, 0.0);
-            tx = (0..nx).map(|i| f.weight(at(i, hx), 0.0) / c).collect();
-            ty = (0..ny).map(|j| f.weight(0.0, at(j, hy))).collect();
+            tx = (0..x.n).map(|i| f.weight(x.at(i, hx), 0.0) / c).collect();
+            ty = (0..y.n).map(|j| f.weight(0.0, y.at(j, hy))).collect();
         } else {
-            t2 = (0..nx * ny)
-                .map(|k| f.weight(at(k % nx, hx), at(k / nx, hy)))
+            t2 = (0..x.n * y.n)
+                .map(|k| f.weight(x.at(k % x.n, hx), y.at(k / x.n, hy)))
                 .collect();
         }
         IntFilter {
             rx,
             ry,
-            nx,
-            ny,
-            ox,
-            oy,
+            x,
+            y,
             tx,
             ty,
             t2,
@@ -183,47 +212,35 @@ impl IntFilter {
         self.t2.is_empty()
     }
 
-    /// The range of `rel` (pixels from sample to pixel) with a table entry, for a sample
-    /// with sub-pixel offset `f` on the x axis. SUBPIXEL is a power of two, so this is shifts.
+    /// The range of `rel` (pixels from sample to pixel) inside the support, for a sample
+    /// with sub-pixel offset `f` on the x axis.
     #[inline]
     pub fn reach_x(&self, f: i32) -> (i32, i32) {
-        (-((f + self.ox) >> 8), (self.nx - 1 - f - self.ox) >> 8)
+        self.x.reach(f)
     }
 
     #[inline]
     pub fn reach_y(&self, f: i32) -> (i32, i32) {
-        (-((f + self.oy) >> 8), (self.ny - 1 - f - self.oy) >> 8)
-    }
-
-    #[inline]
-    fn ix(&self, rel: i32, f: i32) -> Option<usize> {
-        let i = rel * SUBPIXEL + f + self.ox;
-        (0..self.nx).contains(&i).then_some(i as usize)
-    }
-
-    #[inline]
-    fn iy(&self, rel: i32, f: i32) -> Option<usize> {
-        let j = rel * SUBPIXEL + f + self.oy;
-        (0..self.ny).contains(&j).then_some(j as usize)
+        self.y.reach(f)
     }
 
     /// The x factor for a sample `rel` pixels right of the pixel (separable filters).
     #[inline]
     pub fn wx(&self, rel: i32, f: i32) -> f32 {
-        self.ix(rel, f).map_or(0.0, |i| self.tx[i])
+        self.x.index(rel, f).map_or(0.0, |i| self.tx[i])
     }
 
     #[inline]
     pub fn wy(&self, rel: i32, f: i32) -> f32 {
-        self.iy(rel, f).map_or(0.0, |j| self.ty[j])
+        self.y.index(rel, f).map_or(0.0, |j| self.ty[j])
     }
 
     /// The full weight (any filter).
     #[inline]
     pub fn weight(&self, relx: i32, fx: i32, rely: i32, fy: i32) -> f32 {
-        match (self.ix(relx, fx), self.iy(rely, fy)) {
+        match (self.x.index(relx, fx), self.y.index(rely, fy)) {
             (Some(i), Some(j)) if self.t2.is_empty() => self.tx[i] * self.ty[j],
-            (Some(i), Some(j)) => self.t2[j * self.nx as usize + i],
+            (Some(i), Some(j)) => self.t2[j * self.x.n as usize + i],
             _ => 0.0,
         }
     }
@@ -310,7 +327,7 @@ mod tests {
                     let (lo, hi) = t.reach_x(sub);
                     for rel in -5..=5 {
                         assert_eq!(
-                            t.ix(rel, sub).is_some(),
+                            t.x.index(rel, sub).is_some(),
                             (lo..=hi).contains(&rel),
                             "{name} {w} {sub} {rel}"
                         );

@@ -41,6 +41,22 @@ impl Diced {
     pub fn verts(&self) -> usize {
         (self.nu + 1) * (self.nv + 1)
     }
+
+    /// Positions at time `t`, blended linearly between the deformation keys at
+    /// `key_times` (held at the ends); the first key when the grid does not deform.
+    pub fn positions_at(&self, key_times: &[f64], t: f64) -> std::borrow::Cow<'_, [DVec3]> {
+        if self.p.len() == 1 || key_times.len() != self.p.len() {
+            return std::borrow::Cow::Borrowed(&self.p[0]);
+        }
+        let (i, u) = crate::motion::segment(key_times, t);
+        std::borrow::Cow::Owned(
+            self.p[i]
+                .iter()
+                .zip(&self.p[i + 1])
+                .map(|(a, b)| a.lerp(*b, u))
+                .collect(),
+        )
+    }
 }
 
 /// A surface primitive in the split/dice pipeline.

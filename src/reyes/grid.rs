@@ -1,11 +1,10 @@
 //! Shaded grids: a diced surface moved into camera space at each of its time keys, shaded
 //! once at shutter open, with per-micropolygon colour and facing.
 
-use glam::{DMat3, DMat4, DVec3, Vec2, Vec3};
+use glam::{DMat3, DMat4, Vec2, Vec3};
 use smallvec::SmallVec;
 
-use crate::geom::{Diced, Surface};
-use crate::motion::segment;
+use crate::geom::Surface;
 use crate::ri::{Attributes, Chain, Handedness, Light};
 
 use super::camera::Camera;
@@ -74,21 +73,6 @@ pub fn grid_times(cam: &Camera, xform: &Chain, surface: &dyn Surface) -> SmallVe
     t
 }
 
-/// Positions of the deformation at time `t` (object space).
-fn deformed<'d>(d: &'d Diced, key_times: &[f64], t: f64) -> std::borrow::Cow<'d, [DVec3]> {
-    if d.p.len() == 1 || key_times.len() != d.p.len() {
-        return std::borrow::Cow::Borrowed(&d.p[0]);
-    }
-    let (i, u) = segment(key_times, t);
-    std::borrow::Cow::Owned(
-        d.p[i]
-            .iter()
-            .zip(&d.p[i + 1])
-            .map(|(a, b)| a.lerp(*b, u))
-            .collect(),
-    )
-}
-
 pub struct GridInput<'a> {
     pub surface: &'a dyn Surface,
     pub attrs: &'a Attributes,
@@ -111,7 +95,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         if k == 0 {
             m_open = m;
         }
-        let p = deformed(&diced, key_times, t);
+        let p = diced.positions_at(key_times, t);
         pos.push(p.iter().map(|q| m.project_point3(*q).as_vec3()).collect());
     }
     // Normals: the inverse transpose carries object normals to camera space; the

@@ -314,16 +314,7 @@ fn crossing_band(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> Opt
     let keys = s.key_times();
     for t in grid_times(cam, xform, s) {
         let m = cam.object_to_camera(xform, t);
-        let p = if d.p.len() > 1 && keys.len() == d.p.len() {
-            let (i, u) = crate::motion::segment(keys, t);
-            d.p[i]
-                .iter()
-                .zip(&d.p[i + 1])
-                .map(|(a, b)| a.lerp(*b, u))
-                .collect::<Vec<_>>()
-        } else {
-            d.p[0].clone()
-        };
+        let p = d.positions_at(keys, t);
         for j in 0..=N {
             for i in 0..=N {
                 let z = m.project_point3(p[j * w + i]).z;
@@ -370,16 +361,7 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64) {
     let keys = s.key_times();
     for t in grid_times(cam, xform, s) {
         let m = cam.object_to_camera(xform, t);
-        let p = if d.p.len() > 1 && keys.len() == d.p.len() {
-            let (i, u) = crate::motion::segment(keys, t);
-            d.p[i]
-                .iter()
-                .zip(&d.p[i + 1])
-                .map(|(a, b)| a.lerp(*b, u))
-                .collect::<Vec<_>>()
-        } else {
-            d.p[0].clone()
-        };
+        let p = d.positions_at(keys, t);
         let r: Vec<(f64, f64)> = p
             .iter()
             .map(|q| {

@@ -710,26 +710,10 @@ fn spec_name(s: ArgSpec) -> &'static str {
 mod tests {
     use super::*;
 
-    /// Records every request it is given.
-    #[derive(Default)]
-    struct Recorder {
-        reqs: Vec<Request>,
-        decls: Declarations,
-    }
-    impl RiHandler for Recorder {
-        fn request(&mut self, req: Request, _: &mut Diagnostics) {
-            self.reqs.push(req);
-        }
-        fn declarations(&mut self) -> &mut Declarations {
-            &mut self.decls
-        }
-    }
+    use crate::rib::Recorder;
 
     fn run(src: &str) -> (Vec<Request>, Diagnostics) {
-        let mut rec = Recorder::default();
-        let mut d = Diagnostics::new();
-        parse(src.as_bytes(), "t.rib", &mut rec, &mut d);
-        (rec.reqs, d)
+        crate::rib::record(src.as_bytes(), "t.rib")
     }
 
     fn messages(d: &Diagnostics) -> Vec<String> {
@@ -832,6 +816,6 @@ mod tests {
         let src = b"Sphere 1 -1 1 360\n\xffSphere 2 -2 2 360";
         let end = parse_framed(src, "reply", &mut rec, &mut d);
         assert_eq!(end, ParseEnd::ReplyEnd(19));
-        assert_eq!(rec.reqs.len(), 1);
+        assert_eq!(rec.requests.len(), 1);
     }
 }
