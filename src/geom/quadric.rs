@@ -165,14 +165,10 @@ impl Shape {
     fn ranges(&self, v0: f64, v1: f64) -> [f64; 6] {
         let sorted = |a: f64, b: f64| (a.min(b), a.max(b));
         match *self {
+            // A sphere's profile is a torus's with no major radius.
             Shape::Sphere { r, zmin, zmax, .. } => {
                 let (a, b) = (Self::sphere_phi(r, zmin), Self::sphere_phi(r, zmax));
-                let (p0, p1) = sorted(mix(a, b, v0), mix(a, b, v1));
-                let (c0, c1) = cos_range(p0, p1);
-                let (s0, s1) = sin_range(p0, p1);
-                let (r0, r1) = sorted(r * c0, r * c1);
-                let (z0, z1) = sorted(r * s0, r * s1);
-                [r0, r1, z0, z1, 0.0, 0.0]
+                circle_profile_ranges(0.0, r, mix(a, b, v0), mix(a, b, v1))
             }
             Shape::Torus {
                 rmaj,
@@ -182,12 +178,7 @@ impl Shape {
                 ..
             } => {
                 let (a, b) = (phimin.to_radians(), phimax.to_radians());
-                let (p0, p1) = sorted(mix(a, b, v0), mix(a, b, v1));
-                let (c0, c1) = cos_range(p0, p1);
-                let (s0, s1) = sin_range(p0, p1);
-                let (r0, r1) = sorted(rmaj + rmin * c0, rmaj + rmin * c1);
-                let (z0, z1) = sorted(rmin * s0, rmin * s1);
-                [r0, r1, z0, z1, 0.0, 0.0]
+                circle_profile_ranges(rmaj, rmin, mix(a, b, v0), mix(a, b, v1))
             }
             Shape::Hyperboloid { p1, p2, .. } => {
                 let q0 = p1.lerp(p2, v0);
@@ -353,6 +344,18 @@ impl crate::motion::Lerp for Shape {
     fn lerp(&self, other: &Self, t: f64) -> Self {
         self.blend(other, t)
     }
+}
+
+/// Ranges of a circular profile `(rmaj + rmin cos phi, rmin sin phi)` for phi between
+/// `pa` and `pb`, as [rho_min, rho_max, z_min, z_max, 0, 0].
+fn circle_profile_ranges(rmaj: f64, rmin: f64, pa: f64, pb: f64) -> [f64; 6] {
+    let sorted = |a: f64, b: f64| (a.min(b), a.max(b));
+    let (p0, p1) = sorted(pa, pb);
+    let (c0, c1) = cos_range(p0, p1);
+    let (s0, s1) = sin_range(p0, p1);
+    let (r0, r1) = sorted(rmaj + rmin * c0, rmaj + rmin * c1);
+    let (z0, z1) = sorted(rmin * s0, rmin * s1);
+    [r0, r1, z0, z1, 0.0, 0.0]
 }
 
 /// Range of cos over an angle interval (radians, lo <= hi).
