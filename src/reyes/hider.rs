@@ -8,7 +8,7 @@ use glam::{Vec3, Vec4};
 
 use crate::film::{IntFilter, SUBPIXEL};
 use crate::motion::segment;
-use crate::sample::PixelPattern;
+use crate::sample::{PixelPattern, pixel_offsets};
 
 use super::camera::Camera;
 use super::grid::Grid;
@@ -153,31 +153,37 @@ impl Samples {
         }
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
+        let q = SUBPIXEL as f32;
+        let (sxu, syu) = (sx as usize, sy as usize);
         for py in 0..self.ph {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
+                let base = py as usize * syu * self.cw + px as usize * sxu;
+                if !times {
+                    let (pos, sub, cw) = (&mut self.pos, &mut self.sub, self.cw);
+                    pixel_offsets(
+                        x as i64,
+                        y as i64,
+                        self.frame,
+                        sx,
+                        sy,
+                        self.jitter,
+                        |i, j, ox, oy| {
+                            let cell = base + j as usize * cw + i as usize;
+                            pos[cell] = [x as f32 + ox, y as f32 + oy];
+                            sub[cell] = [(ox * q) as u16, (oy * q) as u16];
+                        },
+                    );
+                    continue;
+                }
                 self.pattern
-                    .fill_with(x as i64, y as i64, self.frame, sx, sy, self.jitter, times);
-                for j in 0..sy {
-                    for i in 0..sx {
-                        let k = (j * sx + i) as usize;
-                        let cell = self.cell(
-                            px as usize * sx as usize + i as usize,
-                            py as usize * sy as usize + j as usize,
-                        );
-                        if times {
-                            self.time[cell] = open + span * self.pattern.times[k];
-                            let st = self.pattern.strata[k] as usize;
-                            let pix = (py * self.pw + px) as usize;
-                            self.stratum_cell[st * (self.pw * self.ph) as usize + pix] =
-                                cell as u32;
-                        } else {
-                            let o = self.pattern.offsets[k];
-                            self.pos[cell] = [x as f32 + o[0], y as f32 + o[1]];
-                            let q = SUBPIXEL as f32;
-                            self.sub[cell] = [(o[0] * q) as u16, (o[1] * q) as u16];
-                        }
-                    }
+                    .fill_with(x as i64, y as i64, self.frame, sx, sy, self.jitter, true);
+                let pix = (py * self.pw + px) as usize;
+                for k in 0..sxu * syu {
+                    let cell = base + (k / sxu) * self.cw + k % sxu;
+                    self.time[cell] = open + span * self.pattern.times[k];
+                    let st = self.pattern.strata[k] as usize;
+                    self.stratum_cell[st * (self.pw * self.ph) as usize + pix] = cell as u32;
                 }
             }
         }
@@ -190,11 +196,6 @@ impl Samples {
             self.times_ready = true;
             self.fill_patterns(true);
         }
-    }
-
-    #[inline]
-    fn cell(&self, cx: usize, cy: usize) -> usize {
-        cy * self.cw + cx
     }
 
     /// Cell range `[c0, c1]` covering raster span `[lo, hi]` on one axis, or None.

@@ -33,6 +33,40 @@ pub fn pixel_seed(x: i64, y: i64, frame: i64, stream: u64) -> u64 {
     r.next_u64()
 }
 
+/// Walks one pixel's sample positions in stratum order (row-major over the `sx` by `sy`
+/// strata), calling `f(i, j, ox, oy)` with offsets in [0,1)^2, jittered inside each stratum
+/// (centred without `jitter`). Returns the pixel's generator, positioned for the time draws.
+#[inline]
+pub fn pixel_offsets(
+    x: i64,
+    y: i64,
+    frame: i64,
+    sx: u32,
+    sy: u32,
+    jitter: bool,
+    mut f: impl FnMut(u32, u32, f32, f32),
+) -> Rng {
+    let mut rng = Rng::new(pixel_seed(x, y, frame, 1));
+    let (isx, isy) = (1.0 / sx as f32, 1.0 / sy as f32);
+    for j in 0..sy {
+        for i in 0..sx {
+            let (jx, jy) = if jitter {
+                // One draw gives both coordinates (24 bits each).
+                let r = rng.next_u64();
+                let unit = |b: u64| (b & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32);
+                (unit(r), unit(r >> 32))
+            } else {
+                (0.5, 0.5)
+            };
+            // Keep offsets strictly inside the pixel so a sample never lands on its edge.
+            let ox = ((i as f32 + jx) * isx).min(1.0 - f32::EPSILON);
+            let oy = ((j as f32 + jy) * isy).min(1.0 - f32::EPSILON);
+            f(i, j, ox, oy);
+        }
+    }
+    rng
+}
+
 /// One pixel's samples: positions as offsets in [0,1)^2, stratified on an `sx` by `sy`
 /// grid and jittered (or centred when `jitter` is false), and times in [0,1), stratified
 /// into `sx*sy` strata assigned to the positions by a per-pixel random permutation.
@@ -82,24 +116,11 @@ impl PixelPattern {
         with_times: bool,
     ) {
         let n = (sx * sy) as usize;
-        let mut rng = Rng::new(pixel_seed(x, y, frame, 1));
         self.offsets.clear();
-        for j in 0..sy {
-            for i in 0..sx {
-                let (jx, jy) = if jitter {
-                    // One draw gives both coordinates (24 bits each).
-                    let r = rng.next_u64();
-                    let f = |b: u64| (b & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32);
-                    (f(r), f(r >> 32))
-                } else {
-                    (0.5, 0.5)
-                };
-                // Keep offsets strictly inside the pixel so a sample never lands on its edge.
-                let ox = ((i as f32 + jx) / sx as f32).min(1.0 - f32::EPSILON);
-                let oy = ((j as f32 + jy) / sy as f32).min(1.0 - f32::EPSILON);
-                self.offsets.push([ox, oy]);
-            }
-        }
+        let offsets = &mut self.offsets;
+        let mut rng = pixel_offsets(x, y, frame, sx, sy, jitter, |_, _, ox, oy| {
+            offsets.push([ox, oy])
+        });
         self.strata.clear();
         self.times.clear();
         if !with_times {
