@@ -170,13 +170,13 @@ fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(
     let layer = Layer::new(
         (img.width as usize, img.height as usize),
         LayerAttributes::default(),
-        Encoding::FAST_LOSSLESS,
+        // Scan lines in increasing order keep the file the same byte for byte whatever
+        // order the compression threads finish in.
+        exr::image::Encoding { compression: Compression::RLE, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing },
         AnyChannels::sort(list),
     );
     exr::image::Image::from_layer(layer)
         .write()
-        // Chunks written in completion order would make files differ between runs.
-        .non_parallel()
         .to_file(path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
