@@ -505,3 +505,35 @@ fn nan_or_infinite_values_from_any_source_are_errors() {
     assert!(m[1].contains("Sphere: a value is NaN or infinite"), "{m:?}");
     assert_eq!(prims, 0);
 }
+
+#[test]
+fn requests_that_do_not_match_their_signature_are_errors() {
+    // Requests from outside the parser (the C API) may be malformed; none may panic.
+    use streak::rib::{Arg, Kind, Loc, Request};
+    let mut d = Diagnostics::new();
+    {
+        let mut ctx = streak::ri::Context::new(Box::new(|_, _| {}));
+        let loc = Loc::new("api".into(), 1, 1);
+        ctx.request(
+            Request::new(Kind::WorldBegin, loc.clone(), vec![], Default::default()),
+            &mut d,
+        );
+        for kind in Kind::ALL {
+            ctx.request(
+                Request::new(
+                    *kind,
+                    loc.clone(),
+                    vec![Arg::Floats(vec![1.0])],
+                    Default::default(),
+                ),
+                &mut d,
+            );
+        }
+    }
+    assert!(d.errors > 50, "{}", d.errors);
+    assert!(
+        d.items
+            .iter()
+            .any(|x| x.message == "Sphere: arguments do not match the request's signature")
+    );
+}

@@ -172,7 +172,11 @@ fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(
         LayerAttributes::default(),
         // Scan lines in increasing order keep the file the same byte for byte whatever
         // order the compression threads finish in.
-        exr::image::Encoding { compression: Compression::RLE, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing },
+        exr::image::Encoding {
+            compression: Compression::RLE,
+            blocks: Blocks::ScanLines,
+            line_order: LineOrder::Increasing,
+        },
         AnyChannels::sort(list),
     );
     exr::image::Image::from_layer(layer)

@@ -1226,6 +1226,16 @@ impl RiHandler for Context<'_> {
             map.insert(rec.name, Arc::new(rec.reqs));
             return;
         }
+        if !req.conforms() {
+            diags.error(
+                &req.loc,
+                format!(
+                    "{}: arguments do not match the request's signature",
+                    req.kind.name()
+                ),
+            );
+            return;
+        }
         if !Self::check_finite(&req) {
             diags.error(
                 &req.loc,

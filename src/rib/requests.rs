@@ -225,6 +225,33 @@ impl Request {
         }
     }
 
+    /// Whether the arguments have the shapes the request table gives. The parser only builds
+    /// conforming requests; requests made elsewhere (the C API) are checked with this before
+    /// anything indexes into them.
+    pub fn conforms(&self) -> bool {
+        let sig = self.kind.signature();
+        sig.len() == self.args.len()
+            && sig
+                .iter()
+                .zip(&self.args)
+                .all(|(spec, arg)| match (spec, arg) {
+                    (ArgSpec::Int, Arg::Int(_)) | (ArgSpec::Float, Arg::Float(_) | Arg::Int(_)) => {
+                        true
+                    }
+                    (ArgSpec::Str, Arg::Str(_)) => true,
+                    (ArgSpec::Floats(n), Arg::Floats(v)) => v.len() == *n,
+                    (ArgSpec::FloatArray, Arg::Floats(_)) => true,
+                    (ArgSpec::IntArray, Arg::Ints(_)) => true,
+                    (ArgSpec::StrArray, Arg::Strs(_)) => true,
+                    (ArgSpec::Handle, Arg::Int(_) | Arg::Str(_)) => true,
+                    (ArgSpec::Basis, Arg::Str(_)) => true,
+                    (ArgSpec::Basis, Arg::Floats(v)) => v.len() == 16,
+                    (ArgSpec::OptInt, Arg::Int(_) | Arg::None) => true,
+                    (ArgSpec::Rest, Arg::List(_)) => true,
+                    _ => false,
+                })
+    }
+
     /// The i-th argument as a float (ints widen). The signature guarantees the shape, so a
     /// mismatch here is a bug in the caller; it yields 0 rather than a panic.
     pub fn float(&self, i: usize) -> f64 {
@@ -279,6 +306,27 @@ impl Request {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn conformance_checks_argument_shapes() {
+        let loc = Loc::internal("t");
+        let ok = Request::new(
+            Kind::Sphere,
+            loc.clone(),
+            vec![Arg::Floats(vec![1.0, -1.0, 1.0, 360.0])],
+            ParamList::default(),
+        );
+        assert!(ok.conforms());
+        let short = Request::new(
+            Kind::Sphere,
+            loc.clone(),
+            vec![Arg::Floats(vec![1.0])],
+            ParamList::default(),
+        );
+        assert!(!short.conforms());
+        let missing = Request::new(Kind::Translate, loc, vec![], ParamList::default());
+        assert!(!missing.conforms());
+    }
 
     #[test]
     fn table_names_round_trip() {
