@@ -10,5 +10,5 @@ pub mod render;
 pub mod shade;
 pub mod stats;
 
-pub use render::{RenderConfig, RenderResult, render};
+pub use render::{Expansion, RenderConfig, RenderResult, render};
 pub use stats::Counts;

@@ -47,6 +47,16 @@ pub struct RenderResult {
     /// the bucket walk, so they are reported together as `sampling`; `filter` is separate.
     pub sampling_s: f64,
     pub filter_s: f64,
+    /// Every procedural expansion of the frame with the detail it was given, sorted by
+    /// the procedural's location (so the list is the same for any thread count).
+    pub expansions: Vec<Expansion>,
+}
+
+/// One procedural expansion: where the procedural was made and the detail it was given.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expansion {
+    pub loc: crate::rib::Loc,
+    pub detail: f64,
 }
 
 /// Everything a bucket needs, shared by all workers of one frame.
@@ -67,6 +77,7 @@ pub struct Frame<'a> {
     nbx: usize,
     nby: usize,
     diags: Mutex<Diagnostics>,
+    expansions: Mutex<Vec<Expansion>>,
     retire: Vec<Mutex<Vec<Arc<Node>>>>,
     done: Vec<AtomicBool>,
     watermark: Mutex<usize>,
@@ -97,6 +108,7 @@ impl<'a> Frame<'a> {
             nbx,
             nby,
             diags: Mutex::new(Diagnostics::new()),
+            expansions: Mutex::new(Vec::new()),
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             watermark: Mutex::new(0),
@@ -154,6 +166,13 @@ impl<'a> Frame<'a> {
         );
         bump(&self.stats.procs_expanded, 1);
         bump(&self.stats.procs_freed, 1);
+        self.expansions
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(Expansion {
+                loc: p.loc.clone(),
+                detail,
+            });
         bump(&self.stats.primitives, prims.len() as u64);
         let mut all = self.diags.lock().unwrap_or_else(|e| e.into_inner());
         all.errors += d.errors;
@@ -442,6 +461,15 @@ pub fn render(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     counts.procs_never_expanded = counts.procs_created.saturating_sub(counts.procs_expanded);
     // Blind data of procedurals no bucket reached is freed with the frame.
     counts.procs_freed += counts.procs_never_expanded;
+    let mut expansions = frame
+        .expansions
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner());
+    expansions.sort_by(|a, b| {
+        (&a.loc.file, a.loc.line, a.loc.col)
+            .cmp(&(&b.loc.file, b.loc.line, b.loc.col))
+            .then(a.detail.total_cmp(&b.detail))
+    });
     let mut d = frame.diags.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut diagnostics = d.drain();
     diagnostics.sort_by(|a, b| {
@@ -460,5 +488,6 @@ pub fn render(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         errors: d.errors,
         sampling_s,
         filter_s,
+        expansions,
     }
 }

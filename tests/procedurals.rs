@@ -1,0 +1,131 @@
+//! Deferred procedurals in the pipeline: both request forms, the detail they are given, and
+//! the recursion cap. (The full procedural framework is its own issue; these guard what the
+//! core already does with DelayedReadArchive.)
+
+mod common;
+
+use std::path::Path;
+
+use streak::session::render_rib;
+
+/// Orthographic camera where one world unit is one pixel, 40x30, box filter (apron 0.5 px).
+const ORTHO: &str = "Format 40 30 1\nProjection \"orthographic\"\nScreenWindow 0 40 -30 0\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nTranslate 0 0 5\nScale 1 -1 1\n";
+
+fn write_archive(dir: &Path) -> String {
+    let p = dir.join("square.rib");
+    std::fs::write(&p, "Polygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n").unwrap();
+    p.to_string_lossy().into_owned()
+}
+
+fn run(src: &str) -> streak::session::Frame {
+    let (mut frames, d) = render_rib(src.as_bytes(), "p.rib", 2);
+    assert_eq!(
+        d.errors,
+        0,
+        "{:?}",
+        d.items.iter().map(|x| x.to_string()).collect::<Vec<_>>()
+    );
+    frames.remove(0)
+}
+
+#[test]
+fn both_forms_expand_and_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    for form in [
+        format!("Procedural \"DelayedReadArchive\" [\"{a}\"] [0 1 0 1 0 0]"),
+        format!(
+            "Procedural2 \"DelayedReadArchive\" \"SimpleBound\" \"string filename\" \"{a}\" \"float[6] __bound\" [0 1 0 1 0 0]"
+        ),
+        format!(
+            "Procedural2 \"DelayedReadArchive\" \"SimpleBound\" \"string filename\" [\"{a}\"] \"bound\" [0 1 0 1 0 0]"
+        ),
+        format!(
+            "Procedural2 \"DelayedReadArchive\" \"SimpleBound\" \"string filename\" \"{a}\" \"___bound\" [0 1 0 1 0 0]"
+        ),
+    ] {
+        let src = format!(
+            "{ORTHO}WorldBegin\nSurface \"constant\"\nTranslate 10 5 0\nScale 8 4 1\n{form}\nWorldEnd\n"
+        );
+        let f = run(&src);
+        assert_eq!(f.result.counts.procs_expanded, 1, "{form}");
+        // The square archive scaled to 8 x 4 pixels.
+        let covered: f64 = common::alpha(&f).iter().map(|&a| a as f64).sum();
+        assert!((covered - 32.0).abs() < 0.01, "{form}: {covered}");
+    }
+}
+
+#[test]
+fn detail_is_the_clipped_raster_area_times_relative_detail() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    let proc_at = |x0: f64, x1: f64| {
+        format!("Procedural \"DelayedReadArchive\" [\"{a}\"] [{x0} {x1} 2 7 0 0]\n")
+    };
+    // On screen: 10 x 5 pixels. Half off the left edge: clipped to the apron (0.5 px).
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\n{}{}AttributeBegin\nRelativeDetail 0.25\n{}AttributeEnd\nWorldEnd\n",
+        proc_at(5.0, 15.0),
+        proc_at(-20.0, 3.0),
+        proc_at(20.0, 30.0)
+    );
+    let f = run(&src);
+    let details: Vec<f64> = f.result.expansions.iter().map(|e| e.detail).collect();
+    assert_eq!(details.len(), 3);
+    assert!((details[0] - 50.0).abs() < 1e-6, "{details:?}");
+    assert!((details[1] - 3.5 * 5.0).abs() < 1e-6, "{details:?}");
+    assert!((details[2] - 0.25 * 50.0).abs() < 1e-6, "{details:?}");
+    // RelativeDetail before WorldBegin is the default for the whole world.
+    let src = format!(
+        "{ORTHO}RelativeDetail 2\nWorldBegin\nSurface \"constant\"\n{}WorldEnd\n",
+        proc_at(5.0, 15.0)
+    );
+    let f = run(&src);
+    assert!((f.result.expansions[0].detail - 100.0).abs() < 1e-6);
+}
+
+#[test]
+fn a_bound_through_the_eye_plane_gets_the_whole_image_and_is_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    let src = format!(
+        "Format 40 30 1\nProjection \"perspective\" \"fov\" [60]\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\nRelativeDetail 0.5\n\
+         Procedural \"DelayedReadArchive\" [\"{a}\"] [-1 1 -1 1 -1 1]\nWorldEnd\n"
+    );
+    let f = run(&src);
+    assert_eq!(f.result.counts.detail_clamps, 1);
+    // The image plus the half-pixel apron on every side, times RelativeDetail.
+    assert!(
+        (f.result.expansions[0].detail - 41.0 * 31.0 * 0.5).abs() < 1e-6,
+        "{:?}",
+        f.result.expansions
+    );
+}
+
+#[test]
+fn procedurals_nested_without_end_stop_at_the_depth_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("again.rib");
+    std::fs::write(
+        &p,
+        format!(
+            "Procedural \"DelayedReadArchive\" [\"{}\"] [0 1 0 1 0 0]\n",
+            p.display()
+        ),
+    )
+    .unwrap();
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\nTranslate 10 10 0\nProcedural \"DelayedReadArchive\" [\"{}\"] [0 1 0 1 0 0]\nWorldEnd\n",
+        p.display()
+    );
+    let (frames, d) = render_rib(src.as_bytes(), "p.rib", 2);
+    assert_eq!(frames.len(), 1);
+    assert_eq!(d.errors, 1, "{:?}", d.items);
+    assert!(
+        d.items
+            .iter()
+            .any(|x| x.message.contains("procedurals nested deeper than 64")),
+        "{:?}",
+        d.items
+    );
+}
