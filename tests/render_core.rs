@@ -289,3 +289,23 @@ fn sides_and_orientation_decide_what_is_culled() {
     assert_eq!(mirrored, 0.0);
     assert!((mirrored_outside - toward).abs() < 1e-9);
 }
+
+#[test]
+fn polygons_with_holes_cover_their_exact_area() {
+    let mut src = ortho_header(40, 40, 8, "\"box\" 1 1");
+    src.push_str("WorldBegin\nSurface \"constant\"\n");
+    // 20x20 outline with a 5x5 and a 4x8 hole: 400 - 25 - 32 = 343.
+    src.push_str("GeneralPolygon [4 4 4] \"P\" [5 5 0  25 5 0  25 25 0  5 25 0   8 8 0  13 8 0  13 13 0  8 13 0   16 10 0  20 10 0  20 18 0  16 18 0]\n");
+    // Two faces sharing an edge, the second with a 2x2 hole: 4x6 + 6x6 - 4 = 56.
+    src.push_str(
+        "PointsGeneralPolygons [1 2] [4 4 4] [0 1 2 3  1 4 5 2  6 7 8 9] \"P\" [2 28 0  6 28 0  6 34 0  2 34 0  12 28 0  12 34 0  8 30 0  10 30 0  10 32 0  8 32 0]\n",
+    );
+    src.push_str("WorldEnd\n");
+    let f = render_ok(&src, 2);
+    let total: f64 = alpha(&f).iter().map(|&a| a as f64).sum();
+    assert!((total - (343.0 + 56.0)).abs() < 0.5, "coverage {total}");
+    // The holes themselves are empty: the centre pixel of each.
+    for (x, y) in [(10, 10), (18, 14), (9, 31)] {
+        assert_eq!(alpha(&f)[y * 40 + x], 0.0, "hole pixel {x},{y} is covered");
+    }
+}

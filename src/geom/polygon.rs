@@ -80,14 +80,21 @@ pub fn triangulate(pts: &[DVec3]) -> Vec<[usize; 3]> {
                 continue;
             }
             let inside = idx.iter().any(|&o| {
-                o != a && o != b && o != c && {
-                    let (d1, d2, d3) = (
-                        cross2(p2[a], p2[b], p2[o]) * sign,
-                        cross2(p2[b], p2[c], p2[o]) * sign,
-                        cross2(p2[c], p2[a], p2[o]) * sign,
-                    );
-                    d1 >= 0.0 && d2 >= 0.0 && d3 >= 0.0
-                }
+                // Bridge edges repeat vertices; a copy of a corner is not inside the ear.
+                o != a
+                    && o != b
+                    && o != c
+                    && p2[o] != p2[a]
+                    && p2[o] != p2[b]
+                    && p2[o] != p2[c]
+                    && {
+                        let (d1, d2, d3) = (
+                            cross2(p2[a], p2[b], p2[o]) * sign,
+                            cross2(p2[b], p2[c], p2[o]) * sign,
+                            cross2(p2[c], p2[a], p2[o]) * sign,
+                        );
+                        d1 >= 0.0 && d2 >= 0.0 && d3 >= 0.0
+                    }
             });
             if !inside {
                 tris.push([a, b, c]);
@@ -105,6 +112,85 @@ pub fn triangulate(pts: &[DVec3]) -> Vec<[usize; 3]> {
         tris.push([idx[0], idx[k], idx[k + 1]]);
     }
     tris
+}
+
+fn signed_area(p: &[DVec2], lp: &[usize]) -> f64 {
+    (0..lp.len())
+        .map(|i| p[lp[i]].perp_dot(p[lp[(i + 1) % lp.len()]]))
+        .sum::<f64>()
+        * 0.5
+}
+
+fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
+    let o = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
+    let (d1, d2, d3, d4) = (o(a, b, c), o(a, b, d), o(c, d, a), o(c, d, b));
+    (d1 > 0.0) != (d2 > 0.0)
+        && (d3 > 0.0) != (d4 > 0.0)
+        && d1 != 0.0
+        && d2 != 0.0
+        && d3 != 0.0
+        && d4 != 0.0
+}
+
+/// Joins hole loops to the outer loop (the first) with bridge edges, giving one loop of
+/// indices into `pts` that ear clipping can triangulate. Holes are made to wind against the
+/// outer loop; each is bridged from its rightmost vertex to the nearest loop vertex the
+/// bridge can reach without crossing an edge.
+pub fn bridge_holes(pts: &[DVec3], loops: &[Vec<usize>]) -> Vec<usize> {
+    let Some(outer) = loops.first() else {
+        return Vec::new();
+    };
+    let normal = loop_normal(&outer.iter().map(|&i| pts[i]).collect::<Vec<_>>());
+    let p2 = project(pts, normal);
+    let mut merged = outer.clone();
+    let outer_sign = signed_area(&p2, outer).signum();
+    let mut holes: Vec<Vec<usize>> = loops[1..]
+        .iter()
+        .filter(|h| h.len() >= 3)
+        .map(|h| {
+            let mut h = h.clone();
+            if signed_area(&p2, &h).signum() == outer_sign {
+                h.reverse();
+            }
+            h
+        })
+        .collect();
+    // Rightmost holes first, so later bridges can run to holes already joined.
+    holes.sort_by(|a, b| {
+        let mx = |h: &Vec<usize>| h.iter().map(|&i| p2[i].x).fold(f64::NEG_INFINITY, f64::max);
+        mx(b).total_cmp(&mx(a))
+    });
+    for (n, hole) in holes.iter().enumerate() {
+        let hi = (0..hole.len())
+            .max_by(|&a, &b| p2[hole[a]].x.total_cmp(&p2[hole[b]].x))
+            .unwrap_or(0);
+        let h = p2[hole[hi]];
+        let edges_clear = |m: DVec2| {
+            let all = std::iter::once(&merged).chain(holes[n..].iter());
+            all.flat_map(|lp| (0..lp.len()).map(move |k| (lp[k], lp[(k + 1) % lp.len()])))
+                .all(|(a, b)| !segments_cross(h, m, p2[a], p2[b]))
+        };
+        let mut best: Option<(f64, usize)> = None;
+        let mut fallback: Option<(f64, usize)> = None;
+        for (k, &mi) in merged.iter().enumerate() {
+            let d = (p2[mi] - h).length_squared();
+            if fallback.is_none_or(|(bd, _)| d < bd) {
+                fallback = Some((d, k));
+            }
+            if best.is_none_or(|(bd, _)| d < bd) && edges_clear(p2[mi]) {
+                best = Some((d, k));
+            }
+        }
+        let Some((_, k)) = best.or(fallback) else {
+            continue;
+        };
+        let mut joined = Vec::with_capacity(merged.len() + hole.len() + 2);
+        joined.extend_from_slice(&merged[..=k]);
+        joined.extend((0..=hole.len()).map(|j| hole[(hi + j) % hole.len()]));
+        joined.extend_from_slice(&merged[k..]);
+        merged = joined;
+    }
+    merged
 }
 
 fn is_convex_planar_quad(pts: &[DVec3]) -> bool {
@@ -151,6 +237,39 @@ fn piece(c: [&Corner; 4], times: &SmallVec<[f64; 2]>, face_uv: [Vec2; 4]) -> Arc
         n: c[0].n.map(|_| c.map(|x| x.n.unwrap_or(DVec3::Z))),
     };
     Arc::new(Bilinear::new(keys, times.clone(), vars))
+}
+
+/// The bilinear pieces of a general polygon: the first loop is the outline, the others holes.
+pub fn pieces_with_holes(
+    corners: &[Corner],
+    loops: &[Vec<usize>],
+    times: &SmallVec<[f64; 2]>,
+) -> Vec<Arc<dyn Surface>> {
+    if loops.len() <= 1 {
+        let outline: Vec<Corner> = loops.first().map_or(Vec::new(), |l| {
+            l.iter().map(|&i| corners[i].clone()).collect()
+        });
+        return if outline.len() >= 3 {
+            pieces(&outline, times)
+        } else {
+            Vec::new()
+        };
+    }
+    let pts: Vec<DVec3> = corners.iter().map(|c| c.pos[0]).collect();
+    let ring = bridge_holes(&pts, loops);
+    let ring_pts: Vec<DVec3> = ring.iter().map(|&i| pts[i]).collect();
+    let uv = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(1.0, 0.0),
+        Vec2::new(0.0, 1.0),
+    ];
+    triangulate(&ring_pts)
+        .into_iter()
+        .map(|[a, b, c]| {
+            let (a, b, c) = (&corners[ring[a]], &corners[ring[b]], &corners[ring[c]]);
+            piece([a, b, c, c], times, [uv[0], uv[1], uv[2], uv[2]])
+        })
+        .collect()
 }
 
 /// The bilinear pieces of one polygon, in loop order.
@@ -211,6 +330,33 @@ mod tests {
             let n = (rev[tri[1]] - rev[tri[0]]).cross(rev[tri[2]] - rev[tri[0]]);
             assert!(n.z < 0.0);
         }
+    }
+
+    #[test]
+    fn holes_are_cut_out_exactly() {
+        // A 4x4 square with a 1x1 hole and a 2x1 hole: area 16 - 1 - 2 = 13.
+        let mut pts: Vec<DVec3> = [(0., 0.), (4., 0.), (4., 4.), (0., 4.)]
+            .iter()
+            .map(|&(x, y)| DVec3::new(x, y, 0.0))
+            .collect();
+        let hole = |pts: &mut Vec<DVec3>, x0: f64, y0: f64, w: f64, h: f64| -> Vec<usize> {
+            let base = pts.len();
+            for (x, y) in [(x0, y0), (x0 + w, y0), (x0 + w, y0 + h), (x0, y0 + h)] {
+                pts.push(DVec3::new(x, y, 0.0));
+            }
+            (base..base + 4).collect()
+        };
+        let h1 = hole(&mut pts, 0.5, 0.5, 1.0, 1.0);
+        let h2 = hole(&mut pts, 1.5, 2.5, 2.0, 1.0);
+        let loops = vec![vec![0, 1, 2, 3], h1, h2];
+        let ring = bridge_holes(&pts, &loops);
+        let ring_pts: Vec<DVec3> = ring.iter().map(|&i| pts[i]).collect();
+        let tris = triangulate(&ring_pts);
+        assert!(
+            (area(&ring_pts, &tris) - 13.0).abs() < 1e-9,
+            "{}",
+            area(&ring_pts, &tris)
+        );
     }
 
     #[test]

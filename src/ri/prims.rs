@@ -224,6 +224,8 @@ pub fn is_geometry(kind: Kind) -> bool {
             | Kind::Torus
             | Kind::Polygon
             | Kind::PointsPolygons
+            | Kind::GeneralPolygon
+            | Kind::PointsGeneralPolygons
     )
 }
 
@@ -242,6 +244,8 @@ pub fn build(
     match first.kind {
         Kind::Polygon => polygon(keys, times, diags),
         Kind::PointsPolygons => points_polygons(keys, times, diags),
+        Kind::GeneralPolygon => general_polygon(keys, times, diags),
+        Kind::PointsGeneralPolygons => points_general_polygons(keys, times, diags),
         _ => quadric(keys, times, diags),
     }
 }
@@ -417,4 +421,142 @@ fn points_polygons(
         pieces.extend(polygon::pieces(&corners, &times));
     }
     Ok(Arc::new(Mesh::new(pieces, times)))
+}
+
+/// Checks that every motion key repeats the first key's integer arguments (topology).
+fn same_topology(keys: &[Request], args: usize) -> Result<(), String> {
+    for k in &keys[1..] {
+        if (0..args).any(|i| k.ints(i) != keys[0].ints(i)) {
+            return Err("motion keys have different topology".into());
+        }
+    }
+    Ok(())
+}
+
+fn finish_mesh(
+    mut pieces: Vec<Arc<dyn Surface>>,
+    times: SmallVec<[f64; 2]>,
+) -> Result<Arc<dyn Surface>, String> {
+    match pieces.len() {
+        0 => Err("the polygon has no area to render".into()),
+        1 => Ok(pieces.remove(0)),
+        _ => Ok(Arc::new(Mesh::new(pieces, times))),
+    }
+}
+
+fn general_polygon(
+    keys: &[Request],
+    mut times: SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    same_topology(keys, 1)?;
+    let nloops = keys[0].ints(0);
+    if nloops.is_empty() || nloops.iter().any(|&n| n < 3) {
+        return Err("every loop needs at least 3 vertices".into());
+    }
+    let mut pos = key_positions(keys)?;
+    let n = pos[0].len();
+    let total: usize = nloops.iter().map(|&k| k as usize).sum();
+    if total != n {
+        return Err(format!("the loops have {total} vertices but P has {n}"));
+    }
+    check_counts(
+        &keys[0],
+        Counts {
+            uniform: 1,
+            varying: n,
+            vertex: n,
+            facevarying: n,
+        },
+        diags,
+    )?;
+    static_if_same(&mut pos, &mut times);
+    let vars = Vars::new(&keys[0].params)?;
+    let corners: Vec<Corner> = (0..n)
+        .map(|i| {
+            let mut c = vars.corner(0, i, i);
+            c.pos = pos.iter().map(|k| k[i]).collect();
+            c
+        })
+        .collect();
+    let mut loops = Vec::new();
+    let mut start = 0;
+    for &k in nloops {
+        loops.push((start..start + k as usize).collect::<Vec<_>>());
+        start += k as usize;
+    }
+    let pieces = polygon::pieces_with_holes(&corners, &loops, &times);
+    finish_mesh(pieces, times)
+}
+
+fn points_general_polygons(
+    keys: &[Request],
+    mut times: SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    same_topology(keys, 3)?;
+    let first = &keys[0];
+    let (nloops, nverts, verts) = (first.ints(0), first.ints(1), first.ints(2));
+    if nloops.iter().any(|&n| n < 1)
+        || nloops.iter().map(|&n| n as usize).sum::<usize>() != nverts.len()
+    {
+        return Err(format!(
+            "nloops adds up to {} but there are {} loops",
+            nloops.iter().map(|&n| n as i64).sum::<i64>(),
+            nverts.len()
+        ));
+    }
+    if nverts.iter().any(|&n| n < 3) {
+        return Err("every loop needs at least 3 vertices".into());
+    }
+    let total: usize = nverts.iter().map(|&n| n as usize).sum();
+    if total != verts.len() {
+        return Err(format!(
+            "nvertices adds up to {total} but there are {} vertex indices",
+            verts.len()
+        ));
+    }
+    if verts.iter().any(|&v| v < 0) {
+        return Err("negative vertex index".into());
+    }
+    let nv = verts.iter().map(|&v| v as usize + 1).max().unwrap_or(0);
+    let mut pos = key_positions(keys)?;
+    if pos[0].len() < nv {
+        return Err(format!(
+            "vertex index {} is out of range ({} positions)",
+            nv - 1,
+            pos[0].len()
+        ));
+    }
+    let c = Counts {
+        uniform: nloops.len(),
+        varying: pos[0].len(),
+        vertex: pos[0].len(),
+        facevarying: total,
+    };
+    check_counts(first, c, diags)?;
+    static_if_same(&mut pos, &mut times);
+    let vars = Vars::new(&first.params)?;
+    let mut pieces = Vec::new();
+    let (mut loop_i, mut fv) = (0usize, 0usize);
+    for (f, &nl) in nloops.iter().enumerate() {
+        // This face's corners, and its loops as indices into them.
+        let mut corners = Vec::new();
+        let mut loops = Vec::new();
+        for &n in &nverts[loop_i..loop_i + nl as usize] {
+            let mut lp = Vec::new();
+            for k in 0..n as usize {
+                let vi = verts[fv + k] as usize;
+                let mut c = vars.corner(f, vi, fv + k);
+                c.pos = pos.iter().map(|p| p[vi]).collect();
+                lp.push(corners.len());
+                corners.push(c);
+            }
+            fv += n as usize;
+            loops.push(lp);
+        }
+        loop_i += nl as usize;
+        pieces.extend(polygon::pieces_with_holes(&corners, &loops, &times));
+    }
+    finish_mesh(pieces, times)
 }

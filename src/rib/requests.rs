@@ -155,9 +155,9 @@ request_table! {
     Disk "Disk" [Floats(3)] true true;
     Torus "Torus" [Floats(5)] true true;
     Polygon "Polygon" [] true true;
-    GeneralPolygon "GeneralPolygon" [IntArray] true false;
+    GeneralPolygon "GeneralPolygon" [IntArray] true true;
     PointsPolygons "PointsPolygons" [IntArray, IntArray] true true;
-    PointsGeneralPolygons "PointsGeneralPolygons" [IntArray, IntArray, IntArray] true false;
+    PointsGeneralPolygons "PointsGeneralPolygons" [IntArray, IntArray, IntArray] true true;
     Basis "Basis" [Basis, Int, Basis, Int] false true;
     Patch "Patch" [Str] true false;
     PatchMesh "PatchMesh" [Str, Int, Str, Int, Str] true false;
