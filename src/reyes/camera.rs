@@ -80,6 +80,23 @@ impl Camera {
         }
     }
 
+    /// Homogeneous raster coordinates `(x w, y w, w)` of a camera-space point: edge tests
+    /// on these need no perspective divide (valid for points in front of the eye).
+    #[inline]
+    pub fn homogeneous(&self, p: Vec3) -> Vec3 {
+        let (ax, bx, ay, by) = (
+            self.ax as f32,
+            self.bx as f32,
+            self.ay as f32,
+            self.by as f32,
+        );
+        if self.perspective {
+            Vec3::new(ax * p.x + bx * p.z, ay * p.y + by * p.z, p.z)
+        } else {
+            Vec3::new(ax * p.x + bx, ay * p.y + by, 1.0)
+        }
+    }
+
     /// Whether a camera-space box reaches the eye plane, where projection breaks down.
     pub fn crosses_eye(&self, b: &Aabb) -> bool {
         self.perspective && b.min.z <= self.eye_eps

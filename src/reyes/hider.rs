@@ -401,17 +401,18 @@ impl Samples {
             (self.py0 + self.ph) as f32,
         ];
         let (mut tests, mut hits) = (0u64, 0u64);
-        // The micropolygon's four vertices at time `t`, with one key search.
-        let verts_at = |idx: &[usize; 4], t: f64| -> [Vec3; 4] {
-            if g.pos.len() > 1 {
-                let (s, u) = segment(&times, t);
-                let (a, b) = (&g.pos[s], &g.pos[s + 1]);
-                idx.map(|k| a[k].lerp(b[k], u as f32))
-            } else {
-                idx.map(|k| g.pos[0][k])
-            }
+        let verts_at = |idx: &[usize; 4], t: f64| verts_at(&g.pos, &times, idx, t);
+        // Raster boxes of the micropolygon at each stratum boundary (None: behind the eye).
+        let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
+        let project_box = |v: &[Vec3; 4]| project_box(cam, v);
+        let union = |a: [f32; 4], b: [f32; 4]| {
+            [
+                a[0].min(b[0]),
+                a[1].max(b[1]),
+                a[2].min(b[2]),
+                a[3].max(b[3]),
+            ]
         };
-        let mut ends = vec![[Vec3::ZERO; 4]; nstrata + 1];
         for j in 0..g.nv {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
@@ -425,43 +426,25 @@ impl Samples {
                     (j + 1) * w + i + 1,
                 ];
                 for (b, e) in bounds.iter().zip(ends.iter_mut()) {
-                    *e = verts_at(&idx, *b);
+                    *e = project_box(&verts_at(&idx, *b));
                 }
                 let key = g.key.wrapping_add(m as u64);
                 for st in 0..nstrata {
-                    let mut bb = [
-                        f32::INFINITY,
-                        f32::NEG_INFINITY,
-                        f32::INFINITY,
-                        f32::NEG_INFINITY,
-                    ];
-                    let mut unbounded = false;
-                    let mut add = |p: Vec3| {
-                        if cam.perspective && (p.z as f64) <= cam.eye_eps {
-                            unbounded = true;
-                            return;
-                        }
-                        let r = cam.project(p);
-                        bb = [
-                            bb[0].min(r[0]),
-                            bb[1].max(r[0]),
-                            bb[2].min(r[1]),
-                            bb[3].max(r[1]),
-                        ];
+                    let mut bb = match (ends[st], ends[st + 1]) {
+                        (Some(a), Some(b)) => Some(union(a, b)),
+                        _ => None,
                     };
-                    for v in ends[st].iter().chain(ends[st + 1].iter()) {
-                        add(*v);
-                    }
-                    for (ki, &kt) in times.iter().enumerate() {
-                        if kt > bounds[st] && kt < bounds[st + 1] && g.pos.len() > 1 {
-                            for &k in &idx {
-                                add(g.pos[ki][k]);
+                    if g.pos.len() > 1 {
+                        for (ki, &kt) in times.iter().enumerate() {
+                            if kt > bounds[st] && kt < bounds[st + 1] {
+                                let a = &g.pos[ki];
+                                let inner =
+                                    project_box(&[a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]]);
+                                bb = bb.zip(inner).map(|(a, b)| union(a, b));
                             }
                         }
                     }
-                    if unbounded {
-                        bb = region;
-                    }
+                    let bb = bb.unwrap_or(region);
                     if bb[1] < region[0]
                         || bb[0] >= region[1]
                         || bb[3] < region[2]
@@ -484,16 +467,53 @@ impl Samples {
                             if cam.perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
                                 continue;
                             }
-                            let r = v.map(|p| cam.project(p));
                             let p = self.pos[cell];
-                            let z = match Tri::new(r[0], r[1], r[3]).and_then(|t| t.depth_at(p)) {
-                                Some(z) => z,
-                                None => {
-                                    match Tri::new(r[0], r[3], r[2]).and_then(|t| t.depth_at(p)) {
-                                        Some(z) => z,
-                                        None => continue,
-                                    }
-                                }
+                            // Inside test in homogeneous raster coordinates: no division
+                            // for the many samples that miss.
+                            let (h0, h1, h2, h3) = (
+                                cam.homogeneous(v[0]),
+                                cam.homogeneous(v[1]),
+                                cam.homogeneous(v[2]),
+                                cam.homogeneous(v[3]),
+                            );
+                            let pt = Vec3::new(p[0], p[1], 1.0);
+                            // The micropolygon is the triangles a b d and a d c (as in the
+                            // static hider); a sample is in a triangle when its three edge
+                            // functions agree in sign.
+                            let (eab, ebd, edc, eca, ead) = (
+                                h0.cross(h1).dot(pt),
+                                h1.cross(h3).dot(pt),
+                                h3.cross(h2).dot(pt),
+                                h2.cross(h0).dot(pt),
+                                h0.cross(h3).dot(pt),
+                            );
+                            let same = |x: f32, y: f32, z: f32| {
+                                (x >= 0.0 && y >= 0.0 && z >= 0.0)
+                                    || (x <= 0.0 && y <= 0.0 && z <= 0.0)
+                            };
+                            let in_first = same(eab, ebd, -ead);
+                            if !in_first && !same(ead, edc, eca) {
+                                continue;
+                            }
+                            // Depth from the plane of the triangle the sample is in; its edges
+                            // were already decided above, in homogeneous form.
+                            let r = [
+                                cam.project(v[0]),
+                                cam.project(v[1]),
+                                cam.project(v[2]),
+                                cam.project(v[3]),
+                            ];
+                            let tri = if in_first {
+                                Tri::new(r[0], r[1], r[3])
+                            } else {
+                                Tri::new(r[0], r[3], r[2])
+                            };
+                            let Some(z) = tri
+                                .or_else(|| Tri::new(r[0], r[1], r[3]))
+                                .or_else(|| Tri::new(r[0], r[3], r[2]))
+                                .map(|t| t.plane_depth(p))
+                            else {
+                                continue;
                             };
                             if z < near || z > far {
                                 continue;
@@ -647,6 +667,48 @@ impl Default for Samples {
     }
 }
 
+/// A micropolygon's four camera-space vertices at time `t` (one key search).
+#[inline(always)]
+fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3; 4] {
+    if pos.len() > 1 {
+        let (s, u) = segment(times, t);
+        let (a, b, u) = (&pos[s], &pos[s + 1], u as f32);
+        [
+            a[idx[0]].lerp(b[idx[0]], u),
+            a[idx[1]].lerp(b[idx[1]], u),
+            a[idx[2]].lerp(b[idx[2]], u),
+            a[idx[3]].lerp(b[idx[3]], u),
+        ]
+    } else {
+        let a = &pos[0];
+        [a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]]
+    }
+}
+
+/// The raster box of four camera-space points, or None if one is at or behind the eye.
+#[inline(always)]
+fn project_box(cam: &Camera, v: &[Vec3; 4]) -> Option<[f32; 4]> {
+    let mut bb = [
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ];
+    for p in v {
+        if cam.perspective && (p.z as f64) <= cam.eye_eps {
+            return None;
+        }
+        let r = cam.project(*p);
+        bb = [
+            bb[0].min(r[0]),
+            bb[1].max(r[0]),
+            bb[2].min(r[1]),
+            bb[3].max(r[1]),
+        ];
+    }
+    Some(bb)
+}
+
 /// `floor` as an integer without a libm call (baseline x86-64 has no rounding
 /// instruction); inputs are clamped to the i32 range.
 #[inline]
@@ -777,6 +839,12 @@ impl Tri {
             zy,
             zc,
         })
+    }
+
+    /// Depth of the triangle's plane at `p`, inside or not.
+    #[inline]
+    fn plane_depth(&self, p: [f32; 2]) -> f32 {
+        self.zx * p[0] + self.zy * p[1] + self.zc
     }
 
     #[inline]
