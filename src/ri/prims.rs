@@ -368,13 +368,39 @@ fn points_polygons(
     mut times: SmallVec<[f64; 2]>,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
+    same_topology(keys, 2)?;
     let first = &keys[0];
     let (nverts, verts) = (first.ints(0), first.ints(1));
-    for k in &keys[1..] {
-        if k.ints(0) != nverts || k.ints(1) != verts {
-            return Err("motion keys have different topology".into());
-        }
+    let pos = indexed_positions(keys, nverts, verts, nverts.len(), &mut times, diags)?;
+    let vars = Vars::new(&first.params)?;
+    let mut pieces = Vec::new();
+    let mut fv = 0;
+    for (f, &n) in nverts.iter().enumerate() {
+        let corners: Vec<Corner> = (0..n as usize)
+            .map(|k| {
+                let vi = verts[fv + k] as usize;
+                let mut c = vars.corner(f, vi, fv + k);
+                c.pos = pos.iter().map(|p| p[vi]).collect();
+                c
+            })
+            .collect();
+        fv += n as usize;
+        pieces.extend(polygon::pieces(&corners, &times));
     }
+    finish_mesh(pieces, times)
+}
+
+/// Checks an indexed mesh: `nverts` loops of at least 3 vertices adding up to `verts`,
+/// indices inside P, and every variable's count for `faces` faces. Returns the positions of
+/// each motion key (one key when they are all the same).
+fn indexed_positions(
+    keys: &[Request],
+    nverts: &[i32],
+    verts: &[i32],
+    faces: usize,
+    times: &mut SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Vec<Vec<DVec3>>, String> {
     if nverts.iter().any(|&n| n < 3) {
         return Err("every polygon needs at least 3 vertices".into());
     }
@@ -398,29 +424,14 @@ fn points_polygons(
         ));
     }
     let c = Counts {
-        uniform: nverts.len(),
+        uniform: faces,
         varying: pos[0].len(),
         vertex: pos[0].len(),
         facevarying: total,
     };
-    check_counts(first, c, diags)?;
-    static_if_same(&mut pos, &mut times);
-    let vars = Vars::new(&first.params)?;
-    let mut pieces = Vec::new();
-    let mut fv = 0;
-    for (f, &n) in nverts.iter().enumerate() {
-        let corners: Vec<Corner> = (0..n as usize)
-            .map(|k| {
-                let vi = verts[fv + k] as usize;
-                let mut c = vars.corner(f, vi, fv + k);
-                c.pos = pos.iter().map(|p| p[vi]).collect();
-                c
-            })
-            .collect();
-        fv += n as usize;
-        pieces.extend(polygon::pieces(&corners, &times));
-    }
-    Ok(Arc::new(Mesh::new(pieces, times)))
+    check_counts(&keys[0], c, diags)?;
+    static_if_same(&mut pos, times);
+    Ok(pos)
 }
 
 /// Checks that every motion key repeats the first key's integer arguments (topology).
@@ -497,45 +508,14 @@ fn points_general_polygons(
     same_topology(keys, 3)?;
     let first = &keys[0];
     let (nloops, nverts, verts) = (first.ints(0), first.ints(1), first.ints(2));
-    if nloops.iter().any(|&n| n < 1)
-        || nloops.iter().map(|&n| n as usize).sum::<usize>() != nverts.len()
-    {
+    let loops_total: i64 = nloops.iter().map(|&n| n as i64).sum();
+    if nloops.iter().any(|&n| n < 1) || loops_total != nverts.len() as i64 {
         return Err(format!(
-            "nloops adds up to {} but there are {} loops",
-            nloops.iter().map(|&n| n as i64).sum::<i64>(),
+            "nloops adds up to {loops_total} but there are {} loops",
             nverts.len()
         ));
     }
-    if nverts.iter().any(|&n| n < 3) {
-        return Err("every loop needs at least 3 vertices".into());
-    }
-    let total: usize = nverts.iter().map(|&n| n as usize).sum();
-    if total != verts.len() {
-        return Err(format!(
-            "nvertices adds up to {total} but there are {} vertex indices",
-            verts.len()
-        ));
-    }
-    if verts.iter().any(|&v| v < 0) {
-        return Err("negative vertex index".into());
-    }
-    let nv = verts.iter().map(|&v| v as usize + 1).max().unwrap_or(0);
-    let mut pos = key_positions(keys)?;
-    if pos[0].len() < nv {
-        return Err(format!(
-            "vertex index {} is out of range ({} positions)",
-            nv - 1,
-            pos[0].len()
-        ));
-    }
-    let c = Counts {
-        uniform: nloops.len(),
-        varying: pos[0].len(),
-        vertex: pos[0].len(),
-        facevarying: total,
-    };
-    check_counts(first, c, diags)?;
-    static_if_same(&mut pos, &mut times);
+    let pos = indexed_positions(keys, nverts, verts, nloops.len(), &mut times, diags)?;
     let vars = Vars::new(&first.params)?;
     let mut pieces = Vec::new();
     let (mut loop_i, mut fv) = (0usize, 0usize);
