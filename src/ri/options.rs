@@ -73,7 +73,7 @@ pub struct Options {
 }
 
 /// Largest values accepted for the image, so hostile input cannot ask for terabytes.
-pub const MAX_RES: u32 = 32768;
+pub const MAX_RES: u32 = 16384;
 pub const MAX_SAMPLES: u32 = 64;
 
 impl Default for Options {
