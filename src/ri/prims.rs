@@ -327,16 +327,15 @@ fn static_if_same(pos: &mut Vec<Vec<DVec3>>, times: &mut SmallVec<[f64; 2]>) {
     }
 }
 
-fn polygon(
+/// The corners of a single polygon (Polygon, GeneralPolygon): positions of every key and
+/// the variables, with the class counts checked for `n` vertices.
+fn polygon_corners(
     keys: &[Request],
-    mut times: SmallVec<[f64; 2]>,
+    times: &mut SmallVec<[f64; 2]>,
     diags: &mut Diagnostics,
-) -> Result<Arc<dyn Surface>, String> {
+) -> Result<Vec<Corner>, String> {
     let mut pos = key_positions(keys)?;
     let n = pos[0].len();
-    if n < 3 {
-        return Err(format!("a polygon needs at least 3 vertices, not {n}"));
-    }
     check_counts(
         &keys[0],
         Counts {
@@ -347,20 +346,31 @@ fn polygon(
         },
         diags,
     )?;
-    static_if_same(&mut pos, &mut times);
+    static_if_same(&mut pos, times);
     let vars = Vars::new(&keys[0].params)?;
-    let corners: Vec<Corner> = (0..n)
+    Ok((0..n)
         .map(|i| {
             let mut c = vars.corner(0, i, i);
             c.pos = pos.iter().map(|k| k[i]).collect();
             c
         })
-        .collect();
-    let mut pieces = polygon::pieces(&corners, &times);
-    if pieces.len() == 1 {
-        return Ok(pieces.remove(0));
+        .collect())
+}
+
+fn polygon(
+    keys: &[Request],
+    mut times: SmallVec<[f64; 2]>,
+    diags: &mut Diagnostics,
+) -> Result<Arc<dyn Surface>, String> {
+    let corners = polygon_corners(keys, &mut times, diags)?;
+    if corners.len() < 3 {
+        return Err(format!(
+            "a polygon needs at least 3 vertices, not {}",
+            corners.len()
+        ));
     }
-    Ok(Arc::new(Mesh::new(pieces, times)))
+    let pieces = polygon::pieces(&corners, &times);
+    finish_mesh(pieces, times)
 }
 
 fn points_polygons(
@@ -465,31 +475,14 @@ fn general_polygon(
     if nloops.is_empty() || nloops.iter().any(|&n| n < 3) {
         return Err("every loop needs at least 3 vertices".into());
     }
-    let mut pos = key_positions(keys)?;
-    let n = pos[0].len();
+    let corners = polygon_corners(keys, &mut times, diags)?;
     let total: usize = nloops.iter().map(|&k| k as usize).sum();
-    if total != n {
-        return Err(format!("the loops have {total} vertices but P has {n}"));
+    if total != corners.len() {
+        return Err(format!(
+            "the loops have {total} vertices but P has {}",
+            corners.len()
+        ));
     }
-    check_counts(
-        &keys[0],
-        Counts {
-            uniform: 1,
-            varying: n,
-            vertex: n,
-            facevarying: n,
-        },
-        diags,
-    )?;
-    static_if_same(&mut pos, &mut times);
-    let vars = Vars::new(&keys[0].params)?;
-    let corners: Vec<Corner> = (0..n)
-        .map(|i| {
-            let mut c = vars.corner(0, i, i);
-            c.pos = pos.iter().map(|k| k[i]).collect();
-            c
-        })
-        .collect();
     let mut loops = Vec::new();
     let mut start = 0;
     for &k in nloops {
