@@ -38,3 +38,39 @@ fn a_square_moving_at_constant_speed_has_the_exact_time_averaged_coverage() {
     // Energy: the square's area (80) is unchanged by motion while it stays in frame.
     assert!((total - 80.0).abs() < 1.0, "total coverage {total}");
 }
+
+#[test]
+fn three_turns_in_one_shutter_keep_their_energy() {
+    // A disk of radius 1 at distance 3 from the view axis turns three times about it within
+    // the shutter. Orthographic: its time-averaged coverage sums to its area, pi, wherever
+    // the bound or the bucket walk could lose part of the ring it sweeps.
+    let src = "Format 64 64 1\nProjection \"orthographic\"\nScreenWindow -5 5 -5 5\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+        Translate 0 0 5\nWorldBegin\nSurface \"constant\"\n\
+        MotionBegin [0 1]\nRotate 0 0 0 1\nRotate 1080 0 0 1\nMotionEnd\n\
+        Translate 3 0 0\nDisk 0 1 360\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_finite(&f);
+    let px_area = (10.0f64 / 64.0).powi(2);
+    let total: f64 = alpha(&f).iter().map(|&a| a as f64).sum::<f64>() * px_area;
+    assert!(
+        (total - std::f64::consts::PI).abs() < 0.03 * std::f64::consts::PI,
+        "swept area {total}"
+    );
+    // A point on the ring's centre line (radius 3) is inside the disk while the disk's
+    // centre is within 2 asin(1/6) of it in angle: that fraction of every turn.
+    let a = alpha(&f);
+    let want = 2.0 * 2.0 * (1.0f64 / 6.0).asin() / (2.0 * std::f64::consts::PI);
+    for k in 0..16 {
+        let ang = k as f64 / 16.0 * std::f64::consts::TAU;
+        let (x, y) = (3.0 * ang.cos(), 3.0 * ang.sin());
+        let (px, py) = (
+            ((x + 5.0) / 10.0 * 64.0) as usize,
+            ((5.0 - y) / 10.0 * 64.0) as usize,
+        );
+        let got = a[py * 64 + px] as f64;
+        assert!(
+            (got - want).abs() < 0.04,
+            "ring pixel at {ang:.2} rad: {got} vs {want}"
+        );
+    }
+}

@@ -46,22 +46,53 @@ impl Grid {
     }
 }
 
-/// The times a node's grid keeps positions at: shutter open, close, and every key of the
-/// transforms and deformation inside the shutter. One time when nothing moves.
-pub fn grid_times(cam: &Camera, xform: &Chain, surface: &dyn Surface) -> SmallVec<[f64; 4]> {
+/// Raster error allowed between a moving point's true path and the straight segments
+/// between the time keys a grid keeps.
+pub const MOTION_TOLERANCE_PX: f64 = 0.25;
+/// At most this many sub-keys are added to one segment.
+pub const MAX_SUBKEYS: usize = 256;
+
+/// The times a node's grid keeps positions at: shutter open, close, every key of the
+/// transforms and deformation inside the shutter, and sub-keys where a segment turns far
+/// enough that its chord would stray more than MOTION_TOLERANCE_PX from the arc of a point
+/// `raster_radius` pixels from the turning axis. One time when nothing moves.
+pub fn grid_times(
+    cam: &Camera,
+    xform: &Chain,
+    surface: &dyn Surface,
+    raster_radius: f64,
+) -> SmallVec<[f64; 4]> {
+    motion_times(
+        cam,
+        xform,
+        surface.key_times(),
+        subkey_step_deg(raster_radius),
+    )
+}
+
+/// The largest turn per segment whose chord stays within the tolerance at `raster_radius`.
+pub fn subkey_step_deg(raster_radius: f64) -> f64 {
+    let r = raster_radius.max(MOTION_TOLERANCE_PX * 2.0);
+    (2.0 * (1.0 - MOTION_TOLERANCE_PX / r).clamp(-1.0, 1.0).acos())
+        .to_degrees()
+        .clamp(0.25, 30.0)
+}
+
+/// Shutter open and close, the keys inside, and sub-keys every `step_deg` of turning.
+pub fn motion_times(
+    cam: &Camera,
+    xform: &Chain,
+    deform_keys: &[f64],
+    step_deg: f64,
+) -> SmallVec<[f64; 4]> {
     let (open, close) = cam.shutter;
     let mut t: SmallVec<[f64; 4]> = SmallVec::new();
     t.push(open);
-    let moving =
-        !xform.is_static() || !cam.world_to_camera.is_static() || !surface.key_times().is_empty();
+    let moving = !xform.is_static() || !cam.world_to_camera.is_static() || !deform_keys.is_empty();
     if close > open && moving {
         let keys = xform.key_times();
         let cam_keys = cam.world_to_camera.key_times();
-        for &k in keys
-            .iter()
-            .chain(cam_keys.iter())
-            .chain(surface.key_times())
-        {
+        for &k in keys.iter().chain(cam_keys.iter()).chain(deform_keys) {
             if k > open && k < close {
                 t.push(k);
             }
@@ -69,6 +100,16 @@ pub fn grid_times(cam: &Camera, xform: &Chain, surface: &dyn Surface) -> SmallVe
         t.push(close);
         t.sort_by(f64::total_cmp);
         t.dedup();
+        let base = t.clone();
+        for w in base.windows(2) {
+            let turn =
+                xform.turn_between(w[0], w[1]) + cam.world_to_camera.turn_between(w[0], w[1]);
+            let n = ((turn / step_deg).ceil() as usize).min(MAX_SUBKEYS);
+            for s in 1..n {
+                t.push(w[0] + (w[1] - w[0]) * s as f64 / n as f64);
+            }
+        }
+        t.sort_by(f64::total_cmp);
     }
     t
 }
@@ -79,6 +120,8 @@ pub struct GridInput<'a> {
     pub xform: &'a Chain,
     pub lights: &'a [Light],
     pub key: u64,
+    /// Half the diagonal of the node's raster rectangle, for choosing sub-keys.
+    pub raster_radius: f64,
 }
 
 /// Dices, moves and shades. Also returns the nanoseconds spent on geometry and shading.
@@ -86,7 +129,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let t0 = std::time::Instant::now();
     let diced = g.surface.dice(nu, nv);
     let (nu, nv) = (diced.nu, diced.nv);
-    let times = grid_times(cam, g.xform, g.surface);
+    let times = grid_times(cam, g.xform, g.surface, g.raster_radius);
     let key_times = g.surface.key_times();
     let mut pos: SmallVec<[Vec<Vec3>; 1]> = SmallVec::new();
     let mut m_open = DMat4::IDENTITY;

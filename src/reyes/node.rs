@@ -9,7 +9,7 @@ use smallvec::SmallVec;
 use crate::geom::{Aabb, Dir, Surface};
 use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
 
-use super::grid::{Grid, GridInput, grid_times, make_grid};
+use super::grid::{Grid, GridInput, grid_times, make_grid, motion_times};
 use super::id::Id;
 use super::render::Frame;
 use super::stats::bump;
@@ -149,12 +149,16 @@ impl Node {
         let Item::Surface(s) = &self.item else {
             return None;
         };
+        let raster_radius = 0.5
+            * ((self.rect[1] - self.rect[0]).powi(2) + (self.rect[3] - self.rect[2]).powi(2))
+                .sqrt();
         let input = GridInput {
             surface: s.as_ref(),
             attrs: &self.attrs,
             xform: &self.xform,
             lights: &frame.lights,
             key: self.id.key(),
+            raster_radius,
         };
         let (g, geo_ns, shade_ns) = make_grid(&frame.camera, &input, nu as usize, nv as usize);
         let g = Arc::new(g);
@@ -176,34 +180,26 @@ impl Node {
     }
 }
 
-/// The times a bound must hold at: shutter open and close and every key between.
+/// Turning this far between bound samples lets a chord stray about 1e-3 of the radius
+/// from the arc; the box is grown by that much (see `camera_bound`).
+const BOUND_STEP_DEG: f64 = 5.0;
+
+/// The times a bound is evaluated at: the motion keys and a sample every BOUND_STEP_DEG of
+/// turning. Products of moving factors are not linear between keys, so every moving
+/// segment is also sampled at least eight times.
 fn bound_times(frame: &Frame, xform: &Chain, keys: &[f64]) -> SmallVec<[f64; 8]> {
     let c = &frame.camera;
-    let (open, close) = c.shutter;
-    let mut t: SmallVec<[f64; 8]> = SmallVec::new();
-    t.push(open);
-    let moving = !xform.is_static() || !c.world_to_camera.is_static() || !keys.is_empty();
-    if close > open && moving {
-        let chain_keys = xform.key_times();
-        let cam_keys = c.world_to_camera.key_times();
-        for &k in chain_keys.iter().chain(cam_keys.iter()).chain(keys) {
-            if k > open && k < close {
-                t.push(k);
+    let mut t: SmallVec<[f64; 8]> = motion_times(c, xform, keys, BOUND_STEP_DEG)
+        .into_iter()
+        .collect();
+    if t.len() > 1 && (!xform.is_static() || !c.world_to_camera.is_static()) {
+        let base = t.clone();
+        for w in base.windows(2) {
+            for s in 1..8 {
+                t.push(w[0] + (w[1] - w[0]) * s as f64 / 8.0);
             }
         }
-        t.push(close);
         t.sort_by(f64::total_cmp);
-        t.dedup();
-        // Rotations sweep arcs between keys; sample each segment so the box follows them.
-        if !xform.is_static() || !c.world_to_camera.is_static() {
-            let base = t.clone();
-            for w in base.windows(2) {
-                for s in 1..8 {
-                    t.push(w[0] + (w[1] - w[0]) * s as f64 / 8.0);
-                }
-            }
-            t.sort_by(f64::total_cmp);
-        }
     }
     t
 }
@@ -224,6 +220,13 @@ fn camera_bound(frame: &Frame, item: &Item, attrs: &Attributes, xform: &Chain) -
         };
         let m = frame.camera.object_to_camera(xform, t);
         out = out.union(&ob.grown(grow).transformed(&m));
+    }
+    if !xform.is_static() || !frame.camera.world_to_camera.is_static() {
+        // Chords between samples BOUND_STEP_DEG apart stray up to r (1 - cos 2.5 deg), about
+        // 1e-3 r, inside the arc; r is at most the box's reach from the camera-space origin
+        // plus its size.
+        let reach = out.min.abs().max(out.max.abs()).length() + (out.max - out.min).length();
+        out = out.grown(1.0e-3 * reach);
     }
     out
 }
@@ -312,7 +315,7 @@ fn crossing_band(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> Opt
     let mut zmin = [f64::INFINITY; N + 1];
     let mut zmax = [f64::NEG_INFINITY; N + 1];
     let keys = s.key_times();
-    for t in grid_times(cam, xform, s) {
+    for t in grid_times(cam, xform, s, 1.0) {
         let m = cam.object_to_camera(xform, t);
         let p = d.positions_at(keys, t);
         for j in 0..=N {
@@ -359,7 +362,7 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64) {
     let cam = &frame.camera;
     let (mut lu, mut lv) = (0.0f64, 0.0f64);
     let keys = s.key_times();
-    for t in grid_times(cam, xform, s) {
+    for t in grid_times(cam, xform, s, 1.0) {
         let m = cam.object_to_camera(xform, t);
         let p = d.positions_at(keys, t);
         let r: Vec<(f64, f64)> = p

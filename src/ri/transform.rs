@@ -218,6 +218,28 @@ impl Chain {
         self.factors.iter().all(Motion::is_static)
     }
 
+    /// An upper bound, in degrees, on how far the chain turns anything between `t0` and
+    /// `t1`, when no key of it lies strictly between them: Rotate factors count their angle
+    /// change (several turns stay several turns), raw matrix keys the angle between their
+    /// rotations.
+    pub fn turn_between(&self, t0: f64, t1: f64) -> f64 {
+        self.factors
+            .iter()
+            .map(|f| match f {
+                Motion::Static(_) => 0.0,
+                keyed => match (keyed.at(t0), keyed.at(t1)) {
+                    (Op::Rotate(a, _), Op::Rotate(b, _)) => (b - a).abs(),
+                    (Op::Matrix(a), Op::Matrix(b)) => {
+                        let (qa, qb) = (decompose(&a).r, decompose(&b).r);
+                        2.0 * qa.dot(qb).abs().min(1.0).acos().to_degrees()
+                    }
+                    (Op::Skew(a, ..), Op::Skew(b, ..)) => (b - a).abs(),
+                    _ => 0.0,
+                },
+            })
+            .sum()
+    }
+
     /// Every key time of every moving factor, sorted and deduplicated.
     pub fn key_times(&self) -> SmallVec<[f64; 4]> {
         let mut t: SmallVec<[f64; 4]> = self
