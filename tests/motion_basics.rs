@@ -74,3 +74,92 @@ fn three_turns_in_one_shutter_keep_their_energy() {
         );
     }
 }
+
+/// Renders a unit-height square moving along x under an orthographic camera (1 unit = 1
+/// pixel) and returns the mean coverage of its middle rows per column.
+fn column_profile(shutter: &str, motion: &str, polygon: &str) -> Vec<f64> {
+    let src = format!(
+        "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\n{shutter}\n\
+         Translate 0 0 5\nScale 1 -1 1\nWorldBegin\nSurface \"constant\"\n{motion}\n{polygon}\nWorldEnd\n"
+    );
+    let f = render_ok(&src, 2);
+    let a = alpha(&f);
+    (0..64)
+        .map(|x| (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0)
+        .collect()
+}
+
+fn square(x0: f64, x1: f64) -> String {
+    format!("Polygon \"P\" [{x0} 4 0  {x1} 4 0  {x1} 12 0  {x0} 12 0]")
+}
+
+#[test]
+fn a_partial_shutter_sees_only_its_part_of_the_motion() {
+    // Keys at 0 and 1 move the square 40 pixels; the shutter [0.25, 0.75] sees 10..30.
+    let got = column_profile(
+        "Shutter 0.25 0.75",
+        "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 40 0 0\nMotionEnd",
+        &square(10.0, 20.0),
+    );
+    for (x, g) in got.iter().enumerate() {
+        let want = moving_interval_coverage(x as f64, 20.0, 30.0, 20.0);
+        assert!((g - want).abs() < 0.06, "column {x}: {g} vs {want}");
+    }
+}
+
+#[test]
+fn a_shutter_wider_than_the_keys_holds_the_end_keys() {
+    // Keys at 0.25 and 0.75; shutter [0, 1]: still for a quarter at each end.
+    let got = column_profile(
+        "Shutter 0 1",
+        "MotionBegin [0.25 0.75]\nTranslate 0 0 0\nTranslate 20 0 0\nMotionEnd",
+        &square(10.0, 20.0),
+    );
+    for (x, g) in got.iter().enumerate() {
+        let want = 0.25 * moving_interval_coverage(x as f64, 10.0, 20.0, 0.0)
+            + 0.5 * moving_interval_coverage(x as f64, 10.0, 20.0, 20.0)
+            + 0.25 * moving_interval_coverage(x as f64, 30.0, 40.0, 0.0);
+        assert!((g - want).abs() < 0.06, "column {x}: {g} vs {want}");
+    }
+}
+
+#[test]
+fn a_closed_shutter_means_no_blur() {
+    let got = column_profile(
+        "Shutter 0.5 0.5",
+        "MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 40 0 0\nMotionEnd",
+        &square(10.0, 20.0),
+    );
+    for (x, g) in got.iter().enumerate() {
+        // At t = 0.5 the square sits at 30..40, sharp.
+        let want = if (30..40).contains(&x) { 1.0 } else { 0.0 };
+        assert_eq!(*g, want, "column {x}");
+    }
+}
+
+#[test]
+fn a_growing_square_deforms_linearly() {
+    // The right edge moves from 20 to 40 over the shutter; coverage of column x is the
+    // fraction of the shutter during which 20 + 20 t > x.
+    let motion = "MotionBegin [0 1]";
+    let polys = format!("{}\n{}\nMotionEnd", square(10.0, 20.0), square(10.0, 40.0));
+    let got = column_profile("Shutter 0 1", motion, &polys);
+    for (x, g) in got.iter().enumerate() {
+        let want = if x < 10 {
+            0.0
+        } else if x < 20 {
+            1.0
+        } else {
+            // Average over the pixel of the time the edge is past each point of it.
+            let n = 1000;
+            (0..n)
+                .map(|i| {
+                    let px = x as f64 + (i as f64 + 0.5) / n as f64;
+                    (1.0 - (px - 20.0) / 20.0).clamp(0.0, 1.0)
+                })
+                .sum::<f64>()
+                / n as f64
+        };
+        assert!((g - want).abs() < 0.06, "column {x}: {g} vs {want}");
+    }
+}
