@@ -163,3 +163,45 @@ fn a_growing_square_deforms_linearly() {
         assert!((g - want).abs() < 0.06, "column {x}: {g} vs {want}");
     }
 }
+
+#[test]
+fn motionfactor_coarsens_fast_movers_only() {
+    // The same 40-pixel move with motionfactor 0 and 1: with 1 the shading rate grows by
+    // 40 / 16 = 2.5, so there are about 2.5 times fewer micropolygons (dice counts round up);
+    // the coverage stays the same.
+    let scene = |mf: f64, motion: bool| {
+        let keys = if motion {
+            "Translate 40 0 0"
+        } else {
+            "Translate 0 0 0"
+        };
+        format!(
+            "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+             Translate 0 0 5\nScale 1 -1 1\nWorldBegin\nSurface \"constant\"\nShadingRate 0.25\nGeometricApproximation \"motionfactor\" {mf}\n\
+             MotionBegin [0 1]\nTranslate 0 0 0\n{keys}\nMotionEnd\nPolygon \"P\" [10 4 0  20 4 0  20 12 0  10 12 0]\nWorldEnd\n"
+        )
+    };
+    let m0 = render_ok(&scene(0.0, true), 2);
+    let m1 = render_ok(&scene(1.0, true), 2);
+    let still = render_ok(&scene(1.0, false), 2);
+    let (n0, n1) = (
+        m0.result.counts.micropolygons,
+        m1.result.counts.micropolygons,
+    );
+    let ratio = n0 as f64 / n1 as f64;
+    assert!(
+        (1.8..3.5).contains(&ratio),
+        "motionfactor 1: {n1} micropolygons against {n0}"
+    );
+    assert_eq!(
+        still.result.counts.micropolygons,
+        render_ok(&scene(0.0, false), 2).result.counts.micropolygons
+    );
+    let sum = |f: &streak::session::Frame| alpha(f).iter().map(|&a| a as f64).sum::<f64>();
+    assert!(
+        (sum(&m0) - sum(&m1)).abs() < 1.0,
+        "{} vs {}",
+        sum(&m0),
+        sum(&m1)
+    );
+}

@@ -260,8 +260,10 @@ fn decide(n: &Node, frame: &Frame) -> Action {
         }
         return Action::EyeSplit(dir, cuts.0, cuts.1);
     }
-    let (lu, lv) = raster_lengths(s.as_ref(), &n.xform, frame);
-    let side = n.attrs.shading_rate.max(1e-6).sqrt();
+    let (lu, lv, motion) = raster_lengths(s.as_ref(), &n.xform, frame);
+    let side = effective_shading_rate(n.attrs.shading_rate, n.attrs.motion_factor, motion)
+        .max(1e-6)
+        .sqrt();
     let cap = 1e7;
     let nu = (lu / side).ceil().clamp(1.0, cap);
     let nv = (lv / side).ceil().clamp(1.0, cap);
@@ -354,14 +356,23 @@ fn crossing_band(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> Opt
     (a < b && !(a == 0.0 && b == 1.0)).then_some((a, b))
 }
 
-/// The largest raster lengths of the surface along u and along v, over the time keys in
-/// the shutter, measured on a coarse test grid.
-fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64) {
+/// GeometricApproximation "motionfactor": a grid whose vertices move `motion_px` raster
+/// pixels over the shutter is shaded at `rate * max(1, motionfactor * motion_px / 16)`.
+/// With the default motionfactor of 0 the rate is unchanged.
+pub fn effective_shading_rate(rate: f64, motion_factor: f64, motion_px: f64) -> f64 {
+    rate * (motion_factor * motion_px / 16.0).max(1.0)
+}
+
+/// The largest raster lengths of the surface along u and along v over the time keys in the
+/// shutter, measured on a coarse test grid, and the farthest any test vertex moves in raster
+/// space between shutter open and close.
+fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64, f64) {
     const N: usize = 4;
     let d = s.dice(N, N);
     let cam = &frame.camera;
     let (mut lu, mut lv) = (0.0f64, 0.0f64);
     let keys = s.key_times();
+    let (mut first, mut last): (Option<Vec<(f64, f64)>>, Vec<(f64, f64)>) = (None, Vec::new());
     for t in grid_times(cam, xform, s, 1.0) {
         let m = cam.object_to_camera(xform, t);
         let p = d.positions_at(keys, t);
@@ -421,8 +432,18 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64) {
         if let Some(v) = vv {
             lv = lv.min(v);
         }
+        if first.is_none() {
+            first = Some(r.clone());
+        }
+        last = r;
     }
-    (lu.min(1e12), lv.min(1e12))
+    let motion = first.map_or(0.0, |f| {
+        f.iter()
+            .zip(&last)
+            .map(|(a, b)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt())
+            .fold(0.0, f64::max)
+    });
+    (lu.min(1e12), lv.min(1e12), motion.min(1e12))
 }
 
 fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
