@@ -372,7 +372,8 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64, f
     let cam = &frame.camera;
     let (mut lu, mut lv) = (0.0f64, 0.0f64);
     let keys = s.key_times();
-    let (mut first, mut last): (Option<Vec<(f64, f64)>>, Vec<(f64, f64)>) = (None, Vec::new());
+    let mut first: Option<Vec<(f64, f64)>> = None;
+    let mut last: Vec<(f64, f64)> = Vec::new();
     for t in grid_times(cam, xform, s, 1.0) {
         let m = cam.object_to_camera(xform, t);
         let p = d.positions_at(keys, t);
