@@ -50,6 +50,14 @@ fn three_turns_in_one_shutter_keep_their_energy() {
         Translate 3 0 0\nDisk 0 1 360\nWorldEnd\n";
     let f = render_ok(src, 2);
     assert_finite(&f);
+    // Three turns between two keys need sub-keys: the two keys alone coincide.
+    let c = &f.result.counts;
+    assert!(
+        c.moving_grids > 0 && c.motion_subkeys >= 3 * 12 * c.moving_grids,
+        "{} sub-keys for {} grids",
+        c.motion_subkeys,
+        c.moving_grids
+    );
     let px_area = (10.0f64 / 64.0).powi(2);
     let total: f64 = alpha(&f).iter().map(|&a| a as f64).sum::<f64>() * px_area;
     assert!(

@@ -48,6 +48,10 @@ pub fn to_json(c: &Counts, t: &Times, frames: usize, threads: usize) -> String {
         ("shaded_points", c.shaded_points),
         ("sample_tests", c.sample_tests),
         ("sample_hits", c.sample_hits),
+        ("moving_grids", c.moving_grids),
+        ("motion_keys", c.motion_keys),
+        ("motion_subkeys", c.motion_subkeys),
+        ("grid_bytes", c.grid_bytes),
     ];
     for (k, v) in counters {
         let _ = writeln!(s, "  \"{k}\": {v},");

@@ -19,6 +19,8 @@ pub struct Grid {
     pub key: u64,
     /// Absolute times of the position keys; empty when the grid does not move.
     pub times: SmallVec<[f32; 4]>,
+    /// How many of those keys are sub-keys added for turning motion.
+    pub subkeys: usize,
     /// Camera-space vertex positions, one list per time key.
     pub pos: SmallVec<[Vec<Vec3>; 1]>,
     /// Projected vertices (raster x, y, camera z) of a static grid; empty when moving.
@@ -130,6 +132,8 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let diced = g.surface.dice(nu, nv);
     let (nu, nv) = (diced.nu, diced.nv);
     let times = grid_times(cam, g.xform, g.surface, g.raster_radius);
+    let subkeys =
+        times.len() - motion_times(cam, g.xform, g.surface.key_times(), f64::INFINITY).len();
     let key_times = g.surface.key_times();
     let mut pos: SmallVec<[Vec<Vec3>; 1]> = SmallVec::new();
     let mut m_open = DMat4::IDENTITY;
@@ -213,6 +217,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         nu,
         nv,
         key: g.key,
+        subkeys,
         times: if moving {
             times.iter().map(|&t| t as f32).collect()
         } else {

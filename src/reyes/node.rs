@@ -165,6 +165,12 @@ impl Node {
         bump(&frame.stats.geometry_ns, geo_ns);
         bump(&frame.stats.shading_ns, shade_ns);
         bump(&frame.stats.grids, 1);
+        bump(&frame.stats.grid_bytes, g.bytes() as u64);
+        if g.is_moving() {
+            bump(&frame.stats.moving_grids, 1);
+            bump(&frame.stats.motion_keys, g.times.len() as u64);
+            bump(&frame.stats.motion_subkeys, g.subkeys as u64);
+        }
         bump(&frame.stats.micropolygons, g.micropolygons() as u64);
         bump(&frame.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);
         *slot = GridSlot::Ready(g.clone());

@@ -52,6 +52,10 @@ counters!(
     bucket_ns,
     filter_ns,
     reset_ns,
+    moving_grids,
+    motion_keys,
+    motion_subkeys,
+    grid_bytes,
 );
 
 #[inline]
