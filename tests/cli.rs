@@ -217,3 +217,19 @@ fn eight_bit_outputs_are_dithered_without_bias() {
         assert!(img.pixels().all(|p| p[3] == 255), "{name}: alpha");
     }
 }
+
+#[test]
+fn png_rgba_carries_unassociated_alpha() {
+    // A square covering the left half of each pixel column pair: alpha 0.5, colour 0.8.
+    let dir = tempfile::tempdir().unwrap();
+    let rib = "Format 8 8 1\nProjection \"orthographic\"\nScreenWindow 0 8 -8 0\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nTranslate 0 0 5\nScale 1 -1 1\n\
+               WorldBegin\nSurface \"constant\"\nColor [0.8 0.8 0.8]\nPolygon \"P\" [0 0 0 4.5 0 0 4.5 8 0 0 8 0]\nWorldEnd\n";
+    std::fs::write(dir.path().join("h.rib"), rib).unwrap();
+    let o = streak(&["render", "h.rib", "-o", "h.png"], dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let img = image::open(dir.path().join("h.png")).unwrap().to_rgba8();
+    let p = img.get_pixel(4, 3);
+    // Half covered: alpha about 128, colour still about 0.8 * 255 = 204 (not 102).
+    assert!((p[3] as i32 - 128).abs() <= 8, "alpha {}", p[3]);
+    assert!((p[0] as i32 - 204).abs() <= 3, "colour {}", p[0]);
+}

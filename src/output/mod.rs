@@ -200,6 +200,14 @@ fn write_8bit(
     let q = |i: usize, c: usize, a: bool| {
         encode(img.rgba[i][c], i, c, img, &enc, a).clamp(0.0, 255.0) as u8
     };
+    // PNG and TIFF RGBA files carry unassociated alpha, so colour is divided by coverage
+    // before it is quantized (the image itself, like RenderMan's, is premultiplied).
+    let straight = |i: usize, c: usize| {
+        let [r, g, b, a] = img.rgba[i];
+        let v = [r, g, b][c];
+        let v = if a > 0.0 { v / a } else { 0.0 };
+        encode(v, i, c, img, &enc, false).clamp(0.0, 255.0) as u8
+    };
     let n = img.rgba.len();
     let fmt = match format {
         Format::Png => image::ImageFormat::Png,
@@ -209,9 +217,9 @@ fn write_8bit(
         let buf: Vec<u8> = (0..n)
             .flat_map(|i| {
                 [
-                    q(i, 0, false),
-                    q(i, 1, false),
-                    q(i, 2, false),
+                    straight(i, 0),
+                    straight(i, 1),
+                    straight(i, 2),
                     q(i, 3, true),
                 ]
             })
