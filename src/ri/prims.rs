@@ -167,6 +167,18 @@ impl<'a> Vars<'a> {
 
 fn shape_of(req: &Request) -> Result<Shape, String> {
     let a = req.floats(0);
+    // A sweep beyond a full turn covers nothing more; clamping keeps split pieces shrinking.
+    let sweep = |deg: f64| deg.clamp(-360.0, 360.0);
+    let a: Vec<f64> = match req.kind {
+        Kind::Sphere | Kind::Cylinder | Kind::Paraboloid => vec![a[0], a[1], a[2], sweep(a[3])],
+        Kind::Cone | Kind::Disk => vec![a[0], a[1], sweep(a[2])],
+        Kind::Hyperboloid => vec![a[0], a[1], a[2], a[3], a[4], a[5], sweep(a[6])],
+        Kind::Torus => {
+            let phimax = a[3].clamp(a[2] - 360.0, a[2] + 360.0);
+            vec![a[0], a[1], a[2], phimax, sweep(a[4])]
+        }
+        _ => a.to_vec(),
+    };
     Ok(match req.kind {
         Kind::Sphere => Shape::Sphere {
             r: a[0],
