@@ -161,10 +161,18 @@ fn grid_thinner_than_a_sample_keeps_its_area_on_average() {
 #[test]
 fn sweeps_beyond_a_turn_are_a_full_turn() {
     // thetamax -1e30 once split without end; it is one full (reversed) turn.
-    let full = format!("{}WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nDisk 0 1 360\nWorldEnd\n", persp(32, 32));
+    let full = format!(
+        "{}WorldBegin\nSurface \"constant\"\nTranslate 0 0 5\nDisk 0 1 360\nWorldEnd\n",
+        persp(32, 32)
+    );
     let huge = full.replace("Disk 0 1 360", "Disk 0 1 -1e30");
     let (a, b) = (render_ok(&full, 2), render_ok(&huge, 2));
     assert_finite(&b);
     let sum = |f: &streak::session::Frame| alpha(f).iter().map(|&x| x as f64).sum::<f64>();
-    assert!((sum(&a) - sum(&b)).abs() < 0.5, "{} vs {}", sum(&a), sum(&b));
+    assert!(
+        (sum(&a) - sum(&b)).abs() < 0.5,
+        "{} vs {}",
+        sum(&a),
+        sum(&b)
+    );
 }
