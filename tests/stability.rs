@@ -176,3 +176,61 @@ fn sweeps_beyond_a_turn_are_a_full_turn() {
         sum(&b)
     );
 }
+
+#[test]
+fn annulus_reaching_1e30_is_a_ground_plane() {
+    // A flat hyperboloid from radius 1 to 1e30 in the plane y = -1. Its raster size
+    // saturates both ways, which once made every split take the same direction and the
+    // split tree grow without end. It must look like the ground plane: covered below the
+    // horizon, empty above it.
+    let src = format!(
+        "{}WorldBegin\nSurface \"constant\"\nTranslate 0 -1 0\nRotate 90 1 0 0\nHyperboloid 1 0 0 1e30 0 0 360\nWorldEnd\n",
+        persp(64, 48)
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    for y in 0..48 {
+        for x in 0..64 {
+            let v = a[y * 64 + x];
+            if y >= 26 {
+                assert_eq!(v, 1.0, "pixel {x},{y} below the horizon is empty");
+            } else if y < 23 {
+                assert_eq!(v, 0.0, "pixel {x},{y} above the horizon is covered");
+            }
+        }
+    }
+    assert_eq!(f.result.counts.budget_skipped, 0);
+    assert!(
+        f.result.counts.splits < 20_000,
+        "{} splits",
+        f.result.counts.splits
+    );
+}
+
+#[test]
+fn a_spent_node_budget_skips_geometry_with_a_warning() {
+    // One node per pixel cannot hold a wall of one-micropolygon grids four to a pixel; the
+    // buckets give up on what is left, say so once, and the render still finishes.
+    let src = format!(
+        "{}Option \"limits\" \"nodebudget\" [1]\nOption \"limits\" \"gridsize\" [1]\nShadingRate 0.25\nWorldBegin\nSurface \"constant\"\nPolygon \"P\" [-9 -9 5  9 -9 5  9 9 5  -9 9 5]\nWorldEnd\n",
+        persp(64, 48)
+    );
+    let (frames, d) = streak::session::render_rib(src.as_bytes(), "budget.rib", 2);
+    assert_eq!(d.errors, 0);
+    let f = &frames[0];
+    assert_finite(f);
+    assert!(f.result.counts.budget_skipped > 0);
+    let text: Vec<String> = f.result.diagnostics.iter().map(|x| x.to_string()).collect();
+    let warned: Vec<_> = text.iter().filter(|t| t.contains("budget")).collect();
+    assert_eq!(warned.len(), 1, "{text:?}");
+    assert!(warned[0].starts_with("budget.rib:"), "{}", warned[0]);
+}
+
+#[test]
+fn node_budget_out_of_range_is_an_error() {
+    let src = "Option \"limits\" \"nodebudget\" [0]\nWorldBegin\nWorldEnd\n";
+    let (_, d) = streak::session::render_rib(src.as_bytes(), "b.rib", 1);
+    assert_eq!(d.errors, 1);
+    assert!(d.items[0].to_string().contains("nodebudget"));
+}

@@ -39,6 +39,8 @@ pub fn to_json(c: &Counts, t: &Times, frames: usize, threads: usize) -> String {
         ("splits", c.splits),
         ("eye_splits", c.eye_splits),
         ("eye_split_discards", c.eye_split_discards),
+        ("budget_skipped", c.budget_skipped),
+        ("split_limit_discards", c.split_limit_discards),
         ("detail_clamps", c.detail_clamps),
         ("occlusion_culled", c.occlusion_culled),
         ("frustum_culled", c.frustum_culled),

@@ -8,6 +8,7 @@ use smallvec::SmallVec;
 
 use crate::geom::{Aabb, Dir, Surface};
 use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
+use crate::rib::Loc;
 
 use super::grid::{Grid, GridInput, grid_times, make_grid, motion_times};
 use super::id::Id;
@@ -27,6 +28,10 @@ pub enum Action {
     Cull,
     /// Still straddling the eye plane after the eye-split limit.
     Discard,
+    /// At the split-depth limit and still too large to measure in raster space: only
+    /// degenerate input (a piece spanning ~1e12 pixels after 40 halvings) gets here, and
+    /// a grid of it would show nothing true.
+    Unresolvable,
     Split(Dir),
     /// Split across the eye plane along `dir` at the two cuts (0 <= a < b <= 1): the
     /// pieces before `a` and after `b` lie wholly on one side, the middle one straddles.
@@ -48,6 +53,8 @@ pub struct Node {
     pub item: Item,
     pub attrs: Arc<Attributes>,
     pub xform: Arc<Chain>,
+    /// The request that made the primitive this node comes from, for diagnostics.
+    pub loc: Loc,
     /// Camera-space bound over the shutter.
     pub cam: Aabb,
     /// Crosses the eye plane, so it has no raster rectangle of its own.
@@ -72,8 +79,8 @@ impl Node {
         item: Item,
         attrs: Arc<Attributes>,
         xform: Arc<Chain>,
-        split_depth: u16,
-        eye_depth: u16,
+        loc: Loc,
+        (split_depth, eye_depth): (u16, u16),
     ) -> Option<Arc<Node>> {
         let cam = camera_bound(frame, &item, &attrs, &xform);
         if cam.is_empty() || !cam.min.is_finite() || !cam.max.is_finite() {
@@ -105,6 +112,7 @@ impl Node {
             item,
             attrs,
             xform,
+            loc,
             cam,
             eye,
             rect,
@@ -121,11 +129,20 @@ impl Node {
             PrimKind::Surface(s) => Item::Surface(s.clone()),
             PrimKind::Procedural(pr) => Item::Procedural(pr.clone()),
         };
-        Node::new(frame, id, item, p.attrs.clone(), p.xform.clone(), 0, 0)
+        let (attrs, xform) = (p.attrs.clone(), p.xform.clone());
+        Node::new(frame, id, item, attrs, xform, p.loc.clone(), (0, 0))
     }
 
     pub fn action(&self, frame: &Frame) -> Action {
-        *self.action.get_or_init(|| decide(self, frame))
+        *self.action.get_or_init(|| {
+            let a = decide(self, frame);
+            match a {
+                Action::Discard => bump(&frame.stats.eye_split_discards, 1),
+                Action::Unresolvable => bump(&frame.stats.split_limit_discards, 1),
+                _ => {}
+            }
+            a
+        })
     }
 
     /// The node's children, made on first use.
@@ -266,8 +283,9 @@ fn decide(n: &Node, frame: &Frame) -> Action {
         }
         return Action::EyeSplit(dir, cuts.0, cuts.1);
     }
-    let (lu, lv, motion) = raster_lengths(s.as_ref(), &n.xform, frame);
-    let side = effective_shading_rate(n.attrs.shading_rate, n.attrs.motion_factor, motion)
+    let m = raster_lengths(s.as_ref(), &n.xform, frame);
+    let (lu, lv) = (m.u, m.v);
+    let side = effective_shading_rate(n.attrs.shading_rate, n.attrs.motion_factor, m.motion)
         .max(1e-6)
         .sqrt();
     let cap = 1e7;
@@ -275,9 +293,27 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     let nv = (lv / side).ceil().clamp(1.0, cap);
     let grid_max = frame.options.grid_size as f64;
     if nu * nv > grid_max && n.split_depth < MAX_SPLIT_DEPTH {
-        return Action::Split(if lu >= lv { Dir::U } else { Dir::V });
+        // Saturated raster lengths cannot be compared (a piece reaching 1e30 units across
+        // measures 1e12 both ways), and always picking one direction would keep every
+        // child as large as its parent; the camera-space lengths still tell them apart.
+        let u_longer = if lu >= RASTER_SATURATION && lv >= RASTER_SATURATION {
+            m.cam_u >= m.cam_v
+        } else {
+            lu >= lv
+        };
+        return Action::Split(if u_longer { Dir::U } else { Dir::V });
     }
-    let limit = grid_max.sqrt().ceil().max(1.0) * 4.0;
+    if lu >= RASTER_SATURATION || lv >= RASTER_SATURATION {
+        return Action::Unresolvable;
+    }
+    // Past the depth limit a piece is diced at most one grid's worth each way: it cannot
+    // be resolved, and a larger grid would only cost memory.
+    let per_side = grid_max.sqrt().ceil().max(1.0);
+    let limit = if n.split_depth >= MAX_SPLIT_DEPTH {
+        per_side
+    } else {
+        per_side * 4.0
+    };
     Action::Dice(nu.min(limit) as u32, nv.min(limit) as u32)
 }
 
@@ -369,24 +405,51 @@ pub fn effective_shading_rate(rate: f64, motion_factor: f64, motion_px: f64) -> 
     rate * (motion_factor * motion_px / 16.0).max(1.0)
 }
 
-/// The largest raster lengths of the surface along u and along v over the time keys in the
-/// shutter, measured on a coarse test grid, and the farthest any test vertex moves in raster
-/// space between shutter open and close.
-fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64, f64) {
+/// Raster lengths are clamped here, so that no arithmetic on them overflows.
+const RASTER_SATURATION: f64 = 1e12;
+
+/// A surface's size, measured on a coarse test grid over the time keys in the shutter.
+struct Measure {
+    /// The largest raster lengths along u and along v (visible edges only, when any is).
+    u: f64,
+    v: f64,
+    /// The farthest any test vertex moves in raster space between shutter open and close.
+    motion: f64,
+    /// The largest camera-space lengths along u and v, to choose a split direction when
+    /// both raster lengths saturate.
+    cam_u: f64,
+    cam_v: f64,
+}
+
+fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> Measure {
     const N: usize = 4;
     let d = s.dice(N, N);
     let cam = &frame.camera;
     let (mut lu, mut lv) = (0.0f64, 0.0f64);
+    let (mut cam_u, mut cam_v) = (0.0f64, 0.0f64);
     let keys = s.key_times();
     let mut first: Option<Vec<(f64, f64)>> = None;
     let mut last: Vec<(f64, f64)> = Vec::new();
     for t in grid_times(cam, xform, s, 1.0) {
         let m = cam.object_to_camera(xform, t);
         let p = d.positions_at(keys, t);
-        let r: Vec<(f64, f64)> = p
+        let c: Vec<_> = p.iter().map(|q| m.project_point3(*q)).collect();
+        let w = N + 1;
+        for j in 0..=N {
+            let row: f64 = (0..N)
+                .map(|i| c[j * w + i].distance(c[j * w + i + 1]))
+                .sum();
+            cam_u = cam_u.max(row);
+        }
+        for i in 0..=N {
+            let col: f64 = (0..N)
+                .map(|j| c[j * w + i].distance(c[(j + 1) * w + i]))
+                .sum();
+            cam_v = cam_v.max(col);
+        }
+        let r: Vec<(f64, f64)> = c
             .iter()
-            .map(|q| {
-                let c = m.project_point3(*q);
+            .map(|&c| {
                 if cam.perspective {
                     let z = c.z.max(cam.eye_eps.max(1e-300));
                     (cam.ax * c.x / z + cam.bx, cam.ay * c.y / z + cam.by)
@@ -395,7 +458,6 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64, f
                 }
             })
             .collect();
-        let w = N + 1;
         let dist =
             |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
         // Edges whose box touches the visible window. A piece reaching far off screen
@@ -450,7 +512,13 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> (f64, f64, f
             .map(|(a, b)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt())
             .fold(0.0, f64::max)
     });
-    (lu.min(1e12), lv.min(1e12), motion.min(1e12))
+    Measure {
+        u: lu.min(RASTER_SATURATION),
+        v: lv.min(RASTER_SATURATION),
+        motion: motion.min(RASTER_SATURATION),
+        cam_u,
+        cam_v,
+    }
 }
 
 fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
@@ -482,8 +550,8 @@ fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
                     Item::Surface(c),
                     n.attrs.clone(),
                     n.xform.clone(),
-                    n.split_depth + 1,
-                    n.eye_depth + eye_step,
+                    n.loc.clone(),
+                    (n.split_depth + 1, n.eye_depth + eye_step),
                 ) {
                     out.push(node);
                 }

@@ -181,6 +181,20 @@ impl<'a> Frame<'a> {
         prims
     }
 
+    /// Reports, once per frame, that a bucket spent its node budget.
+    fn warn_budget(&self, loc: &crate::rib::Loc, bucket: usize, budget: usize, skipped: u64) {
+        let (x0, _, y0, _) = self.bucket_pixels(bucket);
+        let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
+        d.warning_once(
+            "bucket-node-budget",
+            loc,
+            format!(
+                "bucket at pixel ({x0}, {y0}) spent its budget of {budget} split-tree nodes; \
+                 {skipped} pieces skipped, the first from this primitive (degenerate geometry?)"
+            ),
+        );
+    }
+
     /// Raster area of the shutter-open bound's screen rectangle, clipped to the image plus
     /// the filter apron, times RelativeDetail. A bound through the eye plane gets the whole
     /// (apron-grown) image: the largest finite value any bound can get.
@@ -285,6 +299,15 @@ fn overlaps(r: &[f64; 4], region: &[f64; 4]) -> bool {
     r[1] >= region[0] && r[0] <= region[1] && r[3] >= region[2] && r[2] <= region[3]
 }
 
+/// A bucket's work budget: Option "limits" "nodebudget" split-tree nodes per pixel of its
+/// sample region (counted as at least MIN_BUDGET_PIXELS pixels), where sampling a grid
+/// costs one node per MICROPOLYGONS_PER_NODE micropolygons. A bucket that spends it stops
+/// refining and skips the rest, with a warning. Real scenes stay far below it (at the
+/// default of 64, a bucket may sample 4096 micropolygons per pixel); it exists so that
+/// degenerate input which defeats the size estimates cannot split or dice without end.
+const MIN_BUDGET_PIXELS: usize = 1024;
+const MICROPOLYGONS_PER_NODE: usize = 64;
+
 fn run_bucket(
     frame: &Frame,
     roots: &[Arc<Node>],
@@ -321,14 +344,26 @@ fn run_bucket(
             heap.push(Queued(n.clone()));
         }
     }
+    let per_pixel = o.node_budget as usize;
+    let budget = per_pixel * ((pw * ph).max(0) as usize).max(MIN_BUDGET_PIXELS);
+    let mut spent = 0usize;
     while let Some(Queued(node)) = heap.pop() {
+        spent += 1;
+        if spent > budget {
+            // Counted per bucket, from the bucket's own deterministic walk, so the image
+            // does not depend on which thread made a node first.
+            let skipped = heap.len() as u64 + 1;
+            bump(&frame.stats.budget_skipped, skipped);
+            frame.warn_budget(&node.loc, b, budget, skipped);
+            break;
+        }
         if !node.eye && (node.cam.min.z as f32) > samples.max_depth_in(node.rect) {
             bump(&frame.stats.occlusion_culled, 1);
             continue;
         }
         match node.action(frame) {
             Action::Cull => {}
-            Action::Discard => {}
+            Action::Discard | Action::Unresolvable => {}
             Action::Split(_) | Action::EyeSplit(..) | Action::Expand => {
                 for c in node.children(frame) {
                     if overlaps(&c.rect, &region) {
@@ -345,6 +380,7 @@ fn run_bucket(
                     if fresh {
                         frame.register_grid(&node);
                     }
+                    spent += g.micropolygons() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                 }
             }

@@ -33,6 +33,8 @@ counters!(
     splits,
     eye_splits,
     eye_split_discards,
+    budget_skipped,
+    split_limit_discards,
     detail_clamps,
     occlusion_culled,
     frustum_culled,

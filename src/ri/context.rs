@@ -452,6 +452,13 @@ impl<'a> Context<'a> {
                         "Option: limits eyesplits must be between 0 and 64",
                     ),
                 },
+                ("limits", "nodebudget") => match int(0) {
+                    Some(g) if (1..=1 << 20).contains(&g) => self.options.node_budget = g as u32,
+                    _ => diags.error(
+                        &req.loc,
+                        "Option: limits nodebudget must be between 1 and 1048576 nodes per pixel",
+                    ),
+                },
                 ("limits", "texturememory" | "geocachememory" | "threads") => {}
                 ("statistics", "endofframe") => self.options.statistics = int(0).unwrap_or(0),
                 ("statistics", "filelog" | "xmlfilename") => {}

@@ -66,6 +66,9 @@ pub struct Options {
     pub bucket_size: (u32, u32),
     pub grid_size: u32,
     pub eye_splits: u32,
+    /// Option "limits" "nodebudget": split-tree nodes a bucket may visit per pixel of its
+    /// sample region (at least 65536 in all) before it skips the rest with a warning.
+    pub node_budget: u32,
     pub relative_detail: f64,
     pub search: SearchPaths,
     pub statistics: i32,
@@ -105,6 +108,7 @@ impl Default for Options {
             bucket_size: (16, 16),
             grid_size: 256,
             eye_splits: 10,
+            node_budget: 64,
             relative_detail: 1.0,
             search: SearchPaths::default(),
             statistics: 0,

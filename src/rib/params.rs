@@ -205,6 +205,7 @@ impl Default for Declarations {
             ("gridsize", Uniform, Int, None),
             ("bucketsize", Uniform, Int, Some(2)),
             ("eyesplits", Uniform, Int, None),
+            ("nodebudget", Uniform, Int, None),
             ("texturememory", Uniform, Int, None),
             ("endofframe", Uniform, Int, None),
             ("filelog", Uniform, String, None),
