@@ -49,6 +49,14 @@ impl Aabb {
         }
     }
 
+    /// The common part of two boxes; empty when they are disjoint.
+    pub fn intersection(&self, o: &Aabb) -> Aabb {
+        Aabb {
+            min: self.min.max(o.min),
+            max: self.max.min(o.max),
+        }
+    }
+
     pub fn corners(&self) -> [DVec3; 8] {
         let (a, b) = (self.min, self.max);
         [

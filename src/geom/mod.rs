@@ -79,6 +79,12 @@ pub trait Surface: Send + Sync + Debug {
     }
     /// Evaluates an `nu` x `nv` micropolygon grid.
     fn dice(&self, nu: usize, nv: usize) -> Diced;
+    /// A bound of the shape at deformation key `key` after the affine map `m`, when the
+    /// shape knows one tighter than its object box mapped through `m` (a rotated sphere's
+    /// box is up to sqrt(3) too wide). None when it does not.
+    fn bound_under(&self, _key: usize, _m: &glam::DMat4) -> Option<Aabb> {
+        None
+    }
 }
 
 /// Linear blend used for parameter ranges.

@@ -5,7 +5,7 @@
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use std::sync::Arc;
 
-use glam::DVec3;
+use glam::{DMat4, DVec3};
 use smallvec::{SmallVec, smallvec};
 
 use super::{Aabb, CornerVars, Diced, Dir, Surface, mix};
@@ -402,6 +402,39 @@ fn sector_xy(r0: f64, r1: f64, a0: f64, a1: f64) -> (f64, f64, f64, f64) {
     (mnx, mxx, mny, mxy)
 }
 
+/// Per camera axis: the half-extents of a unit circle in the object xy plane, and of a
+/// unit ball, under the linear part of `m`.
+fn circle_and_ball_extents(m: &DMat4) -> (DVec3, DVec3) {
+    let (a, b, c) = (
+        m.x_axis.truncate(),
+        m.y_axis.truncate(),
+        m.z_axis.truncate(),
+    );
+    let circle = (a * a + b * b).map(f64::sqrt);
+    let ball = (a * a + b * b + c * c).map(f64::sqrt);
+    (circle, ball)
+}
+
+/// The bound under `m` of every circle about the z axis with radius at most `rho` and
+/// height between `z0` and `z1`.
+fn circles_bound(m: &DMat4, z0: f64, z1: f64, rho: f64) -> Aabb {
+    let (circle, _) = circle_and_ball_extents(m);
+    let (c0, c1) = (
+        m.transform_point3(DVec3::new(0.0, 0.0, z0)),
+        m.transform_point3(DVec3::new(0.0, 0.0, z1)),
+    );
+    let h = circle * rho.abs();
+    Aabb::new(c0.min(c1) - h, c0.max(c1) + h)
+}
+
+/// The exact bound under `m` of a full turn of a profile whose radius is convex and whose
+/// height is linear along the profile (cylinder, cone, disk, hyperboloid): it is the bound
+/// of the two end circles, since along any axis the circle's extent is the centre (linear)
+/// plus or minus the radius times a constant.
+fn end_circles_bound(m: &DMat4, (ra, za): (f64, f64), (rb, zb): (f64, f64)) -> Aabb {
+    circles_bound(m, za, za, ra).union(&circles_bound(m, zb, zb, rb))
+}
+
 /// A quadric, or a parametric piece of one, with its deformation keys.
 #[derive(Clone, Debug)]
 pub struct Quadric {
@@ -462,6 +495,50 @@ impl Quadric {
         (grow(self.u, nu, closed_u), grow(self.v, nv, closed_v))
     }
 
+    /// The bound of a full turn (the piece spans all of u) under `m`, exact for every kind
+    /// but a partial sphere, a partial torus and the paraboloid, which get the bound of all
+    /// circles within their radius and height ranges.
+    fn full_turn_bound(&self, s: &Shape, m: &DMat4) -> Option<Aabb> {
+        let full = (s.thetamax().abs() - TAU).abs() < 1e-9 || s.thetamax().abs() > TAU;
+        if !full || self.u != (0.0, 1.0) {
+            return None;
+        }
+        let whole_v = self.v == (0.0, 1.0);
+        let ball = |rmaj: f64, rmin: f64| {
+            let (circle, ball) = circle_and_ball_extents(m);
+            let c = m.transform_point3(DVec3::ZERO);
+            let h = circle * rmaj.abs() + ball * rmin.abs();
+            Aabb::new(c - h, c + h)
+        };
+        let ends = |q0: DVec3, q1: DVec3| {
+            let rad = |q: DVec3| (q.x * q.x + q.y * q.y).sqrt();
+            end_circles_bound(m, (rad(q0), q0.z), (rad(q1), q1.z))
+        };
+        let [_, rmax, z0, z1, ..] = s.ranges(self.v.0, self.v.1);
+        let generic = circles_bound(m, z0, z1, rmax);
+        Some(match *s {
+            Shape::Sphere { r, zmin, zmax, .. }
+                if whole_v && zmin <= -r.abs() && zmax >= r.abs() =>
+            {
+                ball(0.0, r)
+            }
+            Shape::Torus {
+                rmaj,
+                rmin,
+                phimin,
+                phimax,
+                ..
+            } if whole_v && (phimax - phimin).abs() >= 360.0 => ball(rmaj, rmin),
+            Shape::Cylinder { .. } | Shape::Cone { .. } | Shape::Disk { .. } => {
+                let (ra, za, ..) = s.profile(self.v.0);
+                let (rb, zb, ..) = s.profile(self.v.1);
+                end_circles_bound(m, (ra, za), (rb, zb))
+            }
+            Shape::Hyperboloid { p1, p2, .. } => ends(p1.lerp(p2, self.v.0), p1.lerp(p2, self.v.1)),
+            _ => generic,
+        })
+    }
+
     fn piece(&self, u: (f64, f64), v: (f64, f64), rel: (f64, f64, f64, f64)) -> Arc<dyn Surface> {
         Arc::new(Quadric {
             keys: self.keys.clone(),
@@ -514,6 +591,14 @@ impl Surface for Quadric {
                 (0.0, 1.0, t0, t1),
             ),
         })
+    }
+
+    fn bound_under(&self, key: usize, m: &DMat4) -> Option<Aabb> {
+        // The circle extents hold for affine maps only.
+        if m.row(3) != glam::DVec4::W {
+            return None;
+        }
+        self.full_turn_bound(self.keys.get(key)?, m)
     }
 
     fn dice(&self, nu: usize, nv: usize) -> Diced {
@@ -660,6 +745,101 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Rotations, skews and scales to try the transformed bounds under.
+    fn maps() -> Vec<DMat4> {
+        vec![
+            DMat4::IDENTITY,
+            DMat4::from_rotation_x(0.7) * DMat4::from_rotation_y(-1.1),
+            DMat4::from_translation(DVec3::new(3.0, -1.0, 8.0))
+                * DMat4::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 2.0)
+                * DMat4::from_scale(DVec3::new(1.0, 0.3, 2.0)),
+            DMat4::from_cols_array(&[
+                1.0, 0.4, 0.0, 0.0, 0.0, 1.0, 0.7, 0.0, 0.2, 0.0, 1.0, 0.0, 0.0, 0.0, 5.0, 1.0,
+            ]),
+        ]
+    }
+
+    /// A full turn's bound under a map contains every densely diced point of the mapped
+    /// shape and its split pieces, and for the exact kinds is the box of those points to
+    /// within the chord error.
+    #[test]
+    fn bounds_under_maps_contain_and_hug_the_shape() {
+        let mut shapes = all_shapes();
+        shapes.push(Shape::Torus {
+            rmaj: 1.0,
+            rmin: 0.3,
+            phimin: 0.0,
+            phimax: 360.0,
+            thetamax: 360.0,
+        });
+        shapes.push(Shape::Cone {
+            h: 2.0,
+            r: 1.0,
+            thetamax: 360.0,
+        });
+        shapes.push(Shape::Paraboloid {
+            rmax: 1.0,
+            zmin: 0.2,
+            zmax: 2.0,
+            thetamax: 360.0,
+        });
+        let mut checked = 0;
+        for s in shapes {
+            let q = Quadric::new(s, CornerVars::default());
+            let mut pieces: Vec<Arc<dyn Surface>> = vec![Arc::new(q.clone())];
+            pieces.extend(q.split(Dir::V));
+            for m in maps() {
+                for (k, p) in pieces.iter().enumerate() {
+                    let Some(b) = p.bound_under(0, &m) else {
+                        continue;
+                    };
+                    checked += 1;
+                    let d = p.dice(720, 200);
+                    // Edge rows reach half a micropolygon into split neighbours.
+                    let pts: Vec<DVec3> = (1..200)
+                        .flat_map(|j| (1..720).map(move |i| j * 721 + i))
+                        .map(|i| m.transform_point3(d.p[0][i]))
+                        .collect();
+                    let pb = Aabb::from_points(&pts);
+                    assert!(
+                        b.grown(1e-9).contains_box(&pb, 0.0),
+                        "{s:?} {k} {b:?} {pb:?}"
+                    );
+                    let exact = !matches!(s, Shape::Paraboloid { .. })
+                        && !(k > 0 && matches!(s, Shape::Sphere { .. } | Shape::Torus { .. }));
+                    if exact {
+                        let slack = (b.max - pb.max).max(pb.min - b.min).max_element();
+                        assert!(slack < 2e-2, "{s:?} piece {k}: {b:?} vs {pb:?}");
+                    }
+                }
+            }
+        }
+        assert!(checked > 20);
+    }
+
+    /// A rotated whole sphere is bounded by its radius on every axis, not by its rotated
+    /// object box.
+    #[test]
+    fn a_rotated_sphere_is_bounded_by_its_radius() {
+        let s = Shape::Sphere {
+            r: 2.0,
+            zmin: -2.0,
+            zmax: 2.0,
+            thetamax: 360.0,
+        };
+        let q = Quadric::new(s, CornerVars::default());
+        let m = DMat4::from_translation(DVec3::new(1.0, 2.0, 3.0))
+            * DMat4::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 0.9);
+        let b = q.bound_under(0, &m).unwrap();
+        assert!((b.min - DVec3::new(-1.0, 0.0, 1.0)).abs().max_element() < 1e-12);
+        assert!((b.max - DVec3::new(3.0, 4.0, 5.0)).abs().max_element() < 1e-12);
+        let boxed = q.bounds()[0].transformed(&m);
+        assert!(
+            boxed.max.x - boxed.min.x > 4.5,
+            "the object box would be loose"
+        );
     }
 
     /// The bound is tight: it is the box of densely diced points, to within the sagitta.

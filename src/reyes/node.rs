@@ -242,7 +242,19 @@ fn camera_bound(frame: &Frame, item: &Item, attrs: &Attributes, xform: &Chain) -
             obj_bounds[0]
         };
         let m = frame.camera.object_to_camera(xform, t);
-        out = out.union(&ob.grown(grow).transformed(&m));
+        let mut b = ob.grown(grow).transformed(&m);
+        // A rigid, undisplaced shape may know a tighter bound of itself under `m`; both
+        // bound it at `t`, so their intersection does. A deforming shape is bounded by
+        // lerping its key boxes, which an intersection would not survive.
+        if let (Item::Surface(s), true) = (item, grow == 0.0 && keys.is_empty()) {
+            if let Some(tight) = s.bound_under(0, &m) {
+                let both = b.intersection(&tight);
+                if !both.is_empty() {
+                    b = both;
+                }
+            }
+        }
+        out = out.union(&b);
     }
     if !xform.is_static() || !frame.camera.world_to_camera.is_static() {
         // Chords between samples BOUND_STEP_DEG apart stray up to r (1 - cos 2.5 deg), about
