@@ -807,8 +807,9 @@ mod tests {
                         b.grown(1e-9).contains_box(&pb, 0.0),
                         "{s:?} {k} {b:?} {pb:?}"
                     );
-                    let exact = !matches!(s, Shape::Paraboloid { .. })
-                        && !(k > 0 && matches!(s, Shape::Sphere { .. } | Shape::Torus { .. }));
+                    let partial_round =
+                        k > 0 && matches!(s, Shape::Sphere { .. } | Shape::Torus { .. });
+                    let exact = !matches!(s, Shape::Paraboloid { .. }) && !partial_round;
                     if exact {
                         let slack = (b.max - pb.max).max(pb.min - b.min).max_element();
                         assert!(slack < 2e-2, "{s:?} piece {k}: {b:?} vs {pb:?}");

@@ -246,12 +246,12 @@ fn camera_bound(frame: &Frame, item: &Item, attrs: &Attributes, xform: &Chain) -
         // A rigid, undisplaced shape may know a tighter bound of itself under `m`; both
         // bound it at `t`, so their intersection does. A deforming shape is bounded by
         // lerping its key boxes, which an intersection would not survive.
-        if let (Item::Surface(s), true) = (item, grow == 0.0 && keys.is_empty()) {
-            if let Some(tight) = s.bound_under(0, &m) {
-                let both = b.intersection(&tight);
-                if !both.is_empty() {
-                    b = both;
-                }
+        if let (Item::Surface(s), true) = (item, grow == 0.0 && keys.is_empty())
+            && let Some(tight) = s.bound_under(0, &m)
+        {
+            let both = b.intersection(&tight);
+            if !both.is_empty() {
+                b = both;
             }
         }
         out = out.union(&b);
