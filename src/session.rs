@@ -24,11 +24,9 @@ pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<Frame>, Diagno
             progress: None,
         };
         let mut ctx = Context::new(Box::new(|scene, _d| {
-            let result = render(&scene, &cfg);
-            frames.push(Frame {
-                options: (*scene.options).clone(),
-                result,
-            });
+            let options = (*scene.options).clone();
+            let result = render(scene, &cfg);
+            frames.push(Frame { options, result });
         }));
         ctx.set_base_dir(Path::new(file).parent().map(Path::to_path_buf));
         crate::rib::parse(src, file, &mut ctx, &mut diags);

@@ -129,3 +129,37 @@ fn procedurals_nested_without_end_stop_at_the_depth_cap() {
         d.items
     );
 }
+
+#[test]
+fn every_procedural_is_freed_once_expanded_or_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    // An archive that makes two more procedurals: one on screen, one far off it.
+    let nest = dir.path().join("nest.rib");
+    std::fs::write(
+        &nest,
+        format!(
+            "Procedural \"DelayedReadArchive\" [\"{a}\"] [0 1 0 1 0 0]\nProcedural \"DelayedReadArchive\" [\"{a}\"] [500 501 0 1 0 0]\n"
+        ),
+    )
+    .unwrap();
+    let dra =
+        |file: &str, b: &str| format!("Procedural \"DelayedReadArchive\" [\"{file}\"] [{b}]\n");
+    // On screen; nesting; off screen; hidden behind a wall (camera depths 5, 6 and 7).
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\n{}{}{}\
+         Polygon \"P\" [0 0 1  40 0 1  40 30 1  0 30 1]\n\
+         Translate 20 20 2\n{}WorldEnd\n",
+        dra(&a, "2 4 2 4 0 0"),
+        dra(&nest.to_string_lossy(), "10 20 10 20 0 0"),
+        dra(&a, "100 110 0 5 0 0"),
+        dra(&a, "0 2 0 2 0 0"),
+    );
+    let f = run(&src);
+    let c = &f.result.counts;
+    assert_eq!(c.procs_created, 6, "{c:?}");
+    // The first, the nest, and the nest's on-screen child.
+    assert_eq!(c.procs_expanded, 3, "{c:?}");
+    assert_eq!(c.procs_never_expanded, 3, "{c:?}");
+    assert_eq!(c.procs_freed, 6, "{c:?}");
+}

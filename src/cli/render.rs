@@ -68,7 +68,8 @@ impl State<'_> {
             threads: self.threads,
             progress: Some(&progress),
         };
-        let r = render(&scene, &cfg);
+        let frame_no = scene.frame;
+        let r = render(scene, &cfg);
         if let Some(pb) = bar {
             pb.finish_and_clear();
         }
@@ -85,12 +86,12 @@ impl State<'_> {
         self.times.sampling += (r.sampling_s - geo - shade).max(0.0);
         self.times.filter += r.filter_s;
         let t = Instant::now();
-        self.write_displays(&o, &scene, &r.image);
+        self.write_displays(&o, frame_no, &r.image);
         self.times.output += t.elapsed().as_secs_f64();
         if o.statistics > 0 {
             eprintln!(
                 "streak: frame {}: {} grids, {} micropolygons, {} sample tests, {} hits ({:.1}%), {:.3}s",
-                scene.frame,
+                frame_no,
                 c.grids,
                 c.micropolygons,
                 c.sample_tests,
@@ -103,7 +104,7 @@ impl State<'_> {
         self.frames += 1;
     }
 
-    fn write_displays(&mut self, o: &Options, scene: &Scene, img: &streak::film::Image) {
+    fn write_displays(&mut self, o: &Options, frame_no: i32, img: &streak::film::Image) {
         let mut displays = o.displays.clone();
         if displays.is_empty() {
             displays.push(streak::ri::Display {
@@ -123,12 +124,12 @@ impl State<'_> {
                 if self.frames > 0 && !out.contains('#') {
                     eprintln!(
                         "{here}: error: -o must contain `#` when the stream has several frames; frame {} not written",
-                        scene.frame
+                        frame_no
                     );
                     self.failed = true;
                     continue;
                 }
-                name = frame_name(out, scene.frame);
+                name = frame_name(out, frame_no);
                 // A known extension on -o says what the user wants, whatever the
                 // RIB's driver was.
                 let ext = Path::new(&name)
@@ -174,7 +175,7 @@ impl State<'_> {
                 gain: o.exposure.0 as f32,
                 gamma: o.exposure.1 as f32,
                 quantize: q,
-                frame: scene.frame as i64,
+                frame: frame_no as i64,
             };
             if let Err(e) = output::write(img, &path, format, ch, &enc) {
                 eprintln!("{here}: error: Display: {e}");

@@ -230,7 +230,17 @@ fn bound_times(frame: &Frame, xform: &Chain, keys: &[f64]) -> SmallVec<[f64; 8]>
 fn camera_bound(frame: &Frame, item: &Item, attrs: &Attributes, xform: &Chain) -> Aabb {
     let (obj_bounds, keys): (SmallVec<[Aabb; 1]>, Vec<f64>) = match item {
         Item::Surface(s) => (s.bounds(), s.key_times().to_vec()),
-        Item::Procedural(p) => (smallvec::smallvec![p.bound], Vec::new()),
+        Item::Procedural(p)
+            if !p.bound.is_single() && frame.camera.shutter.1 > frame.camera.shutter.0 =>
+        {
+            // The pair is the box at shutter open and at shutter close, on a straight path.
+            let s = frame.camera.shutter;
+            (
+                smallvec::smallvec![p.bound.open, p.bound.close],
+                vec![s.0, s.1],
+            )
+        }
+        Item::Procedural(p) => (smallvec::smallvec![p.bound.open], Vec::new()),
     };
     let grow = attrs.displacement_bound.max(0.0);
     let mut out = Aabb::EMPTY;

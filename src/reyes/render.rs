@@ -165,7 +165,6 @@ impl<'a> Frame<'a> {
             &mut d,
         );
         bump(&self.stats.procs_expanded, 1);
-        bump(&self.stats.procs_freed, 1);
         self.expansions
             .lock()
             .unwrap_or_else(|e| e.into_inner())
@@ -202,7 +201,7 @@ impl<'a> Frame<'a> {
         let rd = n.attrs.relative_detail;
         let c = &self.camera;
         let m = c.object_to_camera(&p.state.xform, c.shutter.0);
-        let b = p.bound.transformed(&m);
+        let b = p.bound.open.transformed(&m);
         let (x0, x1, y0, y1) = self.crop;
         let mg = self.margin;
         let (ix0, ix1, iy0, iy1) = (
@@ -413,19 +412,27 @@ fn run_bucket(
     }
 }
 
-/// Renders one frame.
-pub fn render(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
+/// Renders one frame. The scene is consumed so that every procedural of the frame is
+/// freed, and counted, before the result is made.
+pub fn render(scene: Scene, cfg: &RenderConfig) -> RenderResult {
+    let lifetimes = scene.shared.lifetimes.clone();
+    let mut result = render_scene(&scene, cfg);
+    drop(scene);
+    let created = lifetimes.created.load(Ordering::Relaxed);
+    let freed = lifetimes.freed.load(Ordering::Relaxed);
+    let c = &mut result.counts;
+    c.procs_created = created;
+    c.procs_freed = freed;
+    c.procs_never_expanded = created.saturating_sub(c.procs_expanded);
+    result
+}
+
+fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     let frame = Frame::new(scene);
     let o = &scene.options;
     let mut image = Image::new(o.xres, o.yres, BACKGROUND_Z);
     let t0 = Instant::now();
     bump(&frame.stats.primitives, scene.prims.len() as u64);
-    let procs = scene
-        .prims
-        .iter()
-        .filter(|p| matches!(p.kind, crate::ri::PrimKind::Procedural(_)))
-        .count();
-    bump(&frame.stats.procs_created, procs as u64);
 
     let roots: Vec<Arc<Node>> = scene
         .prims
@@ -493,10 +500,8 @@ pub fn render(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         }
     }
     let filter_s = t1.elapsed().as_secs_f64();
-    let mut counts = frame.stats.snapshot();
-    counts.procs_never_expanded = counts.procs_created.saturating_sub(counts.procs_expanded);
-    // Blind data of procedurals no bucket reached is freed with the frame.
-    counts.procs_freed += counts.procs_never_expanded;
+    drop(roots);
+    let counts = frame.stats.snapshot();
     let mut expansions = frame
         .expansions
         .into_inner()

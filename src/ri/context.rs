@@ -14,7 +14,9 @@ use crate::rib::{self, Arg, Declarations, Diagnostics, Kind, Loc, Request, RiHan
 
 use super::attributes::{Attributes, Handedness, Light, SurfaceShader};
 use super::options::{Display, FilterDesc, MAX_RES, MAX_SAMPLES, Options, Projection, Quantize};
-use super::scene::{FrameShared, Prim, PrimKind, ProcKind, Procedural, SavedState, Scene};
+use super::scene::{
+    BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind, Procedural, SavedState, Scene,
+};
 use super::transform::{Chain, Op, rib_matrix};
 use super::{lights, prims, searchpath};
 
@@ -128,6 +130,7 @@ impl<'a> Context<'a> {
         c.shared.light_handles = shared.light_handles.clone();
         c.shared.objects = shared.objects.clone();
         c.shared.inline_archives = shared.inline_archives.clone();
+        c.shared.lifetimes = shared.lifetimes.clone();
         c
     }
 
@@ -614,9 +617,10 @@ impl<'a> Context<'a> {
                 };
                 let p = Procedural {
                     kind: ProcKind::DelayedReadArchive { filename },
-                    bound: Aabb::from_rib(&bound),
+                    bound: BoundPair::single(Aabb::from_rib(&bound)),
                     state,
                     loc: req.loc.clone(),
+                    lifetime: Lifetime::new(&self.shared.lifetimes),
                 };
                 self.add_prim(PrimKind::Procedural(Arc::new(p)), &req.loc);
             }

@@ -13,5 +13,8 @@ pub mod transform;
 pub use attributes::{Attributes, Handedness, Light, LightKind, SurfaceShader};
 pub use context::{Context, FrameSink};
 pub use options::{Display, Options, Projection, Quantize};
-pub use scene::{FrameShared, Prim, PrimKind, ProcKind, Procedural, SavedState, Scene};
+pub use scene::{
+    BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind, ProcLifetimes, Procedural,
+    SavedState, Scene,
+};
 pub use transform::Chain;

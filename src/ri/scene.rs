@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::geom::{Aabb, Surface};
 use crate::rib::{Declarations, Loc, Request};
@@ -30,13 +31,67 @@ pub struct SavedState {
     pub depth: u32,
 }
 
+/// A procedural's bound in its object space, at shutter open and shutter close. A
+/// SimpleBound gives the same box twice; a plugin's Bound routine may give two.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundPair {
+    pub open: Aabb,
+    pub close: Aabb,
+}
+
+impl BoundPair {
+    pub fn single(b: Aabb) -> Self {
+        BoundPair { open: b, close: b }
+    }
+
+    pub fn is_single(&self) -> bool {
+        self.open == self.close
+    }
+
+    /// The box at shutter fraction `u` (0 at open, 1 at close), on the straight path.
+    pub fn at(&self, u: f64) -> Aabb {
+        if self.is_single() {
+            self.open
+        } else {
+            self.open.lerp(&self.close, u.clamp(0.0, 1.0))
+        }
+    }
+}
+
+/// Counts of procedurals made and freed in one frame, shared by every procedural of it.
+#[derive(Debug, Default)]
+pub struct ProcLifetimes {
+    pub created: AtomicU64,
+    pub freed: AtomicU64,
+}
+
+/// Held by each procedural: counts its creation, and its freeing when the last reference
+/// goes. Dropping is the one place a procedural's data is released, so it happens exactly
+/// once, whether or not the procedural was ever expanded.
+#[derive(Debug)]
+pub struct Lifetime(Arc<ProcLifetimes>);
+
+impl Lifetime {
+    pub fn new(counts: &Arc<ProcLifetimes>) -> Self {
+        counts.created.fetch_add(1, Ordering::Relaxed);
+        Lifetime(counts.clone())
+    }
+}
+
+impl Drop for Lifetime {
+    fn drop(&mut self) {
+        self.0.freed.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 #[derive(Debug)]
 pub struct Procedural {
     pub kind: ProcKind,
     /// In object space.
-    pub bound: Aabb,
+    pub bound: BoundPair,
     pub state: SavedState,
     pub loc: Loc,
+    pub lifetime: Lifetime,
 }
 
 #[derive(Clone, Debug)]
@@ -60,6 +115,7 @@ pub struct FrameShared {
     pub light_handles: HashMap<String, u32>,
     pub objects: HashMap<String, Arc<Vec<Request>>>,
     pub inline_archives: HashMap<String, Arc<Vec<Request>>>,
+    pub lifetimes: Arc<ProcLifetimes>,
 }
 
 #[derive(Debug)]
