@@ -163,3 +163,54 @@ fn every_procedural_is_freed_once_expanded_or_not() {
     assert_eq!(c.procs_never_expanded, 3, "{c:?}");
     assert_eq!(c.procs_freed, 6, "{c:?}");
 }
+
+#[test]
+fn expansions_dropped_under_a_limit_are_regenerated_to_the_same_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    // Three overlapping procedurals, each spanning every bucket, stacked in depth, with
+    // room for one expansion at a time: each bucket has to expand them afresh.
+    let mut world = String::new();
+    for (i, (x, y)) in [(3.0, 4.0), (9.0, 7.0), (15.0, 2.0)].iter().enumerate() {
+        world += &format!(
+            "AttributeBegin\nColor [{} 0.5 0.2]\nTranslate {x} {y} {}\nScale 20 20 1\nProcedural \"DelayedReadArchive\" [\"{a}\"] [0 1 0 1 0 0]\nAttributeEnd\n",
+            0.3 * i as f64,
+            i as f64 * 0.5
+        );
+    }
+    let scene = |limit: &str| {
+        format!(
+            "{ORTHO}Option \"limits\" \"bucketsize\" [8 8]\n{limit}WorldBegin\nSurface \"constant\"\n{world}WorldEnd\n"
+        )
+    };
+    let free = run(&scene(""));
+    let tight = run(&scene("Option \"limits\" \"expansions\" [1]\n"));
+    let (cf, ct) = (&free.result.counts, &tight.result.counts);
+    assert_eq!(cf.procs_regenerated, 0);
+    assert!(ct.procs_regenerated > 0, "{ct:?}");
+    assert_eq!(ct.procs_created, ct.procs_freed);
+    assert_eq!(free.result.image.rgba, tight.result.image.rgba);
+    // Independently: the union of the three 20 x 20 squares, clipped to the 40 x 30 image.
+    let covered: f64 = common::alpha(&tight).iter().map(|&a| a as f64).sum();
+    let inside = |px: f64, py: f64| {
+        [(3.0, 4.0), (9.0, 7.0), (15.0, 2.0)]
+            .iter()
+            .any(|&(x, y)| px >= x && px < x + 20.0 && py >= y && py < y + 20.0)
+    };
+    let exact = (0..40 * 30)
+        .filter(|i| inside((i % 40) as f64 + 0.5, (i / 40) as f64 + 0.5))
+        .count() as f64;
+    assert!((covered - exact).abs() < 1e-3, "{covered} vs {exact}");
+}
+
+#[test]
+fn a_negative_expansion_limit_is_an_error() {
+    let src = "Option \"limits\" \"expansions\" [-1]\nWorldBegin\nWorldEnd\n";
+    let (_, d) = render_rib(src.as_bytes(), "x.rib", 1);
+    assert_eq!(d.errors, 1);
+    assert!(
+        d.items[0].to_string().starts_with("x.rib:1:"),
+        "{:?}",
+        d.items
+    );
+}

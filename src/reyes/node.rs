@@ -40,11 +40,32 @@ pub enum Action {
     Dice(u32, u32),
 }
 
+/// What a node holds that can be let go of once no bucket needs it: a surface's grid, or
+/// a procedural's expansion (its children, and with them the whole subtree).
 #[derive(Debug)]
-pub enum GridSlot {
-    NotDiced,
-    Ready(Arc<Grid>),
+pub enum Slot {
+    Empty,
+    Grid(Arc<Grid>),
+    Expansion(Arc<[Arc<Node>]>),
     Released,
+}
+
+/// A node's children: a surface's split pieces live as long as the node; a procedural's
+/// expansion is shared out by reference count, so it can be dropped from the node while a
+/// bucket still walks it.
+pub enum Children<'a> {
+    Split(&'a [Arc<Node>]),
+    Expanded(Arc<[Arc<Node>]>),
+}
+
+impl std::ops::Deref for Children<'_> {
+    type Target = [Arc<Node>];
+    fn deref(&self) -> &[Arc<Node>] {
+        match self {
+            Children::Split(c) => c,
+            Children::Expanded(c) => c,
+        }
+    }
 }
 
 #[derive(Debug)]
@@ -65,7 +86,7 @@ pub struct Node {
     pub eye_depth: u16,
     action: OnceLock<Action>,
     children: OnceLock<Vec<Arc<Node>>>,
-    pub grid: Mutex<GridSlot>,
+    pub slot: Mutex<Slot>,
 }
 
 /// Splits deeper than this dice whatever they measure, so degenerate input terminates.
@@ -120,7 +141,7 @@ impl Node {
             eye_depth,
             action: OnceLock::new(),
             children: OnceLock::new(),
-            grid: Mutex::new(GridSlot::NotDiced),
+            slot: Mutex::new(Slot::Empty),
         }))
     }
 
@@ -145,23 +166,51 @@ impl Node {
         })
     }
 
-    /// The node's children, made on first use.
-    pub fn children(&self, frame: &Frame) -> &[Arc<Node>] {
-        self.children.get_or_init(|| {
+    /// The node's children, made on first use. A procedural whose expansion was released
+    /// is expanded again (regenerated): expansion is deterministic, so the children, their
+    /// IDs and the image are the same.
+    pub fn children<'a>(self: &'a Arc<Self>, frame: &Frame) -> Children<'a> {
+        let timed = |f: &dyn Fn() -> Vec<Arc<Node>>| {
             let t = std::time::Instant::now();
-            let c = make_children(self, frame);
+            let c = f();
             bump(&frame.stats.geometry_ns, t.elapsed().as_nanos() as u64);
             c
-        })
+        };
+        if !matches!(self.item, Item::Procedural(_)) {
+            return Children::Split(
+                self.children
+                    .get_or_init(|| timed(&|| make_children(self, frame))),
+            );
+        }
+        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        if let Slot::Expansion(c) = &*slot {
+            return Children::Expanded(c.clone());
+        }
+        if matches!(*slot, Slot::Released) {
+            bump(&frame.stats.procs_regenerated, 1);
+        }
+        let c: Arc<[Arc<Node>]> = timed(&|| make_children(self, frame)).into();
+        *slot = Slot::Expansion(c.clone());
+        drop(slot);
+        frame.hold_expansion(self);
+        Children::Expanded(c)
+    }
+
+    /// Whether the grid has yet to be made.
+    pub fn not_diced(&self) -> bool {
+        matches!(
+            *self.slot.lock().unwrap_or_else(|e| e.into_inner()),
+            Slot::Empty
+        )
     }
 
     /// The grid, diced and shaded on first use. None once it has been released.
     pub fn grid(&self, frame: &Frame, nu: u32, nv: u32) -> Option<Arc<Grid>> {
-        let mut slot = self.grid.lock().unwrap_or_else(|e| e.into_inner());
+        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         match &*slot {
-            GridSlot::Ready(g) => return Some(g.clone()),
-            GridSlot::Released => return None,
-            GridSlot::NotDiced => {}
+            Slot::Grid(g) => return Some(g.clone()),
+            Slot::Released | Slot::Expansion(_) => return None,
+            Slot::Empty => {}
         }
         let Item::Surface(s) = &self.item else {
             return None;
@@ -190,17 +239,30 @@ impl Node {
         }
         bump(&frame.stats.micropolygons, g.micropolygons() as u64);
         bump(&frame.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);
-        *slot = GridSlot::Ready(g.clone());
+        *slot = Slot::Grid(g.clone());
         Some(g)
     }
 
-    /// Drops the grid once every bucket that can use it is done.
-    pub fn release_grid(&self) -> bool {
-        let mut slot = self.grid.lock().unwrap_or_else(|e| e.into_inner());
-        let had = matches!(*slot, GridSlot::Ready(_));
-        *slot = GridSlot::Released;
-        had
+    /// Drops the grid or the expansion; returns what was dropped.
+    pub fn release(&self) -> Released {
+        let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
+        let what = match *slot {
+            Slot::Grid(_) => Released::Grid,
+            Slot::Expansion(_) => Released::Expansion,
+            Slot::Empty | Slot::Released => Released::Nothing,
+        };
+        if what != Released::Nothing {
+            *slot = Slot::Released;
+        }
+        what
     }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Released {
+    Nothing,
+    Grid,
+    Expansion,
 }
 
 /// Turning this far between bound samples lets a chord stray about 1e-3 of the radius

@@ -16,7 +16,7 @@ use crate::rib::{Diagnostic, Diagnostics};
 use super::camera::Camera;
 use super::hider::Samples;
 use super::id::Id;
-use super::node::{Action, Node};
+use super::node::{Action, Node, Released};
 use super::stats::{Counts, Stats, bump};
 
 /// Depth written where nothing was hit.
@@ -81,6 +81,8 @@ pub struct Frame<'a> {
     retire: Vec<Mutex<Vec<Arc<Node>>>>,
     done: Vec<AtomicBool>,
     watermark: Mutex<usize>,
+    /// Expanded procedurals, oldest first, when their number is limited.
+    held: Mutex<std::collections::VecDeque<Arc<Node>>>,
 }
 
 impl<'a> Frame<'a> {
@@ -112,6 +114,7 @@ impl<'a> Frame<'a> {
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             watermark: Mutex::new(0),
+            held: Mutex::new(Default::default()),
         }
     }
 
@@ -229,7 +232,9 @@ impl<'a> Frame<'a> {
         (px0, (px0 + self.bw).min(x1), py0, (py0 + self.bh).min(y1))
     }
 
-    fn register_grid(&self, node: &Arc<Node>) {
+    /// Lets go of a node's grid or expansion once the last bucket its rectangle touches
+    /// is done, and every bucket before it (buckets are handed out in order).
+    fn retire_after_last_bucket(&self, node: &Arc<Node>) {
         match self.bucket_range(&node.rect) {
             Some((_, bx1, _, by1)) => {
                 let last = by1 * self.nbx + bx1;
@@ -239,7 +244,25 @@ impl<'a> Frame<'a> {
                     .push(node.clone());
             }
             None => {
-                node.release_grid();
+                node.release();
+            }
+        }
+    }
+
+    /// Called when a procedural node has expanded: schedules its release after its last
+    /// bucket, and, under Option "limits" "expansions", lets go of the oldest expansions
+    /// held beyond the limit (a bucket that needs one again regenerates it).
+    pub fn hold_expansion(&self, node: &Arc<Node>) {
+        self.retire_after_last_bucket(node);
+        let limit = self.options.max_expansions as usize;
+        if limit == 0 {
+            return;
+        }
+        let mut held = self.held.lock().unwrap_or_else(|e| e.into_inner());
+        held.push_back(node.clone());
+        while held.len() > limit {
+            if let Some(old) = held.pop_front() {
+                old.release();
             }
         }
     }
@@ -251,7 +274,7 @@ impl<'a> Frame<'a> {
             let list =
                 std::mem::take(&mut *self.retire[*wm].lock().unwrap_or_else(|e| e.into_inner()));
             for n in list {
-                if n.release_grid() {
+                if n.release() == Released::Grid {
                     bump(&self.stats.grids_released, 1);
                 }
             }
@@ -364,20 +387,17 @@ fn run_bucket(
             Action::Cull => {}
             Action::Discard | Action::Unresolvable => {}
             Action::Split(_) | Action::EyeSplit(..) | Action::Expand => {
-                for c in node.children(frame) {
+                for c in node.children(frame).iter() {
                     if overlaps(&c.rect, &region) {
                         heap.push(Queued(c.clone()));
                     }
                 }
             }
             Action::Dice(nu, nv) => {
-                let fresh = matches!(
-                    *node.grid.lock().unwrap_or_else(|e| e.into_inner()),
-                    super::node::GridSlot::NotDiced
-                );
+                let fresh = node.not_diced();
                 if let Some(g) = node.grid(frame, nu, nv) {
                     if fresh {
-                        frame.register_grid(&node);
+                        frame.retire_after_last_bucket(&node);
                     }
                     spent += g.micropolygons() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);

@@ -462,6 +462,10 @@ impl<'a> Context<'a> {
                         "Option: limits nodebudget must be between 1 and 1048576 nodes per pixel",
                     ),
                 },
+                ("limits", "expansions") => match int(0) {
+                    Some(g) if g >= 0 => self.options.max_expansions = g as u32,
+                    _ => diags.error(&req.loc, "Option: limits expansions must be 0 or more"),
+                },
                 ("limits", "texturememory" | "geocachememory" | "threads") => {}
                 ("statistics", "endofframe") => self.options.statistics = int(0).unwrap_or(0),
                 ("statistics", "filelog" | "xmlfilename") => {}

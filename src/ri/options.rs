@@ -69,6 +69,9 @@ pub struct Options {
     /// Option "limits" "nodebudget": split-tree nodes a bucket may visit per pixel of its
     /// sample region (at least 65536 in all) before it skips the rest with a warning.
     pub node_budget: u32,
+    /// Option "limits" "expansions": the most procedural expansions held at once (0, the
+    /// default, for no limit). Older ones are dropped, and regenerated if needed again.
+    pub max_expansions: u32,
     pub relative_detail: f64,
     pub search: SearchPaths,
     pub statistics: i32,
@@ -109,6 +112,7 @@ impl Default for Options {
             grid_size: 256,
             eye_splits: 10,
             node_budget: 64,
+            max_expansions: 0,
             relative_detail: 1.0,
             search: SearchPaths::default(),
             statistics: 0,

@@ -206,6 +206,7 @@ impl Default for Declarations {
             ("bucketsize", Uniform, Int, Some(2)),
             ("eyesplits", Uniform, Int, None),
             ("nodebudget", Uniform, Int, None),
+            ("expansions", Uniform, Int, None),
             ("texturememory", Uniform, Int, None),
             ("endofframe", Uniform, Int, None),
             ("filelog", Uniform, String, None),
