@@ -28,6 +28,13 @@ enum Command {
         #[arg(required = true)]
         files: Vec<String>,
     },
+    /// Expand every procedural, on screen or not, and report each child that lies outside
+    /// its parent's bound at one of its motion sample times. Exits 1 if any does.
+    CheckBounds {
+        /// RIB files, one stream (`-` for standard input).
+        #[arg(required = true)]
+        files: Vec<String>,
+    },
     /// Print configuration values.
     Config {
         /// Print what $ARCH expands to.
@@ -41,6 +48,7 @@ fn main() -> ExitCode {
     let ok = match cli.command {
         Command::Render(args) => cli::render::run(args),
         Command::Cat { files } => cli::cat::run(&files),
+        Command::CheckBounds { files } => cli::check_bounds::run(&files),
         Command::Config { arch } => {
             if arch {
                 println!("{}", cli::arch());

@@ -22,6 +22,7 @@ pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<Frame>, Diagno
         let cfg = RenderConfig {
             threads,
             progress: None,
+            check_bounds: false,
         };
         let mut ctx = Context::new(Box::new(|scene, _d| {
             let options = (*scene.options).clone();

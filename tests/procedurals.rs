@@ -214,3 +214,25 @@ fn a_negative_expansion_limit_is_an_error() {
         d.items
     );
 }
+
+#[test]
+fn a_procedural_crossing_the_screen_between_off_screen_ends_is_rendered() {
+    // A 4 x 4 square travels from x = -100 to x = 100 during the shutter: off screen at
+    // both ends, and over each of the 40 x 4 pixels of its row for 4 / 200 of the time.
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    let src = format!(
+        "{}Shutter 0 1\nPixelSamples 8 8\nWorldBegin\nSurface \"constant\"\nTranslate 0 10 0\n\
+         MotionBegin [0 1]\nTranslate -100 0 0\nTranslate 100 0 0\nMotionEnd\nScale 4 4 1\n\
+         Procedural \"DelayedReadArchive\" [\"{a}\"] [0 1 0 1 0 0]\nWorldEnd\n",
+        ORTHO.replace("PixelSamples 2 2\n", "")
+    );
+    let f = run(&src);
+    assert_eq!(f.result.counts.procs_expanded, 1);
+    let covered: f64 = common::alpha(&f).iter().map(|&a| a as f64).sum();
+    let expected = 40.0 * 4.0 * 4.0 / 200.0;
+    assert!(
+        (covered - expected).abs() < 0.25 * expected,
+        "{covered} vs {expected}"
+    );
+}

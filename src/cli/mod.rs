@@ -1,6 +1,7 @@
 //! Subcommand implementations for the binary.
 
 pub mod cat;
+pub mod check_bounds;
 pub mod render;
 pub mod stats_json;
 

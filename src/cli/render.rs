@@ -27,6 +27,10 @@ pub struct RenderArgs {
     /// Draw a progress bar on the terminal.
     #[arg(long)]
     progress: bool,
+    /// Warn about each procedural child outside its parent's bound (as `check-bounds`
+    /// does, but only for the procedurals the render expands).
+    #[arg(long)]
+    check_bounds: bool,
     /// Write frame statistics as JSON.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
@@ -67,6 +71,7 @@ impl State<'_> {
         let cfg = RenderConfig {
             threads: self.threads,
             progress: Some(&progress),
+            check_bounds: self.args.check_bounds,
         };
         let frame_no = scene.frame;
         let r = render(scene, &cfg);

@@ -1,6 +1,8 @@
 //! Procedural primitives: expanding a deferred primitive into requests fed to a scene
 //! builder that has been restored to the procedural's saved graphics state.
 
+pub mod check;
+
 use std::sync::Arc;
 
 use crate::ri::{Chain, Context, FrameShared, Options, Prim, ProcKind, Procedural, searchpath};

@@ -1,6 +1,7 @@
 //! The REYES pipeline: bucket scheduling, bound, cull, split, dice, shade, sample, filter.
 //! It reads the scene from `ri` and never the RIB text itself.
 
+pub mod bound;
 pub mod camera;
 pub mod grid;
 pub mod hider;

@@ -4,13 +4,12 @@
 
 use std::sync::{Arc, Mutex, OnceLock};
 
-use smallvec::SmallVec;
-
 use crate::geom::{Aabb, Dir, Surface};
 use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
 use crate::rib::Loc;
 
-use super::grid::{Grid, GridInput, grid_times, make_grid, motion_times};
+use super::bound::camera_bound;
+use super::grid::{Grid, GridInput, grid_times, make_grid};
 use super::id::Id;
 use super::render::Frame;
 use super::stats::bump;
@@ -103,7 +102,7 @@ impl Node {
         loc: Loc,
         (split_depth, eye_depth): (u16, u16),
     ) -> Option<Arc<Node>> {
-        let cam = camera_bound(frame, &item, &attrs, &xform);
+        let cam = camera_bound(&frame.camera, &item, &attrs, &xform);
         if cam.is_empty() || !cam.min.is_finite() || !cam.max.is_finite() {
             bump(&frame.stats.frustum_culled, 1);
             return None;
@@ -263,79 +262,6 @@ pub enum Released {
     Nothing,
     Grid,
     Expansion,
-}
-
-/// Turning this far between bound samples lets a chord stray about 1e-3 of the radius
-/// from the arc; the box is grown by that much (see `camera_bound`).
-const BOUND_STEP_DEG: f64 = 5.0;
-
-/// The times a bound is evaluated at: the motion keys and a sample every BOUND_STEP_DEG of
-/// turning. Products of moving factors are not linear between keys, so every moving
-/// segment is also sampled at least eight times.
-fn bound_times(frame: &Frame, xform: &Chain, keys: &[f64]) -> SmallVec<[f64; 8]> {
-    let c = &frame.camera;
-    let mut t: SmallVec<[f64; 8]> = motion_times(c, xform, keys, BOUND_STEP_DEG)
-        .into_iter()
-        .collect();
-    if t.len() > 1 && (!xform.is_static() || !c.world_to_camera.is_static()) {
-        let base = t.clone();
-        for w in base.windows(2) {
-            for s in 1..8 {
-                t.push(w[0] + (w[1] - w[0]) * s as f64 / 8.0);
-            }
-        }
-        t.sort_by(f64::total_cmp);
-    }
-    t
-}
-
-fn camera_bound(frame: &Frame, item: &Item, attrs: &Attributes, xform: &Chain) -> Aabb {
-    let (obj_bounds, keys): (SmallVec<[Aabb; 1]>, Vec<f64>) = match item {
-        Item::Surface(s) => (s.bounds(), s.key_times().to_vec()),
-        Item::Procedural(p)
-            if !p.bound.is_single() && frame.camera.shutter.1 > frame.camera.shutter.0 =>
-        {
-            // The pair is the box at shutter open and at shutter close, on a straight path.
-            let s = frame.camera.shutter;
-            (
-                smallvec::smallvec![p.bound.open, p.bound.close],
-                vec![s.0, s.1],
-            )
-        }
-        Item::Procedural(p) => (smallvec::smallvec![p.bound.open], Vec::new()),
-    };
-    let grow = attrs.displacement_bound.max(0.0);
-    let mut out = Aabb::EMPTY;
-    for t in bound_times(frame, xform, &keys) {
-        let ob = if obj_bounds.len() > 1 && keys.len() == obj_bounds.len() {
-            let (i, u) = crate::motion::segment(&keys, t);
-            obj_bounds[i].lerp(&obj_bounds[i + 1], u)
-        } else {
-            obj_bounds[0]
-        };
-        let m = frame.camera.object_to_camera(xform, t);
-        let mut b = ob.grown(grow).transformed(&m);
-        // A rigid, undisplaced shape may know a tighter bound of itself under `m`; both
-        // bound it at `t`, so their intersection does. A deforming shape is bounded by
-        // lerping its key boxes, which an intersection would not survive.
-        if let (Item::Surface(s), true) = (item, grow == 0.0 && keys.is_empty())
-            && let Some(tight) = s.bound_under(0, &m)
-        {
-            let both = b.intersection(&tight);
-            if !both.is_empty() {
-                b = both;
-            }
-        }
-        out = out.union(&b);
-    }
-    if !xform.is_static() || !frame.camera.world_to_camera.is_static() {
-        // Chords between samples BOUND_STEP_DEG apart stray up to r (1 - cos 2.5 deg), about
-        // 1e-3 r, inside the arc; r is at most the box's reach from the camera-space origin
-        // plus its size.
-        let reach = out.min.abs().max(out.max.abs()).length() + (out.max - out.min).length();
-        out = out.grown(1.0e-3 * reach);
-    }
-    out
 }
 
 fn decide(n: &Node, frame: &Frame) -> Action {

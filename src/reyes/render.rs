@@ -26,6 +26,8 @@ pub struct RenderConfig<'a> {
     pub threads: usize,
     /// Called with (buckets done, buckets total) as buckets finish.
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Check each expansion's children against its bound, as warnings.
+    pub check_bounds: bool,
 }
 
 impl Default for RenderConfig<'_> {
@@ -33,6 +35,7 @@ impl Default for RenderConfig<'_> {
         RenderConfig {
             threads: 1,
             progress: None,
+            check_bounds: false,
         }
     }
 }
@@ -81,6 +84,7 @@ pub struct Frame<'a> {
     retire: Vec<Mutex<Vec<Arc<Node>>>>,
     done: Vec<AtomicBool>,
     watermark: Mutex<usize>,
+    check_bounds: bool,
     /// Expanded procedurals, oldest first, when their number is limited.
     held: Mutex<std::collections::VecDeque<Arc<Node>>>,
 }
@@ -114,6 +118,7 @@ impl<'a> Frame<'a> {
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             watermark: Mutex::new(0),
+            check_bounds: false,
             held: Mutex::new(Default::default()),
         }
     }
@@ -156,7 +161,7 @@ impl<'a> Frame<'a> {
     }
 
     /// Expands a procedural with its detail; diagnostics are collected for the frame.
-    pub fn expand(&self, p: &Procedural, n: &Node) -> Vec<crate::ri::Prim> {
+    pub fn expand(&self, p: &Arc<Procedural>, n: &Node) -> Vec<crate::ri::Prim> {
         let detail = self.detail(p, n);
         let mut d = Diagnostics::new();
         let prims = crate::procedural::expand(
@@ -176,6 +181,11 @@ impl<'a> Frame<'a> {
                 detail,
             });
         bump(&self.stats.primitives, prims.len() as u64);
+        if self.check_bounds {
+            for v in crate::procedural::check::check_children(&self.camera, p, &prims) {
+                d.warning(&v.child, v.message());
+            }
+        }
         let mut all = self.diags.lock().unwrap_or_else(|e| e.into_inner());
         all.errors += d.errors;
         all.warnings += d.warnings;
@@ -448,7 +458,8 @@ pub fn render(scene: Scene, cfg: &RenderConfig) -> RenderResult {
 }
 
 fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
-    let frame = Frame::new(scene);
+    let mut frame = Frame::new(scene);
+    frame.check_bounds = cfg.check_bounds;
     let o = &scene.options;
     let mut image = Image::new(o.xres, o.yres, BACKGROUND_Z);
     let t0 = Instant::now();

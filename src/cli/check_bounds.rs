@@ -1,0 +1,39 @@
+//! `streak check-bounds`: expands every procedural of every frame and reports children
+//! outside their parent's bound (see `streak::procedural::check`).
+
+use std::path::Path;
+
+use streak::procedural::check::{Summary, check_scene};
+use streak::ri::Context;
+use streak::rib::{Diagnostics, Loc};
+
+/// Returns true when every child lies inside its parent and the stream had no errors.
+pub fn run(files: &[String]) -> bool {
+    let mut diags = Diagnostics::new();
+    let mut total = Summary::default();
+    {
+        let mut ctx = Context::new(Box::new(|scene, d| {
+            super::print_diagnostics(&d.drain());
+            let mut found = Diagnostics::new();
+            let s = check_scene(&scene, &mut found);
+            super::print_diagnostics(&found.drain());
+            d.errors += found.errors;
+            total.expanded += s.expanded;
+            total.children += s.children;
+            total.violations += s.violations;
+        }));
+        let mut last = String::from("<stdin>");
+        super::for_each_input(files, &mut diags, |bytes, label, d| {
+            ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
+            streak::rib::parse(bytes, label, &mut ctx, d);
+            last = label.to_string();
+        });
+        ctx.finish(&Loc::new(last.as_str().into(), 0, 0), &mut diags);
+    }
+    super::print_diagnostics(&diags.drain());
+    println!(
+        "check-bounds: {} procedurals expanded, {} children checked, {} outside their parent's bound",
+        total.expanded, total.children, total.violations
+    );
+    total.violations == 0 && !diags.has_errors()
+}

@@ -1,0 +1,103 @@
+//! Camera-space bounds of surfaces and procedurals, over the shutter and at one time. The
+//! split tree culls and buckets with them, and `check-bounds` compares a procedural's
+//! children against their parent with the same functions, so it is exactly as tight as
+//! the renderer.
+
+use smallvec::SmallVec;
+
+use crate::geom::Aabb;
+use crate::ri::{Attributes, Chain};
+
+use super::camera::Camera;
+use super::grid::motion_times;
+use super::node::Item;
+
+/// Turning this far between bound samples lets a chord stray about 1e-3 of the radius
+/// from the arc; the box is grown by that much (see `camera_bound`).
+const BOUND_STEP_DEG: f64 = 5.0;
+
+/// The times a bound is evaluated at: the motion keys and a sample every BOUND_STEP_DEG of
+/// turning. Products of moving factors are not linear between keys, so every moving
+/// segment is also sampled at least eight times.
+fn bound_times(cam: &Camera, xform: &Chain, keys: &[f64]) -> SmallVec<[f64; 8]> {
+    let mut t: SmallVec<[f64; 8]> = motion_times(cam, xform, keys, BOUND_STEP_DEG)
+        .into_iter()
+        .collect();
+    if t.len() > 1 && (!xform.is_static() || !cam.world_to_camera.is_static()) {
+        let base = t.clone();
+        for w in base.windows(2) {
+            for s in 1..8 {
+                t.push(w[0] + (w[1] - w[0]) * s as f64 / 8.0);
+            }
+        }
+        t.sort_by(f64::total_cmp);
+    }
+    t
+}
+
+/// The object-space boxes an item is bounded by and the times they hold at: a surface's
+/// deformation keys, a procedural's Bound pair at shutter open and close, or one box.
+pub fn object_keys(cam: &Camera, item: &Item) -> (SmallVec<[Aabb; 1]>, SmallVec<[f64; 2]>) {
+    match item {
+        Item::Surface(s) => (s.bounds(), s.key_times().iter().copied().collect()),
+        Item::Procedural(p) if !p.bound.is_single() && cam.shutter.1 > cam.shutter.0 => (
+            smallvec::smallvec![p.bound.open, p.bound.close],
+            smallvec::smallvec![cam.shutter.0, cam.shutter.1],
+        ),
+        Item::Procedural(p) => (smallvec::smallvec![p.bound.open], SmallVec::new()),
+    }
+}
+
+/// The camera-space bound of an item at time `t`.
+pub fn bound_at(cam: &Camera, item: &Item, attrs: &Attributes, xform: &Chain, t: f64) -> Aabb {
+    let (boxes, keys) = object_keys(cam, item);
+    bound_at_keys(cam, item, attrs, xform, t, (&boxes, &keys))
+}
+
+fn bound_at_keys(
+    cam: &Camera,
+    item: &Item,
+    attrs: &Attributes,
+    xform: &Chain,
+    t: f64,
+    (boxes, keys): (&[Aabb], &[f64]),
+) -> Aabb {
+    let grow = attrs.displacement_bound.max(0.0);
+    let ob = if boxes.len() > 1 && keys.len() == boxes.len() {
+        let (i, u) = crate::motion::segment(keys, t);
+        boxes[i].lerp(&boxes[i + 1], u)
+    } else {
+        boxes[0]
+    };
+    let m = cam.object_to_camera(xform, t);
+    let b = ob.grown(grow).transformed(&m);
+    // A rigid, undisplaced shape may know a tighter bound of itself under `m`; both bound
+    // it at `t`, so their intersection does. A deforming shape is bounded by lerping its
+    // key boxes, which an intersection would not survive.
+    if let (Item::Surface(s), true) = (item, grow == 0.0 && keys.is_empty())
+        && let Some(tight) = s.bound_under(0, &m)
+    {
+        let both = b.intersection(&tight);
+        if !both.is_empty() {
+            return both;
+        }
+    }
+    b
+}
+
+/// The camera-space bound of an item over the whole shutter.
+pub fn camera_bound(cam: &Camera, item: &Item, attrs: &Attributes, xform: &Chain) -> Aabb {
+    let (boxes, keys) = object_keys(cam, item);
+    let mut out = Aabb::EMPTY;
+    for t in bound_times(cam, xform, &keys) {
+        out = out.union(&bound_at_keys(cam, item, attrs, xform, t, (&boxes, &keys)));
+    }
+    if !xform.is_static() || !cam.world_to_camera.is_static() {
+        // Chords between samples BOUND_STEP_DEG apart stray up to r (1 - cos 2.5 deg), about
+        // 1e-3 r, inside the arc; r is at most the box's reach from the camera-space origin
+        // plus its size.
+        let reach = out.min.abs().max(out.max.abs()).length() + (out.max - out.min).length();
+        out = out.grown(1.0e-3 * reach);
+    }
+    out
+}
