@@ -236,3 +236,163 @@ fn a_procedural_crossing_the_screen_between_off_screen_ends_is_rendered() {
         "{covered} vs {expected}"
     );
 }
+
+/// Renders `src` as `dir/main.rib` (so `@` means `dir`), returning errors and coverage.
+fn run_in(dir: &Path, src: &str) -> (usize, Vec<String>, f64) {
+    let main = dir.join("main.rib");
+    let (frames, d) = render_rib(src.as_bytes(), &main.to_string_lossy(), 1);
+    let covered = frames
+        .first()
+        .map_or(0.0, |f| common::alpha(f).iter().map(|&a| a as f64).sum());
+    (
+        d.errors,
+        d.items.iter().map(|x| x.to_string()).collect(),
+        covered,
+    )
+}
+
+#[test]
+fn archive_searchpaths_follow_their_entries_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    write_archive(&sub);
+    let world = "WorldBegin\nSurface \"constant\"\nTranslate 10 5 0\nScale 8 4 1\nProcedural \"DelayedReadArchive\" [\"square.rib\"] [0 1 0 1 0 0]\nWorldEnd\n";
+    let sp = |v: &str| format!("Option \"searchpath\" \"archive\" [\"{v}\"]\n");
+    let s = sub.to_string_lossy();
+    // Found along an absolute entry, after a missing one.
+    let (e, _, c) = run_in(
+        dir.path(),
+        &format!("{ORTHO}{}{world}", sp(&format!("/nowhere:{s}"))),
+    );
+    assert_eq!((e, c), (0, 32.0));
+    // `&` keeps the previous list.
+    let (e, _, c) = run_in(
+        dir.path(),
+        &format!("{ORTHO}{}{}{world}", sp(&s), sp("/nowhere:&")),
+    );
+    assert_eq!((e, c), (0, 32.0));
+    // Without `@` the including file's folder is not searched...
+    write_archive(dir.path());
+    std::fs::remove_file(sub.join("square.rib")).unwrap();
+    let (e, msgs, c) = run_in(dir.path(), &format!("{ORTHO}{}{world}", sp("/nowhere")));
+    assert_eq!((e, c), (1, 0.0));
+    assert!(msgs[0].contains("main.rib:13:1: error:"), "{msgs:?}");
+    assert!(msgs[0].contains("cannot find `square.rib`"), "{msgs:?}");
+    // ...and with it, it is.
+    let (e, _, c) = run_in(dir.path(), &format!("{ORTHO}{}{world}", sp("/nowhere:@")));
+    assert_eq!((e, c), (0, 32.0));
+}
+
+#[test]
+fn searchpath_entries_expand_environment_variables() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("sub");
+    std::fs::create_dir(&sub).unwrap();
+    write_archive(&sub);
+    let src = format!(
+        "{ORTHO}Option \"searchpath\" \"archive\" [\"$STREAK_TEST_ARCHIVES\"]\nWorldBegin\nSurface \"constant\"\nProcedural \"DelayedReadArchive\" [\"square.rib\"] [0 1 0 1 0 0]\nWorldEnd\n"
+    );
+    std::fs::write(dir.path().join("main.rib"), src).unwrap();
+    // A child process, so the variable is set without touching this process's environment.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(["render", "main.rib", "-o", "out.png"])
+        .current_dir(dir.path())
+        .env("STREAK_TEST_ARCHIVES", &sub)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(["render", "main.rib", "-o", "out.png"])
+        .current_dir(dir.path())
+        .env_remove("STREAK_TEST_ARCHIVES")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot find `square.rib`"));
+}
+
+#[test]
+fn procedural_output_can_read_archives_instance_objects_and_be_gzipped() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    write_archive(dir.path());
+    // The expansion reads square.rib, instances an object defined in the main file, and
+    // is itself a gzipped file with a plain name.
+    let body = "ReadArchive \"square.rib\"\nTranslate 2 0 0\nObjectInstance \"sq\"\n";
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    gz.write_all(body.as_bytes()).unwrap();
+    std::fs::write(dir.path().join("kids.rib.gz"), gz.finish().unwrap()).unwrap();
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\nObjectBegin \"sq\"\nPolygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\nObjectEnd\n\
+         Translate 10 5 0\nScale 4 4 1\nProcedural \"DelayedReadArchive\" [\"kids.rib.gz\"] [0 3 0 1 0 0]\nWorldEnd\n"
+    );
+    let (e, msgs, c) = run_in(dir.path(), &src);
+    assert_eq!(e, 0, "{msgs:?}");
+    // Two 4 x 4 squares, side by side with a gap of one square.
+    assert_eq!(c, 32.0);
+}
+
+#[test]
+fn expansion_restores_the_state_the_procedural_was_made_in() {
+    let dir = tempfile::tempdir().unwrap();
+    // The archive's first square takes the procedural's colour; it then sets its own
+    // colour and transform for a second square.
+    std::fs::write(
+        dir.path().join("kids.rib"),
+        "Polygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\nColor [0 1 0]\nTranslate 2 0 0\nPolygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n",
+    )
+    .unwrap();
+    // After the procedural the stream moves on and turns blue; neither reaches it.
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\nAttributeBegin\nColor [1 0 0]\nTranslate 4 4 0\nScale 4 4 1\n\
+         Procedural \"DelayedReadArchive\" [\"kids.rib\"] [0 3 0 1 0 0]\nColor [0 0 1]\nTranslate 0 3 0\n\
+         Polygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\nAttributeEnd\nWorldEnd\n"
+    );
+    let main = dir.path().join("main.rib");
+    let (frames, d) = render_rib(src.as_bytes(), &main.to_string_lossy(), 1);
+    assert_eq!(d.errors, 0, "{:?}", d.items);
+    let img = &frames[0].result.image;
+    let px = |x: usize, y: usize| img.rgba[y * 40 + x];
+    assert_eq!(px(5, 5), [1.0, 0.0, 0.0, 1.0], "the procedural's colour");
+    assert_eq!(px(13, 5), [0.0, 1.0, 0.0, 1.0], "the archive's own colour");
+    assert_eq!(
+        px(9, 5),
+        [0.0, 0.0, 0.0, 0.0],
+        "the gap between the squares"
+    );
+    assert_eq!(
+        px(5, 17),
+        [0.0, 0.0, 1.0, 1.0],
+        "the stream's square after it"
+    );
+    assert_eq!(
+        px(13, 17),
+        [0.0, 0.0, 0.0, 0.0],
+        "nothing else moved up there"
+    );
+}
+
+#[test]
+fn children_inherit_the_procedurals_transformation_motion() {
+    // The procedural moves 10 pixels right during the shutter; its 4 x 4 square smears
+    // over 14 columns, fully covering only the columns it never leaves (none here) and
+    // keeping its area.
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_archive(dir.path());
+    let src = format!(
+        "{}Shutter 0 1\nPixelSamples 8 8\nWorldBegin\nSurface \"constant\"\nTranslate 5 5 0\n\
+         MotionBegin [0 1]\nTranslate 0 0 0\nTranslate 10 0 0\nMotionEnd\nScale 4 4 1\n\
+         Procedural \"DelayedReadArchive\" [\"{a}\"] [0 1 0 1 0 0]\nWorldEnd\n",
+        ORTHO.replace("PixelSamples 2 2\n", "")
+    );
+    let f = run(&src);
+    let a = common::alpha(&f);
+    let col = |x: usize| (5..9).map(|y| a[y * 40 + x] as f64).sum::<f64>() / 4.0;
+    // Column 10 is under the square for 4 of its 10 units of travel.
+    assert!((col(10) - 0.4).abs() < 0.12, "{}", col(10));
+    assert_eq!(col(3), 0.0);
+    assert_eq!(col(20), 0.0);
+    let total: f64 = a.iter().map(|&v| v as f64).sum();
+    assert!((total - 16.0).abs() < 1.0, "{total}");
+}
