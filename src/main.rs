@@ -34,6 +34,9 @@ enum Command {
         /// RIB files, one stream (`-` for standard input).
         #[arg(required = true)]
         files: Vec<String>,
+        /// Refuse RunProgram and DynamicLoad procedurals.
+        #[arg(long)]
+        no_exec: bool,
     },
     /// Print configuration values.
     Config {
@@ -48,7 +51,7 @@ fn main() -> ExitCode {
     let ok = match cli.command {
         Command::Render(args) => cli::render::run(args),
         Command::Cat { files } => cli::cat::run(&files),
-        Command::CheckBounds { files } => cli::check_bounds::run(&files),
+        Command::CheckBounds { files, no_exec } => cli::check_bounds::run(&files, no_exec),
         Command::Config { arch } => {
             if arch {
                 println!("{}", cli::arch());

@@ -8,7 +8,7 @@ use streak::ri::Context;
 use streak::rib::{Diagnostics, Loc};
 
 /// Returns true when every child lies inside its parent and the stream had no errors.
-pub fn run(files: &[String]) -> bool {
+pub fn run(files: &[String], no_exec: bool) -> bool {
     let mut diags = Diagnostics::new();
     let mut total = Summary::default();
     {
@@ -22,6 +22,7 @@ pub fn run(files: &[String]) -> bool {
             total.children += s.children;
             total.violations += s.violations;
         }));
+        ctx.set_no_exec(no_exec);
         let mut last = String::from("<stdin>");
         super::for_each_input(files, &mut diags, |bytes, label, d| {
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));

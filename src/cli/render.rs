@@ -31,6 +31,9 @@ pub struct RenderArgs {
     /// does, but only for the procedurals the render expands).
     #[arg(long)]
     check_bounds: bool,
+    /// Refuse RunProgram and DynamicLoad procedurals (for RIB from untrusted sources).
+    #[arg(long)]
+    pub no_exec: bool,
     /// Write frame statistics as JSON.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
@@ -208,6 +211,7 @@ pub fn run(args: RenderArgs) -> bool {
     let mut diags = Diagnostics::new();
     {
         let mut ctx = Context::new(Box::new(|scene, d| state.frame(scene, d)));
+        ctx.set_no_exec(args.no_exec);
         let mut last = String::from("<stdin>");
         super::for_each_input(&args.files, &mut diags, |bytes, label, d| {
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));

@@ -46,6 +46,9 @@ impl Violation {
 pub fn describe(p: &Procedural) -> String {
     let what = match &p.kind {
         ProcKind::DelayedReadArchive { filename } => format!("DelayedReadArchive \"{filename}\""),
+        ProcKind::RunProgram { program, datablock } => {
+            format!("RunProgram \"{program}\" with datablock \"{datablock}\"")
+        }
     };
     match &p.state.attrs.name {
         Some(n) => format!("{what} (identifier \"{n}\")"),

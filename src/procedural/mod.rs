@@ -2,6 +2,7 @@
 //! builder that has been restored to the procedural's saved graphics state.
 
 pub mod check;
+pub mod runprogram;
 
 use std::sync::Arc;
 
@@ -17,9 +18,9 @@ pub fn expand(
     shared: &FrameShared,
     diags: &mut Diagnostics,
 ) -> Vec<Prim> {
-    let _ = detail; // DelayedReadArchive ignores detail, as RenderMan does.
     let mut ctx = Context::for_expansion(&p.state, options, camera, shared);
     match &p.kind {
+        // DelayedReadArchive ignores detail, as RenderMan does.
         ProcKind::DelayedReadArchive { filename } => {
             match searchpath::resolve(
                 filename,
@@ -30,6 +31,24 @@ pub fn expand(
                 None => diags.error(
                     &p.loc,
                     format!("Procedural: DelayedReadArchive cannot find `{filename}`"),
+                ),
+            }
+        }
+        ProcKind::RunProgram { program, datablock } => {
+            let how = runprogram::CallSettings {
+                search: &options.search.procedural,
+                base: p.state.base_dir.as_deref(),
+                timeout: std::time::Duration::from_secs_f64(options.helper_timeout),
+            };
+            match shared.helpers.call(program, detail, datablock, &how) {
+                Ok(reply) => {
+                    // Diagnostics in the reply name the program and the datablock.
+                    let label = format!("RunProgram `{program}` [{datablock}]");
+                    crate::rib::parse_framed(&reply, &label, &mut ctx, diags);
+                }
+                Err(why) => diags.error(
+                    &p.loc,
+                    format!("Procedural: RunProgram `{program}` with datablock `{datablock}`: {why}; the primitive is skipped"),
                 ),
             }
         }

@@ -131,12 +131,19 @@ impl<'a> Context<'a> {
         c.shared.objects = shared.objects.clone();
         c.shared.inline_archives = shared.inline_archives.clone();
         c.shared.lifetimes = shared.lifetimes.clone();
+        c.shared.helpers = shared.helpers.clone();
+        c.shared.no_exec = shared.no_exec;
         c
     }
 
     /// The primitives made so far (what an expansion produced).
     pub fn take_prims(&mut self) -> Vec<Prim> {
         std::mem::take(&mut self.prims)
+    }
+
+    /// Refuses RunProgram and DynamicLoad procedurals from now on (`--no-exec`).
+    pub fn set_no_exec(&mut self, no_exec: bool) {
+        self.shared.no_exec = no_exec;
     }
 
     /// Sets the folder relative names resolve against (the top-level file's).
@@ -466,6 +473,13 @@ impl<'a> Context<'a> {
                     Some(g) if g >= 0 => self.options.max_expansions = g as u32,
                     _ => diags.error(&req.loc, "Option: limits expansions must be 0 or more"),
                 },
+                ("limits", "helpertimeout") => match p.floats().and_then(|f| f.first().copied()) {
+                    Some(s) if s > 0.0 && s <= 1e6 => self.options.helper_timeout = s,
+                    _ => diags.error(
+                        &req.loc,
+                        "Option: limits helpertimeout must be a number of seconds above 0",
+                    ),
+                },
                 ("limits", "texturememory" | "geocachememory" | "threads") => {}
                 ("statistics", "endofframe") => self.options.statistics = int(0).unwrap_or(0),
                 ("statistics", "filelog" | "xmlfilename") => {}
@@ -593,15 +607,60 @@ impl<'a> Context<'a> {
             );
             return;
         };
-        match kind.as_str() {
+        let name = req.kind.name();
+        let pkind = match kind.as_str() {
             "DelayedReadArchive" => {
                 let Some(filename) = data.first().cloned() else {
                     diags.error(
                         &req.loc,
-                        format!("{}: DelayedReadArchive needs a file name", req.kind.name()),
+                        format!("{name}: DelayedReadArchive needs a file name"),
                     );
                     return;
                 };
+                ProcKind::DelayedReadArchive { filename }
+            }
+            "RunProgram" if self.shared.no_exec => {
+                diags.error(
+                    &req.loc,
+                    format!("{name}: RunProgram refused: --no-exec forbids running programs"),
+                );
+                return;
+            }
+            "RunProgram" => {
+                let (Some(program), Some(datablock)) = (data.first(), data.get(1)) else {
+                    diags.error(
+                        &req.loc,
+                        format!("{name}: RunProgram needs [\"program\" \"datablock\"]"),
+                    );
+                    return;
+                };
+                ProcKind::RunProgram {
+                    program: program.clone(),
+                    datablock: datablock.clone(),
+                }
+            }
+            "DynamicLoad" if self.shared.no_exec => {
+                diags.error(
+                    &req.loc,
+                    format!("{name}: DynamicLoad refused: --no-exec forbids loading code"),
+                );
+                return;
+            }
+            "DynamicLoad" => {
+                diags.warning_once(
+                    "proc:DynamicLoad",
+                    &req.loc,
+                    format!("{name}: \"DynamicLoad\" is not implemented yet; skipped"),
+                );
+                return;
+            }
+            other => {
+                diags.error(&req.loc, format!("{name}: unknown procedural \"{other}\""));
+                return;
+            }
+        };
+        {
+            {
                 if self.proc_depth >= MAX_PROCEDURAL_DEPTH {
                     diags.error(
                         &req.loc,
@@ -620,7 +679,7 @@ impl<'a> Context<'a> {
                     depth: self.proc_depth,
                 };
                 let p = Procedural {
-                    kind: ProcKind::DelayedReadArchive { filename },
+                    kind: pkind,
                     bound: BoundPair::single(Aabb::from_rib(&bound)),
                     state,
                     loc: req.loc.clone(),
@@ -628,18 +687,6 @@ impl<'a> Context<'a> {
                 };
                 self.add_prim(PrimKind::Procedural(Arc::new(p)), &req.loc);
             }
-            "RunProgram" | "DynamicLoad" => diags.warning_once(
-                &format!("proc:{kind}"),
-                &req.loc,
-                format!(
-                    "{}: \"{kind}\" is not implemented yet; skipped",
-                    req.kind.name()
-                ),
-            ),
-            other => diags.error(
-                &req.loc,
-                format!("{}: unknown procedural \"{other}\"", req.kind.name()),
-            ),
         }
     }
 
@@ -683,12 +730,19 @@ impl<'a> Context<'a> {
         self.pop(Scope::World, req, diags);
         self.in_world = false;
         self.frame_count += 1;
+        let no_exec = self.shared.no_exec;
         let scene = Scene {
             options: Arc::new(self.options.clone()),
             camera: self.camera.clone(),
             lights: Arc::new(std::mem::take(&mut self.lights)),
             prims: std::mem::take(&mut self.prims),
-            shared: Arc::new(std::mem::take(&mut self.shared)),
+            shared: Arc::new(std::mem::replace(
+                &mut self.shared,
+                FrameShared {
+                    no_exec,
+                    ..FrameShared::default()
+                },
+            )),
             frame: self.options.frame.unwrap_or(self.frame_count),
         };
         self.coordsys

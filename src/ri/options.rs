@@ -72,6 +72,9 @@ pub struct Options {
     /// Option "limits" "expansions": the most procedural expansions held at once (0, the
     /// default, for no limit). Older ones are dropped, and regenerated if needed again.
     pub max_expansions: u32,
+    /// Option "limits" "helpertimeout": seconds a RunProgram helper may stay silent in the
+    /// middle of a reply before it is killed.
+    pub helper_timeout: f64,
     pub relative_detail: f64,
     pub search: SearchPaths,
     pub statistics: i32,
@@ -113,6 +116,7 @@ impl Default for Options {
             eye_splits: 10,
             node_budget: 64,
             max_expansions: 0,
+            helper_timeout: crate::procedural::runprogram::DEFAULT_TIMEOUT_S,
             relative_detail: 1.0,
             search: SearchPaths::default(),
             statistics: 0,

@@ -16,7 +16,15 @@ use super::transform::Chain;
 /// How a deferred primitive makes its children.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ProcKind {
-    DelayedReadArchive { filename: String },
+    DelayedReadArchive {
+        filename: String,
+    },
+    /// A helper program (its command line, split like a shell's) and the datablock sent to
+    /// it.
+    RunProgram {
+        program: String,
+        datablock: String,
+    },
 }
 
 /// The graphics state a procedural was created under, restored before it expands.
@@ -116,6 +124,10 @@ pub struct FrameShared {
     pub objects: HashMap<String, Arc<Vec<Request>>>,
     pub inline_archives: HashMap<String, Arc<Vec<Request>>>,
     pub lifetimes: Arc<ProcLifetimes>,
+    /// RunProgram helpers, started on first use and stopped when the frame is dropped.
+    pub helpers: Arc<crate::procedural::runprogram::HelperPool>,
+    /// Refuse RunProgram and DynamicLoad (`--no-exec`).
+    pub no_exec: bool,
 }
 
 #[derive(Debug)]

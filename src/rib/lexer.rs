@@ -44,6 +44,25 @@ pub struct Lexer<'a> {
     framed: bool,
 }
 
+/// Where a RunProgram reply read so far ends: the offset just past its `\377` frame end as
+/// the lexer sees it (bare, or inside a comment, but not inside a string), or None when the
+/// reply is not complete yet. A fatal lexer error (binary RIB) is returned, since no frame
+/// end can be found past it.
+pub fn reply_end(buf: &[u8]) -> Result<Option<usize>, LexError> {
+    let mut lx = Lexer::framed(buf);
+    loop {
+        match lx.next_token() {
+            Ok(Token {
+                tok: Tok::ReplyEnd, ..
+            }) => return Ok(Some(lx.offset())),
+            Ok(Token { tok: Tok::Eof, .. }) => return Ok(None),
+            Ok(_) => {}
+            Err(e) if e.fatal => return Err(e),
+            Err(_) => {}
+        }
+    }
+}
+
 /// Exact powers of ten representable in f64 (Clinger's fast path).
 const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
@@ -414,6 +433,27 @@ mod tests {
             }
             out.push(t.tok);
         }
+    }
+
+    #[test]
+    fn reply_ends_are_found_by_the_lexer_not_by_a_byte_scan() {
+        assert_eq!(reply_end(b"Sphere 1 -1 1 360\n\xff"), Ok(Some(19)));
+        assert_eq!(
+            reply_end(b"Sphere 1 -1 1 360\n# end \xff\nleft"),
+            Ok(Some(25))
+        );
+        // A 0xff inside a string is text; the reply goes on.
+        assert_eq!(
+            reply_end(b"Attribute \"identifier\" \"name\" \"a\xffb\"\n"),
+            Ok(None)
+        );
+        assert_eq!(
+            reply_end(b"Attribute \"identifier\" \"name\" \"a\xffb\"\n\xff"),
+            Ok(Some(37))
+        );
+        // Incomplete: a string still open at the end of what has arrived.
+        assert_eq!(reply_end(b"Sphere 1 -1 1 360 \"abc \xff"), Ok(None));
+        assert_eq!(reply_end(b""), Ok(None));
     }
 
     #[test]

@@ -207,6 +207,7 @@ impl Default for Declarations {
             ("eyesplits", Uniform, Int, None),
             ("nodebudget", Uniform, Int, None),
             ("expansions", Uniform, Int, None),
+            ("helpertimeout", Uniform, Float, None),
             ("texturememory", Uniform, Int, None),
             ("endofframe", Uniform, Int, None),
             ("filelog", Uniform, String, None),

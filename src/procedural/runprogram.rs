@@ -1,0 +1,374 @@
+//! RunProgram helpers: one persistent child process per distinct program string, spoken to
+//! over pipes. A request is `"%g %s\n"` (detail, datablock); the reply is RIB up to a `\377`
+//! frame end, which the lexer finds (bare, or inside a comment) so that a 0xff byte inside a
+//! string does not end it.
+//!
+//! A reader thread per helper moves its output into a channel, so waiting for a reply has
+//! an inactivity timeout and a silent helper can never hang the render. The whole reply is
+//! read before any of it is parsed, and a helper's lock is held only while its reply is
+//! being read, so a helper whose reply makes more of its own procedurals cannot deadlock.
+//! Helpers live as long as the frame's pool: dropping the pool closes each helper's stdin
+//! (EOF) and reaps it.
+
+use std::collections::HashMap;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdin, Command, Stdio};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::rib::lexer::reply_end;
+
+/// How long a helper may stay silent in the middle of a reply before it is killed, unless
+/// `Option "limits" "helpertimeout"` says otherwise (in seconds).
+pub const DEFAULT_TIMEOUT_S: f64 = 30.0;
+
+/// How long a helper may take to exit after its stdin is closed before it is killed.
+const EXIT_GRACE: Duration = Duration::from_secs(2);
+
+/// Splits a program string into argv as a POSIX shell would split a simple command:
+/// whitespace separates words; single quotes keep everything; double quotes keep all but
+/// `\"`, `\\`, `\$` and `` \` ``; a backslash outside quotes keeps the next character.
+/// Returns None for an unterminated quote.
+pub fn split_argv(s: &str) -> Option<Vec<String>> {
+    let mut words = Vec::new();
+    let mut cur = String::new();
+    let mut in_word = false;
+    let mut it = s.chars();
+    while let Some(c) = it.next() {
+        match c {
+            c if c.is_whitespace() => {
+                if in_word {
+                    words.push(std::mem::take(&mut cur));
+                    in_word = false;
+                }
+            }
+            '\'' => {
+                in_word = true;
+                loop {
+                    match it.next()? {
+                        '\'' => break,
+                        c => cur.push(c),
+                    }
+                }
+            }
+            '"' => {
+                in_word = true;
+                loop {
+                    match it.next()? {
+                        '"' => break,
+                        '\\' => match it.next()? {
+                            c @ ('"' | '\\' | '$' | '`') => cur.push(c),
+                            '\n' => {}
+                            c => {
+                                cur.push('\\');
+                                cur.push(c);
+                            }
+                        },
+                        c => cur.push(c),
+                    }
+                }
+            }
+            '\\' => {
+                in_word = true;
+                match it.next() {
+                    Some('\n') | None => {}
+                    Some(c) => cur.push(c),
+                }
+            }
+            c => {
+                in_word = true;
+                cur.push(c);
+            }
+        }
+    }
+    if in_word {
+        words.push(cur);
+    }
+    Some(words)
+}
+
+/// C's `%g`: six significant digits, in exponent form when the exponent is below -4 or at
+/// least 6, with trailing zeros removed.
+pub fn fmt_g(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if !x.is_finite() {
+        return if x.is_nan() {
+            "nan".into()
+        } else if x > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        };
+    }
+    let e_form = format!("{x:.5e}");
+    let (mantissa, exp) = e_form.split_once('e').unwrap_or((&e_form, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    let trim = |s: &str| -> String {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s.to_string()
+        }
+    };
+    if !(-4..6).contains(&exp) {
+        let sign = if exp < 0 { '-' } else { '+' };
+        format!("{}e{sign}{:02}", trim(mantissa), exp.abs())
+    } else {
+        let decimals = (5 - exp).max(0) as usize;
+        trim(&format!("{x:.decimals$}"))
+    }
+}
+
+/// Finds the program: a name with no folder part along `search` (the "procedural"
+/// searchpath, whose `@` is the including file's folder and then the working directory),
+/// then along PATH; a name with a folder part along `search` only.
+pub fn resolve_program(name: &str, search: &[String], base: Option<&Path>) -> Option<PathBuf> {
+    if let Some(p) = crate::ri::searchpath::resolve(name, search, base) {
+        // Made absolute: a bare relative name given to exec would be looked up in PATH.
+        return Some(std::path::absolute(&p).unwrap_or(p));
+    }
+    if name.contains('/') {
+        return None;
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}
+
+/// A running helper.
+struct Helper {
+    child: Child,
+    stdin: Option<ChildStdin>,
+    output: Receiver<Vec<u8>>,
+    /// Bytes received and not yet handed out (what followed the last frame end).
+    pending: Vec<u8>,
+}
+
+impl Helper {
+    fn spawn(path: &Path, args: &[String]) -> std::io::Result<Helper> {
+        use std::os::unix::process::CommandExt;
+        // Its own process group, so that killing it also kills what it started (a shell
+        // script's `sleep`, say), which would otherwise hold the pipe open.
+        let mut child = Command::new(path)
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .process_group(0)
+            .spawn()?;
+        let stdin = child.stdin.take();
+        let mut stdout = child
+            .stdout
+            .take()
+            .ok_or_else(|| std::io::Error::other("no stdout pipe"))?;
+        let (tx, rx) = channel();
+        // Not joined: it ends when the pipe closes, or when it finds the receiver gone.
+        std::thread::spawn(move || {
+            let mut buf = vec![0u8; 1 << 16];
+            loop {
+                match stdout.read(&mut buf) {
+                    Ok(0) | Err(_) => break,
+                    Ok(n) => {
+                        if tx.send(buf[..n].to_vec()).is_err() {
+                            break;
+                        }
+                    }
+                }
+            }
+        });
+        Ok(Helper {
+            child,
+            stdin,
+            output: rx,
+            pending: Vec::new(),
+        })
+    }
+
+    /// Kills the helper's whole process group, and reaps the helper.
+    fn kill(&mut self) {
+        if let Ok(pid) = i32::try_from(self.child.id()) {
+            // SAFETY: kill(2) takes no pointers; a negative pid names the process group
+            // the helper leads (it was spawned with process_group(0)), so only the helper
+            // and what it started receive the signal.
+            unsafe {
+                libc::kill(-pid, libc::SIGKILL);
+            }
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// Sends one request and reads its whole reply (up to and including the frame end).
+    fn call(&mut self, request: &str, timeout: Duration) -> Result<Vec<u8>, String> {
+        let stdin = self.stdin.as_mut().ok_or("its stdin is closed")?;
+        stdin
+            .write_all(request.as_bytes())
+            .and_then(|_| stdin.flush())
+            .map_err(|e| format!("cannot write the request ({e}); it may have exited"))?;
+        let mut scanned_to = 0;
+        loop {
+            // A frame end needs a 0xff byte: lex only when one has arrived.
+            if self.pending[scanned_to..].contains(&0xff) {
+                match reply_end(&self.pending) {
+                    Ok(Some(end)) => {
+                        let rest = self.pending.split_off(end);
+                        return Ok(std::mem::replace(&mut self.pending, rest));
+                    }
+                    Ok(None) => {}
+                    Err(e) => return Err(format!("its reply is not ASCII RIB ({})", e.message)),
+                }
+            }
+            scanned_to = self.pending.len();
+            match self.output.recv_timeout(timeout) {
+                Ok(chunk) => self.pending.extend_from_slice(&chunk),
+                Err(RecvTimeoutError::Timeout) => {
+                    self.kill();
+                    return Err(format!(
+                        "no output for {:.1} s in the middle of a reply; killed (Option \"limits\" \"helpertimeout\" sets the limit)",
+                        timeout.as_secs_f64()
+                    ));
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    let status = self.wait_briefly();
+                    return Err(format!(
+                        "its output ended before the reply's \\377 frame end ({status})"
+                    ));
+                }
+            }
+        }
+    }
+
+    /// Waits a little for the child to exit and describes how it did.
+    fn wait_briefly(&mut self) -> String {
+        let until = Instant::now() + EXIT_GRACE;
+        loop {
+            match self.child.try_wait() {
+                Ok(Some(s)) => return describe_status(s),
+                Ok(None) if Instant::now() < until => std::thread::sleep(Duration::from_millis(5)),
+                Ok(None) => return "still running".into(),
+                Err(e) => return format!("status unknown: {e}"),
+            }
+        }
+    }
+}
+
+fn describe_status(s: std::process::ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    match (s.code(), s.signal()) {
+        (Some(c), _) => format!("exited with status {c}"),
+        (None, Some(sig)) => format!("killed by signal {sig}"),
+        _ => "exited".into(),
+    }
+}
+
+impl Drop for Helper {
+    fn drop(&mut self) {
+        // EOF on stdin is the helper's signal to finish; one that does not is killed.
+        drop(self.stdin.take());
+        if self.wait_briefly() == "still running" {
+            self.kill();
+        }
+    }
+}
+
+/// The helpers of one frame, by program string.
+#[derive(Default)]
+pub struct HelperPool {
+    helpers: Mutex<HashMap<String, Arc<Mutex<Option<Helper>>>>>,
+}
+
+impl std::fmt::Debug for HelperPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.helpers.lock().map_or(0, |h| h.len());
+        write!(f, "HelperPool({n} programs)")
+    }
+}
+
+/// Where to find programs and how long to wait for them.
+pub struct CallSettings<'a> {
+    pub search: &'a [String],
+    pub base: Option<&'a Path>,
+    pub timeout: Duration,
+}
+
+impl HelperPool {
+    /// Asks the helper for `program` to generate `datablock` at `detail`, starting it if it
+    /// is not running (or has died), and returns its reply up to the frame end. Calls to
+    /// one helper are serialised; different helpers run side by side.
+    pub fn call(
+        &self,
+        program: &str,
+        detail: f64,
+        datablock: &str,
+        how: &CallSettings,
+    ) -> Result<Vec<u8>, String> {
+        let slot = {
+            let mut map = self.helpers.lock().unwrap_or_else(|e| e.into_inner());
+            map.entry(program.to_string()).or_default().clone()
+        };
+        let mut helper = slot.lock().unwrap_or_else(|e| e.into_inner());
+        if helper.is_none() {
+            let argv = split_argv(program).ok_or("unterminated quote in the program string")?;
+            let (name, args) = argv.split_first().ok_or("the program string is empty")?;
+            let path = resolve_program(name, how.search, how.base).ok_or_else(|| {
+                format!("cannot find `{name}` along the procedural searchpath or PATH")
+            })?;
+            let started = Helper::spawn(&path, args)
+                .map_err(|e| format!("cannot start `{}`: {e}", path.display()))?;
+            *helper = Some(started);
+        }
+        let request = format!("{} {datablock}\n", fmt_g(detail));
+        let result = helper.as_mut().map_or(Err("not running".to_string()), |h| {
+            h.call(&request, how.timeout)
+        });
+        if result.is_err() {
+            // Its state is unknown: the next request starts a fresh one.
+            *helper = None;
+        }
+        result
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn argv_splits_like_a_shell() {
+        let w = |s: &str| split_argv(s).unwrap();
+        assert_eq!(w("prog -a  b"), ["prog", "-a", "b"]);
+        assert_eq!(
+            w("prog 'one two' \"three \\\" four\""),
+            ["prog", "one two", "three \" four"]
+        );
+        assert_eq!(w("a\\ b c''d \"\""), ["a b", "cd", ""]);
+        assert_eq!(w("  "), Vec::<String>::new());
+        assert_eq!(split_argv("prog 'open"), None);
+    }
+
+    #[test]
+    fn detail_is_written_as_c_writes_percent_g() {
+        let cases = [
+            (0.0, "0"),
+            (1.0, "1"),
+            (1234.5, "1234.5"),
+            (307200.0, "307200"),
+            (1234567.0, "1.23457e+06"),
+            (999999.5, "1e+06"),
+            (0.0001, "0.0001"),
+            (0.00001234, "1.234e-05"),
+            (0.5, "0.5"),
+            (123.456789, "123.457"),
+            (-2.5, "-2.5"),
+            (1e300, "1e+300"),
+        ];
+        for (x, s) in cases {
+            assert_eq!(fmt_g(x), s, "{x}");
+        }
+    }
+}

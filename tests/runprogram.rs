@@ -1,0 +1,295 @@
+//! RunProgram: helpers over pipes, both frame-end forms, one process per program string
+//! stopped with EOF, the detail they are sent, and every way a helper can fail.
+
+mod common;
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use streak::session::render_rib;
+
+/// Orthographic camera where one world unit is one pixel, 40x30, box filter.
+const ORTHO: &str = "Format 40 30 1\nProjection \"orthographic\"\nScreenWindow 0 40 -30 0\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nTranslate 0 0 5\nScale 1 -1 1\n";
+
+/// Writes an executable shell script.
+fn script(dir: &Path, name: &str, body: &str) {
+    use std::os::unix::fs::PermissionsExt;
+    let p = dir.join(name);
+    std::fs::write(&p, format!("#!/bin/sh\n{body}")).unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+}
+
+/// A helper answering "detail size" with a size x size square, ended by `end`; it logs
+/// each request, with its process id, to `log`, and writes `eof` there when stdin closes.
+fn square_helper(dir: &Path, name: &str, end: &str) {
+    script(
+        dir,
+        name,
+        &format!(
+            "while read detail size; do\n  echo \"$$ $detail $size\" >> {log}\n  printf 'Polygon \"P\" [0 0 0 %s 0 0 %s %s 0 0 %s 0]\\n{end}' \"$size\" \"$size\" \"$size\" \"$size\"\ndone\necho \"$$ eof\" >> {log}\n",
+            log = dir.join(format!("{name}.log")).display()
+        ),
+    );
+}
+
+struct Run {
+    errors: usize,
+    messages: Vec<String>,
+    covered: f64,
+}
+
+fn run(dir: &Path, world: &str) -> Run {
+    let src = format!("{ORTHO}WorldBegin\nSurface \"constant\"\n{world}WorldEnd\n");
+    let main = dir.join("main.rib");
+    let (frames, d) = render_rib(src.as_bytes(), &main.to_string_lossy(), 2);
+    Run {
+        errors: d.errors,
+        messages: d.items.iter().map(|x| x.to_string()).collect(),
+        covered: frames
+            .first()
+            .map_or(0.0, |f| common::alpha(f).iter().map(|&a| a as f64).sum()),
+    }
+}
+
+fn log(dir: &Path, name: &str) -> Vec<String> {
+    std::fs::read_to_string(dir.join(format!("{name}.log")))
+        .unwrap_or_default()
+        .lines()
+        .map(str::to_string)
+        .collect()
+}
+
+fn procedural(program: &str, data: &str, x: f64, size: f64) -> String {
+    format!(
+        "AttributeBegin\nTranslate {x} 2 0\nProcedural \"RunProgram\" [\"{program}\" \"{data}\"] [0 {size} 0 {size} 0 0]\nAttributeEnd\n"
+    )
+}
+
+#[test]
+fn both_frame_ends_work_and_one_process_serves_each_program_string() {
+    let dir = tempfile::tempdir().unwrap();
+    // A bare \377, and the comment form RiArchiveRecord(RI_COMMENT, "\377") writes.
+    square_helper(dir.path(), "bare.sh", "\\377");
+    square_helper(dir.path(), "comment.sh", "#\\377\\n");
+    let world = [
+        procedural("bare.sh", "4", 1.0, 4.0),
+        procedural("bare.sh", "3", 8.0, 3.0),
+        procedural("comment.sh", "5", 14.0, 5.0),
+        procedural("comment.sh --again", "2", 22.0, 2.0),
+    ]
+    .concat();
+    let r = run(dir.path(), &world);
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    assert_eq!(r.covered, 16.0 + 9.0 + 25.0 + 4.0);
+    // The render is over: every helper saw EOF and finished.
+    let bare = log(dir.path(), "bare.sh");
+    assert_eq!(bare.len(), 3, "{bare:?}");
+    let pid = bare[0].split(' ').next().unwrap().to_string();
+    assert!(
+        bare.iter().all(|l| l.starts_with(&pid)),
+        "one process: {bare:?}"
+    );
+    assert!(bare[2].ends_with("eof"), "{bare:?}");
+    // "comment.sh" and "comment.sh --again" are two program strings, so two processes.
+    let comment = log(dir.path(), "comment.sh");
+    let pids: std::collections::BTreeSet<_> = comment
+        .iter()
+        .map(|l| l.split(' ').next().unwrap())
+        .collect();
+    assert_eq!(pids.len(), 2, "{comment:?}");
+    assert_eq!(comment.iter().filter(|l| l.ends_with("eof")).count(), 2);
+}
+
+#[test]
+fn helpers_receive_the_detail_as_percent_g() {
+    let dir = tempfile::tempdir().unwrap();
+    square_helper(dir.path(), "h.sh", "\\377");
+    // 4 x 4 pixels on screen: 16; at RelativeDetail 0.3: 4.8; 10 x 10 from x = -5.5,
+    // clipped to the image and its half-pixel apron (x = -0.5): 5 x 10 = 50.
+    let world = format!(
+        "{}AttributeBegin\nRelativeDetail 0.3\n{}AttributeEnd\nAttributeBegin\nTranslate -6.5 0 0\n{}AttributeEnd\n",
+        procedural("h.sh", "4", 1.0, 4.0),
+        procedural("h.sh", "4", 10.0, 4.0),
+        procedural("h.sh", "10", 1.0, 10.0)
+    );
+    let r = run(dir.path(), &world);
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    let mut details: Vec<String> = log(dir.path(), "h.sh")
+        .iter()
+        .filter(|l| !l.ends_with("eof"))
+        .map(|l| l.split(' ').nth(1).unwrap().to_string())
+        .collect();
+    details.sort();
+    assert_eq!(details, ["16", "4.8", "50"]);
+}
+
+#[test]
+fn a_0xff_byte_inside_a_string_does_not_end_the_reply() {
+    let dir = tempfile::tempdir().unwrap();
+    script(
+        dir.path(),
+        "s.sh",
+        "while read d x; do\n  printf 'Attribute \"identifier\" \"name\" \"a\\377b\"\\nPolygon \"P\" [0 0 0 3 0 0 3 3 0 0 3 0]\\n\\377'\ndone\n",
+    );
+    let r = run(dir.path(), &procedural("s.sh", "x", 1.0, 3.0));
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    assert_eq!(r.covered, 9.0);
+}
+
+#[test]
+fn a_helper_may_ask_for_more_of_its_own_procedurals() {
+    // The reply to "big" is two more requests to the same helper; nothing deadlocks.
+    let dir = tempfile::tempdir().unwrap();
+    script(
+        dir.path(),
+        "r.sh",
+        "while read d what; do\n  if [ \"$what\" = big ]; then\n    printf 'Procedural \"RunProgram\" [\"r.sh\" \"small\"] [0 2 0 2 0 0]\\nTranslate 5 0 0\\nProcedural \"RunProgram\" [\"r.sh\" \"small\"] [0 2 0 2 0 0]\\n\\377'\n  else\n    printf 'Polygon \"P\" [0 0 0 2 0 0 2 2 0 0 2 0]\\n\\377'\n  fi\ndone\n",
+    );
+    let r = run(dir.path(), &procedural("r.sh", "big", 1.0, 8.0));
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    assert_eq!(r.covered, 8.0);
+}
+
+/// Runs `world` expecting exactly one error, which must name the program and datablock,
+/// while the square from a working helper elsewhere still renders.
+fn fails_alone(dir: &Path, bad: &str, data: &str, expect: &str) {
+    square_helper(dir, "good.sh", "\\377");
+    let world = format!(
+        "{}{}",
+        procedural(bad, data, 1.0, 4.0),
+        procedural("good.sh", "3", 20.0, 3.0)
+    );
+    let t = Instant::now();
+    let r = run(dir, &world);
+    assert!(
+        t.elapsed() < Duration::from_secs(20),
+        "took {:?}",
+        t.elapsed()
+    );
+    assert_eq!(r.errors, 1, "{:?}", r.messages);
+    let m = &r.messages[0];
+    assert!(
+        m.contains(&format!("`{bad}`")) && m.contains(&format!("`{data}`")),
+        "{m}"
+    );
+    assert!(m.contains(expect), "{m}");
+    assert_eq!(r.covered, 9.0, "the working helper's square");
+}
+
+#[test]
+fn a_helper_that_dies_is_an_error_and_the_render_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    script(dir.path(), "dies.sh", "read line\nexit 3\n");
+    fails_alone(dir.path(), "dies.sh", "d1", "exited with status 3");
+}
+
+#[test]
+fn a_helper_that_never_ends_its_reply_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    script(
+        dir.path(),
+        "noend.sh",
+        "read line\nprintf 'Polygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\\n'\n",
+    );
+    fails_alone(
+        dir.path(),
+        "noend.sh",
+        "d2",
+        "before the reply's \\377 frame end",
+    );
+}
+
+#[test]
+fn a_silent_helper_is_killed_after_the_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    script(
+        dir.path(),
+        "mute.sh",
+        "while read line; do sleep 60; done\n",
+    );
+    let world = format!(
+        "{}{}",
+        procedural("mute.sh", "d3", 1.0, 4.0),
+        procedural("good.sh", "3", 20.0, 3.0)
+    );
+    square_helper(dir.path(), "good.sh", "\\377");
+    let src = format!(
+        "{ORTHO}Option \"limits\" \"helpertimeout\" [0.5]\nWorldBegin\nSurface \"constant\"\n{world}WorldEnd\n"
+    );
+    let t = Instant::now();
+    let (frames, d) = render_rib(
+        src.as_bytes(),
+        &dir.path().join("main.rib").to_string_lossy(),
+        2,
+    );
+    assert!(
+        t.elapsed() < Duration::from_secs(10),
+        "took {:?}",
+        t.elapsed()
+    );
+    assert_eq!(d.errors, 1, "{:?}", d.items);
+    let m = d.items[0].to_string();
+    assert!(m.contains("`mute.sh`") && m.contains("`d3`"), "{m}");
+    assert!(m.contains("no output for 0.5 s"), "{m}");
+    let covered: f64 = common::alpha(&frames[0]).iter().map(|&a| a as f64).sum();
+    assert_eq!(covered, 9.0);
+}
+
+#[test]
+fn a_helper_that_writes_garbage_gets_errors_in_its_reply() {
+    let dir = tempfile::tempdir().unwrap();
+    script(
+        dir.path(),
+        "junk.sh",
+        "while read line; do printf 'Sphere one two\\n\\377'; done\n",
+    );
+    square_helper(dir.path(), "good.sh", "\\377");
+    let world = format!(
+        "{}{}",
+        procedural("junk.sh", "d4", 1.0, 4.0),
+        procedural("good.sh", "3", 20.0, 3.0)
+    );
+    let r = run(dir.path(), &world);
+    assert_eq!(r.errors, 2, "{:?}", r.messages);
+    // Located in the reply, which is named by the program and the datablock.
+    assert!(
+        r.messages[0].starts_with("RunProgram `junk.sh` [d4]:1:"),
+        "{:?}",
+        r.messages
+    );
+    assert_eq!(r.covered, 9.0);
+}
+
+#[test]
+fn a_missing_program_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    fails_alone(
+        dir.path(),
+        "no-such-helper-anywhere",
+        "d5",
+        "cannot find `no-such-helper-anywhere`",
+    );
+}
+
+#[test]
+fn no_exec_refuses_runprogram_with_a_located_error() {
+    let dir = tempfile::tempdir().unwrap();
+    square_helper(dir.path(), "h.sh", "\\377");
+    let src = format!(
+        "{ORTHO}WorldBegin\n{}WorldEnd\n",
+        procedural("h.sh", "4", 1.0, 4.0)
+    );
+    std::fs::write(dir.path().join("main.rib"), src).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(["render", "--no-exec", "main.rib", "-o", "out.png"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("main.rib:11:1: error:") && err.contains("--no-exec"),
+        "{err}"
+    );
+    assert!(log(dir.path(), "h.sh").is_empty(), "the helper never ran");
+}
