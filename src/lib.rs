@@ -2,6 +2,8 @@
 //!
 //! The modules are layered; each imports only those below it (see docs/ARCHITECTURE.md).
 
+pub mod capi;
+pub mod exec;
 pub mod film;
 pub mod geom;
 pub mod motion;

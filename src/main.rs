@@ -43,6 +43,10 @@ enum Command {
         /// Print what $ARCH expands to.
         #[arg(long)]
         arch: bool,
+        /// Print the folder holding ri.h, for building plugins:
+        /// cc -shared -fPIC -I"$(streak config --include-dir)" plugin.c -o plugin.so
+        #[arg(long)]
+        include_dir: bool,
     },
 }
 
@@ -52,11 +56,21 @@ fn main() -> ExitCode {
         Command::Render(args) => cli::render::run(args),
         Command::Cat { files } => cli::cat::run(&files),
         Command::CheckBounds { files, no_exec } => cli::check_bounds::run(&files, no_exec),
-        Command::Config { arch } => {
+        Command::Config { arch, include_dir } => {
             if arch {
                 println!("{}", cli::arch());
             }
-            true
+            match (include_dir, cli::include_dir()) {
+                (false, _) => true,
+                (true, Ok(d)) => {
+                    println!("{}", d.display());
+                    true
+                }
+                (true, Err(e)) => {
+                    eprintln!("streak: error: {e}");
+                    false
+                }
+            }
         }
     };
     if ok {

@@ -44,9 +44,26 @@ pub fn for_each_input(
 
 /// What `$ARCH` expands to: RMAN_ARCHITECTURE if set, else the platform's name.
 pub fn arch() -> String {
-    std::env::var("RMAN_ARCHITECTURE").unwrap_or_else(|_| {
-        let os = std::env::consts::OS;
-        let cpu = std::env::consts::ARCH.replace('_', "-");
-        format!("{os}-{cpu}")
-    })
+    streak::exec::plugin::arch()
+}
+
+/// The folder holding `ri.h`: the source tree's `include/` when it is still there, else a
+/// copy of the header (built into the binary) written under the user's cache folder.
+pub fn include_dir() -> Result<std::path::PathBuf, String> {
+    let tree = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("include");
+    if tree.join("ri.h").is_file() {
+        return Ok(tree);
+    }
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .map(std::path::PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| std::path::PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(std::env::temp_dir);
+    let dir = base
+        .join("streak")
+        .join(env!("CARGO_PKG_VERSION"))
+        .join("include");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    std::fs::write(dir.join("ri.h"), include_str!("../../include/ri.h"))
+        .map_err(|e| format!("cannot write `{}`: {e}", dir.join("ri.h").display()))?;
+    Ok(dir)
 }

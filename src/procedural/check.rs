@@ -49,6 +49,14 @@ pub fn describe(p: &Procedural) -> String {
         ProcKind::RunProgram { program, datablock } => {
             format!("RunProgram \"{program}\" with datablock \"{datablock}\"")
         }
+        ProcKind::DynamicLoad { dso, initial } => {
+            format!("DynamicLoad \"{dso}\" with data \"{initial}\"")
+        }
+        ProcKind::DynamicLoad2 { dso, .. } => format!("DynamicLoad \"{dso}\""),
+        ProcKind::Native { plugin, .. } | ProcKind::Native2 { plugin, .. } => match plugin {
+            Some(pl) => format!("a procedural from `{}`", pl.path.display()),
+            None => "a plugin's procedural".to_string(),
+        },
     };
     match &p.state.attrs.name {
         Some(n) => format!("{what} (identifier \"{n}\")"),
@@ -239,6 +247,7 @@ mod tests {
             },
             loc: Loc::new("t.rib".into(), 1, 1),
             lifetime: Lifetime::new(&Arc::new(ProcLifetimes::default())),
+            blind: None,
         })
     }
 

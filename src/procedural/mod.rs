@@ -2,7 +2,7 @@
 //! builder that has been restored to the procedural's saved graphics state.
 
 pub mod check;
-pub mod runprogram;
+mod plugins;
 
 use std::sync::Arc;
 
@@ -35,12 +35,20 @@ pub fn expand(
             }
         }
         ProcKind::RunProgram { program, datablock } => {
-            let how = runprogram::CallSettings {
-                search: &options.search.procedural,
-                base: p.state.base_dir.as_deref(),
-                timeout: std::time::Duration::from_secs_f64(options.helper_timeout),
+            // Along the procedural searchpath (whose `@` is the including file's folder,
+            // then the working directory), then PATH for a bare name; made absolute, since
+            // exec would look a bare relative name up in PATH.
+            let resolve = |name: &str| {
+                searchpath::resolve(
+                    name,
+                    &options.search.procedural,
+                    p.state.base_dir.as_deref(),
+                )
+                .map(|f| std::path::absolute(&f).unwrap_or(f))
+                .or_else(|| crate::exec::helpers::find_in_path(name))
             };
-            match shared.helpers.call(program, detail, datablock, &how) {
+            let timeout = std::time::Duration::from_secs_f64(options.helper_timeout);
+            match shared.helpers.call(program, detail, datablock, &resolve, timeout) {
                 Ok(reply) => {
                     // Diagnostics in the reply name the program and the datablock.
                     let label = format!("RunProgram `{program}` [{datablock}]");
@@ -50,6 +58,20 @@ pub fn expand(
                     &p.loc,
                     format!("Procedural: RunProgram `{program}` with datablock `{datablock}`: {why}; the primitive is skipped"),
                 ),
+            }
+        }
+        ProcKind::DynamicLoad { .. }
+        | ProcKind::DynamicLoad2 { .. }
+        | ProcKind::Native { .. }
+        | ProcKind::Native2 { .. } => {
+            if let Err(why) = plugins::expand(p, detail, &mut ctx, diags) {
+                diags.error(
+                    &p.loc,
+                    format!(
+                        "Procedural: {}: {why}; the primitive is skipped",
+                        check::describe(p)
+                    ),
+                );
             }
         }
     }

@@ -100,6 +100,9 @@ pub struct Attributes {
     pub name: Option<Arc<str>>,
     pub displacement_bound: f64,
     pub motion_factor: f64,
+    /// Attribute "procedural" "reentrant": calls into this procedural's plugin may run
+    /// side by side.
+    pub reentrant_procedurals: bool,
     /// From `Bound`; informational.
     pub bound: Option<Aabb>,
     pub smooth_shading: bool,
@@ -190,6 +193,7 @@ impl Default for Attributes {
             name: None,
             displacement_bound: 0.0,
             motion_factor: 0.0,
+            reentrant_procedurals: false,
             bound: None,
             smooth_shading: false,
             displacement: None,

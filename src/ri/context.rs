@@ -10,7 +10,9 @@ use glam::{DMat4, DVec3, Vec3};
 
 use crate::geom::Aabb;
 use crate::motion::Motion;
-use crate::rib::{self, Arg, Declarations, Diagnostics, Kind, Loc, Request, RiHandler, Values};
+use crate::rib::{
+    self, Arg, Declarations, Diagnostics, Kind, Loc, ParamList, Request, RiHandler, Values,
+};
 
 use super::attributes::{Attributes, Handedness, Light, SurfaceShader};
 use super::options::{Display, FilterDesc, MAX_RES, MAX_SAMPLES, Options, Projection, Quantize};
@@ -496,6 +498,11 @@ impl<'a> Context<'a> {
         let name = req.str(0);
         for p in req.params.iter() {
             match (name, p.name.as_str()) {
+                ("procedural", "reentrant") => {
+                    let on = matches!(&p.values, Values::Int(v) if v.first().is_some_and(|&x| x != 0))
+                        || matches!(&p.values, Values::Float(v) if v.first().is_some_and(|&x| x != 0.0));
+                    Arc::make_mut(&mut self.attrs).reentrant_procedurals = on;
+                }
                 ("identifier", "name") => {
                     let n = p
                         .strings()
@@ -581,113 +588,186 @@ impl<'a> Context<'a> {
     }
 
     fn procedural(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let (kind, data, bound) = if req.kind == Kind::Procedural {
-            (
-                req.str(0).to_string(),
-                req.strs(1).to_vec(),
-                Some(req.floats(2).to_vec()),
-            )
-        } else {
-            let p = &req.params;
-            let bound = ["__bound", "bound", "___bound"]
-                .iter()
-                .find_map(|n| p.floats(n))
-                .map(|b| b.to_vec());
-            let filename = p.string("filename").map(str::to_string);
-            (
-                req.str(0).to_string(),
-                filename.into_iter().collect(),
-                bound,
-            )
-        };
-        let Some(bound) = bound.filter(|b| b.len() == 6) else {
+        let name = req.kind.name();
+        let generator = req.str(0).to_string();
+        let proc2 = req.kind == Kind::Procedural2;
+        if self.shared.no_exec && matches!(generator.as_str(), "RunProgram" | "DynamicLoad") {
+            let what = if generator == "RunProgram" {
+                "running programs"
+            } else {
+                "loading code"
+            };
             diags.error(
                 &req.loc,
-                format!("{}: needs a bound of 6 numbers", req.kind.name()),
+                format!("{name}: {generator} refused: --no-exec forbids {what}"),
             );
             return;
+        }
+        let bad =
+            |diags: &mut Diagnostics, msg: &str| diags.error(&req.loc, format!("{name}: {msg}"));
+        // Procedural: [data...] [bound]. Procedural2: named parameters, meta ones included.
+        let data: Vec<String> = if proc2 {
+            Vec::new()
+        } else {
+            req.strs(1).to_vec()
         };
-        let name = req.kind.name();
-        let pkind = match kind.as_str() {
+        let simple_bound = if proc2 {
+            ["__bound", "___bound", "bound"]
+                .iter()
+                .find_map(|n| req.params.floats(n))
+                .map(<[f64]>::to_vec)
+        } else {
+            Some(req.floats(2).to_vec())
+        };
+        let bound_kind = if proc2 { req.str(1) } else { "SimpleBound" };
+        let kind = match generator.as_str() {
             "DelayedReadArchive" => {
-                let Some(filename) = data.first().cloned() else {
-                    diags.error(
-                        &req.loc,
-                        format!("{name}: DelayedReadArchive needs a file name"),
-                    );
-                    return;
+                let file = if proc2 {
+                    req.params.string("filename").map(str::to_string)
+                } else {
+                    data.first().cloned()
+                };
+                let Some(filename) = file else {
+                    return bad(diags, "DelayedReadArchive needs a file name");
                 };
                 ProcKind::DelayedReadArchive { filename }
             }
-            "RunProgram" if self.shared.no_exec => {
-                diags.error(
-                    &req.loc,
-                    format!("{name}: RunProgram refused: --no-exec forbids running programs"),
-                );
-                return;
-            }
-            "RunProgram" => {
+            "RunProgram" if !proc2 => {
                 let (Some(program), Some(datablock)) = (data.first(), data.get(1)) else {
-                    diags.error(
-                        &req.loc,
-                        format!("{name}: RunProgram needs [\"program\" \"datablock\"]"),
-                    );
-                    return;
+                    return bad(diags, "RunProgram needs [\"program\" \"datablock\"]");
                 };
                 ProcKind::RunProgram {
                     program: program.clone(),
                     datablock: datablock.clone(),
                 }
             }
-            "DynamicLoad" if self.shared.no_exec => {
-                diags.error(
-                    &req.loc,
-                    format!("{name}: DynamicLoad refused: --no-exec forbids loading code"),
-                );
-                return;
+            "DynamicLoad" if !proc2 => {
+                let (Some(dso), Some(initial)) = (data.first(), data.get(1)) else {
+                    return bad(diags, "DynamicLoad needs [\"dsoname\" \"initial string\"]");
+                };
+                ProcKind::DynamicLoad {
+                    dso: dso.clone(),
+                    initial: initial.clone(),
+                }
             }
             "DynamicLoad" => {
-                diags.warning_once(
-                    "proc:DynamicLoad",
-                    &req.loc,
-                    format!("{name}: \"DynamicLoad\" is not implemented yet; skipped"),
+                let Some(dso) = ["___dsoname", "__dsoname", "dsoname"]
+                    .iter()
+                    .find_map(|n| req.params.string(n))
+                else {
+                    return bad(diags, "DynamicLoad needs \"string __dsoname\"");
+                };
+                // Meta-parameters steer the renderer; only the plugin's own reach it.
+                let params = ParamList(
+                    req.params
+                        .0
+                        .iter()
+                        .filter(|p| !crate::exec::plugin::is_meta_parameter(&p.name))
+                        .cloned()
+                        .collect(),
                 );
-                return;
-            }
-            other => {
-                diags.error(&req.loc, format!("{name}: unknown procedural \"{other}\""));
-                return;
-            }
-        };
-        {
-            {
-                if self.proc_depth >= MAX_PROCEDURAL_DEPTH {
-                    diags.error(
-                        &req.loc,
-                        format!(
-                            "{}: procedurals nested deeper than {MAX_PROCEDURAL_DEPTH}",
-                            req.kind.name()
-                        ),
-                    );
-                    return;
+                ProcKind::DynamicLoad2 {
+                    dso: dso.to_string(),
+                    params,
                 }
-                let state = SavedState {
-                    attrs: self.attrs.clone(),
-                    xform: self.xform.clone(),
-                    decls: Arc::new(self.decls.clone()),
-                    base_dir: self.base_dir.clone(),
-                    depth: self.proc_depth,
-                };
-                let p = Procedural {
-                    kind: pkind,
-                    bound: BoundPair::single(Aabb::from_rib(&bound)),
-                    state,
-                    loc: req.loc.clone(),
-                    lifetime: Lifetime::new(&self.shared.lifetimes),
-                };
-                self.add_prim(PrimKind::Procedural(Arc::new(p)), &req.loc);
             }
+            other => return bad(diags, &format!("unknown procedural \"{other}\"")),
+        };
+        let bound = match bound_kind {
+            "SimpleBound" => match simple_bound.filter(|b| b.len() == 6) {
+                Some(b) => BoundPair::single(Aabb::from_rib(&b)),
+                None => return bad(diags, "needs a bound of 6 numbers"),
+            },
+            "DSOBound" => match &kind {
+                ProcKind::DynamicLoad2 { dso, params } => match self.dso_bound(dso, params) {
+                    Ok(b) => b,
+                    Err(why) => return bad(diags, &format!("DSOBound: {why}")),
+                },
+                _ => return bad(diags, "DSOBound needs a DynamicLoad procedural"),
+            },
+            other => return bad(diags, &format!("unknown bound routine \"{other}\"")),
+        };
+        self.make_procedural(kind, bound, None, &req.loc, diags);
+    }
+
+    /// Finds a plugin by name: `$ARCH`/`%ARCH` expanded, along the procedural searchpath
+    /// (whose `@` is the including file's folder, then the working directory), with or
+    /// without its `.so` extension.
+    pub fn resolve_plugin(&self, name: &str) -> Result<PathBuf, String> {
+        let name = crate::exec::plugin::expand_arch(name, &crate::exec::plugin::arch());
+        let search = &self.options.search.procedural;
+        let base = self.base_dir.as_deref();
+        searchpath::resolve(&name, search, base)
+            .or_else(|| searchpath::resolve(&format!("{name}.so"), search, base))
+            .ok_or_else(|| format!("cannot find plugin `{name}` along the procedural searchpath"))
+    }
+
+    /// Asks a plugin's Bound routine for the box pair at shutter open and close.
+    fn dso_bound(&self, dso: &str, params: &ParamList) -> Result<BoundPair, String> {
+        let plugin = crate::exec::plugin::load(&self.resolve_plugin(dso)?)?;
+        let bound = plugin.need(plugin.bound, "Bound")?;
+        let c = crate::exec::plugin::CParams::new(params);
+        let mut out = [[0f32; 6]; 2];
+        {
+            let _guard = plugin.lock.lock();
+            // SAFETY: Bound takes n tokens and values laid out as C expects (CParams keeps
+            // them alive for the call) and writes two RtBounds into `out`.
+            unsafe { bound(c.n(), c.tokens(), c.values(), out.as_mut_ptr()) };
         }
+        let b = |r: &[f32; 6]| Aabb::from_rib(&r.map(f64::from));
+        let pair = BoundPair {
+            open: b(&out[0]),
+            close: b(&out[1]),
+        };
+        let finite = |b: &Aabb| b.min.is_finite() && b.max.is_finite();
+        if !(finite(&pair.open) && finite(&pair.close)) {
+            return Err(format!("`{dso}` gave a bound that is not finite"));
+        }
+        Ok(pair)
+    }
+
+    /// Adds a procedural made by a request or by a plugin, in the current graphics state.
+    pub fn make_procedural(
+        &mut self,
+        kind: ProcKind,
+        bound: BoundPair,
+        blind: Option<crate::exec::plugin::Blind>,
+        loc: &Loc,
+        diags: &mut Diagnostics,
+    ) {
+        if self.proc_depth >= MAX_PROCEDURAL_DEPTH {
+            diags.error(
+                loc,
+                format!("Procedural: procedurals nested deeper than {MAX_PROCEDURAL_DEPTH}"),
+            );
+            return;
+        }
+        let state = SavedState {
+            attrs: self.attrs.clone(),
+            xform: self.xform.clone(),
+            decls: Arc::new(self.decls.clone()),
+            base_dir: self.base_dir.clone(),
+            depth: self.proc_depth,
+        };
+        let p = Procedural {
+            kind,
+            bound,
+            state,
+            loc: loc.clone(),
+            lifetime: Lifetime::new(&self.shared.lifetimes),
+            blind,
+        };
+        self.add_prim(PrimKind::Procedural(Arc::new(p)), loc);
+    }
+
+    /// The attributes in force (for RxAttribute).
+    pub fn attributes(&self) -> &Attributes {
+        &self.attrs
+    }
+
+    /// The options in force (for RxOption).
+    pub fn options(&self) -> &Options {
+        &self.options
     }
 
     fn read_archive(&mut self, req: &Request, diags: &mut Diagnostics) {

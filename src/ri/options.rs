@@ -116,7 +116,7 @@ impl Default for Options {
             eye_splits: 10,
             node_budget: 64,
             max_expansions: 0,
-            helper_timeout: crate::procedural::runprogram::DEFAULT_TIMEOUT_S,
+            helper_timeout: crate::exec::helpers::DEFAULT_TIMEOUT_S,
             relative_detail: 1.0,
             search: SearchPaths::default(),
             statistics: 0,

@@ -7,14 +7,14 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use crate::geom::{Aabb, Surface};
-use crate::rib::{Declarations, Loc, Request};
+use crate::rib::{Declarations, Loc, ParamList, Request};
 
 use super::attributes::{Attributes, Light};
 use super::options::Options;
 use super::transform::Chain;
 
 /// How a deferred primitive makes its children.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum ProcKind {
     DelayedReadArchive {
         filename: String,
@@ -24,6 +24,29 @@ pub enum ProcKind {
     RunProgram {
         program: String,
         datablock: String,
+    },
+    /// `Procedural "DynamicLoad"`: a plugin and the string its ConvertParameters reads.
+    DynamicLoad {
+        dso: String,
+        initial: String,
+    },
+    /// `Procedural2 "DynamicLoad"`: a plugin and the parameters its Subdivide2 gets
+    /// (meta-parameters removed).
+    DynamicLoad2 {
+        dso: String,
+        params: ParamList,
+    },
+    /// Made by a plugin's RiProcedural with its own Subdivide; the blind data is in
+    /// `Procedural::blind`.
+    Native {
+        subdivide: crate::exec::plugin::SubdivFn,
+        plugin: Option<Arc<crate::exec::plugin::Plugin>>,
+    },
+    /// Made by a plugin's RiProcedural2 with its own Subdivide2.
+    Native2 {
+        subdivide: crate::exec::plugin::Subdiv2Fn,
+        params: ParamList,
+        plugin: Option<Arc<crate::exec::plugin::Plugin>>,
     },
 }
 
@@ -100,6 +123,8 @@ pub struct Procedural {
     pub state: SavedState,
     pub loc: Loc,
     pub lifetime: Lifetime,
+    /// A plugin's blind data, freed by its Free when this procedural goes.
+    pub blind: Option<crate::exec::plugin::Blind>,
 }
 
 #[derive(Clone, Debug)]
@@ -125,7 +150,7 @@ pub struct FrameShared {
     pub inline_archives: HashMap<String, Arc<Vec<Request>>>,
     pub lifetimes: Arc<ProcLifetimes>,
     /// RunProgram helpers, started on first use and stopped when the frame is dropped.
-    pub helpers: Arc<crate::procedural::runprogram::HelperPool>,
+    pub helpers: Arc<crate::exec::helpers::HelperPool>,
     /// Refuse RunProgram and DynamicLoad (`--no-exec`).
     pub no_exec: bool,
 }

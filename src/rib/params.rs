@@ -208,6 +208,7 @@ impl Default for Declarations {
             ("nodebudget", Uniform, Int, None),
             ("expansions", Uniform, Int, None),
             ("helpertimeout", Uniform, Float, None),
+            ("reentrant", Uniform, Int, None),
             ("texturememory", Uniform, Int, None),
             ("endofframe", Uniform, Int, None),
             ("filelog", Uniform, String, None),

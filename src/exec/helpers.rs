@@ -123,14 +123,8 @@ pub fn fmt_g(x: f64) -> String {
     }
 }
 
-/// Finds the program: a name with no folder part along `search` (the "procedural"
-/// searchpath, whose `@` is the including file's folder and then the working directory),
-/// then along PATH; a name with a folder part along `search` only.
-pub fn resolve_program(name: &str, search: &[String], base: Option<&Path>) -> Option<PathBuf> {
-    if let Some(p) = crate::ri::searchpath::resolve(name, search, base) {
-        // Made absolute: a bare relative name given to exec would be looked up in PATH.
-        return Some(std::path::absolute(&p).unwrap_or(p));
-    }
+/// Looks a program name up along PATH (for names with no folder part).
+pub fn find_in_path(name: &str) -> Option<PathBuf> {
     if name.contains('/') {
         return None;
     }
@@ -289,23 +283,18 @@ impl std::fmt::Debug for HelperPool {
     }
 }
 
-/// Where to find programs and how long to wait for them.
-pub struct CallSettings<'a> {
-    pub search: &'a [String],
-    pub base: Option<&'a Path>,
-    pub timeout: Duration,
-}
-
 impl HelperPool {
     /// Asks the helper for `program` to generate `datablock` at `detail`, starting it if it
-    /// is not running (or has died), and returns its reply up to the frame end. Calls to
-    /// one helper are serialised; different helpers run side by side.
+    /// is not running (or has died) with `resolve`, which turns a program name into a path,
+    /// and returns its reply up to the frame end. Calls to one helper are serialised;
+    /// different helpers run side by side.
     pub fn call(
         &self,
         program: &str,
         detail: f64,
         datablock: &str,
-        how: &CallSettings,
+        resolve: &dyn Fn(&str) -> Option<PathBuf>,
+        timeout: Duration,
     ) -> Result<Vec<u8>, String> {
         let slot = {
             let mut map = self.helpers.lock().unwrap_or_else(|e| e.into_inner());
@@ -315,7 +304,7 @@ impl HelperPool {
         if helper.is_none() {
             let argv = split_argv(program).ok_or("unterminated quote in the program string")?;
             let (name, args) = argv.split_first().ok_or("the program string is empty")?;
-            let path = resolve_program(name, how.search, how.base).ok_or_else(|| {
+            let path = resolve(name).ok_or_else(|| {
                 format!("cannot find `{name}` along the procedural searchpath or PATH")
             })?;
             let started = Helper::spawn(&path, args)
@@ -324,7 +313,7 @@ impl HelperPool {
         }
         let request = format!("{} {datablock}\n", fmt_g(detail));
         let result = helper.as_mut().map_or(Err("not running".to_string()), |h| {
-            h.call(&request, how.timeout)
+            h.call(&request, timeout)
         });
         if result.is_err() {
             // Its state is unknown: the next request starts a fresh one.

@@ -1,0 +1,1015 @@
+//! The RenderMan C API that plugins call back into (`include/ri.h`). Each call becomes a
+//! [`Request`] fed to the scene builder bound to the calling thread, so a plugin's output
+//! goes through exactly the checks a RIB file's does. The variadic forms live in
+//! `csrc/ri_shim.c`, which gathers their arguments and calls the V forms here.
+//!
+//! A binding exists only while the renderer is inside a plugin's Subdivide or
+//! Subdivide2, on that thread; a call made at any other time is counted and ignored.
+
+mod params;
+
+use std::cell::Cell;
+use std::ffi::{c_char, c_void};
+use std::ptr::NonNull;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::exec::plugin::{Blind, CParams, FreeFn, Plugin, Subdiv2Fn, SubdivFn};
+use crate::geom::Aabb;
+use crate::ri::{BoundPair, Context, ProcKind};
+use crate::rib::{Arg, Diagnostics, Kind, Loc, ParamList, Request, RiHandler};
+
+pub use params::{ClassSizes, c_str};
+
+/// What a plugin call writes into.
+struct Binding {
+    ctx: NonNull<Context<'static>>,
+    diags: NonNull<Diagnostics>,
+    /// Names the plugin and its data in diagnostics; the line is the call's number.
+    label: Arc<str>,
+    calls: u32,
+    plugin: Option<Arc<Plugin>>,
+}
+
+thread_local! {
+    static BINDING: Cell<Option<NonNull<Binding>>> = const { Cell::new(None) };
+}
+
+/// Ri calls made with no binding (outside any Subdivide), which do nothing.
+pub static STRAY_CALLS: AtomicU64 = AtomicU64::new(0);
+
+/// Runs `f` (a call into a plugin) with Ri calls on this thread going to `ctx`.
+pub fn bind<R>(
+    ctx: &mut Context<'static>,
+    diags: &mut Diagnostics,
+    label: &str,
+    plugin: Option<Arc<Plugin>>,
+    f: impl FnOnce() -> R,
+) -> R {
+    let mut b = Binding {
+        ctx: NonNull::from(ctx),
+        diags: NonNull::from(diags),
+        label: Arc::from(label),
+        calls: 0,
+        plugin,
+    };
+    let prev = BINDING.with(|c| c.replace(Some(NonNull::from(&mut b))));
+    // Restores the previous binding even if `f` unwinds.
+    struct Restore(Option<NonNull<Binding>>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            BINDING.with(|c| c.set(self.0));
+        }
+    }
+    let _restore = Restore(prev);
+    f()
+}
+
+/// Runs `f` with the bound context, its diagnostics and the location for this call.
+fn with<R>(
+    f: impl FnOnce(&mut Context<'static>, &mut Diagnostics, Loc, &Binding) -> R,
+) -> Option<R> {
+    let Some(mut b) = BINDING.with(Cell::get) else {
+        STRAY_CALLS.fetch_add(1, Ordering::Relaxed);
+        return None;
+    };
+    // SAFETY: a binding is installed only by `bind`, which keeps the Binding and the
+    // context and diagnostics it points to alive, and unborrowed, until it is removed; it
+    // is only ever read on the thread that installed it (a thread-local), and Ri calls do
+    // not nest (a request never calls back into a plugin), so these are the only live
+    // references.
+    let b = unsafe { b.as_mut() };
+    b.calls += 1;
+    let loc = Loc::new(b.label.clone(), b.calls, 0);
+    // SAFETY: as above.
+    let (ctx, diags) = unsafe { (b.ctx.as_mut(), b.diags.as_mut()) };
+    Some(f(ctx, diags, loc, b))
+}
+
+/// Feeds one request to the bound context.
+fn send(kind: Kind, args: Vec<Arg>, params: ParamList) {
+    with(|ctx, diags, loc, _| {
+        let req = Request::new(kind, loc, args, params);
+        if req.conforms() {
+            ctx.request(req, diags);
+        } else {
+            diags.error(&req.loc, format!("{}: malformed call", kind.name()));
+        }
+    });
+}
+
+/// Reads a C parameter list for `kind` and feeds the request.
+///
+/// # Safety
+/// As for [`params::read`].
+unsafe fn send_with_params(
+    kind: Kind,
+    args: Vec<Arg>,
+    sizes: ClassSizes,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    let read = with(|ctx, diags, loc, _| {
+        // SAFETY: the caller's promise.
+        let r = unsafe { params::read(ctx.declarations(), sizes, n, tokens, values) };
+        r.map_err(|why| diags.error(&loc, format!("Ri{}: {why}", kind.name())))
+            .ok()
+    });
+    if let Some(Some(p)) = read {
+        send(kind, args, p);
+    }
+}
+
+fn floats(v: &[f32]) -> Arg {
+    Arg::Floats(v.iter().map(|&x| x as f64).collect())
+}
+
+/// # Safety
+/// `p` points to `n` readable values (or `n` is 0).
+unsafe fn slice<'a, T>(p: *const T, n: i32) -> &'a [T] {
+    if p.is_null() || n <= 0 {
+        return &[];
+    }
+    // SAFETY: the caller's promise.
+    unsafe { std::slice::from_raw_parts(p, n as usize) }
+}
+
+// The C entry points. Every pointer argument is, by the RenderMan C binding, either null
+// where the binding allows it or valid for the sizes the request implies; each function
+// states what it reads. `#[unsafe(no_mangle)]` gives them their C names for plugins.
+
+/// # Safety
+/// `request` is a NUL-terminated string (the shim passes a literal).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn streak_param_list_truncated(request: *const c_char) {
+    // SAFETY: the shim passes a string literal.
+    let name = unsafe { c_str(request) }.unwrap_or("Ri call").to_string();
+    with(|_, diags, loc, _| {
+        diags.error(
+            &loc,
+            format!("{name}: more than 256 parameters; the rest were dropped"),
+        )
+    });
+}
+
+macro_rules! simple {
+    ($($name:ident => $kind:ident),* $(,)?) => {
+        $(
+            #[unsafe(no_mangle)]
+            pub extern "C" fn $name() {
+                send(Kind::$kind, Vec::new(), ParamList::default());
+            }
+        )*
+    };
+}
+
+simple! {
+    RiAttributeBegin => AttributeBegin,
+    RiAttributeEnd => AttributeEnd,
+    RiTransformBegin => TransformBegin,
+    RiTransformEnd => TransformEnd,
+    RiIdentity => Identity,
+    RiReverseOrientation => ReverseOrientation,
+    RiMotionEnd => MotionEnd,
+}
+
+/// # Safety
+/// `color` points to 3 floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiColor(color: *const f32) {
+    // SAFETY: RtColor is 3 floats.
+    send(
+        Kind::Color,
+        vec![floats(unsafe { slice(color, 3) })],
+        ParamList::default(),
+    );
+}
+
+/// # Safety
+/// `color` points to 3 floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiOpacity(color: *const f32) {
+    // SAFETY: RtColor is 3 floats.
+    send(
+        Kind::Opacity,
+        vec![floats(unsafe { slice(color, 3) })],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiShadingRate(size: f32) {
+    send(
+        Kind::ShadingRate,
+        vec![Arg::Float(size as f64)],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiSides(sides: i32) {
+    send(Kind::Sides, vec![Arg::Int(sides)], ParamList::default());
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiMatte(onoff: i16) {
+    send(
+        Kind::Matte,
+        vec![Arg::Int(onoff as i32)],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiRelativeDetail(rd: f32) {
+    send(
+        Kind::RelativeDetail,
+        vec![Arg::Float(rd as f64)],
+        ParamList::default(),
+    );
+}
+
+/// Sends a request whose one argument is a string.
+///
+/// # Safety
+/// `s` is null or a NUL-terminated string.
+unsafe fn send_str(kind: Kind, s: *const c_char) {
+    // SAFETY: the caller's promise.
+    match unsafe { c_str(s) } {
+        Some(s) => send(kind, vec![Arg::Str(s.to_string())], ParamList::default()),
+        None => {
+            with(|_, diags, loc, _| {
+                diags.error(&loc, format!("Ri{}: a null or non-UTF-8 name", kind.name()))
+            });
+        }
+    }
+}
+
+/// # Safety
+/// `o` is a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiOrientation(o: *const c_char) {
+    // SAFETY: forwarded.
+    unsafe { send_str(Kind::Orientation, o) }
+}
+
+/// # Safety
+/// `space` is a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiCoordinateSystem(space: *const c_char) {
+    // SAFETY: forwarded.
+    unsafe { send_str(Kind::CoordinateSystem, space) }
+}
+
+/// # Safety
+/// `space` is a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiCoordSysTransform(space: *const c_char) {
+    // SAFETY: forwarded.
+    unsafe { send_str(Kind::CoordSysTransform, space) }
+}
+
+/// Object and light handles from C are names: `(RtObjectHandle)"name"`, as the handles of
+/// a RIB file's `ObjectBegin "name"` are.
+///
+/// # Safety
+/// `handle` is a NUL-terminated string.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiObjectInstance(handle: *const c_char) {
+    // SAFETY: the handle is a name (see above).
+    match unsafe { c_str(handle) } {
+        Some(h) => send(
+            Kind::ObjectInstance,
+            vec![Arg::Str(h.to_string())],
+            ParamList::default(),
+        ),
+        None => {
+            with(|_, diags, loc, _| diags.error(&loc, "RiObjectInstance: a null handle"));
+        }
+    }
+}
+
+/// # Safety
+/// `light` is a NUL-terminated string (a light's name).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiIlluminate(light: *const c_char, onoff: i16) {
+    // SAFETY: the handle is a name.
+    if let Some(h) = unsafe { c_str(light) } {
+        send(
+            Kind::Illuminate,
+            vec![Arg::Str(h.to_string()), Arg::Int(onoff as i32)],
+            ParamList::default(),
+        );
+    }
+}
+
+/// # Safety
+/// `m` points to 16 floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiTransform(m: *const f32) {
+    // SAFETY: RtMatrix is 16 floats.
+    send(
+        Kind::Transform,
+        vec![floats(unsafe { slice(m, 16) })],
+        ParamList::default(),
+    );
+}
+
+/// # Safety
+/// `m` points to 16 floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiConcatTransform(m: *const f32) {
+    // SAFETY: RtMatrix is 16 floats.
+    send(
+        Kind::ConcatTransform,
+        vec![floats(unsafe { slice(m, 16) })],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiTranslate(dx: f32, dy: f32, dz: f32) {
+    send(
+        Kind::Translate,
+        vec![floats(&[dx, dy, dz])],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiRotate(angle: f32, dx: f32, dy: f32, dz: f32) {
+    send(
+        Kind::Rotate,
+        vec![floats(&[angle, dx, dy, dz])],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiScale(sx: f32, sy: f32, sz: f32) {
+    send(
+        Kind::Scale,
+        vec![floats(&[sx, sy, sz])],
+        ParamList::default(),
+    );
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiSkew(angle: f32, dx1: f32, dy1: f32, dz1: f32, dx2: f32, dy2: f32, dz2: f32) {
+    send(
+        Kind::Skew,
+        vec![floats(&[angle, dx1, dy1, dz1, dx2, dy2, dz2])],
+        ParamList::default(),
+    );
+}
+
+/// # Safety
+/// `times` points to `n` floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiMotionBeginV(n: i32, times: *const f32) {
+    // SAFETY: the caller's promise.
+    send(
+        Kind::MotionBegin,
+        vec![floats(unsafe { slice(times, n) })],
+        ParamList::default(),
+    );
+}
+
+/// Declares a parameter; returns the name (RenderMan returns a token for it).
+///
+/// # Safety
+/// Both are NUL-terminated strings.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiDeclare(name: *mut c_char, decl: *const c_char) -> *mut c_char {
+    // SAFETY: the caller's promise.
+    if let (Some(n), Some(d)) = unsafe { (c_str(name), c_str(decl)) } {
+        send(
+            Kind::Declare,
+            vec![Arg::Str(n.to_string()), Arg::Str(d.to_string())],
+            ParamList::default(),
+        );
+    }
+    name
+}
+
+/// # Safety
+/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiAttributeV(
+    name: *const c_char,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: the caller's promise.
+    if let Some(s) = unsafe { c_str(name) } {
+        let args = vec![Arg::Str(s.to_string())];
+        // SAFETY: the caller's promise.
+        unsafe { send_with_params(Kind::Attribute, args, ClassSizes::ONE, n, tokens, values) }
+    }
+}
+
+/// # Safety
+/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiSurfaceV(
+    name: *const c_char,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: the caller's promise.
+    if let Some(s) = unsafe { c_str(name) } {
+        let args = vec![Arg::Str(s.to_string())];
+        // SAFETY: the caller's promise.
+        unsafe { send_with_params(Kind::Surface, args, ClassSizes::ONE, n, tokens, values) }
+    }
+}
+
+macro_rules! quadric {
+    ($name:ident, $kind:ident, $($a:ident),*) => {
+        /// # Safety
+        /// The list is as for [`params::read`], with a quadric's class sizes.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(
+            $($a: f32,)*
+            n: i32,
+            tokens: *const *const c_char,
+            values: *const *const c_void,
+        ) {
+            let args = vec![floats(&[$($a),*])];
+            // SAFETY: the caller's promise.
+            unsafe { send_with_params(Kind::$kind, args, ClassSizes::QUADRIC, n, tokens, values) }
+        }
+    };
+}
+
+quadric!(RiSphereV, Sphere, radius, zmin, zmax, thetamax);
+quadric!(RiCylinderV, Cylinder, radius, zmin, zmax, thetamax);
+quadric!(RiConeV, Cone, height, radius, thetamax);
+quadric!(RiDiskV, Disk, height, radius, thetamax);
+quadric!(RiParaboloidV, Paraboloid, rmax, zmin, zmax, thetamax);
+quadric!(RiTorusV, Torus, rmaj, rmin, phimin, phimax, thetamax);
+
+/// # Safety
+/// `p1` and `p2` point to 3 floats; the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiHyperboloidV(
+    p1: *const f32,
+    p2: *const f32,
+    thetamax: f32,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: RtPoint is 3 floats.
+    let (a, b) = unsafe { (slice(p1, 3), slice(p2, 3)) };
+    if a.len() != 3 || b.len() != 3 {
+        return;
+    }
+    let args = vec![floats(&[a[0], a[1], a[2], b[0], b[1], b[2], thetamax])];
+    // SAFETY: the caller's promise.
+    unsafe {
+        send_with_params(
+            Kind::Hyperboloid,
+            args,
+            ClassSizes::QUADRIC,
+            n,
+            tokens,
+            values,
+        )
+    }
+}
+
+/// # Safety
+/// The list is as for [`params::read`], with `nverts` vertices.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiPolygonV(
+    nverts: i32,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    let v = nverts.max(0) as usize;
+    let sizes = ClassSizes {
+        uniform: 1,
+        varying: v,
+        vertex: v,
+        facevarying: v,
+    };
+    // SAFETY: the caller's promise.
+    unsafe { send_with_params(Kind::Polygon, Vec::new(), sizes, n, tokens, values) }
+}
+
+/// # Safety
+/// `nverts` points to `nloops` ints; the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiGeneralPolygonV(
+    nloops: i32,
+    nverts: *const i32,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: the caller's promise.
+    let counts = unsafe { slice(nverts, nloops) }.to_vec();
+    let v: usize = counts.iter().map(|&c| c.max(0) as usize).sum();
+    let sizes = ClassSizes {
+        uniform: 1,
+        varying: v,
+        vertex: v,
+        facevarying: v,
+    };
+    // SAFETY: the caller's promise.
+    unsafe {
+        send_with_params(
+            Kind::GeneralPolygon,
+            vec![Arg::Ints(counts)],
+            sizes,
+            n,
+            tokens,
+            values,
+        )
+    }
+}
+
+/// Class sizes of a points-polygons mesh: uniform per face, vertex and varying per point
+/// (the largest index plus one), facevarying per face corner.
+fn mesh_sizes(faces: usize, verts: &[i32]) -> ClassSizes {
+    let points = verts
+        .iter()
+        .map(|&v| v.max(0) as usize + 1)
+        .max()
+        .unwrap_or(0);
+    ClassSizes {
+        uniform: faces,
+        varying: points,
+        vertex: points,
+        facevarying: verts.len(),
+    }
+}
+
+/// # Safety
+/// `nverts` points to `npolys` ints and `verts` to their sum; the list is as for
+/// [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiPointsPolygonsV(
+    npolys: i32,
+    nverts: *const i32,
+    verts: *const i32,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: the caller's promise.
+    let counts = unsafe { slice(nverts, npolys) }.to_vec();
+    let total: i32 = counts.iter().map(|&c| c.max(0)).sum();
+    // SAFETY: the caller's promise.
+    let idx = unsafe { slice(verts, total) }.to_vec();
+    let sizes = mesh_sizes(counts.len(), &idx);
+    let args = vec![Arg::Ints(counts), Arg::Ints(idx)];
+    // SAFETY: the caller's promise.
+    unsafe { send_with_params(Kind::PointsPolygons, args, sizes, n, tokens, values) }
+}
+
+/// # Safety
+/// `nloops` points to `npolys` ints, `nverts` to their sum, `verts` to the sum of those;
+/// the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiPointsGeneralPolygonsV(
+    npolys: i32,
+    nloops: *const i32,
+    nverts: *const i32,
+    verts: *const i32,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: the caller's promise.
+    let loops = unsafe { slice(nloops, npolys) }.to_vec();
+    let nl: i32 = loops.iter().map(|&c| c.max(0)).sum();
+    // SAFETY: the caller's promise.
+    let counts = unsafe { slice(nverts, nl) }.to_vec();
+    let total: i32 = counts.iter().map(|&c| c.max(0)).sum();
+    // SAFETY: the caller's promise.
+    let idx = unsafe { slice(verts, total) }.to_vec();
+    let sizes = mesh_sizes(loops.len(), &idx);
+    let args = vec![Arg::Ints(loops), Arg::Ints(counts), Arg::Ints(idx)];
+    // SAFETY: the caller's promise.
+    unsafe { send_with_params(Kind::PointsGeneralPolygons, args, sizes, n, tokens, values) }
+}
+
+/// # Safety
+/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiReadArchiveV(
+    name: *const c_char,
+    _callback: *const c_void,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: the caller's promise.
+    if let Some(s) = unsafe { c_str(name) } {
+        let args = vec![Arg::Str(s.to_string())];
+        // SAFETY: the caller's promise.
+        unsafe { send_with_params(Kind::ReadArchive, args, ClassSizes::ONE, n, tokens, values) }
+    }
+}
+
+// The built-in procedural routines. Plugins name them in RiProcedural and RiProcedural2;
+// the renderer recognises them by address. Called directly, they expand into the bound
+// context at once.
+
+/// # Safety
+/// `data` points to one `char *`, the archive's name.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiProcDelayedReadArchive(data: *mut c_void, _detail: f32) {
+    // SAFETY: the caller's promise.
+    let strs = unsafe { c_strings(data, 1) };
+    if let Some(f) = strs.first() {
+        send(
+            Kind::ReadArchive,
+            vec![Arg::Str(f.clone())],
+            ParamList::default(),
+        );
+    }
+}
+
+/// Called directly, it cannot run a helper: that needs the frame's helper pool. Plugins
+/// pass it to RiProcedural instead.
+#[unsafe(no_mangle)]
+pub extern "C" fn RiProcRunProgram(_data: *mut c_void, _detail: f32) {
+    with(|_, diags, loc, _| {
+        diags.error(
+            &loc,
+            "RiProcRunProgram: pass it to RiProcedural rather than calling it",
+        )
+    });
+}
+
+/// As for RiProcRunProgram.
+#[unsafe(no_mangle)]
+pub extern "C" fn RiProcDynamicLoad(_data: *mut c_void, _detail: f32) {
+    with(|_, diags, loc, _| {
+        diags.error(
+            &loc,
+            "RiProcDynamicLoad: pass it to RiProcedural rather than calling it",
+        )
+    });
+}
+
+/// Frees blind data with the C library's `free`.
+///
+/// # Safety
+/// `data` came from `malloc` (or is null).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiProcFree(data: *mut c_void) {
+    // SAFETY: the caller's promise: memory from the C allocator goes back to it.
+    unsafe { libc::free(data) }
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiProc2DelayedReadArchive(
+    _ctx: *mut c_void,
+    _detail: f32,
+    _n: i32,
+    _toks: *const *const c_char,
+    _vals: *const *const c_void,
+) {
+    with(|_, diags, loc, _| {
+        diags.error(
+            &loc,
+            "RiProc2DelayedReadArchive: pass it to RiProcedural2 rather than calling it",
+        )
+    });
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn RiProc2DynamicLoad(
+    _ctx: *mut c_void,
+    _detail: f32,
+    _n: i32,
+    _toks: *const *const c_char,
+    _vals: *const *const c_void,
+) {
+    with(|_, diags, loc, _| {
+        diags.error(
+            &loc,
+            "RiProc2DynamicLoad: pass it to RiProcedural2 rather than calling it",
+        )
+    });
+}
+
+/// Reads `__bound` (or `bound`, `___bound`) from the list into both results.
+///
+/// # Safety
+/// The list is as for [`params::read`] with one element per class; `result` points to two
+/// RtBounds.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiSimpleBound(
+    n: i32,
+    toks: *const *const c_char,
+    vals: *const *const c_void,
+    result: *mut [f32; 6],
+) {
+    // SAFETY: the caller's promise.
+    let list = with(|ctx, _, _, _| unsafe {
+        params::read(ctx.declarations(), ClassSizes::ONE, n, toks, vals)
+    });
+    let b = list.and_then(Result::ok).and_then(|l| {
+        ["__bound", "___bound", "bound"]
+            .iter()
+            .find_map(|k| l.floats(k).map(<[f64]>::to_vec))
+    });
+    if let (Some(b), false) = (b, result.is_null()) {
+        let r: [f32; 6] = std::array::from_fn(|i| b.get(i).copied().unwrap_or(0.0) as f32);
+        // SAFETY: result points to two RtBounds.
+        unsafe {
+            *result = r;
+            *result.add(1) = r;
+        }
+    }
+}
+
+/// A marker: the renderer asks the plugin's own Bound. Called directly, it does nothing.
+#[unsafe(no_mangle)]
+pub extern "C" fn RiDSOBound(
+    _n: i32,
+    _toks: *const *const c_char,
+    _vals: *const *const c_void,
+    _result: *mut [f32; 6],
+) {
+}
+
+/// Reads up to `n` C strings from a `char **`.
+///
+/// # Safety
+/// `data` is null or points to `n` pointers, each null or a NUL-terminated string.
+unsafe fn c_strings(data: *mut c_void, n: usize) -> Vec<String> {
+    if data.is_null() {
+        return Vec::new();
+    }
+    let p = data.cast::<*const c_char>();
+    // SAFETY: the caller's promise.
+    (0..n)
+        .filter_map(|i| unsafe { c_str(*p.add(i)) }.map(str::to_string))
+        .collect()
+}
+
+/// `RiProcedural(data, bound, subdivide, free)`: the built-in routines become the RIB
+/// kinds (their data is copied, and then freed by `free`); a plugin's own become a native
+/// procedural that keeps `data` until it is freed.
+///
+/// # Safety
+/// `bound` points to 6 floats; `data` is what `subdivide` expects (for the built-ins, a
+/// `char **` of 1 or 2 strings); `free`, if not null, releases `data`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiProcedural(
+    data: *mut c_void,
+    bound: *const f32,
+    subdivide: Option<SubdivFn>,
+    free: Option<FreeFn>,
+) {
+    with(|ctx, diags, loc, b| {
+        // SAFETY: RtBound is 6 floats.
+        let bv = unsafe { slice(bound, 6) };
+        let (Some(sub), 6) = (subdivide, bv.len()) else {
+            diags.error(&loc, "RiProcedural: a null subdivide routine or bound");
+            return;
+        };
+        let pair = BoundPair::single(Aabb::from_rib(
+            &bv.iter().map(|&x| x as f64).collect::<Vec<_>>(),
+        ));
+        let blind = Blind {
+            data,
+            free,
+            plugin: b.plugin.clone(),
+        };
+        let addr = sub as usize;
+        // SAFETY: for the built-ins the data is a char ** of that many strings.
+        let kind = if addr == RiProcDelayedReadArchive as *const () as usize {
+            unsafe { c_strings(data, 1) }
+                .first()
+                .map(|f| ProcKind::DelayedReadArchive {
+                    filename: f.clone(),
+                })
+        } else if addr == RiProcRunProgram as *const () as usize {
+            let s = unsafe { c_strings(data, 2) };
+            (s.len() == 2).then(|| ProcKind::RunProgram {
+                program: s[0].clone(),
+                datablock: s[1].clone(),
+            })
+        } else if addr == RiProcDynamicLoad as *const () as usize {
+            let s = unsafe { c_strings(data, 2) };
+            (s.len() == 2).then(|| ProcKind::DynamicLoad {
+                dso: s[0].clone(),
+                initial: s[1].clone(),
+            })
+        } else {
+            Some(ProcKind::Native {
+                subdivide: sub,
+                plugin: b.plugin.clone(),
+            })
+        };
+        match kind {
+            Some(k) => ctx.make_procedural(k, pair, Some(blind), &loc, diags),
+            None => {
+                diags.error(
+                    &loc,
+                    "RiProcedural: the built-in routine's data is not a char ** of its strings",
+                );
+                drop(blind);
+            }
+        }
+    });
+}
+
+/// `RiProcedural2V(subdivide, bound, n, tokens, values)`: the built-in routines become the
+/// RIB forms; a plugin's own Subdivide2 keeps the list, and its Bound gives the box pair.
+///
+/// # Safety
+/// The list is as for [`params::read`] with one element per class; `bound` is a Bound
+/// routine of the C signature, or one of the built-ins.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiProcedural2V(
+    subdivide: Option<Subdiv2Fn>,
+    bound: Option<crate::exec::plugin::BoundFn>,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    let list = with(|ctx, diags, loc, _| {
+        // SAFETY: the caller's promise.
+        unsafe { params::read(ctx.declarations(), ClassSizes::ONE, n, tokens, values) }
+            .map_err(|why| diags.error(&loc, format!("RiProcedural2: {why}")))
+            .ok()
+    });
+    let Some(Some(list)) = list else { return };
+    let (Some(sub), Some(bnd)) = (subdivide, bound) else {
+        with(|_, diags, loc, _| {
+            diags.error(&loc, "RiProcedural2: a null subdivide or bound routine")
+        });
+        return;
+    };
+    let (s, b) = (sub as usize, bnd as usize);
+    let builtin = if s == RiProc2DelayedReadArchive as *const () as usize {
+        Some("DelayedReadArchive")
+    } else if s == RiProc2DynamicLoad as *const () as usize {
+        Some("DynamicLoad")
+    } else {
+        None
+    };
+    let bound_name = if b == RiSimpleBound as *const () as usize {
+        Some("SimpleBound")
+    } else if b == RiDSOBound as *const () as usize {
+        Some("DSOBound")
+    } else {
+        None
+    };
+    if let (Some(generator), Some(bn)) = (builtin, bound_name) {
+        let args = vec![Arg::Str(generator.into()), Arg::Str(bn.into())];
+        send(Kind::Procedural2, args, list);
+        return;
+    }
+    with(|ctx, diags, loc, binding| {
+        let c = CParams::new(&list);
+        let mut out = [[0f32; 6]; 2];
+        // SAFETY: Bound reads the list (kept alive by `c`) and writes two RtBounds.
+        unsafe { bnd(c.n(), c.tokens(), c.values(), out.as_mut_ptr()) };
+        let bx = |r: &[f32; 6]| Aabb::from_rib(&r.map(f64::from));
+        let pair = BoundPair {
+            open: bx(&out[0]),
+            close: bx(&out[1]),
+        };
+        if builtin.is_some() {
+            diags.error(
+                &loc,
+                "RiProcedural2: a built-in subdivide routine needs RiSimpleBound or RiDSOBound",
+            );
+            return;
+        }
+        let kind = ProcKind::Native2 {
+            subdivide: sub,
+            params: list,
+            plugin: binding.plugin.clone(),
+        };
+        ctx.make_procedural(kind, pair, None, &loc, diags);
+    });
+}
+
+/// The type codes of RxInfoType_t, in ri.h's order.
+const RX_FLOAT: i32 = 0;
+const RX_INTEGER: i32 = 1;
+const RX_STRINGV: i32 = 2;
+
+enum Answer {
+    Floats(Vec<f32>),
+    Int(i32),
+    Str(String),
+}
+
+/// Copies an answer into the caller's buffer.
+///
+/// # Safety
+/// `result` points to `resultlen` writable bytes; `ty` and `count` are null or writable.
+unsafe fn answer(
+    a: Option<Answer>,
+    result: *mut c_void,
+    resultlen: i32,
+    ty: *mut i32,
+    count: *mut i32,
+) -> i32 {
+    let Some(a) = a else { return -1 };
+    let (code, n, bytes): (i32, i32, Vec<u8>) = match a {
+        Answer::Floats(v) => (
+            RX_FLOAT,
+            v.len() as i32,
+            v.iter().flat_map(|f| f.to_ne_bytes()).collect(),
+        ),
+        Answer::Int(i) => (RX_INTEGER, 1, i.to_ne_bytes().to_vec()),
+        Answer::Str(s) => {
+            // A string result is a char * to storage that lives as long as the process;
+            // names are few, so they are kept rather than freed.
+            let c = std::ffi::CString::new(s).unwrap_or_default();
+            let p = Box::leak(c.into_boxed_c_str()).as_ptr() as usize;
+            (RX_STRINGV, 1, p.to_ne_bytes().to_vec())
+        }
+    };
+    if result.is_null() || (resultlen as usize) < bytes.len() {
+        return -1;
+    }
+    // SAFETY: the caller's promise; the buffer holds at least `bytes.len()` bytes.
+    unsafe {
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), result.cast::<u8>(), bytes.len());
+        if !ty.is_null() {
+            *ty = code;
+        }
+        if !count.is_null() {
+            *count = n;
+        }
+    }
+    0
+}
+
+/// # Safety
+/// `name` is a NUL-terminated string; see [`answer`] for the rest.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RxAttribute(
+    name: *const c_char,
+    result: *mut c_void,
+    resultlen: i32,
+    ty: *mut i32,
+    count: *mut i32,
+) -> i32 {
+    // SAFETY: the caller's promise.
+    let Some(name) = (unsafe { c_str(name) }) else {
+        return -1;
+    };
+    let a = with(|ctx, _, _, _| {
+        let at = ctx.attributes();
+        match name {
+            "identifier:name" => at.name.as_ref().map(|n| Answer::Str(n.to_string())),
+            "Ri:ShadingRate" => Some(Answer::Floats(vec![at.shading_rate as f32])),
+            "Ri:RelativeDetail" => Some(Answer::Floats(vec![at.relative_detail as f32])),
+            "Ri:Sides" => Some(Answer::Int(at.sides as i32)),
+            "Ri:Matte" => Some(Answer::Int(at.matte as i32)),
+            _ => None,
+        }
+    })
+    .flatten();
+    // SAFETY: forwarded.
+    unsafe { answer(a, result, resultlen, ty, count) }
+}
+
+/// # Safety
+/// As for [`RxAttribute`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RxOption(
+    name: *const c_char,
+    result: *mut c_void,
+    resultlen: i32,
+    ty: *mut i32,
+    count: *mut i32,
+) -> i32 {
+    // SAFETY: the caller's promise.
+    let Some(name) = (unsafe { c_str(name) }) else {
+        return -1;
+    };
+    let a = with(|ctx, _, _, _| {
+        let o = ctx.options();
+        match name {
+            "Ri:Format" => Some(Answer::Floats(vec![
+                o.xres as f32,
+                o.yres as f32,
+                o.pixel_aspect as f32,
+            ])),
+            "Ri:Shutter" => Some(Answer::Floats(vec![o.shutter.0 as f32, o.shutter.1 as f32])),
+            _ => None,
+        }
+    })
+    .flatten();
+    // SAFETY: forwarded.
+    unsafe { answer(a, result, resultlen, ty, count) }
+}
