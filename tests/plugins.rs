@@ -407,3 +407,142 @@ fn no_exec_refuses_dynamicload() {
         "{err}"
     );
 }
+
+#[test]
+fn a_plugin_written_in_rust_renders() {
+    // plugins/rust-sphere is its own crate with no dependencies, so it builds offline.
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("plugins/rust-sphere/Cargo.toml");
+    let out = Command::new(env!("CARGO"))
+        .args(["build", "--release", "--offline", "--manifest-path"])
+        .arg(&manifest)
+        .arg("--target-dir")
+        .arg(dir.path().join("target"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let so = dir.path().join("target/release/libstreak_rust_sphere.so");
+    assert!(so.is_file());
+    let src = format!(
+        "{CAMERA}Translate 0 0 6\nWorldBegin\nSurface \"constant\"\nProcedural2 \"DynamicLoad\" \"SimpleBound\" \"string __dsoname\" \"{}\" \"float[6] __bound\" [-2 2 -2 2 -2 2] \"float radius\" [1.25] \"int copies\" [1]\nWorldEnd\n",
+        so.display()
+    );
+    let r = render_in(dir.path(), &src);
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    let err = sphere_error(&r.alpha, 1.25);
+    assert!(err < 0.01, "mean error {err}");
+}
+
+/// Exercises the API beyond primitives: queries, archives, instances, attributes and a
+/// per-vertex colour list, on the orthographic pixel camera.
+const API: &str = r#"#include <string.h>
+#include <ri.h>
+
+RtVoid Subdivide2(RtContextHandle ctx, RtFloat detail, RtInt n, RtToken const toks[],
+                  RtPointer const vals[]) {
+    char *name = 0;
+    RxInfoType_t ty;
+    int count;
+    float rate = 0;
+    if (RxAttribute("identifier:name", &name, sizeof name, &ty, &count) != 0 || ty != RxInfoStringV)
+        return;
+    if (RxAttribute("Ri:ShadingRate", &rate, sizeof rate, &ty, &count) != 0 || count != 1)
+        return;
+    float fmt[3];
+    if (RxOption("Ri:Format", fmt, sizeof fmt, &ty, &count) != 0 || fmt[0] != 40)
+        return;
+    if (strcmp(name, "bob") != 0)
+        return;
+    /* An archive and an instance, side by side; then a square as wide as the rate. */
+    RiReadArchive("square.rib", 0, RI_NULL);
+    RiTranslate(2, 0, 0);
+    RiObjectInstance((RtObjectHandle)"sq");
+    RiTranslate(2, 0, 0);
+    RtPoint p[4] = { {0, 0, 0}, {rate, 0, 0}, {rate, 1, 0}, {0, 1, 0} };
+    RtColor cs[4] = { {1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {1, 0, 0} };
+    RiPolygon(4, RI_P, (RtPointer)p, "varying color Cs", (RtPointer)cs, RI_NULL);
+}
+"#;
+
+#[test]
+fn plugins_query_state_read_archives_and_instance_objects() {
+    let dir = tempfile::tempdir().unwrap();
+    compile(dir.path(), "api", API);
+    std::fs::write(
+        dir.path().join("square.rib"),
+        "Polygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n",
+    )
+    .unwrap();
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\nObjectBegin \"sq\"\nPolygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\nObjectEnd\n\
+         Attribute \"identifier\" \"name\" \"bob\"\nShadingRate 3\nTranslate 2 2 0\nScale 4 4 1\n\
+         Procedural2 \"DynamicLoad\" \"SimpleBound\" \"string __dsoname\" \"api\" \"float[6] __bound\" [0 7 0 1 0 0]\nWorldEnd\n"
+    );
+    let main = dir.path().join("main.rib");
+    let (frames, d) = render_rib(src.as_bytes(), &main.to_string_lossy(), 2);
+    assert_eq!(d.errors, 0, "{:?}", d.items);
+    let img = &frames[0].result.image;
+    let covered: f64 = img.rgba.iter().map(|p| p[3] as f64).sum();
+    // Two squares of 4 x 4 pixels (archive, instance) and one of 12 x 4 (the shading
+    // rate, 3, times the scale, 4).
+    let row: Vec<f32> = (0..40).map(|x| img.rgba[4 * 40 + x][3]).collect();
+    assert_eq!(covered, 2.0 * 16.0 + 48.0, "{row:?}");
+    // The last square takes its colour from the per-vertex list: red.
+    assert_eq!(img.rgba[4 * 40 + 20], [1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(img.rgba[4 * 40 + 3], [1.0, 1.0, 1.0, 1.0]);
+}
+
+/// Records how many threads are inside its Subdivide2 at once.
+const COUNTING: &str = r#"#include <stdio.h>
+#include <unistd.h>
+#include <ri.h>
+
+static int inside, most;
+
+RtVoid Subdivide2(RtContextHandle ctx, RtFloat detail, RtInt n, RtToken const toks[],
+                  RtPointer const vals[]) {
+    int now = __atomic_add_fetch(&inside, 1, __ATOMIC_SEQ_CST);
+    int seen = __atomic_load_n(&most, __ATOMIC_SEQ_CST);
+    while (now > seen && !__atomic_compare_exchange_n(&most, &seen, now, 0, __ATOMIC_SEQ_CST, __ATOMIC_SEQ_CST))
+        ;
+    usleep(20000);
+    RtPoint p[4] = { {0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0} };
+    RiPolygon(4, RI_P, (RtPointer)p, RI_NULL);
+    __atomic_sub_fetch(&inside, 1, __ATOMIC_SEQ_CST);
+}
+
+int most_inside(void) { return most; }
+"#;
+
+#[test]
+fn calls_into_one_plugin_are_serialised() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = compile(dir.path(), "counting", COUNTING);
+    // Sixteen procedurals in different buckets, rendered on two threads.
+    let mut world = String::new();
+    for i in 0..16 {
+        world += &format!(
+            "AttributeBegin\nTranslate {} {} 0\nProcedural2 \"DynamicLoad\" \"SimpleBound\" \"string __dsoname\" \"counting\" \"float[6] __bound\" [0 1 0 1 0 0]\nAttributeEnd\n",
+            (i % 4) * 10 + 2,
+            (i / 4) * 7 + 2
+        );
+    }
+    let src = format!(
+        "{ORTHO}Option \"limits\" \"bucketsize\" [8 8]\nWorldBegin\nSurface \"constant\"\n{world}WorldEnd\n"
+    );
+    let r = render_in(dir.path(), &src);
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    assert_eq!(r.alpha.iter().map(|&a| a as f64).sum::<f64>(), 16.0);
+    // SAFETY: the library is the one just built; most_inside takes nothing and returns
+    // an int. Opening it again finds the copy the renderer loaded.
+    let most = unsafe {
+        let lib = libloading::Library::new(&so).unwrap();
+        let f: libloading::Symbol<unsafe extern "C" fn() -> i32> = lib.get(b"most_inside").unwrap();
+        f()
+    };
+    assert_eq!(most, 1);
+}

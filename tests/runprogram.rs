@@ -293,3 +293,52 @@ fn no_exec_refuses_runprogram_with_a_located_error() {
     );
     assert!(log(dir.path(), "h.sh").is_empty(), "the helper never ran");
 }
+
+#[test]
+fn the_rust_helper_splits_by_detail_and_keeps_inside_its_bounds() {
+    // streak-figures, built from this package, on PATH as a user would put it there.
+    let helper = Path::new(env!("CARGO_BIN_EXE_streak-figures"));
+    let path = format!(
+        "{}:{}",
+        helper.parent().unwrap().display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let src = "Format 160 90 1\nProjection \"perspective\" \"fov\" [35]\nShutter 0 1\nTranslate 0 -0.5 14\nRotate -20 1 0 0\n\
+        WorldBegin\nSurface \"matte\"\nLightSource \"ambientlight\" 1 \"intensity\" [1]\n\
+        Procedural \"RunProgram\" [\"streak-figures\" \"-8 -4 16 8 1\"] [-8.6 7.6 0 1.82 -4.6 3.6]\nWorldEnd\n";
+    std::fs::write(dir.path().join("crowd.rib"), src).unwrap();
+    let run = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+            .args(args)
+            .current_dir(dir.path())
+            .env("PATH", &path)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["check-bounds", "crowd.rib"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains(" 0 outside"), "{out}");
+    let o = run(&[
+        "render",
+        "crowd.rib",
+        "-o",
+        "crowd.png",
+        "--stats-json",
+        "s.json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stats = std::fs::read_to_string(dir.path().join("s.json")).unwrap();
+    let expanded: u64 = stats
+        .split("\"expanded\": ")
+        .nth(1)
+        .and_then(|s| s.split(',').next())
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap();
+    assert!(expanded > 1, "the helper split its block: {stats}");
+}
