@@ -342,3 +342,15 @@ fn the_rust_helper_splits_by_detail_and_keeps_inside_its_bounds() {
         .unwrap();
     assert!(expanded > 1, "the helper split its block: {stats}");
 }
+
+#[test]
+fn a_binary_reply_is_an_error_not_a_hang() {
+    let dir = tempfile::tempdir().unwrap();
+    // 0x80..0xcf bytes begin binary RIB, which Streak does not read.
+    script(
+        dir.path(),
+        "bin.sh",
+        "while read line; do printf '\\200\\201\\202\\377'; done\n",
+    );
+    fails_alone(dir.path(), "bin.sh", "d6", "not ASCII RIB");
+}
