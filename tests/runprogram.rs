@@ -354,3 +354,16 @@ fn a_binary_reply_is_an_error_not_a_hang() {
     );
     fails_alone(dir.path(), "bin.sh", "d6", "not ASCII RIB");
 }
+
+#[test]
+fn a_helper_that_closes_its_output_is_an_error_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    script(dir.path(), "shut.sh", "read line\nexec 1>&-\nsleep 30\n");
+    let t = Instant::now();
+    fails_alone(dir.path(), "shut.sh", "d7", "closed its output");
+    assert!(
+        t.elapsed() < Duration::from_secs(5),
+        "took {:?}",
+        t.elapsed()
+    );
+}

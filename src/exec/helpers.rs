@@ -27,6 +27,10 @@ pub const DEFAULT_TIMEOUT_S: f64 = 30.0;
 /// How long a helper may take to exit after its stdin is closed before it is killed.
 const EXIT_GRACE: Duration = Duration::from_secs(2);
 
+/// How long to wait for the exit status of a helper whose output has ended; one still
+/// running after that has closed its stdout, cannot reply again, and is killed.
+const STATUS_WAIT: Duration = Duration::from_millis(200);
+
 /// Splits a program string into argv as a POSIX shell would split a simple command:
 /// whitespace separates words; single quotes keep everything; double quotes keep all but
 /// `\"`, `\\`, `\$` and `` \` ``; a backslash outside quotes keeps the next character.
@@ -228,7 +232,11 @@ impl Helper {
                     ));
                 }
                 Err(RecvTimeoutError::Disconnected) => {
-                    let status = self.wait_briefly();
+                    let mut status = self.wait_briefly(STATUS_WAIT);
+                    if status == "still running" {
+                        self.kill();
+                        status = "it closed its output and was killed".into();
+                    }
                     return Err(format!(
                         "its output ended before the reply's \\377 frame end ({status})"
                     ));
@@ -238,8 +246,8 @@ impl Helper {
     }
 
     /// Waits a little for the child to exit and describes how it did.
-    fn wait_briefly(&mut self) -> String {
-        let until = Instant::now() + EXIT_GRACE;
+    fn wait_briefly(&mut self, grace: Duration) -> String {
+        let until = Instant::now() + grace;
         loop {
             match self.child.try_wait() {
                 Ok(Some(s)) => return describe_status(s),
@@ -264,7 +272,7 @@ impl Drop for Helper {
     fn drop(&mut self) {
         // EOF on stdin is the helper's signal to finish; one that does not is killed.
         drop(self.stdin.take());
-        if self.wait_briefly() == "still running" {
+        if self.wait_briefly(EXIT_GRACE) == "still running" {
             self.kill();
         }
     }
