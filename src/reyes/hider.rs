@@ -29,6 +29,26 @@ const EMPTY: Visible = Visible {
     alpha: 0.0,
 };
 
+/// A moving micropolygon's raster box within one time stratum, as its corner boxes at the
+/// stratum's start and end, and the most its projected corners can bow off the straight
+/// line between (the box at time t is the lerp, grown by `bow`).
+struct TimeBox {
+    lo0: [f32; 2],
+    hi0: [f32; 2],
+    lo1: [f32; 2],
+    hi1: [f32; 2],
+    bow: f32,
+}
+
+/// A sample as the moving-micropolygon test reads it.
+#[derive(Clone, Copy, Debug, Default)]
+struct StratSample {
+    x: f32,
+    y: f32,
+    t: f32,
+    cell: u32,
+}
+
 /// Per-bucket sample storage, reused across buckets by one worker.
 pub struct Samples {
     /// Region origin and size in pixels (the bucket plus the filter apron).
@@ -57,8 +77,9 @@ pub struct Samples {
     jitter: bool,
     shutter: (f64, f64),
     times_ready: bool,
-    /// For each time stratum and region pixel, the cell of that pixel's sample in it.
-    stratum_cell: Vec<u32>,
+    /// For each time stratum and region pixel (stratum-major, then rows): that pixel's
+    /// sample in the stratum, packed so a moving micropolygon's tests read memory in order.
+    strat: Vec<StratSample>,
     pub tests: u64,
     pub hits: u64,
 }
@@ -86,7 +107,7 @@ impl Samples {
             jitter: true,
             shutter: (0.0, 0.0),
             times_ready: false,
-            stratum_cell: Vec::new(),
+            strat: Vec::new(),
             tests: 0,
             hits: 0,
         }
@@ -147,9 +168,11 @@ impl Samples {
     fn fill_patterns(&mut self, times: bool) {
         let (sx, sy) = (self.sx, self.sy);
         if times {
-            self.stratum_cell.clear();
-            self.stratum_cell
-                .resize((sx * sy) as usize * (self.pw * self.ph) as usize, 0);
+            self.strat.clear();
+            self.strat.resize(
+                (sx * sy) as usize * (self.pw * self.ph) as usize,
+                StratSample::default(),
+            );
         }
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
@@ -183,7 +206,13 @@ impl Samples {
                     let cell = base + (k / sxu) * self.cw + k % sxu;
                     self.time[cell] = open + span * self.pattern.times[k];
                     let st = self.pattern.strata[k] as usize;
-                    self.stratum_cell[st * (self.pw * self.ph) as usize + pix] = cell as u32;
+                    let p = self.pos[cell];
+                    self.strat[st * (self.pw * self.ph) as usize + pix] = StratSample {
+                        x: p[0],
+                        y: p[1],
+                        t: self.time[cell],
+                        cell: cell as u32,
+                    };
                 }
             }
         }
@@ -373,12 +402,83 @@ impl Samples {
         self.hits += hits;
     }
 
+    /// The time box of a micropolygon over one stratum, or None when there is none to use
+    /// (a key inside the stratum, the eye plane at an end).
+    ///
+    /// A corner's raster x is hx(t) / hz(t) with both linear in t, whose second derivative
+    /// is 2 hz' (hz' hx - hx' hz) / hz^3 (the bracket is the same at every t); a curve
+    /// strays from its chord by at most an eighth of that times the interval squared.
+    #[allow(clippy::too_many_arguments)]
+    fn time_box(
+        &self,
+        hk: &[[Vec3; 4]],
+        c0: &[[f32; 2]; 4],
+        c1: &[[f32; 2]; 4],
+        usable: bool,
+        keys: usize,
+        times32: &[f32],
+        t0: f32,
+        dt: f32,
+        perspective: bool,
+    ) -> Option<TimeBox> {
+        if !usable {
+            return None;
+        }
+        let bx = |c: &[[f32; 2]; 4]| {
+            let mut lo = [f32::INFINITY; 2];
+            let mut hi = [f32::NEG_INFINITY; 2];
+            for p in c {
+                for a in 0..2 {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                }
+            }
+            (lo, hi)
+        };
+        let ((lo0, hi0), (lo1, hi1)) = (bx(c0), bx(c1));
+        let mut bow = 0.0f32;
+        if perspective && keys >= 2 {
+            // The segment holding the stratum (no key lies inside it).
+            let s = times32[1..keys - 1].partition_point(|&k| k <= t0 + 0.5 * dt);
+            let span = times32[s + 1] - times32[s];
+            if span <= 0.0 {
+                return None;
+            }
+            for (&a, &b) in hk[s].iter().zip(&hk[s + 1]) {
+                let d = (b - a) / span;
+                let zmin = (a.z + d.z * (t0 - times32[s])).min(a.z + d.z * (t0 + dt - times32[s]));
+                if zmin <= 0.0 {
+                    return None;
+                }
+                let k = (d.z * a.x - d.x * a.z)
+                    .abs()
+                    .max((d.z * a.y - d.y * a.z).abs());
+                bow = bow.max(0.25 * d.z.abs() * k / (zmin * zmin * zmin) * dt * dt);
+            }
+        }
+        // Rounding: a hair more, relative to the box's size.
+        let size = (hi0[0] - lo0[0]).max(hi0[1] - lo0[1]).max(1.0);
+        Some(TimeBox {
+            lo0,
+            hi0,
+            lo1,
+            hi1,
+            bow: bow * 1.01 + 1e-4 * size,
+        })
+    }
+
     /// Moving micropolygons. The shutter is cut into as many time strata as a pixel has
     /// samples, and every pixel has exactly one sample in each stratum. A micropolygon is
     /// bounded per stratum (its camera-space vertices are linear between keys, and a
     /// projected segment is a segment, so the box of its projected stratum end points and
-    /// inner keys holds it), and only that stratum's samples inside the box are tested:
-    /// each is interpolated in camera space at its own time and projected there.
+    /// inner keys holds it), and only that stratum's samples inside the box are tested,
+    /// each at its own time.
+    ///
+    /// Homogeneous raster coordinates are linear in camera space, so within a key segment
+    /// a vertex's homogeneous position is linear in the segment parameter u, and an edge
+    /// function (a cross product of two such positions, dotted with the sample) is a
+    /// quadratic in u whose coefficients are set once per micropolygon and segment. A test
+    /// is then five short polynomials: no transform, no divide.
     fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
         self.ensure_times();
         let w = g.nu + 1;
@@ -390,7 +490,6 @@ impl Samples {
         };
         let nstrata = (self.sx * self.sy) as usize;
         let (open, span) = (self.shutter.0, self.shutter.1 - self.shutter.0);
-        // Stratum boundaries, and which keys fall strictly inside each stratum.
         let bounds: Vec<f64> = (0..=nstrata)
             .map(|k| open + span * k as f64 / nstrata as f64)
             .collect();
@@ -402,9 +501,75 @@ impl Samples {
         ];
         let (mut tests, mut hits) = (0u64, 0u64);
         let verts_at = |idx: &[usize; 4], t: f64| verts_at(&g.pos, &times, idx, t);
-        // Raster boxes of the micropolygon at each stratum boundary (None: behind the eye).
+        let keys = g.pos.len();
+        let times32: Vec<f32> = times.iter().map(|&t| t as f32).collect();
+        let inv_span: Vec<f32> = times32
+            .windows(2)
+            .map(|w| {
+                if w[1] > w[0] {
+                    1.0 / (w[1] - w[0])
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        // The key segment holding t, and how far along it.
+        let segment_of = |t: f32| -> (usize, f32) {
+            if keys < 2 {
+                return (0, 0.0);
+            }
+            let s = if keys == 2 {
+                0
+            } else {
+                times32[1..keys - 1].partition_point(|&k| k <= t)
+            };
+            (s, ((t - times32[s]) * inv_span[s]).clamp(0.0, 1.0))
+        };
+        // Which keys lie strictly inside each stratum (their boxes join the stratum's).
+        let inner: Vec<Vec<usize>> = (0..nstrata)
+            .map(|st| {
+                (0..times.len())
+                    .filter(|&k| times[k] > bounds[st] && times[k] < bounds[st + 1])
+                    .collect()
+            })
+            .collect();
+        let perspective = cam.perspective;
+        let eye_eps = cam.eye_eps as f32;
+        let npix = (self.pw * self.ph) as usize;
+        let mut hk: Vec<[Vec3; 4]> = vec![[Vec3::ZERO; 4]; keys];
+        let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
-        let project_box = |v: &[Vec3; 4]| project_box(cam, v);
+        // Each corner's raster position at each stratum boundary (valid when `ends` is).
+        let mut corners: Vec<[[f32; 2]; 4]> = vec![[[0.0; 2]; 4]; nstrata + 1];
+        let stratum_dt = (span / nstrata as f64) as f32;
+        let inv_dt = if stratum_dt > 0.0 {
+            1.0 / stratum_dt
+        } else {
+            0.0
+        };
+        let raster_box = |h: &[Vec3; 4]| -> Option<[f32; 4]> {
+            let mut bb = [
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ];
+            for p in h {
+                let (x, y) = if perspective {
+                    if p.z <= eye_eps {
+                        return None;
+                    }
+                    (p.x / p.z, p.y / p.z)
+                } else {
+                    (p.x, p.y)
+                };
+                bb = [bb[0].min(x), bb[1].max(x), bb[2].min(y), bb[3].max(y)];
+            }
+            // Rounding in f32 projection: grow by a hair so the box still holds the
+            // micropolygon the f64 path would have drawn.
+            let e = 1e-4 * (bb[1] - bb[0]).abs().max((bb[3] - bb[2]).abs()).max(1.0);
+            Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
+        };
         let union = |a: [f32; 4], b: [f32; 4]| {
             [
                 a[0].min(b[0]),
@@ -413,6 +578,8 @@ impl Samples {
                 a[3].max(b[3]),
             ]
         };
+        // The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
+        const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
         for j in 0..g.nv {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
@@ -425,24 +592,68 @@ impl Samples {
                     (j + 1) * w + i,
                     (j + 1) * w + i + 1,
                 ];
-                for (b, e) in bounds.iter().zip(ends.iter_mut()) {
-                    *e = project_box(&verts_at(&idx, *b));
+                for (k, h) in hk.iter_mut().enumerate() {
+                    let a = &g.pos[k];
+                    *h = idx.map(|c| cam.homogeneous(a[c]));
                 }
+                // Edge functions are cross products of homogeneous positions, which are
+                // raster position times depth: near x = 1000 they cancel badly in f32.
+                // Raster coordinates relative to the first corner keep them small.
+                let o = hk[0][0];
+                let origin = if perspective && o.z > 0.0 {
+                    [o.x / o.z, o.y / o.z]
+                } else if perspective {
+                    [0.0, 0.0]
+                } else {
+                    [o.x, o.y]
+                };
+                hl.copy_from_slice(&hk);
+                for h in hl.iter_mut().flatten() {
+                    let w = if perspective { h.z } else { 1.0 };
+                    h.x -= origin[0] * w;
+                    h.y -= origin[1] * w;
+                }
+                let h_at = |t: f32| -> [Vec3; 4] {
+                    if keys < 2 {
+                        return hk[0];
+                    }
+                    let (s, u) = segment_of(t);
+                    let (a, b) = (&hk[s], &hk[s + 1]);
+                    [
+                        a[0].lerp(b[0], u),
+                        a[1].lerp(b[1], u),
+                        a[2].lerp(b[2], u),
+                        a[3].lerp(b[3], u),
+                    ]
+                };
+                for (bi, b) in bounds.iter().enumerate() {
+                    let h = h_at(*b as f32);
+                    ends[bi] = raster_box(&h);
+                    if ends[bi].is_some() {
+                        corners[bi] = h.map(|p| {
+                            if perspective {
+                                [p.x / p.z, p.y / p.z]
+                            } else {
+                                [p.x, p.y]
+                            }
+                        });
+                    }
+                }
+                // In front of the eye at every key means in front throughout: depth is a
+                // convex combination of the keys' depths.
+                let in_front = !perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps));
                 let key = g.key.wrapping_add(m as u64);
+                // Edge polynomial coefficients for the segment in use.
+                let mut coef_seg = usize::MAX;
+                let mut coef = [[Vec3::ZERO; 3]; 5];
+                let mut dz = [0.0f32; 4];
                 for st in 0..nstrata {
                     let mut bb = match (ends[st], ends[st + 1]) {
                         (Some(a), Some(b)) => Some(union(a, b)),
                         _ => None,
                     };
-                    if g.pos.len() > 1 {
-                        for (ki, &kt) in times.iter().enumerate() {
-                            if kt > bounds[st] && kt < bounds[st + 1] {
-                                let a = &g.pos[ki];
-                                let inner =
-                                    project_box(&[a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]]);
-                                bb = bb.zip(inner).map(|(a, b)| union(a, b));
-                            }
-                        }
+                    for &k in &inner[st] {
+                        bb = bb.zip(raster_box(&hk[k])).map(|(a, b)| union(a, b));
                     }
                     let bb = bb.unwrap_or(region);
                     if bb[1] < region[0]
@@ -452,40 +663,69 @@ impl Samples {
                     {
                         continue;
                     }
-                    let px0 = floor_i32(bb[0].max(region[0])) - self.px0;
+                    // The micropolygon's box at time t within the stratum: the lerp of its
+                    // corner boxes at the stratum's ends, widened by how far a projected
+                    // path can bow away from its chord (zero without perspective). It
+                    // rejects most samples of the stratum box in a few operations.
+                    let tb = self.time_box(
+                        &hk,
+                        &corners[st],
+                        &corners[st + 1],
+                        inner[st].is_empty() && ends[st].is_some() && ends[st + 1].is_some(),
+                        keys,
+                        &times32,
+                        bounds[st] as f32,
+                        stratum_dt,
+                        perspective,
+                    );
+                    let t_start = bounds[st] as f32;
+                    let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
                     let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
-                    let py0 = floor_i32(bb[2].max(region[2])) - self.py0;
+                    let py0 = (floor_i32(bb[2].max(region[2])) - self.py0).max(0);
                     let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
-                    for py in py0.max(0)..=py1 {
-                        for px in px0.max(0)..=px1 {
-                            let cell = self.stratum_cell[(st * self.ph as usize + py as usize)
-                                * self.pw as usize
-                                + px as usize] as usize;
+                    for py in py0..=py1 {
+                        let row = st * npix + py as usize * self.pw as usize;
+                        for px in px0..=px1 {
+                            let smp = self.strat[row + px as usize];
                             tests += 1;
-                            let t = self.time[cell] as f64;
-                            let v = verts_at(&idx, t);
-                            if cam.perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
-                                continue;
+                            if let Some(tb) = &tb {
+                                let f = ((smp.t - t_start) * inv_dt).clamp(0.0, 1.0);
+                                let lo_x = tb.lo0[0] + f * (tb.lo1[0] - tb.lo0[0]) - tb.bow;
+                                let hi_x = tb.hi0[0] + f * (tb.hi1[0] - tb.hi0[0]) + tb.bow;
+                                let lo_y = tb.lo0[1] + f * (tb.lo1[1] - tb.lo0[1]) - tb.bow;
+                                let hi_y = tb.hi0[1] + f * (tb.hi1[1] - tb.hi0[1]) + tb.bow;
+                                if smp.x < lo_x || smp.x > hi_x || smp.y < lo_y || smp.y > hi_y {
+                                    continue;
+                                }
                             }
-                            let p = self.pos[cell];
-                            // Inside test in homogeneous raster coordinates: no division
-                            // for the many samples that miss.
-                            let (h0, h1, h2, h3) = (
-                                cam.homogeneous(v[0]),
-                                cam.homogeneous(v[1]),
-                                cam.homogeneous(v[2]),
-                                cam.homogeneous(v[3]),
-                            );
-                            let pt = Vec3::new(p[0], p[1], 1.0);
-                            // The micropolygon is the triangles a b d and a d c (as in the
-                            // static hider); a sample is in a triangle when its three edge
-                            // functions agree in sign.
+                            let (s, u) = segment_of(smp.t);
+                            if s != coef_seg {
+                                coef_seg = s;
+                                let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
+                                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+                                for (c, &(p, q)) in coef.iter_mut().zip(EDGES.iter()) {
+                                    *c = [
+                                        a[p].cross(a[q]),
+                                        a[p].cross(d[q]) + d[p].cross(a[q]),
+                                        d[p].cross(d[q]),
+                                    ];
+                                }
+                                dz = [d[0].z, d[1].z, d[2].z, d[3].z];
+                            }
+                            if !in_front {
+                                let a = &hk[s];
+                                if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
+                                    continue;
+                                }
+                            }
+                            let pt = Vec3::new(smp.x - origin[0], smp.y - origin[1], 1.0);
+                            let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
                             let (eab, ebd, edc, eca, ead) = (
-                                h0.cross(h1).dot(pt),
-                                h1.cross(h3).dot(pt),
-                                h3.cross(h2).dot(pt),
-                                h2.cross(h0).dot(pt),
-                                h0.cross(h3).dot(pt),
+                                e(&coef[0]),
+                                e(&coef[1]),
+                                e(&coef[2]),
+                                e(&coef[3]),
+                                e(&coef[4]),
                             );
                             let same = |x: f32, y: f32, z: f32| {
                                 (x >= 0.0 && y >= 0.0 && z >= 0.0)
@@ -495,8 +735,11 @@ impl Samples {
                             if !in_first && !same(ead, edc, eca) {
                                 continue;
                             }
-                            // Depth from the plane of the triangle the sample is in; its edges
-                            // were already decided above, in homogeneous form.
+                            // A hit: project for depth, from camera space at t exactly.
+                            let v = verts_at(&idx, smp.t as f64);
+                            if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
+                                continue;
+                            }
                             let r = [
                                 cam.project(v[0]),
                                 cam.project(v[1]),
@@ -508,6 +751,7 @@ impl Samples {
                             } else {
                                 Tri::new(r[0], r[3], r[2])
                             };
+                            let p = [smp.x, smp.y];
                             let Some(z) = tri
                                 .or_else(|| Tri::new(r[0], r[1], r[3]))
                                 .or_else(|| Tri::new(r[0], r[3], r[2]))
@@ -519,6 +763,7 @@ impl Samples {
                                 continue;
                             }
                             hits += 1;
+                            let cell = smp.cell as usize;
                             let (cx, cy) = (cell % self.cw, cell / self.cw);
                             self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                         }
@@ -683,30 +928,6 @@ fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3
         let a = &pos[0];
         [a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]]
     }
-}
-
-/// The raster box of four camera-space points, or None if one is at or behind the eye.
-#[inline(always)]
-fn project_box(cam: &Camera, v: &[Vec3; 4]) -> Option<[f32; 4]> {
-    let mut bb = [
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-    ];
-    for p in v {
-        if cam.perspective && (p.z as f64) <= cam.eye_eps {
-            return None;
-        }
-        let r = cam.project(*p);
-        bb = [
-            bb[0].min(r[0]),
-            bb[1].max(r[0]),
-            bb[2].min(r[1]),
-            bb[3].max(r[1]),
-        ];
-    }
-    Some(bb)
 }
 
 /// `floor` as an integer without a libm call (baseline x86-64 has no rounding
