@@ -30,6 +30,11 @@ pub struct Grid {
     pub opacity: Vec<[f32; 3]>,
     /// Per micropolygon: false when backface culling removes it.
     pub visible: Vec<bool>,
+    /// Per micropolygon of a moving grid: its raster box over the whole shutter (the box
+    /// of its corners at every key, since paths are straight between keys and project to
+    /// straight segments), or an infinite box when a corner reaches the eye plane. Lets
+    /// each bucket skip the micropolygons that never come near it.
+    pub motion_box: Vec<[f32; 4]>,
     pub matte: bool,
 }
 
@@ -45,6 +50,7 @@ impl Grid {
         self.pos.iter().map(|p| p.len() * 12).sum::<usize>()
             + self.raster.len() * 12
             + self.color.len() * 25
+            + self.motion_box.len() * 16
     }
 }
 
@@ -213,6 +219,11 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     } else {
         p0.iter().map(|p| cam.project(*p)).collect()
     };
+    let motion_box = if moving {
+        motion_boxes(cam, &pos, nu, nv)
+    } else {
+        Vec::new()
+    };
     let grid = Grid {
         nu,
         nv,
@@ -228,6 +239,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         color,
         opacity,
         visible,
+        motion_box,
         matte: g.attrs.matte,
     };
     let t2 = std::time::Instant::now();
@@ -272,4 +284,79 @@ fn facing(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize, attrs: &Attribu
         }
     }
     vis
+}
+
+/// Each micropolygon's raster box over all keys (see `Grid::motion_box`).
+fn motion_boxes(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<[f32; 4]> {
+    let w = nu + 1;
+    let everywhere = [
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+    ];
+    // Per vertex: its box over the keys, or None if it reaches the eye plane.
+    let per_vertex: Vec<Option<[f32; 4]>> = (0..pos[0].len())
+        .map(|v| {
+            let mut b = [
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ];
+            for key in pos {
+                let p = key[v];
+                if cam.perspective && (p.z as f64) <= cam.eye_eps {
+                    return None;
+                }
+                let r = cam.project(p);
+                b = [
+                    b[0].min(r[0]),
+                    b[1].max(r[0]),
+                    b[2].min(r[1]),
+                    b[3].max(r[1]),
+                ];
+            }
+            Some(b)
+        })
+        .collect();
+    let mut out = Vec::with_capacity(nu * nv);
+    for j in 0..nv {
+        for i in 0..nu {
+            let corners = [
+                j * w + i,
+                j * w + i + 1,
+                (j + 1) * w + i,
+                (j + 1) * w + i + 1,
+            ];
+            let mut b = [
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ];
+            let mut ok = true;
+            for c in corners {
+                match per_vertex[c] {
+                    Some(v) => {
+                        b = [
+                            b[0].min(v[0]),
+                            b[1].max(v[1]),
+                            b[2].min(v[2]),
+                            b[3].max(v[3]),
+                        ]
+                    }
+                    None => ok = false,
+                }
+            }
+            // A hair of slack for the hider's f32 projection.
+            let e = 1e-3 * (b[1] - b[0]).max(b[3] - b[2]).max(1.0);
+            out.push(if ok {
+                [b[0] - e, b[1] + e, b[2] - e, b[3] + e]
+            } else {
+                everywhere
+            });
+        }
+    }
+    out
 }

@@ -5,6 +5,7 @@
 //! cells whose samples could fall inside it.
 
 use glam::{Vec3, Vec4};
+use smallvec::SmallVec;
 
 use crate::film::{IntFilter, SUBPIXEL};
 use crate::motion::segment;
@@ -29,15 +30,27 @@ const EMPTY: Visible = Visible {
     alpha: 0.0,
 };
 
-/// A moving micropolygon's raster box within one time stratum, as its corner boxes at the
-/// stratum's start and end, and the most its projected corners can bow off the straight
-/// line between (the box at time t is the lerp, grown by `bow`).
-struct TimeBox {
-    lo0: [f32; 2],
-    hi0: [f32; 2],
-    lo1: [f32; 2],
-    hi1: [f32; 2],
-    bow: f32,
+/// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
+/// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
+fn live_interval(a: &[f32; 4], b: &[f32; 4], grow: f32, region: [f32; 4]) -> Option<(f32, f32)> {
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    // Each condition is p + u q >= c (or <= c): a half-line in u.
+    let mut at_least = |p: f32, q: f32, c: f32| {
+        if q > 0.0 {
+            lo = lo.max((c - p) / q);
+        } else if q < 0.0 {
+            hi = hi.min((c - p) / q);
+        } else if p < c {
+            hi = -1.0;
+        }
+    };
+    // hi_x(u) >= region x0, -lo_x(u) >= -region x1, and likewise in y.
+    at_least(a[1] + grow, b[1] - a[1], region[0]);
+    at_least(-(a[0] - grow), -(b[0] - a[0]), -region[1]);
+    at_least(a[3] + grow, b[3] - a[3], region[2]);
+    at_least(-(a[2] - grow), -(b[2] - a[2]), -region[3]);
+    // A little slack either side for rounding in the division.
+    (lo <= hi + 1e-6).then_some((lo - 1e-6, hi + 1e-6))
 }
 
 /// A sample as the moving-micropolygon test reads it.
@@ -402,69 +415,39 @@ impl Samples {
         self.hits += hits;
     }
 
-    /// The time box of a micropolygon over one stratum, or None when there is none to use
-    /// (a key inside the stratum, the eye plane at an end).
+    /// How far any corner of a moving micropolygon's projection can bow off its chord
+    /// between two times, per unit time squared (multiply by the interval squared); None
+    /// when a corner reaches the eye plane (then no time box is used).
     ///
-    /// A corner's raster x is hx(t) / hz(t) with both linear in t, whose second derivative
-    /// is 2 hz' (hz' hx - hx' hz) / hz^3 (the bracket is the same at every t); a curve
-    /// strays from its chord by at most an eighth of that times the interval squared.
-    #[allow(clippy::too_many_arguments)]
-    fn time_box(
-        &self,
-        hk: &[[Vec3; 4]],
-        c0: &[[f32; 2]; 4],
-        c1: &[[f32; 2]; 4],
-        usable: bool,
-        keys: usize,
-        times32: &[f32],
-        t0: f32,
-        dt: f32,
-        perspective: bool,
-    ) -> Option<TimeBox> {
-        if !usable {
-            return None;
-        }
-        let bx = |c: &[[f32; 2]; 4]| {
-            let mut lo = [f32::INFINITY; 2];
-            let mut hi = [f32::NEG_INFINITY; 2];
-            for p in c {
-                for a in 0..2 {
-                    lo[a] = lo[a].min(p[a]);
-                    hi[a] = hi[a].max(p[a]);
-                }
+    /// A corner's raster x is hx(t) / hz(t) with both linear in t within a key segment,
+    /// whose second derivative is 2 hz' (hz' hx - hx' hz) / hz^3 (the bracket is the same
+    /// at every t); a curve strays from its chord by at most an eighth of that times the
+    /// interval squared. The smallest depth of a segment is at one of its keys. The four
+    /// corners are four lanes.
+    fn bow_rate(hk: &[[Vec3; 4]], inv_span: &[f32]) -> Option<f32> {
+        let lanes =
+            |h: &[Vec3; 4], f: fn(&Vec3) -> f32| Vec4::new(f(&h[0]), f(&h[1]), f(&h[2]), f(&h[3]));
+        let mut rate = 0.0f32;
+        for (s, &inv) in inv_span.iter().enumerate() {
+            if inv <= 0.0 {
+                continue;
             }
-            (lo, hi)
-        };
-        let ((lo0, hi0), (lo1, hi1)) = (bx(c0), bx(c1));
-        let mut bow = 0.0f32;
-        if perspective && keys >= 2 {
-            // The segment holding the stratum (no key lies inside it).
-            let s = times32[1..keys - 1].partition_point(|&k| k <= t0 + 0.5 * dt);
-            let span = times32[s + 1] - times32[s];
-            if span <= 0.0 {
+            let (a, b) = (&hk[s], &hk[s + 1]);
+            let (ax, ay, az) = (lanes(a, |p| p.x), lanes(a, |p| p.y), lanes(a, |p| p.z));
+            let (bx, by, bz) = (lanes(b, |p| p.x), lanes(b, |p| p.y), lanes(b, |p| p.z));
+            let zmin = az.min(bz);
+            if zmin.min_element() <= 0.0 {
                 return None;
             }
-            for (&a, &b) in hk[s].iter().zip(&hk[s + 1]) {
-                let d = (b - a) / span;
-                let zmin = (a.z + d.z * (t0 - times32[s])).min(a.z + d.z * (t0 + dt - times32[s]));
-                if zmin <= 0.0 {
-                    return None;
-                }
-                let k = (d.z * a.x - d.x * a.z)
-                    .abs()
-                    .max((d.z * a.y - d.y * a.z).abs());
-                bow = bow.max(0.25 * d.z.abs() * k / (zmin * zmin * zmin) * dt * dt);
+            let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
+            if dz == Vec4::ZERO {
+                continue;
             }
+            let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
+            let r = 0.25 * dz.abs() * k / (zmin * zmin * zmin);
+            rate = rate.max(r.max_element());
         }
-        // Rounding: a hair more, relative to the box's size.
-        let size = (hi0[0] - lo0[0]).max(hi0[1] - lo0[1]).max(1.0);
-        Some(TimeBox {
-            lo0,
-            hi0,
-            lo1,
-            hi1,
-            bow: bow * 1.01 + 1e-4 * size,
-        })
+        Some(rate)
     }
 
     /// Moving micropolygons. The shutter is cut into as many time strata as a pixel has
@@ -539,35 +522,42 @@ impl Samples {
         let mut hk: Vec<[Vec3; 4]> = vec![[Vec3::ZERO; 4]; keys];
         let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
-        // Each corner's raster position at each stratum boundary (valid when `ends` is).
-        let mut corners: Vec<[[f32; 2]; 4]> = vec![[[0.0; 2]; 4]; nstrata + 1];
+        let mut ends_made: Vec<bool> = vec![false; nstrata + 1];
+        let max_span = times32
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(0.0f32, f32::max);
         let stratum_dt = (span / nstrata as f64) as f32;
         let inv_dt = if stratum_dt > 0.0 {
             1.0 / stratum_dt
         } else {
             0.0
         };
+        // The raster box of four homogeneous corners (None: one is at or behind the eye),
+        // four lanes at a time.
         let raster_box = |h: &[Vec3; 4]| -> Option<[f32; 4]> {
-            let mut bb = [
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-            ];
-            for p in h {
-                let (x, y) = if perspective {
-                    if p.z <= eye_eps {
-                        return None;
-                    }
-                    (p.x / p.z, p.y / p.z)
-                } else {
-                    (p.x, p.y)
-                };
-                bb = [bb[0].min(x), bb[1].max(x), bb[2].min(y), bb[3].max(y)];
+            let (mut xs, mut ys) = (
+                Vec4::new(h[0].x, h[1].x, h[2].x, h[3].x),
+                Vec4::new(h[0].y, h[1].y, h[2].y, h[3].y),
+            );
+            if perspective {
+                let zs = Vec4::new(h[0].z, h[1].z, h[2].z, h[3].z);
+                if zs.min_element() <= eye_eps {
+                    return None;
+                }
+                let iz = zs.recip();
+                xs *= iz;
+                ys *= iz;
             }
+            let bb = [
+                xs.min_element(),
+                xs.max_element(),
+                ys.min_element(),
+                ys.max_element(),
+            ];
             // Rounding in f32 projection: grow by a hair so the box still holds the
             // micropolygon the f64 path would have drawn.
-            let e = 1e-4 * (bb[1] - bb[0]).abs().max((bb[3] - bb[2]).abs()).max(1.0);
+            let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
             Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
         };
         let union = |a: [f32; 4], b: [f32; 4]| {
@@ -584,6 +574,14 @@ impl Samples {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
                 if !g.visible.is_empty() && !g.visible[m] {
+                    continue;
+                }
+                if let Some(b) = g.motion_box.get(m)
+                    && (b[1] < region[0]
+                        || b[0] >= region[1]
+                        || b[3] < region[2]
+                        || b[2] >= region[3])
+                {
                     continue;
                 }
                 let idx = [
@@ -626,19 +624,20 @@ impl Samples {
                         a[3].lerp(b[3], u),
                     ]
                 };
-                for (bi, b) in bounds.iter().enumerate() {
-                    let h = h_at(*b as f32);
-                    ends[bi] = raster_box(&h);
-                    if ends[bi].is_some() {
-                        corners[bi] = h.map(|p| {
-                            if perspective {
-                                [p.x / p.z, p.y / p.z]
-                            } else {
-                                [p.x, p.y]
-                            }
-                        });
-                    }
-                }
+                // Stratum end boxes are made only for strata that may touch the region:
+                // most micropolygons cross a bucket in a fraction of the shutter.
+                ends_made.iter_mut().for_each(|m| *m = false);
+                let bow_rate = if perspective {
+                    Self::bow_rate(&hk, &inv_span)
+                } else {
+                    Some(0.0)
+                };
+                let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
+                // The coarse test: within a key segment the box at time t lies within the
+                // lerp of the key boxes, widened by the bow over the whole segment.
+                let key_boxes: SmallVec<[Option<[f32; 4]>; 4]> =
+                    hk.iter().map(raster_box).collect();
+                let seg_bow = bow_rate.map(|r| r * max_span * max_span);
                 // In front of the eye at every key means in front throughout: depth is a
                 // convex combination of the keys' depths.
                 let in_front = !perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps));
@@ -647,7 +646,62 @@ impl Samples {
                 let mut coef_seg = usize::MAX;
                 let mut coef = [[Vec3::ZERO; 3]; 5];
                 let mut dz = [0.0f32; 4];
-                for st in 0..nstrata {
+                // With one key segment the box moves linearly (within the bow), so the
+                // strata where it can meet the region form one run, found directly.
+                let (st_lo, st_hi) = match (keys, key_boxes.first(), key_boxes.get(1), seg_bow) {
+                    (2, Some(Some(a)), Some(Some(b)), Some(bw)) => {
+                        match live_interval(a, b, bw, region) {
+                            None => continue,
+                            Some((u0, u1)) => {
+                                let (t0, t1) = (times32[0], times32[1]);
+                                let ta = if u0 <= 0.0 {
+                                    f32::NEG_INFINITY
+                                } else {
+                                    t0 + u0 * (t1 - t0)
+                                };
+                                let tb = if u1 >= 1.0 {
+                                    f32::INFINITY
+                                } else {
+                                    t0 + u1 * (t1 - t0)
+                                };
+                                let to_st = |t: f32| {
+                                    ((t - open as f32) * inv_dt)
+                                        .floor()
+                                        .clamp(0.0, (nstrata - 1) as f32)
+                                        as usize
+                                };
+                                (to_st(ta), to_st(tb))
+                            }
+                        }
+                    }
+                    _ => (0, nstrata - 1),
+                };
+                for st in st_lo..=st_hi {
+                    if keys > 2 && inner[st].is_empty() {
+                        let (s, u0) = segment_of(bounds[st] as f32);
+                        let u1 = segment_of(bounds[st + 1] as f32).1;
+                        if let (Some(a), Some(b), Some(bw)) =
+                            (key_boxes[s], key_boxes[s + 1], seg_bow)
+                        {
+                            let lerp = |u: f32| {
+                                std::array::from_fn::<f32, 4, _>(|k| a[k] + u * (b[k] - a[k]))
+                            };
+                            let c = union(lerp(u0), lerp(u1));
+                            if c[1] + bw < region[0]
+                                || c[0] - bw >= region[1]
+                                || c[3] + bw < region[2]
+                                || c[2] - bw >= region[3]
+                            {
+                                continue;
+                            }
+                        }
+                    }
+                    for e in [st, st + 1] {
+                        if !ends_made[e] {
+                            ends_made[e] = true;
+                            ends[e] = raster_box(&h_at(bounds[e] as f32));
+                        }
+                    }
                     let mut bb = match (ends[st], ends[st + 1]) {
                         (Some(a), Some(b)) => Some(union(a, b)),
                         _ => None,
@@ -664,20 +718,14 @@ impl Samples {
                         continue;
                     }
                     // The micropolygon's box at time t within the stratum: the lerp of its
-                    // corner boxes at the stratum's ends, widened by how far a projected
-                    // path can bow away from its chord (zero without perspective). It
-                    // rejects most samples of the stratum box in a few operations.
-                    let tb = self.time_box(
-                        &hk,
-                        &corners[st],
-                        &corners[st + 1],
-                        inner[st].is_empty() && ends[st].is_some() && ends[st + 1].is_some(),
-                        keys,
-                        &times32,
-                        bounds[st] as f32,
-                        stratum_dt,
-                        perspective,
-                    );
+                    // boxes at the stratum's ends (a box's edges bound its corners', whose
+                    // paths are straight between keys), widened by how far a projected
+                    // path can bow off its chord (zero without perspective). It rejects most
+                    // samples of the stratum box in a few operations.
+                    let tb = match (ends[st], ends[st + 1], bow, inner[st].is_empty()) {
+                        (Some(a), Some(b), Some(bow), true) => Some((a, b, bow)),
+                        _ => None,
+                    };
                     let t_start = bounds[st] as f32;
                     let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
                     let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
@@ -688,13 +736,14 @@ impl Samples {
                         for px in px0..=px1 {
                             let smp = self.strat[row + px as usize];
                             tests += 1;
-                            if let Some(tb) = &tb {
+                            if let Some((a, b, bow)) = &tb {
                                 let f = ((smp.t - t_start) * inv_dt).clamp(0.0, 1.0);
-                                let lo_x = tb.lo0[0] + f * (tb.lo1[0] - tb.lo0[0]) - tb.bow;
-                                let hi_x = tb.hi0[0] + f * (tb.hi1[0] - tb.hi0[0]) + tb.bow;
-                                let lo_y = tb.lo0[1] + f * (tb.lo1[1] - tb.lo0[1]) - tb.bow;
-                                let hi_y = tb.hi0[1] + f * (tb.hi1[1] - tb.hi0[1]) + tb.bow;
-                                if smp.x < lo_x || smp.x > hi_x || smp.y < lo_y || smp.y > hi_y {
+                                let at = |k: usize| a[k] + f * (b[k] - a[k]);
+                                if smp.x < at(0) - bow
+                                    || smp.x > at(1) + bow
+                                    || smp.y < at(2) - bow
+                                    || smp.y > at(3) + bow
+                                {
                                     continue;
                                 }
                             }
@@ -1081,6 +1130,30 @@ impl Tri {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn live_interval_is_where_a_moving_box_meets_the_region() {
+        // x from [0, 1] to [10, 11]; the region's x is [4, 6]: u from 0.3 to 0.6.
+        let (a, b) = ([0.0, 1.0, 0.0, 1.0], [10.0, 11.0, 0.0, 1.0]);
+        let (u0, u1) = live_interval(&a, &b, 0.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
+        assert!(
+            (u0 - 0.3).abs() < 1e-5 && (u1 - 0.6).abs() < 1e-5,
+            "{u0} {u1}"
+        );
+        // Growing the box by 1 widens it by 0.1 each side.
+        let (u0, u1) = live_interval(&a, &b, 1.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
+        assert!(
+            (u0 - 0.2).abs() < 1e-5 && (u1 - 0.7).abs() < 1e-5,
+            "{u0} {u1}"
+        );
+        // Never in y; never reached in x; a still box inside.
+        assert!(live_interval(&a, &b, 0.0, [4.0, 6.0, 3.0, 5.0]).is_none());
+        assert!(live_interval(&a, &b, 0.0, [20.0, 30.0, -5.0, 5.0]).is_none());
+        assert_eq!(
+            live_interval(&a, &a, 0.0, [0.5, 6.0, -5.0, 5.0]).map(|r| r.0 <= 0.0 && r.1 >= 1.0),
+            Some(true)
+        );
+    }
+
     use super::*;
 
     #[test]
