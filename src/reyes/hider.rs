@@ -93,6 +93,11 @@ pub struct Samples {
     /// For each time stratum and region pixel (stratum-major, then rows): that pixel's
     /// sample in the stratum, packed so a moving micropolygon's tests read memory in order.
     strat: Vec<StratSample>,
+    /// The same samples' x, y and t as separate arrays, read four at a time by the
+    /// time-box test.
+    strat_x: Vec<f32>,
+    strat_y: Vec<f32>,
+    strat_t: Vec<f32>,
     pub tests: u64,
     pub hits: u64,
 }
@@ -121,6 +126,9 @@ impl Samples {
             shutter: (0.0, 0.0),
             times_ready: false,
             strat: Vec::new(),
+            strat_x: Vec::new(),
+            strat_y: Vec::new(),
+            strat_t: Vec::new(),
             tests: 0,
             hits: 0,
         }
@@ -181,11 +189,14 @@ impl Samples {
     fn fill_patterns(&mut self, times: bool) {
         let (sx, sy) = (self.sx, self.sy);
         if times {
+            let n = (sx * sy) as usize * (self.pw * self.ph) as usize;
             self.strat.clear();
-            self.strat.resize(
-                (sx * sy) as usize * (self.pw * self.ph) as usize,
-                StratSample::default(),
-            );
+            self.strat.resize(n, StratSample::default());
+            // Three more, so four lanes can always be read from any sample on.
+            for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
+                v.clear();
+                v.resize(n + 3, 0.0);
+            }
         }
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
@@ -220,12 +231,15 @@ impl Samples {
                     self.time[cell] = open + span * self.pattern.times[k];
                     let st = self.pattern.strata[k] as usize;
                     let p = self.pos[cell];
-                    self.strat[st * (self.pw * self.ph) as usize + pix] = StratSample {
+                    let at = st * (self.pw * self.ph) as usize + pix;
+                    self.strat[at] = StratSample {
                         x: p[0],
                         y: p[1],
                         t: self.time[cell],
                         cell: cell as u32,
                     };
+                    (self.strat_x[at], self.strat_y[at]) = (p[0], p[1]);
+                    self.strat_t[at] = self.time[cell];
                 }
             }
         }
@@ -699,7 +713,15 @@ impl Samples {
                     for e in [st, st + 1] {
                         if !ends_made[e] {
                             ends_made[e] = true;
-                            ends[e] = raster_box(&h_at(bounds[e] as f32));
+                            ends[e] = match (keys, seg_bow, key_boxes.first(), key_boxes.get(1)) {
+                                // No depth change along one segment: raster motion is
+                                // linear, and so is the box.
+                                (2, Some(0.0), Some(Some(a)), Some(Some(b))) => {
+                                    let u = segment_of(bounds[e] as f32).1;
+                                    Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k])))
+                                }
+                                _ => raster_box(&h_at(bounds[e] as f32)),
+                            };
                         }
                     }
                     let mut bb = match (ends[st], ends[st + 1]) {
@@ -731,90 +753,113 @@ impl Samples {
                     let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
                     let py0 = (floor_i32(bb[2].max(region[2])) - self.py0).max(0);
                     let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
+                    // The time box as lanes: corner-box edges at the stratum's start and
+                    // their change over it, and the bow.
+                    let lanes = tb.map(|(a, b, bow)| {
+                        let start = [a[0] - bow, a[1] + bow, a[2] - bow, a[3] + bow];
+                        let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+                        (start, change)
+                    });
                     for py in py0..=py1 {
                         let row = st * npix + py as usize * self.pw as usize;
-                        for px in px0..=px1 {
-                            let smp = self.strat[row + px as usize];
-                            tests += 1;
-                            if let Some((a, b, bow)) = &tb {
-                                let f = ((smp.t - t_start) * inv_dt).clamp(0.0, 1.0);
-                                let at = |k: usize| a[k] + f * (b[k] - a[k]);
-                                if smp.x < at(0) - bow
-                                    || smp.x > at(1) + bow
-                                    || smp.y < at(2) - bow
-                                    || smp.y > at(3) + bow
-                                {
+                        let mut px = px0;
+                        while px <= px1 {
+                            let base = row + px as usize;
+                            let n = ((px1 - px + 1) as usize).min(4);
+                            px += 4;
+                            tests += n as u64;
+                            // Which of the (up to) four samples the time box keeps.
+                            let mut mask: u32 = match &lanes {
+                                Some((s0, ch)) => {
+                                    // Lanes past the run read the next pixels' samples
+                                    // (or the padding) and are masked off.
+                                    let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                                    let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                                    let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                                    let f = ((ts - Vec4::splat(t_start)) * inv_dt)
+                                        .clamp(Vec4::ZERO, Vec4::ONE);
+                                    let edge = |k: usize| Vec4::splat(s0[k]) + f * ch[k];
+                                    let keep = xs.cmpge(edge(0))
+                                        & xs.cmple(edge(1))
+                                        & ys.cmpge(edge(2))
+                                        & ys.cmple(edge(3));
+                                    keep.bitmask() & ((1u32 << n) - 1)
+                                }
+                                None => (1u32 << n) - 1,
+                            };
+                            while mask != 0 {
+                                let lane = mask.trailing_zeros() as usize;
+                                mask &= mask - 1;
+                                let smp = self.strat[base + lane];
+                                let (s, u) = segment_of(smp.t);
+                                if s != coef_seg {
+                                    coef_seg = s;
+                                    let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
+                                    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+                                    for (c, &(p, q)) in coef.iter_mut().zip(EDGES.iter()) {
+                                        *c = [
+                                            a[p].cross(a[q]),
+                                            a[p].cross(d[q]) + d[p].cross(a[q]),
+                                            d[p].cross(d[q]),
+                                        ];
+                                    }
+                                    dz = [d[0].z, d[1].z, d[2].z, d[3].z];
+                                }
+                                if !in_front {
+                                    let a = &hk[s];
+                                    if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
+                                        continue;
+                                    }
+                                }
+                                let pt = Vec3::new(smp.x - origin[0], smp.y - origin[1], 1.0);
+                                let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
+                                let (eab, ebd, edc, eca, ead) = (
+                                    e(&coef[0]),
+                                    e(&coef[1]),
+                                    e(&coef[2]),
+                                    e(&coef[3]),
+                                    e(&coef[4]),
+                                );
+                                let same = |x: f32, y: f32, z: f32| {
+                                    (x >= 0.0 && y >= 0.0 && z >= 0.0)
+                                        || (x <= 0.0 && y <= 0.0 && z <= 0.0)
+                                };
+                                let in_first = same(eab, ebd, -ead);
+                                if !in_first && !same(ead, edc, eca) {
                                     continue;
                                 }
-                            }
-                            let (s, u) = segment_of(smp.t);
-                            if s != coef_seg {
-                                coef_seg = s;
-                                let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
-                                let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
-                                for (c, &(p, q)) in coef.iter_mut().zip(EDGES.iter()) {
-                                    *c = [
-                                        a[p].cross(a[q]),
-                                        a[p].cross(d[q]) + d[p].cross(a[q]),
-                                        d[p].cross(d[q]),
-                                    ];
-                                }
-                                dz = [d[0].z, d[1].z, d[2].z, d[3].z];
-                            }
-                            if !in_front {
-                                let a = &hk[s];
-                                if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
+                                // A hit: project for depth, from camera space at t exactly.
+                                let v = verts_at(&idx, smp.t as f64);
+                                if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
                                     continue;
                                 }
+                                let r = [
+                                    cam.project(v[0]),
+                                    cam.project(v[1]),
+                                    cam.project(v[2]),
+                                    cam.project(v[3]),
+                                ];
+                                let tri = if in_first {
+                                    Tri::new(r[0], r[1], r[3])
+                                } else {
+                                    Tri::new(r[0], r[3], r[2])
+                                };
+                                let p = [smp.x, smp.y];
+                                let Some(z) = tri
+                                    .or_else(|| Tri::new(r[0], r[1], r[3]))
+                                    .or_else(|| Tri::new(r[0], r[3], r[2]))
+                                    .map(|t| t.plane_depth(p))
+                                else {
+                                    continue;
+                                };
+                                if z < near || z > far {
+                                    continue;
+                                }
+                                hits += 1;
+                                let cell = smp.cell as usize;
+                                let (cx, cy) = (cell % self.cw, cell / self.cw);
+                                self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                             }
-                            let pt = Vec3::new(smp.x - origin[0], smp.y - origin[1], 1.0);
-                            let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
-                            let (eab, ebd, edc, eca, ead) = (
-                                e(&coef[0]),
-                                e(&coef[1]),
-                                e(&coef[2]),
-                                e(&coef[3]),
-                                e(&coef[4]),
-                            );
-                            let same = |x: f32, y: f32, z: f32| {
-                                (x >= 0.0 && y >= 0.0 && z >= 0.0)
-                                    || (x <= 0.0 && y <= 0.0 && z <= 0.0)
-                            };
-                            let in_first = same(eab, ebd, -ead);
-                            if !in_first && !same(ead, edc, eca) {
-                                continue;
-                            }
-                            // A hit: project for depth, from camera space at t exactly.
-                            let v = verts_at(&idx, smp.t as f64);
-                            if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
-                                continue;
-                            }
-                            let r = [
-                                cam.project(v[0]),
-                                cam.project(v[1]),
-                                cam.project(v[2]),
-                                cam.project(v[3]),
-                            ];
-                            let tri = if in_first {
-                                Tri::new(r[0], r[1], r[3])
-                            } else {
-                                Tri::new(r[0], r[3], r[2])
-                            };
-                            let p = [smp.x, smp.y];
-                            let Some(z) = tri
-                                .or_else(|| Tri::new(r[0], r[1], r[3]))
-                                .or_else(|| Tri::new(r[0], r[3], r[2]))
-                                .map(|t| t.plane_depth(p))
-                            else {
-                                continue;
-                            };
-                            if z < near || z > far {
-                                continue;
-                            }
-                            hits += 1;
-                            let cell = smp.cell as usize;
-                            let (cx, cy) = (cell % self.cw, cell / self.cw);
-                            self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                         }
                     }
                 }
