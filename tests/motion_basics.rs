@@ -213,3 +213,27 @@ fn motionfactor_coarsens_fast_movers_only() {
         sum(&m1)
     );
 }
+
+#[test]
+fn a_three_key_path_keeps_its_exact_coverage_in_small_buckets() {
+    // Uniform speed along three keys, the middle one at a stratum boundary (t = 0.5 with
+    // 4x4 samples), in 4x4-pixel buckets so that many buckets see the square for only a
+    // few strata: every column's time-averaged coverage is exact, however the strata fall.
+    let src = "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+        Option \"limits\" \"bucketsize\" [4 4]\n\
+        Translate 0 0 5\nScale 1 -1 1\nWorldBegin\nSurface \"constant\"\n\
+        MotionBegin [0 0.5 1]\nTranslate 0 0 0\nTranslate 20 0 0\nTranslate 40 0 0\nMotionEnd\n\
+        Polygon \"P\" [6 4 0  14 4 0  14 12 0  6 12 0]\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let mut total = 0.0;
+    for x in 0..64 {
+        let got: f64 = (4..12).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 8.0;
+        let want = moving_interval_coverage(x as f64, 6.0, 14.0, 40.0);
+        assert!((got - want).abs() < 0.08, "column {x}: {got} vs {want}");
+        total += got * 8.0;
+    }
+    // Energy: the square's area, 64 pixels.
+    assert!((total - 64.0).abs() < 1.0, "total {total}");
+}

@@ -693,7 +693,10 @@ impl Samples {
                 for st in st_lo..=st_hi {
                     if keys > 2 && inner[st].is_empty() {
                         let (s, u0) = segment_of(bounds[st] as f32);
-                        let u1 = segment_of(bounds[st + 1] as f32).1;
+                        // The stratum's end within the same segment (at a key, segment_of
+                        // would give the next segment's start).
+                        let u1 =
+                            ((bounds[st + 1] as f32 - times32[s]) * inv_span[s]).clamp(0.0, 1.0);
                         if let (Some(a), Some(b), Some(bw)) =
                             (key_boxes[s], key_boxes[s + 1], seg_bow)
                         {
