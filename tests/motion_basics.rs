@@ -237,3 +237,61 @@ fn a_three_key_path_keeps_its_exact_coverage_in_small_buckets() {
     // Energy: the square's area, 64 pixels.
     assert!((total - 64.0).abs() < 1.0, "total {total}");
 }
+
+#[test]
+fn moving_surfaces_keep_their_depths_and_their_order() {
+    // Perspective. A red wall at depth 5 and a blue one at depth 9 behind it, both sliding
+    // sideways; where the red one always covers, the image is red and its depth is 5. A
+    // tilted moving plane has depth that varies across it: checked against ray casting.
+    let src = "Format 48 32 1\nProjection \"perspective\" \"fov\" [60]\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+        WorldBegin\nSurface \"constant\"\n\
+        AttributeBegin\nColor [1 0 0]\nMotionBegin [0 1]\nTranslate -0.5 0 0\nTranslate 0.5 0 0\nMotionEnd\n\
+        Polygon \"P\" [-2 -1 5  2 -1 5  2 1 5  -2 1 5]\nAttributeEnd\n\
+        AttributeBegin\nColor [0 0 1]\nMotionBegin [0 1]\nTranslate 1 0 0\nTranslate -1 0 0\nMotionEnd\n\
+        Polygon \"P\" [-6 -3 9  6 -3 9  6 3 9  -6 3 9]\nAttributeEnd\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_finite(&f);
+    let img = &f.result.image;
+    // The red wall always covers x in [-1.5, 1.5], y in [-1, 1] at depth 5: with fov 60 on
+    // 32 rows, a unit at depth 5 is 32 / (2 * 5 * tan 30) = 5.54 pixels.
+    let s = 32.0 / (2.0 * 5.0 * (30f64.to_radians()).tan());
+    let (cx, cy) = (24.0, 16.0);
+    let mut checked = 0;
+    for y in 0..32 {
+        for x in 0..48 {
+            let (px, py) = (x as f64 + 0.5 - cx, cy - (y as f64 + 0.5));
+            if px.abs() < 1.4 * s - 1.0 && py.abs() < 0.9 * s - 1.0 {
+                let p = img.rgba[y * 48 + x];
+                assert_eq!(p, [1.0, 0.0, 0.0, 1.0], "pixel {x},{y}");
+                let z = img.z[y * 48 + x];
+                assert!((z - 5.0).abs() < 1e-3, "pixel {x},{y} depth {z}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 50, "{checked}");
+}
+
+#[test]
+fn a_moving_tilted_plane_has_the_ray_cast_depth() {
+    // The plane z = 6 + x / 2 (camera space), sliding in y, covers the whole image: the
+    // depth at pixel centre direction (dx, dy, 1) is where 6 + s dx / 2 = s.
+    let src = "Format 32 32 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 2 2\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+        WorldBegin\nSurface \"constant\"\nMotionBegin [0 1]\nTranslate 0 -0.5 0\nTranslate 0 0.5 0\nMotionEnd\n\
+        Polygon \"P\" [-20 -20 -4  20 -20 16  20 20 16  -20 20 -4]\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    let img = &f.result.image;
+    let t = (20f64.to_radians()).tan();
+    let mut worst = 0.0f64;
+    for y in 0..32 {
+        for x in 0..32 {
+            let dx = ((x as f64 + 0.5) / 32.0 * 2.0 - 1.0) * t;
+            let want = 6.0 / (1.0 - dx / 2.0);
+            let got = img.z[y * 32 + x] as f64;
+            // The nearest sample in the pixel: the plane's depth varies across a pixel by
+            // about its slope times a pixel's width.
+            worst = worst.max((got - want).abs() / want);
+        }
+    }
+    assert!(worst < 0.01, "worst relative depth error {worst}");
+}

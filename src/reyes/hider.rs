@@ -831,7 +831,32 @@ impl Samples {
                                 if !in_first && !same(ead, edc, eca) {
                                     continue;
                                 }
-                                // A hit: project for depth, from camera space at t exactly.
+                                // A hit. Under perspective, depth comes from the same edge
+                                // values: with homogeneous corners h, the point of triangle
+                                // (i, j, k) seen at the sample has depth det[hi hj hk] over
+                                // the sum of its three edge functions (Cramer's rule on
+                                // h c = p, whose weights c sum to 1 / depth).
+                                if perspective {
+                                    let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
+                                    let h = |c: usize| a[c] + u * (b[c] - a[c]);
+                                    let (det, sum) = if in_first {
+                                        (h(0).dot(h(1).cross(h(3))), eab + ebd - ead)
+                                    } else {
+                                        (h(0).dot(h(3).cross(h(2))), ead + edc + eca)
+                                    };
+                                    let z = det / sum;
+                                    if z.is_finite() && z > 0.0 {
+                                        if z < near || z > far {
+                                            continue;
+                                        }
+                                        hits += 1;
+                                        let cell = smp.cell as usize;
+                                        let (cx, cy) = (cell % self.cw, cell / self.cw);
+                                        self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
+                                        continue;
+                                    }
+                                    // A degenerate triangle: fall back to projecting.
+                                }
                                 let v = verts_at(&idx, smp.t as f64);
                                 if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
                                     continue;
