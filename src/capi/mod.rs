@@ -393,10 +393,12 @@ pub unsafe extern "C" fn RiDeclare(name: *mut c_char, decl: *const c_char) -> *m
     name
 }
 
+/// Sends a request whose one argument is a name, with a parameter list.
+///
 /// # Safety
 /// `name` is a NUL-terminated string; the list is as for [`params::read`].
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn RiAttributeV(
+unsafe fn send_named(
+    kind: Kind,
     name: *const c_char,
     n: i32,
     tokens: *const *const c_char,
@@ -406,8 +408,21 @@ pub unsafe extern "C" fn RiAttributeV(
     if let Some(s) = unsafe { c_str(name) } {
         let args = vec![Arg::Str(s.to_string())];
         // SAFETY: the caller's promise.
-        unsafe { send_with_params(Kind::Attribute, args, ClassSizes::ONE, n, tokens, values) }
+        unsafe { send_with_params(kind, args, ClassSizes::ONE, n, tokens, values) }
     }
+}
+
+/// # Safety
+/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn RiAttributeV(
+    name: *const c_char,
+    n: i32,
+    tokens: *const *const c_char,
+    values: *const *const c_void,
+) {
+    // SAFETY: forwarded.
+    unsafe { send_named(Kind::Attribute, name, n, tokens, values) }
 }
 
 /// # Safety
@@ -419,12 +434,8 @@ pub unsafe extern "C" fn RiSurfaceV(
     tokens: *const *const c_char,
     values: *const *const c_void,
 ) {
-    // SAFETY: the caller's promise.
-    if let Some(s) = unsafe { c_str(name) } {
-        let args = vec![Arg::Str(s.to_string())];
-        // SAFETY: the caller's promise.
-        unsafe { send_with_params(Kind::Surface, args, ClassSizes::ONE, n, tokens, values) }
-    }
+    // SAFETY: forwarded.
+    unsafe { send_named(Kind::Surface, name, n, tokens, values) }
 }
 
 macro_rules! quadric {
@@ -610,12 +621,8 @@ pub unsafe extern "C" fn RiReadArchiveV(
     tokens: *const *const c_char,
     values: *const *const c_void,
 ) {
-    // SAFETY: the caller's promise.
-    if let Some(s) = unsafe { c_str(name) } {
-        let args = vec![Arg::Str(s.to_string())];
-        // SAFETY: the caller's promise.
-        unsafe { send_with_params(Kind::ReadArchive, args, ClassSizes::ONE, n, tokens, values) }
-    }
+    // SAFETY: forwarded.
+    unsafe { send_named(Kind::ReadArchive, name, n, tokens, values) }
 }
 
 // The built-in procedural routines. Plugins name them in RiProcedural and RiProcedural2;

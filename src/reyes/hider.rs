@@ -836,7 +836,7 @@ impl Samples {
                                 // (i, j, k) seen at the sample has depth det[hi hj hk] over
                                 // the sum of its three edge functions (Cramer's rule on
                                 // h c = p, whose weights c sum to 1 / depth).
-                                if perspective {
+                                let fast = if perspective {
                                     let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
                                     let h = |c: usize| a[c] + u * (b[c] - a[c]);
                                     let (det, sum) = if in_first {
@@ -844,42 +844,29 @@ impl Samples {
                                     } else {
                                         (h(0).dot(h(3).cross(h(2))), ead + edc + eca)
                                     };
-                                    let z = det / sum;
-                                    if z.is_finite() && z > 0.0 {
-                                        if z < near || z > far {
-                                            continue;
-                                        }
-                                        hits += 1;
-                                        let cell = smp.cell as usize;
-                                        let (cx, cy) = (cell % self.cw, cell / self.cw);
-                                        self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
-                                        continue;
-                                    }
-                                    // A degenerate triangle: fall back to projecting.
-                                }
-                                let v = verts_at(&idx, smp.t as f64);
-                                if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
-                                    continue;
-                                }
-                                let r = [
-                                    cam.project(v[0]),
-                                    cam.project(v[1]),
-                                    cam.project(v[2]),
-                                    cam.project(v[3]),
-                                ];
-                                let tri = if in_first {
-                                    Tri::new(r[0], r[1], r[3])
+                                    Some(det / sum).filter(|z| z.is_finite() && *z > 0.0)
                                 } else {
-                                    Tri::new(r[0], r[3], r[2])
+                                    None
                                 };
-                                let p = [smp.x, smp.y];
-                                let Some(z) = tri
-                                    .or_else(|| Tri::new(r[0], r[1], r[3]))
-                                    .or_else(|| Tri::new(r[0], r[3], r[2]))
-                                    .map(|t| t.plane_depth(p))
-                                else {
-                                    continue;
-                                };
+                                // Orthographic, or a degenerate triangle: project the
+                                // corners at t and fit the triangle's plane.
+                                let z = fast.or_else(|| {
+                                    let v = verts_at(&idx, smp.t as f64);
+                                    if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps)
+                                    {
+                                        return None;
+                                    }
+                                    let r = v.map(|p| cam.project(p));
+                                    let first = Tri::new(r[0], r[1], r[3]);
+                                    let second = || Tri::new(r[0], r[3], r[2]);
+                                    let tri = if in_first {
+                                        first.or_else(second)
+                                    } else {
+                                        second().or(first)
+                                    };
+                                    tri.map(|t| t.plane_depth([smp.x, smp.y]))
+                                });
+                                let Some(z) = z else { continue };
                                 if z < near || z > far {
                                     continue;
                                 }
