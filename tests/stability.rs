@@ -10,6 +10,22 @@ fn persp(w: u32, h: u32) -> String {
     )
 }
 
+/// A 64 x 48 level view of a ground plane: every pixel below the horizon (the middle row,
+/// y = 24) is covered and every pixel above it empty, but for the rows beside it.
+fn assert_covered_below_the_horizon(f: &streak::session::Frame) {
+    let a = alpha(f);
+    for y in 0..48 {
+        for x in 0..64 {
+            let v = a[y * 64 + x];
+            if y >= 26 {
+                assert_eq!(v, 1.0, "pixel {x},{y} below the horizon is empty");
+            } else if y < 23 {
+                assert_eq!(v, 0.0, "pixel {x},{y} above the horizon is covered");
+            }
+        }
+    }
+}
+
 #[test]
 fn ground_plane_from_behind_the_camera_to_the_horizon() {
     // The plane y = -1 runs from z = -1000 (behind the eye) to z = 1e6. Below the horizon
@@ -20,18 +36,7 @@ fn ground_plane_from_behind_the_camera_to_the_horizon() {
     );
     let f = render_ok(&src, 2);
     assert_finite(&f);
-    let a = alpha(&f);
-    for y in 0..48 {
-        for x in 0..64 {
-            let v = a[y * 64 + x];
-            // The horizon is the middle row (y = 24) for a level camera.
-            if y >= 26 {
-                assert_eq!(v, 1.0, "pixel {x},{y} below the horizon is empty");
-            } else if y < 23 {
-                assert_eq!(v, 0.0, "pixel {x},{y} above the horizon is covered");
-            }
-        }
-    }
+    assert_covered_below_the_horizon(&f);
     assert!(f.result.counts.eye_splits > 0);
 }
 
@@ -189,17 +194,7 @@ fn annulus_reaching_1e30_is_a_ground_plane() {
     );
     let f = render_ok(&src, 2);
     assert_finite(&f);
-    let a = alpha(&f);
-    for y in 0..48 {
-        for x in 0..64 {
-            let v = a[y * 64 + x];
-            if y >= 26 {
-                assert_eq!(v, 1.0, "pixel {x},{y} below the horizon is empty");
-            } else if y < 23 {
-                assert_eq!(v, 0.0, "pixel {x},{y} above the horizon is covered");
-            }
-        }
-    }
+    assert_covered_below_the_horizon(&f);
     assert_eq!(f.result.counts.budget_skipped, 0);
     assert!(
         f.result.counts.splits < 20_000,

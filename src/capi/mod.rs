@@ -625,6 +625,16 @@ pub unsafe extern "C" fn RiReadArchiveV(
     unsafe { send_named(Kind::ReadArchive, name, n, tokens, values) }
 }
 
+/// A built-in routine called directly where it only makes sense passed to `to`.
+fn misused(name: &str, to: &str) {
+    with(|_, diags, loc, _| {
+        diags.error(
+            &loc,
+            format!("{name}: pass it to {to} rather than calling it"),
+        )
+    });
+}
+
 // The built-in procedural routines. Plugins name them in RiProcedural and RiProcedural2;
 // the renderer recognises them by address. Called directly, they expand into the bound
 // context at once.
@@ -648,23 +658,13 @@ pub unsafe extern "C" fn RiProcDelayedReadArchive(data: *mut c_void, _detail: f3
 /// pass it to RiProcedural instead.
 #[unsafe(no_mangle)]
 pub extern "C" fn RiProcRunProgram(_data: *mut c_void, _detail: f32) {
-    with(|_, diags, loc, _| {
-        diags.error(
-            &loc,
-            "RiProcRunProgram: pass it to RiProcedural rather than calling it",
-        )
-    });
+    misused("RiProcRunProgram", "RiProcedural");
 }
 
 /// As for RiProcRunProgram.
 #[unsafe(no_mangle)]
 pub extern "C" fn RiProcDynamicLoad(_data: *mut c_void, _detail: f32) {
-    with(|_, diags, loc, _| {
-        diags.error(
-            &loc,
-            "RiProcDynamicLoad: pass it to RiProcedural rather than calling it",
-        )
-    });
+    misused("RiProcDynamicLoad", "RiProcedural");
 }
 
 /// Frees blind data with the C library's `free`.
@@ -685,12 +685,7 @@ pub extern "C" fn RiProc2DelayedReadArchive(
     _toks: *const *const c_char,
     _vals: *const *const c_void,
 ) {
-    with(|_, diags, loc, _| {
-        diags.error(
-            &loc,
-            "RiProc2DelayedReadArchive: pass it to RiProcedural2 rather than calling it",
-        )
-    });
+    misused("RiProc2DelayedReadArchive", "RiProcedural2");
 }
 
 #[unsafe(no_mangle)]
@@ -701,12 +696,7 @@ pub extern "C" fn RiProc2DynamicLoad(
     _toks: *const *const c_char,
     _vals: *const *const c_void,
 ) {
-    with(|_, diags, loc, _| {
-        diags.error(
-            &loc,
-            "RiProc2DynamicLoad: pass it to RiProcedural2 rather than calling it",
-        )
-    });
+    misused("RiProc2DynamicLoad", "RiProcedural2");
 }
 
 /// Reads `__bound` (or `bound`, `___bound`) from the list into both results.
