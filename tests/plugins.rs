@@ -546,3 +546,68 @@ fn calls_into_one_plugin_are_serialised() {
     };
     assert_eq!(most, 1);
 }
+
+/// Procedural2 all the way down: Subdivide2 makes two children through RiProcedural2 with
+/// its own Subdivide2 and Bound, carrying a "float size" parameter, until squares of 1.
+const HALVES: &str = r#"#include <string.h>
+#include <ri.h>
+
+static float param(RtInt n, RtToken const toks[], RtPointer const vals[], const char *name, int i) {
+    for (int k = 0; k < n; k++)
+        if (strstr(toks[k], name)) return ((RtFloat *)vals[k])[i];
+    return 0;
+}
+
+RtVoid Bound(RtInt n, RtToken const toks[], RtPointer const vals[], RtBound result[2]) {
+    float x = param(n, toks, vals, "origin", 0), s = param(n, toks, vals, "size", 0);
+    RtBound b = { x, x + s, 0, 1, 0, 0 };
+    memcpy(result[0], b, sizeof b);
+    memcpy(result[1], b, sizeof b);
+}
+
+RtVoid Subdivide2(RtContextHandle ctx, RtFloat detail, RtInt n, RtToken const toks[],
+                  RtPointer const vals[]) {
+    float x = param(n, toks, vals, "origin", 0), s = param(n, toks, vals, "size", 0);
+    if (s > 1) {
+        for (int i = 0; i < 2; i++) {
+            RtFloat origin = x + i * s / 2, size = s / 2;
+            RiProcedural2(Subdivide2, Bound, "float origin", &origin, "float size", &size, RI_NULL);
+        }
+        return;
+    }
+    RtPoint p[4] = { {x, 0, 0}, {x + 1, 0, 0}, {x + 1, 1, 0}, {x, 1, 0} };
+    RiPolygon(4, RI_P, (RtPointer)p, RI_NULL);
+}
+"#;
+
+#[test]
+fn a_procedural2_plugin_recurses_with_its_own_subdivide2_and_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    compile(dir.path(), "halves", HALVES);
+    let src = format!(
+        "{ORTHO}WorldBegin\nSurface \"constant\"\nTranslate 4 4 0\nScale 1 4 1\n\
+         Procedural2 \"DynamicLoad\" \"DSOBound\" \"string __dsoname\" \"halves\" \"float origin\" [0] \"float size\" [16]\nWorldEnd\n"
+    );
+    let r = render_in(dir.path(), &src);
+    assert_eq!(r.errors, 0, "{:?}", r.messages);
+    // Sixteen unit squares side by side, 4 pixels tall: 64 pixels.
+    assert_eq!(r.alpha.iter().map(|&a| a as f64).sum::<f64>(), 64.0);
+    let c = r.counts.unwrap();
+    // 1 + 2 + 4 + 8 + 16 procedurals, all expanded and freed.
+    assert_eq!(
+        (c.procs_created, c.procs_expanded, c.procs_freed),
+        (31, 31, 31)
+    );
+    // And check-bounds finds every child inside its parent's Bound.
+    std::fs::write(dir.path().join("main.rib"), &src).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_streak"))
+        .args(["check-bounds", "main.rib"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && out.contains("31 procedurals expanded"),
+        "{out}"
+    );
+}
