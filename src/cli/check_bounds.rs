@@ -1,9 +1,9 @@
 //! `streak check-bounds`: expands every procedural of every frame and reports children
-//! outside their parent's bound (see `streak::procedural::check`).
+//! outside their parent's bound (see `streak::reyes::check`).
 
 use std::path::Path;
 
-use streak::procedural::check::{Summary, check_scene};
+use streak::reyes::check::{Summary, check_scene};
 use streak::ri::Context;
 use streak::rib::{Diagnostics, Loc};
 

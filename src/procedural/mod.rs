@@ -1,7 +1,6 @@
 //! Procedural primitives: expanding a deferred primitive into requests fed to a scene
 //! builder that has been restored to the procedural's saved graphics state.
 
-pub mod check;
 mod plugins;
 
 use std::sync::Arc;
@@ -69,7 +68,7 @@ pub fn expand(
                     &p.loc,
                     format!(
                         "Procedural: {}: {why}; the primitive is skipped",
-                        check::describe(p)
+                        describe(p)
                     ),
                 );
             }
@@ -77,4 +76,27 @@ pub fn expand(
     }
     ctx.finish(&p.loc, diags);
     ctx.take_prims()
+}
+
+/// A procedural named as a user knows it: `DelayedReadArchive "crowd/figure.rib"`, with
+/// `(identifier "bob")` when it has one.
+pub fn describe(p: &Procedural) -> String {
+    let what = match &p.kind {
+        ProcKind::DelayedReadArchive { filename } => format!("DelayedReadArchive \"{filename}\""),
+        ProcKind::RunProgram { program, datablock } => {
+            format!("RunProgram \"{program}\" with datablock \"{datablock}\"")
+        }
+        ProcKind::DynamicLoad { dso, initial } => {
+            format!("DynamicLoad \"{dso}\" with data \"{initial}\"")
+        }
+        ProcKind::DynamicLoad2 { dso, .. } => format!("DynamicLoad \"{dso}\""),
+        ProcKind::Native { plugin, .. } | ProcKind::Native2 { plugin, .. } => match plugin {
+            Some(pl) => format!("a procedural from `{}`", pl.path.display()),
+            None => "a plugin's procedural".to_string(),
+        },
+    };
+    match &p.state.attrs.name {
+        Some(n) => format!("{what} (identifier \"{n}\")"),
+        None => what,
+    }
 }

@@ -29,7 +29,7 @@ pub fn expand(
     ctx: &mut Context<'static>,
     diags: &mut Diagnostics,
 ) -> Result<(), String> {
-    let label = super::check::describe(p);
+    let label = super::describe(p);
     let detail = detail as f32;
     match &p.kind {
         ProcKind::DynamicLoad { dso, initial } => {

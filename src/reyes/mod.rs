@@ -3,6 +3,7 @@
 
 pub mod bound;
 pub mod camera;
+pub mod check;
 pub mod grid;
 pub mod hider;
 pub mod id;

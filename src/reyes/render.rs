@@ -182,7 +182,7 @@ impl<'a> Frame<'a> {
             });
         bump(&self.stats.primitives, prims.len() as u64);
         if self.check_bounds {
-            for v in crate::procedural::check::check_children(&self.camera, p, &prims) {
+            for v in super::check::check_children(&self.camera, p, &prims) {
                 d.warning(&v.child, v.message());
             }
         }

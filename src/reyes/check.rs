@@ -12,10 +12,11 @@
 
 use std::sync::Arc;
 
-use crate::reyes::bound::bound_at;
-use crate::reyes::camera::Camera;
-use crate::reyes::node::Item;
-use crate::ri::{Prim, PrimKind, ProcKind, Procedural, Scene};
+use super::bound::bound_at;
+use super::camera::Camera;
+use super::node::Item;
+use crate::procedural::describe;
+use crate::ri::{Prim, PrimKind, Procedural, Scene};
 use crate::rib::{Diagnostics, Loc};
 
 /// One child that escapes its parent's bound.
@@ -38,29 +39,6 @@ impl Violation {
             "child of {} escapes its bound by {:.6} camera-space units along {} at time {}",
             self.parent, self.overshoot, self.axis, self.time
         )
-    }
-}
-
-/// A procedural named as a user knows it: `DelayedReadArchive "crowd/figure.rib"`, with
-/// `(identifier "bob")` when it has one.
-pub fn describe(p: &Procedural) -> String {
-    let what = match &p.kind {
-        ProcKind::DelayedReadArchive { filename } => format!("DelayedReadArchive \"{filename}\""),
-        ProcKind::RunProgram { program, datablock } => {
-            format!("RunProgram \"{program}\" with datablock \"{datablock}\"")
-        }
-        ProcKind::DynamicLoad { dso, initial } => {
-            format!("DynamicLoad \"{dso}\" with data \"{initial}\"")
-        }
-        ProcKind::DynamicLoad2 { dso, .. } => format!("DynamicLoad \"{dso}\""),
-        ProcKind::Native { plugin, .. } | ProcKind::Native2 { plugin, .. } => match plugin {
-            Some(pl) => format!("a procedural from `{}`", pl.path.display()),
-            None => "a plugin's procedural".to_string(),
-        },
-    };
-    match &p.state.attrs.name {
-        Some(n) => format!("{what} (identifier \"{n}\")"),
-        None => what,
     }
 }
 
@@ -175,7 +153,7 @@ pub fn check_scene(scene: &Scene, diags: &mut Diagnostics) -> Summary {
     let mut sum = Summary::default();
     while let Some(p) = todo.pop() {
         let detail = unclipped_detail(&cam, &p);
-        let children = super::expand(
+        let children = crate::procedural::expand(
             &p,
             detail,
             &scene.options,
@@ -203,7 +181,7 @@ pub fn check_scene(scene: &Scene, diags: &mut Diagnostics) -> Summary {
 mod tests {
     use super::*;
     use crate::geom::Aabb;
-    use crate::ri::{BoundPair, Lifetime, ProcLifetimes, SavedState};
+    use crate::ri::{BoundPair, Lifetime, ProcKind, ProcLifetimes, SavedState};
     use glam::DVec3;
 
     /// The camera and primitives of a small world.
