@@ -1,0 +1,119 @@
+//! Property test: the camera-space bound the renderer culls and buckets with contains the
+//! geometry it renders at every time in the shutter, for random keyed transform chains
+//! (Translate, Rotate, Scale at uneven key times, nested), camera motion and deformation.
+
+use proptest::prelude::*;
+
+use streak::reyes::bound::camera_bound;
+use streak::reyes::camera::Camera;
+use streak::reyes::node::Item;
+use streak::ri::{Context, PrimKind, Scene};
+use streak::rib::Diagnostics;
+
+fn scene_of(src: &str) -> Scene {
+    let mut got = None;
+    {
+        let mut ctx = Context::new(Box::new(|s, _| got = Some(s)));
+        let mut d = Diagnostics::new();
+        streak::rib::parse(src.as_bytes(), "prop.rib", &mut ctx, &mut d);
+        assert_eq!(
+            d.errors,
+            0,
+            "{src}\n{:?}",
+            d.items.iter().map(|x| x.to_string()).collect::<Vec<_>>()
+        );
+    }
+    got.expect("one frame")
+}
+
+/// Key times: 2 to 4 sorted, distinct, within or a little beyond the shutter [0, 1].
+fn arb_times() -> impl Strategy<Value = Vec<f64>> {
+    proptest::collection::vec(-0.2f64..1.2, 2..=4).prop_map(|mut v| {
+        v.sort_by(f64::total_cmp);
+        for i in 1..v.len() {
+            if v[i] <= v[i - 1] + 0.01 {
+                v[i] = v[i - 1] + 0.01;
+            }
+        }
+        v
+    })
+}
+
+/// One moving transform request as a motion block.
+fn arb_motion() -> impl Strategy<Value = String> {
+    (
+        arb_times(),
+        0..3usize,
+        proptest::collection::vec(-1.0f64..1.0, 16),
+    )
+        .prop_map(|(times, kind, r)| {
+            let ts: Vec<String> = times.iter().map(|t| format!("{t}")).collect();
+            let mut s = format!("MotionBegin [{}]\n", ts.join(" "));
+            for k in 0..times.len() {
+                let (a, b, c) = (r[(k * 3) % 16], r[(k * 3 + 1) % 16], r[(k * 3 + 2) % 16]);
+                s += &match kind {
+                    0 => format!("Translate {} {} {}\n", 2.0 * a, 2.0 * b, 2.0 * c),
+                    // Up to two turns between keys, about a random axis.
+                    1 => format!("Rotate {} {} {} {}\n", 360.0 * a * 2.0, b + 1.5, c, a - 0.3),
+                    _ => format!(
+                        "Scale {} {} {}\n",
+                        1.0 + 0.5 * a,
+                        1.0 + 0.5 * b,
+                        1.0 + 0.5 * c
+                    ),
+                };
+            }
+            s + "MotionEnd\n"
+        })
+}
+
+/// A primitive, possibly deforming.
+fn arb_prim() -> impl Strategy<Value = String> {
+    (0..4usize, 0.2f64..1.0, 0.2f64..1.0).prop_map(|(k, a, b)| match k {
+        0 => format!("Sphere {a} -{a} {a} 360\n"),
+        1 => format!("Torus {a} {} 0 360 270\n", b * 0.5),
+        2 => format!(
+            "MotionBegin [0 0.6 1]\nCylinder {a} 0 1 360\nCylinder {b} -0.5 0.5 360\nCylinder {a} 0 {b} 200\nMotionEnd\n"
+        ),
+        _ => format!(
+            "MotionBegin [0.1 0.9]\nPolygon \"P\" [0 0 0 {a} 0 0 {a} {b} 0]\nPolygon \"P\" [0 0 1 {b} 0.5 0 {a} {a} 0.3]\nMotionEnd\n"
+        ),
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn bounds_contain_the_geometry_at_every_shutter_time(
+        camera_motion in proptest::option::of(arb_motion()),
+        outer in arb_motion(),
+        inner in proptest::option::of(arb_motion()),
+        prim in arb_prim(),
+        times in proptest::collection::vec(0.0f64..=1.0, 8),
+    ) {
+        let src = format!(
+            // The offsets make rotations sweep arcs rather than spin things in place.
+            "Format 64 48 1\nProjection \"perspective\" \"fov\" [50]\nShutter 0 1\n{}Translate 0 0 12\nWorldBegin\n{outer}Translate 1.5 0.5 0\n{}Translate 0 1 0\n{prim}WorldEnd\n",
+            camera_motion.clone().unwrap_or_default(),
+            inner.clone().unwrap_or_default(),
+        );
+        let scene = scene_of(&src);
+        let cam = Camera::new(&scene.options, scene.camera.clone());
+        let p = &scene.prims[0];
+        let PrimKind::Surface(s) = &p.kind else { panic!("a surface") };
+        let bound = camera_bound(&cam, &Item::Surface(s.clone()), &p.attrs, &p.xform);
+        let d = s.dice(24, 24);
+        let reach = bound.min.abs().max(bound.max.abs()).max_element() + 1.0;
+        for &t in times.iter().chain([0.0, 1.0].iter()) {
+            let m = cam.object_to_camera(&p.xform, t);
+            for q in d.positions_at(s.key_times(), t).iter() {
+                let c = m.transform_point3(*q);
+                prop_assert!(
+                    bound.grown(1e-9 * reach).contains_box(&streak::geom::Aabb::new(c, c), 0.0),
+                    "point {c} at t {t} outside {bound:?}\n{src}"
+                );
+            }
+        }
+    }
+}
