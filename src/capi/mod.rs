@@ -793,12 +793,14 @@ pub unsafe extern "C" fn RiProcedural(
                     filename: f.clone(),
                 })
         } else if addr == RiProcRunProgram as *const () as usize {
+            // SAFETY: RiProcRunProgram's data is a char ** of program and datablock.
             let s = unsafe { c_strings(data, 2) };
             (s.len() == 2).then(|| ProcKind::RunProgram {
                 program: s[0].clone(),
                 datablock: s[1].clone(),
             })
         } else if addr == RiProcDynamicLoad as *const () as usize {
+            // SAFETY: RiProcDynamicLoad's data is a char ** of plugin and initial string.
             let s = unsafe { c_strings(data, 2) };
             (s.len() == 2).then(|| ProcKind::DynamicLoad {
                 dso: s[0].clone(),
