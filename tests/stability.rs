@@ -229,3 +229,22 @@ fn node_budget_out_of_range_is_an_error() {
     assert_eq!(d.errors, 1);
     assert!(d.items[0].to_string().contains("nodebudget"));
 }
+
+#[test]
+fn a_square_flying_through_the_eye_covers_the_centre_while_in_front() {
+    // A wide square moves from depth 5 to depth -5 during the shutter, through the eye.
+    // The centre pixel sees it exactly while it is in front: half the shutter.
+    let src = format!(
+        "{}PixelSamples 8 8\nShutter 0 1\nWorldBegin\nSurface \"constant\"\n\
+         MotionBegin [0 1]\nTranslate 0 0 5\nTranslate 0 0 -5\nMotionEnd\n\
+         Polygon \"P\" [-2 -2 0  2 -2 0  2 2 0  -2 2 0]\nWorldEnd\n",
+        persp(32, 32).replace("PixelSamples 2 2\n", "")
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let centre = (a[15 * 32 + 15] + a[15 * 32 + 16] + a[16 * 32 + 15] + a[16 * 32 + 16]) / 4.0;
+    assert!((centre - 0.5).abs() < 0.1, "centre coverage {centre}");
+    // A corner pixel is covered only while the square is near enough to fill the view.
+    assert!(a[0] < centre, "corner {} centre {centre}", a[0]);
+}

@@ -844,7 +844,19 @@ impl Samples {
                                     } else {
                                         (h(0).dot(h(3).cross(h(2))), ead + edc + eca)
                                     };
-                                    Some(det / sum).filter(|z| z.is_finite() && *z > 0.0)
+                                    // A plane point's depth lies within its corners'; outside
+                                    // that, the ratio lost its precision (a sliver seen
+                                    // edge-on, or very near the eye) and the slow path decides.
+                                    let zs = [h(0).z, h(1).z, h(2).z, h(3).z];
+                                    let lo = zs.iter().copied().fold(f32::INFINITY, f32::min);
+                                    let hi = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                                    let slack = 1e-3 * hi.abs().max(1e-6);
+                                    Some(det / sum).filter(|z| {
+                                        z.is_finite()
+                                            && *z > 0.0
+                                            && *z >= lo - slack
+                                            && *z <= hi + slack
+                                    })
                                 } else {
                                     None
                                 };

@@ -272,7 +272,12 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     if !s.diceable() {
         return Action::Split(Dir::U);
     }
-    if n.eye {
+    // A piece wholly in front at one end of the shutter and wholly behind at the other
+    // reaches the eye by moving, not by its extent: cutting it in parameter space cannot
+    // separate it. It is diced for its look in front, and the hider skips its micropolygons
+    // per sample while they are at or behind the eye.
+    let temporal = n.eye && crosses_only_in_time(s.as_ref(), &n.xform, frame);
+    if n.eye && !temporal {
         if n.eye_depth as u32 >= frame.options.eye_splits {
             return Action::Discard;
         }
@@ -293,7 +298,7 @@ fn decide(n: &Node, frame: &Frame) -> Action {
         }
         return Action::EyeSplit(dir, cuts.0, cuts.1);
     }
-    let m = raster_lengths(s.as_ref(), &n.xform, frame);
+    let m = raster_lengths(s.as_ref(), &n.xform, frame, temporal);
     let (lu, lv) = (m.u, m.v);
     let side = effective_shading_rate(n.attrs.shading_rate, n.attrs.motion_factor, m.motion)
         .max(1e-6)
@@ -325,6 +330,38 @@ fn decide(n: &Node, frame: &Frame) -> Action {
         per_side * 4.0
     };
     Action::Dice(nu.min(limit) as u32, nv.min(limit) as u32)
+}
+
+/// Whether a moving surface lies wholly in front of the near plane at one end of the
+/// shutter and wholly behind it at the other: it passes through the eye plane in time, not
+/// in extent. (One in front at both ends whose bound still crosses is near the eye, and is
+/// eye-split as usual.)
+fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
+    let cam = &frame.camera;
+    let times = grid_times(cam, xform, s, 1.0);
+    if times.len() < 2 {
+        return false;
+    }
+    const N: usize = 8;
+    let d = s.dice(N, N);
+    let keys = s.key_times();
+    // 1 wholly in front, -1 wholly behind, 0 straddling.
+    let side = |t: f64| {
+        let m = cam.object_to_camera(xform, t);
+        let z: Vec<f64> = d
+            .positions_at(keys, t)
+            .iter()
+            .map(|q| m.project_point3(*q).z)
+            .collect();
+        if z.iter().all(|&z| z > cam.near) {
+            1
+        } else if z.iter().all(|&z| z < cam.near) {
+            -1
+        } else {
+            0
+        }
+    };
+    side(cam.shutter.0) * side(cam.shutter.1) == -1
 }
 
 /// Where to cut a surface that straddles the eye plane along `dir`: measured on a test
@@ -431,7 +468,11 @@ struct Measure {
     cam_v: f64,
 }
 
-fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> Measure {
+/// With `front_only`, only the times at which the whole test grid lies beyond the near
+/// plane are measured (a piece that reaches the eye only by moving there is diced for how
+/// it looks in front; the hider skips it per sample while it is behind), unless there are
+/// none.
+fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: bool) -> Measure {
     const N: usize = 4;
     let d = s.dice(N, N);
     let cam = &frame.camera;
@@ -440,7 +481,24 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame) -> Measure {
     let keys = s.key_times();
     let mut first: Option<Vec<(f64, f64)>> = None;
     let mut last: Vec<(f64, f64)> = Vec::new();
-    for t in grid_times(cam, xform, s, 1.0) {
+    let times = grid_times(cam, xform, s, 1.0);
+    let in_front = |t: f64| {
+        let m = cam.object_to_camera(xform, t);
+        d.positions_at(keys, t)
+            .iter()
+            .all(|q| m.project_point3(*q).z > cam.near)
+    };
+    let front: Vec<f64> = if front_only {
+        times.iter().copied().filter(|&t| in_front(t)).collect()
+    } else {
+        Vec::new()
+    };
+    let times = if front.is_empty() {
+        times
+    } else {
+        front.into()
+    };
+    for t in times {
         let m = cam.object_to_camera(xform, t);
         let p = d.positions_at(keys, t);
         let c: Vec<_> = p.iter().map(|q| m.project_point3(*q)).collect();
