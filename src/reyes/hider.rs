@@ -53,6 +53,9 @@ fn live_interval(a: &[f32; 4], b: &[f32; 4], grow: f32, region: [f32; 4]) -> Opt
     (lo <= hi + 1e-6).then_some((lo - 1e-6, hi + 1e-6))
 }
 
+/// A micropolygon's raster boxes at increasing times within one stratum.
+type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
+
 /// A sample as the moving-micropolygon test reads it.
 #[derive(Clone, Copy, Debug, Default)]
 struct StratSample {
@@ -751,6 +754,24 @@ impl Samples {
                         (Some(a), Some(b), Some(bow), true) => Some((a, b, bow)),
                         _ => None,
                     };
+                    // With keys inside the stratum, the time box is piecewise: the boxes at
+                    // the stratum's ends and at its inner keys, lerped within the piece
+                    // holding the sample's time (motion is straight within each piece).
+                    let pieces: Option<TimeBoxes> = match (tb, bow) {
+                        (None, Some(_)) if !inner[st].is_empty() => {
+                            let mut v = TimeBoxes::new();
+                            let mut ok = ends[st].map(|b| v.push((bounds[st] as f32, b))).is_some();
+                            for &k in &inner[st] {
+                                ok &= key_boxes[k].map(|b| v.push((times32[k], b))).is_some();
+                            }
+                            ok &= ends[st + 1]
+                                .map(|b| v.push((bounds[st + 1] as f32, b)))
+                                .is_some();
+                            ok.then_some(v)
+                        }
+                        _ => None,
+                    };
+                    let bow_now = bow.unwrap_or(0.0);
                     let t_start = bounds[st] as f32;
                     let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
                     let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
@@ -788,7 +809,35 @@ impl Samples {
                                         & ys.cmple(edge(3));
                                     keep.bitmask() & ((1u32 << n) - 1)
                                 }
-                                None => (1u32 << n) - 1,
+                                None => match &pieces {
+                                    Some(pc) => {
+                                        let mut m = 0u32;
+                                        for lane in 0..n {
+                                            let k = base + lane;
+                                            let (t, x, y) =
+                                                (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
+                                            let i = pc[1..pc.len() - 1]
+                                                .partition_point(|p| p.0 <= t)
+                                                .min(pc.len() - 2);
+                                            let ((ta, a), (tb, b)) = (pc[i], pc[i + 1]);
+                                            let f = if tb > ta {
+                                                ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+                                            } else {
+                                                0.0
+                                            };
+                                            let at = |c: usize| a[c] + f * (b[c] - a[c]);
+                                            if x >= at(0) - bow_now
+                                                && x <= at(1) + bow_now
+                                                && y >= at(2) - bow_now
+                                                && y <= at(3) + bow_now
+                                            {
+                                                m |= 1 << lane;
+                                            }
+                                        }
+                                        m
+                                    }
+                                    None => (1u32 << n) - 1,
+                                },
                             };
                             while mask != 0 {
                                 let lane = mask.trailing_zeros() as usize;
