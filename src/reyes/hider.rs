@@ -540,6 +540,7 @@ impl Samples {
         let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
         let mut ends_made: Vec<bool> = vec![false; nstrata + 1];
+        let mut live: Vec<bool> = vec![true; nstrata];
         let max_span = times32
             .windows(2)
             .map(|w| w[1] - w[0])
@@ -693,7 +694,46 @@ impl Samples {
                     }
                     _ => (0, nstrata - 1),
                 };
+                // With several segments, the same per segment: only strata in which some
+                // segment's box can meet the region are visited (a long arc crosses a
+                // bucket in a few of them).
+                if keys > 2 {
+                    live.iter_mut().for_each(|l| *l = false);
+                    let to_st = |t: f32| {
+                        ((t - open as f32) * inv_dt)
+                            .floor()
+                            .clamp(0.0, (nstrata - 1) as f32) as usize
+                    };
+                    for s in 0..keys - 1 {
+                        let (ta, tb) = (times32[s], times32[s + 1]);
+                        let u = match (key_boxes[s], key_boxes[s + 1], seg_bow) {
+                            (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
+                            _ => Some((0.0, 1.0)),
+                        };
+                        if let Some((u0, u1)) = u {
+                            // Before the first key and after the last, the ends are held.
+                            let x = if s == 0 && u0 <= 0.0 {
+                                f32::NEG_INFINITY
+                            } else {
+                                ta + u0.max(0.0) * (tb - ta)
+                            };
+                            let y = if s == keys - 2 && u1 >= 1.0 {
+                                f32::INFINITY
+                            } else {
+                                ta + u1.min(1.0) * (tb - ta)
+                            };
+                            // Sample times are f32 and may sit a hair outside their stratum.
+                            let pad = 1e-5 * span as f32;
+                            live[to_st(x - pad)..=to_st(y + pad)]
+                                .iter_mut()
+                                .for_each(|l| *l = true);
+                        }
+                    }
+                }
                 for st in st_lo..=st_hi {
+                    if keys > 2 && !live[st] {
+                        continue;
+                    }
                     if keys > 2 && inner[st].is_empty() {
                         let (s, u0) = segment_of(bounds[st] as f32);
                         // The stratum's end within the same segment (at a key, segment_of
