@@ -664,40 +664,11 @@ impl Samples {
                 let mut coef_seg = usize::MAX;
                 let mut coef = [[Vec3::ZERO; 3]; 5];
                 let mut dz = [0.0f32; 4];
-                // With one key segment the box moves linearly (within the bow), so the
-                // strata where it can meet the region form one run, found directly.
-                let (st_lo, st_hi) = match (keys, key_boxes.first(), key_boxes.get(1), seg_bow) {
-                    (2, Some(Some(a)), Some(Some(b)), Some(bw)) => {
-                        match live_interval(a, b, bw, region) {
-                            None => continue,
-                            Some((u0, u1)) => {
-                                let (t0, t1) = (times32[0], times32[1]);
-                                let ta = if u0 <= 0.0 {
-                                    f32::NEG_INFINITY
-                                } else {
-                                    t0 + u0 * (t1 - t0)
-                                };
-                                let tb = if u1 >= 1.0 {
-                                    f32::INFINITY
-                                } else {
-                                    t0 + u1 * (t1 - t0)
-                                };
-                                let to_st = |t: f32| {
-                                    ((t - open as f32) * inv_dt)
-                                        .floor()
-                                        .clamp(0.0, (nstrata - 1) as f32)
-                                        as usize
-                                };
-                                (to_st(ta), to_st(tb))
-                            }
-                        }
-                    }
-                    _ => (0, nstrata - 1),
-                };
-                // With several segments, the same per segment: only strata in which some
-                // segment's box can meet the region are visited (a long arc crosses a
-                // bucket in a few of them).
-                if keys > 2 {
+                // Within a key segment the box moves linearly (within the bow), so the
+                // times at which it can meet the region form one run per segment, solved
+                // for directly; only strata in those runs are visited (a micropolygon
+                // crosses a bucket in a few of its strata).
+                if keys >= 2 {
                     live.iter_mut().for_each(|l| *l = false);
                     let to_st = |t: f32| {
                         ((t - open as f32) * inv_dt)
@@ -730,40 +701,18 @@ impl Samples {
                         }
                     }
                 }
-                for st in st_lo..=st_hi {
-                    if keys > 2 && !live[st] {
+                for st in 0..nstrata {
+                    if keys >= 2 && !live[st] {
                         continue;
-                    }
-                    if keys > 2 && inner[st].is_empty() {
-                        let (s, u0) = segment_of(bounds[st] as f32);
-                        // The stratum's end within the same segment (at a key, segment_of
-                        // would give the next segment's start).
-                        let u1 =
-                            ((bounds[st + 1] as f32 - times32[s]) * inv_span[s]).clamp(0.0, 1.0);
-                        if let (Some(a), Some(b), Some(bw)) =
-                            (key_boxes[s], key_boxes[s + 1], seg_bow)
-                        {
-                            let lerp = |u: f32| {
-                                std::array::from_fn::<f32, 4, _>(|k| a[k] + u * (b[k] - a[k]))
-                            };
-                            let c = union(lerp(u0), lerp(u1));
-                            if c[1] + bw < region[0]
-                                || c[0] - bw >= region[1]
-                                || c[3] + bw < region[2]
-                                || c[2] - bw >= region[3]
-                            {
-                                continue;
-                            }
-                        }
                     }
                     for e in [st, st + 1] {
                         if !ends_made[e] {
                             ends_made[e] = true;
-                            ends[e] = match (keys, seg_bow, key_boxes.first(), key_boxes.get(1)) {
-                                // No depth change along one segment: raster motion is
-                                // linear, and so is the box.
-                                (2, Some(0.0), Some(Some(a)), Some(Some(b))) => {
-                                    let u = segment_of(bounds[e] as f32).1;
+                            // No depth change within a segment: raster motion is linear
+                            // there, and so is the box between the key boxes.
+                            let (sg, u) = segment_of(bounds[e] as f32);
+                            ends[e] = match (seg_bow, key_boxes.get(sg), key_boxes.get(sg + 1)) {
+                                (Some(0.0), Some(Some(a)), Some(Some(b))) => {
                                     Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k])))
                                 }
                                 _ => raster_box(&h_at(bounds[e] as f32)),
