@@ -54,6 +54,18 @@ impl Grid {
     }
 }
 
+/// The vertex indices of micropolygon (i, j) in a grid `w` vertices wide, in the order
+/// (u0 v0, u1 v0, u0 v1, u1 v1).
+#[inline]
+pub fn corners(w: usize, i: usize, j: usize) -> [usize; 4] {
+    [
+        j * w + i,
+        j * w + i + 1,
+        (j + 1) * w + i,
+        (j + 1) * w + i + 1,
+    ]
+}
+
 /// Raster error allowed between a moving point's true path and the straight segments
 /// between the time keys a grid keeps.
 pub const MOTION_TOLERANCE_PX: f64 = 0.25;
@@ -196,12 +208,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let mut opacity = Vec::with_capacity(nmp);
     for j in 0..nv {
         for i in 0..nu {
-            let idx = [
-                j * w + i,
-                j * w + i + 1,
-                (j + 1) * w + i,
-                (j + 1) * w + i + 1,
-            ];
+            let idx = corners(w, i, j);
             let c = idx.iter().map(|&k| ci[k]).sum::<Vec3>() * 0.25;
             let o = idx.iter().map(|&k| oi[k]).sum::<Vec3>() * 0.25;
             color.push(c.to_array());
@@ -323,12 +330,7 @@ fn motion_boxes(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<[f
     let mut out = Vec::with_capacity(nu * nv);
     for j in 0..nv {
         for i in 0..nu {
-            let corners = [
-                j * w + i,
-                j * w + i + 1,
-                (j + 1) * w + i,
-                (j + 1) * w + i + 1,
-            ];
+            let quad = corners(w, i, j);
             let mut b = [
                 f32::INFINITY,
                 f32::NEG_INFINITY,
@@ -336,7 +338,7 @@ fn motion_boxes(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<[f
                 f32::NEG_INFINITY,
             ];
             let mut ok = true;
-            for c in corners {
+            for c in quad {
                 match per_vertex[c] {
                     Some(v) => {
                         b = [

@@ -56,15 +56,6 @@ fn live_interval(a: &[f32; 4], b: &[f32; 4], grow: f32, region: [f32; 4]) -> Opt
 /// A micropolygon's raster boxes at increasing times within one stratum.
 type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
 
-/// A sample as the moving-micropolygon test reads it.
-#[derive(Clone, Copy, Debug, Default)]
-struct StratSample {
-    x: f32,
-    y: f32,
-    t: f32,
-    cell: u32,
-}
-
 /// Per-bucket sample storage, reused across buckets by one worker.
 pub struct Samples {
     /// Region origin and size in pixels (the bucket plus the filter apron).
@@ -94,10 +85,9 @@ pub struct Samples {
     shutter: (f64, f64),
     times_ready: bool,
     /// For each time stratum and region pixel (stratum-major, then rows): that pixel's
-    /// sample in the stratum, packed so a moving micropolygon's tests read memory in order.
-    strat: Vec<StratSample>,
-    /// The same samples' x, y and t as separate arrays, read four at a time by the
-    /// time-box test.
+    /// sample in the stratum, as its cell and its x, y and t, laid out so a moving
+    /// micropolygon's tests read memory in order, four at a time.
+    strat_cell: Vec<u32>,
     strat_x: Vec<f32>,
     strat_y: Vec<f32>,
     strat_t: Vec<f32>,
@@ -128,7 +118,7 @@ impl Samples {
             jitter: true,
             shutter: (0.0, 0.0),
             times_ready: false,
-            strat: Vec::new(),
+            strat_cell: Vec::new(),
             strat_x: Vec::new(),
             strat_y: Vec::new(),
             strat_t: Vec::new(),
@@ -193,8 +183,8 @@ impl Samples {
         let (sx, sy) = (self.sx, self.sy);
         if times {
             let n = (sx * sy) as usize * (self.pw * self.ph) as usize;
-            self.strat.clear();
-            self.strat.resize(n, StratSample::default());
+            self.strat_cell.clear();
+            self.strat_cell.resize(n, 0);
             // Three more, so four lanes can always be read from any sample on.
             for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
                 v.clear();
@@ -235,12 +225,7 @@ impl Samples {
                     let st = self.pattern.strata[k] as usize;
                     let p = self.pos[cell];
                     let at = st * (self.pw * self.ph) as usize + pix;
-                    self.strat[at] = StratSample {
-                        x: p[0],
-                        y: p[1],
-                        t: self.time[cell],
-                        cell: cell as u32,
-                    };
+                    self.strat_cell[at] = cell as u32;
                     (self.strat_x[at], self.strat_y[at]) = (p[0], p[1]);
                     self.strat_t[at] = self.time[cell];
                 }
@@ -602,12 +587,7 @@ impl Samples {
                 {
                     continue;
                 }
-                let idx = [
-                    j * w + i,
-                    j * w + i + 1,
-                    (j + 1) * w + i,
-                    (j + 1) * w + i + 1,
-                ];
+                let idx = super::grid::corners(w, i, j);
                 for (k, h) in hk.iter_mut().enumerate() {
                     let a = &g.pos[k];
                     *h = idx.map(|c| cam.homogeneous(a[c]));
@@ -831,8 +811,10 @@ impl Samples {
                             while mask != 0 {
                                 let lane = mask.trailing_zeros() as usize;
                                 mask &= mask - 1;
-                                let smp = self.strat[base + lane];
-                                let (s, u) = segment_of(smp.t);
+                                let k = base + lane;
+                                let (sample_x, sample_y, sample_t) =
+                                    (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                                let (s, u) = segment_of(sample_t);
                                 if s != coef_seg {
                                     coef_seg = s;
                                     let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
@@ -852,7 +834,7 @@ impl Samples {
                                         continue;
                                     }
                                 }
-                                let pt = Vec3::new(smp.x - origin[0], smp.y - origin[1], 1.0);
+                                let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
                                 let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
                                 let (eab, ebd, edc, eca, ead) = (
                                     e(&coef[0]),
@@ -901,7 +883,7 @@ impl Samples {
                                 // Orthographic, or a degenerate triangle: project the
                                 // corners at t and fit the triangle's plane.
                                 let z = fast.or_else(|| {
-                                    let v = verts_at(&idx, smp.t as f64);
+                                    let v = verts_at(&idx, sample_t as f64);
                                     if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps)
                                     {
                                         return None;
@@ -914,14 +896,14 @@ impl Samples {
                                     } else {
                                         second().or(first)
                                     };
-                                    tri.map(|t| t.plane_depth([smp.x, smp.y]))
+                                    tri.map(|t| t.plane_depth([sample_x, sample_y]))
                                 });
                                 let Some(z) = z else { continue };
                                 if z < near || z > far {
                                     continue;
                                 }
                                 hits += 1;
-                                let cell = smp.cell as usize;
+                                let cell = self.strat_cell[k] as usize;
                                 let (cx, cy) = (cell % self.cw, cell / self.cw);
                                 self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
                             }
