@@ -58,7 +58,7 @@ fn main() -> ExitCode {
         Command::CheckBounds { files, no_exec } => cli::check_bounds::run(&files, no_exec),
         Command::Config { arch, include_dir } => {
             if arch {
-                println!("{}", cli::arch());
+                println!("{}", streak::exec::plugin::arch());
             }
             match (include_dir, cli::include_dir()) {
                 (false, _) => true,

@@ -3,15 +3,10 @@
 //! child's request and the parent.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn streak(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_streak"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::streak;
 
 fn text(o: &Output) -> (String, String) {
     (

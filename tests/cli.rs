@@ -1,15 +1,10 @@
 //! The command line contract: exit codes, error format, outputs, stats, config.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn streak(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_streak"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
+mod common;
+use common::streak;
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
@@ -60,9 +55,8 @@ fn renders_and_writes_stats() {
 #[test]
 fn output_override_picks_the_format_and_reads_stdin() {
     let dir = tempfile::tempdir().unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_streak"))
+    let mut child = common::streak_in(dir.path())
         .args(["render", "-", "-o", "out.exr"])
-        .current_dir(dir.path())
         .stdin(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -176,7 +170,7 @@ fn config_prints_the_architecture() {
             std::env::consts::ARCH.replace('_', "-")
         )
     );
-    let o = Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(Path::new("."))
         .args(["config", "--arch"])
         .env("RMAN_ARCHITECTURE", "custom-arch")
         .output()

@@ -294,9 +294,8 @@ fn check_bounds_catches_a_middle_key_escaping_a_plugins_bound_pair() {
     };
     let run = |lift: f64| {
         std::fs::write(dir.path().join("main.rib"), scene(lift)).unwrap();
-        Command::new(env!("CARGO_BIN_EXE_streak"))
+        common::streak_in(dir.path())
             .args(["check-bounds", "main.rib"])
-            .current_dir(dir.path())
             .output()
             .unwrap()
     };
@@ -331,9 +330,8 @@ fn arch_names_the_platform_folder_and_rman_architecture_overrides_it() {
     );
     std::fs::write(dir.path().join("main.rib"), &src).unwrap();
     let run = |env: Option<&str>| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_streak"));
-        c.args(["render", "main.rib", "-o", "o.png"])
-            .current_dir(dir.path());
+        let mut c = common::streak_in(dir.path());
+        c.args(["render", "main.rib", "-o", "o.png"]);
         match env {
             Some(v) => c.env("RMAN_ARCHITECTURE", v),
             None => c.env_remove("RMAN_ARCHITECTURE"),
@@ -351,7 +349,7 @@ fn arch_names_the_platform_folder_and_rman_architecture_overrides_it() {
         err.contains("cannot find plugin `no-such-arch/a_sphere`"),
         "{err}"
     );
-    let o = Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(Path::new("."))
         .args(["config", "--arch"])
         .env("RMAN_ARCHITECTURE", "my-site-arch")
         .output()
@@ -395,9 +393,8 @@ fn no_exec_refuses_dynamicload() {
         "{CAMERA}WorldBegin\nProcedural \"DynamicLoad\" [\"a_sphere\" \"1\"] [-1 1 -1 1 -1 1]\nWorldEnd\n"
     );
     std::fs::write(dir.path().join("main.rib"), src).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(dir.path())
         .args(["check-bounds", "--no-exec", "main.rib"])
-        .current_dir(dir.path())
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -600,9 +597,8 @@ fn a_procedural2_plugin_recurses_with_its_own_subdivide2_and_bound() {
     );
     // And check-bounds finds every child inside its parent's Bound.
     std::fs::write(dir.path().join("main.rib"), &src).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(dir.path())
         .args(["check-bounds", "main.rib"])
-        .current_dir(dir.path())
         .output()
         .unwrap();
     let out = String::from_utf8_lossy(&o.stdout);

@@ -295,16 +295,14 @@ fn searchpath_entries_expand_environment_variables() {
     );
     std::fs::write(dir.path().join("main.rib"), src).unwrap();
     // A child process, so the variable is set without touching this process's environment.
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(dir.path())
         .args(["render", "main.rib", "-o", "out.png"])
-        .current_dir(dir.path())
         .env("STREAK_TEST_ARCHIVES", &sub)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(dir.path())
         .args(["render", "main.rib", "-o", "out.png"])
-        .current_dir(dir.path())
         .env_remove("STREAK_TEST_ARCHIVES")
         .output()
         .unwrap();

@@ -280,9 +280,8 @@ fn no_exec_refuses_runprogram_with_a_located_error() {
         procedural("h.sh", "4", 1.0, 4.0)
     );
     std::fs::write(dir.path().join("main.rib"), src).unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+    let o = common::streak_in(dir.path())
         .args(["render", "--no-exec", "main.rib", "-o", "out.png"])
-        .current_dir(dir.path())
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
@@ -309,9 +308,8 @@ fn the_rust_helper_splits_by_detail_and_keeps_inside_its_bounds() {
         Procedural \"RunProgram\" [\"streak-figures\" \"-8 -4 16 8 1\"] [-8.6 7.6 0 1.82 -4.6 3.6]\nWorldEnd\n";
     std::fs::write(dir.path().join("crowd.rib"), src).unwrap();
     let run = |args: &[&str]| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_streak"))
+        common::streak_in(dir.path())
             .args(args)
-            .current_dir(dir.path())
             .env("PATH", &path)
             .output()
             .unwrap()

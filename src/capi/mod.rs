@@ -952,6 +952,24 @@ unsafe fn answer(
     0
 }
 
+/// Answers a query named `name` from the bound context with `look`.
+///
+/// # Safety
+/// `name` is a NUL-terminated string; see [`answer`] for the rest.
+unsafe fn query(
+    name: *const c_char,
+    (result, resultlen, ty, count): (*mut c_void, i32, *mut i32, *mut i32),
+    look: impl FnOnce(&Context<'static>, &str) -> Option<Answer>,
+) -> i32 {
+    // SAFETY: the caller's promise.
+    let Some(name) = (unsafe { c_str(name) }) else {
+        return -1;
+    };
+    let a = with(|ctx, _, _, _| look(ctx, name)).flatten();
+    // SAFETY: forwarded.
+    unsafe { answer(a, result, resultlen, ty, count) }
+}
+
 /// # Safety
 /// `name` is a NUL-terminated string; see [`answer`] for the rest.
 #[unsafe(no_mangle)]
@@ -962,24 +980,20 @@ pub unsafe extern "C" fn RxAttribute(
     ty: *mut i32,
     count: *mut i32,
 ) -> i32 {
-    // SAFETY: the caller's promise.
-    let Some(name) = (unsafe { c_str(name) }) else {
-        return -1;
-    };
-    let a = with(|ctx, _, _, _| {
-        let at = ctx.attributes();
-        match name {
-            "identifier:name" => at.name.as_ref().map(|n| Answer::Str(n.to_string())),
-            "Ri:ShadingRate" => Some(Answer::Floats(vec![at.shading_rate as f32])),
-            "Ri:RelativeDetail" => Some(Answer::Floats(vec![at.relative_detail as f32])),
-            "Ri:Sides" => Some(Answer::Int(at.sides as i32)),
-            "Ri:Matte" => Some(Answer::Int(at.matte as i32)),
-            _ => None,
-        }
-    })
-    .flatten();
     // SAFETY: forwarded.
-    unsafe { answer(a, result, resultlen, ty, count) }
+    unsafe {
+        query(name, (result, resultlen, ty, count), |ctx, name| {
+            let at = ctx.attributes();
+            match name {
+                "identifier:name" => at.name.as_ref().map(|n| Answer::Str(n.to_string())),
+                "Ri:ShadingRate" => Some(Answer::Floats(vec![at.shading_rate as f32])),
+                "Ri:RelativeDetail" => Some(Answer::Floats(vec![at.relative_detail as f32])),
+                "Ri:Sides" => Some(Answer::Int(at.sides as i32)),
+                "Ri:Matte" => Some(Answer::Int(at.matte as i32)),
+                _ => None,
+            }
+        })
+    }
 }
 
 /// # Safety
@@ -992,23 +1006,19 @@ pub unsafe extern "C" fn RxOption(
     ty: *mut i32,
     count: *mut i32,
 ) -> i32 {
-    // SAFETY: the caller's promise.
-    let Some(name) = (unsafe { c_str(name) }) else {
-        return -1;
-    };
-    let a = with(|ctx, _, _, _| {
-        let o = ctx.options();
-        match name {
-            "Ri:Format" => Some(Answer::Floats(vec![
-                o.xres as f32,
-                o.yres as f32,
-                o.pixel_aspect as f32,
-            ])),
-            "Ri:Shutter" => Some(Answer::Floats(vec![o.shutter.0 as f32, o.shutter.1 as f32])),
-            _ => None,
-        }
-    })
-    .flatten();
     // SAFETY: forwarded.
-    unsafe { answer(a, result, resultlen, ty, count) }
+    unsafe {
+        query(name, (result, resultlen, ty, count), |ctx, name| {
+            let o = ctx.options();
+            match name {
+                "Ri:Format" => Some(Answer::Floats(vec![
+                    o.xres as f32,
+                    o.yres as f32,
+                    o.pixel_aspect as f32,
+                ])),
+                "Ri:Shutter" => Some(Answer::Floats(vec![o.shutter.0 as f32, o.shutter.1 as f32])),
+                _ => None,
+            }
+        })
+    }
 }

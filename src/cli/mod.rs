@@ -42,11 +42,6 @@ pub fn for_each_input(
     }
 }
 
-/// What `$ARCH` expands to: RMAN_ARCHITECTURE if set, else the platform's name.
-pub fn arch() -> String {
-    streak::exec::plugin::arch()
-}
-
 /// The folder holding `ri.h`: the source tree's `include/` when it is still there, else a
 /// copy of the header (built into the binary) written under the user's cache folder.
 pub fn include_dir() -> Result<std::path::PathBuf, String> {

@@ -232,11 +232,10 @@ impl Helper {
                     ));
                 }
                 Err(RecvTimeoutError::Disconnected) => {
-                    let mut status = self.wait_briefly(STATUS_WAIT);
-                    if status == "still running" {
+                    let status = self.wait_briefly(STATUS_WAIT).unwrap_or_else(|| {
                         self.kill();
-                        status = "it closed its output and was killed".into();
-                    }
+                        "it closed its output and was killed".into()
+                    });
                     return Err(format!(
                         "its output ended before the reply's \\377 frame end ({status})"
                     ));
@@ -245,15 +244,16 @@ impl Helper {
         }
     }
 
-    /// Waits a little for the child to exit and describes how it did.
-    fn wait_briefly(&mut self, grace: Duration) -> String {
+    /// Waits up to `grace` for the child to exit and describes how it did; None while it
+    /// still runs.
+    fn wait_briefly(&mut self, grace: Duration) -> Option<String> {
         let until = Instant::now() + grace;
         loop {
             match self.child.try_wait() {
-                Ok(Some(s)) => return describe_status(s),
+                Ok(Some(s)) => return Some(describe_status(s)),
                 Ok(None) if Instant::now() < until => std::thread::sleep(Duration::from_millis(5)),
-                Ok(None) => return "still running".into(),
-                Err(e) => return format!("status unknown: {e}"),
+                Ok(None) => return None,
+                Err(e) => return Some(format!("status unknown: {e}")),
             }
         }
     }
@@ -272,7 +272,7 @@ impl Drop for Helper {
     fn drop(&mut self) {
         // EOF on stdin is the helper's signal to finish; one that does not is killed.
         drop(self.stdin.take());
-        if self.wait_briefly(EXIT_GRACE) == "still running" {
+        if self.wait_briefly(EXIT_GRACE).is_none() {
             self.kill();
         }
     }

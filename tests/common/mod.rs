@@ -1,7 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 use streak::session::{Frame, render_rib};
 
@@ -84,4 +85,16 @@ pub fn raycast_sphere(w: u32, h: u32, fov_deg: f64, c: [f64; 3], r: f64, n: u32)
         }
     }
     out
+}
+
+/// The `streak` binary, to be run in `dir` (add arguments and environment, then run it).
+pub fn streak_in(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_streak"));
+    c.current_dir(dir);
+    c
+}
+
+/// Runs `streak` with `args` in `dir`.
+pub fn streak(args: &[&str], dir: &Path) -> Output {
+    streak_in(dir).args(args).output().unwrap()
 }
