@@ -524,8 +524,8 @@ pub unsafe extern "C" fn RiGeneralPolygonV(
     values: *const *const c_void,
 ) {
     // SAFETY: the caller's promise.
-    let counts = unsafe { slice(nverts, nloops) }.to_vec();
-    let v: usize = counts.iter().map(|&c| c.max(0) as usize).sum();
+    let (counts, v) = unsafe { counts_of(nverts, nloops) };
+    let v = v as usize;
     let sizes = ClassSizes {
         uniform: 1,
         varying: v,
@@ -543,6 +543,18 @@ pub unsafe extern "C" fn RiGeneralPolygonV(
             values,
         )
     }
+}
+
+/// `n` counts (vertices per face, loops per polygon) and how many things they count in
+/// all, negative counts taken as none.
+///
+/// # Safety
+/// `p` points to `n` readable ints (or `n` is 0).
+unsafe fn counts_of(p: *const i32, n: i32) -> (Vec<i32>, i32) {
+    // SAFETY: the caller's promise.
+    let v = unsafe { slice(p, n) }.to_vec();
+    let total = v.iter().map(|&c| c.max(0)).sum();
+    (v, total)
 }
 
 /// Class sizes of a points-polygons mesh: uniform per face, vertex and varying per point
@@ -574,8 +586,7 @@ pub unsafe extern "C" fn RiPointsPolygonsV(
     values: *const *const c_void,
 ) {
     // SAFETY: the caller's promise.
-    let counts = unsafe { slice(nverts, npolys) }.to_vec();
-    let total: i32 = counts.iter().map(|&c| c.max(0)).sum();
+    let (counts, total) = unsafe { counts_of(nverts, npolys) };
     // SAFETY: the caller's promise.
     let idx = unsafe { slice(verts, total) }.to_vec();
     let sizes = mesh_sizes(counts.len(), &idx);
@@ -598,11 +609,9 @@ pub unsafe extern "C" fn RiPointsGeneralPolygonsV(
     values: *const *const c_void,
 ) {
     // SAFETY: the caller's promise.
-    let loops = unsafe { slice(nloops, npolys) }.to_vec();
-    let nl: i32 = loops.iter().map(|&c| c.max(0)).sum();
+    let (loops, nl) = unsafe { counts_of(nloops, npolys) };
     // SAFETY: the caller's promise.
-    let counts = unsafe { slice(nverts, nl) }.to_vec();
-    let total: i32 = counts.iter().map(|&c| c.max(0)).sum();
+    let (counts, total) = unsafe { counts_of(nverts, nl) };
     // SAFETY: the caller's promise.
     let idx = unsafe { slice(verts, total) }.to_vec();
     let sizes = mesh_sizes(loops.len(), &idx);
