@@ -3,6 +3,8 @@
 //! carries all of its deformation-motion keys with identical topology.
 
 pub mod aabb;
+pub mod bezier;
+pub mod nurbs;
 pub mod patch;
 pub mod polygon;
 pub mod quadric;
@@ -76,6 +78,11 @@ pub trait Surface: Send + Sync + Debug {
     /// parametric surfaces; None for aggregates.
     fn sub_range(&self, _dir: Dir, _t0: f64, _t1: f64) -> Option<Arc<dyn Surface>> {
         None
+    }
+    /// Whether neighbouring grids of this surface meet along curves, so that their chords
+    /// can part and need the crack guard (`reyes::crack`). Flat-edged pieces need none.
+    fn curved_edges(&self) -> bool {
+        false
     }
     /// Evaluates an `nu` x `nv` micropolygon grid.
     fn dice(&self, nu: usize, nv: usize) -> Diced;

@@ -161,7 +161,11 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
             m_open = m;
         }
         let p = diced.positions_at(key_times, t);
-        pos.push(p.iter().map(|q| m.project_point3(*q).as_vec3()).collect());
+        let mut key: Vec<Vec3> = p.iter().map(|q| m.project_point3(*q).as_vec3()).collect();
+        if g.surface.curved_edges() {
+            super::crack::widen_boundary(&mut key, nu, nv);
+        }
+        pos.push(key);
     }
     // Normals: the inverse transpose carries object normals to camera space; the
     // orientation attribute and the transform's handedness decide the side.

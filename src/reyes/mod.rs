@@ -4,6 +4,7 @@
 pub mod bound;
 pub mod camera;
 pub mod check;
+pub mod crack;
 pub mod grid;
 pub mod hider;
 pub mod id;

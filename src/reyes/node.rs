@@ -329,7 +329,12 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     } else {
         per_side * 4.0
     };
-    Action::Dice(nu.min(limit) as u32, nv.min(limit) as u32)
+    // The crack guard estimates sag from three vertices along an edge.
+    let least = if s.curved_edges() { 2.0 } else { 1.0 };
+    Action::Dice(
+        nu.min(limit).max(least) as u32,
+        nv.min(limit).max(least) as u32,
+    )
 }
 
 /// Whether a moving surface lies wholly in front of the near plane at one end of the

@@ -344,7 +344,7 @@ impl<'a> Context<'a> {
     }
 
     fn geometry(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
-        match prims::build(reqs, times, diags) {
+        match prims::build(reqs, times, &self.attrs.basis, diags) {
             Ok(s) => self.add_prim(PrimKind::Surface(s), &reqs[0].loc),
             Err(e) => diags.error(&reqs[0].loc, format!("{}: {e}", reqs[0].kind.name())),
         }
@@ -1282,6 +1282,11 @@ impl<'a> Context<'a> {
             Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
             Kind::ReadArchive => self.read_archive(&req, diags),
             Kind::Procedural | Kind::Procedural2 => self.procedural(&req, diags),
+            Kind::TrimCurve => diags.warning_once(
+                "TrimCurve",
+                loc,
+                "TrimCurve: trim curves are not applied yet; NuPatches render untrimmed",
+            ),
             k => diags.warning_once(
                 k.name(),
                 loc,

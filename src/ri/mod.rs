@@ -5,6 +5,7 @@ pub mod attributes;
 pub mod context;
 pub mod lights;
 pub mod options;
+mod patches;
 pub mod prims;
 pub mod scene;
 pub mod searchpath;

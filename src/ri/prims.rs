@@ -7,6 +7,8 @@ use std::sync::Arc;
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
 
+use super::attributes::Basis;
+use super::patches;
 use crate::geom::patch::Mesh;
 use crate::geom::polygon::{self, Corner};
 use crate::geom::quadric::{Quadric, Shape};
@@ -14,15 +16,15 @@ use crate::geom::{CornerVars, Surface};
 use crate::rib::{Class, Diagnostics, Kind, Param, ParamList, Request, Type, Values};
 
 /// Parameters the built-in pipeline reads on geometry.
-const GEOMETRY_VARS: &[&str] = &["P", "Pw", "N", "Cs", "Os", "s", "t", "st"];
+const GEOMETRY_VARS: &[&str] = &["P", "Pw", "Pz", "N", "Cs", "Os", "s", "t", "st"];
 
 /// Element counts a primitive offers each class.
 #[derive(Clone, Copy)]
-struct Counts {
-    uniform: usize,
-    varying: usize,
-    vertex: usize,
-    facevarying: usize,
+pub(super) struct Counts {
+    pub uniform: usize,
+    pub varying: usize,
+    pub vertex: usize,
+    pub facevarying: usize,
 }
 
 fn expected(c: Counts, class: Class) -> usize {
@@ -36,7 +38,11 @@ fn expected(c: Counts, class: Class) -> usize {
 }
 
 /// Checks every parameter's element count against its class; warns about unused ones.
-fn check_counts(req: &Request, c: Counts, diags: &mut Diagnostics) -> Result<(), String> {
+pub(super) fn check_counts(
+    req: &Request,
+    c: Counts,
+    diags: &mut Diagnostics,
+) -> Result<(), String> {
     for p in req.params.iter() {
         let want = expected(c, p.decl.class);
         let got = p.values.len() / p.decl.size().max(1);
@@ -70,10 +76,10 @@ fn floats<'a>(p: &'a Param, ty: &[Type]) -> Result<&'a [f64], String> {
 }
 
 /// A per-element accessor for one variable of a primitive.
-struct Var<'a> {
-    vals: &'a [f64],
-    size: usize,
-    class: Class,
+pub(super) struct Var<'a> {
+    pub vals: &'a [f64],
+    pub size: usize,
+    pub class: Class,
 }
 
 impl<'a> Var<'a> {
@@ -101,7 +107,7 @@ impl<'a> Var<'a> {
     }
 
     /// The element for a face `f`, vertex index `v` and face-vertex index `fv`.
-    fn at(&self, f: usize, v: usize, fv: usize) -> &'a [f64] {
+    pub fn at(&self, f: usize, v: usize, fv: usize) -> &'a [f64] {
         let i = match self.class {
             Class::Constant => 0,
             Class::Uniform => f,
@@ -112,22 +118,22 @@ impl<'a> Var<'a> {
     }
 }
 
-fn v3(s: &[f64]) -> Vec3 {
+pub(super) fn v3(s: &[f64]) -> Vec3 {
     Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
 }
 
 /// The geometric variables of a primitive, looked up once.
-struct Vars<'a> {
-    cs: Option<Var<'a>>,
-    os: Option<Var<'a>>,
-    s: Option<Var<'a>>,
-    t: Option<Var<'a>>,
-    st: Option<Var<'a>>,
-    n: Option<Var<'a>>,
+pub(super) struct Vars<'a> {
+    pub cs: Option<Var<'a>>,
+    pub os: Option<Var<'a>>,
+    pub s: Option<Var<'a>>,
+    pub t: Option<Var<'a>>,
+    pub st: Option<Var<'a>>,
+    pub n: Option<Var<'a>>,
 }
 
 impl<'a> Vars<'a> {
-    fn new(p: &'a ParamList) -> Result<Self, String> {
+    pub fn new(p: &'a ParamList) -> Result<Self, String> {
         Ok(Vars {
             cs: Var::get(p, "Cs", &[Type::Color], 3)?,
             os: Var::get(p, "Os", &[Type::Color], 3)?,
@@ -238,6 +244,9 @@ pub fn is_geometry(kind: Kind) -> bool {
             | Kind::PointsPolygons
             | Kind::GeneralPolygon
             | Kind::PointsGeneralPolygons
+            | Kind::Patch
+            | Kind::PatchMesh
+            | Kind::NuPatch
     )
 }
 
@@ -245,6 +254,7 @@ pub fn is_geometry(kind: Kind) -> bool {
 pub fn build(
     keys: &[Request],
     times: &[f64],
+    basis: &(Basis, Basis),
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
     let first = &keys[0];
@@ -258,6 +268,9 @@ pub fn build(
         Kind::PointsPolygons => points_polygons(keys, times, diags),
         Kind::GeneralPolygon => general_polygon(keys, times, diags),
         Kind::PointsGeneralPolygons => points_general_polygons(keys, times, diags),
+        Kind::Patch => patches::patch(keys, times, basis, diags),
+        Kind::PatchMesh => patches::patch_mesh(keys, times, basis, diags),
+        Kind::NuPatch => patches::nu_patch(keys, times, diags),
         _ => quadric(keys, times, diags),
     }
 }
@@ -457,7 +470,7 @@ fn indexed_positions(
 }
 
 /// Checks that every motion key repeats the first key's integer arguments (topology).
-fn same_topology(keys: &[Request], args: usize) -> Result<(), String> {
+pub(super) fn same_topology(keys: &[Request], args: usize) -> Result<(), String> {
     for k in &keys[1..] {
         if (0..args).any(|i| k.ints(i) != keys[0].ints(i)) {
             return Err("motion keys have different topology".into());
@@ -466,7 +479,7 @@ fn same_topology(keys: &[Request], args: usize) -> Result<(), String> {
     Ok(())
 }
 
-fn finish_mesh(
+pub(super) fn finish_mesh(
     mut pieces: Vec<Arc<dyn Surface>>,
     times: SmallVec<[f64; 2]>,
 ) -> Result<Arc<dyn Surface>, String> {

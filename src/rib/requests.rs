@@ -159,10 +159,10 @@ request_table! {
     PointsPolygons "PointsPolygons" [IntArray, IntArray] true true;
     PointsGeneralPolygons "PointsGeneralPolygons" [IntArray, IntArray, IntArray] true true;
     Basis "Basis" [Basis, Int, Basis, Int] false true;
-    Patch "Patch" [Str] true false;
-    PatchMesh "PatchMesh" [Str, Int, Str, Int, Str] true false;
-    NuPatch "NuPatch" [Int, Int, FloatArray, Float, Float, Int, Int, FloatArray, Float, Float] true false;
-    TrimCurve "TrimCurve" [IntArray, IntArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray, FloatArray] false false;
+    Patch "Patch" [Str] true true;
+    PatchMesh "PatchMesh" [Str, Int, Str, Int, Str] true true;
+    NuPatch "NuPatch" [Int, Int, FloatArray, Float, Float, Int, Int, FloatArray, Float, Float] true true;
+    TrimCurve "TrimCurve" [IntArray, IntArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray, FloatArray] false true;
     SubdivisionMesh "SubdivisionMesh" [Rest] false false;
     HierarchicalSubdivisionMesh "HierarchicalSubdivisionMesh" [Rest] false false;
     Points "Points" [] true false;
