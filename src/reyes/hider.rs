@@ -14,7 +14,8 @@ use crate::sample::{PixelPattern, pixel_offsets};
 use super::camera::Camera;
 use super::grid::Grid;
 
-/// What a sample sees nearest: depth, tie-break key, colour and opacity.
+/// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
+/// for a matte surface, which hides what is behind it and shows nothing itself).
 #[derive(Clone, Copy, Debug)]
 struct Visible {
     z: f32,
@@ -29,6 +30,20 @@ const EMPTY: Visible = Visible {
     color: [0.0; 3],
     alpha: 0.0,
 };
+
+/// A point of a partly transparent (or partly opaque matte) surface in front of a
+/// sample's opaque point, in a per-cell list (`next`, NO_LAYER ends it).
+#[derive(Clone, Copy, Debug)]
+struct Layer {
+    z: f32,
+    key: u64,
+    color: [f32; 3],
+    opacity: [f32; 3],
+    matte: bool,
+    next: u32,
+}
+
+const NO_LAYER: u32 = u32::MAX;
 
 /// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
 /// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
@@ -72,6 +87,10 @@ pub struct Samples {
     sub: Vec<[u16; 2]>,
     time: Vec<f32>,
     vis: Vec<Visible>,
+    /// Per cell, the first of its transparent layers; empty until a bucket samples a
+    /// surface that is not opaque, so opaque scenes never touch it.
+    layer_head: Vec<u32>,
+    layers: Vec<Layer>,
     /// Per region pixel: the farthest visible depth of its samples (infinite if any is
     /// empty), recomputed when dirty. This is what occlusion culling tests against.
     pix_maxz: Vec<f32>,
@@ -109,6 +128,8 @@ impl Samples {
             sub: Vec::new(),
             time: Vec::new(),
             vis: Vec::new(),
+            layer_head: Vec::new(),
+            layers: Vec::new(),
             pix_maxz: Vec::new(),
             pix_dirty: Vec::new(),
             cell_px: Vec::new(),
@@ -157,6 +178,8 @@ impl Samples {
         self.time.resize(n, shutter.0 as f32);
         self.vis.clear();
         self.vis.resize(n, EMPTY);
+        self.layer_head.clear();
+        self.layers.clear();
         let npix = (pw * ph) as usize;
         self.pix_maxz.clear();
         self.pix_maxz.resize(npix, f32::INFINITY);
@@ -279,7 +302,7 @@ impl Samples {
                         let row = (py as usize * self.sy as usize + j) * self.cw
                             + px as usize * self.sx as usize;
                         for v in &self.vis[row..row + self.sx as usize] {
-                            mz = mz.max(if v.alpha >= 1.0 { v.z } else { f32::INFINITY });
+                            mz = mz.max(v.z);
                         }
                     }
                     self.pix_maxz[pi] = mz;
@@ -294,6 +317,7 @@ impl Samples {
     }
 
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn record(
         &mut self,
         cx: usize,
@@ -302,23 +326,98 @@ impl Samples {
         key: u64,
         color: [f32; 3],
         opacity: [f32; 3],
+        matte: bool,
     ) {
         let cell = cy * self.cw + cx;
         let v = &mut self.vis[cell];
-        if z < v.z || (z == v.z && key < v.key) {
-            // Opaque compositing: the nearest point wins. Opacity below one is kept as
-            // coverage so partially transparent surfaces still show; full front-to-back
-            // compositing of several points comes with the transparency work.
-            let alpha = (opacity[0] + opacity[1] + opacity[2]) / 3.0;
-            *v = Visible {
+        if !(z < v.z || (z == v.z && key < v.key)) {
+            return;
+        }
+        if opacity.iter().any(|&o| o < 1.0) {
+            self.record_layer(cell, z, key, color, opacity, matte);
+            return;
+        }
+        *v = if matte {
+            Visible {
+                z,
+                key,
+                color: [0.0; 3],
+                alpha: 0.0,
+            }
+        } else {
+            Visible {
                 z,
                 key,
                 color,
-                alpha,
-            };
-            let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
-            self.pix_dirty[py * self.pw as usize + px] = true;
+                alpha: 1.0,
+            }
+        };
+        let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
+        self.pix_dirty[py * self.pw as usize + px] = true;
+    }
+
+    #[cold]
+    fn record_layer(
+        &mut self,
+        cell: usize,
+        z: f32,
+        key: u64,
+        color: [f32; 3],
+        opacity: [f32; 3],
+        matte: bool,
+    ) {
+        if self.layer_head.is_empty() {
+            self.layer_head.resize(self.vis.len(), NO_LAYER);
         }
+        let next = self.layer_head[cell];
+        self.layer_head[cell] = self.layers.len() as u32;
+        self.layers.push(Layer {
+            z,
+            key,
+            color,
+            opacity,
+            matte,
+            next,
+        });
+    }
+
+    /// A sample's premultiplied colour and alpha: its layers in front of the opaque point,
+    /// in (depth, key) order, composited front to back over it; and the nearest depth.
+    fn resolve(&self, cell: usize) -> (Vec4, f32) {
+        let v = &self.vis[cell];
+        let opaque = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
+        let Some(&head) = self.layer_head.get(cell) else {
+            return (opaque, v.z);
+        };
+        if head == NO_LAYER {
+            return (opaque, v.z);
+        }
+        let mut front: SmallVec<[Layer; 8]> = SmallVec::new();
+        let mut at = head;
+        while at != NO_LAYER {
+            let l = self.layers[at as usize];
+            // A layer recorded before a nearer opaque point arrived is hidden by it.
+            if l.z < v.z || (l.z == v.z && l.key < v.key) {
+                front.push(l);
+            }
+            at = l.next;
+        }
+        front.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.key.cmp(&b.key)));
+        let mut through = Vec3::ONE;
+        let (mut c, mut a) = (Vec3::ZERO, 0.0f32);
+        for l in &front {
+            let o = Vec3::from_array(l.opacity);
+            if !l.matte {
+                // Colours are premultiplied by their opacity already.
+                c += through * Vec3::from_array(l.color);
+                a += (through * o).dot(Vec3::splat(1.0 / 3.0));
+            }
+            through *= Vec3::ONE - o;
+        }
+        c += through * Vec3::new(opaque.x, opaque.y, opaque.z);
+        a += through.dot(Vec3::splat(1.0 / 3.0)) * opaque.w;
+        let z = front.first().map_or(v.z, |l| l.z.min(v.z));
+        (Vec4::new(c.x, c.y, c.z, a), z)
     }
 
     /// Samples every micropolygon of a grid that falls in this region.
@@ -381,7 +480,7 @@ impl Samples {
                                 continue;
                             }
                             hits += 1;
-                            self.record(cx, cy, z, key, color, opacity);
+                            self.record(cx, cy, z, key, color, opacity, g.matte);
                         }
                     }
                     continue;
@@ -408,7 +507,7 @@ impl Samples {
                             continue;
                         }
                         hits += 1;
-                        self.record(cx, cy, z, key, color, opacity);
+                        self.record(cx, cy, z, key, color, opacity, g.matte);
                     }
                 }
             }
@@ -905,7 +1004,7 @@ impl Samples {
                                 hits += 1;
                                 let cell = self.strat_cell[k] as usize;
                                 let (cx, cy) = (cell % self.cw, cell / self.cw);
-                                self.record(cx, cy, z, key, g.color[m], g.opacity[m]);
+                                self.record(cx, cy, z, key, g.color[m], g.opacity[m], g.matte);
                             }
                         }
                     }
@@ -964,8 +1063,7 @@ impl Samples {
                 if qx0 > qx1 || qy0 > qy1 {
                     continue;
                 }
-                let v = &self.vis[c];
-                let terms = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
+                let terms = self.resolve(c).0;
                 let nx = (qx1 - qx0 + 1) as usize;
                 let ny = (qy1 - qy0 + 1) as usize;
                 let base = (qy0 - y0) as usize * tw + (qx0 - x0) as usize;
@@ -1037,8 +1135,12 @@ impl Samples {
                 let mut zmin = f32::INFINITY;
                 for j in 0..sy {
                     let r = (ly * sy + j) * self.cw + lx * sx;
-                    for v in &self.vis[r..r + sx] {
-                        zmin = zmin.min(v.z);
+                    for c in r..r + sx {
+                        zmin = zmin.min(if self.layer_head.is_empty() {
+                            self.vis[c].z
+                        } else {
+                            self.resolve(c).1
+                        });
                     }
                 }
                 zout[i] = if zmin.is_finite() { zmin } else { background_z };
