@@ -48,6 +48,7 @@ fn setup(moving: bool) -> (Camera, streak::reyes::grid::Grid) {
         xform: &xform,
         lights: &[],
         key: 1,
+        origin: 1,
         raster_radius: 32.0,
     };
     let (grid, _, _) = make_grid(&cam, &input, 48, 48);

@@ -53,8 +53,8 @@ fn expected(x: f64, y: f64, squares: &[Sq], matte: &[bool]) -> [f32; 4] {
     let (mut c, mut a, mut through) = ([0.0f32; 3], 0.0f32, 1.0f32);
     for (q, m) in cover {
         if !m {
-            for k in 0..3 {
-                c[k] += through * q.opacity * q.color[k];
+            for (ck, qk) in c.iter_mut().zip(q.color) {
+                *ck += through * q.opacity * qk;
             }
             a += through * q.opacity;
         }
@@ -83,10 +83,30 @@ fn check(n: u32, squares: &[Sq], matte: &[bool]) {
 
 fn stack() -> Vec<Sq> {
     vec![
-        Sq { rect: [2.0, 20.0, 2.0, 20.0], z: 3.0, color: [1.0, 0.0, 0.0], opacity: 0.5 },
-        Sq { rect: [6.0, 26.0, 4.0, 24.0], z: 2.0, color: [0.0, 1.0, 0.0], opacity: 0.5 },
-        Sq { rect: [10.0, 30.0, 8.0, 28.0], z: 1.0, color: [0.0, 0.0, 1.0], opacity: 0.5 },
-        Sq { rect: [0.0, 14.0, 12.0, 32.0], z: 4.0, color: [1.0, 1.0, 1.0], opacity: 1.0 },
+        Sq {
+            rect: [2.0, 20.0, 2.0, 20.0],
+            z: 3.0,
+            color: [1.0, 0.0, 0.0],
+            opacity: 0.5,
+        },
+        Sq {
+            rect: [6.0, 26.0, 4.0, 24.0],
+            z: 2.0,
+            color: [0.0, 1.0, 0.0],
+            opacity: 0.5,
+        },
+        Sq {
+            rect: [10.0, 30.0, 8.0, 28.0],
+            z: 1.0,
+            color: [0.0, 0.0, 1.0],
+            opacity: 0.5,
+        },
+        Sq {
+            rect: [0.0, 14.0, 12.0, 32.0],
+            z: 4.0,
+            color: [1.0, 1.0, 1.0],
+            opacity: 1.0,
+        },
     ]
 }
 
@@ -134,4 +154,37 @@ fn varying_opacity_is_interpolated_and_composited() {
         let a = f.result.image.rgba[(n / 2 * n + px) as usize][3];
         assert!((a - u).abs() < 0.04, "alpha at u={u}: {a}");
     }
+}
+
+/// A half-opaque sphere, split into hundreds of grids, is two layers deep everywhere inside
+/// its silhouette: the overlap split pieces keep against cracks must not add a third.
+#[test]
+fn split_transparent_surfaces_have_no_seams() {
+    let (w, h) = (120u32, 120u32);
+    let src = format!(
+        "Format {w} {h} 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nPixelFilter \"box\" 1 1\n\
+         WorldBegin\nSurface \"constant\"\nOpacity 0.5 0.5 0.5\nTranslate 0 0 3\n\
+         AttributeBegin\nRotate 30 1 1 0\nSphere 1 -1 1 360\nAttributeEnd\nPatch \"bicubic\" \"P\" [-2 -2 0  -1 -2 0.5  1 -2 -0.5  2 -2 0  -2 -1 0  -1 -1 0.5  1 -1 -0.5  2 -1 0  \
+         -2 1 0  -1 1 0.5  1 1 -0.5  2 1 0  -2 2 0  -1 2 0.5  1 2 -0.5  2 2 0]\nWorldEnd\n"
+    );
+    let f = render_ok(&src, 2);
+    let reference = common::raycast_sphere(w, h, 40.0, [0.0, 0.0, 3.0], 1.0, 4);
+    let mut checked = 0;
+    for y in 2..h - 2 {
+        for x in 2..w - 2 {
+            let i = (y * w + x) as usize;
+            // Two pixels clear of the silhouette, where the diced chords fall inside it.
+            let inside = (0..25).all(|k| {
+                let (dx, dy) = (k % 5, k / 5);
+                reference[((y + dy - 2) * w + x + dx - 2) as usize] == 1.0
+            });
+            if inside {
+                checked += 1;
+                // Sphere front and back, and the patch across the middle.
+                let a = f.result.image.rgba[i][3];
+                assert!((a - 0.875).abs() < 1e-4, "pixel ({x}, {y}): alpha {a}");
+            }
+        }
+    }
+    assert!(checked > 1500, "{checked}");
 }

@@ -54,7 +54,9 @@ impl Knots<'_> {
             return Err(format!("{which}knot must be finite and non-decreasing"));
         }
         let (lo, hi) = (self.knots[self.degree()], self.knots[n]);
-        if !(self.min < self.max)
+        if !self.min.is_finite()
+            || !self.max.is_finite()
+            || self.min >= self.max
             || self.min < lo - 1e-9 * (1.0 + lo.abs())
             || self.max > hi + 1e-9 * (1.0 + hi.abs())
         {

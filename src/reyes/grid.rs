@@ -17,6 +17,9 @@ pub struct Grid {
     pub nv: usize,
     /// Tie-break key of the grid (from its node's ID).
     pub key: u64,
+    /// Key of the primitive this grid's piece was split from: split siblings overlap a
+    /// little against cracks, and a transparent surface must not count the overlap twice.
+    pub surface: u64,
     /// Absolute times of the position keys; empty when the grid does not move.
     pub times: SmallVec<[f32; 4]>,
     /// How many of those keys are sub-keys added for turning motion.
@@ -140,6 +143,8 @@ pub struct GridInput<'a> {
     pub xform: &'a Chain,
     pub lights: &'a [Light],
     pub key: u64,
+    /// Key of the primitive the piece was split from (see `Grid::surface`).
+    pub origin: u64,
     /// Half the diagonal of the node's raster rectangle, for choosing sub-keys.
     pub raster_radius: f64,
 }
@@ -239,6 +244,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         nu,
         nv,
         key: g.key,
+        surface: g.origin,
         subkeys,
         times: if moving {
             times.iter().map(|&t| t as f32).collect()

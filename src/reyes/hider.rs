@@ -40,10 +40,14 @@ struct Layer {
     color: [f32; 3],
     opacity: [f32; 3],
     matte: bool,
+    surface: u64,
     next: u32,
 }
 
 const NO_LAYER: u32 = u32::MAX;
+
+/// Relative depth within which two transparent hits on one primitive are one sheet.
+const SAME_SHEET: f32 = 1e-3;
 
 /// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
 /// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
@@ -327,6 +331,7 @@ impl Samples {
         color: [f32; 3],
         opacity: [f32; 3],
         matte: bool,
+        surface: u64,
     ) {
         let cell = cy * self.cw + cx;
         let v = &mut self.vis[cell];
@@ -334,7 +339,7 @@ impl Samples {
             return;
         }
         if opacity.iter().any(|&o| o < 1.0) {
-            self.record_layer(cell, z, key, color, opacity, matte);
+            self.record_layer(cell, z, key, color, opacity, matte, surface);
             return;
         }
         *v = if matte {
@@ -357,6 +362,7 @@ impl Samples {
     }
 
     #[cold]
+    #[allow(clippy::too_many_arguments)]
     fn record_layer(
         &mut self,
         cell: usize,
@@ -365,6 +371,7 @@ impl Samples {
         color: [f32; 3],
         opacity: [f32; 3],
         matte: bool,
+        surface: u64,
     ) {
         if self.layer_head.is_empty() {
             self.layer_head.resize(self.vis.len(), NO_LAYER);
@@ -377,6 +384,7 @@ impl Samples {
             color,
             opacity,
             matte,
+            surface,
             next,
         });
     }
@@ -403,6 +411,18 @@ impl Samples {
             at = l.next;
         }
         front.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.key.cmp(&b.key)));
+        // Split siblings overlap a little against cracks: a second hit on the same
+        // primitive at (nearly) the same depth is that overlap, not another sheet.
+        let mut kept: SmallVec<[Layer; 8]> = SmallVec::new();
+        for l in front {
+            let same_sheet = kept
+                .iter()
+                .any(|k| k.surface == l.surface && (l.z - k.z).abs() <= SAME_SHEET * l.z.abs());
+            if !same_sheet {
+                kept.push(l);
+            }
+        }
+        let front = kept;
         let mut through = Vec3::ONE;
         let (mut c, mut a) = (Vec3::ZERO, 0.0f32);
         for l in &front {
@@ -480,7 +500,7 @@ impl Samples {
                                 continue;
                             }
                             hits += 1;
-                            self.record(cx, cy, z, key, color, opacity, g.matte);
+                            self.record(cx, cy, z, key, color, opacity, g.matte, g.surface);
                         }
                     }
                     continue;
@@ -507,7 +527,7 @@ impl Samples {
                             continue;
                         }
                         hits += 1;
-                        self.record(cx, cy, z, key, color, opacity, g.matte);
+                        self.record(cx, cy, z, key, color, opacity, g.matte, g.surface);
                     }
                 }
             }
@@ -1004,7 +1024,16 @@ impl Samples {
                                 hits += 1;
                                 let cell = self.strat_cell[k] as usize;
                                 let (cx, cy) = (cell % self.cw, cell / self.cw);
-                                self.record(cx, cy, z, key, g.color[m], g.opacity[m], g.matte);
+                                self.record(
+                                    cx,
+                                    cy,
+                                    z,
+                                    key,
+                                    g.color[m],
+                                    g.opacity[m],
+                                    g.matte,
+                                    g.surface,
+                                );
                             }
                         }
                     }

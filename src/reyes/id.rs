@@ -26,8 +26,18 @@ impl Id {
     /// A 64-bit digest used to break depth ties between visible points. Any fixed
     /// function of the path works; this one is FNV-1a.
     pub fn key(&self) -> u64 {
+        Self::digest(&self.0)
+    }
+
+    /// The key of the ID `levels` steps up the tree: for a split piece `levels` splits
+    /// deep, the key of the primitive it was split from.
+    pub fn ancestor_key(&self, levels: usize) -> u64 {
+        Self::digest(&self.0[..self.0.len().saturating_sub(levels)])
+    }
+
+    fn digest(path: &[u32]) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for &x in &self.0 {
+        for &x in path {
             for b in x.to_le_bytes() {
                 h ^= b as u64;
                 h = h.wrapping_mul(0x100_0000_01b3);

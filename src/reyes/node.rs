@@ -223,6 +223,7 @@ impl Node {
             xform: &self.xform,
             lights: &frame.lights,
             key: self.id.key(),
+            origin: self.id.ancestor_key(self.split_depth as usize),
             raster_radius,
         };
         let (g, geo_ns, shade_ns) = make_grid(&frame.camera, &input, nu as usize, nv as usize);

@@ -44,7 +44,7 @@ fn control_points(keys: &[Request], nu: usize, nv: usize) -> Result<Vec<Vec<[f64
                 .chunks_exact(4)
                 .map(|c| [c[0], c[1], c[2], c[3]])
                 .collect();
-            if let Some(i) = pts.iter().position(|c| !(c[3] > 0.0)) {
+            if let Some(i) = pts.iter().position(|c| c[3].is_nan() || c[3] <= 0.0) {
                 return Err(format!(
                     "Pw point {i} has weight {}; weights must be positive",
                     pts[i][3]
@@ -144,16 +144,21 @@ fn cubic_net(
     Net::new(3, 3, dim, pts)
 }
 
+/// Where vertex-class texture coordinates come from (st, or s and t apart) and where
+/// they sit among the packed values.
+#[derive(Clone, Copy)]
+struct StSource<'a> {
+    st: Option<&'a Var<'a>>,
+    s: Option<&'a Var<'a>>,
+    t: Option<&'a Var<'a>>,
+    at: usize,
+}
+
 /// The vertex-class variables of a curved primitive, packed as extra values per
 /// control point: where each sits, and the total count.
 struct VertexLayout<'a> {
     vars: SmallVec<[(&'a Var<'a>, usize); 4]>,
-    st: Option<(
-        Option<&'a Var<'a>>,
-        Option<&'a Var<'a>>,
-        Option<&'a Var<'a>>,
-        usize,
-    )>,
+    st: Option<StSource<'a>>,
     dim: usize,
     cs: Option<usize>,
     os: Option<usize>,
@@ -185,7 +190,12 @@ impl<'a> VertexLayout<'a> {
         }
         let (st, s, t) = (vertex(&v.st), vertex(&v.s), vertex(&v.t));
         if st.is_some() || s.is_some() || t.is_some() {
-            l.st = Some((st, s, t, l.dim));
+            l.st = Some(StSource {
+                st,
+                s,
+                t,
+                at: l.dim,
+            });
             l.dim += 2;
         }
         (l.dim > 0).then_some(l)
@@ -197,7 +207,7 @@ impl<'a> VertexLayout<'a> {
         for (var, at) in &self.vars {
             out[*at..*at + 3].copy_from_slice(var.at(0, k, k));
         }
-        if let Some((st, s, t, at)) = self.st {
+        if let Some(StSource { st, s, t, at }) = self.st {
             if let Some(st) = st {
                 out[at..at + 2].copy_from_slice(st.at(0, k, k));
             } else {
@@ -213,7 +223,7 @@ impl<'a> VertexLayout<'a> {
             net,
             cs: self.cs,
             os: self.os,
-            st: self.st.map(|s| s.3),
+            st: self.st.map(|s| s.at),
             n: self.n,
         })
     }
