@@ -73,6 +73,10 @@ pub struct Frame<'a> {
     scene: &'a Scene,
     /// Pixels rendered: the crop window.
     crop: (i32, i32, i32, i32),
+    /// The bucket grid's origin: buckets sit where they would in the full frame, so a crop
+    /// samples each of its pixels in the same region (and the same arithmetic) as the full
+    /// frame does.
+    origin: (i32, i32),
     /// Filter reach in pixels, as a float margin around the crop window.
     margin: f64,
     bw: i32,
@@ -96,8 +100,17 @@ impl<'a> Frame<'a> {
         let filter = Filter::from_name(&o.filter.name, o.filter.xwidth, o.filter.ywidth);
         let (x0, x1, y0, y1) = o.crop_pixels();
         let (bw, bh) = (o.bucket_size.0 as i32, o.bucket_size.1 as i32);
-        let nbx = ((x1 - x0) as i32 + bw - 1).max(0) as usize / bw as usize;
-        let nby = ((y1 - y0) as i32 + bh - 1).max(0) as usize / bh as usize;
+        let origin = ((x0 as i32 / bw) * bw, (y0 as i32 / bh) * bh);
+        let nbx = if x1 > x0 {
+            (x1 as i32 - origin.0 + bw - 1) as usize / bw as usize
+        } else {
+            0
+        };
+        let nby = if y1 > y0 {
+            (y1 as i32 - origin.1 + bh - 1) as usize / bh as usize
+        } else {
+            0
+        };
         let n = nbx * nby;
         Frame {
             options: o.clone(),
@@ -108,6 +121,7 @@ impl<'a> Frame<'a> {
             filter_table: IntFilter::new(&filter),
             scene,
             crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
+            origin,
             margin: (filter.xwidth.max(filter.ywidth) * 0.5) as f64,
             bw,
             bh,
@@ -133,10 +147,11 @@ impl<'a> Frame<'a> {
             && r[2] <= y1 as f64 + m
     }
 
-    /// The raster window whose pixels' filters reach rendered pixels, plus a pixel.
+    /// The raster window whose pixels' filters reach the image, plus a pixel. The whole
+    /// image, not the crop window: dice rates measured on it must not depend on the crop.
     pub fn visible_window(&self) -> [f64; 4] {
         let m = self.margin + 1.0;
-        let (x0, x1, y0, y1) = self.crop;
+        let (x0, x1, y0, y1) = (0, self.camera.xres as i32, 0, self.camera.yres as i32);
         [x0 as f64 - m, x1 as f64 + m, y0 as f64 - m, y1 as f64 + m]
     }
 
@@ -146,7 +161,7 @@ impl<'a> Frame<'a> {
             return None;
         }
         let m = self.margin;
-        let (x0, _, y0, _) = self.crop;
+        let (x0, y0) = self.origin;
         let bx = |v: f64| {
             (((v - x0 as f64) / self.bw as f64)
                 .floor()
@@ -209,13 +224,15 @@ impl<'a> Frame<'a> {
 
     /// Raster area of the shutter-open bound's screen rectangle, clipped to the image plus
     /// the filter apron, times RelativeDetail. A bound through the eye plane gets the whole
-    /// (apron-grown) image: the largest finite value any bound can get.
+    /// (apron-grown) image: the largest finite value any bound can get. The whole image,
+    /// not the crop window: a crop must render the same pixels as the full frame, so what
+    /// a procedural is asked for cannot depend on it.
     pub fn detail(&self, p: &Procedural, n: &Node) -> f64 {
         let rd = n.attrs.relative_detail;
         let c = &self.camera;
         let m = c.object_to_camera(&p.state.xform, c.shutter.0);
         let b = p.bound.open.transformed(&m);
-        let (x0, x1, y0, y1) = self.crop;
+        let (x0, x1, y0, y1) = (0, c.xres as i32, 0, c.yres as i32);
         let mg = self.margin;
         let (ix0, ix1, iy0, iy1) = (
             x0 as f64 - mg,
@@ -234,12 +251,21 @@ impl<'a> Frame<'a> {
         w * h * rd
     }
 
-    fn bucket_pixels(&self, b: usize) -> (i32, i32, i32, i32) {
+    /// The bucket's rectangle in the full frame's bucket grid, clipped to the image: the
+    /// region its samples are laid out for.
+    fn bucket_rect(&self, b: usize) -> (i32, i32, i32, i32) {
         let (bx, by) = ((b % self.nbx) as i32, (b / self.nbx) as i32);
-        let (x0, x1, y0, y1) = self.crop;
-        let px0 = x0 + bx * self.bw;
-        let py0 = y0 + by * self.bh;
-        (px0, (px0 + self.bw).min(x1), py0, (py0 + self.bh).min(y1))
+        let px0 = self.origin.0 + bx * self.bw;
+        let py0 = self.origin.1 + by * self.bh;
+        let (w, h) = (self.camera.xres as i32, self.camera.yres as i32);
+        (px0, (px0 + self.bw).min(w), py0, (py0 + self.bh).min(h))
+    }
+
+    /// The pixels the bucket writes: its rectangle within the crop window.
+    fn bucket_pixels(&self, b: usize) -> (i32, i32, i32, i32) {
+        let (x0, x1, y0, y1) = self.bucket_rect(b);
+        let (cx0, cx1, cy0, cy1) = self.crop;
+        (x0.max(cx0), x1.min(cx1), y0.max(cy0), y1.min(cy1))
     }
 
     /// Lets go of a node's grid or expansion once the last bucket its rectangle touches
@@ -348,10 +374,11 @@ fn run_bucket(
     samples: &mut Samples,
 ) -> Tile {
     let (x0, x1, y0, y1) = frame.bucket_pixels(b);
+    let (bx0, bx1, by0, by1) = frame.bucket_rect(b);
     let (rx, ry) = frame.filter.radius_pixels();
     let o = &frame.options;
-    let (px0, py0) = (x0 - rx, y0 - ry);
-    let (pw, ph) = (x1 - x0 + 2 * rx, y1 - y0 + 2 * ry);
+    let (px0, py0) = (bx0 - rx, by0 - ry);
+    let (pw, ph) = (bx1 - bx0 + 2 * rx, by1 - by0 + 2 * ry);
     let frame_no = frame.scene.frame as i64;
     let t_reset = Instant::now();
     samples.reset(
