@@ -455,3 +455,101 @@ fn trim_curves_warn_once_and_the_patch_still_renders() {
     let total: f64 = alpha(&frames[0]).iter().map(|&a| a as f64).sum();
     assert!((total - 256.0).abs() < 1.0, "{total}");
 }
+
+/// The teapot (Geometry "teapot") against a point cloud of its own patches evaluated by
+/// their Bernstein sums: pixels deep inside the cloud's silhouette are fully covered (no
+/// cracks between the 32 patches), pixels far outside it are empty.
+#[test]
+fn teapot_matches_its_bernstein_evaluation() {
+    let bern = |t: f64| {
+        let s = 1.0 - t;
+        [s * s * s, 3.0 * t * s * s, 3.0 * t * t * s, t * t * t]
+    };
+    let (w, h) = (160usize, 120usize);
+    // Two views, as camera-space maps of object points (RIB row-vector matrices).
+    let views: [([f64; 16], fn([f64; 3]) -> [f64; 3]); 2] = [
+        (
+            [
+                1., 0., 0., 0., 0., 0., -1., 0., 0., 1., 0., 0., 0., -1.5, 10., 1.,
+            ],
+            |p| [p[0], p[2] - 1.5, -p[1] + 10.0],
+        ),
+        (
+            [
+                1., 0., 0., 0., 0., 1., 0., 0., 0., 0., -1., 0., 0., 0., 10., 1.,
+            ],
+            |p| [p[0], p[1], -p[2] + 10.0],
+        ),
+    ];
+    for (matrix, map) in views {
+        let mut cloud = vec![0u32; w * h];
+        let n = 300;
+        for i in 0..32 {
+            let cp = streak::ri::teapot::patch_points(i);
+            for b in 0..=n {
+                let bv = bern(b as f64 / n as f64);
+                for a in 0..=n {
+                    let bu = bern(a as f64 / n as f64);
+                    let mut p = [0.0; 3];
+                    for (k, q) in cp.iter().enumerate() {
+                        let wgt = bu[k % 4] * bv[k / 4];
+                        for c in 0..3 {
+                            p[c] += wgt * q[c];
+                        }
+                    }
+                    let c = map(p);
+                    let (x, y) = ((c[0] + 4.0) / 8.0 * w as f64, (3.0 - c[1]) / 6.0 * h as f64);
+                    if x >= 0.0 && y >= 0.0 && (x as usize) < w && (y as usize) < h {
+                        cloud[y as usize * w + x as usize] += 1;
+                    }
+                }
+            }
+        }
+        let m = matrix.map(|x| x.to_string()).join(" ");
+        let src = format!(
+            "Format {w} {h} 1\nProjection \"orthographic\"\nScreenWindow -4 4 -3 3\nPixelSamples 4 4\n\
+             PixelFilter \"box\" 1 1\nWorldBegin\nSurface \"constant\"\nConcatTransform [{m}]\nGeometry \"teapot\"\nWorldEnd\n"
+        );
+        let f = render_ok(&src, 2);
+        let a = alpha(&f);
+        let around = |x: usize, y: usize, pred: &dyn Fn(u32) -> bool| {
+            (0..25).all(|k| pred(cloud[(y + k / 5 - 2) * w + x + k % 5 - 2]))
+        };
+        let (mut solid, mut empty) = (0, 0);
+        for y in 2..h - 2 {
+            for x in 2..w - 2 {
+                let v = a[y * w + x];
+                if around(x, y, &|c| c > 0) {
+                    solid += 1;
+                    assert_eq!(
+                        v, 1.0,
+                        "pixel ({x}, {y}) inside the teapot shows background"
+                    );
+                } else if around(x, y, &|c| c == 0) {
+                    empty += 1;
+                    assert_eq!(v, 0.0, "pixel ({x}, {y}) outside the teapot is covered");
+                }
+            }
+        }
+        assert!(
+            solid > 3000 && empty > 5000,
+            "{solid} solid, {empty} empty pixels"
+        );
+    }
+}
+
+#[test]
+fn unknown_geometry_warns_and_is_skipped() {
+    let (frames, d) = streak::session::render_rib(
+        b"WorldBegin\nGeometry \"dodecahedron\"\nWorldEnd\n",
+        "g.rib",
+        1,
+    );
+    assert_eq!(d.errors, 0);
+    assert!(
+        d.items
+            .iter()
+            .any(|x| x.message.contains("unknown geometry \"dodecahedron\""))
+    );
+    assert!(alpha(&frames[0]).iter().all(|&a| a == 0.0));
+}

@@ -1282,6 +1282,18 @@ impl<'a> Context<'a> {
             Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
             Kind::ReadArchive => self.read_archive(&req, diags),
             Kind::Procedural | Kind::Procedural2 => self.procedural(&req, diags),
+            Kind::Geometry => match req.str(0) {
+                "teapot" => {
+                    let mesh =
+                        crate::geom::patch::Mesh::new(super::teapot::teapot(), Default::default());
+                    self.add_prim(PrimKind::Surface(Arc::new(mesh)), loc);
+                }
+                other => diags.warning_once(
+                    &format!("Geometry:{other}"),
+                    loc,
+                    format!("Geometry: unknown geometry \"{other}\"; skipped"),
+                ),
+            },
             Kind::TrimCurve => diags.warning_once(
                 "TrimCurve",
                 loc,

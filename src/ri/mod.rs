@@ -9,6 +9,7 @@ mod patches;
 pub mod prims;
 pub mod scene;
 pub mod searchpath;
+pub mod teapot;
 pub mod transform;
 
 pub use attributes::{Attributes, Handedness, Light, LightKind, SurfaceShader};

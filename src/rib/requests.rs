@@ -168,7 +168,7 @@ request_table! {
     Points "Points" [] true false;
     Curves "Curves" [Str, IntArray, Str] true false;
     Blobby "Blobby" [Rest] false false;
-    Geometry "Geometry" [Str] true false;
+    Geometry "Geometry" [Str] true true;
     SolidBegin "SolidBegin" [Str] false false;
     SolidEnd "SolidEnd" [] false false;
     ObjectBegin "ObjectBegin" [Handle] false true;
