@@ -467,7 +467,8 @@ fn teapot_matches_its_bernstein_evaluation() {
     };
     let (w, h) = (160usize, 120usize);
     // Two views, as camera-space maps of object points (RIB row-vector matrices).
-    let views: [([f64; 16], fn([f64; 3]) -> [f64; 3]); 2] = [
+    type View = ([f64; 16], fn([f64; 3]) -> [f64; 3]);
+    let views: [View; 2] = [
         (
             [
                 1., 0., 0., 0., 0., 0., -1., 0., 0., 1., 0., 0., 0., -1.5, 10., 1.,
