@@ -12,7 +12,7 @@ use crate::motion::segment;
 use crate::sample::{PixelPattern, pixel_offsets};
 
 use super::camera::Camera;
-use super::grid::Grid;
+use super::grid::{Grid, MotionPrep};
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
 /// for a matte surface, which hides what is behind it and shows nothing itself).
@@ -70,6 +70,34 @@ fn live_interval(a: &[f32; 4], b: &[f32; 4], grow: f32, region: [f32; 4]) -> Opt
     at_least(-(a[2] - grow), -(b[2] - a[2]), -region[3]);
     // A little slack either side for rounding in the division.
     (lo <= hi + 1e-6).then_some((lo - 1e-6, hi + 1e-6))
+}
+
+/// The raster box of four homogeneous corners, four lanes at a time; None when one is at
+/// or behind the eye.
+fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<[f32; 4]> {
+    let (mut xs, mut ys) = (
+        Vec4::new(h[0].x, h[1].x, h[2].x, h[3].x),
+        Vec4::new(h[0].y, h[1].y, h[2].y, h[3].y),
+    );
+    if perspective {
+        let zs = Vec4::new(h[0].z, h[1].z, h[2].z, h[3].z);
+        if zs.min_element() <= eye_eps {
+            return None;
+        }
+        let iz = zs.recip();
+        xs *= iz;
+        ys *= iz;
+    }
+    let bb = [
+        xs.min_element(),
+        xs.max_element(),
+        ys.min_element(),
+        ys.max_element(),
+    ];
+    // Rounding in f32 projection: grow by a hair so the box still holds the
+    // micropolygon the f64 path would have drawn.
+    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
+    Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
 }
 
 /// A micropolygon's raster boxes at increasing times within one stratum.
@@ -320,9 +348,10 @@ impl Samples {
         m
     }
 
+    /// Records a hit. With `SOLID` the caller knows the surface is opaque and not matte.
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    fn record(
+    fn record<const SOLID: bool>(
         &mut self,
         cx: usize,
         cy: usize,
@@ -338,11 +367,11 @@ impl Samples {
         if !(z < v.z || (z == v.z && key < v.key)) {
             return;
         }
-        if opacity.iter().any(|&o| o < 1.0) {
+        if !SOLID && opacity.iter().any(|&o| o < 1.0) {
             self.record_layer(cell, z, key, color, opacity, matte, surface);
             return;
         }
-        *v = if matte {
+        *v = if !SOLID && matte {
             Visible {
                 z,
                 key,
@@ -445,11 +474,15 @@ impl Samples {
         if g.is_moving() || g.raster.is_empty() {
             self.sample_moving(g, cam);
         } else {
-            self.sample_static(g, cam);
+            if g.solid {
+                self.sample_static::<true>(g, cam);
+            } else {
+                self.sample_static::<false>(g, cam);
+            }
         }
     }
 
-    fn sample_static(&mut self, g: &Grid, cam: &Camera) {
+    fn sample_static<const SOLID: bool>(&mut self, g: &Grid, cam: &Camera) {
         let w = g.nu + 1;
         let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
         let cells_x = self.cw;
@@ -500,7 +533,9 @@ impl Samples {
                                 continue;
                             }
                             hits += 1;
-                            self.record(cx, cy, z, key, color, opacity, g.matte, g.surface);
+                            self.record::<SOLID>(
+                                cx, cy, z, key, color, opacity, g.matte, g.surface,
+                            );
                         }
                     }
                     continue;
@@ -527,13 +562,52 @@ impl Samples {
                             continue;
                         }
                         hits += 1;
-                        self.record(cx, cy, z, key, color, opacity, g.matte, g.surface);
+                        self.record::<SOLID>(cx, cy, z, key, color, opacity, g.matte, g.surface);
                     }
                 }
             }
         }
         self.tests += tests;
         self.hits += hits;
+    }
+
+    /// The per-micropolygon motion data that depends on the keys alone (see
+    /// `grid::MotionPrep`); `inv_span` holds the reciprocal length of each key segment.
+    fn prepare_motion(g: &Grid, cam: &Camera, inv_span: &[f32]) -> MotionPrep {
+        let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
+        let hpos: Vec<Vec<Vec3>> = g
+            .pos
+            .iter()
+            .map(|key| key.iter().map(|&p| cam.homogeneous(p)).collect())
+            .collect();
+        let keys = hpos.len();
+        let (w, nmp) = (g.nu + 1, g.nu * g.nv);
+        let mut prep = MotionPrep {
+            bow: Vec::with_capacity(nmp),
+            key_boxes: Vec::with_capacity(nmp * keys),
+            in_front: Vec::with_capacity(nmp),
+            hpos: Vec::new(),
+        };
+        let mut hk = vec![[Vec3::ZERO; 4]; keys];
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let idx = super::grid::corners(w, i, j);
+                for (h, a) in hk.iter_mut().zip(&hpos) {
+                    *h = idx.map(|c| a[c]);
+                }
+                prep.bow.push(if perspective {
+                    Self::bow_rate(&hk, inv_span)
+                } else {
+                    Some(0.0)
+                });
+                prep.key_boxes
+                    .extend(hk.iter().map(|h| raster_box(h, perspective, eye_eps)));
+                prep.in_front
+                    .push(!perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps)));
+            }
+        }
+        prep.hpos = hpos;
+        prep
     }
 
     /// How far any corner of a moving micropolygon's projection can bow off its chord
@@ -655,33 +729,7 @@ impl Samples {
         } else {
             0.0
         };
-        // The raster box of four homogeneous corners (None: one is at or behind the eye),
-        // four lanes at a time.
-        let raster_box = |h: &[Vec3; 4]| -> Option<[f32; 4]> {
-            let (mut xs, mut ys) = (
-                Vec4::new(h[0].x, h[1].x, h[2].x, h[3].x),
-                Vec4::new(h[0].y, h[1].y, h[2].y, h[3].y),
-            );
-            if perspective {
-                let zs = Vec4::new(h[0].z, h[1].z, h[2].z, h[3].z);
-                if zs.min_element() <= eye_eps {
-                    return None;
-                }
-                let iz = zs.recip();
-                xs *= iz;
-                ys *= iz;
-            }
-            let bb = [
-                xs.min_element(),
-                xs.max_element(),
-                ys.min_element(),
-                ys.max_element(),
-            ];
-            // Rounding in f32 projection: grow by a hair so the box still holds the
-            // micropolygon the f64 path would have drawn.
-            let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
-            Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
-        };
+        let raster_box = |h: &[Vec3; 4]| raster_box(h, perspective, eye_eps);
         let union = |a: [f32; 4], b: [f32; 4]| {
             [
                 a[0].min(b[0]),
@@ -690,6 +738,9 @@ impl Samples {
                 a[3].max(b[3]),
             ]
         };
+        let prep = g
+            .prep
+            .get_or_init(|| Self::prepare_motion(g, cam, &inv_span));
         // The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
         const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
         for j in 0..g.nv {
@@ -707,9 +758,8 @@ impl Samples {
                     continue;
                 }
                 let idx = super::grid::corners(w, i, j);
-                for (k, h) in hk.iter_mut().enumerate() {
-                    let a = &g.pos[k];
-                    *h = idx.map(|c| cam.homogeneous(a[c]));
+                for (h, a) in hk.iter_mut().zip(&prep.hpos) {
+                    *h = idx.map(|c| a[c]);
                 }
                 // Edge functions are cross products of homogeneous positions, which are
                 // raster position times depth: near x = 1000 they cancel badly in f32.
@@ -744,20 +794,15 @@ impl Samples {
                 // Stratum end boxes are made only for strata that may touch the region:
                 // most micropolygons cross a bucket in a fraction of the shutter.
                 ends_made.iter_mut().for_each(|m| *m = false);
-                let bow_rate = if perspective {
-                    Self::bow_rate(&hk, &inv_span)
-                } else {
-                    Some(0.0)
-                };
+                let bow_rate = prep.bow[m];
                 let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
                 // The coarse test: within a key segment the box at time t lies within the
                 // lerp of the key boxes, widened by the bow over the whole segment.
-                let key_boxes: SmallVec<[Option<[f32; 4]>; 4]> =
-                    hk.iter().map(raster_box).collect();
+                let key_boxes = &prep.key_boxes[m * keys..(m + 1) * keys];
                 let seg_bow = bow_rate.map(|r| r * max_span * max_span);
                 // In front of the eye at every key means in front throughout: depth is a
                 // convex combination of the keys' depths.
-                let in_front = !perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps));
+                let in_front = prep.in_front[m];
                 let key = g.key.wrapping_add(m as u64);
                 // Edge polynomial coefficients for the segment in use.
                 let mut coef_seg = usize::MAX;
@@ -1024,7 +1069,7 @@ impl Samples {
                                 hits += 1;
                                 let cell = self.strat_cell[k] as usize;
                                 let (cx, cy) = (cell % self.cw, cell / self.cw);
-                                self.record(
+                                self.record::<false>(
                                     cx,
                                     cy,
                                     z,
@@ -1068,6 +1113,8 @@ impl Samples {
         let cells_y = self.ph as usize * self.sy as usize;
         let ry = f.ry;
         let separable = f.is_separable();
+        // Only buckets that met a transparent surface have layers to composite.
+        let layered = !self.layer_head.is_empty();
         let mut wxs = [0.0f32; 33];
         let mut wys = [0.0f32; 33];
         for cy in 0..cells_y {
@@ -1092,7 +1139,12 @@ impl Samples {
                 if qx0 > qx1 || qy0 > qy1 {
                     continue;
                 }
-                let terms = self.resolve(c).0;
+                let terms = if layered {
+                    self.resolve(c).0
+                } else {
+                    let v = &self.vis[c];
+                    Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha)
+                };
                 let nx = (qx1 - qx0 + 1) as usize;
                 let ny = (qy1 - qy0 + 1) as usize;
                 let base = (qy0 - y0) as usize * tw + (qx0 - x0) as usize;
@@ -1164,12 +1216,14 @@ impl Samples {
                 let mut zmin = f32::INFINITY;
                 for j in 0..sy {
                     let r = (ly * sy + j) * self.cw + lx * sx;
-                    for c in r..r + sx {
-                        zmin = zmin.min(if self.layer_head.is_empty() {
-                            self.vis[c].z
-                        } else {
-                            self.resolve(c).1
-                        });
+                    if layered {
+                        for c in r..r + sx {
+                            zmin = zmin.min(self.resolve(c).1);
+                        }
+                    } else {
+                        for v in &self.vis[r..r + sx] {
+                            zmin = zmin.min(v.z);
+                        }
                     }
                 }
                 zout[i] = if zmin.is_finite() { zmin } else { background_z };
