@@ -11,7 +11,7 @@ use std::sync::Arc;
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
 
-use super::{Aabb, CornerVars, Diced, Dir, Surface};
+use super::{Aabb, CornerVars, Diced, Dir, Surface, UserGrid, UserLayout};
 
 /// A tensor-product control net: `(du+1) * (dv+1)` points of `dim` values, u fastest.
 #[derive(Clone, Debug, PartialEq)]
@@ -173,6 +173,9 @@ pub struct VertexVars {
     pub os: Option<usize>,
     pub st: Option<usize>,
     pub n: Option<usize>,
+    /// Vertex-class user variables: their layout and where they start. The other classes'
+    /// values are zero here and come from the corners.
+    pub user: Option<(Arc<UserLayout>, usize)>,
 }
 
 #[derive(Clone, Debug)]
@@ -319,6 +322,19 @@ impl Surface for BezierPatch {
                     .chunks_exact(dim)
                     .map(|c| DVec3::new(c[o], c[o + 1], c[o + 2]))
                     .collect();
+            }
+            if let Some((layout, o)) = &vv.user {
+                let ud = layout.dim;
+                let from_net = vals
+                    .chunks_exact(dim)
+                    .flat_map(|c| c[*o..*o + ud].iter().map(|&x| x as f32));
+                match d.user.iter_mut().find(|g| g.layout == *layout) {
+                    Some(g) => g.vals.iter_mut().zip(from_net).for_each(|(a, b)| *a += b),
+                    None => d.user.push(UserGrid {
+                        layout: layout.clone(),
+                        vals: from_net.collect(),
+                    }),
+                }
             }
         }
         d

@@ -11,7 +11,7 @@ pub mod quadric;
 pub mod vars;
 
 pub use aabb::Aabb;
-pub use vars::CornerVars;
+pub use vars::{CornerVars, UserCorners, UserGrid, UserLayout};
 
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
@@ -37,6 +37,8 @@ pub struct Diced {
     pub cs: Option<Vec<Vec3>>,
     pub os: Option<Vec<Vec3>>,
     pub st: Vec<Vec2>,
+    /// User variables per vertex, in groups that each carry their own layout.
+    pub user: Vec<UserGrid>,
 }
 
 impl Diced {

@@ -7,7 +7,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
 
 use super::patch::{Bilinear, Quad};
-use super::{CornerVars, Surface};
+use super::{CornerVars, Surface, UserCorners, UserLayout};
 
 /// One polygon vertex: its position at each deformation key and its interpolated variables.
 #[derive(Clone, Debug, Default)]
@@ -17,6 +17,8 @@ pub struct Corner {
     pub os: Option<Vec3>,
     pub st: Option<Vec2>,
     pub n: Option<DVec3>,
+    /// User variables at this corner, packed by the primitive's layout.
+    pub user: Option<(Arc<UserLayout>, SmallVec<[f32; 4]>)>,
 }
 
 /// Newell normal of a polygon loop.
@@ -235,6 +237,16 @@ fn piece(c: [&Corner; 4], times: &SmallVec<[f64; 2]>, face_uv: [Vec2; 4]) -> Arc
             face_uv
         },
         n: c[0].n.map(|_| c.map(|x| x.n.unwrap_or(DVec3::Z))),
+        user: c[0].user.as_ref().map(|(layout, _)| {
+            Arc::new(UserCorners {
+                layout: layout.clone(),
+                vals: c.map(|x| {
+                    x.user
+                        .as_ref()
+                        .map_or(vec![0.0; layout.dim], |u| u.1.to_vec())
+                }),
+            })
+        }),
     };
     Arc::new(Bilinear::new(keys, times.clone(), vars))
 }

@@ -2,7 +2,39 @@
 //! values (u0v0, u1v0, u0v1, u1v1). This covers the constant, uniform, varying and vertex
 //! classes for quadrics and for the bilinear pieces polygons become.
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec2, Vec3};
+
+/// User variables of one primitive that reach its grids (shader parameters given per
+/// primitive, such as a varying Kd): each name's offset and size among the `dim` values
+/// packed per point.
+#[derive(Debug, PartialEq)]
+pub struct UserLayout {
+    pub vars: Vec<(String, usize, usize)>,
+    pub dim: usize,
+}
+
+impl UserLayout {
+    /// The offset and size of `name`'s values.
+    pub fn find(&self, name: &str) -> Option<(usize, usize)> {
+        self.vars.iter().find(|v| v.0 == name).map(|v| (v.1, v.2))
+    }
+}
+
+/// User variables at the four corners, bilinear between them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UserCorners {
+    pub layout: Arc<UserLayout>,
+    pub vals: [Vec<f32>; 4],
+}
+
+/// User variables at every vertex of a diced grid, `layout.dim` values each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UserGrid {
+    pub layout: Arc<UserLayout>,
+    pub vals: Vec<f32>,
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct CornerVars {
@@ -11,6 +43,16 @@ pub struct CornerVars {
     pub st: [Vec2; 4],
     /// User normals (N), in object space.
     pub n: Option<[DVec3; 4]>,
+    pub user: Option<Arc<UserCorners>>,
+}
+
+/// The bilinear blend of four corner value lists.
+fn bilerp_list(c: &[Vec<f32>; 4], u: f32, v: f32, out: &mut Vec<f32>) {
+    for (((&p, &q), &r), &s) in c[0].iter().zip(&c[1]).zip(&c[2]).zip(&c[3]) {
+        let a = p + (q - p) * u;
+        let b = r + (s - r) * u;
+        out.push(a + (b - a) * v);
+    }
 }
 
 impl Default for CornerVars {
@@ -25,6 +67,7 @@ impl Default for CornerVars {
                 Vec2::new(1.0, 1.0),
             ],
             n: None,
+            user: None,
         }
     }
 }
@@ -57,6 +100,16 @@ impl CornerVars {
             os: self.os.as_ref().map(f),
             st: uv.map(|(u, v)| bilerp2(&self.st, u as f32, v as f32)),
             n: self.n.as_ref().map(|c| uv.map(|(u, v)| bilerpd(c, u, v))),
+            user: self.user.as_ref().map(|c| {
+                Arc::new(UserCorners {
+                    layout: c.layout.clone(),
+                    vals: uv.map(|(u, v)| {
+                        let mut out = Vec::with_capacity(c.layout.dim);
+                        bilerp_list(&c.vals, u as f32, v as f32, &mut out);
+                        out
+                    }),
+                })
+            }),
         }
     }
 
@@ -67,6 +120,10 @@ impl CornerVars {
         let mut cs = self.cs.map(|_| Vec::with_capacity(n));
         let mut os = self.os.map(|_| Vec::with_capacity(n));
         let mut nn = self.n.map(|_| Vec::with_capacity(n));
+        let mut user = self
+            .user
+            .as_ref()
+            .map(|c| Vec::with_capacity(n * c.layout.dim));
         d.st.clear();
         d.st.reserve(n);
         for j in 0..=nv {
@@ -83,10 +140,19 @@ impl CornerVars {
                 if let (Some(c), Some(out)) = (&self.n, nn.as_mut()) {
                     out.push(bilerpd(c, u as f64, v as f64));
                 }
+                if let (Some(c), Some(out)) = (&self.user, user.as_mut()) {
+                    bilerp_list(&c.vals, u, v, out);
+                }
             }
         }
         d.cs = cs;
         d.os = os;
+        if let (Some(c), Some(vals)) = (&self.user, user) {
+            d.user.push(UserGrid {
+                layout: c.layout.clone(),
+                vals,
+            });
+        }
         if let Some(nn) = nn {
             d.n = nn;
         }

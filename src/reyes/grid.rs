@@ -230,7 +230,20 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
             os: diced.os.as_ref().map_or(g.attrs.opacity, |c| c[v]),
             st: diced.st.get(v).copied().unwrap_or(Vec2::ZERO),
         };
-        let (c, o) = shade(&g.attrs.surface, &lights, &input);
+        let (c, o) = if diced.user.is_empty() {
+            shade(&g.attrs.surface, &lights, &input)
+        } else {
+            // Shader parameters given per vertex override the shader's own.
+            let mut s = (*g.attrs.surface).clone();
+            for group in &diced.user {
+                let d = group.layout.dim;
+                let vals = &group.vals[v * d..(v + 1) * d];
+                for (name, at, size) in &group.layout.vars {
+                    s.set_param(name, &vals[*at..*at + *size]);
+                }
+            }
+            shade(&s, &lights, &input)
+        };
         ci.push(c);
         oi.push(o);
     }

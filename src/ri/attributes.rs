@@ -9,6 +9,17 @@ use smallvec::SmallVec;
 use crate::geom::Aabb;
 use crate::rib::ParamList;
 
+/// Parameters of the built-in surfaces that a primitive variable of the same name
+/// overrides per vertex (RenderMan binds shader parameters to primitive variables by
+/// name), with their sizes.
+pub const BINDABLE_PARAMS: &[(&str, usize)] = &[
+    ("Ka", 1),
+    ("Kd", 1),
+    ("Ks", 1),
+    ("roughness", 1),
+    ("specularcolor", 3),
+];
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum SurfaceShader {
     Constant,
@@ -34,6 +45,30 @@ pub enum SurfaceShader {
 }
 
 impl SurfaceShader {
+    /// This shader with parameter `name` set to `v` (see BINDABLE_PARAMS); parameters
+    /// the shader does not have are ignored, as RenderMan ignores primitive variables no
+    /// shader parameter is named after.
+    pub fn set_param(&mut self, name: &str, v: &[f32]) {
+        let x = v.first().copied().unwrap_or(0.0);
+        match (self, name) {
+            (SurfaceShader::Matte { ka, .. }, "Ka")
+            | (SurfaceShader::Plastic { ka, .. }, "Ka")
+            | (SurfaceShader::Metal { ka, .. }, "Ka") => *ka = x,
+            (SurfaceShader::Matte { kd, .. }, "Kd") | (SurfaceShader::Plastic { kd, .. }, "Kd") => {
+                *kd = x
+            }
+            (SurfaceShader::Plastic { ks, .. }, "Ks") | (SurfaceShader::Metal { ks, .. }, "Ks") => {
+                *ks = x
+            }
+            (SurfaceShader::Plastic { roughness, .. }, "roughness")
+            | (SurfaceShader::Metal { roughness, .. }, "roughness") => *roughness = x,
+            (SurfaceShader::Plastic { specular, .. }, "specularcolor") if v.len() >= 3 => {
+                *specular = Vec3::new(v[0], v[1], v[2])
+            }
+            _ => {}
+        }
+    }
+
     /// Builds a built-in surface from its name and parameters. `None` for unknown names.
     pub fn from_request(name: &str, p: &ParamList) -> Option<SurfaceShader> {
         let f = |n: &str, d: f32| p.float(n).map_or(d, |v| v as f32);

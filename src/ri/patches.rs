@@ -163,6 +163,9 @@ struct VertexLayout<'a> {
     cs: Option<usize>,
     os: Option<usize>,
     n: Option<usize>,
+    /// Where the user variables sit, when any is of vertex class.
+    user: Option<usize>,
+    all: &'a Vars<'a>,
 }
 
 impl<'a> VertexLayout<'a> {
@@ -175,6 +178,8 @@ impl<'a> VertexLayout<'a> {
             cs: None,
             os: None,
             n: None,
+            user: None,
+            all: v,
         };
         for (var, slot) in [(&v.cs, 0), (&v.os, 1), (&v.n, 2)] {
             if let Some(x) = vertex(var) {
@@ -198,6 +203,12 @@ impl<'a> VertexLayout<'a> {
             });
             l.dim += 2;
         }
+        if let Some(layout) = &v.user_layout
+            && v.user.iter().any(|x| x.class == Class::Vertex)
+        {
+            l.user = Some(l.dim);
+            l.dim += layout.dim;
+        }
         (l.dim > 0).then_some(l)
     }
 
@@ -215,6 +226,18 @@ impl<'a> VertexLayout<'a> {
                 out[at + 1] = t.map_or(0.0, |x| x.at(0, k, k)[0]);
             }
         }
+        if let Some(mut at) = self.user {
+            // Only the vertex-class ones; the rest come bilinear from the corners and
+            // are added to these zeros.
+            for var in &self.all.user {
+                if var.class == Class::Vertex {
+                    for (o, &x) in out[at..at + var.size].iter_mut().zip(var.at(0, k, k)) {
+                        *o = x;
+                    }
+                }
+                at += var.size;
+            }
+        }
         out
     }
 
@@ -225,6 +248,10 @@ impl<'a> VertexLayout<'a> {
             os: self.os,
             st: self.st.map(|s| s.at),
             n: self.n,
+            user: self
+                .user
+                .zip(self.all.user_layout.clone())
+                .map(|(at, layout)| (layout, at)),
         })
     }
 }
@@ -267,6 +294,7 @@ fn corner_vars(
         })
     };
     CornerVars {
+        user: vars.user_corners(idx.map(|i| (f, i, i)), curved),
         cs: pick(&vars.cs).then(|| [0, 1, 2, 3].map(|k| v3(&at(&vars.cs, k)))),
         os: pick(&vars.os).then(|| [0, 1, 2, 3].map(|k| v3(&at(&vars.os, k)))),
         st,

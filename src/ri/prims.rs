@@ -7,12 +7,12 @@ use std::sync::Arc;
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
 
-use super::attributes::Basis;
+use super::attributes::{BINDABLE_PARAMS, Basis};
 use super::patches;
 use crate::geom::patch::Mesh;
 use crate::geom::polygon::{self, Corner};
 use crate::geom::quadric::{Quadric, Shape};
-use crate::geom::{CornerVars, Surface};
+use crate::geom::{CornerVars, Surface, UserCorners, UserLayout};
 use crate::rib::{Class, Diagnostics, Kind, Param, ParamList, Request, Type, Values};
 
 /// Parameters the built-in pipeline reads on geometry.
@@ -54,7 +54,9 @@ pub(super) fn check_counts(
                 req.kind.name()
             ));
         }
-        if !GEOMETRY_VARS.contains(&p.name.as_str()) {
+        if !GEOMETRY_VARS.contains(&p.name.as_str())
+            && !BINDABLE_PARAMS.iter().any(|b| b.0 == p.name)
+        {
             diags.warning_once(
                 &format!("unused:{}:{}", req.kind.name(), p.name),
                 &req.loc,
@@ -130,10 +132,26 @@ pub(super) struct Vars<'a> {
     pub t: Option<Var<'a>>,
     pub st: Option<Var<'a>>,
     pub n: Option<Var<'a>>,
+    /// Shader parameters given as primitive variables, and how they are packed.
+    pub user: Vec<Var<'a>>,
+    pub user_layout: Option<Arc<UserLayout>>,
 }
 
 impl<'a> Vars<'a> {
     pub fn new(p: &'a ParamList) -> Result<Self, String> {
+        let mut user = Vec::new();
+        let mut layout = UserLayout {
+            vars: Vec::new(),
+            dim: 0,
+        };
+        for &(name, size) in BINDABLE_PARAMS {
+            if let Some(var) = Var::get(p, name, &[], size)? {
+                layout.vars.push((name.to_string(), layout.dim, size));
+                layout.dim += size;
+                user.push(var);
+            }
+        }
+        let user_layout = (!user.is_empty()).then(|| Arc::new(layout));
         Ok(Vars {
             cs: Var::get(p, "Cs", &[Type::Color], 3)?,
             os: Var::get(p, "Os", &[Type::Color], 3)?,
@@ -141,7 +159,36 @@ impl<'a> Vars<'a> {
             t: Var::get(p, "t", &[Type::Float], 1)?,
             st: Var::get(p, "st", &[Type::Float], 2)?,
             n: Var::get(p, "N", &[Type::Normal, Type::Vector, Type::Point], 3)?,
+            user,
+            user_layout,
         })
+    }
+
+    /// The packed user values for face `f`, vertex `v` and face-vertex `fv`; with
+    /// `skip_vertex`, vertex-class variables are left at zero (they travel elsewhere).
+    pub fn user_at(&self, f: usize, v: usize, fv: usize, skip_vertex: bool) -> SmallVec<[f32; 4]> {
+        let mut out = SmallVec::new();
+        for var in &self.user {
+            if skip_vertex && var.class == Class::Vertex {
+                out.extend(std::iter::repeat_n(0.0, var.size));
+            } else {
+                out.extend(var.at(f, v, fv).iter().map(|&x| x as f32));
+            }
+        }
+        out
+    }
+
+    /// User values at four corners, given as (face, vertex, face-vertex) indices.
+    pub fn user_corners(
+        &self,
+        at: [(usize, usize, usize); 4],
+        skip_vertex: bool,
+    ) -> Option<Arc<UserCorners>> {
+        let layout = self.user_layout.as_ref()?;
+        Some(Arc::new(UserCorners {
+            layout: layout.clone(),
+            vals: at.map(|(f, v, fv)| self.user_at(f, v, fv, skip_vertex).to_vec()),
+        }))
     }
 
     fn st_at(&self, f: usize, v: usize, fv: usize) -> Option<Vec2> {
@@ -167,6 +214,10 @@ impl<'a> Vars<'a> {
                 let e = x.at(f, v, fv);
                 DVec3::new(e[0], e[1], e[2])
             }),
+            user: self
+                .user_layout
+                .as_ref()
+                .map(|l| (l.clone(), self.user_at(f, v, fv, false))),
         }
     }
 }
@@ -307,6 +358,7 @@ fn quadric(
             CornerVars::default().st
         },
         n: None,
+        user: vars.user_corners([(0, 0, 0), (0, 1, 1), (0, 2, 2), (0, 3, 3)], false),
     };
     // Collapse identical keys: a still motion block is a static primitive.
     if shapes.iter().all(|s| *s == shapes[0]) {
