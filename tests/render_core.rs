@@ -97,6 +97,8 @@ fn filtering_conserves_energy() {
         "\"box\" 3 3",
         "\"catmull-rom\" 3 3",
         "\"sinc\" 4 4",
+        "\"separable-catmull-rom\" 4 4",
+        "\"sinc\" 3 5",
     ] {
         let mut src = ortho_header(40, 40, 4, filter);
         src.push_str("WorldBegin\nSurface \"constant\"\n");
