@@ -178,6 +178,17 @@ pub struct IntFilter {
     tx: Vec<f32>,
     ty: Vec<f32>,
     t2: Vec<f32>,
+    /// For separable filters that reach at most one pixel either way (the default
+    /// gaussian, box, triangle): per sub-pixel offset, the first pixel a sample reaches
+    /// (-1 or 0, relative to its own) and the weights of that pixel and the next.
+    narrow: Option<[Vec<Narrow>; 2]>,
+}
+
+/// One axis of a narrow filter: see `IntFilter::narrow`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Narrow {
+    pub first: i32,
+    pub w: [f32; 2],
 }
 
 impl IntFilter {
@@ -197,7 +208,7 @@ impl IntFilter {
                 .map(|k| f.weight(x.at(k % x.n, hx), y.at(k / x.n, hy)))
                 .collect();
         }
-        IntFilter {
+        let mut fil = IntFilter {
             rx,
             ry,
             x,
@@ -205,7 +216,33 @@ impl IntFilter {
             tx,
             ty,
             t2,
+            narrow: None,
+        };
+        if fil.is_separable() && rx <= 1 && ry <= 1 {
+            let axis = |reach: &dyn Fn(i32) -> (i32, i32), w: &dyn Fn(i32, i32) -> f32| {
+                (0..SUBPIXEL)
+                    .map(|f| {
+                        let (lo, hi) = reach(f);
+                        // Pixels from the sample's own minus hi to minus lo: at most two.
+                        let first = -hi;
+                        Narrow {
+                            first,
+                            w: [w(-first, f), w(-first - 1, f)],
+                        }
+                        .checked(lo, hi)
+                    })
+                    .collect::<Option<Vec<_>>>()
+            };
+            fil.narrow = axis(&|f| fil.reach_x(f), &|r, f| fil.wx(r, f))
+                .zip(axis(&|f| fil.reach_y(f), &|r, f| fil.wy(r, f)))
+                .map(|(a, b)| [a, b]);
         }
+        fil
+    }
+
+    /// The narrow tables `[x, y]`, for filters that have them.
+    pub fn narrow(&self) -> Option<&[Vec<Narrow>; 2]> {
+        self.narrow.as_ref()
     }
 
     pub fn is_separable(&self) -> bool {
@@ -243,6 +280,13 @@ impl IntFilter {
             (Some(i), Some(j)) => self.t2[j * self.x.n as usize + i],
             _ => 0.0,
         }
+    }
+}
+
+impl Narrow {
+    /// Self, if the reach `lo..=hi` fits the two pixels it covers.
+    fn checked(self, lo: i32, hi: i32) -> Option<Narrow> {
+        (hi - lo <= 1 && (-1..=0).contains(&self.first)).then_some(self)
     }
 }
 

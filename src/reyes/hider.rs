@@ -7,7 +7,7 @@
 use glam::{Vec3, Vec4};
 use smallvec::SmallVec;
 
-use crate::film::{IntFilter, SUBPIXEL};
+use crate::film::{IntFilter, Narrow, SUBPIXEL};
 use crate::motion::segment;
 use crate::sample::{PixelPattern, pixel_offsets};
 
@@ -1110,11 +1110,32 @@ impl Samples {
         let th = (y1 - y0).max(0) as usize;
         // Premultiplied RGBA and the weight sum per tile pixel.
         let mut acc = vec![(Vec4::ZERO, 0.0f32); tw * th];
+        // Only buckets that met a transparent surface have layers to composite.
+        let layered = !self.layer_head.is_empty();
+        if let Some(narrow) = f.narrow() {
+            self.accumulate_narrow(narrow, layered, x0, x1, y0, y1, &mut acc);
+        } else {
+            self.accumulate(f, layered, x0, x1, y0, y1, &mut acc);
+        }
+        self.finish_tile(&acc, x0, x1, y0, y1, out, zout, background_z, layered);
+    }
+
+    /// Scatters every sample into the tile pixels its filter reaches: any filter.
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate(
+        &self,
+        f: &IntFilter,
+        layered: bool,
+        x0: i32,
+        x1: i32,
+        y0: i32,
+        y1: i32,
+        acc: &mut [(Vec4, f32)],
+    ) {
+        let tw = (x1 - x0).max(0) as usize;
         let cells_y = self.ph as usize * self.sy as usize;
         let ry = f.ry;
         let separable = f.is_separable();
-        // Only buckets that met a transparent surface have layers to composite.
-        let layered = !self.layer_head.is_empty();
         let mut wxs = [0.0f32; 33];
         let mut wys = [0.0f32; 33];
         for cy in 0..cells_y {
@@ -1202,6 +1223,75 @@ impl Samples {
                 }
             }
         }
+    }
+
+    /// Scatters every sample into the 2 x 2 pixels a narrow separable filter reaches, on
+    /// a region-sized buffer with a one-pixel border so no sample needs clipping; then
+    /// copies out the tile. Same weights, same order per pixel as `accumulate`.
+    #[allow(clippy::too_many_arguments)]
+    fn accumulate_narrow(
+        &self,
+        narrow: &[Vec<Narrow>; 2],
+        layered: bool,
+        x0: i32,
+        x1: i32,
+        y0: i32,
+        y1: i32,
+        acc: &mut [(Vec4, f32)],
+    ) {
+        let [nx, ny] = narrow;
+        let tw = (x1 - x0).max(0) as usize;
+        let rw = self.pw as usize + 2;
+        let mut racc = vec![(Vec4::ZERO, 0.0f32); rw * (self.ph as usize + 2)];
+        let cells_y = self.ph as usize * self.sy as usize;
+        for cy in 0..cells_y {
+            let py = self.cell_py[cy] as i32 + 1;
+            let row = cy * self.cw;
+            for cx in 0..self.cw {
+                let c = row + cx;
+                let [fx, fy] = self.sub[c];
+                let (ax, ay) = (nx[fx as usize], ny[fy as usize]);
+                let px = self.cell_px[cx] as i32 + 1;
+                let base = (py + ay.first) as usize * rw + (px + ax.first) as usize;
+                let terms = if layered {
+                    self.resolve(c).0
+                } else {
+                    let v = &self.vis[c];
+                    Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha)
+                };
+                let mut add = |i: usize, w: f32| {
+                    let a = &mut racc[i];
+                    a.0 += terms * w;
+                    a.1 += w;
+                };
+                add(base, ax.w[0] * ay.w[0]);
+                add(base + 1, ax.w[1] * ay.w[0]);
+                add(base + rw, ax.w[0] * ay.w[1]);
+                add(base + rw + 1, ax.w[1] * ay.w[1]);
+            }
+        }
+        for y in y0..y1 {
+            let r = (y - self.py0 + 1) as usize * rw + (x0 - self.px0 + 1) as usize;
+            let t = (y - y0) as usize * tw;
+            acc[t..t + tw].copy_from_slice(&racc[r..r + tw]);
+        }
+    }
+
+    /// Divides by the weight sums and finds each pixel's nearest depth.
+    #[allow(clippy::too_many_arguments)]
+    fn finish_tile(
+        &self,
+        acc: &[(Vec4, f32)],
+        x0: i32,
+        x1: i32,
+        y0: i32,
+        y1: i32,
+        out: &mut [[f32; 4]],
+        zout: &mut [f32],
+        background_z: f32,
+        layered: bool,
+    ) {
+        let tw = (x1 - x0).max(0) as usize;
         let (sx, sy) = (self.sx as usize, self.sy as usize);
         for y in y0..y1 {
             for x in x0..x1 {
