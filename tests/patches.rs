@@ -554,3 +554,37 @@ fn unknown_geometry_warns_and_is_skipped() {
     );
     assert!(alpha(&frames[0]).iter().all(|&a| a == 0.0));
 }
+
+/// Degenerate and extreme patches finish with finite pixels: every control point the
+/// same, a patch collapsed to a line, one at 1e30 and one at 1e-6, a NuPatch whose spans
+/// all have zero length but one, and a patch through the eye plane.
+#[test]
+fn degenerate_patches_render_finitely() {
+    let grid = |f: &dyn Fn(usize, usize) -> [f64; 3]| {
+        let mut p = String::new();
+        for j in 0..4 {
+            for i in 0..4 {
+                let q = f(i, j);
+                p += &format!("{} {} {}  ", q[0], q[1], q[2]);
+            }
+        }
+        format!("Patch \"bicubic\" \"P\" [{p}]")
+    };
+    let cases = [
+        grid(&|_, _| [0.1, 0.2, 0.0]),
+        grid(&|i, _| [i as f64 * 0.3 - 0.5, 0.0, 0.0]),
+        grid(&|i, j| [i as f64 * 1e30, j as f64 * 1e30, 1e29]),
+        grid(&|i, j| [i as f64 * 1e-6, j as f64 * 1e-6, 0.0]),
+        grid(&|i, j| [i as f64 - 1.5, 0.3 * j as f64 - 0.5, j as f64 * 3.0 - 5.5]),
+        "NuPatch 4 3 [0 0 0 1 1 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [-1 -1 0 0 -1 0.5 1 -1 0 1 -0.5 0  -1 1 0 0 1 0.5 1 1 0 1 1.5 0]".into(),
+    ];
+    for geo in cases {
+        let src = format!(
+            "Format 48 36 1\nProjection \"perspective\" \"fov\" [50]\nPixelSamples 2 2\nWorldBegin\n\
+             Surface \"matte\"\nLightSource \"distantlight\" 1\nTranslate 0 0 5\n{geo}\nWorldEnd\n"
+        );
+        let (frames, d) = streak::session::render_rib(src.as_bytes(), "d.rib", 2);
+        assert_eq!(d.errors, 0, "{geo}: {:?}", d.items);
+        assert_finite(&frames[0]);
+    }
+}
