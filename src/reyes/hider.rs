@@ -13,6 +13,7 @@ use crate::sample::{PixelPattern, pixel_offsets};
 
 use super::camera::Camera;
 use super::grid::{Grid, MotionPrep};
+use super::layers::{Layer, Layers};
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
 /// for a matte surface, which hides what is behind it and shows nothing itself).
@@ -30,24 +31,6 @@ const EMPTY: Visible = Visible {
     color: [0.0; 3],
     alpha: 0.0,
 };
-
-/// A point of a partly transparent (or partly opaque matte) surface in front of a
-/// sample's opaque point, in a per-cell list (`next`, NO_LAYER ends it).
-#[derive(Clone, Copy, Debug)]
-struct Layer {
-    z: f32,
-    key: u64,
-    color: [f32; 3],
-    opacity: [f32; 3],
-    matte: bool,
-    surface: u64,
-    next: u32,
-}
-
-const NO_LAYER: u32 = u32::MAX;
-
-/// Relative depth within which two transparent hits on one primitive are one sheet.
-const SAME_SHEET: f32 = 1e-3;
 
 /// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
 /// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
@@ -119,10 +102,8 @@ pub struct Samples {
     sub: Vec<[u16; 2]>,
     time: Vec<f32>,
     vis: Vec<Visible>,
-    /// Per cell, the first of its transparent layers; empty until a bucket samples a
-    /// surface that is not opaque, so opaque scenes never touch it.
-    layer_head: Vec<u32>,
-    layers: Vec<Layer>,
+    /// Points of surfaces that are not opaque, in front of each cell's opaque point.
+    layers: Layers,
     /// Per region pixel: the farthest visible depth of its samples (infinite if any is
     /// empty), recomputed when dirty. This is what occlusion culling tests against.
     pix_maxz: Vec<f32>,
@@ -160,8 +141,7 @@ impl Samples {
             sub: Vec::new(),
             time: Vec::new(),
             vis: Vec::new(),
-            layer_head: Vec::new(),
-            layers: Vec::new(),
+            layers: Layers::default(),
             pix_maxz: Vec::new(),
             pix_dirty: Vec::new(),
             cell_px: Vec::new(),
@@ -210,7 +190,6 @@ impl Samples {
         self.time.resize(n, shutter.0 as f32);
         self.vis.clear();
         self.vis.resize(n, EMPTY);
-        self.layer_head.clear();
         self.layers.clear();
         let npix = (pw * ph) as usize;
         self.pix_maxz.clear();
@@ -368,7 +347,19 @@ impl Samples {
             return;
         }
         if !SOLID && opacity.iter().any(|&o| o < 1.0) {
-            self.record_layer(cell, z, key, color, opacity, matte, surface);
+            let cells = self.vis.len();
+            self.layers.push(
+                cells,
+                cell,
+                Layer {
+                    z,
+                    key,
+                    color,
+                    opacity,
+                    matte,
+                    surface,
+                },
+            );
             return;
         }
         *v = if !SOLID && matte {
@@ -390,83 +381,12 @@ impl Samples {
         self.pix_dirty[py * self.pw as usize + px] = true;
     }
 
-    #[cold]
-    #[allow(clippy::too_many_arguments)]
-    fn record_layer(
-        &mut self,
-        cell: usize,
-        z: f32,
-        key: u64,
-        color: [f32; 3],
-        opacity: [f32; 3],
-        matte: bool,
-        surface: u64,
-    ) {
-        if self.layer_head.is_empty() {
-            self.layer_head.resize(self.vis.len(), NO_LAYER);
-        }
-        let next = self.layer_head[cell];
-        self.layer_head[cell] = self.layers.len() as u32;
-        self.layers.push(Layer {
-            z,
-            key,
-            color,
-            opacity,
-            matte,
-            surface,
-            next,
-        });
-    }
-
-    /// A sample's premultiplied colour and alpha: its layers in front of the opaque point,
-    /// in (depth, key) order, composited front to back over it; and the nearest depth.
+    /// A sample's premultiplied colour and alpha, its layers composited over its opaque
+    /// point, and the nearest depth.
     fn resolve(&self, cell: usize) -> (Vec4, f32) {
         let v = &self.vis[cell];
         let opaque = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
-        let Some(&head) = self.layer_head.get(cell) else {
-            return (opaque, v.z);
-        };
-        if head == NO_LAYER {
-            return (opaque, v.z);
-        }
-        let mut front: SmallVec<[Layer; 8]> = SmallVec::new();
-        let mut at = head;
-        while at != NO_LAYER {
-            let l = self.layers[at as usize];
-            // A layer recorded before a nearer opaque point arrived is hidden by it.
-            if l.z < v.z || (l.z == v.z && l.key < v.key) {
-                front.push(l);
-            }
-            at = l.next;
-        }
-        front.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.key.cmp(&b.key)));
-        // Split siblings overlap a little against cracks: a second hit on the same
-        // primitive at (nearly) the same depth is that overlap, not another sheet.
-        let mut kept: SmallVec<[Layer; 8]> = SmallVec::new();
-        for l in front {
-            let same_sheet = kept
-                .iter()
-                .any(|k| k.surface == l.surface && (l.z - k.z).abs() <= SAME_SHEET * l.z.abs());
-            if !same_sheet {
-                kept.push(l);
-            }
-        }
-        let front = kept;
-        let mut through = Vec3::ONE;
-        let (mut c, mut a) = (Vec3::ZERO, 0.0f32);
-        for l in &front {
-            let o = Vec3::from_array(l.opacity);
-            if !l.matte {
-                // Colours are premultiplied by their opacity already.
-                c += through * Vec3::from_array(l.color);
-                a += (through * o).dot(Vec3::splat(1.0 / 3.0));
-            }
-            through *= Vec3::ONE - o;
-        }
-        c += through * Vec3::new(opaque.x, opaque.y, opaque.z);
-        a += through.dot(Vec3::splat(1.0 / 3.0)) * opaque.w;
-        let z = front.first().map_or(v.z, |l| l.z.min(v.z));
-        (Vec4::new(c.x, c.y, c.z, a), z)
+        self.layers.composite(cell, opaque, v.z, v.key)
     }
 
     /// Samples every micropolygon of a grid that falls in this region.
@@ -1111,7 +1031,7 @@ impl Samples {
         // Premultiplied RGBA and the weight sum per tile pixel.
         let mut acc = vec![(Vec4::ZERO, 0.0f32); tw * th];
         // Only buckets that met a transparent surface have layers to composite.
-        let layered = !self.layer_head.is_empty();
+        let layered = !self.layers.is_empty();
         if let Some(narrow) = f.narrow() {
             self.accumulate_narrow(narrow, layered, x0, x1, y0, y1, &mut acc);
         } else {

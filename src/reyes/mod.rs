@@ -8,6 +8,7 @@ pub mod crack;
 pub mod grid;
 pub mod hider;
 pub mod id;
+pub mod layers;
 pub mod node;
 pub mod render;
 pub mod shade;
