@@ -1,0 +1,688 @@
+//! The hider: a bucket's samples on a sub-pixel stratum grid, micropolygon sampling in
+//! x, y and t, and filtering of samples into pixels.
+//!
+//! Samples sit one per stratum cell, so a micropolygon's raster box selects exactly the
+//! cells whose samples could fall inside it.
+
+use glam::Vec4;
+
+use crate::film::SUBPIXEL;
+use crate::sample::{PixelPattern, pixel_offsets};
+
+use super::camera::Camera;
+use super::grid::Grid;
+use super::layers::{Layer, Layers};
+
+mod filter;
+mod moving;
+
+/// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
+/// for a matte surface, which hides what is behind it and shows nothing itself).
+#[derive(Clone, Copy, Debug)]
+struct Visible {
+    z: f32,
+    key: u64,
+    color: [f32; 3],
+    alpha: f32,
+}
+
+const EMPTY: Visible = Visible {
+    z: f32::INFINITY,
+    key: u64::MAX,
+    color: [0.0; 3],
+    alpha: 0.0,
+};
+
+/// Per-bucket sample storage, reused across buckets by one worker.
+pub struct Samples {
+    /// Region origin and size in pixels (the bucket plus the filter apron).
+    pub px0: i32,
+    pub py0: i32,
+    pub pw: i32,
+    pub ph: i32,
+    pub sx: u32,
+    pub sy: u32,
+    /// Cells per row (pw * sx).
+    cw: usize,
+    pos: Vec<[f32; 2]>,
+    /// Each sample's offset inside its pixel, in 1/SUBPIXEL units (for filtering).
+    sub: Vec<[u16; 2]>,
+    time: Vec<f32>,
+    vis: Vec<Visible>,
+    /// Points of surfaces that are not opaque, in front of each cell's opaque point.
+    layers: Layers,
+    /// Per region pixel: the farthest visible depth of its samples (infinite if any is
+    /// empty), recomputed when dirty. This is what occlusion culling tests against.
+    pix_maxz: Vec<f32>,
+    pix_dirty: Vec<bool>,
+    /// Region pixel column of each cell column, and row of each cell row.
+    cell_px: Vec<u32>,
+    cell_py: Vec<u32>,
+    pattern: PixelPattern,
+    frame: i64,
+    jitter: bool,
+    shutter: (f64, f64),
+    times_ready: bool,
+    /// For each time stratum and region pixel (stratum-major, then rows): that pixel's
+    /// sample in the stratum, as its cell and its x, y and t, laid out so a moving
+    /// micropolygon's tests read memory in order, four at a time.
+    strat_cell: Vec<u32>,
+    strat_x: Vec<f32>,
+    strat_y: Vec<f32>,
+    strat_t: Vec<f32>,
+    pub tests: u64,
+    pub hits: u64,
+}
+
+impl Samples {
+    pub fn new() -> Self {
+        Samples {
+            px0: 0,
+            py0: 0,
+            pw: 0,
+            ph: 0,
+            sx: 1,
+            sy: 1,
+            cw: 0,
+            pos: Vec::new(),
+            sub: Vec::new(),
+            time: Vec::new(),
+            vis: Vec::new(),
+            layers: Layers::default(),
+            pix_maxz: Vec::new(),
+            pix_dirty: Vec::new(),
+            cell_px: Vec::new(),
+            cell_py: Vec::new(),
+            pattern: PixelPattern::new(),
+            frame: 0,
+            jitter: true,
+            shutter: (0.0, 0.0),
+            times_ready: false,
+            strat_cell: Vec::new(),
+            strat_x: Vec::new(),
+            strat_y: Vec::new(),
+            strat_t: Vec::new(),
+            tests: 0,
+            hits: 0,
+        }
+    }
+
+    /// Lays out the samples of region `[px0, px0+pw) x [py0, py0+ph)`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn reset(
+        &mut self,
+        px0: i32,
+        py0: i32,
+        pw: i32,
+        ph: i32,
+        sx: u32,
+        sy: u32,
+        frame: i64,
+        jitter: bool,
+        shutter: (f64, f64),
+    ) {
+        self.px0 = px0;
+        self.py0 = py0;
+        self.pw = pw;
+        self.ph = ph;
+        self.sx = sx;
+        self.sy = sy;
+        self.cw = pw as usize * sx as usize;
+        let n = self.cw * ph as usize * sy as usize;
+        self.pos.clear();
+        self.pos.resize(n, [0.0; 2]);
+        self.sub.clear();
+        self.sub.resize(n, [0; 2]);
+        self.time.clear();
+        self.time.resize(n, shutter.0 as f32);
+        self.vis.clear();
+        self.vis.resize(n, EMPTY);
+        self.layers.clear();
+        let npix = (pw * ph) as usize;
+        self.pix_maxz.clear();
+        self.pix_maxz.resize(npix, f32::INFINITY);
+        self.pix_dirty.clear();
+        self.pix_dirty.resize(npix, false);
+        self.cell_px.clear();
+        self.cell_px
+            .extend((0..self.cw).map(|c| (c / sx as usize) as u32));
+        self.cell_py.clear();
+        self.cell_py
+            .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
+        self.tests = 0;
+        self.hits = 0;
+        self.frame = frame;
+        self.jitter = jitter;
+        self.shutter = shutter;
+        self.times_ready = false;
+        self.fill_patterns(false);
+    }
+
+    /// Lays out sample positions and, with `times`, sample times: both from each pixel's
+    /// hashed pattern, so positions are the same whether or not times were drawn.
+    fn fill_patterns(&mut self, times: bool) {
+        let (sx, sy) = (self.sx, self.sy);
+        if times {
+            let n = (sx * sy) as usize * (self.pw * self.ph) as usize;
+            self.strat_cell.clear();
+            self.strat_cell.resize(n, 0);
+            // Three more, so four lanes can always be read from any sample on.
+            for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
+                v.clear();
+                v.resize(n + 3, 0.0);
+            }
+        }
+        let span = (self.shutter.1 - self.shutter.0) as f32;
+        let open = self.shutter.0 as f32;
+        let q = SUBPIXEL as f32;
+        let (sxu, syu) = (sx as usize, sy as usize);
+        for py in 0..self.ph {
+            for px in 0..self.pw {
+                let (x, y) = (self.px0 + px, self.py0 + py);
+                let base = py as usize * syu * self.cw + px as usize * sxu;
+                if !times {
+                    let (pos, sub, cw) = (&mut self.pos, &mut self.sub, self.cw);
+                    pixel_offsets(
+                        x as i64,
+                        y as i64,
+                        self.frame,
+                        sx,
+                        sy,
+                        self.jitter,
+                        |i, j, ox, oy| {
+                            let cell = base + j as usize * cw + i as usize;
+                            pos[cell] = [x as f32 + ox, y as f32 + oy];
+                            sub[cell] = [(ox * q) as u16, (oy * q) as u16];
+                        },
+                    );
+                    continue;
+                }
+                self.pattern
+                    .fill_with(x as i64, y as i64, self.frame, sx, sy, self.jitter, true);
+                let pix = (py * self.pw + px) as usize;
+                for k in 0..sxu * syu {
+                    let cell = base + (k / sxu) * self.cw + k % sxu;
+                    self.time[cell] = open + span * self.pattern.times[k];
+                    let st = self.pattern.strata[k] as usize;
+                    let p = self.pos[cell];
+                    let at = st * (self.pw * self.ph) as usize + pix;
+                    self.strat_cell[at] = cell as u32;
+                    (self.strat_x[at], self.strat_y[at]) = (p[0], p[1]);
+                    self.strat_t[at] = self.time[cell];
+                }
+            }
+        }
+    }
+
+    /// Draws the sample times, the first time a moving grid is sampled in this bucket:
+    /// a bucket that sees no motion pays nothing for time sampling.
+    fn ensure_times(&mut self) {
+        if !self.times_ready {
+            self.times_ready = true;
+            self.fill_patterns(true);
+        }
+    }
+
+    /// Cell range `[c0, c1]` covering raster span `[lo, hi]` on one axis, or None.
+    #[inline]
+    fn cell_range(
+        lo: f32,
+        hi: f32,
+        origin: i32,
+        per_pixel: u32,
+        cells: usize,
+    ) -> Option<(usize, usize)> {
+        let s = per_pixel as f32;
+        let (a, b) = ((lo - origin as f32) * s, (hi - origin as f32) * s);
+        // NaN fails both comparisons and is rejected here too.
+        if !(b >= 0.0 && a < cells as f32 && a <= b) {
+            return None;
+        }
+        let a = floor_i32(a.max(0.0)) as usize;
+        let b = floor_i32(b.min(cells as f32)) as usize;
+        Some((a, b.min(cells - 1)))
+    }
+
+    /// The farthest depth over the region pixels in raster rect `r`.
+    pub fn max_depth_in(&mut self, r: [f64; 4]) -> f32 {
+        let x0 = ((r[0].floor() as i64 - self.px0 as i64).max(0)) as i32;
+        let x1 = ((r[1].floor() as i64 - self.px0 as i64).min(self.pw as i64 - 1)) as i32;
+        let y0 = ((r[2].floor() as i64 - self.py0 as i64).max(0)) as i32;
+        let y1 = ((r[3].floor() as i64 - self.py0 as i64).min(self.ph as i64 - 1)) as i32;
+        let mut m: f32 = f32::NEG_INFINITY;
+        for py in y0..=y1 {
+            for px in x0..=x1 {
+                let pi = (py * self.pw + px) as usize;
+                if self.pix_dirty[pi] {
+                    self.pix_dirty[pi] = false;
+                    let mut mz = f32::NEG_INFINITY;
+                    for j in 0..self.sy as usize {
+                        let row = (py as usize * self.sy as usize + j) * self.cw
+                            + px as usize * self.sx as usize;
+                        for v in &self.vis[row..row + self.sx as usize] {
+                            mz = mz.max(v.z);
+                        }
+                    }
+                    self.pix_maxz[pi] = mz;
+                }
+                m = m.max(self.pix_maxz[pi]);
+                if m == f32::INFINITY {
+                    return m;
+                }
+            }
+        }
+        m
+    }
+
+    /// Records a hit. With `SOLID` the caller knows the surface is opaque and not matte.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn record<const SOLID: bool>(
+        &mut self,
+        cx: usize,
+        cy: usize,
+        z: f32,
+        key: u64,
+        color: [f32; 3],
+        opacity: [f32; 3],
+        matte: bool,
+        surface: u64,
+    ) {
+        let cell = cy * self.cw + cx;
+        let v = &mut self.vis[cell];
+        if !(z < v.z || (z == v.z && key < v.key)) {
+            return;
+        }
+        if !SOLID && opacity.iter().any(|&o| o < 1.0) {
+            let cells = self.vis.len();
+            self.layers.push(
+                cells,
+                cell,
+                Layer {
+                    z,
+                    key,
+                    color,
+                    opacity,
+                    matte,
+                    surface,
+                },
+            );
+            return;
+        }
+        *v = if !SOLID && matte {
+            Visible {
+                z,
+                key,
+                color: [0.0; 3],
+                alpha: 0.0,
+            }
+        } else {
+            Visible {
+                z,
+                key,
+                color,
+                alpha: 1.0,
+            }
+        };
+        let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
+        self.pix_dirty[py * self.pw as usize + px] = true;
+    }
+
+    /// A sample's premultiplied colour and alpha, its layers composited over its opaque
+    /// point, and the nearest depth.
+    fn resolve(&self, cell: usize) -> (Vec4, f32) {
+        let v = &self.vis[cell];
+        let opaque = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
+        self.layers.composite(cell, opaque, v.z, v.key)
+    }
+
+    /// Samples every micropolygon of a grid that falls in this region.
+    pub fn sample_grid(&mut self, g: &Grid, cam: &Camera) {
+        if g.is_moving() || g.raster.is_empty() {
+            self.sample_moving(g, cam);
+        } else {
+            if g.solid {
+                self.sample_static::<true>(g, cam);
+            } else {
+                self.sample_static::<false>(g, cam);
+            }
+        }
+    }
+
+    fn sample_static<const SOLID: bool>(&mut self, g: &Grid, cam: &Camera) {
+        let w = g.nu + 1;
+        let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
+        let cells_x = self.cw;
+        let cells_y = self.ph as usize * self.sy as usize;
+        // Region bounds in raster space, to skip micropolygons quickly.
+        let (rx0, rx1) = (self.px0 as f32, (self.px0 + self.pw) as f32);
+        let (ry0, ry1) = (self.py0 as f32, (self.py0 + self.ph) as f32);
+        let (mut tests, mut hits) = (0u64, 0u64);
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let m = j * g.nu + i;
+                if !g.visible.is_empty() && !g.visible[m] {
+                    continue;
+                }
+                let a = g.raster[j * w + i];
+                let b = g.raster[j * w + i + 1];
+                let c = g.raster[(j + 1) * w + i];
+                let d = g.raster[(j + 1) * w + i + 1];
+                let minx = a[0].min(b[0]).min(c[0]).min(d[0]);
+                let maxx = a[0].max(b[0]).max(c[0]).max(d[0]);
+                if maxx < rx0 || minx >= rx1 {
+                    continue;
+                }
+                let miny = a[1].min(b[1]).min(c[1]).min(d[1]);
+                let maxy = a[1].max(b[1]).max(c[1]).max(d[1]);
+                if maxy < ry0 || miny >= ry1 {
+                    continue;
+                }
+                let Some((cx0, cx1)) = Self::cell_range(minx, maxx, self.px0, self.sx, cells_x)
+                else {
+                    continue;
+                };
+                let Some((cy0, cy1)) = Self::cell_range(miny, maxy, self.py0, self.sy, cells_y)
+                else {
+                    continue;
+                };
+                let key = g.key.wrapping_add(m as u64);
+                let (color, opacity) = (g.color[m], g.opacity[m]);
+                if let Some(q) = ConvexQuad::new(a, b, c, d) {
+                    // The common case: one four-lane edge test per sample.
+                    for cy in cy0..=cy1 {
+                        let row = cy * self.cw;
+                        for cx in cx0..=cx1 {
+                            let p = self.pos[row + cx];
+                            tests += 1;
+                            let Some(z) = q.depth_at(p) else { continue };
+                            if z < near || z > far {
+                                continue;
+                            }
+                            hits += 1;
+                            self.record::<SOLID>(
+                                cx, cy, z, key, color, opacity, g.matte, g.surface,
+                            );
+                        }
+                    }
+                    continue;
+                }
+                let t1 = Tri::new(a, b, d);
+                let t2 = Tri::new(a, d, c);
+                if t1.is_none() && t2.is_none() {
+                    continue;
+                }
+                for cy in cy0..=cy1 {
+                    let row = cy * self.cw;
+                    for cx in cx0..=cx1 {
+                        let p = self.pos[row + cx];
+                        tests += 1;
+                        // The second triangle is only tried when the first misses.
+                        let z = match t1.as_ref().and_then(|t| t.depth_at(p)) {
+                            Some(z) => z,
+                            None => match t2.as_ref().and_then(|t| t.depth_at(p)) {
+                                Some(z) => z,
+                                None => continue,
+                            },
+                        };
+                        if z < near || z > far {
+                            continue;
+                        }
+                        hits += 1;
+                        self.record::<SOLID>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+                    }
+                }
+            }
+        }
+        self.tests += tests;
+        self.hits += hits;
+    }
+}
+
+impl Default for Samples {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// `floor` as an integer without a libm call (baseline x86-64 has no rounding
+/// instruction); inputs are clamped to the i32 range.
+#[inline]
+fn floor_i32(x: f32) -> i32 {
+    let x = x.clamp(-2.0e9, 2.0e9);
+    let t = x as i32;
+    t - i32::from((t as f32) > x)
+}
+
+/// A convex micropolygon `a b d c` (grid order a=(i,j), b=(i+1,j), c=(i,j+1), d=(i+1,j+1)):
+/// its four edge functions in SIMD lanes, oriented so inside is non-negative, and the depth
+/// planes of its two triangles on either side of the diagonal a-d.
+struct ConvexQuad {
+    ex: Vec4,
+    ey: Vec4,
+    ec: Vec4,
+    /// Diagonal a -> d, positive on b's side.
+    diag: [f32; 3],
+    z1: [f32; 3],
+    z2: [f32; 3],
+}
+
+impl ConvexQuad {
+    #[inline]
+    fn new(a: [f32; 3], b: [f32; 3], c: [f32; 3], d: [f32; 3]) -> Option<ConvexQuad> {
+        let ring = [a, b, d, c];
+        let cross = |o: [f32; 3], p: [f32; 3], q: [f32; 3]| {
+            (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+        };
+        let turns = [
+            cross(a, b, d),
+            cross(b, d, c),
+            cross(d, c, a),
+            cross(c, a, b),
+        ];
+        let pos = turns.iter().all(|&t| t >= 0.0);
+        let neg = turns.iter().all(|&t| t <= 0.0);
+        if !(pos || neg) || turns.iter().all(|&t| t == 0.0) || !turns.iter().all(|t| t.is_finite())
+        {
+            return None;
+        }
+        let s = if pos { 1.0 } else { -1.0 };
+        let mut ex = [0.0; 4];
+        let mut ey = [0.0; 4];
+        let mut ec = [0.0; 4];
+        for k in 0..4 {
+            let (p, q) = (ring[k], ring[(k + 1) % 4]);
+            ex[k] = -(q[1] - p[1]) * s;
+            ey[k] = (q[0] - p[0]) * s;
+            ec[k] = -(ex[k] * p[0] + ey[k] * p[1]);
+        }
+        let plane = |p: [f32; 3], q: [f32; 3], r: [f32; 3]| -> Option<[f32; 3]> {
+            let area = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+            if area == 0.0 {
+                return None;
+            }
+            let inv = 1.0 / area;
+            let zx = ((q[2] - p[2]) * (r[1] - p[1]) - (r[2] - p[2]) * (q[1] - p[1])) * inv;
+            let zy = ((r[2] - p[2]) * (q[0] - p[0]) - (q[2] - p[2]) * (r[0] - p[0])) * inv;
+            Some([zx, zy, p[2] - zx * p[0] - zy * p[1]])
+        };
+        // A triangle with a collapsed edge has one usable plane; use it for both halves.
+        let (z1, z2) = match (plane(a, b, d), plane(a, d, c)) {
+            (Some(p), Some(q)) => (p, q),
+            (Some(p), None) | (None, Some(p)) => (p, p),
+            (None, None) => return None,
+        };
+        let sb = cross(a, d, b).signum();
+        let dx = -(d[1] - a[1]) * sb;
+        let dy = (d[0] - a[0]) * sb;
+        let diag = [dx, dy, -(dx * a[0] + dy * a[1])];
+        Some(ConvexQuad {
+            ex: Vec4::from_array(ex),
+            ey: Vec4::from_array(ey),
+            ec: Vec4::from_array(ec),
+            diag,
+            z1,
+            z2,
+        })
+    }
+
+    #[inline]
+    fn depth_at(&self, p: [f32; 2]) -> Option<f32> {
+        let e = self.ex * p[0] + self.ey * p[1] + self.ec;
+        if !e.cmpge(Vec4::ZERO).all() {
+            return None;
+        }
+        let z = if self.diag[0] * p[0] + self.diag[1] * p[1] + self.diag[2] >= 0.0 {
+            self.z1
+        } else {
+            self.z2
+        };
+        Some(z[0] * p[0] + z[1] * p[1] + z[2])
+    }
+}
+
+/// A raster triangle's edge functions, oriented so inside is positive, and its depth plane.
+struct Tri {
+    e: [[f32; 3]; 3],
+    /// z = zx * x + zy * y + zc
+    zx: f32,
+    zy: f32,
+    zc: f32,
+}
+
+impl Tri {
+    #[inline]
+    fn new(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> Option<Tri> {
+        let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        if area == 0.0 || !area.is_finite() {
+            return None;
+        }
+        let s = area.signum();
+        let edge = |p: [f32; 3], q: [f32; 3]| {
+            // e(x, y) = (q - p) x (r - p), positive inside after orienting by s.
+            let ex = -(q[1] - p[1]) * s;
+            let ey = (q[0] - p[0]) * s;
+            [ex, ey, -(ex * p[0] + ey * p[1])]
+        };
+        let inv = 1.0 / area;
+        // Plane through the three depths.
+        let zx = ((b[2] - a[2]) * (c[1] - a[1]) - (c[2] - a[2]) * (b[1] - a[1])) * inv;
+        let zy = ((c[2] - a[2]) * (b[0] - a[0]) - (b[2] - a[2]) * (c[0] - a[0])) * inv;
+        let zc = a[2] - zx * a[0] - zy * a[1];
+        Some(Tri {
+            e: [edge(a, b), edge(b, c), edge(c, a)],
+            zx,
+            zy,
+            zc,
+        })
+    }
+
+    /// Depth of the triangle's plane at `p`, inside or not.
+    #[inline]
+    fn plane_depth(&self, p: [f32; 2]) -> f32 {
+        self.zx * p[0] + self.zy * p[1] + self.zc
+    }
+
+    #[inline]
+    fn depth_at(&self, p: [f32; 2]) -> Option<f32> {
+        for e in &self.e {
+            if e[0] * p[0] + e[1] * p[1] + e[2] < 0.0 {
+                return None;
+            }
+        }
+        Some(self.zx * p[0] + self.zy * p[1] + self.zc)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::moving::live_interval;
+    use super::*;
+
+    #[test]
+    fn live_interval_is_where_a_moving_box_meets_the_region() {
+        // x from [0, 1] to [10, 11]; the region's x is [4, 6]: u from 0.3 to 0.6.
+        let (a, b) = ([0.0, 1.0, 0.0, 1.0], [10.0, 11.0, 0.0, 1.0]);
+        let (u0, u1) = live_interval(&a, &b, 0.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
+        assert!(
+            (u0 - 0.3).abs() < 1e-5 && (u1 - 0.6).abs() < 1e-5,
+            "{u0} {u1}"
+        );
+        // Growing the box by 1 widens it by 0.1 each side.
+        let (u0, u1) = live_interval(&a, &b, 1.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
+        assert!(
+            (u0 - 0.2).abs() < 1e-5 && (u1 - 0.7).abs() < 1e-5,
+            "{u0} {u1}"
+        );
+        // Never in y; never reached in x; a still box inside.
+        assert!(live_interval(&a, &b, 0.0, [4.0, 6.0, 3.0, 5.0]).is_none());
+        assert!(live_interval(&a, &b, 0.0, [20.0, 30.0, -5.0, 5.0]).is_none());
+        assert_eq!(
+            live_interval(&a, &a, 0.0, [0.5, 6.0, -5.0, 5.0]).map(|r| r.0 <= 0.0 && r.1 >= 1.0),
+            Some(true)
+        );
+    }
+
+    #[test]
+    fn integer_floor() {
+        for x in [-2.5f32, -2.0, -0.1, 0.0, 0.1, 1.0, 1.9, 3e9, -3e9] {
+            assert_eq!(floor_i32(x), x.clamp(-2.0e9, 2.0e9).floor() as i32, "{x}");
+        }
+    }
+
+    #[test]
+    fn convex_quad_agrees_with_its_two_triangles() {
+        let mut x: u32 = 7;
+        let mut r = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x % 1000) as f32 / 100.0
+        };
+        let mut checked = 0;
+        for _ in 0..300 {
+            let (a, b, c, d) = (
+                [r(), r(), r()],
+                [r(), r(), r()],
+                [r(), r(), r()],
+                [r(), r(), r()],
+            );
+            let Some(q) = ConvexQuad::new(a, b, c, d) else {
+                continue;
+            };
+            let (t1, t2) = (Tri::new(a, b, d), Tri::new(a, d, c));
+            for _ in 0..50 {
+                let p = [r(), r()];
+                let tri = t1
+                    .as_ref()
+                    .and_then(|t| t.depth_at(p))
+                    .or_else(|| t2.as_ref().and_then(|t| t.depth_at(p)));
+                let quad = q.depth_at(p);
+                match (tri, quad) {
+                    (Some(zt), Some(zq)) => {
+                        assert!((zt - zq).abs() < 1e-3 * (1.0 + zt.abs()), "{zt} {zq}")
+                    }
+                    (None, None) => {}
+                    // Points on an edge may go either way by a rounding error.
+                    (t, qd) => {
+                        let e = q.ex * p[0] + q.ey * p[1] + q.ec;
+                        assert!(e.min_element().abs() < 1e-3, "{t:?} vs {qd:?} at {p:?}");
+                    }
+                }
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000);
+    }
+
+    #[test]
+    fn triangle_inside_and_depth() {
+        let t = Tri::new([0.0, 0.0, 1.0], [4.0, 0.0, 1.0], [0.0, 4.0, 5.0]).unwrap();
+        assert!((t.depth_at([1.0, 1.0]).unwrap() - 2.0).abs() < 1e-5);
+        assert!(t.depth_at([3.0, 3.0]).is_none());
+        // Reversed winding behaves the same.
+        let r = Tri::new([0.0, 0.0, 1.0], [0.0, 4.0, 5.0], [4.0, 0.0, 1.0]).unwrap();
+        assert!(r.depth_at([1.0, 1.0]).is_some());
+        assert!(Tri::new([0.0, 0.0, 1.0], [1.0, 1.0, 1.0], [2.0, 2.0, 1.0]).is_none());
+    }
+}

@@ -1,0 +1,608 @@
+//! Moving micropolygons: per time stratum boxes, the live strata of each key segment, and
+//! the edge functions as quadratics in the segment parameter (see `sample_moving`).
+
+use glam::{Vec3, Vec4};
+use smallvec::SmallVec;
+
+use crate::motion::segment;
+
+use super::{Samples, Tri, floor_i32};
+use crate::reyes::camera::Camera;
+use crate::reyes::grid::{Grid, MotionPrep};
+
+/// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
+/// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
+pub(super) fn live_interval(
+    a: &[f32; 4],
+    b: &[f32; 4],
+    grow: f32,
+    region: [f32; 4],
+) -> Option<(f32, f32)> {
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    // Each condition is p + u q >= c (or <= c): a half-line in u.
+    let mut at_least = |p: f32, q: f32, c: f32| {
+        if q > 0.0 {
+            lo = lo.max((c - p) / q);
+        } else if q < 0.0 {
+            hi = hi.min((c - p) / q);
+        } else if p < c {
+            hi = -1.0;
+        }
+    };
+    // hi_x(u) >= region x0, -lo_x(u) >= -region x1, and likewise in y.
+    at_least(a[1] + grow, b[1] - a[1], region[0]);
+    at_least(-(a[0] - grow), -(b[0] - a[0]), -region[1]);
+    at_least(a[3] + grow, b[3] - a[3], region[2]);
+    at_least(-(a[2] - grow), -(b[2] - a[2]), -region[3]);
+    // A little slack either side for rounding in the division.
+    (lo <= hi + 1e-6).then_some((lo - 1e-6, hi + 1e-6))
+}
+
+/// The raster box of four homogeneous corners, four lanes at a time; None when one is at
+/// or behind the eye.
+fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<[f32; 4]> {
+    let (mut xs, mut ys) = (
+        Vec4::new(h[0].x, h[1].x, h[2].x, h[3].x),
+        Vec4::new(h[0].y, h[1].y, h[2].y, h[3].y),
+    );
+    if perspective {
+        let zs = Vec4::new(h[0].z, h[1].z, h[2].z, h[3].z);
+        if zs.min_element() <= eye_eps {
+            return None;
+        }
+        let iz = zs.recip();
+        xs *= iz;
+        ys *= iz;
+    }
+    let bb = [
+        xs.min_element(),
+        xs.max_element(),
+        ys.min_element(),
+        ys.max_element(),
+    ];
+    // Rounding in f32 projection: grow by a hair so the box still holds the
+    // micropolygon the f64 path would have drawn.
+    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
+    Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
+}
+
+/// A micropolygon's raster boxes at increasing times within one stratum.
+type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
+
+/// A micropolygon's four camera-space vertices at time `t` (one key search).
+#[inline(always)]
+fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3; 4] {
+    if pos.len() > 1 {
+        let (s, u) = segment(times, t);
+        let (a, b, u) = (&pos[s], &pos[s + 1], u as f32);
+        [
+            a[idx[0]].lerp(b[idx[0]], u),
+            a[idx[1]].lerp(b[idx[1]], u),
+            a[idx[2]].lerp(b[idx[2]], u),
+            a[idx[3]].lerp(b[idx[3]], u),
+        ]
+    } else {
+        let a = &pos[0];
+        [a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]]
+    }
+}
+
+impl Samples {
+    /// The per-micropolygon motion data that depends on the keys alone (see
+    /// `grid::MotionPrep`); `inv_span` holds the reciprocal length of each key segment.
+    fn prepare_motion(g: &Grid, cam: &Camera, inv_span: &[f32]) -> MotionPrep {
+        let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
+        let hpos: Vec<Vec<Vec3>> = g
+            .pos
+            .iter()
+            .map(|key| key.iter().map(|&p| cam.homogeneous(p)).collect())
+            .collect();
+        let keys = hpos.len();
+        let (w, nmp) = (g.nu + 1, g.nu * g.nv);
+        let mut prep = MotionPrep {
+            bow: Vec::with_capacity(nmp),
+            key_boxes: Vec::with_capacity(nmp * keys),
+            in_front: Vec::with_capacity(nmp),
+            hpos: Vec::new(),
+        };
+        let mut hk = vec![[Vec3::ZERO; 4]; keys];
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let idx = crate::reyes::grid::corners(w, i, j);
+                for (h, a) in hk.iter_mut().zip(&hpos) {
+                    *h = idx.map(|c| a[c]);
+                }
+                prep.bow.push(if perspective {
+                    Self::bow_rate(&hk, inv_span)
+                } else {
+                    Some(0.0)
+                });
+                prep.key_boxes
+                    .extend(hk.iter().map(|h| raster_box(h, perspective, eye_eps)));
+                prep.in_front
+                    .push(!perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps)));
+            }
+        }
+        prep.hpos = hpos;
+        prep
+    }
+
+    /// How far any corner of a moving micropolygon's projection can bow off its chord
+    /// between two times, per unit time squared (multiply by the interval squared); None
+    /// when a corner reaches the eye plane (then no time box is used).
+    ///
+    /// A corner's raster x is hx(t) / hz(t) with both linear in t within a key segment,
+    /// whose second derivative is 2 hz' (hz' hx - hx' hz) / hz^3 (the bracket is the same
+    /// at every t); a curve strays from its chord by at most an eighth of that times the
+    /// interval squared. The smallest depth of a segment is at one of its keys. The four
+    /// corners are four lanes.
+    fn bow_rate(hk: &[[Vec3; 4]], inv_span: &[f32]) -> Option<f32> {
+        let lanes =
+            |h: &[Vec3; 4], f: fn(&Vec3) -> f32| Vec4::new(f(&h[0]), f(&h[1]), f(&h[2]), f(&h[3]));
+        let mut rate = 0.0f32;
+        for (s, &inv) in inv_span.iter().enumerate() {
+            if inv <= 0.0 {
+                continue;
+            }
+            let (a, b) = (&hk[s], &hk[s + 1]);
+            let (ax, ay, az) = (lanes(a, |p| p.x), lanes(a, |p| p.y), lanes(a, |p| p.z));
+            let (bx, by, bz) = (lanes(b, |p| p.x), lanes(b, |p| p.y), lanes(b, |p| p.z));
+            let zmin = az.min(bz);
+            if zmin.min_element() <= 0.0 {
+                return None;
+            }
+            let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
+            if dz == Vec4::ZERO {
+                continue;
+            }
+            let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
+            let r = 0.25 * dz.abs() * k / (zmin * zmin * zmin);
+            rate = rate.max(r.max_element());
+        }
+        Some(rate)
+    }
+
+    /// Moving micropolygons. The shutter is cut into as many time strata as a pixel has
+    /// samples, and every pixel has exactly one sample in each stratum. A micropolygon is
+    /// bounded per stratum (its camera-space vertices are linear between keys, and a
+    /// projected segment is a segment, so the box of its projected stratum end points and
+    /// inner keys holds it), and only that stratum's samples inside the box are tested,
+    /// each at its own time.
+    ///
+    /// Homogeneous raster coordinates are linear in camera space, so within a key segment
+    /// a vertex's homogeneous position is linear in the segment parameter u, and an edge
+    /// function (a cross product of two such positions, dotted with the sample) is a
+    /// quadratic in u whose coefficients are set once per micropolygon and segment. A test
+    /// is then five short polynomials: no transform, no divide.
+    pub(super) fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
+        self.ensure_times();
+        let w = g.nu + 1;
+        let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
+        let times: Vec<f64> = if g.times.is_empty() {
+            vec![self.shutter.0]
+        } else {
+            g.times.iter().map(|&t| t as f64).collect()
+        };
+        let nstrata = (self.sx * self.sy) as usize;
+        let (open, span) = (self.shutter.0, self.shutter.1 - self.shutter.0);
+        let bounds: Vec<f64> = (0..=nstrata)
+            .map(|k| open + span * k as f64 / nstrata as f64)
+            .collect();
+        let region = [
+            self.px0 as f32,
+            (self.px0 + self.pw) as f32,
+            self.py0 as f32,
+            (self.py0 + self.ph) as f32,
+        ];
+        let (mut tests, mut hits) = (0u64, 0u64);
+        let verts_at = |idx: &[usize; 4], t: f64| verts_at(&g.pos, &times, idx, t);
+        let keys = g.pos.len();
+        let times32: Vec<f32> = times.iter().map(|&t| t as f32).collect();
+        let inv_span: Vec<f32> = times32
+            .windows(2)
+            .map(|w| {
+                if w[1] > w[0] {
+                    1.0 / (w[1] - w[0])
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        // The key segment holding t, and how far along it.
+        let segment_of = |t: f32| -> (usize, f32) {
+            if keys < 2 {
+                return (0, 0.0);
+            }
+            let s = if keys == 2 {
+                0
+            } else {
+                times32[1..keys - 1].partition_point(|&k| k <= t)
+            };
+            (s, ((t - times32[s]) * inv_span[s]).clamp(0.0, 1.0))
+        };
+        // Which keys lie strictly inside each stratum (their boxes join the stratum's).
+        let inner: Vec<Vec<usize>> = (0..nstrata)
+            .map(|st| {
+                (0..times.len())
+                    .filter(|&k| times[k] > bounds[st] && times[k] < bounds[st + 1])
+                    .collect()
+            })
+            .collect();
+        let perspective = cam.perspective;
+        let eye_eps = cam.eye_eps as f32;
+        let npix = (self.pw * self.ph) as usize;
+        let mut hk: Vec<[Vec3; 4]> = vec![[Vec3::ZERO; 4]; keys];
+        let mut hl = hk.clone();
+        let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
+        let mut ends_made: Vec<bool> = vec![false; nstrata + 1];
+        let mut live: Vec<bool> = vec![true; nstrata];
+        let max_span = times32
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(0.0f32, f32::max);
+        let stratum_dt = (span / nstrata as f64) as f32;
+        let inv_dt = if stratum_dt > 0.0 {
+            1.0 / stratum_dt
+        } else {
+            0.0
+        };
+        let raster_box = |h: &[Vec3; 4]| raster_box(h, perspective, eye_eps);
+        let union = |a: [f32; 4], b: [f32; 4]| {
+            [
+                a[0].min(b[0]),
+                a[1].max(b[1]),
+                a[2].min(b[2]),
+                a[3].max(b[3]),
+            ]
+        };
+        let prep = g
+            .prep
+            .get_or_init(|| Self::prepare_motion(g, cam, &inv_span));
+        // The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
+        const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let m = j * g.nu + i;
+                if !g.visible.is_empty() && !g.visible[m] {
+                    continue;
+                }
+                if let Some(b) = g.motion_box.get(m)
+                    && (b[1] < region[0]
+                        || b[0] >= region[1]
+                        || b[3] < region[2]
+                        || b[2] >= region[3])
+                {
+                    continue;
+                }
+                let idx = crate::reyes::grid::corners(w, i, j);
+                for (h, a) in hk.iter_mut().zip(&prep.hpos) {
+                    *h = idx.map(|c| a[c]);
+                }
+                // Edge functions are cross products of homogeneous positions, which are
+                // raster position times depth: near x = 1000 they cancel badly in f32.
+                // Raster coordinates relative to the first corner keep them small.
+                let o = hk[0][0];
+                let origin = if perspective && o.z > 0.0 {
+                    [o.x / o.z, o.y / o.z]
+                } else if perspective {
+                    [0.0, 0.0]
+                } else {
+                    [o.x, o.y]
+                };
+                hl.copy_from_slice(&hk);
+                for h in hl.iter_mut().flatten() {
+                    let w = if perspective { h.z } else { 1.0 };
+                    h.x -= origin[0] * w;
+                    h.y -= origin[1] * w;
+                }
+                let h_at = |t: f32| -> [Vec3; 4] {
+                    if keys < 2 {
+                        return hk[0];
+                    }
+                    let (s, u) = segment_of(t);
+                    let (a, b) = (&hk[s], &hk[s + 1]);
+                    [
+                        a[0].lerp(b[0], u),
+                        a[1].lerp(b[1], u),
+                        a[2].lerp(b[2], u),
+                        a[3].lerp(b[3], u),
+                    ]
+                };
+                // Stratum end boxes are made only for strata that may touch the region:
+                // most micropolygons cross a bucket in a fraction of the shutter.
+                ends_made.iter_mut().for_each(|m| *m = false);
+                let bow_rate = prep.bow[m];
+                let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
+                // The coarse test: within a key segment the box at time t lies within the
+                // lerp of the key boxes, widened by the bow over the whole segment.
+                let key_boxes = &prep.key_boxes[m * keys..(m + 1) * keys];
+                let seg_bow = bow_rate.map(|r| r * max_span * max_span);
+                // In front of the eye at every key means in front throughout: depth is a
+                // convex combination of the keys' depths.
+                let in_front = prep.in_front[m];
+                let key = g.key.wrapping_add(m as u64);
+                // Edge polynomial coefficients for the segment in use.
+                let mut coef_seg = usize::MAX;
+                let mut coef = [[Vec3::ZERO; 3]; 5];
+                let mut dz = [0.0f32; 4];
+                // Within a key segment the box moves linearly (within the bow), so the
+                // times at which it can meet the region form one run per segment, solved
+                // for directly; only strata in those runs are visited (a micropolygon
+                // crosses a bucket in a few of its strata).
+                if keys >= 2 {
+                    live.iter_mut().for_each(|l| *l = false);
+                    let to_st = |t: f32| {
+                        ((t - open as f32) * inv_dt)
+                            .floor()
+                            .clamp(0.0, (nstrata - 1) as f32) as usize
+                    };
+                    for s in 0..keys - 1 {
+                        let (ta, tb) = (times32[s], times32[s + 1]);
+                        let u = match (key_boxes[s], key_boxes[s + 1], seg_bow) {
+                            (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
+                            _ => Some((0.0, 1.0)),
+                        };
+                        if let Some((u0, u1)) = u {
+                            // Before the first key and after the last, the ends are held.
+                            let x = if s == 0 && u0 <= 0.0 {
+                                f32::NEG_INFINITY
+                            } else {
+                                ta + u0.max(0.0) * (tb - ta)
+                            };
+                            let y = if s == keys - 2 && u1 >= 1.0 {
+                                f32::INFINITY
+                            } else {
+                                ta + u1.min(1.0) * (tb - ta)
+                            };
+                            // Sample times are f32 and may sit a hair outside their stratum.
+                            let pad = 1e-5 * span as f32;
+                            live[to_st(x - pad)..=to_st(y + pad)]
+                                .iter_mut()
+                                .for_each(|l| *l = true);
+                        }
+                    }
+                }
+                for st in 0..nstrata {
+                    if keys >= 2 && !live[st] {
+                        continue;
+                    }
+                    for e in [st, st + 1] {
+                        if !ends_made[e] {
+                            ends_made[e] = true;
+                            // No depth change within a segment: raster motion is linear
+                            // there, and so is the box between the key boxes.
+                            let (sg, u) = segment_of(bounds[e] as f32);
+                            ends[e] = match (seg_bow, key_boxes.get(sg), key_boxes.get(sg + 1)) {
+                                (Some(0.0), Some(Some(a)), Some(Some(b))) => {
+                                    Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k])))
+                                }
+                                _ => raster_box(&h_at(bounds[e] as f32)),
+                            };
+                        }
+                    }
+                    let mut bb = match (ends[st], ends[st + 1]) {
+                        (Some(a), Some(b)) => Some(union(a, b)),
+                        _ => None,
+                    };
+                    for &k in &inner[st] {
+                        bb = bb.zip(raster_box(&hk[k])).map(|(a, b)| union(a, b));
+                    }
+                    let bb = bb.unwrap_or(region);
+                    if bb[1] < region[0]
+                        || bb[0] >= region[1]
+                        || bb[3] < region[2]
+                        || bb[2] >= region[3]
+                    {
+                        continue;
+                    }
+                    // The micropolygon's box at time t within the stratum: the lerp of its
+                    // boxes at the stratum's ends (a box's edges bound its corners', whose
+                    // paths are straight between keys), widened by how far a projected
+                    // path can bow off its chord (zero without perspective). It rejects most
+                    // samples of the stratum box in a few operations.
+                    let tb = match (ends[st], ends[st + 1], bow, inner[st].is_empty()) {
+                        (Some(a), Some(b), Some(bow), true) => Some((a, b, bow)),
+                        _ => None,
+                    };
+                    // With keys inside the stratum, the time box is piecewise: the boxes at
+                    // the stratum's ends and at its inner keys, lerped within the piece
+                    // holding the sample's time (motion is straight within each piece).
+                    let pieces: Option<TimeBoxes> = match (tb, bow) {
+                        (None, Some(_)) if !inner[st].is_empty() => {
+                            let mut v = TimeBoxes::new();
+                            let mut ok = ends[st].map(|b| v.push((bounds[st] as f32, b))).is_some();
+                            for &k in &inner[st] {
+                                ok &= key_boxes[k].map(|b| v.push((times32[k], b))).is_some();
+                            }
+                            ok &= ends[st + 1]
+                                .map(|b| v.push((bounds[st + 1] as f32, b)))
+                                .is_some();
+                            ok.then_some(v)
+                        }
+                        _ => None,
+                    };
+                    let bow_now = bow.unwrap_or(0.0);
+                    let t_start = bounds[st] as f32;
+                    let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
+                    let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
+                    let py0 = (floor_i32(bb[2].max(region[2])) - self.py0).max(0);
+                    let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
+                    // The time box as lanes: corner-box edges at the stratum's start and
+                    // their change over it, and the bow.
+                    let lanes = tb.map(|(a, b, bow)| {
+                        let start = [a[0] - bow, a[1] + bow, a[2] - bow, a[3] + bow];
+                        let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+                        (start, change)
+                    });
+                    for py in py0..=py1 {
+                        let row = st * npix + py as usize * self.pw as usize;
+                        let mut px = px0;
+                        while px <= px1 {
+                            let base = row + px as usize;
+                            let n = ((px1 - px + 1) as usize).min(4);
+                            px += 4;
+                            tests += n as u64;
+                            // Which of the (up to) four samples the time box keeps.
+                            let mut mask: u32 = match &lanes {
+                                Some((s0, ch)) => {
+                                    // Lanes past the run read the next pixels' samples
+                                    // (or the padding) and are masked off.
+                                    let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                                    let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                                    let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                                    let f = ((ts - Vec4::splat(t_start)) * inv_dt)
+                                        .clamp(Vec4::ZERO, Vec4::ONE);
+                                    let edge = |k: usize| Vec4::splat(s0[k]) + f * ch[k];
+                                    let keep = xs.cmpge(edge(0))
+                                        & xs.cmple(edge(1))
+                                        & ys.cmpge(edge(2))
+                                        & ys.cmple(edge(3));
+                                    keep.bitmask() & ((1u32 << n) - 1)
+                                }
+                                None => match &pieces {
+                                    Some(pc) => {
+                                        let mut m = 0u32;
+                                        for lane in 0..n {
+                                            let k = base + lane;
+                                            let (t, x, y) =
+                                                (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
+                                            let i = pc[1..pc.len() - 1]
+                                                .partition_point(|p| p.0 <= t)
+                                                .min(pc.len() - 2);
+                                            let ((ta, a), (tb, b)) = (pc[i], pc[i + 1]);
+                                            let f = if tb > ta {
+                                                ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+                                            } else {
+                                                0.0
+                                            };
+                                            let at = |c: usize| a[c] + f * (b[c] - a[c]);
+                                            if x >= at(0) - bow_now
+                                                && x <= at(1) + bow_now
+                                                && y >= at(2) - bow_now
+                                                && y <= at(3) + bow_now
+                                            {
+                                                m |= 1 << lane;
+                                            }
+                                        }
+                                        m
+                                    }
+                                    None => (1u32 << n) - 1,
+                                },
+                            };
+                            while mask != 0 {
+                                let lane = mask.trailing_zeros() as usize;
+                                mask &= mask - 1;
+                                let k = base + lane;
+                                let (sample_x, sample_y, sample_t) =
+                                    (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                                let (s, u) = segment_of(sample_t);
+                                if s != coef_seg {
+                                    coef_seg = s;
+                                    let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
+                                    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+                                    for (c, &(p, q)) in coef.iter_mut().zip(EDGES.iter()) {
+                                        *c = [
+                                            a[p].cross(a[q]),
+                                            a[p].cross(d[q]) + d[p].cross(a[q]),
+                                            d[p].cross(d[q]),
+                                        ];
+                                    }
+                                    dz = [d[0].z, d[1].z, d[2].z, d[3].z];
+                                }
+                                if !in_front {
+                                    let a = &hk[s];
+                                    if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
+                                        continue;
+                                    }
+                                }
+                                let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
+                                let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
+                                let (eab, ebd, edc, eca, ead) = (
+                                    e(&coef[0]),
+                                    e(&coef[1]),
+                                    e(&coef[2]),
+                                    e(&coef[3]),
+                                    e(&coef[4]),
+                                );
+                                let same = |x: f32, y: f32, z: f32| {
+                                    (x >= 0.0 && y >= 0.0 && z >= 0.0)
+                                        || (x <= 0.0 && y <= 0.0 && z <= 0.0)
+                                };
+                                let in_first = same(eab, ebd, -ead);
+                                if !in_first && !same(ead, edc, eca) {
+                                    continue;
+                                }
+                                // A hit. Under perspective, depth comes from the same edge
+                                // values: with homogeneous corners h, the point of triangle
+                                // (i, j, k) seen at the sample has depth det[hi hj hk] over
+                                // the sum of its three edge functions (Cramer's rule on
+                                // h c = p, whose weights c sum to 1 / depth).
+                                let fast = if perspective {
+                                    let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
+                                    let h = |c: usize| a[c] + u * (b[c] - a[c]);
+                                    let (det, sum) = if in_first {
+                                        (h(0).dot(h(1).cross(h(3))), eab + ebd - ead)
+                                    } else {
+                                        (h(0).dot(h(3).cross(h(2))), ead + edc + eca)
+                                    };
+                                    // A plane point's depth lies within its corners'; outside
+                                    // that, the ratio lost its precision (a sliver seen
+                                    // edge-on, or very near the eye) and the slow path decides.
+                                    let zs = [h(0).z, h(1).z, h(2).z, h(3).z];
+                                    let lo = zs.iter().copied().fold(f32::INFINITY, f32::min);
+                                    let hi = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+                                    let slack = 1e-3 * hi.abs().max(1e-6);
+                                    Some(det / sum).filter(|z| {
+                                        z.is_finite()
+                                            && *z > 0.0
+                                            && *z >= lo - slack
+                                            && *z <= hi + slack
+                                    })
+                                } else {
+                                    None
+                                };
+                                // Orthographic, or a degenerate triangle: project the
+                                // corners at t and fit the triangle's plane.
+                                let z = fast.or_else(|| {
+                                    let v = verts_at(&idx, sample_t as f64);
+                                    if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps)
+                                    {
+                                        return None;
+                                    }
+                                    let r = v.map(|p| cam.project(p));
+                                    let first = Tri::new(r[0], r[1], r[3]);
+                                    let second = || Tri::new(r[0], r[3], r[2]);
+                                    let tri = if in_first {
+                                        first.or_else(second)
+                                    } else {
+                                        second().or(first)
+                                    };
+                                    tri.map(|t| t.plane_depth([sample_x, sample_y]))
+                                });
+                                let Some(z) = z else { continue };
+                                if z < near || z > far {
+                                    continue;
+                                }
+                                hits += 1;
+                                let cell = self.strat_cell[k] as usize;
+                                let (cx, cy) = (cell % self.cw, cell / self.cw);
+                                self.record::<false>(
+                                    cx,
+                                    cy,
+                                    z,
+                                    key,
+                                    g.color[m],
+                                    g.opacity[m],
+                                    g.matte,
+                                    g.surface,
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        self.tests += tests;
+        self.hits += hits;
+    }
+}
