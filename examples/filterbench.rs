@@ -1,24 +1,25 @@
-//! Times the hider's filtering step alone (a profiling aid).
+//! Times filtering alone (a profiling aid): one 16 x 16 pixel tile filtered from the
+//! samples of its bucket and its eight neighbours.
 use streak::film::{Filter, IntFilter};
-use streak::reyes::hider::Samples;
+use streak::reyes::hider::{SampleTile, Samples, filter_tiles};
 fn main() {
-    for name in ["box", "gaussian"] {
-        let w = if name == "box" { 1.0 } else { 2.0 };
+    for name in ["box", "gaussian", "catmull-rom"] {
+        let w = match name {
+            "box" => 1.0,
+            "gaussian" => 2.0,
+            _ => 4.0,
+        };
         let f = Filter::from_name(name, w, w);
         let t = IntFilter::new(&f);
-        let (rx, _) = f.radius_pixels();
-        let mut s = Samples::new();
-        s.reset(
-            -rx,
-            -rx,
-            16 + 2 * rx,
-            16 + 2 * rx,
-            4,
-            4,
-            1,
-            true,
-            (0.0, 0.0),
-        );
+        let mut tiles: Vec<SampleTile> = Vec::new();
+        for by in -1..=1 {
+            for bx in -1..=1 {
+                let mut s = Samples::new();
+                s.reset(bx * 16, by * 16, 16, 16, 4, 4, 1, true, (0.0, 0.0));
+                tiles.push(s.take_tile());
+            }
+        }
+        let refs: Vec<&SampleTile> = tiles.iter().collect();
         let mut out = vec![[0.0f32; 4]; 256];
         let mut z = vec![0.0f32; 256];
         let n: u32 = std::env::var("N")
@@ -27,14 +28,13 @@ fn main() {
             .unwrap_or(2000);
         let t0 = std::time::Instant::now();
         for _ in 0..n {
-            s.filter_into(&t, 0, 16, 0, 16, &mut out, &mut z, 1e30);
+            filter_tiles(&t, &refs, refs[4], (0, 16, 0, 16), &mut out, &mut z, 1e30);
         }
         let per = t0.elapsed().as_nanos() as f64 / n as f64;
-        let samples = ((16 + 2 * rx) * (16 + 2 * rx) * 16) as f64;
         println!(
-            "{name}: {:.1} us per bucket, {:.1} ns per sample",
+            "{name}: {:.1} us per 16 x 16 tile ({:.1} ns per pixel sample)",
             per / 1e3,
-            per / samples
+            per / 4096.0
         );
     }
 }

@@ -6,6 +6,7 @@ pub mod camera;
 pub mod check;
 pub mod crack;
 pub mod grid;
+pub mod handover;
 pub mod hider;
 pub mod id;
 pub mod layers;

@@ -14,7 +14,8 @@ use crate::ri::{Light, Options, Procedural, Scene};
 use crate::rib::{Diagnostic, Diagnostics};
 
 use super::camera::Camera;
-use super::hider::Samples;
+use super::handover::Handover;
+use super::hider::{SampleTile, Samples, filter_tiles};
 use super::id::Id;
 use super::node::{Action, Node, Released};
 use super::stats::{Counts, Stats, bump};
@@ -75,8 +76,14 @@ pub struct Frame<'a> {
     crop: (i32, i32, i32, i32),
     /// The bucket grid's origin: buckets sit where they would in the full frame, so a crop
     /// samples each of its pixels in the same region (and the same arithmetic) as the full
-    /// frame does.
+    /// frame does. The grid covers the crop window and the ring of pixels around it that
+    /// its filter reaches.
     origin: (i32, i32),
+    /// How many buckets away the filter reaches, in x and y.
+    reach: (usize, usize),
+    /// Each bucket's samples, held from the bucket's end until every pixel tile that
+    /// filters them is done.
+    handover: Handover,
     /// Filter reach in pixels, as a float margin around the crop window.
     margin: f64,
     bw: i32,
@@ -100,17 +107,23 @@ impl<'a> Frame<'a> {
         let filter = Filter::from_name(&o.filter.name, o.filter.xwidth, o.filter.ywidth);
         let (x0, x1, y0, y1) = o.crop_pixels();
         let (bw, bh) = (o.bucket_size.0 as i32, o.bucket_size.1 as i32);
-        let origin = ((x0 as i32 / bw) * bw, (y0 as i32 / bh) * bh);
-        let nbx = if x1 > x0 {
-            (x1 as i32 - origin.0 + bw - 1) as usize / bw as usize
+        let (rx, ry) = filter.radius_pixels();
+        let (w, h) = (o.xres as i32, o.yres as i32);
+        let (gx0, gx1) = ((x0 as i32 - rx).max(0), (x1 as i32 + rx).min(w));
+        let (gy0, gy1) = ((y0 as i32 - ry).max(0), (y1 as i32 + ry).min(h));
+        let origin = ((gx0 / bw) * bw, (gy0 / bh) * bh);
+        let (nbx, nby) = if x1 > x0 && y1 > y0 {
+            (
+                (gx1 - origin.0 + bw - 1) as usize / bw as usize,
+                (gy1 - origin.1 + bh - 1) as usize / bh as usize,
+            )
         } else {
-            0
+            (0, 0)
         };
-        let nby = if y1 > y0 {
-            (y1 as i32 - origin.1 + bh - 1) as usize / bh as usize
-        } else {
-            0
-        };
+        let reach = (
+            (rx.max(0) + bw - 1) as usize / bw as usize,
+            (ry.max(0) + bh - 1) as usize / bh as usize,
+        );
         let n = nbx * nby;
         Frame {
             options: o.clone(),
@@ -122,6 +135,8 @@ impl<'a> Frame<'a> {
             scene,
             crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
             origin,
+            reach,
+            handover: Handover::new(n),
             margin: (filter.xwidth.max(filter.ywidth) * 0.5) as f64,
             bw,
             bh,
@@ -155,12 +170,11 @@ impl<'a> Frame<'a> {
         [x0 as f64 - m, x1 as f64 + m, y0 as f64 - m, y1 as f64 + m]
     }
 
-    /// The buckets (inclusive ranges) a raster rectangle's filter support touches.
+    /// The buckets (inclusive ranges) a raster rectangle overlaps.
     fn bucket_range(&self, r: &[f64; 4]) -> Option<(usize, usize, usize, usize)> {
         if !self.rect_visible(r) || self.nbx == 0 || self.nby == 0 {
             return None;
         }
-        let m = self.margin;
         let (x0, y0) = self.origin;
         let bx = |v: f64| {
             (((v - x0 as f64) / self.bw as f64)
@@ -172,7 +186,9 @@ impl<'a> Frame<'a> {
                 .floor()
                 .clamp(0.0, (self.nby - 1) as f64)) as usize
         };
-        Some((bx(r[0] - m), bx(r[1] + m), by(r[2] - m), by(r[3] + m)))
+        // A bucket samples only its own pixels, so only the buckets the rectangle itself
+        // overlaps need it; the filter reaches neighbours' samples through the handover.
+        Some((bx(r[0]), bx(r[1]), by(r[2]), by(r[3])))
     }
 
     /// Expands a procedural with its detail; diagnostics are collected for the frame.
@@ -303,6 +319,80 @@ impl<'a> Frame<'a> {
         }
     }
 
+    /// Buckets within the filter's reach of bucket `b` (itself included), row-major.
+    fn neighbours(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
+        let (bx, by) = (b % self.nbx, b / self.nbx);
+        let (ax, ay) = self.reach;
+        let xs = bx.saturating_sub(ax)..=(bx + ax).min(self.nbx - 1);
+        (by.saturating_sub(ay)..=(by + ay).min(self.nby - 1))
+            .flat_map(move |y| xs.clone().map(move |x| y * self.nbx + x))
+    }
+
+    /// Whether bucket `b` has pixels inside the crop window (ring buckets only sample).
+    fn is_output(&self, b: usize) -> bool {
+        let (x0, x1, y0, y1) = self.bucket_pixels(b);
+        x0 < x1 && y0 < y1
+    }
+
+    /// Takes bucket `b`'s samples; filters and returns every pixel tile whose filter
+    /// reach is now complete.
+    fn hand_over(&self, b: usize, tile: SampleTile) -> Vec<Tile> {
+        let users = self.neighbours(b).filter(|&c| self.is_output(c)).count();
+        self.handover.store(b, tile, users);
+        let mut out = Vec::new();
+        let ready: Vec<usize> = self
+            .neighbours(b)
+            .filter(|&c| {
+                self.is_output(c) && self.neighbours(c).all(|n| self.handover.is_sampled(n))
+            })
+            .collect();
+        for c in ready {
+            if self.handover.claim(c) {
+                out.push(self.filter_bucket(c));
+            }
+        }
+        out
+    }
+
+    /// Filters bucket `c`'s pixels from its neighbours' samples, then lets go of the
+    /// samples no other pixel tile needs.
+    fn filter_bucket(&self, c: usize) -> Tile {
+        let t = Instant::now();
+        let ns: Vec<usize> = self.neighbours(c).collect();
+        let held: Vec<Arc<SampleTile>> = ns.iter().filter_map(|&n| self.handover.get(n)).collect();
+        let refs: Vec<&SampleTile> = held.iter().map(|t| t.as_ref()).collect();
+        let own = self.handover.get(c);
+        let (x0, x1, y0, y1) = self.bucket_pixels(c);
+        let n = ((x1 - x0) * (y1 - y0)).max(0) as usize;
+        let mut rgba = vec![[0.0; 4]; n];
+        let mut z = vec![BACKGROUND_Z; n];
+        if let Some(own) = &own {
+            filter_tiles(
+                &self.filter_table,
+                &refs,
+                own,
+                (x0, x1, y0, y1),
+                &mut rgba,
+                &mut z,
+                BACKGROUND_Z,
+            );
+        }
+        drop(refs);
+        drop(held);
+        for n in ns {
+            self.handover.release_use(n);
+        }
+        bump(&self.stats.filter_ns, t.elapsed().as_nanos() as u64);
+        Tile {
+            x0,
+            x1,
+            y0,
+            y1,
+            rgba,
+            z,
+        }
+    }
+
     fn bucket_done(&self, b: usize) {
         self.done[b].store(true, Ordering::Release);
         let mut wm = self.watermark.lock().unwrap_or_else(|e| e.into_inner());
@@ -366,19 +456,19 @@ fn overlaps(r: &[f64; 4], region: &[f64; 4]) -> bool {
 const MIN_BUDGET_PIXELS: usize = 1024;
 const MICROPOLYGONS_PER_NODE: usize = 64;
 
+/// Samples bucket `b`'s own pixels; filtering waits until its neighbours have sampled
+/// theirs (`Frame::hand_over`).
 fn run_bucket(
     frame: &Frame,
     roots: &[Arc<Node>],
     bin: &[u32],
     b: usize,
     samples: &mut Samples,
-) -> Tile {
-    let (x0, x1, y0, y1) = frame.bucket_pixels(b);
+) -> SampleTile {
     let (bx0, bx1, by0, by1) = frame.bucket_rect(b);
-    let (rx, ry) = frame.filter.radius_pixels();
     let o = &frame.options;
-    let (px0, py0) = (bx0 - rx, by0 - ry);
-    let (pw, ph) = (bx1 - bx0 + 2 * rx, by1 - by0 + 2 * ry);
+    let (px0, py0) = (bx0, by0);
+    let (pw, ph) = (bx1 - bx0, by1 - by0);
     let frame_no = frame.scene.frame as i64;
     let t_reset = Instant::now();
     samples.reset(
@@ -393,8 +483,7 @@ fn run_bucket(
         o.shutter,
     );
     bump(&frame.stats.reset_ns, t_reset.elapsed().as_nanos() as u64);
-    // The region a node must touch to matter here: the sample region (the bucket plus the
-    // filter apron), as a raster rectangle.
+    // The region a node must touch to matter here: the bucket, as a raster rectangle.
     let region = [px0 as f64, (px0 + pw) as f64, py0 as f64, (py0 + ph) as f64];
     let mut heap = BinaryHeap::new();
     for &i in bin {
@@ -416,7 +505,11 @@ fn run_bucket(
             frame.warn_budget(&node.loc, b, budget, skipped);
             break;
         }
-        if !node.eye && (node.cam.min.z as f32) > samples.max_depth_in(node.rect) {
+        // A grid reaches past its piece's bound (split siblings overlap by up to half a
+        // micropolygon against cracks, which for a coarse grid is half the piece), so its
+        // nearest point may lie up to half the bound's depth range in front of it.
+        let nearest = node.cam.min.z - 0.5 * (node.cam.max.z - node.cam.min.z);
+        if !node.eye && (nearest as f32) > samples.max_depth_in(node.rect) {
             bump(&frame.stats.occlusion_culled, 1);
             continue;
         }
@@ -444,29 +537,7 @@ fn run_bucket(
     }
     bump(&frame.stats.sample_tests, samples.tests);
     bump(&frame.stats.sample_hits, samples.hits);
-    let n = ((x1 - x0) * (y1 - y0)).max(0) as usize;
-    let mut rgba = vec![[0.0; 4]; n];
-    let mut z = vec![BACKGROUND_Z; n];
-    let t_filter = Instant::now();
-    samples.filter_into(
-        &frame.filter_table,
-        x0,
-        x1,
-        y0,
-        y1,
-        &mut rgba,
-        &mut z,
-        BACKGROUND_Z,
-    );
-    bump(&frame.stats.filter_ns, t_filter.elapsed().as_nanos() as u64);
-    Tile {
-        x0,
-        x1,
-        y0,
-        y1,
-        rgba,
-        z,
-    }
+    samples.take_tile()
 }
 
 /// Renders one frame. The scene is consumed so that every procedural of the frame is
@@ -522,9 +593,13 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
                 break;
             }
             let t = Instant::now();
-            let tile = run_bucket(&frame, &roots, &bins[b], b, &mut samples);
+            let sampled = run_bucket(&frame, &roots, &bins[b], b, &mut samples);
+            let done_tiles = frame.hand_over(b, sampled);
             bump(&frame.stats.bucket_ns, t.elapsed().as_nanos() as u64);
-            tiles.lock().unwrap_or_else(|e| e.into_inner()).push(tile);
+            tiles
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .extend(done_tiles);
             frame.bucket_done(b);
             let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = cfg.progress {

@@ -14,6 +14,7 @@ use super::grid::Grid;
 use super::layers::{Layer, Layers};
 
 mod filter;
+pub use filter::{SampleTile, filter_tiles};
 mod moving;
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
@@ -35,7 +36,7 @@ const EMPTY: Visible = Visible {
 
 /// Per-bucket sample storage, reused across buckets by one worker.
 pub struct Samples {
-    /// Region origin and size in pixels (the bucket plus the filter apron).
+    /// Region origin and size in pixels (the bucket).
     pub px0: i32,
     pub py0: i32,
     pub pw: i32,
@@ -232,15 +233,22 @@ impl Samples {
         per_pixel: u32,
         cells: usize,
     ) -> Option<(usize, usize)> {
-        let s = per_pixel as f32;
-        let (a, b) = ((lo - origin as f32) * s, (hi - origin as f32) * s);
-        // NaN fails both comparisons and is rejected here too.
-        if !(b >= 0.0 && a < cells as f32 && a <= b) {
+        // NaN fails this comparison and is rejected.
+        if lo.is_nan() || hi.is_nan() || lo > hi {
             return None;
         }
-        let a = floor_i32(a.max(0.0)) as usize;
-        let b = floor_i32(b.min(cells as f32)) as usize;
-        Some((a, b.min(cells - 1)))
+        // Cells are found in absolute raster units and then shifted by the region's first
+        // cell, so the rounding is the same whichever bucket samples the micropolygon.
+        let s = per_pixel as f32;
+        let first = origin as i64 * per_pixel as i64;
+        let (a, b) = (
+            (lo * s).floor() as i64 - first,
+            (hi * s).floor() as i64 - first,
+        );
+        if b < 0 || a >= cells as i64 {
+            return None;
+        }
+        Some((a.max(0) as usize, b.min(cells as i64 - 1) as usize))
     }
 
     /// The farthest depth over the region pixels in raster rect `r`.
