@@ -28,7 +28,7 @@ fn main() {
             .unwrap_or(2000);
         let t0 = std::time::Instant::now();
         for _ in 0..n {
-            filter_tiles(&t, &refs, refs[4], (0, 16, 0, 16), &mut out, &mut z, 1e30);
+            filter_tiles(&t, &refs, (0, 16, 0, 16), &mut out, &mut z, 1e30);
         }
         let per = t0.elapsed().as_nanos() as f64 / n as f64;
         println!(

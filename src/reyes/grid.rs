@@ -1,8 +1,6 @@
 //! Shaded grids: a diced surface moved into camera space at each of its time keys, shaded
 //! once at shutter open, with per-micropolygon colour and facing.
 
-use std::sync::OnceLock;
-
 use glam::{DMat3, DMat4, Vec2, Vec3};
 use smallvec::SmallVec;
 
@@ -44,24 +42,6 @@ pub struct Grid {
     /// Every micropolygon is fully opaque and not matte: the hider's plain nearest-point
     /// path serves the whole grid.
     pub solid: bool,
-    /// What the moving hider derives per micropolygon from the keys alone, made by the
-    /// first bucket that samples the grid and shared by the rest.
-    pub prep: OnceLock<MotionPrep>,
-}
-
-/// Bucket-independent motion data of a moving grid's micropolygons.
-#[derive(Debug, Default)]
-pub struct MotionPrep {
-    /// Homogeneous raster positions (x z, y z, z under perspective), per key and vertex.
-    pub hpos: Vec<Vec<Vec3>>,
-    /// Per micropolygon: how far its projection can bow off its chord per unit time
-    /// squared (see the hider), or None when a corner reaches the eye plane.
-    pub bow: Vec<Option<f32>>,
-    /// Per micropolygon and key (`m * keys + k`): the raster box of its corners, or None
-    /// when one is at or behind the eye.
-    pub key_boxes: Vec<Option<[f32; 4]>>,
-    /// Per micropolygon: in front of the eye at every key, hence throughout.
-    pub in_front: Vec<bool>,
 }
 
 impl Grid {
@@ -296,7 +276,6 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         motion_box,
         matte: g.attrs.matte,
         solid,
-        prep: OnceLock::new(),
     };
     let t2 = std::time::Instant::now();
     (

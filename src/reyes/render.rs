@@ -14,8 +14,8 @@ use crate::ri::{Light, Options, Procedural, Scene};
 use crate::rib::{Diagnostic, Diagnostics};
 
 use super::camera::Camera;
-use super::handover::Handover;
-use super::hider::{SampleTile, Samples, filter_tiles};
+use super::handover::{Handover, Tile};
+use super::hider::{SampleTile, Samples};
 use super::id::Id;
 use super::node::{Action, Node, Released};
 use super::stats::{Counts, Stats, bump};
@@ -79,10 +79,8 @@ pub struct Frame<'a> {
     /// frame does. The grid covers the crop window and the ring of pixels around it that
     /// its filter reaches.
     origin: (i32, i32),
-    /// How many buckets away the filter reaches, in x and y.
-    reach: (usize, usize),
-    /// Each bucket's samples, held from the bucket's end until every pixel tile that
-    /// filters them is done.
+    /// Each bucket's samples, held in row pieces until every filter pass that reads them
+    /// is done.
     handover: Handover,
     /// Filter reach in pixels, as a float margin around the crop window.
     margin: f64,
@@ -125,6 +123,18 @@ impl<'a> Frame<'a> {
             (ry.max(0) + bh - 1) as usize / bh as usize,
         );
         let n = nbx * nby;
+        let rect_of = |b: usize| {
+            let (bx, by) = ((b % nbx) as i32, (b / nbx) as i32);
+            let (px0, py0) = (origin.0 + bx * bw, origin.1 + by * bh);
+            (px0, (px0 + bw).min(w), py0, (py0 + bh).min(h))
+        };
+        let rects: Vec<_> = (0..n).map(rect_of).collect();
+        let (cx0, cx1, cy0, cy1) = (x0 as i32, x1 as i32, y0 as i32, y1 as i32);
+        let outputs = rects
+            .iter()
+            .map(|&(a, b, c, d)| (a.max(cx0), b.min(cx1), c.max(cy0), d.min(cy1)))
+            .collect();
+        let handover = Handover::new(rects, outputs, (nbx, nby), (rx, ry), reach, BACKGROUND_Z);
         Frame {
             options: o.clone(),
             camera,
@@ -135,8 +145,7 @@ impl<'a> Frame<'a> {
             scene,
             crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
             origin,
-            reach,
-            handover: Handover::new(n),
+            handover,
             margin: (filter.xwidth.max(filter.ywidth) * 0.5) as f64,
             bw,
             bh,
@@ -319,80 +328,6 @@ impl<'a> Frame<'a> {
         }
     }
 
-    /// Buckets within the filter's reach of bucket `b` (itself included), row-major.
-    fn neighbours(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
-        let (bx, by) = (b % self.nbx, b / self.nbx);
-        let (ax, ay) = self.reach;
-        let xs = bx.saturating_sub(ax)..=(bx + ax).min(self.nbx - 1);
-        (by.saturating_sub(ay)..=(by + ay).min(self.nby - 1))
-            .flat_map(move |y| xs.clone().map(move |x| y * self.nbx + x))
-    }
-
-    /// Whether bucket `b` has pixels inside the crop window (ring buckets only sample).
-    fn is_output(&self, b: usize) -> bool {
-        let (x0, x1, y0, y1) = self.bucket_pixels(b);
-        x0 < x1 && y0 < y1
-    }
-
-    /// Takes bucket `b`'s samples; filters and returns every pixel tile whose filter
-    /// reach is now complete.
-    fn hand_over(&self, b: usize, tile: SampleTile) -> Vec<Tile> {
-        let users = self.neighbours(b).filter(|&c| self.is_output(c)).count();
-        self.handover.store(b, tile, users);
-        let mut out = Vec::new();
-        let ready: Vec<usize> = self
-            .neighbours(b)
-            .filter(|&c| {
-                self.is_output(c) && self.neighbours(c).all(|n| self.handover.is_sampled(n))
-            })
-            .collect();
-        for c in ready {
-            if self.handover.claim(c) {
-                out.push(self.filter_bucket(c));
-            }
-        }
-        out
-    }
-
-    /// Filters bucket `c`'s pixels from its neighbours' samples, then lets go of the
-    /// samples no other pixel tile needs.
-    fn filter_bucket(&self, c: usize) -> Tile {
-        let t = Instant::now();
-        let ns: Vec<usize> = self.neighbours(c).collect();
-        let held: Vec<Arc<SampleTile>> = ns.iter().filter_map(|&n| self.handover.get(n)).collect();
-        let refs: Vec<&SampleTile> = held.iter().map(|t| t.as_ref()).collect();
-        let own = self.handover.get(c);
-        let (x0, x1, y0, y1) = self.bucket_pixels(c);
-        let n = ((x1 - x0) * (y1 - y0)).max(0) as usize;
-        let mut rgba = vec![[0.0; 4]; n];
-        let mut z = vec![BACKGROUND_Z; n];
-        if let Some(own) = &own {
-            filter_tiles(
-                &self.filter_table,
-                &refs,
-                own,
-                (x0, x1, y0, y1),
-                &mut rgba,
-                &mut z,
-                BACKGROUND_Z,
-            );
-        }
-        drop(refs);
-        drop(held);
-        for n in ns {
-            self.handover.release_use(n);
-        }
-        bump(&self.stats.filter_ns, t.elapsed().as_nanos() as u64);
-        Tile {
-            x0,
-            x1,
-            y0,
-            y1,
-            rgba,
-            z,
-        }
-    }
-
     fn bucket_done(&self, b: usize) {
         self.done[b].store(true, Ordering::Release);
         let mut wm = self.watermark.lock().unwrap_or_else(|e| e.into_inner());
@@ -432,15 +367,6 @@ impl Ord for Queued {
             .total_cmp(&self.0.cam.min.z)
             .then_with(|| o.0.id.cmp(&self.0.id))
     }
-}
-
-struct Tile {
-    x0: i32,
-    x1: i32,
-    y0: i32,
-    y1: i32,
-    rgba: Vec<[f32; 4]>,
-    z: Vec<f32>,
 }
 
 fn overlaps(r: &[f64; 4], region: &[f64; 4]) -> bool {
@@ -594,7 +520,9 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
             }
             let t = Instant::now();
             let sampled = run_bucket(&frame, &roots, &bins[b], b, &mut samples);
-            let done_tiles = frame.hand_over(b, sampled);
+            let t_filter = Instant::now();
+            let done_tiles = frame.handover.hand_over(b, sampled, &frame.filter_table);
+            bump(&frame.stats.filter_ns, t_filter.elapsed().as_nanos() as u64);
             bump(&frame.stats.bucket_ns, t.elapsed().as_nanos() as u64);
             tiles
                 .lock()
@@ -622,10 +550,11 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     let sampling_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     for t in tiles.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        let tw = (t.x1 - t.x0) as usize;
-        for y in t.y0..t.y1 {
-            for x in t.x0..t.x1 {
-                let src = (y - t.y0) as usize * tw + (x - t.x0) as usize;
+        let (x0, x1, y0, y1) = t.rect;
+        let tw = (x1 - x0) as usize;
+        for y in y0..y1 {
+            for x in x0..x1 {
+                let src = (y - y0) as usize * tw + (x - x0) as usize;
                 let dst = y as usize * o.xres as usize + x as usize;
                 image.rgba[dst] = t.rgba[src];
                 image.z[dst] = t.z[src];

@@ -21,10 +21,10 @@ pub struct SampleTile {
     sy: usize,
     /// Premultiplied RGBA per sample.
     terms: Vec<Vec4>,
-    /// Nearest depth per sample (infinite where nothing was hit).
-    z: Vec<f32>,
     /// Sub-pixel offset per sample, in 1/SUBPIXEL units.
     sub: Vec<[u16; 2]>,
+    /// Nearest depth per pixel (infinite where nothing was hit).
+    zpix: Vec<f32>,
 }
 
 impl SampleTile {
@@ -32,9 +32,25 @@ impl SampleTile {
         self.pw as usize * self.sx
     }
 
-    /// Bytes held, for the memory figures.
-    pub fn bytes(&self) -> usize {
-        self.terms.len() * (16 + 4 + 4)
+    /// The pixel rows `[y0, y1)` of this tile (which must hold them) as a tile of their own.
+    pub fn rows(&self, y0: i32, y1: i32) -> SampleTile {
+        let (a, b) = ((y0 - self.py0) as usize, (y1 - self.py0) as usize);
+        let per_row = self.cells_across() * self.sy;
+        SampleTile {
+            px0: self.px0,
+            py0: y0,
+            pw: self.pw,
+            ph: y1 - y0,
+            sx: self.sx,
+            sy: self.sy,
+            terms: self.terms[a * per_row..b * per_row].to_vec(),
+            sub: self.sub[a * per_row..b * per_row].to_vec(),
+            zpix: self.zpix[a * self.pw as usize..b * self.pw as usize].to_vec(),
+        }
+    }
+
+    fn contains(&self, x: i32, y: i32) -> bool {
+        x >= self.px0 && x < self.px0 + self.pw && y >= self.py0 && y < self.py0 + self.ph
     }
 }
 
@@ -45,17 +61,19 @@ impl Samples {
         let layered = !self.layers.is_empty();
         let n = self.vis.len();
         let mut terms = Vec::with_capacity(n);
-        let mut z = Vec::with_capacity(n);
+        let (sx, sy) = (self.sx as usize, self.sy as usize);
+        let mut zpix = vec![f32::INFINITY; (self.pw * self.ph) as usize];
         for c in 0..n {
-            if layered {
-                let (t, d) = self.resolve(c);
-                terms.push(t);
-                z.push(d);
+            let (t, d) = if layered {
+                self.resolve(c)
             } else {
                 let v = &self.vis[c];
-                terms.push(Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha));
-                z.push(v.z);
-            }
+                (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
+            };
+            terms.push(t);
+            let (cx, cy) = (c % self.cw, c / self.cw);
+            let p = &mut zpix[(cy / sy) * self.pw as usize + cx / sx];
+            *p = p.min(d);
         }
         SampleTile {
             px0: self.px0,
@@ -65,8 +83,8 @@ impl Samples {
             sx: self.sx as usize,
             sy: self.sy as usize,
             terms,
-            z,
             sub: std::mem::take(&mut self.sub),
+            zpix,
         }
     }
 }
@@ -118,12 +136,10 @@ fn for_each_sample(
 
 /// Filters the samples of `tiles` (every tile within the filter's reach of the pixels
 /// `[x0, x1) x [y0, y1)`, sorted by (py0, px0)) into those pixels, writing premultiplied
-/// RGBA and, from `own` (the tile holding the pixels), the nearest depth.
-#[allow(clippy::too_many_arguments)]
+/// RGBA and the nearest depth of each pixel's own samples.
 pub fn filter_tiles(
     f: &IntFilter,
     tiles: &[&SampleTile],
-    own: &SampleTile,
     (x0, x1, y0, y1): (i32, i32, i32, i32),
     out: &mut [[f32; 4]],
     zout: &mut [f32],
@@ -190,14 +206,12 @@ pub fn filter_tiles(
             } else {
                 [0.0; 4]
             };
-            let (lx, ly) = ((x - own.px0) as usize, (y - own.py0) as usize);
-            let mut zmin = f32::INFINITY;
-            for j in 0..own.sy {
-                let r = (ly * own.sy + j) * own.cells_across() + lx * own.sx;
-                for &d in &own.z[r..r + own.sx] {
-                    zmin = zmin.min(d);
-                }
-            }
+            let zmin = tiles
+                .iter()
+                .find(|t| t.contains(x, y))
+                .map_or(f32::INFINITY, |t| {
+                    t.zpix[(y - t.py0) as usize * t.pw as usize + (x - t.px0) as usize]
+                });
             zout[i] = if zmin.is_finite() { zmin } else { background_z };
         }
     }

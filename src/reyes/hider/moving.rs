@@ -8,7 +8,7 @@ use crate::motion::segment;
 
 use super::{Samples, Tri, floor_i32};
 use crate::reyes::camera::Camera;
-use crate::reyes::grid::{Grid, MotionPrep};
+use crate::reyes::grid::Grid;
 
 /// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
 /// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
@@ -88,45 +88,6 @@ fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3
 }
 
 impl Samples {
-    /// The per-micropolygon motion data that depends on the keys alone (see
-    /// `grid::MotionPrep`); `inv_span` holds the reciprocal length of each key segment.
-    fn prepare_motion(g: &Grid, cam: &Camera, inv_span: &[f32]) -> MotionPrep {
-        let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
-        let hpos: Vec<Vec<Vec3>> = g
-            .pos
-            .iter()
-            .map(|key| key.iter().map(|&p| cam.homogeneous(p)).collect())
-            .collect();
-        let keys = hpos.len();
-        let (w, nmp) = (g.nu + 1, g.nu * g.nv);
-        let mut prep = MotionPrep {
-            bow: Vec::with_capacity(nmp),
-            key_boxes: Vec::with_capacity(nmp * keys),
-            in_front: Vec::with_capacity(nmp),
-            hpos: Vec::new(),
-        };
-        let mut hk = vec![[Vec3::ZERO; 4]; keys];
-        for j in 0..g.nv {
-            for i in 0..g.nu {
-                let idx = crate::reyes::grid::corners(w, i, j);
-                for (h, a) in hk.iter_mut().zip(&hpos) {
-                    *h = idx.map(|c| a[c]);
-                }
-                prep.bow.push(if perspective {
-                    Self::bow_rate(&hk, inv_span)
-                } else {
-                    Some(0.0)
-                });
-                prep.key_boxes
-                    .extend(hk.iter().map(|h| raster_box(h, perspective, eye_eps)));
-                prep.in_front
-                    .push(!perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps)));
-            }
-        }
-        prep.hpos = hpos;
-        prep
-    }
-
     /// How far any corner of a moving micropolygon's projection can bow off its chord
     /// between two times, per unit time squared (multiply by the interval squared); None
     /// when a corner reaches the eye plane (then no time box is used).
@@ -255,9 +216,6 @@ impl Samples {
                 a[3].max(b[3]),
             ]
         };
-        let prep = g
-            .prep
-            .get_or_init(|| Self::prepare_motion(g, cam, &inv_span));
         // The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
         const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
         for j in 0..g.nv {
@@ -275,8 +233,8 @@ impl Samples {
                     continue;
                 }
                 let idx = crate::reyes::grid::corners(w, i, j);
-                for (h, a) in hk.iter_mut().zip(&prep.hpos) {
-                    *h = idx.map(|c| a[c]);
+                for (h, a) in hk.iter_mut().zip(&g.pos) {
+                    *h = idx.map(|c| cam.homogeneous(a[c]));
                 }
                 // Edge functions are cross products of homogeneous positions, which are
                 // raster position times depth: near x = 1000 they cancel badly in f32.
@@ -311,15 +269,20 @@ impl Samples {
                 // Stratum end boxes are made only for strata that may touch the region:
                 // most micropolygons cross a bucket in a fraction of the shutter.
                 ends_made.iter_mut().for_each(|m| *m = false);
-                let bow_rate = prep.bow[m];
+                let bow_rate = if perspective {
+                    Self::bow_rate(&hk, &inv_span)
+                } else {
+                    Some(0.0)
+                };
                 let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
                 // The coarse test: within a key segment the box at time t lies within the
                 // lerp of the key boxes, widened by the bow over the whole segment.
-                let key_boxes = &prep.key_boxes[m * keys..(m + 1) * keys];
+                let key_boxes: SmallVec<[Option<[f32; 4]>; 4]> =
+                    hk.iter().map(raster_box).collect();
                 let seg_bow = bow_rate.map(|r| r * max_span * max_span);
                 // In front of the eye at every key means in front throughout: depth is a
                 // convex combination of the keys' depths.
-                let in_front = prep.in_front[m];
+                let in_front = !perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps));
                 let key = g.key.wrapping_add(m as u64);
                 // Edge polynomial coefficients for the segment in use.
                 let mut coef_seg = usize::MAX;
