@@ -311,3 +311,29 @@ fn polygons_with_holes_cover_their_exact_area() {
         assert_eq!(alpha(&f)[y * 40 + x], 0.0, "hole pixel {x},{y} is covered");
     }
 }
+
+/// The sample handover under contention: tiny buckets on many threads, with a filter that
+/// reaches two pixels across, give the image of 16 x 16 buckets on one thread.
+#[test]
+fn tiny_buckets_on_many_threads_lose_no_pixel() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/tests/core/mixed.rib"
+    ))
+    .unwrap()
+    .replace(
+        "PixelFilter \"gaussian\" 2 2",
+        "PixelFilter \"gaussian\" 4 3",
+    );
+    let reference = render_ok(&src, 1);
+    for size in ["2 2", "5 3", "1 1"] {
+        let small = src.replace("[16 16]", &format!("[{size}]"));
+        for threads in [2, 4, 8] {
+            let other = render_ok(&small, threads);
+            assert!(
+                reference.result.image == other.result.image,
+                "bucket size {size} on {threads} threads changes the image"
+            );
+        }
+    }
+}

@@ -150,14 +150,17 @@ impl Handover {
         drop(tile);
         *self.pieces[b].lock().unwrap_or_else(|e| e.into_inner()) = pieces;
         // Set after the pieces are in place: a reader that sees the flag finds them.
-        self.sampled[b].store(true, Ordering::Release);
+        // SeqCst here and in the loads below: two workers finishing the last two buckets a
+        // pass needs must not both miss the other's flag (a store-load reordering, which
+        // release and acquire alone allow), or the pass would never run.
+        self.sampled[b].store(true, Ordering::SeqCst);
         let ready: Vec<(usize, usize)> = self
             .passes_near(b)
             .filter(|&(c, k)| {
                 let reach = self.pass_reach(c, k);
                 self.neighbours(c)
                     .filter(|&n| intersects(self.rects[n], reach))
-                    .all(|n| self.sampled[n].load(Ordering::Acquire))
+                    .all(|n| self.sampled[n].load(Ordering::SeqCst))
             })
             .collect();
         ready
@@ -165,6 +168,20 @@ impl Handover {
             .filter(|&(c, k)| !self.claimed[2 * c + k].swap(true, Ordering::AcqRel))
             .map(|(c, k)| self.run_pass(c, k, filter))
             .collect()
+    }
+
+    /// Runs any pass no worker ran, once every bucket is sampled. Each pass is run by the
+    /// worker completing its last bucket, so this finds none; it is the guarantee that
+    /// no pixel is lost whatever the scheduling.
+    pub fn finish(&self, filter: &IntFilter) -> Vec<Tile> {
+        let left: Vec<Tile> = (0..self.rects.len())
+            .flat_map(|c| [(c, 0), (c, 1)])
+            .filter(|&(c, k)| !is_empty(self.pass_rect(c, k)))
+            .filter(|&(c, k)| !self.claimed[2 * c + k].swap(true, Ordering::AcqRel))
+            .map(|(c, k)| self.run_pass(c, k, filter))
+            .collect();
+        debug_assert!(left.is_empty(), "{} filter passes were left", left.len());
+        left
     }
 
     /// Filters one pass from the pieces within its reach, then lets go of the pieces no

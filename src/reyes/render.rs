@@ -547,6 +547,10 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
             Err(_) => worker(),
         }
     }
+    tiles
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .extend(frame.handover.finish(&frame.filter_table));
     let sampling_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     for t in tiles.into_inner().unwrap_or_else(|e| e.into_inner()) {
