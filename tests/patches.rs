@@ -423,6 +423,10 @@ fn bad_patches_are_located_errors() {
             "NuPatch 2 2 [0 0 1 1] 0.5 0.2 2 2 [0 0 1 1] 0 1 \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]",
             "umin",
         ),
+        (
+            "NuPatch 2 40 [0 0 1 1] 0 1 2 2 [0 0 1 1] 0 1 \"P\" [0 0 0 1 0 0 0 1 0 1 1 0]",
+            "uorder 40 is more than 32",
+        ),
     ];
     for (req, want) in cases {
         let src = format!("WorldBegin\n{req}\nWorldEnd\n");

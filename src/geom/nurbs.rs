@@ -6,6 +6,9 @@
 //! computes when each level takes its own parameter. Rational splines work on the
 //! homogeneous points unchanged.
 
+/// The highest spline order accepted.
+pub const MAX_ORDER: usize = 32;
+
 /// One curve direction of a spline: its degree, knot vector and parameter range.
 #[derive(Clone, Debug)]
 pub struct Knots<'a> {
@@ -34,6 +37,14 @@ impl Knots<'_> {
         if self.order < 2 {
             return Err(format!(
                 "{which}order must be at least 2, not {}",
+                self.order
+            ));
+        }
+        // Each span becomes a Bezier patch whose evaluation is quadratic in the degree;
+        // orders past this are not modelling but a way to stall the renderer.
+        if self.order > MAX_ORDER {
+            return Err(format!(
+                "{which}order {} is more than {MAX_ORDER}, the most Streak accepts",
                 self.order
             ));
         }
