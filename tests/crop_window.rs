@@ -56,3 +56,43 @@ fn cropped_pixels_equal_the_full_render() {
         );
     }
 }
+
+/// The files a crop writes: an EXR whose data window is the crop inside the full display
+/// window, and a PNG of the crop's pixels alone, equal to those of the full render's PNG.
+#[test]
+fn cropped_files_hold_the_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let crop = "CropWindow 0.25 0.75 0.1 0.6";
+    std::fs::write(dir.path().join("full.rib"), SCENE.replace("{crop}", "")).unwrap();
+    std::fs::write(dir.path().join("crop.rib"), SCENE.replace("{crop}", crop)).unwrap();
+    for (rib, out) in [
+        ("full.rib", "full.png"),
+        ("crop.rib", "crop.png"),
+        ("crop.rib", "crop.exr"),
+    ] {
+        let o = common::streak(&["render", rib, "-o", out], dir.path());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    // ceil(0.25 * 72) = 18 .. ceil(0.75 * 72) = 54; ceil(0.1 * 54) = 6 .. ceil(0.6 * 54) = 33.
+    let (x0, x1, y0, y1) = (18u32, 54u32, 6u32, 33u32);
+    let meta = exr::meta::MetaData::read_from_file(dir.path().join("crop.exr"), false).unwrap();
+    let h = &meta.headers[0];
+    assert_eq!(h.shared_attributes.display_window.size.0, 72);
+    assert_eq!(h.shared_attributes.display_window.size.1, 54);
+    assert_eq!(h.own_attributes.layer_position.0, x0 as i32);
+    assert_eq!(h.own_attributes.layer_position.1, y0 as i32);
+    assert_eq!(h.layer_size.0, (x1 - x0) as usize);
+    assert_eq!(h.layer_size.1, (y1 - y0) as usize);
+    let full = image::open(dir.path().join("full.png")).unwrap().to_rgba8();
+    let part = image::open(dir.path().join("crop.png")).unwrap().to_rgba8();
+    assert_eq!(part.dimensions(), (x1 - x0, y1 - y0));
+    for y in 0..y1 - y0 {
+        for x in 0..x1 - x0 {
+            assert_eq!(
+                part.get_pixel(x, y),
+                full.get_pixel(x + x0, y + y0),
+                "({x}, {y})"
+            );
+        }
+    }
+}

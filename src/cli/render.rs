@@ -185,7 +185,7 @@ impl State<'_> {
                 quantize: q,
                 frame: frame_no as i64,
             };
-            if let Err(e) = output::write(img, &path, format, ch, &enc) {
+            if let Err(e) = output::write(img, &path, format, ch, &enc, o.crop_pixels()) {
                 eprintln!("{here}: error: Display: {e}");
                 self.failed = true;
             }

@@ -103,18 +103,32 @@ fn temp_name(path: &Path) -> PathBuf {
     path.with_file_name(name)
 }
 
-/// Writes `img` to `path` in `format` with the channels `ch`.
+/// The pixels `[x0, x1) x [y0, y1)` of an image: what a crop window writes.
+pub type Window = (u32, u32, u32, u32);
+
+/// The indices of `window`'s pixels in `img`, row by row.
+fn window_pixels(img: &Image, (x0, x1, y0, y1): Window) -> Vec<usize> {
+    let w = img.width as usize;
+    (y0 as usize..y1 as usize)
+        .flat_map(|y| (x0 as usize..x1 as usize).map(move |x| y * w + x))
+        .collect()
+}
+
+/// Writes the `window` of `img` to `path` in `format` with the channels `ch`. An EXR keeps
+/// the full frame as its display window and the crop as its data window; PNG and TIFF
+/// hold the window's pixels alone.
 pub fn write(
     img: &Image,
     path: &Path,
     format: Format,
     ch: Channels,
     enc: &Encoding,
+    window: Window,
 ) -> Result<(), String> {
     let tmp = temp_name(path);
     let result = match format {
-        Format::Exr => write_exr(img, &tmp, ch, enc),
-        Format::Png | Format::Tiff => write_8bit(img, &tmp, format, ch, enc),
+        Format::Exr => write_exr(img, &tmp, ch, enc, window),
+        Format::Png | Format::Tiff => write_8bit(img, &tmp, format, ch, enc, window),
     };
     match result {
         Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
@@ -145,14 +159,21 @@ fn encode(v: f32, i: usize, c: usize, img: &Image, enc: &Encoding, is_alpha: boo
     quantize(e, one, min, max, dither, noise)
 }
 
-fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(), String> {
+fn write_exr(
+    img: &Image,
+    path: &Path,
+    ch: Channels,
+    enc: &Encoding,
+    window: Window,
+) -> Result<(), String> {
     use exr::prelude::*;
-    let n = img.rgba.len();
+    let pixels = window_pixels(img, window);
     let one = enc.quantize[0];
     let scale = if one != 0.0 { 1.0 / one } else { 1.0 };
     let chan = |c: usize, is_alpha: bool| -> Vec<f32> {
-        (0..n)
-            .map(|i| encode(img.rgba[i][c], i, c, img, enc, is_alpha) * scale)
+        pixels
+            .iter()
+            .map(|&i| encode(img.rgba[i][c], i, c, img, enc, is_alpha) * scale)
             .collect()
     };
     let mut list: smallvec::SmallVec<[AnyChannel<FlatSamples>; 4]> = smallvec::SmallVec::new();
@@ -165,11 +186,17 @@ fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(
         list.push(AnyChannel::new("A", FlatSamples::F32(chan(3, true))));
     }
     if ch.z {
-        list.push(AnyChannel::new("Z", FlatSamples::F32(img.z.clone())));
+        list.push(AnyChannel::new(
+            "Z",
+            FlatSamples::F32(pixels.iter().map(|&i| img.z[i]).collect()),
+        ));
     }
+    let (x0, x1, y0, y1) = window;
+    let mut attributes = LayerAttributes::default();
+    attributes.layer_position = Vec2(x0 as i32, y0 as i32);
     let layer = Layer::new(
-        (img.width as usize, img.height as usize),
-        LayerAttributes::default(),
+        ((x1 - x0) as usize, (y1 - y0) as usize),
+        attributes,
         // Scan lines in increasing order keep the file the same byte for byte whatever
         // order the compression threads finish in.
         exr::image::Encoding {
@@ -179,7 +206,8 @@ fn write_exr(img: &Image, path: &Path, ch: Channels, enc: &Encoding) -> Result<(
         },
         AnyChannels::sort(list),
     );
-    exr::image::Image::from_layer(layer)
+    let full = IntegerBounds::new((0, 0), (img.width as usize, img.height as usize));
+    exr::image::Image::new(ImageAttributes::new(full), layer)
         .write()
         .to_file(path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
@@ -191,8 +219,10 @@ fn write_8bit(
     format: Format,
     ch: Channels,
     enc: &Encoding,
+    window: Window,
 ) -> Result<(), String> {
-    let (w, h) = (img.width, img.height);
+    let (w, h) = (window.1 - window.0, window.3 - window.2);
+    let pixels = window_pixels(img, window);
     let mut enc = *enc;
     if enc.quantize[0] == 0.0 {
         enc.quantize = [255.0, 0.0, 255.0, 0.0];
@@ -208,14 +238,14 @@ fn write_8bit(
         let v = if a > 0.0 { v / a } else { 0.0 };
         encode(v, i, c, img, &enc, false).clamp(0.0, 255.0) as u8
     };
-    let n = img.rgba.len();
     let fmt = match format {
         Format::Png => image::ImageFormat::Png,
         _ => image::ImageFormat::Tiff,
     };
     let result = if ch.rgb && ch.a {
-        let buf: Vec<u8> = (0..n)
-            .flat_map(|i| {
+        let buf: Vec<u8> = pixels
+            .iter()
+            .flat_map(|&i| {
                 [
                     straight(i, 0),
                     straight(i, 1),
@@ -226,12 +256,13 @@ fn write_8bit(
             .collect();
         image::RgbaImage::from_raw(w, h, buf).map(|im| im.save_with_format(path, fmt))
     } else if ch.rgb {
-        let buf: Vec<u8> = (0..n)
-            .flat_map(|i| [q(i, 0, false), q(i, 1, false), q(i, 2, false)])
+        let buf: Vec<u8> = pixels
+            .iter()
+            .flat_map(|&i| [q(i, 0, false), q(i, 1, false), q(i, 2, false)])
             .collect();
         image::RgbImage::from_raw(w, h, buf).map(|im| im.save_with_format(path, fmt))
     } else {
-        let buf: Vec<u8> = (0..n).map(|i| q(i, 3, true)).collect();
+        let buf: Vec<u8> = pixels.iter().map(|&i| q(i, 3, true)).collect();
         image::GrayImage::from_raw(w, h, buf).map(|im| im.save_with_format(path, fmt))
     };
     match result {
