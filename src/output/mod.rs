@@ -192,8 +192,10 @@ fn write_exr(
         ));
     }
     let (x0, x1, y0, y1) = window;
-    let mut attributes = LayerAttributes::default();
-    attributes.layer_position = Vec2(x0 as i32, y0 as i32);
+    let attributes = LayerAttributes {
+        layer_position: Vec2(x0 as i32, y0 as i32),
+        ..Default::default()
+    };
     let layer = Layer::new(
         ((x1 - x0) as usize, (y1 - y0) as usize),
         attributes,
