@@ -196,7 +196,6 @@ impl Samples {
         let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
         let mut ends_made: Vec<bool> = vec![false; nstrata + 1];
-        let mut live: Vec<bool> = vec![true; nstrata];
         let max_span = times32
             .windows(2)
             .map(|w| w[1] - w[0])
@@ -292,8 +291,11 @@ impl Samples {
                 // times at which it can meet the region form one run per segment, solved
                 // for directly; only strata in those runs are visited (a micropolygon
                 // crosses a bucket in a few of its strata).
-                if keys >= 2 {
-                    live.iter_mut().for_each(|l| *l = false);
+                // Runs of live strata, in time order (they may share their end strata).
+                let mut runs: SmallVec<[(usize, usize); 4]> = SmallVec::new();
+                if keys < 2 {
+                    runs.push((0, nstrata - 1));
+                } else {
                     let to_st = |t: f32| {
                         ((t - open as f32) * inv_dt)
                             .floor()
@@ -319,16 +321,16 @@ impl Samples {
                             };
                             // Sample times are f32 and may sit a hair outside their stratum.
                             let pad = 1e-5 * span as f32;
-                            live[to_st(x - pad)..=to_st(y + pad)]
-                                .iter_mut()
-                                .for_each(|l| *l = true);
+                            runs.push((to_st(x - pad), to_st(y + pad)));
                         }
                     }
                 }
-                for st in 0..nstrata {
-                    if keys >= 2 && !live[st] {
-                        continue;
-                    }
+                let mut from = 0;
+                for st in runs.iter().flat_map(|&(a, b)| {
+                    let lo = a.max(from);
+                    from = from.max(b + 1);
+                    lo..=b
+                }) {
                     for e in [st, st + 1] {
                         if !ends_made[e] {
                             ends_made[e] = true;
