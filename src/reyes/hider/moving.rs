@@ -265,9 +265,6 @@ impl Samples {
                         a[3].lerp(b[3], u),
                     ]
                 };
-                // Stratum end boxes are made only for strata that may touch the region:
-                // most micropolygons cross a bucket in a fraction of the shutter.
-                ends_made.iter_mut().for_each(|m| *m = false);
                 let bow_rate = if perspective {
                     Self::bow_rate(&hk, &inv_span)
                 } else {
@@ -324,6 +321,11 @@ impl Samples {
                             runs.push((to_st(x - pad), to_st(y + pad)));
                         }
                     }
+                }
+                // Stratum end boxes are made only for the live strata: most micropolygons
+                // cross a bucket in a fraction of the shutter.
+                for &(a, b) in &runs {
+                    ends_made[a..=b + 1].iter_mut().for_each(|m| *m = false);
                 }
                 let mut from = 0;
                 for st in runs.iter().flat_map(|&(a, b)| {
