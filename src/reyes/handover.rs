@@ -81,6 +81,11 @@ impl Handover {
         }
     }
 
+    /// Bucket `b`'s rectangle (the pixels it samples).
+    pub fn rect(&self, b: usize) -> Rect {
+        self.rects[b]
+    }
+
     /// Buckets within the filter's reach of bucket `b` (itself included), row-major.
     fn neighbours(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
         let (bx, by) = (b % self.nbx, b / self.nbx);

@@ -235,7 +235,7 @@ impl<'a> Frame<'a> {
 
     /// Reports, once per frame, that a bucket spent its node budget.
     fn warn_budget(&self, loc: &crate::rib::Loc, bucket: usize, budget: usize, skipped: u64) {
-        let (x0, _, y0, _) = self.bucket_pixels(bucket);
+        let (x0, _, y0, _) = self.bucket_rect(bucket);
         let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
         d.warning_once(
             "bucket-node-budget",
@@ -279,18 +279,7 @@ impl<'a> Frame<'a> {
     /// The bucket's rectangle in the full frame's bucket grid, clipped to the image: the
     /// region its samples are laid out for.
     fn bucket_rect(&self, b: usize) -> (i32, i32, i32, i32) {
-        let (bx, by) = ((b % self.nbx) as i32, (b / self.nbx) as i32);
-        let px0 = self.origin.0 + bx * self.bw;
-        let py0 = self.origin.1 + by * self.bh;
-        let (w, h) = (self.camera.xres as i32, self.camera.yres as i32);
-        (px0, (px0 + self.bw).min(w), py0, (py0 + self.bh).min(h))
-    }
-
-    /// The pixels the bucket writes: its rectangle within the crop window.
-    fn bucket_pixels(&self, b: usize) -> (i32, i32, i32, i32) {
-        let (x0, x1, y0, y1) = self.bucket_rect(b);
-        let (cx0, cx1, cy0, cy1) = self.crop;
-        (x0.max(cx0), x1.min(cx1), y0.max(cy0), y1.min(cy1))
+        self.handover.rect(b)
     }
 
     /// Lets go of a node's grid or expansion once the last bucket its rectangle touches
