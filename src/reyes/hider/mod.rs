@@ -242,8 +242,9 @@ impl Samples {
         let s = per_pixel as f32;
         let first = origin as i64 * per_pixel as i64;
         let (a, b) = (
-            (lo * s).floor() as i64 - first,
-            (hi * s).floor() as i64 - first,
+            // Saturating: an infinite corner casts to the end of the i64 range.
+            ((lo * s).floor() as i64).saturating_sub(first),
+            ((hi * s).floor() as i64).saturating_sub(first),
         );
         if b < 0 || a >= cells as i64 {
             return None;
@@ -629,6 +630,26 @@ mod tests {
             live_interval(&a, &a, 0.0, [0.5, 6.0, -5.0, 5.0]).map(|r| r.0 <= 0.0 && r.1 >= 1.0),
             Some(true)
         );
+    }
+
+    #[test]
+    fn cell_ranges_clamp_infinite_and_reject_nan_bounds() {
+        // 4 cells per pixel, region from pixel 16, 64 cells across.
+        assert_eq!(
+            Samples::cell_range(f32::NEG_INFINITY, 18.0, 16, 4, 64),
+            Some((0, 8))
+        );
+        assert_eq!(
+            Samples::cell_range(17.3, f32::INFINITY, 16, 4, 64),
+            Some((5, 63))
+        );
+        assert_eq!(
+            Samples::cell_range(f32::NEG_INFINITY, 15.0, 16, 4, 64),
+            None
+        );
+        assert_eq!(Samples::cell_range(1e30, f32::INFINITY, 16, 4, 64), None);
+        assert_eq!(Samples::cell_range(f32::NAN, 18.0, 16, 4, 64), None);
+        assert_eq!(Samples::cell_range(18.0, 17.0, 16, 4, 64), None);
     }
 
     #[test]
