@@ -34,12 +34,7 @@ fn supported_external_scenes_render() {
         let path = shared.join("scenes-external").join(rel);
         let bytes = streak::rib::source::read_rib(&path).unwrap();
         let (frames, d) = streak::session::render_rib(&bytes, &path.to_string_lossy(), 2);
-        let errors: Vec<String> = d
-            .items
-            .iter()
-            .filter(|x| x.severity == streak::rib::Severity::Error)
-            .map(|x| x.to_string())
-            .collect();
+        let errors = common::errors(&d);
         assert!(errors.is_empty(), "{rel}: {errors:?}");
         assert!(!frames.is_empty(), "{rel}: no frame");
         for f in &frames {

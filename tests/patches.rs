@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{alpha, assert_finite, raycast_sphere, render_ok};
+use common::{alpha, assert_finite, assert_matches_coverage, raycast_sphere, render_ok};
 use glam::{DMat4, DVec4};
 
 /// The standard cubic bases (RIB matrix order, rows of t^3, t^2, t, 1), typed from the
@@ -270,15 +270,7 @@ fn nupatch_sphere_matches_a_ray_cast_sphere() {
     assert_finite(&f);
     let a = alpha(&f);
     let reference = raycast_sphere(w, hgt, 40.0, [0.3, -0.2, 5.0], 1.0, 16);
-    let (mut diff, mut sa, mut sr) = (0.0, 0.0, 0.0);
-    for (x, r) in a.iter().zip(&reference) {
-        diff += (*x as f64 - r).abs();
-        sa += *x as f64;
-        sr += r;
-    }
-    let mean = diff / a.len() as f64;
-    assert!(mean < 0.01, "mean abs difference {mean}");
-    assert!((sa - sr).abs() / sr < 0.005, "area {sa} vs {sr}");
+    assert_matches_coverage(&a, &reference);
 }
 
 /// A bezier mesh of 4 x 4 patches whose inner control points wave inside the plane, so

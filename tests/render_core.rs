@@ -77,16 +77,7 @@ fn perspective_sphere_silhouette_matches_ray_casting() {
     let f = render_ok(&src, 2);
     let a = alpha(&f);
     let reference = raycast_sphere(w, h, 40.0, [0.3, -0.2, 5.0], 1.0, 16);
-    let mut diff = 0.0;
-    let (mut sa, mut sr) = (0.0, 0.0);
-    for (x, r) in a.iter().zip(&reference) {
-        diff += (*x as f64 - r).abs();
-        sa += *x as f64;
-        sr += r;
-    }
-    let mean = diff / a.len() as f64;
-    assert!(mean < 0.01, "mean abs difference {mean}");
-    assert!((sa - sr).abs() / sr < 0.005, "area {sa} vs {sr}");
+    common::assert_matches_coverage(&a, &reference);
 }
 
 #[test]

@@ -90,12 +90,7 @@ fn external_scenes_build_with_warnings_only() {
             ctx.set_base_dir(f.parent().map(Path::to_path_buf));
             parse(&bytes, &f.to_string_lossy(), &mut ctx, &mut d);
         }
-        let errors: Vec<String> = d
-            .items
-            .iter()
-            .filter(|x| x.severity == streak::rib::Severity::Error)
-            .map(|x| x.to_string())
-            .collect();
+        let errors = common::errors(&d);
         // testcommands.rib is a writer test full of deliberately odd requests.
         if name != "testcommands.rib" {
             assert!(errors.is_empty(), "{name}: {errors:?}");

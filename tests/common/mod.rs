@@ -87,6 +87,29 @@ pub fn raycast_sphere(w: u32, h: u32, fov_deg: f64, c: [f64; 3], r: f64, n: u32)
     out
 }
 
+/// Asserts that per-pixel alpha `a` matches the ray-cast coverage `reference`: a mean
+/// absolute difference under 0.01 and a total area within 0.5%.
+pub fn assert_matches_coverage(a: &[f32], reference: &[f64]) {
+    let (mut diff, mut sa, mut sr) = (0.0, 0.0, 0.0);
+    for (x, r) in a.iter().zip(reference) {
+        diff += (*x as f64 - r).abs();
+        sa += *x as f64;
+        sr += r;
+    }
+    let mean = diff / a.len() as f64;
+    assert!(mean < 0.01, "mean abs difference {mean}");
+    assert!((sa - sr).abs() / sr < 0.005, "area {sa} vs {sr}");
+}
+
+/// The error diagnostics, as text.
+pub fn errors(d: &streak::rib::Diagnostics) -> Vec<String> {
+    d.items
+        .iter()
+        .filter(|x| x.severity == streak::rib::Severity::Error)
+        .map(|x| x.to_string())
+        .collect()
+}
+
 /// The `streak` binary, to be run in `dir` (add arguments and environment, then run it).
 pub fn streak_in(dir: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_streak"));
