@@ -13,6 +13,7 @@ use streak::reyes::grid::{GridInput, make_grid};
 use streak::reyes::hider::Samples;
 use streak::ri::transform::Op;
 use streak::ri::{Attributes, Chain, Options, Projection};
+use streak::sample::Patterns;
 
 fn setup(moving: bool) -> (Camera, streak::reyes::grid::Grid) {
     let opts = Options {
@@ -59,8 +60,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("hider");
     for (name, moving) in [("static_grid", false), ("moving_grid", true)] {
         let (cam, grid) = setup(moving);
+        let patterns = Arc::new(Patterns::new(1, 4, 4, true));
         let mut s = Samples::new();
-        s.reset(16, 16, 32, 32, 4, 4, 1, true, (0.0, 1.0));
+        s.reset(16, 16, 32, 32, &patterns, (0.0, 1.0));
         s.sample_grid(&grid, &cam);
         eprintln!(
             "hider/{name}: {} tests, {} hits, efficiency {:.1}%",
@@ -70,7 +72,7 @@ fn bench(c: &mut Criterion) {
         );
         g.bench_function(name, |b| {
             b.iter(|| {
-                s.reset(16, 16, 32, 32, 4, 4, 1, true, (0.0, 1.0));
+                s.reset(16, 16, 32, 32, &patterns, (0.0, 1.0));
                 s.sample_grid(&grid, &cam);
                 s.hits
             })

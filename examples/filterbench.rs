@@ -2,6 +2,7 @@
 //! samples of its bucket and its eight neighbours.
 use streak::film::{Filter, IntFilter};
 use streak::reyes::hider::{SampleTile, Samples, filter_tiles};
+use streak::sample::Patterns;
 fn main() {
     for name in ["box", "gaussian", "catmull-rom"] {
         let w = match name {
@@ -11,11 +12,12 @@ fn main() {
         };
         let f = Filter::from_name(name, w, w);
         let t = IntFilter::new(&f);
+        let patterns = std::sync::Arc::new(Patterns::new(1, 4, 4, true));
         let mut tiles: Vec<SampleTile> = Vec::new();
         for by in -1..=1 {
             for bx in -1..=1 {
                 let mut s = Samples::new();
-                s.reset(bx * 16, by * 16, 16, 16, 4, 4, 1, true, (0.0, 0.0));
+                s.reset(bx * 16, by * 16, 16, 16, &patterns, (0.0, 0.0));
                 tiles.push(s.take_tile());
             }
         }

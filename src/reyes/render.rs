@@ -12,6 +12,7 @@ use std::time::Instant;
 use crate::film::{Filter, Image, IntFilter};
 use crate::ri::{Light, Options, Procedural, Scene};
 use crate::rib::{Diagnostic, Diagnostics};
+use crate::sample::Patterns;
 
 use super::camera::Camera;
 use super::handover::{Handover, Tile};
@@ -71,6 +72,8 @@ pub struct Frame<'a> {
     pub stats: Stats,
     pub filter: Filter,
     pub filter_table: IntFilter,
+    /// The frame's sample pattern tables, drawn once and shared by every bucket.
+    patterns: Arc<Patterns>,
     scene: &'a Scene,
     /// Pixels rendered: the crop window.
     crop: (i32, i32, i32, i32),
@@ -142,6 +145,12 @@ impl<'a> Frame<'a> {
             stats: Stats::default(),
             filter,
             filter_table: IntFilter::new(&filter),
+            patterns: Arc::new(Patterns::new(
+                scene.frame as i64,
+                o.samples.0,
+                o.samples.1,
+                o.jitter,
+            )),
             scene,
             crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
             origin,
@@ -384,19 +393,8 @@ fn run_bucket(
     let o = &frame.options;
     let (px0, py0) = (bx0, by0);
     let (pw, ph) = (bx1 - bx0, by1 - by0);
-    let frame_no = frame.scene.frame as i64;
     let t_reset = Instant::now();
-    samples.reset(
-        px0,
-        py0,
-        pw,
-        ph,
-        o.samples.0,
-        o.samples.1,
-        frame_no,
-        o.jitter,
-        o.shutter,
-    );
+    samples.reset(px0, py0, pw, ph, &frame.patterns, o.shutter);
     bump(&frame.stats.reset_ns, t_reset.elapsed().as_nanos() as u64);
     // The region a node must touch to matter here: the bucket, as a raster rectangle.
     let region = [px0 as f64, (px0 + pw) as f64, py0 as f64, (py0 + ph) as f64];

@@ -1,5 +1,15 @@
 //! Sample patterns in x, y and t. Everything is a pure function of the pixel and the frame,
 //! so images do not depend on thread count or bucket order.
+//!
+//! A frame draws a table of stratified, jittered pixel patterns once, and each pixel picks
+//! one entry by a hash of the pixel and the frame. Time strata come from a second table,
+//! picked by an independent hash, so a sample's time is decorrelated from its position
+//! and from its neighbours'. Copying an entry costs a few instructions per sample, where
+//! drawing every sample afresh cost about 75 (callgrind, spheres400-static).
+
+use std::sync::OnceLock;
+
+use crate::film::SUBPIXEL;
 
 /// SplitMix64: a small, well-mixed generator seeded from a hash.
 #[derive(Clone, Copy, Debug)]
@@ -20,6 +30,10 @@ impl Rng {
     pub fn next_f32(&mut self) -> f32 {
         (self.next_u64() >> 40) as f32 * (1.0 / (1u64 << 24) as f32)
     }
+    /// Uniform in `0..=k`, by multiply-shift (no division).
+    fn below_or_at(&mut self, k: usize) -> usize {
+        (((self.next_u64() >> 32) * (k as u64 + 1)) >> 32) as usize
+    }
 }
 
 /// A hash of a pixel, a frame and a stream tag.
@@ -33,116 +47,143 @@ pub fn pixel_seed(x: i64, y: i64, frame: i64, stream: u64) -> u64 {
     r.next_u64()
 }
 
-/// Walks one pixel's sample positions in stratum order (row-major over the `sx` by `sy`
-/// strata), calling `f(i, j, ox, oy)` with offsets in [0,1)^2, jittered inside each stratum
-/// (centred without `jitter`). Returns the pixel's generator, positioned for the time draws.
-#[inline]
-pub fn pixel_offsets(
-    x: i64,
-    y: i64,
+/// Stream tags of the hashes that pick table entries and seed the tables.
+const POSITION_STREAM: u64 = 1;
+const TIME_STREAM: u64 = 2;
+
+/// Table entries: as many as keep a table near 2^14 samples, between 64 and 1024, so a
+/// table stays in cache while pixels sharing an entry stay rare and scattered at random.
+fn entries_for(samples_per_pixel: usize) -> usize {
+    (16_384 / samples_per_pixel.max(1))
+        .clamp(64, 1024)
+        .next_power_of_two()
+}
+
+/// One pixel's samples: offsets in [0,1)^2, one per cell of an `sx` by `sy` grid in
+/// row-major cell order, jittered inside the cell (centred without jitter), with the same
+/// offsets in 1/SUBPIXEL units for filtering.
+pub struct PixelOffsets<'a> {
+    pub offsets: &'a [[f32; 2]],
+    pub sub: &'a [[u16; 2]],
+}
+
+/// The time of each of a pixel's samples (in [0,1), in the same order as its offsets) and
+/// its time stratum: the `sx * sy` strata are a random permutation over the samples.
+pub struct PixelTimes<'a> {
+    pub times: &'a [f32],
+    pub strata: &'a [u16],
+}
+
+struct TimeTable {
+    times: Vec<f32>,
+    strata: Vec<u16>,
+}
+
+/// A frame's sample pattern tables.
+pub struct Patterns {
+    pub sx: u32,
+    pub sy: u32,
+    n: usize,
     frame: i64,
-    sx: u32,
-    sy: u32,
     jitter: bool,
-    mut f: impl FnMut(u32, u32, f32, f32),
-) -> Rng {
-    let mut rng = Rng::new(pixel_seed(x, y, frame, 1));
-    let (isx, isy) = (1.0 / sx as f32, 1.0 / sy as f32);
-    for j in 0..sy {
-        for i in 0..sx {
-            let (jx, jy) = if jitter {
-                // One draw gives both coordinates (24 bits each).
-                let r = rng.next_u64();
-                let unit = |b: u64| (b & 0xff_ffff) as f32 * (1.0 / (1u64 << 24) as f32);
-                (unit(r), unit(r >> 32))
-            } else {
-                (0.5, 0.5)
-            };
-            // Keep offsets strictly inside the pixel so a sample never lands on its edge.
-            let ox = ((i as f32 + jx) * isx).min(1.0 - f32::EPSILON);
-            let oy = ((j as f32 + jy) * isy).min(1.0 - f32::EPSILON);
-            f(i, j, ox, oy);
-        }
-    }
-    rng
+    /// Bits of an entry index (the table has 2^bits entries).
+    bits: u32,
+    offsets: Vec<[f32; 2]>,
+    sub: Vec<[u16; 2]>,
+    /// Drawn on first use: a still frame pays nothing for time sampling.
+    times: OnceLock<TimeTable>,
 }
 
-/// One pixel's samples: positions as offsets in [0,1)^2, stratified on an `sx` by `sy`
-/// grid and jittered (or centred when `jitter` is false), and times in [0,1), stratified
-/// into `sx*sy` strata assigned to the positions by a per-pixel random permutation.
-#[derive(Clone, Debug)]
-pub struct PixelPattern {
-    pub offsets: Vec<[f32; 2]>,
-    pub times: Vec<f32>,
-    /// The time stratum of each sample.
-    pub strata: Vec<u16>,
-}
-
-pub fn pixel_pattern(x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool) -> PixelPattern {
-    let mut p = PixelPattern {
-        offsets: Vec::new(),
-        times: Vec::new(),
-        strata: Vec::new(),
-    };
-    p.fill(x, y, frame, sx, sy, jitter);
-    p
-}
-
-impl PixelPattern {
-    /// Recomputes this pattern for another pixel, reusing the storage.
-    pub fn fill(&mut self, x: i64, y: i64, frame: i64, sx: u32, sy: u32, jitter: bool) {
-        self.fill_with(x, y, frame, sx, sy, jitter, true);
-    }
-
-    pub fn new() -> Self {
-        PixelPattern {
-            offsets: Vec::new(),
-            times: Vec::new(),
-            strata: Vec::new(),
-        }
-    }
-
-    /// Without `with_times` no time strata are drawn (`times` and `strata` are left empty):
-    /// a still frame pays nothing for time sampling.
-    #[allow(clippy::too_many_arguments)]
-    pub fn fill_with(
-        &mut self,
-        x: i64,
-        y: i64,
-        frame: i64,
-        sx: u32,
-        sy: u32,
-        jitter: bool,
-        with_times: bool,
-    ) {
+impl Patterns {
+    pub fn new(frame: i64, sx: u32, sy: u32, jitter: bool) -> Patterns {
+        let (sx, sy) = (sx.max(1), sy.max(1));
         let n = (sx * sy) as usize;
-        self.offsets.clear();
-        let offsets = &mut self.offsets;
-        let mut rng = pixel_offsets(x, y, frame, sx, sy, jitter, |_, _, ox, oy| {
-            offsets.push([ox, oy])
-        });
-        self.strata.clear();
-        self.times.clear();
-        if !with_times {
-            return;
+        let entries = entries_for(n);
+        let mut rng = Rng::new(pixel_seed(0, 0, frame, POSITION_STREAM));
+        let (isx, isy) = (1.0 / sx as f32, 1.0 / sy as f32);
+        let q = SUBPIXEL as f32;
+        let mut offsets = Vec::with_capacity(entries * n);
+        let mut sub = Vec::with_capacity(entries * n);
+        for _ in 0..entries {
+            for j in 0..sy {
+                for i in 0..sx {
+                    let (jx, jy) = if jitter {
+                        (rng.next_f32(), rng.next_f32())
+                    } else {
+                        (0.5, 0.5)
+                    };
+                    // Strictly inside the pixel, so a sample never lands on its edge.
+                    let ox = ((i as f32 + jx) * isx).min(1.0 - f32::EPSILON);
+                    let oy = ((j as f32 + jy) * isy).min(1.0 - f32::EPSILON);
+                    offsets.push([ox, oy]);
+                    sub.push([(ox * q) as u16, (oy * q) as u16]);
+                }
+            }
         }
-        self.strata.extend(0..n as u16);
-        for k in (1..n).rev() {
-            // Multiply-shift maps 32 random bits onto 0..=k without a division.
-            let r = (((rng.next_u64() >> 32) * (k as u64 + 1)) >> 32) as usize;
-            self.strata.swap(k, r);
-        }
-        for &s in &self.strata {
-            let j = if jitter { rng.next_f32() } else { 0.5 };
-            self.times
-                .push(((s as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
+        Patterns {
+            sx,
+            sy,
+            n,
+            frame,
+            jitter,
+            bits: entries.trailing_zeros(),
+            offsets,
+            sub,
+            times: OnceLock::new(),
         }
     }
-}
 
-impl Default for PixelPattern {
-    fn default() -> Self {
-        Self::new()
+    pub fn samples_per_pixel(&self) -> usize {
+        self.n
+    }
+
+    fn entry(&self, x: i64, y: i64, stream: u64) -> usize {
+        if self.bits == 0 {
+            return 0;
+        }
+        (pixel_seed(x, y, self.frame, stream) >> (64 - self.bits)) as usize * self.n
+    }
+
+    /// Pixel `(x, y)`'s sample offsets.
+    #[inline]
+    pub fn offsets(&self, x: i64, y: i64) -> PixelOffsets<'_> {
+        let e = self.entry(x, y, POSITION_STREAM);
+        PixelOffsets {
+            offsets: &self.offsets[e..e + self.n],
+            sub: &self.sub[e..e + self.n],
+        }
+    }
+
+    /// Pixel `(x, y)`'s sample times, from an entry picked independently of its offsets.
+    #[inline]
+    pub fn times(&self, x: i64, y: i64) -> PixelTimes<'_> {
+        let table = self.times.get_or_init(|| self.time_table());
+        let e = self.entry(x, y, TIME_STREAM);
+        PixelTimes {
+            times: &table.times[e..e + self.n],
+            strata: &table.strata[e..e + self.n],
+        }
+    }
+
+    fn time_table(&self) -> TimeTable {
+        let n = self.n;
+        let entries = 1usize << self.bits;
+        let mut rng = Rng::new(pixel_seed(0, 0, self.frame, TIME_STREAM));
+        let mut strata = Vec::with_capacity(entries * n);
+        let mut times = Vec::with_capacity(entries * n);
+        for _ in 0..entries {
+            let first = strata.len();
+            strata.extend(0..n as u16);
+            let perm = &mut strata[first..];
+            for k in (1..n).rev() {
+                perm.swap(k, rng.below_or_at(k));
+            }
+            for k in first..first + n {
+                let j = if self.jitter { rng.next_f32() } else { 0.5 };
+                times.push(((strata[k] as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
+            }
+        }
+        TimeTable { times, strata }
     }
 }
 
@@ -152,20 +193,77 @@ mod tests {
 
     #[test]
     fn patterns_are_stratified_and_deterministic() {
-        let a = pixel_pattern(3, 7, 1, 4, 4, true);
-        let b = pixel_pattern(3, 7, 1, 4, 4, true);
-        assert_eq!(a.offsets, b.offsets);
-        for (k, o) in a.offsets.iter().enumerate() {
+        let (a, b) = (Patterns::new(1, 4, 4, true), Patterns::new(1, 4, 4, true));
+        let (pa, pb) = (a.offsets(3, 7), b.offsets(3, 7));
+        assert_eq!(pa.offsets, pb.offsets);
+        for (k, (o, s)) in pa.offsets.iter().zip(pa.sub).enumerate() {
             let (i, j) = (k % 4, k / 4);
             assert!((o[0] * 4.0) as usize == i && (o[1] * 4.0) as usize == j);
+            assert_eq!(s[0] as i32, (o[0] * SUBPIXEL as f32) as i32);
         }
-        let mut s: Vec<u16> = a.strata.clone();
+        let t = a.times(3, 7);
+        let mut s: Vec<u16> = t.strata.to_vec();
         s.sort();
         assert_eq!(s, (0..16).collect::<Vec<u16>>());
-        for (t, st) in a.times.iter().zip(&a.strata) {
+        for (t, st) in t.times.iter().zip(t.strata) {
             assert_eq!((t * 16.0) as u16, *st);
         }
-        let c = pixel_pattern(4, 7, 1, 4, 4, true);
-        assert_ne!(a.offsets, c.offsets);
+        assert_eq!(a.times(3, 7).times, b.times(3, 7).times);
+        // Another frame draws other tables.
+        assert_ne!(
+            Patterns::new(2, 4, 4, true).offsets(3, 7).offsets,
+            pa.offsets
+        );
+    }
+
+    /// Neighbouring pixels share an entry only by chance (one in the table size), and
+    /// a pixel's position entry says nothing about its time entry.
+    #[test]
+    fn pixels_pick_entries_independently() {
+        let p = Patterns::new(0, 4, 4, true);
+        let entries = 1usize << p.bits;
+        assert_eq!(entries, 1024);
+        let (mut same_right, mut same_below, mut same_time) = (0, 0, 0);
+        let mut used = vec![false; entries];
+        let n = 256;
+        for y in 0..n {
+            for x in 0..n {
+                let e = p.entry(x, y, POSITION_STREAM);
+                used[e / p.n] = true;
+                same_right += usize::from(e == p.entry(x + 1, y, POSITION_STREAM));
+                same_below += usize::from(e == p.entry(x, y + 1, POSITION_STREAM));
+                same_time += usize::from(
+                    p.entry(x, y, TIME_STREAM) == p.entry(x + 1, y, TIME_STREAM)
+                        && e == p.entry(x + 1, y, POSITION_STREAM),
+                );
+            }
+        }
+        // 65536 pairs at 1/1024: about 64 expected each way.
+        for c in [same_right, same_below] {
+            assert!((20..160).contains(&c), "{c}");
+        }
+        assert!(same_time <= 2, "{same_time}");
+        assert!(used.iter().all(|&u| u), "every entry is used");
+    }
+
+    #[test]
+    fn unjittered_patterns_are_centred_and_tables_stay_bounded() {
+        let p = Patterns::new(0, 2, 2, false);
+        assert_eq!(
+            p.offsets(5, 5).offsets,
+            &[[0.25, 0.25], [0.75, 0.25], [0.25, 0.75], [0.75, 0.75]]
+        );
+        assert_eq!(
+            p.times(5, 5)
+                .times
+                .iter()
+                .map(|t| t * 4.0 % 1.0)
+                .sum::<f32>(),
+            2.0
+        );
+        for n in [1, 16, 64, 4096, 1 << 20] {
+            let e = entries_for(n);
+            assert!(e.is_power_of_two() && (64..=1024).contains(&e), "{n}: {e}");
+        }
     }
 }

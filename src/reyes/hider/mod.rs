@@ -4,10 +4,11 @@
 //! Samples sit one per stratum cell, so a micropolygon's raster box selects exactly the
 //! cells whose samples could fall inside it.
 
+use std::sync::Arc;
+
 use glam::Vec4;
 
-use crate::film::SUBPIXEL;
-use crate::sample::{PixelPattern, pixel_offsets};
+use crate::sample::Patterns;
 
 use super::camera::Camera;
 use super::grid::Grid;
@@ -59,9 +60,7 @@ pub struct Samples {
     /// Region pixel column of each cell column, and row of each cell row.
     cell_px: Vec<u32>,
     cell_py: Vec<u32>,
-    pattern: PixelPattern,
-    frame: i64,
-    jitter: bool,
+    patterns: Arc<Patterns>,
     shutter: (f64, f64),
     times_ready: bool,
     /// For each time stratum and region pixel (stratum-major, then rows): that pixel's
@@ -94,9 +93,7 @@ impl Samples {
             pix_dirty: Vec::new(),
             cell_px: Vec::new(),
             cell_py: Vec::new(),
-            pattern: PixelPattern::new(),
-            frame: 0,
-            jitter: true,
+            patterns: Arc::new(Patterns::new(0, 1, 1, false)),
             shutter: (0.0, 0.0),
             times_ready: false,
             strat_cell: Vec::new(),
@@ -116,12 +113,10 @@ impl Samples {
         py0: i32,
         pw: i32,
         ph: i32,
-        sx: u32,
-        sy: u32,
-        frame: i64,
-        jitter: bool,
+        patterns: &Arc<Patterns>,
         shutter: (f64, f64),
     ) {
+        let (sx, sy) = (patterns.sx, patterns.sy);
         self.px0 = px0;
         self.py0 = py0;
         self.pw = pw;
@@ -152,19 +147,19 @@ impl Samples {
             .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
         self.tests = 0;
         self.hits = 0;
-        self.frame = frame;
-        self.jitter = jitter;
+        self.patterns = patterns.clone();
         self.shutter = shutter;
         self.times_ready = false;
         self.fill_patterns(false);
     }
 
-    /// Lays out sample positions and, with `times`, sample times: both from each pixel's
-    /// hashed pattern, so positions are the same whether or not times were drawn.
+    /// Lays out sample positions and, with `times`, sample times, copied from each
+    /// pixel's pattern table entries; positions are the same whether or not times were.
     fn fill_patterns(&mut self, times: bool) {
-        let (sx, sy) = (self.sx, self.sy);
+        let (sxu, syu) = (self.sx as usize, self.sy as usize);
+        let npix = (self.pw * self.ph) as usize;
         if times {
-            let n = (sx * sy) as usize * (self.pw * self.ph) as usize;
+            let n = sxu * syu * npix;
             self.strat_cell.clear();
             self.strat_cell.resize(n, 0);
             // Three more, so four lanes can always be read from any sample on.
@@ -175,41 +170,31 @@ impl Samples {
         }
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
-        let q = SUBPIXEL as f32;
-        let (sxu, syu) = (sx as usize, sy as usize);
+        let patterns = self.patterns.clone();
         for py in 0..self.ph {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
                 let base = py as usize * syu * self.cw + px as usize * sxu;
+                let cell = |k: usize| base + (k / sxu) * self.cw + k % sxu;
                 if !times {
-                    let (pos, sub, cw) = (&mut self.pos, &mut self.sub, self.cw);
-                    pixel_offsets(
-                        x as i64,
-                        y as i64,
-                        self.frame,
-                        sx,
-                        sy,
-                        self.jitter,
-                        |i, j, ox, oy| {
-                            let cell = base + j as usize * cw + i as usize;
-                            pos[cell] = [x as f32 + ox, y as f32 + oy];
-                            sub[cell] = [(ox * q) as u16, (oy * q) as u16];
-                        },
-                    );
+                    let p = patterns.offsets(x as i64, y as i64);
+                    for (k, (o, s)) in p.offsets.iter().zip(p.sub).enumerate() {
+                        let c = cell(k);
+                        self.pos[c] = [x as f32 + o[0], y as f32 + o[1]];
+                        self.sub[c] = *s;
+                    }
                     continue;
                 }
-                self.pattern
-                    .fill_with(x as i64, y as i64, self.frame, sx, sy, self.jitter, true);
+                let t = patterns.times(x as i64, y as i64);
                 let pix = (py * self.pw + px) as usize;
-                for k in 0..sxu * syu {
-                    let cell = base + (k / sxu) * self.cw + k % sxu;
-                    self.time[cell] = open + span * self.pattern.times[k];
-                    let st = self.pattern.strata[k] as usize;
-                    let p = self.pos[cell];
-                    let at = st * (self.pw * self.ph) as usize + pix;
-                    self.strat_cell[at] = cell as u32;
+                for (k, (&tk, &st)) in t.times.iter().zip(t.strata).enumerate() {
+                    let c = cell(k);
+                    self.time[c] = open + span * tk;
+                    let p = self.pos[c];
+                    let at = st as usize * npix + pix;
+                    self.strat_cell[at] = c as u32;
                     (self.strat_x[at], self.strat_y[at]) = (p[0], p[1]);
-                    self.strat_t[at] = self.time[cell];
+                    self.strat_t[at] = self.time[c];
                 }
             }
         }
