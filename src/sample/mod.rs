@@ -178,9 +178,9 @@ impl Patterns {
             for k in (1..n).rev() {
                 perm.swap(k, rng.below_or_at(k));
             }
-            for k in first..first + n {
+            for &st in &strata[first..] {
                 let j = if self.jitter { rng.next_f32() } else { 0.5 };
-                times.push(((strata[k] as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
+                times.push(((st as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
             }
         }
         TimeTable { times, strata }
