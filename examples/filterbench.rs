@@ -18,7 +18,7 @@ fn main() {
             for bx in -1..=1 {
                 let mut s = Samples::new();
                 s.reset(bx * 16, by * 16, 16, 16, &patterns, (0.0, 0.0));
-                tiles.push(s.take_tile());
+                tiles.push(s.take_tile(&t));
             }
         }
         let refs: Vec<&SampleTile> = tiles.iter().collect();

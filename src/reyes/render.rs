@@ -450,7 +450,7 @@ fn run_bucket(
     }
     bump(&frame.stats.sample_tests, samples.tests);
     bump(&frame.stats.sample_hits, samples.hits);
-    samples.take_tile()
+    samples.take_tile(&frame.filter_table)
 }
 
 /// Renders one frame. The scene is consumed so that every procedural of the frame is

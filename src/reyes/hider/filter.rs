@@ -1,97 +1,193 @@
 //! Filtering into pixels. A bucket samples only its own pixels and hands over a
-//! `SampleTile` (each sample's composited colour, depth and sub-pixel offset); a pixel
-//! tile is filtered once every bucket its filter reaches has handed over its samples.
-//! Samples are visited in global row-major order, so every pixel sums the same terms in
-//! the same order whatever the bucket size, crop or thread count.
+//! `SampleTile`; a pixel tile is filtered once every bucket its filter reaches has handed
+//! over its samples. Every pixel sums the same terms in the same order whatever the
+//! bucket size, crop or thread count.
+//!
+//! Narrow separable filters (reach at most one pixel: the default gaussian, box, triangle)
+//! are spread by the bucket that owns the samples: each pixel's samples are weighted into
+//! the 3 x 3 pixels around it, in the pixel's own sample order, and the tile holds those
+//! nine sums. A filtered pixel then adds its nine neighbours' sums in a fixed order. This
+//! does the weighting once per sample, where it used to be done in every filter pass that
+//! read the sample, and holds 9 sums per pixel instead of every sample. Wider filters keep
+//! every sample's colour and offset and are weighted in the pass, in global row-major
+//! order of samples.
 
 use glam::Vec4;
 
-use crate::film::IntFilter;
+use crate::film::{IntFilter, Narrow};
 
 use super::Samples;
 
-/// One bucket's resolved samples: `pw * sx` cells across and `ph * sy` down, row-major.
+/// One pixel's samples weighted into the 3 x 3 pixels around it (row-major, from the
+/// pixel up and left of it), with the weight sums.
+#[derive(Clone, Copy, Debug)]
+struct Spread {
+    rgba: [Vec4; 9],
+    w: [f32; 9],
+}
+
+const NO_SPREAD: Spread = Spread {
+    rgba: [Vec4::ZERO; 9],
+    w: [0.0; 9],
+};
+
+#[derive(Debug)]
+enum TileData {
+    /// Per pixel, row-major.
+    Spread(Vec<Spread>),
+    /// Per sample, `pw * sx` across and `ph * sy` down, row-major: premultiplied RGBA and
+    /// the offset inside its pixel in 1/SUBPIXEL units.
+    Samples {
+        sx: usize,
+        sy: usize,
+        terms: Vec<Vec4>,
+        sub: Vec<[u16; 2]>,
+    },
+}
+
+/// One bucket's resolved samples, ready for filtering.
 #[derive(Debug)]
 pub struct SampleTile {
     pub px0: i32,
     pub py0: i32,
     pub pw: i32,
     pub ph: i32,
-    sx: usize,
-    sy: usize,
-    /// Premultiplied RGBA per sample.
-    terms: Vec<Vec4>,
-    /// Sub-pixel offset per sample, in 1/SUBPIXEL units.
-    sub: Vec<[u16; 2]>,
+    data: TileData,
     /// Nearest depth per pixel (infinite where nothing was hit).
     zpix: Vec<f32>,
 }
 
 impl SampleTile {
-    fn cells_across(&self) -> usize {
-        self.pw as usize * self.sx
-    }
-
     /// The pixel rows `[y0, y1)` of this tile (which must hold them) as a tile of their own.
     pub fn rows(&self, y0: i32, y1: i32) -> SampleTile {
         let (a, b) = ((y0 - self.py0) as usize, (y1 - self.py0) as usize);
-        let per_row = self.cells_across() * self.sy;
+        let pw = self.pw as usize;
+        let data = match &self.data {
+            TileData::Spread(s) => TileData::Spread(s[a * pw..b * pw].to_vec()),
+            TileData::Samples { sx, sy, terms, sub } => {
+                let per_row = pw * sx * sy;
+                TileData::Samples {
+                    sx: *sx,
+                    sy: *sy,
+                    terms: terms[a * per_row..b * per_row].to_vec(),
+                    sub: sub[a * per_row..b * per_row].to_vec(),
+                }
+            }
+        };
         SampleTile {
             px0: self.px0,
             py0: y0,
             pw: self.pw,
             ph: y1 - y0,
-            sx: self.sx,
-            sy: self.sy,
-            terms: self.terms[a * per_row..b * per_row].to_vec(),
-            sub: self.sub[a * per_row..b * per_row].to_vec(),
-            zpix: self.zpix[a * self.pw as usize..b * self.pw as usize].to_vec(),
+            data,
+            zpix: self.zpix[a * pw..b * pw].to_vec(),
         }
-    }
-
-    fn contains(&self, x: i32, y: i32) -> bool {
-        x >= self.px0 && x < self.px0 + self.pw && y >= self.py0 && y < self.py0 + self.ph
     }
 }
 
 impl Samples {
-    /// This bucket's samples, composited, for filtering once its neighbours are done.
-    /// Their sub-pixel offsets move into the tile (the next `reset` lays out new ones).
-    pub fn take_tile(&mut self) -> SampleTile {
+    /// This bucket's samples, composited, for filtering with `f` once its neighbours are
+    /// done.
+    pub fn take_tile(&mut self, f: &IntFilter) -> SampleTile {
         let layered = !self.layers.is_empty();
-        let n = self.vis.len();
-        let mut terms = Vec::with_capacity(n);
         let (sx, sy) = (self.sx as usize, self.sy as usize);
-        let mut zpix = vec![f32::INFINITY; (self.pw * self.ph) as usize];
-        for c in 0..n {
-            let (t, d) = if layered {
+        let (pw, ph) = (self.pw as usize, self.ph as usize);
+        let mut zpix = vec![f32::INFINITY; pw * ph];
+        let term = |c: usize| {
+            if layered {
                 self.resolve(c)
             } else {
                 let v = &self.vis[c];
                 (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
-            };
-            terms.push(t);
-            let (cx, cy) = (c % self.cw, c / self.cw);
-            let p = &mut zpix[(cy / sy) * self.pw as usize + cx / sx];
-            *p = p.min(d);
-        }
+            }
+        };
+        let data = if let Some([nx, ny]) = f.narrow() {
+            let mut spread = vec![NO_SPREAD; pw * ph];
+            if layered {
+                self.spread_pixels(nx, ny, &mut spread, &mut zpix, |s, c| s.resolve(c));
+            } else {
+                self.spread_pixels(nx, ny, &mut spread, &mut zpix, |s, c| {
+                    let v = &s.vis[c];
+                    (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
+                });
+            }
+            TileData::Spread(spread)
+        } else {
+            let terms = (0..self.vis.len())
+                .map(|c| {
+                    let (t, d) = term(c);
+                    let (cx, cy) = (c % self.cw, c / self.cw);
+                    let p = &mut zpix[(cy / sy) * pw + cx / sx];
+                    *p = p.min(d);
+                    t
+                })
+                .collect();
+            TileData::Samples {
+                sx,
+                sy,
+                terms,
+                // The next `reset` lays out new ones.
+                sub: std::mem::take(&mut self.sub),
+            }
+        };
         SampleTile {
             px0: self.px0,
             py0: self.py0,
             pw: self.pw,
             ph: self.ph,
-            sx: self.sx as usize,
-            sy: self.sy as usize,
-            terms,
-            sub: std::mem::take(&mut self.sub),
+            data,
             zpix,
+        }
+    }
+    /// Weights each pixel's samples (colour and depth from `term`) into the 3 x 3 pixels
+    /// around it, and finds its nearest depth.
+    fn spread_pixels(
+        &self,
+        nx: &[Narrow],
+        ny: &[Narrow],
+        spread: &mut [Spread],
+        zpix: &mut [f32],
+        term: impl Fn(&Samples, usize) -> (Vec4, f32),
+    ) {
+        let (sx, sy) = (self.sx as usize, self.sy as usize);
+        let pw = self.pw as usize;
+        for (p, (out, zout)) in spread.iter_mut().zip(zpix.iter_mut()).enumerate() {
+            let (px, py) = (p % pw, p / pw);
+            let (mut rgba, mut wsum) = ([Vec4::ZERO; 9], [0.0f32; 9]);
+            let mut z = f32::INFINITY;
+            for j in 0..sy {
+                let row = (py * sy + j) * self.cw + px * sx;
+                for (c, &[fx, fy]) in (row..row + sx).zip(&self.sub[row..row + sx]) {
+                    let (t, d) = term(self, c);
+                    if d < z {
+                        z = d;
+                    }
+                    let (ax, ay) = (nx[fx as usize], ny[fy as usize]);
+                    // first is -1 or 0: the slot of the pixel up and left of the four this
+                    // sample reaches (at most 4, which `min` tells the compiler).
+                    let k = (((ay.first + 1) * 3 + ax.first + 1) as usize).min(4);
+                    let (w00, w01) = (ax.w[0] * ay.w[0], ax.w[1] * ay.w[0]);
+                    let (w10, w11) = (ax.w[0] * ay.w[1], ax.w[1] * ay.w[1]);
+                    rgba[k] += t * w00;
+                    rgba[k + 1] += t * w01;
+                    rgba[k + 3] += t * w10;
+                    rgba[k + 4] += t * w11;
+                    wsum[k] += w00;
+                    wsum[k + 1] += w01;
+                    wsum[k + 3] += w10;
+                    wsum[k + 4] += w11;
+                }
+            }
+            *out = Spread { rgba, w: wsum };
+            *zout = z;
         }
     }
 }
 
 /// Calls `f(sample pixel x, sample pixel y, sub-pixel x, sub-pixel y, terms)` for every
 /// sample of `tiles` in pixel rows `y0..y1` and columns `x0..x1`, in global row-major
-/// order of samples. `tiles` must be sorted by (py0, px0) and form whole bucket rows.
+/// order of samples. `tiles` must be sorted by (py0, px0), form whole bucket rows and
+/// hold samples.
 fn for_each_sample(
     tiles: &[&SampleTile],
     (x0, x1, y0, y1): (i32, i32, i32, i32),
@@ -103,24 +199,32 @@ fn for_each_sample(
         let end = band + tiles[band..].iter().take_while(|t| t.py0 == py0).count();
         let row_tiles = &tiles[band..end];
         band = end;
-        let (ph, sy) = (row_tiles[0].ph, row_tiles[0].sy);
+        let ph = row_tiles[0].ph;
         let (lo, hi) = ((y0 - py0).max(0), (y1 - py0).min(ph));
+        let Some(sy) = row_tiles.iter().find_map(|t| match &t.data {
+            TileData::Samples { sy, .. } => Some(*sy),
+            TileData::Spread(_) => None,
+        }) else {
+            continue;
+        };
         for ly in lo..hi {
             for j in 0..sy {
                 let cy = ly as usize * sy + j;
                 for t in row_tiles {
+                    let TileData::Samples { sx, terms, sub, .. } = &t.data else {
+                        continue;
+                    };
+                    let sx = *sx;
                     let (clo, chi) = ((x0 - t.px0).max(0), (x1 - t.px0).min(t.pw));
                     if clo >= chi {
                         continue;
                     }
-                    let row = cy * t.cells_across();
-                    let (cells, subs) = (
-                        &t.terms[row + clo as usize * t.sx..row + chi as usize * t.sx],
-                        &t.sub[row + clo as usize * t.sx..row + chi as usize * t.sx],
-                    );
+                    let row = cy * t.pw as usize * sx;
+                    let span = row + clo as usize * sx..row + chi as usize * sx;
+                    let (cells, subs) = (&terms[span.clone()], &sub[span]);
                     for (k, (terms, sub)) in cells
-                        .chunks_exact(t.sx)
-                        .zip(subs.chunks_exact(t.sx))
+                        .chunks_exact(sx)
+                        .zip(subs.chunks_exact(sx))
                         .enumerate()
                     {
                         let px = t.px0 + clo + k as i32;
@@ -135,8 +239,9 @@ fn for_each_sample(
 }
 
 /// Filters the samples of `tiles` (every tile within the filter's reach of the pixels
-/// `[x0, x1) x [y0, y1)`, sorted by (py0, px0)) into those pixels, writing premultiplied
-/// RGBA and the nearest depth of each pixel's own samples.
+/// `[x0, x1) x [y0, y1)`, sorted by (py0, px0), all made by `take_tile` with `f`) into
+/// those pixels, writing premultiplied RGBA and the nearest depth of each pixel's own
+/// samples.
 pub fn filter_tiles(
     f: &IntFilter,
     tiles: &[&SampleTile],
@@ -148,32 +253,39 @@ pub fn filter_tiles(
     let tw = (x1 - x0).max(0) as usize;
     let th = (y1 - y0).max(0) as usize;
     let (rx, ry) = (f.rx, f.ry);
-    let reach = (x0 - rx, x1 + rx, y0 - ry, y1 + ry);
-    // Premultiplied RGBA and the weight sum per pixel, with a border one pixel wider than
-    // the filter's reach, so that no sample of the narrow path needs clipping.
-    let (ex, ey) = (rx + 1, ry + 1);
-    let bw = tw + 2 * ex as usize;
-    let mut acc = vec![(Vec4::ZERO, 0.0f32); bw * (th + 2 * ey as usize)];
-    let at = |x: i32, y: i32| (y - y0 + ey) as usize * bw + (x - x0 + ex) as usize;
-    if let Some([nx, ny]) = f.narrow() {
-        for_each_sample(tiles, reach, |sx, sy, fx, fy, terms| {
-            let (ax, ay) = (nx[fx as usize], ny[fy as usize]);
-            // Samples in the border reach pixels outside the tile; the buffer has room.
-            let base = at(sx + ax.first, sy + ay.first);
-            // The 2 x 2 block as two row pairs, so the four additions need no more checks.
-            let (top, below) = acc[base..].split_at_mut(bw);
-            let (top, below) = (&mut top[..2], &mut below[..2]);
-            let add = |a: &mut (Vec4, f32), w: f32| {
-                a.0 += terms * w;
-                a.1 += w;
-            };
-            add(&mut top[0], ax.w[0] * ay.w[0]);
-            add(&mut top[1], ax.w[1] * ay.w[0]);
-            add(&mut below[0], ax.w[0] * ay.w[1]);
-            add(&mut below[1], ax.w[1] * ay.w[1]);
-        });
+    // Premultiplied RGBA and the weight sum per pixel.
+    let mut acc = vec![(Vec4::ZERO, 0.0f32); tw * th];
+    let at = |x: i32, y: i32| (y - y0) as usize * tw + (x - x0) as usize;
+    if f.narrow().is_some() {
+        // Slot by slot, so each pixel adds its neighbours' sums in the same order
+        // whichever tiles hold them (one source pixel per pixel and slot).
+        for slot in 0..9 {
+            let (ox, oy) = (slot as i32 % 3 - 1, slot as i32 / 3 - 1);
+            for t in tiles {
+                let TileData::Spread(spread) = &t.data else {
+                    continue;
+                };
+                // Source pixels whose slot lands inside the output rectangle.
+                let (sx0, sx1) = ((x0 - ox).max(t.px0), (x1 - ox).min(t.px0 + t.pw));
+                let (sy0, sy1) = ((y0 - oy).max(t.py0), (y1 - oy).min(t.py0 + t.ph));
+                if sx0 >= sx1 {
+                    continue;
+                }
+                let n = (sx1 - sx0) as usize;
+                for y in sy0..sy1 {
+                    let src = (y - t.py0) as usize * t.pw as usize;
+                    let dst = at(sx0 + ox, y + oy);
+                    let from = &spread[src + (sx0 - t.px0) as usize..][..n];
+                    for (a, s) in acc[dst..dst + n].iter_mut().zip(from) {
+                        a.0 += s.rgba[slot];
+                        a.1 += s.w[slot];
+                    }
+                }
+            }
+        }
     } else {
         let separable = f.is_separable();
+        let reach = (x0 - rx, x1 + rx, y0 - ry, y1 + ry);
         for_each_sample(tiles, reach, |sx, sy, fx, fy, terms| {
             // Exactly the pixels inside the filter's support around this sample.
             let (lx, hx) = f.reach_x(fx);
@@ -197,22 +309,30 @@ pub fn filter_tiles(
             }
         });
     }
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let i = (y - y0) as usize * tw + (x - x0) as usize;
-            let (sum, wsum) = acc[at(x, y)];
-            out[i] = if wsum != 0.0 {
-                (sum / wsum).to_array()
-            } else {
-                [0.0; 4]
-            };
-            let zmin = tiles
-                .iter()
-                .find(|t| t.contains(x, y))
-                .map_or(f32::INFINITY, |t| {
-                    t.zpix[(y - t.py0) as usize * t.pw as usize + (x - t.px0) as usize]
-                });
-            zout[i] = if zmin.is_finite() { zmin } else { background_z };
+    for (o, &(sum, wsum)) in out.iter_mut().zip(&acc) {
+        *o = if wsum != 0.0 {
+            (sum / wsum).to_array()
+        } else {
+            [0.0; 4]
+        };
+    }
+    // Each pixel's own nearest depth, from the tile that holds it.
+    zout[..tw * th].fill(background_z);
+    for t in tiles {
+        let (cx0, cx1) = (x0.max(t.px0), x1.min(t.px0 + t.pw));
+        let (cy0, cy1) = (y0.max(t.py0), y1.min(t.py0 + t.ph));
+        if cx0 >= cx1 {
+            continue;
+        }
+        for y in cy0..cy1 {
+            let src = (y - t.py0) as usize * t.pw as usize + (cx0 - t.px0) as usize;
+            let n = (cx1 - cx0) as usize;
+            let dst = at(cx0, y);
+            for (o, &z) in zout[dst..dst + n].iter_mut().zip(&t.zpix[src..src + n]) {
+                if z.is_finite() {
+                    *o = z;
+                }
+            }
         }
     }
 }

@@ -49,7 +49,6 @@ pub struct Samples {
     pos: Vec<[f32; 2]>,
     /// Each sample's offset inside its pixel, in 1/SUBPIXEL units (for filtering).
     sub: Vec<[u16; 2]>,
-    time: Vec<f32>,
     vis: Vec<Visible>,
     /// Points of surfaces that are not opaque, in front of each cell's opaque point.
     layers: Layers,
@@ -86,7 +85,6 @@ impl Samples {
             cw: 0,
             pos: Vec::new(),
             sub: Vec::new(),
-            time: Vec::new(),
             vis: Vec::new(),
             layers: Layers::default(),
             pix_maxz: Vec::new(),
@@ -129,8 +127,6 @@ impl Samples {
         self.pos.resize(n, [0.0; 2]);
         self.sub.clear();
         self.sub.resize(n, [0; 2]);
-        self.time.clear();
-        self.time.resize(n, shutter.0 as f32);
         self.vis.clear();
         self.vis.resize(n, EMPTY);
         self.layers.clear();
@@ -175,26 +171,29 @@ impl Samples {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
                 let base = py as usize * syu * self.cw + px as usize * sxu;
-                let cell = |k: usize| base + (k / sxu) * self.cw + k % sxu;
                 if !times {
                     let p = patterns.offsets(x as i64, y as i64);
-                    for (k, (o, s)) in p.offsets.iter().zip(p.sub).enumerate() {
-                        let c = cell(k);
-                        self.pos[c] = [x as f32 + o[0], y as f32 + o[1]];
-                        self.sub[c] = *s;
+                    let (fx, fy) = (x as f32, y as f32);
+                    let rows = p.offsets.chunks_exact(sxu).zip(p.sub.chunks_exact(sxu));
+                    for (j, (o, s)) in rows.enumerate() {
+                        let row = base + j * self.cw;
+                        let (pos, sub) =
+                            (&mut self.pos[row..row + sxu], &mut self.sub[row..row + sxu]);
+                        for ((p, q), (o, s)) in pos.iter_mut().zip(sub).zip(o.iter().zip(s)) {
+                            *p = [fx + o[0], fy + o[1]];
+                            *q = *s;
+                        }
                     }
                     continue;
                 }
                 let t = patterns.times(x as i64, y as i64);
                 let pix = (py * self.pw + px) as usize;
                 for (k, (&tk, &st)) in t.times.iter().zip(t.strata).enumerate() {
-                    let c = cell(k);
-                    self.time[c] = open + span * tk;
-                    let p = self.pos[c];
+                    let c = base + (k / sxu) * self.cw + k % sxu;
                     let at = st as usize * npix + pix;
                     self.strat_cell[at] = c as u32;
-                    (self.strat_x[at], self.strat_y[at]) = (p[0], p[1]);
-                    self.strat_t[at] = self.time[c];
+                    (self.strat_x[at], self.strat_y[at]) = (self.pos[c][0], self.pos[c][1]);
+                    self.strat_t[at] = open + span * tk;
                 }
             }
         }
