@@ -1,7 +1,7 @@
 //! Times filtering alone (a profiling aid): one 16 x 16 pixel tile filtered from the
 //! samples of its bucket and its eight neighbours.
 use streak::film::{Filter, IntFilter};
-use streak::reyes::hider::{SampleTile, Samples, filter_tiles};
+use streak::reyes::hider::{SampleTile, Samples, SpreadTable, filter_tiles};
 use streak::sample::Patterns;
 fn main() {
     for name in ["box", "gaussian", "catmull-rom"] {
@@ -13,12 +13,13 @@ fn main() {
         let f = Filter::from_name(name, w, w);
         let t = IntFilter::new(&f);
         let patterns = std::sync::Arc::new(Patterns::new(1, 4, 4, true));
+        let spread = SpreadTable::new(&patterns, &t);
         let mut tiles: Vec<SampleTile> = Vec::new();
         for by in -1..=1 {
             for bx in -1..=1 {
                 let mut s = Samples::new();
                 s.reset(bx * 16, by * 16, 16, 16, &patterns, (0.0, 0.0));
-                tiles.push(s.take_tile(&t));
+                tiles.push(s.take_tile(spread.as_ref()));
             }
         }
         let refs: Vec<&SampleTile> = tiles.iter().collect();

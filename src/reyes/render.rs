@@ -16,7 +16,7 @@ use crate::sample::Patterns;
 
 use super::camera::Camera;
 use super::handover::{Handover, Tile};
-use super::hider::{SampleTile, Samples};
+use super::hider::{SampleTile, Samples, SpreadTable};
 use super::id::Id;
 use super::node::{Action, Node, Released};
 use super::stats::{Counts, Stats, bump};
@@ -74,6 +74,8 @@ pub struct Frame<'a> {
     pub filter_table: IntFilter,
     /// The frame's sample pattern tables, drawn once and shared by every bucket.
     patterns: Arc<Patterns>,
+    /// The filter's weights per pattern entry, for filters narrow enough to spread.
+    spread: Option<SpreadTable>,
     scene: &'a Scene,
     /// Pixels rendered: the crop window.
     crop: (i32, i32, i32, i32),
@@ -138,19 +140,22 @@ impl<'a> Frame<'a> {
             .map(|&(a, b, c, d)| (a.max(cx0), b.min(cx1), c.max(cy0), d.min(cy1)))
             .collect();
         let handover = Handover::new(rects, outputs, (nbx, nby), (rx, ry), reach, BACKGROUND_Z);
+        let patterns = Arc::new(Patterns::new(
+            scene.frame as i64,
+            o.samples.0,
+            o.samples.1,
+            o.jitter,
+        ));
+        let filter_table = IntFilter::new(&filter);
         Frame {
             options: o.clone(),
             camera,
             lights: scene.lights.clone(),
             stats: Stats::default(),
             filter,
-            filter_table: IntFilter::new(&filter),
-            patterns: Arc::new(Patterns::new(
-                scene.frame as i64,
-                o.samples.0,
-                o.samples.1,
-                o.jitter,
-            )),
+            spread: SpreadTable::new(&patterns, &filter_table),
+            patterns,
+            filter_table,
             scene,
             crop: (x0 as i32, x1 as i32, y0 as i32, y1 as i32),
             origin,
@@ -450,7 +455,7 @@ fn run_bucket(
     }
     bump(&frame.stats.sample_tests, samples.tests);
     bump(&frame.stats.sample_hits, samples.hits);
-    samples.take_tile(&frame.filter_table)
+    samples.take_tile(frame.spread.as_ref())
 }
 
 /// Renders one frame. The scene is consumed so that every procedural of the frame is

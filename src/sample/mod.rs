@@ -63,6 +63,8 @@ fn entries_for(samples_per_pixel: usize) -> usize {
 /// row-major cell order, jittered inside the cell (centred without jitter), with the same
 /// offsets in 1/SUBPIXEL units for filtering.
 pub struct PixelOffsets<'a> {
+    /// Which table entry these are (see `Patterns::entry_offsets`).
+    pub entry: u32,
     pub offsets: &'a [[f32; 2]],
     pub sub: &'a [[u16; 2]],
 }
@@ -149,9 +151,20 @@ impl Patterns {
     pub fn offsets(&self, x: i64, y: i64) -> PixelOffsets<'_> {
         let e = self.entry(x, y, POSITION_STREAM);
         PixelOffsets {
+            entry: (e / self.n) as u32,
             offsets: &self.offsets[e..e + self.n],
             sub: &self.sub[e..e + self.n],
         }
+    }
+
+    /// How many position entries the table has.
+    pub fn entries(&self) -> usize {
+        1 << self.bits
+    }
+
+    /// The sub-pixel offsets (1/SUBPIXEL units) of position entry `e`.
+    pub fn entry_sub(&self, e: usize) -> &[[u16; 2]] {
+        &self.sub[e * self.n..(e + 1) * self.n]
     }
 
     /// Pixel `(x, y)`'s sample times, from an entry picked independently of its offsets.

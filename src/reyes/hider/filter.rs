@@ -14,7 +14,8 @@
 
 use glam::Vec4;
 
-use crate::film::{IntFilter, Narrow};
+use crate::film::IntFilter;
+use crate::sample::Patterns;
 
 use super::Samples;
 
@@ -30,6 +31,74 @@ const NO_SPREAD: Spread = Spread {
     rgba: [Vec4::ZERO; 9],
     w: [0.0; 9],
 };
+
+/// A narrow filter's weights for every entry of a frame's position pattern table, so a
+/// bucket spreads its samples without looking a weight up. Per entry, the samples are
+/// grouped by the 2 x 2 block of pixels they reach (four groups), each with its four
+/// weights; the weight sums depend on the entry alone and are made here once.
+pub struct SpreadTable {
+    n: usize,
+    sx: usize,
+    /// Per entry: sample indices grouped by block, and where each group starts (and the
+    /// last ends).
+    order: Vec<u16>,
+    starts: Vec<[u16; 5]>,
+    /// Per entry and grouped sample: the weights of the block's four pixels.
+    weights: Vec<Vec4>,
+    wsum: Vec<[f32; 9]>,
+}
+
+/// The slot of each group's top-left pixel: groups are the four blocks a sample can
+/// reach, from the pixel up and left of its own.
+const GROUP_SLOT: [usize; 4] = [0, 1, 3, 4];
+
+impl SpreadTable {
+    /// None when `f` is not narrow (wider filters weight samples in the filter pass).
+    pub fn new(patterns: &Patterns, f: &IntFilter) -> Option<SpreadTable> {
+        let [nx, ny] = f.narrow()?;
+        let n = patterns.samples_per_pixel();
+        let entries = patterns.entries();
+        let mut t = SpreadTable {
+            n,
+            sx: patterns.sx as usize,
+            order: Vec::with_capacity(entries * n),
+            starts: Vec::with_capacity(entries),
+            weights: Vec::with_capacity(entries * n),
+            wsum: Vec::with_capacity(entries),
+        };
+        for e in 0..entries {
+            let sub = patterns.entry_sub(e);
+            let group = |k: usize| {
+                let (ax, ay) = (nx[sub[k][0] as usize], ny[sub[k][1] as usize]);
+                ((ay.first + 1) * 2 + ax.first + 1) as usize
+            };
+            let mut starts = [0u16; 5];
+            let mut wsum = [0.0f32; 9];
+            for g in 0..4 {
+                starts[g] = (t.order.len() - e * n) as u16;
+                for k in (0..n).filter(|&k| group(k) == g) {
+                    let (ax, ay) = (nx[sub[k][0] as usize], ny[sub[k][1] as usize]);
+                    let w = [
+                        ax.w[0] * ay.w[0],
+                        ax.w[1] * ay.w[0],
+                        ax.w[0] * ay.w[1],
+                        ax.w[1] * ay.w[1],
+                    ];
+                    let s = GROUP_SLOT[g];
+                    for (slot, w) in [s, s + 1, s + 3, s + 4].into_iter().zip(w) {
+                        wsum[slot] += w;
+                    }
+                    t.order.push(k as u16);
+                    t.weights.push(Vec4::from_array(w));
+                }
+            }
+            starts[4] = n as u16;
+            t.starts.push(starts);
+            t.wsum.push(wsum);
+        }
+        Some(t)
+    }
+}
 
 #[derive(Debug)]
 enum TileData {
@@ -86,9 +155,9 @@ impl SampleTile {
 }
 
 impl Samples {
-    /// This bucket's samples, composited, for filtering with `f` once its neighbours are
-    /// done.
-    pub fn take_tile(&mut self, f: &IntFilter) -> SampleTile {
+    /// This bucket's samples, composited, for filtering once its neighbours are done:
+    /// spread by `spread` when the filter is narrow, or else kept per sample.
+    pub fn take_tile(&mut self, spread: Option<&SpreadTable>) -> SampleTile {
         let layered = !self.layers.is_empty();
         let (sx, sy) = (self.sx as usize, self.sy as usize);
         let (pw, ph) = (self.pw as usize, self.ph as usize);
@@ -101,17 +170,17 @@ impl Samples {
                 (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
             }
         };
-        let data = if let Some([nx, ny]) = f.narrow() {
-            let mut spread = vec![NO_SPREAD; pw * ph];
+        let data = if let Some(table) = spread {
+            let mut out = vec![NO_SPREAD; pw * ph];
             if layered {
-                self.spread_pixels(nx, ny, &mut spread, &mut zpix, |s, c| s.resolve(c));
+                self.spread_pixels(table, &mut out, &mut zpix, |s, c| s.resolve(c));
             } else {
-                self.spread_pixels(nx, ny, &mut spread, &mut zpix, |s, c| {
+                self.spread_pixels(table, &mut out, &mut zpix, |s, c| {
                     let v = &s.vis[c];
                     (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
                 });
             }
-            TileData::Spread(spread)
+            TileData::Spread(out)
         } else {
             let terms = (0..self.vis.len())
                 .map(|c| {
@@ -143,42 +212,49 @@ impl Samples {
     /// around it, and finds its nearest depth.
     fn spread_pixels(
         &self,
-        nx: &[Narrow],
-        ny: &[Narrow],
+        table: &SpreadTable,
         spread: &mut [Spread],
         zpix: &mut [f32],
         term: impl Fn(&Samples, usize) -> (Vec4, f32),
     ) {
         let (sx, sy) = (self.sx as usize, self.sy as usize);
+        debug_assert_eq!((table.n, table.sx), (sx * sy, sx));
         let pw = self.pw as usize;
+        // Each sample's cell relative to its pixel's first.
+        let offset: Vec<usize> = (0..sx * sy).map(|k| (k / sx) * self.cw + k % sx).collect();
         for (p, (out, zout)) in spread.iter_mut().zip(zpix.iter_mut()).enumerate() {
             let (px, py) = (p % pw, p / pw);
-            let (mut rgba, mut wsum) = ([Vec4::ZERO; 9], [0.0f32; 9]);
+            let base = py * sy * self.cw + px * sx;
+            let e = self.entry[p] as usize;
+            let (order, weights) = (
+                &table.order[e * table.n..(e + 1) * table.n],
+                &table.weights[e * table.n..(e + 1) * table.n],
+            );
+            let starts = table.starts[e];
+            let mut rgba = [Vec4::ZERO; 9];
             let mut z = f32::INFINITY;
-            for j in 0..sy {
-                let row = (py * sy + j) * self.cw + px * sx;
-                for (c, &[fx, fy]) in (row..row + sx).zip(&self.sub[row..row + sx]) {
-                    let (t, d) = term(self, c);
+            for (g, &slot) in GROUP_SLOT.iter().enumerate() {
+                let run = starts[g] as usize..starts[g + 1] as usize;
+                let mut acc = [Vec4::ZERO; 4];
+                for (&k, w) in order[run.clone()].iter().zip(&weights[run]) {
+                    let (t, d) = term(self, base + offset[k as usize]);
                     if d < z {
                         z = d;
                     }
-                    let (ax, ay) = (nx[fx as usize], ny[fy as usize]);
-                    // first is -1 or 0: the slot of the pixel up and left of the four this
-                    // sample reaches (at most 4, which `min` tells the compiler).
-                    let k = (((ay.first + 1) * 3 + ax.first + 1) as usize).min(4);
-                    let (w00, w01) = (ax.w[0] * ay.w[0], ax.w[1] * ay.w[0]);
-                    let (w10, w11) = (ax.w[0] * ay.w[1], ax.w[1] * ay.w[1]);
-                    rgba[k] += t * w00;
-                    rgba[k + 1] += t * w01;
-                    rgba[k + 3] += t * w10;
-                    rgba[k + 4] += t * w11;
-                    wsum[k] += w00;
-                    wsum[k + 1] += w01;
-                    wsum[k + 3] += w10;
-                    wsum[k + 4] += w11;
+                    acc[0] += t * w.x;
+                    acc[1] += t * w.y;
+                    acc[2] += t * w.z;
+                    acc[3] += t * w.w;
                 }
+                rgba[slot] += acc[0];
+                rgba[slot + 1] += acc[1];
+                rgba[slot + 3] += acc[2];
+                rgba[slot + 4] += acc[3];
             }
-            *out = Spread { rgba, w: wsum };
+            *out = Spread {
+                rgba,
+                w: table.wsum[e],
+            };
             *zout = z;
         }
     }
@@ -239,7 +315,7 @@ fn for_each_sample(
 }
 
 /// Filters the samples of `tiles` (every tile within the filter's reach of the pixels
-/// `[x0, x1) x [y0, y1)`, sorted by (py0, px0), all made by `take_tile` with `f`) into
+/// `[x0, x1) x [y0, y1)`, sorted by (py0, px0), all made by `take_tile` for `f`) into
 /// those pixels, writing premultiplied RGBA and the nearest depth of each pixel's own
 /// samples.
 pub fn filter_tiles(

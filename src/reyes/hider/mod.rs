@@ -15,7 +15,7 @@ use super::grid::Grid;
 use super::layers::{Layer, Layers};
 
 mod filter;
-pub use filter::{SampleTile, filter_tiles};
+pub use filter::{SampleTile, SpreadTable, filter_tiles};
 mod moving;
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
@@ -56,6 +56,8 @@ pub struct Samples {
     /// empty), recomputed when dirty. This is what occlusion culling tests against.
     pix_maxz: Vec<f32>,
     pix_dirty: Vec<bool>,
+    /// Per region pixel: its position pattern's table entry (see `filter::SpreadTable`).
+    entry: Vec<u32>,
     /// Region pixel column of each cell column, and row of each cell row.
     cell_px: Vec<u32>,
     cell_py: Vec<u32>,
@@ -89,6 +91,7 @@ impl Samples {
             layers: Layers::default(),
             pix_maxz: Vec::new(),
             pix_dirty: Vec::new(),
+            entry: Vec::new(),
             cell_px: Vec::new(),
             cell_py: Vec::new(),
             patterns: Arc::new(Patterns::new(0, 1, 1, false)),
@@ -135,6 +138,8 @@ impl Samples {
         self.pix_maxz.resize(npix, f32::INFINITY);
         self.pix_dirty.clear();
         self.pix_dirty.resize(npix, false);
+        self.entry.clear();
+        self.entry.resize(npix, 0);
         self.cell_px.clear();
         self.cell_px
             .extend((0..self.cw).map(|c| (c / sx as usize) as u32));
@@ -173,6 +178,7 @@ impl Samples {
                 let base = py as usize * syu * self.cw + px as usize * sxu;
                 if !times {
                     let p = patterns.offsets(x as i64, y as i64);
+                    self.entry[(py * self.pw + px) as usize] = p.entry;
                     let (fx, fy) = (x as f32, y as f32);
                     let rows = p.offsets.chunks_exact(sxu).zip(p.sub.chunks_exact(sxu));
                     for (j, (o, s)) in rows.enumerate() {
