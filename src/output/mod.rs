@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
+
 use crate::film::{Image, expose, quantize};
 use crate::sample::{Rng, pixel_seed};
 
@@ -167,31 +169,41 @@ fn write_exr(
     window: Window,
 ) -> Result<(), String> {
     use exr::prelude::*;
-    let pixels = window_pixels(img, window);
     let one = enc.quantize[0];
     let scale = if one != 0.0 { 1.0 / one } else { 1.0 };
-    let chan = |c: usize, is_alpha: bool| -> Vec<f32> {
-        pixels
-            .iter()
-            .map(|&i| encode(img.rgba[i][c], i, c, img, enc, is_alpha) * scale)
-            .collect()
-    };
-    let mut list: smallvec::SmallVec<[AnyChannel<FlatSamples>; 4]> = smallvec::SmallVec::new();
+    // Unquantized at unit exposure (the default), values go out as they are.
+    let plain = one == 0.0 && enc.gain == 1.0 && enc.gamma == 1.0;
+    let (x0, x1, y0, y1) = window;
+    let w = img.width as usize;
+    // Channel index (4 for depth), name and whether it is alpha.
+    let mut wanted: smallvec::SmallVec<[(usize, &str); 5]> = smallvec::SmallVec::new();
     if ch.rgb {
-        list.push(AnyChannel::new("R", FlatSamples::F32(chan(0, false))));
-        list.push(AnyChannel::new("G", FlatSamples::F32(chan(1, false))));
-        list.push(AnyChannel::new("B", FlatSamples::F32(chan(2, false))));
+        wanted.extend([(0, "R"), (1, "G"), (2, "B")]);
     }
     if ch.a {
-        list.push(AnyChannel::new("A", FlatSamples::F32(chan(3, true))));
+        wanted.push((3, "A"));
     }
     if ch.z {
-        list.push(AnyChannel::new(
-            "Z",
-            FlatSamples::F32(pixels.iter().map(|&i| img.z[i]).collect()),
-        ));
+        wanted.push((4, "Z"));
     }
-    let (x0, x1, y0, y1) = window;
+    // One channel per task: gathering a full frame's channels is a few milliseconds of
+    // the frame's serial tail.
+    let build = |&(c, name): &(usize, &str)| {
+        let mut v = Vec::with_capacity((x1 - x0) as usize * (y1 - y0) as usize);
+        for y in y0 as usize..y1 as usize {
+            let row = y * w + x0 as usize..y * w + x1 as usize;
+            if c == 4 {
+                v.extend_from_slice(&img.z[row]);
+            } else if plain {
+                v.extend(img.rgba[row].iter().map(|p| p[c]));
+            } else {
+                v.extend(row.map(|i| encode(img.rgba[i][c], i, c, img, enc, c == 3) * scale));
+            }
+        }
+        AnyChannel::new(name, FlatSamples::F32(v))
+    };
+    let list: smallvec::SmallVec<[AnyChannel<FlatSamples>; 4]> =
+        wanted.par_iter().map(build).collect::<Vec<_>>().into();
     let attributes = LayerAttributes {
         layer_position: Vec2(x0 as i32, y0 as i32),
         ..Default::default()

@@ -233,8 +233,8 @@ impl Samples {
         let first = origin as i64 * per_pixel as i64;
         let (a, b) = (
             // Saturating: an infinite corner casts to the end of the i64 range.
-            ((lo * s).floor() as i64).saturating_sub(first),
-            ((hi * s).floor() as i64).saturating_sub(first),
+            floor_i64(lo * s).saturating_sub(first),
+            floor_i64(hi * s).saturating_sub(first),
         );
         if b < 0 || a >= cells as i64 {
             return None;
@@ -367,13 +367,21 @@ impl Samples {
                 let b = g.raster[j * w + i + 1];
                 let c = g.raster[(j + 1) * w + i];
                 let d = g.raster[(j + 1) * w + i + 1];
-                let minx = a[0].min(b[0]).min(c[0]).min(d[0]);
-                let maxx = a[0].max(b[0]).max(c[0]).max(d[0]);
+                // Plain comparisons compile to single min/max instructions; a NaN corner
+                // is caught by `cell_range` or the convexity test.
+                let (lo, hi) = (
+                    |p: f32, q: f32| if p < q { p } else { q },
+                    |p: f32, q: f32| {
+                        if p > q { p } else { q }
+                    },
+                );
+                let minx = lo(lo(a[0], b[0]), lo(c[0], d[0]));
+                let maxx = hi(hi(a[0], b[0]), hi(c[0], d[0]));
                 if maxx < rx0 || minx >= rx1 {
                     continue;
                 }
-                let miny = a[1].min(b[1]).min(c[1]).min(d[1]);
-                let maxy = a[1].max(b[1]).max(c[1]).max(d[1]);
+                let miny = lo(lo(a[1], b[1]), lo(c[1], d[1]));
+                let maxy = hi(hi(a[1], b[1]), hi(c[1], d[1]));
                 if maxy < ry0 || miny >= ry1 {
                     continue;
                 }
@@ -451,6 +459,14 @@ fn floor_i32(x: f32) -> i32 {
     let x = x.clamp(-2.0e9, 2.0e9);
     let t = x as i32;
     t - i32::from((t as f32) > x)
+}
+
+/// `floor` as an i64 without a libm call, saturating at the ends of the range (an
+/// infinite input gives `i64::MIN` or `i64::MAX`; the caller rejects NaN).
+#[inline]
+fn floor_i64(x: f32) -> i64 {
+    let t = x as i64;
+    t.saturating_sub(i64::from((t as f32) > x))
 }
 
 /// A convex micropolygon `a b d c` (grid order a=(i,j), b=(i+1,j), c=(i,j+1), d=(i+1,j+1)):
@@ -647,6 +663,11 @@ mod tests {
         for x in [-2.5f32, -2.0, -0.1, 0.0, 0.1, 1.0, 1.9, 3e9, -3e9] {
             assert_eq!(floor_i32(x), x.clamp(-2.0e9, 2.0e9).floor() as i32, "{x}");
         }
+        for x in [-2.5f32, -2.0, -0.1, 0.0, 0.1, 1.9, 3e9, -3e9, 1e30, -1e30] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+        assert_eq!(floor_i64(f32::INFINITY), i64::MAX);
+        assert_eq!(floor_i64(f32::NEG_INFINITY), i64::MIN);
     }
 
     #[test]
