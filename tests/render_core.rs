@@ -328,3 +328,97 @@ fn tiny_buckets_on_many_threads_lose_no_pixel() {
         }
     }
 }
+
+/// The hidden back half of a two-sided sphere is skipped micropolygon by micropolygon
+/// (each is behind the depths already in front of it), and the picture is what backface
+/// culling of a one-sided sphere gives: that mechanism never samples the back at all.
+#[test]
+fn hidden_back_faces_are_skipped_without_changing_the_picture() {
+    let scene = |sides: u32| {
+        format!(
+            "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nWorldBegin\nLightSource \"distantlight\" 1 \"from\" [1 1 -1] \"to\" [0 0 0]\nSurface \"matte\"\nSides {sides}\nTranslate 0.3 -0.2 5\nSphere 1 -1 1 360\nWorldEnd\n"
+        )
+    };
+    let (two, one) = (render_ok(&scene(2), 2), render_ok(&scene(1), 2));
+    let c = &two.result.counts;
+    assert!(
+        c.occluded_micropolygons * 4 > c.micropolygons,
+        "{} of {} skipped",
+        c.occluded_micropolygons,
+        c.micropolygons
+    );
+    assert_eq!(one.result.counts.occluded_micropolygons, 0);
+    let reference = raycast_sphere(64, 48, 40.0, [0.3, -0.2, 5.0], 1.0, 16);
+    common::assert_matches_coverage(&alpha(&two), &reference);
+    let (mut worst, mut sum) = (0.0f32, 0.0f32);
+    for (p, q) in two.result.image.rgba.iter().zip(&one.result.image.rgba) {
+        let d = (0..4).map(|k| (p[k] - q[k]).abs()).fold(0.0, f32::max);
+        worst = worst.max(d);
+        sum += d;
+    }
+    let mean = sum / (64.0 * 48.0);
+    assert!(worst < 0.05 && mean < 1e-3, "worst {worst}, mean {mean}");
+}
+
+/// Through the open end of a cut two-sided sphere its inside shows: micropolygons that
+/// face away but are not hidden must still be drawn. The normal each pixel shows is
+/// checked against a ray cast of the cut sphere (first hit inside the z range).
+#[test]
+fn visible_back_faces_of_an_open_surface_are_drawn() {
+    let (w, h) = (64usize, 48usize);
+    let src = "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nWorldBegin\nSurface \"showN\"\nSides 2\nTranslate 0.2 -0.1 5\nRotate 30 0 1 0\nSphere 1 -0.4 1 360\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert!(f.result.counts.occluded_micropolygons > 0);
+    let c = glam::DVec3::new(0.2, -0.1, 5.0);
+    let rot = glam::DQuat::from_rotation_y(30f64.to_radians());
+    let half = (20f64).to_radians().tan();
+    let aspect = w as f64 / h as f64;
+    // Camera-space normal shown at pixel (x, y), if the ray hits the cut sphere.
+    let cast = |x: f64, y: f64| -> Option<glam::DVec3> {
+        let d = glam::DVec3::new(
+            (2.0 * x / w as f64 - 1.0) * half * aspect,
+            (1.0 - 2.0 * y / h as f64) * half,
+            1.0,
+        )
+        .normalize();
+        let b = d.dot(c);
+        let disc = b * b - (c.length_squared() - 1.0);
+        if disc < 0.0 {
+            return None;
+        }
+        [b - disc.sqrt(), b + disc.sqrt()]
+            .into_iter()
+            .find_map(|t| {
+                let n = d * t - c;
+                let z = rot.inverse().mul_vec3(n).z;
+                (-0.4..=1.0).contains(&z).then_some(n)
+            })
+    };
+    let (mut checked, mut worst) = (0, 0.0f64);
+    for py in 1..h - 1 {
+        for px in 1..w - 1 {
+            // Away from edges: the whole neighbourhood sees the same kind of hit.
+            let around: Vec<_> = (0..9)
+                .map(|k| {
+                    let (x, y) = ((px + k % 3) as f64 - 0.5, (py + k / 3) as f64 - 0.5);
+                    cast(x, y)
+                })
+                .collect();
+            let Some(n) = around[4] else { continue };
+            if around
+                .iter()
+                .any(|m| m.is_none_or(|m| (m - n).length() > 0.3))
+            {
+                continue;
+            }
+            let p = f.result.image.rgba[py * w + px];
+            let want = n * 0.5 + glam::DVec3::splat(0.5);
+            for k in 0..3 {
+                worst = worst.max((p[k] as f64 - want[k]).abs());
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 250, "{checked} pixels checked");
+    assert!(worst < 0.08, "worst channel error {worst}");
+}

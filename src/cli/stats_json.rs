@@ -43,6 +43,7 @@ pub fn to_json(c: &Counts, t: &Times, frames: usize, threads: usize) -> String {
         ("split_limit_discards", c.split_limit_discards),
         ("detail_clamps", c.detail_clamps),
         ("occlusion_culled", c.occlusion_culled),
+        ("occluded_micropolygons", c.occluded_micropolygons),
         ("frustum_culled", c.frustum_culled),
         ("grids", c.grids),
         ("grids_released", c.grids_released),

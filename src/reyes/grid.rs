@@ -33,6 +33,10 @@ pub struct Grid {
     pub opacity: Vec<[f32; 3]>,
     /// Per micropolygon: false when backface culling removes it.
     pub visible: Vec<bool>,
+    /// Per micropolygon of a still two-sided grid: it faces away from the eye. The
+    /// hider checks those against the depths already in front before sampling them: on
+    /// a closed surface they are hidden. Empty otherwise.
+    pub faces_away: Vec<bool>,
     /// Per micropolygon of a moving grid: its raster box over the whole shutter (the box
     /// of its corners at every key, since paths are straight between keys and project to
     /// straight segments), or an infinite box when a corner reaches the eye plane. Lets
@@ -57,6 +61,8 @@ impl Grid {
             + self.raster.len() * 12
             + self.color.len() * 25
             + self.motion_box.len() * 16
+            + self.visible.len()
+            + self.faces_away.len()
     }
 }
 
@@ -240,8 +246,20 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
             opacity.push(o.to_array());
         }
     }
-    let visible = facing(cam, &pos, nu, nv, g.attrs);
     let moving = times.len() > 1;
+    let (visible, faces_away) = if g.attrs.sides == 2 {
+        let away = if moving {
+            Vec::new()
+        } else {
+            facing(cam, &pos, nu, nv, g.attrs.orientation)
+                .into_iter()
+                .map(|f| !f)
+                .collect()
+        };
+        (Vec::new(), away)
+    } else {
+        (facing(cam, &pos, nu, nv, g.attrs.orientation), Vec::new())
+    };
     let raster = if moving
         || p0
             .iter()
@@ -273,6 +291,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         color,
         opacity,
         visible,
+        faces_away,
         motion_box,
         matte: g.attrs.matte,
         solid,
@@ -285,16 +304,19 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     )
 }
 
-/// Backface culling for one-sided surfaces: a micropolygon survives if it faces the eye
-/// at any time key (a moving grid can turn towards the camera mid-shutter).
-fn facing(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize, attrs: &Attributes) -> Vec<bool> {
-    if attrs.sides == 2 {
-        return Vec::new();
-    }
+/// Which micropolygons face the eye at some time key: backface culling of one-sided
+/// surfaces keeps those (a moving grid can turn towards the camera mid-shutter).
+fn facing(
+    cam: &Camera,
+    pos: &[Vec<Vec3>],
+    nu: usize,
+    nv: usize,
+    orientation: Handedness,
+) -> Vec<bool> {
     let w = nu + 1;
     // The lh-rule normal in camera space is the plain cross product of camera tangents;
     // Orientation picks its side (the transform's handedness is already in the tangents).
-    let o = if attrs.orientation == Handedness::Right {
+    let o = if orientation == Handedness::Right {
         -1.0
     } else {
         1.0

@@ -455,6 +455,7 @@ fn run_bucket(
     }
     bump(&frame.stats.sample_tests, samples.tests);
     bump(&frame.stats.sample_hits, samples.hits);
+    bump(&frame.stats.occluded_micropolygons, samples.occluded);
     samples.take_tile(frame.spread.as_ref())
 }
 

@@ -37,6 +37,7 @@ counters!(
     split_limit_discards,
     detail_clamps,
     occlusion_culled,
+    occluded_micropolygons,
     frustum_culled,
     grids,
     micropolygons,

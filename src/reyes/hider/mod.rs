@@ -50,6 +50,8 @@ pub struct Samples {
     /// Each sample's offset inside its pixel, in 1/SUBPIXEL units (for filtering).
     sub: Vec<[u16; 2]>,
     vis: Vec<Visible>,
+    /// Each cell's opaque depth again, packed, for the per-pixel farthest depth.
+    depth: Vec<f32>,
     /// Points of surfaces that are not opaque, in front of each cell's opaque point.
     layers: Layers,
     /// Per region pixel: the farthest visible depth of its samples (infinite if any is
@@ -73,6 +75,9 @@ pub struct Samples {
     strat_t: Vec<f32>,
     pub tests: u64,
     pub hits: u64,
+    /// Static micropolygons skipped whole because every pixel they touch already holds
+    /// nearer opaque points at all its samples.
+    pub occluded: u64,
 }
 
 impl Samples {
@@ -88,6 +93,7 @@ impl Samples {
             pos: Vec::new(),
             sub: Vec::new(),
             vis: Vec::new(),
+            depth: Vec::new(),
             layers: Layers::default(),
             pix_maxz: Vec::new(),
             pix_dirty: Vec::new(),
@@ -103,6 +109,7 @@ impl Samples {
             strat_t: Vec::new(),
             tests: 0,
             hits: 0,
+            occluded: 0,
         }
     }
 
@@ -132,6 +139,8 @@ impl Samples {
         self.sub.resize(n, [0; 2]);
         self.vis.clear();
         self.vis.resize(n, EMPTY);
+        self.depth.clear();
+        self.depth.resize(n, EMPTY.z);
         self.layers.clear();
         let npix = (pw * ph) as usize;
         self.pix_maxz.clear();
@@ -148,6 +157,7 @@ impl Samples {
             .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
         self.tests = 0;
         self.hits = 0;
+        self.occluded = 0;
         self.patterns = patterns.clone();
         self.shutter = shutter;
         self.times_ready = false;
@@ -244,23 +254,34 @@ impl Samples {
 
     /// The farthest depth over the region pixels in raster rect `r`.
     pub fn max_depth_in(&mut self, r: [f64; 4]) -> f32 {
-        let x0 = ((r[0].floor() as i64 - self.px0 as i64).max(0)) as i32;
-        let x1 = ((r[1].floor() as i64 - self.px0 as i64).min(self.pw as i64 - 1)) as i32;
-        let y0 = ((r[2].floor() as i64 - self.py0 as i64).max(0)) as i32;
-        let y1 = ((r[3].floor() as i64 - self.py0 as i64).min(self.ph as i64 - 1)) as i32;
+        let x0 = ((r[0].floor() as i64 - self.px0 as i64).max(0)) as usize;
+        let x1 = (r[1].floor() as i64 - self.px0 as i64).min(self.pw as i64 - 1);
+        let y0 = ((r[2].floor() as i64 - self.py0 as i64).max(0)) as usize;
+        let y1 = (r[3].floor() as i64 - self.py0 as i64).min(self.ph as i64 - 1);
+        if x1 < 0 || y1 < 0 {
+            return f32::NEG_INFINITY;
+        }
+        self.max_depth_px(x0, x1 as usize, y0, y1 as usize)
+    }
+
+    /// The farthest visible depth over region pixels `[x0, x1] x [y0, y1]` (infinite if
+    /// any of their samples is empty), from the per-pixel cache.
+    fn max_depth_px(&mut self, x0: usize, x1: usize, y0: usize, y1: usize) -> f32 {
+        let (sx, sy, pw) = (self.sx as usize, self.sy as usize, self.pw as usize);
         let mut m: f32 = f32::NEG_INFINITY;
         for py in y0..=y1 {
             for px in x0..=x1 {
-                let pi = (py * self.pw + px) as usize;
+                let pi = py * pw + px;
                 if self.pix_dirty[pi] {
                     self.pix_dirty[pi] = false;
                     let mut mz = f32::NEG_INFINITY;
-                    for j in 0..self.sy as usize {
-                        let row = (py as usize * self.sy as usize + j) * self.cw
-                            + px as usize * self.sx as usize;
-                        for v in &self.vis[row..row + self.sx as usize] {
-                            mz = mz.max(v.z);
-                        }
+                    for j in 0..sy {
+                        let row = (py * sy + j) * self.cw + px * sx;
+                        // Depths are never NaN (those samples are not recorded), so a
+                        // plain comparison is a max.
+                        mz = self.depth[row..row + sx]
+                            .iter()
+                            .fold(mz, |m, &z| if z > m { z } else { m });
                     }
                     self.pix_maxz[pi] = mz;
                 }
@@ -323,6 +344,7 @@ impl Samples {
                 alpha: 1.0,
             }
         };
+        self.depth[cell] = z;
         let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
         self.pix_dirty[py * self.pw as usize + px] = true;
     }
@@ -393,6 +415,19 @@ impl Samples {
                 else {
                     continue;
                 };
+                // Behind every sample it could reach: a point of the micropolygon lies
+                // in one of its two triangles, so its depth is no nearer than the
+                // nearest corner. (Half of a closed surface is hidden by its other half.)
+                // Only micropolygons facing away are checked: most of them are hidden,
+                // where the check would seldom pay for itself on the others.
+                let nearest = lo(lo(a[2], b[2]), lo(c[2], d[2]));
+                let (sxu, syu) = (self.sx as usize, self.sy as usize);
+                if g.faces_away.get(m) == Some(&true)
+                    && nearest > self.max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
+                {
+                    self.occluded += 1;
+                    continue;
+                }
                 let key = g.key.wrapping_add(m as u64);
                 let (color, opacity) = (g.color[m], g.opacity[m]);
                 if let Some(q) = ConvexQuad::new(a, b, c, d) {
