@@ -33,10 +33,12 @@ pub struct Grid {
     pub opacity: Vec<[f32; 3]>,
     /// Per micropolygon: false when backface culling removes it.
     pub visible: Vec<bool>,
-    /// Per micropolygon of a still two-sided grid: it faces away from the eye. The
-    /// hider checks those against the depths already in front before sampling them: on
-    /// a closed surface they are hidden. Empty otherwise.
-    pub faces_away: Vec<bool>,
+    /// For a still two-sided grid, the sign that a micropolygon's raster cross product
+    /// `((b - a) + (d - c)) x ((c - a) + (d - b))` has, times this, when it faces away from
+    /// the eye (positive then); zero for other grids. The hider checks such micropolygons
+    /// against the depths already in front before sampling them: on a closed surface they
+    /// are hidden.
+    pub away_sign: f32,
     /// Per micropolygon of a moving grid: its raster box over the whole shutter (the box
     /// of its corners at every key, since paths are straight between keys and project to
     /// straight segments), or an infinite box when a corner reaches the eye plane. Lets
@@ -62,7 +64,6 @@ impl Grid {
             + self.color.len() * 25
             + self.motion_box.len() * 16
             + self.visible.len()
-            + self.faces_away.len()
     }
 }
 
@@ -247,18 +248,15 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         }
     }
     let moving = times.len() > 1;
-    let (visible, faces_away) = if g.attrs.sides == 2 {
-        let away = if moving {
-            Vec::new()
-        } else {
-            facing(cam, &pos, nu, nv, g.attrs.orientation)
-                .into_iter()
-                .map(|f| !f)
-                .collect()
-        };
-        (Vec::new(), away)
+    let (visible, away_sign) = if g.attrs.sides == 2 {
+        // `facing` tests o (du x dv) . view < 0 in camera space. Projection maps the
+        // tangents' cross product dotted with the view direction to the raster cross
+        // product, times the sign of the raster scales (x right, y down).
+        let o = orientation_sign(g.attrs.orientation);
+        let raster = (cam.ax * cam.ay).signum() as f32;
+        (Vec::new(), if moving { 0.0 } else { o * raster })
     } else {
-        (facing(cam, &pos, nu, nv, g.attrs.orientation), Vec::new())
+        (facing(cam, &pos, nu, nv, g.attrs.orientation), 0.0)
     };
     let raster = if moving
         || p0
@@ -291,7 +289,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         color,
         opacity,
         visible,
-        faces_away,
+        away_sign,
         motion_box,
         matte: g.attrs.matte,
         solid,
@@ -302,6 +300,16 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         (t1 - t0).as_nanos() as u64,
         (t2 - t1).as_nanos() as u64,
     )
+}
+
+/// The side `facing` takes the plain cross product of camera tangents to: Orientation
+/// picks it.
+fn orientation_sign(orientation: Handedness) -> f32 {
+    if orientation == Handedness::Right {
+        -1.0
+    } else {
+        1.0
+    }
 }
 
 /// Which micropolygons face the eye at some time key: backface culling of one-sided
@@ -316,11 +324,7 @@ fn facing(
     let w = nu + 1;
     // The lh-rule normal in camera space is the plain cross product of camera tangents;
     // Orientation picks its side (the transform's handedness is already in the tangents).
-    let o = if orientation == Handedness::Right {
-        -1.0
-    } else {
-        1.0
-    };
+    let o = orientation_sign(orientation);
     let mut vis = vec![false; nu * nv];
     for p in pos {
         for j in 0..nv {

@@ -422,7 +422,11 @@ impl Samples {
                 // where the check would seldom pay for itself on the others.
                 let nearest = lo(lo(a[2], b[2]), lo(c[2], d[2]));
                 let (sxu, syu) = (self.sx as usize, self.sy as usize);
-                if g.faces_away.get(m) == Some(&true)
+                let across = |p: [f32; 3], q: [f32; 3], r: [f32; 3], t: [f32; 3]| {
+                    [q[0] - p[0] + t[0] - r[0], q[1] - p[1] + t[1] - r[1]]
+                };
+                let (du, dv) = (across(a, b, c, d), across(a, c, b, d));
+                if g.away_sign * (du[0] * dv[1] - du[1] * dv[0]) > 0.0
                     && nearest > self.max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
                 {
                     self.occluded += 1;
