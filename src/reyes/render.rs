@@ -550,12 +550,10 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         let (x0, x1, y0, y1) = t.rect;
         let tw = (x1 - x0) as usize;
         for y in y0..y1 {
-            for x in x0..x1 {
-                let src = (y - y0) as usize * tw + (x - x0) as usize;
-                let dst = y as usize * o.xres as usize + x as usize;
-                image.rgba[dst] = t.rgba[src];
-                image.z[dst] = t.z[src];
-            }
+            let src = (y - y0) as usize * tw..(y - y0 + 1) as usize * tw;
+            let dst = y as usize * o.xres as usize + x0 as usize;
+            image.rgba[dst..dst + tw].copy_from_slice(&t.rgba[src.clone()]);
+            image.z[dst..dst + tw].copy_from_slice(&t.z[src]);
         }
     }
     let filter_s = t1.elapsed().as_secs_f64();

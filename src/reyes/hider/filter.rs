@@ -167,7 +167,7 @@ impl Samples {
                 self.resolve(c)
             } else {
                 let v = &self.vis[c];
-                (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
+                (v.rgba, v.z)
             }
         };
         let data = if let Some(table) = spread {
@@ -177,7 +177,7 @@ impl Samples {
             } else {
                 self.spread_pixels(table, &mut out, &mut zpix, |s, c| {
                     let v = &s.vis[c];
-                    (Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha), v.z)
+                    (v.rgba, v.z)
                 });
             }
             TileData::Spread(out)

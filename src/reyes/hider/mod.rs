@@ -20,19 +20,18 @@ mod moving;
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
 /// for a matte surface, which hides what is behind it and shows nothing itself).
+/// Colour and alpha are one aligned lane set, so filtering loads them in one go.
 #[derive(Clone, Copy, Debug)]
 struct Visible {
+    rgba: Vec4,
     z: f32,
     key: u64,
-    color: [f32; 3],
-    alpha: f32,
 }
 
 const EMPTY: Visible = Visible {
+    rgba: Vec4::ZERO,
     z: f32::INFINITY,
     key: u64::MAX,
-    color: [0.0; 3],
-    alpha: 0.0,
 };
 
 /// Per-bucket sample storage, reused across buckets by one worker.
@@ -331,17 +330,15 @@ impl Samples {
         }
         *v = if !SOLID && matte {
             Visible {
+                rgba: Vec4::ZERO,
                 z,
                 key,
-                color: [0.0; 3],
-                alpha: 0.0,
             }
         } else {
             Visible {
+                rgba: Vec4::new(color[0], color[1], color[2], 1.0),
                 z,
                 key,
-                color,
-                alpha: 1.0,
             }
         };
         self.depth[cell] = z;
@@ -353,8 +350,7 @@ impl Samples {
     /// point, and the nearest depth.
     fn resolve(&self, cell: usize) -> (Vec4, f32) {
         let v = &self.vis[cell];
-        let opaque = Vec4::new(v.color[0], v.color[1], v.color[2], v.alpha);
-        self.layers.composite(cell, opaque, v.z, v.key)
+        self.layers.composite(cell, v.rgba, v.z, v.key)
     }
 
     /// Samples every micropolygon of a grid that falls in this region.
