@@ -478,7 +478,7 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     let mut frame = Frame::new(scene);
     frame.check_bounds = cfg.check_bounds;
     let o = &scene.options;
-    let mut image = Image::new(o.xres, o.yres, BACKGROUND_Z);
+    let image = Image::new(o.xres, o.yres, BACKGROUND_Z);
     let t0 = Instant::now();
     bump(&frame.stats.primitives, scene.prims.len() as u64);
 
@@ -502,7 +502,23 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
 
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
-    let tiles: Mutex<Vec<Tile>> = Mutex::new(Vec::new());
+    // Filtered tiles go straight into the image, so the copy happens while other
+    // workers are still sampling rather than after the last one.
+    let image = Mutex::new(image);
+    let place = |tiles: Vec<Tile>| {
+        let mut image = image.lock().unwrap_or_else(|e| e.into_inner());
+        let xres = image.width as usize;
+        for t in tiles {
+            let (x0, x1, y0, y1) = t.rect;
+            let tw = (x1 - x0) as usize;
+            for y in y0..y1 {
+                let src = (y - y0) as usize * tw..(y - y0 + 1) as usize * tw;
+                let dst = y as usize * xres + x0 as usize;
+                image.rgba[dst..dst + tw].copy_from_slice(&t.rgba[src.clone()]);
+                image.z[dst..dst + tw].copy_from_slice(&t.z[src]);
+            }
+        }
+    };
     let threads = cfg.threads.max(1);
     let worker = || {
         let mut samples = Samples::new();
@@ -517,10 +533,7 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
             let done_tiles = frame.handover.hand_over(b, sampled, &frame.filter_table);
             bump(&frame.stats.filter_ns, t_filter.elapsed().as_nanos() as u64);
             bump(&frame.stats.bucket_ns, t.elapsed().as_nanos() as u64);
-            tiles
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .extend(done_tiles);
+            place(done_tiles);
             frame.bucket_done(b);
             let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = cfg.progress {
@@ -540,23 +553,11 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
             Err(_) => worker(),
         }
     }
-    tiles
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .extend(frame.handover.finish(&frame.filter_table));
-    let sampling_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    for t in tiles.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        let (x0, x1, y0, y1) = t.rect;
-        let tw = (x1 - x0) as usize;
-        for y in y0..y1 {
-            let src = (y - y0) as usize * tw..(y - y0 + 1) as usize * tw;
-            let dst = y as usize * o.xres as usize + x0 as usize;
-            image.rgba[dst..dst + tw].copy_from_slice(&t.rgba[src.clone()]);
-            image.z[dst..dst + tw].copy_from_slice(&t.z[src]);
-        }
-    }
+    place(frame.handover.finish(&frame.filter_table));
+    let image = image.into_inner().unwrap_or_else(|e| e.into_inner());
     let filter_s = t1.elapsed().as_secs_f64();
+    let sampling_s = t1.duration_since(t0).as_secs_f64();
     drop(roots);
     let counts = frame.stats.snapshot();
     let mut expansions = frame
