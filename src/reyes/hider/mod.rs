@@ -181,6 +181,10 @@ impl Samples {
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
         let patterns = self.patterns.clone();
+        // Each sample's cell relative to its pixel's first.
+        let offsets: Vec<usize> = (0..sxu * syu)
+            .map(|k| (k / sxu) * self.cw + k % sxu)
+            .collect();
         for py in 0..self.ph {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
@@ -203,8 +207,8 @@ impl Samples {
                 }
                 let t = patterns.times(x as i64, y as i64);
                 let pix = (py * self.pw + px) as usize;
-                for (k, (&tk, &st)) in t.times.iter().zip(t.strata).enumerate() {
-                    let c = base + (k / sxu) * self.cw + k % sxu;
+                for ((&tk, &st), &off) in t.times.iter().zip(t.strata).zip(&offsets) {
+                    let c = base + off;
                     let at = st as usize * npix + pix;
                     self.strat_cell[at] = c as u32;
                     (self.strat_x[at], self.strat_y[at]) = (self.pos[c][0], self.pos[c][1]);

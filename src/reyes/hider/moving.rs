@@ -553,16 +553,16 @@ impl Samples {
                                 hits += 1;
                                 let cell = self.strat_cell[k] as usize;
                                 let (cx, cy) = (cell % self.cw, cell / self.cw);
-                                self.record::<false>(
-                                    cx,
-                                    cy,
-                                    z,
-                                    key,
-                                    g.color[m],
-                                    g.opacity[m],
-                                    g.matte,
-                                    g.surface,
-                                );
+                                let (color, opacity) = (g.color[m], g.opacity[m]);
+                                if g.solid {
+                                    self.record::<true>(
+                                        cx, cy, z, key, color, opacity, g.matte, g.surface,
+                                    );
+                                } else {
+                                    self.record::<false>(
+                                        cx, cy, z, key, color, opacity, g.matte, g.surface,
+                                    );
+                                }
                             }
                         }
                     }
