@@ -69,6 +69,85 @@ fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<[f32; 4]
 /// A micropolygon's raster boxes at increasing times within one stratum.
 type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
 
+/// The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
+const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
+
+/// A moving micropolygon's edge functions within one key segment. Homogeneous raster
+/// coordinates are linear in camera space, so within a segment a corner's homogeneous
+/// position is linear in the segment parameter u, and an edge function (a cross product
+/// of two such positions, dotted with the sample) is a quadratic in u.
+struct SegmentEdges {
+    coef: [[Vec3; 3]; 5],
+    /// Homogeneous corners (relative to the micropolygon's origin) at the segment's keys.
+    a: [Vec3; 4],
+    b: [Vec3; 4],
+}
+
+impl SegmentEdges {
+    fn new(a: &[Vec3; 4], b: &[Vec3; 4]) -> SegmentEdges {
+        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+        SegmentEdges {
+            coef: EDGES.map(|(p, q)| {
+                [
+                    a[p].cross(a[q]),
+                    a[p].cross(d[q]) + d[p].cross(a[q]),
+                    d[p].cross(d[q]),
+                ]
+            }),
+            a: *a,
+            b: *b,
+        }
+    }
+
+    /// Whether sample `pt` (relative to the origin, with 1 as its third coordinate) is
+    /// inside at `u`: in the first triangle (true) or the second (false), with the sum of
+    /// that triangle's edge values.
+    #[inline]
+    fn inside(&self, pt: Vec3, u: f32) -> Option<(bool, f32)> {
+        let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
+        let (eab, ebd, edc, eca, ead) = (
+            e(&self.coef[0]),
+            e(&self.coef[1]),
+            e(&self.coef[2]),
+            e(&self.coef[3]),
+            e(&self.coef[4]),
+        );
+        let same = |x: f32, y: f32, z: f32| {
+            (x >= 0.0 && y >= 0.0 && z >= 0.0) || (x <= 0.0 && y <= 0.0 && z <= 0.0)
+        };
+        if same(eab, ebd, -ead) {
+            Some((true, eab + ebd - ead))
+        } else if same(ead, edc, eca) {
+            Some((false, ead + edc + eca))
+        } else {
+            None
+        }
+    }
+
+    /// Under perspective, the depth of the triangle's point seen at the sample, from the
+    /// same edge values: with homogeneous corners h, the point of triangle (i, j, k) has
+    /// depth det[hi hj hk] over the sum of its three edge functions (Cramer's rule on
+    /// h c = p, whose weights c sum to 1 / depth). None when the ratio lost its precision
+    /// (a sliver seen edge-on, or very near the eye): a plane point's depth lies within
+    /// its corners'.
+    #[inline]
+    fn depth(&self, u: f32, in_first: bool, sum: f32) -> Option<f32> {
+        let (a, b) = (&self.a, &self.b);
+        let h = |c: usize| a[c] + u * (b[c] - a[c]);
+        let det = if in_first {
+            h(0).dot(h(1).cross(h(3)))
+        } else {
+            h(0).dot(h(3).cross(h(2)))
+        };
+        let zs = [h(0).z, h(1).z, h(2).z, h(3).z];
+        let lo = zs.iter().copied().fold(f32::INFINITY, f32::min);
+        let hi = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let slack = 1e-3 * hi.abs().max(1e-6);
+        Some(det / sum)
+            .filter(|z| z.is_finite() && *z > 0.0 && *z >= lo - slack && *z <= hi + slack)
+    }
+}
+
 /// A micropolygon's four camera-space vertices at time `t` (one key search).
 #[inline(always)]
 fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3; 4] {
@@ -192,6 +271,15 @@ impl Samples {
         let perspective = cam.perspective;
         let eye_eps = cam.eye_eps as f32;
         let npix = (self.pw * self.ph) as usize;
+        let frame = LinearFrame {
+            region,
+            bounds: bounds.iter().map(|&b| b as f32).collect(),
+            // Sample times are f32 and may sit a hair outside their stratum.
+            pad: 1e-5 * span as f32,
+            near,
+            far,
+            times: times.clone(),
+        };
         let mut hk: Vec<[Vec3; 4]> = vec![[Vec3::ZERO; 4]; keys];
         let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
@@ -215,8 +303,6 @@ impl Samples {
                 a[3].max(b[3]),
             ]
         };
-        // The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
-        const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
         for j in 0..g.nv {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
@@ -252,6 +338,27 @@ impl Samples {
                     h.x -= origin[0] * w;
                     h.y -= origin[1] * w;
                 }
+                // One segment along which no corner changes depth (or no perspective):
+                // raster motion is exactly linear, and the lean path below serves it.
+                if keys == 2
+                    && inv_span[0] > 0.0
+                    && (!perspective
+                        || (0..4).all(|c| hk[0][c].z == hk[1][c].z && hk[0][c].z > eye_eps))
+                {
+                    let mp = LinearMp {
+                        hk: [hk[0], hk[1]],
+                        hl: [hl[0], hl[1]],
+                        origin,
+                        t0: times32[0],
+                        inv: inv_span[0],
+                        idx,
+                        m,
+                    };
+                    let (t, h) = self.sample_linear(g, cam, &mp, &frame);
+                    tests += t;
+                    hits += h;
+                    continue;
+                }
                 let h_at = |t: f32| -> [Vec3; 4] {
                     if keys < 2 {
                         return hk[0];
@@ -280,9 +387,9 @@ impl Samples {
                 // convex combination of the keys' depths.
                 let in_front = !perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps));
                 let key = g.key.wrapping_add(m as u64);
-                // Edge polynomial coefficients for the segment in use.
+                // Edge functions for the segment in use, made at its first sample.
                 let mut coef_seg = usize::MAX;
-                let mut coef = [[Vec3::ZERO; 3]; 5];
+                let mut edges: Option<SegmentEdges> = None;
                 let mut dz = [0.0f32; 4];
                 // Within a key segment the box moves linearly (within the bow), so the
                 // times at which it can meet the region form one run per segment, solved
@@ -466,16 +573,10 @@ impl Samples {
                                 if s != coef_seg {
                                     coef_seg = s;
                                     let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
-                                    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
-                                    for (c, &(p, q)) in coef.iter_mut().zip(EDGES.iter()) {
-                                        *c = [
-                                            a[p].cross(a[q]),
-                                            a[p].cross(d[q]) + d[p].cross(a[q]),
-                                            d[p].cross(d[q]),
-                                        ];
-                                    }
-                                    dz = [d[0].z, d[1].z, d[2].z, d[3].z];
+                                    edges = Some(SegmentEdges::new(a, b));
+                                    dz = std::array::from_fn(|c| b[c].z - a[c].z);
                                 }
+                                let Some(seg) = edges.as_ref() else { continue };
                                 if !in_front {
                                     let a = &hk[s];
                                     if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
@@ -483,48 +584,11 @@ impl Samples {
                                     }
                                 }
                                 let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
-                                let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
-                                let (eab, ebd, edc, eca, ead) = (
-                                    e(&coef[0]),
-                                    e(&coef[1]),
-                                    e(&coef[2]),
-                                    e(&coef[3]),
-                                    e(&coef[4]),
-                                );
-                                let same = |x: f32, y: f32, z: f32| {
-                                    (x >= 0.0 && y >= 0.0 && z >= 0.0)
-                                        || (x <= 0.0 && y <= 0.0 && z <= 0.0)
-                                };
-                                let in_first = same(eab, ebd, -ead);
-                                if !in_first && !same(ead, edc, eca) {
+                                let Some((in_first, sum)) = seg.inside(pt, u) else {
                                     continue;
-                                }
-                                // A hit. Under perspective, depth comes from the same edge
-                                // values: with homogeneous corners h, the point of triangle
-                                // (i, j, k) seen at the sample has depth det[hi hj hk] over
-                                // the sum of its three edge functions (Cramer's rule on
-                                // h c = p, whose weights c sum to 1 / depth).
+                                };
                                 let fast = if perspective {
-                                    let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
-                                    let h = |c: usize| a[c] + u * (b[c] - a[c]);
-                                    let (det, sum) = if in_first {
-                                        (h(0).dot(h(1).cross(h(3))), eab + ebd - ead)
-                                    } else {
-                                        (h(0).dot(h(3).cross(h(2))), ead + edc + eca)
-                                    };
-                                    // A plane point's depth lies within its corners'; outside
-                                    // that, the ratio lost its precision (a sliver seen
-                                    // edge-on, or very near the eye) and the slow path decides.
-                                    let zs = [h(0).z, h(1).z, h(2).z, h(3).z];
-                                    let lo = zs.iter().copied().fold(f32::INFINITY, f32::min);
-                                    let hi = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-                                    let slack = 1e-3 * hi.abs().max(1e-6);
-                                    Some(det / sum).filter(|z| {
-                                        z.is_finite()
-                                            && *z > 0.0
-                                            && *z >= lo - slack
-                                            && *z <= hi + slack
-                                    })
+                                    seg.depth(u, in_first, sum)
                                 } else {
                                     None
                                 };
@@ -571,5 +635,170 @@ impl Samples {
         }
         self.tests += tests;
         self.hits += hits;
+    }
+}
+
+/// A micropolygon whose raster motion is linear over the shutter (one key segment, no
+/// depth change): its homogeneous corners at the two keys, as they are and relative to
+/// its origin.
+struct LinearMp {
+    hk: [[Vec3; 4]; 2],
+    hl: [[Vec3; 4]; 2],
+    origin: [f32; 2],
+    /// The first key's time and one over the segment's length.
+    t0: f32,
+    inv: f32,
+    idx: [usize; 4],
+    /// Its index in the grid.
+    m: usize,
+}
+
+/// What every linear micropolygon of a grid shares in one bucket.
+struct LinearFrame {
+    region: [f32; 4],
+    /// The time strata's bounds.
+    bounds: Vec<f32>,
+    pad: f32,
+    near: f32,
+    far: f32,
+    times: Vec<f64>,
+}
+
+impl Samples {
+    /// Samples one linearly moving micropolygon. Its raster box moves linearly too: the
+    /// box at segment parameter u holds the lerp of the key boxes (each edge is a min or
+    /// max of linear functions), so one box formula serves every stratum and every sample
+    /// time, and a stratum needs only its two end boxes to find its pixels.
+    fn sample_linear(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        mp: &LinearMp,
+        f: &LinearFrame,
+    ) -> (u64, u64) {
+        let perspective = cam.perspective;
+        let eye_eps = cam.eye_eps as f32;
+        let (Some(a), Some(b)) = (
+            raster_box(&mp.hk[0], perspective, eye_eps),
+            raster_box(&mp.hk[1], perspective, eye_eps),
+        ) else {
+            return (0, 0);
+        };
+        let Some((u0, u1)) = live_interval(&a, &b, 0.0, f.region) else {
+            return (0, 0);
+        };
+        let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
+        let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
+        let pad = f.pad * mp.inv;
+        let nstrata = f.bounds.len() - 1;
+        let npix = (self.pw * self.ph) as usize;
+        // The box edges at u, four lanes.
+        let (la, ld) = (Vec4::from_array(a), Vec4::from_array(d));
+        let (ax, ad) = (
+            [
+                Vec4::splat(a[0]),
+                Vec4::splat(a[1]),
+                Vec4::splat(a[2]),
+                Vec4::splat(a[3]),
+            ],
+            [
+                Vec4::splat(d[0]),
+                Vec4::splat(d[1]),
+                Vec4::splat(d[2]),
+                Vec4::splat(d[3]),
+            ],
+        );
+        let key = g.key.wrapping_add(mp.m as u64);
+        let (color, opacity) = (g.color[mp.m], g.opacity[mp.m]);
+        let mut edges: Option<SegmentEdges> = None;
+        let (mut tests, mut hits) = (0u64, 0u64);
+        // Strata are in time order, so the live ones are a run: from the first whose end
+        // reaches u0 to the last whose start is within u1.
+        let first = f.bounds[1..].partition_point(|&t| u_of(t) + pad < u0);
+        for st in first..nstrata {
+            let (ua, ub) = (u_of(f.bounds[st]) - pad, u_of(f.bounds[st + 1]) + pad);
+            if ua > u1 {
+                break;
+            }
+            let (ba, bb) = (la + ld * ua, la + ld * ub);
+            let (lo, hi) = (ba.min(bb).to_array(), ba.max(bb).to_array());
+            let (r, sx0, sx1, sy0, sy1) = (f.region, lo[0], hi[1], lo[2], hi[3]);
+            if sx1 < r[0] || sx0 >= r[1] || sy1 < r[2] || sy0 >= r[3] {
+                continue;
+            }
+            let px0 = (floor_i32(sx0.max(r[0])) - self.px0).max(0);
+            let px1 = (floor_i32(sx1.min(r[1] - 0.5)) - self.px0).min(self.pw - 1);
+            let py0 = (floor_i32(sy0.max(r[2])) - self.py0).max(0);
+            let py1 = (floor_i32(sy1.min(r[3] - 0.5)) - self.py0).min(self.ph - 1);
+            for py in py0..=py1 {
+                let row = st * npix + py as usize * self.pw as usize;
+                let mut px = px0;
+                while px <= px1 {
+                    let base = row + px as usize;
+                    let n = ((px1 - px + 1) as usize).min(4);
+                    px += 4;
+                    tests += n as u64;
+                    // Lanes past the run read the next pixels' samples (or the padding)
+                    // and are masked off.
+                    let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                    let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                    let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                    let u = ((ts - Vec4::splat(mp.t0)) * mp.inv).clamp(Vec4::ZERO, Vec4::ONE);
+                    let edge = |k: usize| ax[k] + u * ad[k];
+                    let keep = xs.cmpge(edge(0))
+                        & xs.cmple(edge(1))
+                        & ys.cmpge(edge(2))
+                        & ys.cmple(edge(3));
+                    let mut mask = keep.bitmask() & ((1u32 << n) - 1);
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let k = base + lane;
+                        let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                        let u = u_of(t);
+                        let seg =
+                            edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
+                        let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
+                        let Some((in_first, sum)) = seg.inside(pt, u) else {
+                            continue;
+                        };
+                        let fast = if perspective {
+                            seg.depth(u, in_first, sum)
+                        } else {
+                            None
+                        };
+                        // Orthographic, or a degenerate triangle: project the corners at
+                        // t and fit the triangle's plane.
+                        let z = fast.or_else(|| {
+                            let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
+                            let r = v.map(|p| cam.project(p));
+                            let first = Tri::new(r[0], r[1], r[3]);
+                            let second = || Tri::new(r[0], r[3], r[2]);
+                            let tri = if in_first {
+                                first.or_else(second)
+                            } else {
+                                second().or(first)
+                            };
+                            tri.map(|tr| tr.plane_depth([x, y]))
+                        });
+                        let Some(z) = z else { continue };
+                        if z < f.near || z > f.far {
+                            continue;
+                        }
+                        hits += 1;
+                        let cell = self.strat_cell[k] as usize;
+                        let (cx, cy) = (cell % self.cw, cell / self.cw);
+                        if g.solid {
+                            self.record::<true>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+                        } else {
+                            self.record::<false>(
+                                cx, cy, z, key, color, opacity, g.matte, g.surface,
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        (tests, hits)
     }
 }
