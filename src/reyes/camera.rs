@@ -28,6 +28,31 @@ pub struct Camera {
 /// Raster coordinates are kept inside this range so f32 stays exact enough and finite.
 pub const RASTER_LIMIT: f64 = 1e9;
 
+/// Camera space to homogeneous raster space, in f32 (see `Camera::homogeneous`).
+#[derive(Clone, Copy, Debug)]
+pub struct RasterMap {
+    ax: f32,
+    bx: f32,
+    ay: f32,
+    by: f32,
+    perspective: bool,
+}
+
+impl RasterMap {
+    #[inline]
+    pub fn homogeneous(&self, p: Vec3) -> Vec3 {
+        if self.perspective {
+            Vec3::new(
+                self.ax * p.x + self.bx * p.z,
+                self.ay * p.y + self.by * p.z,
+                p.z,
+            )
+        } else {
+            Vec3::new(self.ax * p.x + self.bx, self.ay * p.y + self.by, 1.0)
+        }
+    }
+}
+
 impl Camera {
     pub fn new(opts: &Options, world_to_camera: Arc<Chain>) -> Camera {
         let [l, r, b, t] = opts.window();
@@ -84,16 +109,18 @@ impl Camera {
     /// on these need no perspective divide (valid for points in front of the eye).
     #[inline]
     pub fn homogeneous(&self, p: Vec3) -> Vec3 {
-        let (ax, bx, ay, by) = (
-            self.ax as f32,
-            self.bx as f32,
-            self.ay as f32,
-            self.by as f32,
-        );
-        if self.perspective {
-            Vec3::new(ax * p.x + bx * p.z, ay * p.y + by * p.z, p.z)
-        } else {
-            Vec3::new(ax * p.x + bx, ay * p.y + by, 1.0)
+        self.raster_map().homogeneous(p)
+    }
+
+    /// The projection's constants in f32, for loops that map many points.
+    #[inline]
+    pub fn raster_map(&self) -> RasterMap {
+        RasterMap {
+            ax: self.ax as f32,
+            bx: self.bx as f32,
+            ay: self.ay as f32,
+            by: self.by as f32,
+            perspective: self.perspective,
         }
     }
 

@@ -1,7 +1,7 @@
 //! Moving micropolygons: per time stratum boxes, the live strata of each key segment, and
 //! the edge functions as quadratics in the segment parameter (see `sample_moving`).
 
-use glam::{Vec3, Vec4};
+use glam::{IVec4, Vec3, Vec4};
 use smallvec::SmallVec;
 
 use crate::motion::segment;
@@ -271,9 +271,19 @@ impl Samples {
         let perspective = cam.perspective;
         let eye_eps = cam.eye_eps as f32;
         let npix = (self.pw * self.ph) as usize;
+        let raster = cam.raster_map();
+        let homogeneous = |p: Vec3| raster.homogeneous(p);
         let frame = LinearFrame {
             region,
-            bounds: bounds.iter().map(|&b| b as f32).collect(),
+            // The strata's bounds as segment parameters of a two-key grid.
+            bounds_u: if keys == 2 && inv_span[0] > 0.0 {
+                bounds
+                    .iter()
+                    .map(|&b| ((b as f32 - times32[0]) * inv_span[0]).clamp(0.0, 1.0))
+                    .collect()
+            } else {
+                Vec::new()
+            },
             // Sample times are f32 and may sit a hair outside their stratum.
             pad: 1e-5 * span as f32,
             near,
@@ -319,7 +329,12 @@ impl Samples {
                 }
                 let idx = crate::reyes::grid::corners(w, i, j);
                 for (h, a) in hk.iter_mut().zip(&g.pos) {
-                    *h = idx.map(|c| cam.homogeneous(a[c]));
+                    *h = [
+                        homogeneous(a[idx[0]]),
+                        homogeneous(a[idx[1]]),
+                        homogeneous(a[idx[2]]),
+                        homogeneous(a[idx[3]]),
+                    ];
                 }
                 // Edge functions are cross products of homogeneous positions, which are
                 // raster position times depth: near x = 1000 they cancel badly in f32.
@@ -656,8 +671,8 @@ struct LinearMp {
 /// What every linear micropolygon of a grid shares in one bucket.
 struct LinearFrame {
     region: [f32; 4],
-    /// The time strata's bounds.
-    bounds: Vec<f32>,
+    /// The time strata's bounds, as segment parameters.
+    bounds_u: Vec<f32>,
     pad: f32,
     near: f32,
     far: f32,
@@ -690,7 +705,7 @@ impl Samples {
         let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
         let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
         let pad = f.pad * mp.inv;
-        let nstrata = f.bounds.len() - 1;
+        let nstrata = f.bounds_u.len() - 1;
         let npix = (self.pw * self.ph) as usize;
         // The box edges at u, four lanes.
         let (la, ld) = (Vec4::from_array(a), Vec4::from_array(d));
@@ -714,22 +729,36 @@ impl Samples {
         let (mut tests, mut hits) = (0u64, 0u64);
         // Strata are in time order, so the live ones are a run: from the first whose end
         // reaches u0 to the last whose start is within u1.
-        let first = f.bounds[1..].partition_point(|&t| u_of(t) + pad < u0);
+        let first = f.bounds_u[1..].partition_point(|&u| u + pad < u0);
+        let r = f.region;
+        // Clipping the stratum box to the region and the i32 range, as lanes
+        // [x0, x1, y0, y1]; the far edges stop half a pixel inside, so they floor to the
+        // region's last pixel.
+        let (clip_lo, clip_hi) = (
+            Vec4::new(r[0], -2.0e9, r[2], -2.0e9),
+            Vec4::new(2.0e9, r[1] - 0.5, 2.0e9, r[3] - 0.5),
+        );
+        let (first_px, last_px) = (
+            IVec4::new(self.px0, self.px0, self.py0, self.py0),
+            IVec4::new(self.pw - 1, self.pw - 1, self.ph - 1, self.ph - 1),
+        );
         for st in first..nstrata {
-            let (ua, ub) = (u_of(f.bounds[st]) - pad, u_of(f.bounds[st + 1]) + pad);
+            let (ua, ub) = (f.bounds_u[st] - pad, f.bounds_u[st + 1] + pad);
             if ua > u1 {
                 break;
             }
             let (ba, bb) = (la + ld * ua, la + ld * ub);
-            let (lo, hi) = (ba.min(bb).to_array(), ba.max(bb).to_array());
-            let (r, sx0, sx1, sy0, sy1) = (f.region, lo[0], hi[1], lo[2], hi[3]);
+            let (lo, hi) = (ba.min(bb), ba.max(bb));
+            // [x0, x1, y0, y1] of the box over the stratum.
+            let sbox = Vec4::new(lo.x, hi.y, lo.z, hi.w);
+            let [sx0, sx1, sy0, sy1] = sbox.to_array();
             if sx1 < r[0] || sx0 >= r[1] || sy1 < r[2] || sy0 >= r[3] {
                 continue;
             }
-            let px0 = (floor_i32(sx0.max(r[0])) - self.px0).max(0);
-            let px1 = (floor_i32(sx1.min(r[1] - 0.5)) - self.px0).min(self.pw - 1);
-            let py0 = (floor_i32(sy0.max(r[2])) - self.py0).max(0);
-            let py1 = (floor_i32(sy1.min(r[3] - 0.5)) - self.py0).min(self.ph - 1);
+            let cells = (sbox.max(clip_lo).min(clip_hi).floor().as_ivec4() - first_px)
+                .max(IVec4::ZERO)
+                .min(last_px);
+            let [px0, px1, py0, py1] = cells.to_array();
             for py in py0..=py1 {
                 let row = st * npix + py as usize * self.pw as usize;
                 let mut px = px0;
