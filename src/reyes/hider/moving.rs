@@ -353,13 +353,26 @@ impl Samples {
                     h.x -= origin[0] * w;
                     h.y -= origin[1] * w;
                 }
-                // One segment along which no corner changes depth (or no perspective):
-                // raster motion is exactly linear, and the lean path below serves it.
-                if keys == 2
-                    && inv_span[0] > 0.0
-                    && (!perspective
-                        || (0..4).all(|c| hk[0][c].z == hk[1][c].z && hk[0][c].z > eye_eps))
-                {
+                // One key segment with every corner in front of the eye at both keys (so
+                // throughout): the box at segment parameter u is the lerp of the key
+                // boxes, widened by how far a projected path can bow off its chord over
+                // the segment (zero when no depth changes). When that is small, the lean
+                // path below serves it.
+                let grow = if keys == 2 && inv_span[0] > 0.0 {
+                    if !perspective {
+                        Some(0.0)
+                    } else if (0..4).all(|c| hk[0][c].z > eye_eps && hk[1][c].z > eye_eps) {
+                        let span = 1.0 / inv_span[0];
+                        Self::bow_rate(&hk, &inv_span)
+                            .map(|r| r * span * span)
+                            .filter(|&b| b <= MAX_LINEAR_BOW)
+                    } else {
+                        None
+                    }
+                } else {
+                    None
+                };
+                if let Some(grow) = grow {
                     let mp = LinearMp {
                         hk: [hk[0], hk[1]],
                         hl: [hl[0], hl[1]],
@@ -368,6 +381,7 @@ impl Samples {
                         inv: inv_span[0],
                         idx,
                         m,
+                        grow,
                     };
                     let (t, h) = self.sample_linear(g, cam, &mp, &frame);
                     tests += t;
@@ -653,9 +667,9 @@ impl Samples {
     }
 }
 
-/// A micropolygon whose raster motion is linear over the shutter (one key segment, no
-/// depth change): its homogeneous corners at the two keys, as they are and relative to
-/// its origin.
+/// A micropolygon moving along one key segment, in front of the eye throughout, whose
+/// projected corners stay within `grow` of their chords: its homogeneous corners at the
+/// two keys, as they are and relative to its origin.
 struct LinearMp {
     hk: [[Vec3; 4]; 2],
     hl: [[Vec3; 4]; 2],
@@ -666,7 +680,13 @@ struct LinearMp {
     idx: [usize; 4],
     /// Its index in the grid.
     m: usize,
+    /// How far its projected corners can stray from their chords, in pixels.
+    grow: f32,
 }
+
+/// The largest bow (pixels) the lean path takes: beyond it the general path's per-stratum
+/// boxes, exact at the stratum ends, test far fewer samples.
+const MAX_LINEAR_BOW: f32 = 0.25;
 
 /// What every linear micropolygon of a grid shares in one bucket.
 struct LinearFrame {
@@ -680,10 +700,11 @@ struct LinearFrame {
 }
 
 impl Samples {
-    /// Samples one linearly moving micropolygon. Its raster box moves linearly too: the
-    /// box at segment parameter u holds the lerp of the key boxes (each edge is a min or
-    /// max of linear functions), so one box formula serves every stratum and every sample
-    /// time, and a stratum needs only its two end boxes to find its pixels.
+    /// Samples one micropolygon of the lean path. Its box at segment parameter u is the
+    /// lerp of the key boxes, widened by the bow: each edge of the chords' box is a min or
+    /// max of linear functions, which the lerp bounds. So one box formula serves every
+    /// stratum and every sample time, and a stratum needs only its two end boxes to find
+    /// its pixels.
     fn sample_linear(
         &mut self,
         g: &Grid,
@@ -699,6 +720,15 @@ impl Samples {
         ) else {
             return (0, 0);
         };
+        let widen = |k: [f32; 4]| {
+            [
+                k[0] - mp.grow,
+                k[1] + mp.grow,
+                k[2] - mp.grow,
+                k[3] + mp.grow,
+            ]
+        };
+        let (a, b) = (widen(a), widen(b));
         let Some((u0, u1)) = live_interval(&a, &b, 0.0, f.region) else {
             return (0, 0);
         };
