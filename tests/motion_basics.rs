@@ -295,3 +295,29 @@ fn a_moving_tilted_plane_has_the_ray_cast_depth() {
     }
     assert!(worst < 0.01, "worst relative depth error {worst}");
 }
+
+/// A square moving across and in depth under perspective: its projected area at depth z
+/// is (S k / z)^2, so with z linear in t the time-averaged coverage sums to
+/// S^2 k^2 / (z0 z1). Slow depth motion takes the hider's lean path (the chord bow is a
+/// hair), fast depth motion its general one; both must keep the energy.
+#[test]
+fn a_square_moving_in_depth_keeps_its_time_averaged_area() {
+    let k = 32.0 / (20f64).to_radians().tan();
+    for (z0, z1, dx) in [(6.0, 6.5, 0.8), (3.0, 9.0, 0.5), (8.0, 7.0, -1.0)] {
+        let src = format!(
+            "Format 64 64 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+             WorldBegin\nSurface \"constant\"\n\
+             MotionBegin [0 1]\nTranslate -0.4 0 {z0}\nTranslate {} 0 {z1}\nMotionEnd\n\
+             Polygon \"P\" [-0.5 -0.5 0  0.5 -0.5 0  0.5 0.5 0  -0.5 0.5 0]\nWorldEnd\n",
+            -0.4 + dx
+        );
+        let f = render_ok(&src, 2);
+        assert_finite(&f);
+        let total: f64 = alpha(&f).iter().map(|&a| a as f64).sum();
+        let exact = k * k / (z0 * z1);
+        assert!(
+            (total - exact).abs() / exact < 0.01,
+            "z {z0} -> {z1}: {total} vs {exact}"
+        );
+    }
+}
