@@ -36,7 +36,10 @@ pub struct Diced {
     pub n: Vec<DVec3>,
     pub cs: Option<Vec<Vec3>>,
     pub os: Option<Vec<Vec3>>,
+    /// Texture coordinates per vertex, or (when empty) the bilinear blend of `st_corners`
+    /// over the grid: most shaders never read them, so they are made on demand.
     pub st: Vec<Vec2>,
+    pub st_corners: [Vec2; 4],
     /// User variables per vertex, in groups that each carry their own layout.
     pub user: Vec<UserGrid>,
 }
@@ -44,6 +47,21 @@ pub struct Diced {
 impl Diced {
     pub fn verts(&self) -> usize {
         (self.nu + 1) * (self.nv + 1)
+    }
+
+    /// Vertex `v`'s texture coordinates.
+    pub fn st_at(&self, v: usize) -> Vec2 {
+        if let Some(&st) = self.st.get(v) {
+            return st;
+        }
+        let w = self.nu + 1;
+        let (u, t) = (
+            (v % w) as f32 / self.nu.max(1) as f32,
+            (v / w) as f32 / self.nv.max(1) as f32,
+        );
+        let c = &self.st_corners;
+        let (a, b) = (c[0].lerp(c[1], u), c[2].lerp(c[3], u));
+        a.lerp(b, t)
     }
 
     /// Positions at time `t`, blended linearly between the deformation keys at

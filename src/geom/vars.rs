@@ -125,12 +125,11 @@ impl CornerVars {
             .as_ref()
             .map(|c| Vec::with_capacity(n * c.layout.dim));
         d.st.clear();
-        d.st.reserve(n);
+        d.st_corners = self.st;
         for j in 0..=nv {
             let v = j as f32 / nv as f32;
             for i in 0..=nu {
                 let u = i as f32 / nu as f32;
-                d.st.push(bilerp2(&self.st, u, v));
                 if let (Some(c), Some(out)) = (&self.cs, cs.as_mut()) {
                     out.push(bilerp3(c, u, v));
                 }

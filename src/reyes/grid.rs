@@ -199,6 +199,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let nverts = p0.len();
     let mut ci = Vec::with_capacity(nverts);
     let mut oi = Vec::with_capacity(nverts);
+    let uses_st = g.attrs.surface.uses_st();
     for v in 0..nverts {
         let p = p0[v];
         let n = diced.n.get(v).map_or(Vec3::ZERO, |n| {
@@ -215,7 +216,11 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
             i,
             cs: diced.cs.as_ref().map_or(g.attrs.color, |c| c[v]),
             os: diced.os.as_ref().map_or(g.attrs.opacity, |c| c[v]),
-            st: diced.st.get(v).copied().unwrap_or(Vec2::ZERO),
+            st: if uses_st {
+                diced.st_at(v)
+            } else {
+                Vec2::ZERO
+            },
         };
         let (c, o) = if diced.user.is_empty() {
             shade(&g.attrs.surface, &lights, &input)

@@ -45,6 +45,11 @@ pub enum SurfaceShader {
 }
 
 impl SurfaceShader {
+    /// Whether the shader reads texture coordinates (grids make them only then).
+    pub fn uses_st(&self) -> bool {
+        matches!(self, SurfaceShader::ShowSt)
+    }
+
     /// This shader with parameter `name` set to `v` (see BINDABLE_PARAMS); parameters
     /// the shader does not have are ignored, as RenderMan ignores primitive variables no
     /// shader parameter is named after.
