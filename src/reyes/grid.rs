@@ -216,11 +216,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
             i,
             cs: diced.cs.as_ref().map_or(g.attrs.color, |c| c[v]),
             os: diced.os.as_ref().map_or(g.attrs.opacity, |c| c[v]),
-            st: if uses_st {
-                diced.st_at(v)
-            } else {
-                Vec2::ZERO
-            },
+            st: if uses_st { diced.st_at(v) } else { Vec2::ZERO },
         };
         let (c, o) = if diced.user.is_empty() {
             shade(&g.attrs.surface, &lights, &input)

@@ -166,8 +166,7 @@ impl Samples {
             if layered {
                 self.resolve(c)
             } else {
-                let v = &self.vis[c];
-                (v.rgba, v.z)
+                (Vec4::from_array(self.vis[c].rgba), self.depth[c])
             }
         };
         let data = if let Some(table) = spread {
@@ -176,8 +175,7 @@ impl Samples {
                 self.spread_pixels(table, &mut out, &mut zpix, |s, c| s.resolve(c));
             } else {
                 self.spread_pixels(table, &mut out, &mut zpix, |s, c| {
-                    let v = &s.vis[c];
-                    (v.rgba, v.z)
+                    (Vec4::from_array(s.vis[c].rgba), s.depth[c])
                 });
             }
             TileData::Spread(out)

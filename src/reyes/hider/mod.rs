@@ -20,19 +20,21 @@ mod moving;
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
 /// for a matte surface, which hides what is behind it and shows nothing itself).
-/// Colour and alpha are one aligned lane set, so filtering loads them in one go.
+/// Its depth is kept apart, packed (`Samples::depth`): the depth test and the per-pixel
+/// farthest depth read only that.
 #[derive(Clone, Copy, Debug)]
 struct Visible {
-    rgba: Vec4,
-    z: f32,
+    rgba: [f32; 4],
     key: u64,
 }
 
 const EMPTY: Visible = Visible {
-    rgba: Vec4::ZERO,
-    z: f32::INFINITY,
+    rgba: [0.0; 4],
     key: u64::MAX,
 };
+
+/// The depth of a cell with no opaque point.
+const NO_DEPTH: f32 = f32::INFINITY;
 
 /// Per-bucket sample storage, reused across buckets by one worker.
 pub struct Samples {
@@ -49,7 +51,7 @@ pub struct Samples {
     /// Each sample's offset inside its pixel, in 1/SUBPIXEL units (for filtering).
     sub: Vec<[u16; 2]>,
     vis: Vec<Visible>,
-    /// Each cell's opaque depth again, packed, for the per-pixel farthest depth.
+    /// Each cell's opaque point's depth.
     depth: Vec<f32>,
     /// Points of surfaces that are not opaque, in front of each cell's opaque point.
     layers: Layers,
@@ -139,7 +141,7 @@ impl Samples {
         self.vis.clear();
         self.vis.resize(n, EMPTY);
         self.depth.clear();
-        self.depth.resize(n, EMPTY.z);
+        self.depth.resize(n, NO_DEPTH);
         self.layers.clear();
         let npix = (pw * ph) as usize;
         self.pix_maxz.clear();
@@ -312,8 +314,8 @@ impl Samples {
         surface: u64,
     ) {
         let cell = cy * self.cw + cx;
-        let v = &mut self.vis[cell];
-        if !(z < v.z || (z == v.z && key < v.key)) {
+        let near = self.depth[cell];
+        if !(z < near || (z == near && key < self.vis[cell].key)) {
             return;
         }
         if !SOLID && opacity.iter().any(|&o| o < 1.0) {
@@ -332,16 +334,14 @@ impl Samples {
             );
             return;
         }
-        *v = if !SOLID && matte {
+        self.vis[cell] = if !SOLID && matte {
             Visible {
-                rgba: Vec4::ZERO,
-                z,
+                rgba: [0.0; 4],
                 key,
             }
         } else {
             Visible {
-                rgba: Vec4::new(color[0], color[1], color[2], 1.0),
-                z,
+                rgba: [color[0], color[1], color[2], 1.0],
                 key,
             }
         };
@@ -354,7 +354,8 @@ impl Samples {
     /// point, and the nearest depth.
     fn resolve(&self, cell: usize) -> (Vec4, f32) {
         let v = &self.vis[cell];
-        self.layers.composite(cell, v.rgba, v.z, v.key)
+        self.layers
+            .composite(cell, Vec4::from_array(v.rgba), self.depth[cell], v.key)
     }
 
     /// Samples every micropolygon of a grid that falls in this region.
