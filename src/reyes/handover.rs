@@ -136,9 +136,17 @@ impl Handover {
     /// Takes bucket `b`'s samples; runs and returns every filter pass now complete.
     pub fn hand_over(&self, b: usize, tile: SampleTile, filter: &IntFilter) -> Vec<Tile> {
         let (x0, x1, _, _) = self.rects[b];
+        // Spread tiles are small whatever the sample count (nine sums a pixel), so they
+        // are held whole rather than copied into row pieces.
+        let cuts = if tile.is_spread() {
+            vec![(self.rects[b].2, self.rects[b].3)]
+        } else {
+            self.piece_rows(b)
+        };
+        let whole = cuts.len() == 1;
         let tile = Arc::new(tile);
         let mut pieces = Vec::new();
-        for rows in self.piece_rows(b) {
+        for rows in cuts {
             let area = (x0, x1, rows.0, rows.1);
             let users = self
                 .passes_near(b)
@@ -147,7 +155,11 @@ impl Handover {
             if users > 0 {
                 pieces.push(Piece {
                     rows,
-                    tile: Arc::new(tile.rows(rows.0, rows.1)),
+                    tile: if whole {
+                        tile.clone()
+                    } else {
+                        Arc::new(tile.rows(rows.0, rows.1))
+                    },
                     users,
                 });
             }

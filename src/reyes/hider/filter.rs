@@ -127,6 +127,11 @@ pub struct SampleTile {
 }
 
 impl SampleTile {
+    /// Whether this tile holds spread sums (a narrow filter) rather than samples.
+    pub fn is_spread(&self) -> bool {
+        matches!(self.data, TileData::Spread(_))
+    }
+
     /// The pixel rows `[y0, y1)` of this tile (which must hold them) as a tile of their own.
     pub fn rows(&self, y0: i32, y1: i32) -> SampleTile {
         let (a, b) = ((y0 - self.py0) as usize, (y1 - self.py0) as usize);
@@ -180,22 +185,23 @@ impl Samples {
             }
             TileData::Spread(out)
         } else {
-            let terms = (0..self.vis.len())
-                .map(|c| {
-                    let (t, d) = term(c);
-                    let (cx, cy) = (c % self.cw, c / self.cw);
-                    let p = &mut zpix[(cy / sy) * pw + cx / sx];
-                    *p = p.min(d);
-                    t
-                })
-                .collect();
-            TileData::Samples {
-                sx,
-                sy,
-                terms,
-                // The next `reset` lays out new ones.
-                sub: std::mem::take(&mut self.sub),
+            let n = self.vis.len();
+            let (mut terms, mut sub) = (Vec::with_capacity(n), Vec::with_capacity(n));
+            for cy in 0..ph * sy {
+                let (py, j) = (cy / sy, cy % sy);
+                for px in 0..pw {
+                    let offsets = self.patterns.entry_sub(self.entry[py * pw + px] as usize);
+                    let z = &mut zpix[py * pw + px];
+                    let row = cy * self.cw + px * sx;
+                    for (c, s) in (row..row + sx).zip(&offsets[j * sx..(j + 1) * sx]) {
+                        let (t, d) = term(c);
+                        *z = z.min(d);
+                        terms.push(t);
+                        sub.push(*s);
+                    }
+                }
             }
+            TileData::Samples { sx, sy, terms, sub }
         };
         SampleTile {
             px0: self.px0,

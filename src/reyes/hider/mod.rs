@@ -48,8 +48,6 @@ pub struct Samples {
     /// Cells per row (pw * sx).
     cw: usize,
     pos: Vec<[f32; 2]>,
-    /// Each sample's offset inside its pixel, in 1/SUBPIXEL units (for filtering).
-    sub: Vec<[u16; 2]>,
     vis: Vec<Visible>,
     /// Each cell's opaque point's depth.
     depth: Vec<f32>,
@@ -59,7 +57,8 @@ pub struct Samples {
     /// empty), recomputed when dirty. This is what occlusion culling tests against.
     pix_maxz: Vec<f32>,
     pix_dirty: Vec<bool>,
-    /// Per region pixel: its position pattern's table entry (see `filter::SpreadTable`).
+    /// Per region pixel: its position pattern's table entry, which also gives its
+    /// samples' offsets for filtering (see `filter::SpreadTable`).
     entry: Vec<u32>,
     /// Region pixel column of each cell column, and row of each cell row.
     cell_px: Vec<u32>,
@@ -92,7 +91,6 @@ impl Samples {
             sy: 1,
             cw: 0,
             pos: Vec::new(),
-            sub: Vec::new(),
             vis: Vec::new(),
             depth: Vec::new(),
             layers: Layers::default(),
@@ -136,8 +134,6 @@ impl Samples {
         let n = self.cw * ph as usize * sy as usize;
         self.pos.clear();
         self.pos.resize(n, [0.0; 2]);
-        self.sub.clear();
-        self.sub.resize(n, [0; 2]);
         self.vis.clear();
         self.vis.resize(n, EMPTY);
         self.depth.clear();
@@ -195,14 +191,10 @@ impl Samples {
                     let p = patterns.offsets(x as i64, y as i64);
                     self.entry[(py * self.pw + px) as usize] = p.entry;
                     let (fx, fy) = (x as f32, y as f32);
-                    let rows = p.offsets.chunks_exact(sxu).zip(p.sub.chunks_exact(sxu));
-                    for (j, (o, s)) in rows.enumerate() {
+                    for (j, o) in p.offsets.chunks_exact(sxu).enumerate() {
                         let row = base + j * self.cw;
-                        let (pos, sub) =
-                            (&mut self.pos[row..row + sxu], &mut self.sub[row..row + sxu]);
-                        for ((p, q), (o, s)) in pos.iter_mut().zip(sub).zip(o.iter().zip(s)) {
+                        for (p, o) in self.pos[row..row + sxu].iter_mut().zip(o) {
                             *p = [fx + o[0], fy + o[1]];
-                            *q = *s;
                         }
                     }
                     continue;
