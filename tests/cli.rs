@@ -35,6 +35,7 @@ fn renders_and_writes_stats() {
         "\"eye_split_discards\"",
         "\"detail_clamps\"",
         "\"occlusion_culled\"",
+        "\"occluded_micropolygons\"",
         "\"grids\"",
         "\"micropolygons\"",
         "\"shaded_points\"",
