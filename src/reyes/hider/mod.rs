@@ -16,6 +16,7 @@ use super::layers::{Layer, Layers};
 
 mod filter;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
+mod lean;
 mod moving;
 
 /// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero

@@ -1,11 +1,12 @@
 //! Moving micropolygons: per time stratum boxes, the live strata of each key segment, and
 //! the edge functions as quadratics in the segment parameter (see `sample_moving`).
 
-use glam::{IVec4, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 use smallvec::SmallVec;
 
 use crate::motion::segment;
 
+use super::lean::{LinearFrame, LinearMp, MAX_LINEAR_BOW};
 use super::{Samples, Tri, floor_i32};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -40,7 +41,7 @@ pub(super) fn live_interval(
 
 /// The raster box of four homogeneous corners, four lanes at a time; None when one is at
 /// or behind the eye.
-fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<[f32; 4]> {
+pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<[f32; 4]> {
     let (mut xs, mut ys) = (
         Vec4::new(h[0].x, h[1].x, h[2].x, h[3].x),
         Vec4::new(h[0].y, h[1].y, h[2].y, h[3].y),
@@ -76,7 +77,7 @@ const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
 /// coordinates are linear in camera space, so within a segment a corner's homogeneous
 /// position is linear in the segment parameter u, and an edge function (a cross product
 /// of two such positions, dotted with the sample) is a quadratic in u.
-struct SegmentEdges {
+pub(super) struct SegmentEdges {
     coef: [[Vec3; 3]; 5],
     /// Homogeneous corners (relative to the micropolygon's origin) at the segment's keys.
     a: [Vec3; 4],
@@ -84,7 +85,7 @@ struct SegmentEdges {
 }
 
 impl SegmentEdges {
-    fn new(a: &[Vec3; 4], b: &[Vec3; 4]) -> SegmentEdges {
+    pub(super) fn new(a: &[Vec3; 4], b: &[Vec3; 4]) -> SegmentEdges {
         let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
         SegmentEdges {
             coef: EDGES.map(|(p, q)| {
@@ -103,7 +104,7 @@ impl SegmentEdges {
     /// inside at `u`: in the first triangle (true) or the second (false), with the sum of
     /// that triangle's edge values.
     #[inline]
-    fn inside(&self, pt: Vec3, u: f32) -> Option<(bool, f32)> {
+    pub(super) fn inside(&self, pt: Vec3, u: f32) -> Option<(bool, f32)> {
         let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
         let (eab, ebd, edc, eca, ead) = (
             e(&self.coef[0]),
@@ -131,7 +132,7 @@ impl SegmentEdges {
     /// (a sliver seen edge-on, or very near the eye): a plane point's depth lies within
     /// its corners'.
     #[inline]
-    fn depth(&self, u: f32, in_first: bool, sum: f32) -> Option<f32> {
+    pub(super) fn depth(&self, u: f32, in_first: bool, sum: f32) -> Option<f32> {
         let (a, b) = (&self.a, &self.b);
         let h = |c: usize| a[c] + u * (b[c] - a[c]);
         let det = if in_first {
@@ -150,7 +151,7 @@ impl SegmentEdges {
 
 /// A micropolygon's four camera-space vertices at time `t` (one key search).
 #[inline(always)]
-fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3; 4] {
+pub(super) fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f64) -> [Vec3; 4] {
     if pos.len() > 1 {
         let (s, u) = segment(times, t);
         let (a, b, u) = (&pos[s], &pos[s + 1], u as f32);
@@ -664,200 +665,5 @@ impl Samples {
         }
         self.tests += tests;
         self.hits += hits;
-    }
-}
-
-/// A micropolygon moving along one key segment, in front of the eye throughout, whose
-/// projected corners stay within `grow` of their chords: its homogeneous corners at the
-/// two keys, as they are and relative to its origin.
-struct LinearMp {
-    hk: [[Vec3; 4]; 2],
-    hl: [[Vec3; 4]; 2],
-    origin: [f32; 2],
-    /// The first key's time and one over the segment's length.
-    t0: f32,
-    inv: f32,
-    idx: [usize; 4],
-    /// Its index in the grid.
-    m: usize,
-    /// How far its projected corners can stray from their chords, in pixels.
-    grow: f32,
-}
-
-/// The largest bow (pixels) the lean path takes: beyond it the general path's per-stratum
-/// boxes, exact at the stratum ends, test far fewer samples.
-const MAX_LINEAR_BOW: f32 = 0.25;
-
-/// What every linear micropolygon of a grid shares in one bucket.
-struct LinearFrame {
-    region: [f32; 4],
-    /// The time strata's bounds, as segment parameters.
-    bounds_u: Vec<f32>,
-    pad: f32,
-    near: f32,
-    far: f32,
-    times: Vec<f64>,
-}
-
-impl Samples {
-    /// Samples one micropolygon of the lean path. Its box at segment parameter u is the
-    /// lerp of the key boxes, widened by the bow: each edge of the chords' box is a min or
-    /// max of linear functions, which the lerp bounds. So one box formula serves every
-    /// stratum and every sample time, and a stratum needs only its two end boxes to find
-    /// its pixels.
-    fn sample_linear(
-        &mut self,
-        g: &Grid,
-        cam: &Camera,
-        mp: &LinearMp,
-        f: &LinearFrame,
-    ) -> (u64, u64) {
-        let perspective = cam.perspective;
-        let eye_eps = cam.eye_eps as f32;
-        let (Some(a), Some(b)) = (
-            raster_box(&mp.hk[0], perspective, eye_eps),
-            raster_box(&mp.hk[1], perspective, eye_eps),
-        ) else {
-            return (0, 0);
-        };
-        let widen = |k: [f32; 4]| {
-            [
-                k[0] - mp.grow,
-                k[1] + mp.grow,
-                k[2] - mp.grow,
-                k[3] + mp.grow,
-            ]
-        };
-        let (a, b) = (widen(a), widen(b));
-        let Some((u0, u1)) = live_interval(&a, &b, 0.0, f.region) else {
-            return (0, 0);
-        };
-        let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
-        let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
-        let pad = f.pad * mp.inv;
-        let nstrata = f.bounds_u.len() - 1;
-        let npix = (self.pw * self.ph) as usize;
-        // The box edges at u, four lanes.
-        let (la, ld) = (Vec4::from_array(a), Vec4::from_array(d));
-        let (ax, ad) = (
-            [
-                Vec4::splat(a[0]),
-                Vec4::splat(a[1]),
-                Vec4::splat(a[2]),
-                Vec4::splat(a[3]),
-            ],
-            [
-                Vec4::splat(d[0]),
-                Vec4::splat(d[1]),
-                Vec4::splat(d[2]),
-                Vec4::splat(d[3]),
-            ],
-        );
-        let key = g.key.wrapping_add(mp.m as u64);
-        let (color, opacity) = (g.color[mp.m], g.opacity[mp.m]);
-        let mut edges: Option<SegmentEdges> = None;
-        let (mut tests, mut hits) = (0u64, 0u64);
-        // Strata are in time order, so the live ones are a run: from the first whose end
-        // reaches u0 to the last whose start is within u1.
-        let first = f.bounds_u[1..].partition_point(|&u| u + pad < u0);
-        let r = f.region;
-        // Clipping the stratum box to the region and the i32 range, as lanes
-        // [x0, x1, y0, y1]; the far edges stop half a pixel inside, so they floor to the
-        // region's last pixel.
-        let (clip_lo, clip_hi) = (
-            Vec4::new(r[0], -2.0e9, r[2], -2.0e9),
-            Vec4::new(2.0e9, r[1] - 0.5, 2.0e9, r[3] - 0.5),
-        );
-        let (first_px, last_px) = (
-            IVec4::new(self.px0, self.px0, self.py0, self.py0),
-            IVec4::new(self.pw - 1, self.pw - 1, self.ph - 1, self.ph - 1),
-        );
-        for st in first..nstrata {
-            let (ua, ub) = (f.bounds_u[st] - pad, f.bounds_u[st + 1] + pad);
-            if ua > u1 {
-                break;
-            }
-            let (ba, bb) = (la + ld * ua, la + ld * ub);
-            let (lo, hi) = (ba.min(bb), ba.max(bb));
-            // [x0, x1, y0, y1] of the box over the stratum.
-            let sbox = Vec4::new(lo.x, hi.y, lo.z, hi.w);
-            let [sx0, sx1, sy0, sy1] = sbox.to_array();
-            if sx1 < r[0] || sx0 >= r[1] || sy1 < r[2] || sy0 >= r[3] {
-                continue;
-            }
-            let cells = (sbox.max(clip_lo).min(clip_hi).floor().as_ivec4() - first_px)
-                .max(IVec4::ZERO)
-                .min(last_px);
-            let [px0, px1, py0, py1] = cells.to_array();
-            for py in py0..=py1 {
-                let row = st * npix + py as usize * self.pw as usize;
-                let mut px = px0;
-                while px <= px1 {
-                    let base = row + px as usize;
-                    let n = ((px1 - px + 1) as usize).min(4);
-                    px += 4;
-                    tests += n as u64;
-                    // Lanes past the run read the next pixels' samples (or the padding)
-                    // and are masked off.
-                    let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                    let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                    let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
-                    let u = ((ts - Vec4::splat(mp.t0)) * mp.inv).clamp(Vec4::ZERO, Vec4::ONE);
-                    let edge = |k: usize| ax[k] + u * ad[k];
-                    let keep = xs.cmpge(edge(0))
-                        & xs.cmple(edge(1))
-                        & ys.cmpge(edge(2))
-                        & ys.cmple(edge(3));
-                    let mut mask = keep.bitmask() & ((1u32 << n) - 1);
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let k = base + lane;
-                        let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
-                        let u = u_of(t);
-                        let seg =
-                            edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
-                        let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
-                        let Some((in_first, sum)) = seg.inside(pt, u) else {
-                            continue;
-                        };
-                        let fast = if perspective {
-                            seg.depth(u, in_first, sum)
-                        } else {
-                            None
-                        };
-                        // Orthographic, or a degenerate triangle: project the corners at
-                        // t and fit the triangle's plane.
-                        let z = fast.or_else(|| {
-                            let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                            let r = v.map(|p| cam.project(p));
-                            let first = Tri::new(r[0], r[1], r[3]);
-                            let second = || Tri::new(r[0], r[3], r[2]);
-                            let tri = if in_first {
-                                first.or_else(second)
-                            } else {
-                                second().or(first)
-                            };
-                            tri.map(|tr| tr.plane_depth([x, y]))
-                        });
-                        let Some(z) = z else { continue };
-                        if z < f.near || z > f.far {
-                            continue;
-                        }
-                        hits += 1;
-                        let cell = self.strat_cell[k] as usize;
-                        let (cx, cy) = (cell % self.cw, cell / self.cw);
-                        if g.solid {
-                            self.record::<true>(cx, cy, z, key, color, opacity, g.matte, g.surface);
-                        } else {
-                            self.record::<false>(
-                                cx, cy, z, key, color, opacity, g.matte, g.surface,
-                            );
-                        }
-                    }
-                }
-            }
-        }
-        (tests, hits)
     }
 }
