@@ -19,9 +19,9 @@ pub use filter::{SampleTile, SpreadTable, filter_tiles};
 mod lean;
 mod moving;
 
-/// The nearest opaque point a sample sees: depth, tie-break key, colour and alpha (zero
-/// for a matte surface, which hides what is behind it and shows nothing itself).
-/// Its depth is kept apart, packed (`Samples::depth`): the depth test and the per-pixel
+/// The nearest opaque point a sample sees: colour and alpha (zero for a matte surface,
+/// which hides what is behind it and shows nothing itself) and the tie-break key. Its
+/// depth is kept apart, packed (`Samples::depth`): the depth test and the per-pixel
 /// farthest depth read only that.
 #[derive(Clone, Copy, Debug)]
 struct Visible {
@@ -194,8 +194,8 @@ impl Samples {
                     let (fx, fy) = (x as f32, y as f32);
                     for (j, o) in p.offsets.chunks_exact(sxu).enumerate() {
                         let row = base + j * self.cw;
-                        for (p, o) in self.pos[row..row + sxu].iter_mut().zip(o) {
-                            *p = [fx + o[0], fy + o[1]];
+                        for (at, o) in self.pos[row..row + sxu].iter_mut().zip(o) {
+                            *at = [fx + o[0], fy + o[1]];
                         }
                     }
                     continue;
