@@ -175,7 +175,7 @@ fn write_exr(
     let plain = one == 0.0 && enc.gain == 1.0 && enc.gamma == 1.0;
     let (x0, x1, y0, y1) = window;
     let w = img.width as usize;
-    // Channel index (4 for depth), name and whether it is alpha.
+    // Channel index (3 is alpha, 4 is depth) and name.
     let mut wanted: smallvec::SmallVec<[(usize, &str); 5]> = smallvec::SmallVec::new();
     if ch.rgb {
         wanted.extend([(0, "R"), (1, "G"), (2, "B")]);
