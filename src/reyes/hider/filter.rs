@@ -319,7 +319,8 @@ fn for_each_sample(
 }
 
 /// Filters the samples of `tiles` (every tile within the filter's reach of the pixels
-/// `[x0, x1) x [y0, y1)`, sorted by (py0, px0), all made by `take_tile` for `f`) into
+/// `[x0, x1) x [y0, y1)`, sorted by (py0, px0), all made by `take_tile` for `f`, all
+/// spread or none) into
 /// those pixels, writing premultiplied RGBA and the nearest depth of each pixel's own
 /// samples.
 pub fn filter_tiles(
@@ -336,7 +337,8 @@ pub fn filter_tiles(
     // Premultiplied RGBA and the weight sum per pixel.
     let mut acc = vec![(Vec4::ZERO, 0.0f32); tw * th];
     let at = |x: i32, y: i32| (y - y0) as usize * tw + (x - x0) as usize;
-    if f.narrow().is_some() {
+    // The tiles say which path made them: spread sums, or samples to weight here.
+    if tiles.iter().any(|t| t.is_spread()) {
         // Slot by slot, so each pixel adds its neighbours' sums in the same order
         // whichever tiles hold them (one source pixel per pixel and slot).
         for slot in 0..9 {
@@ -411,6 +413,65 @@ pub fn filter_tiles(
             for (o, &z) in zout[dst..dst + n].iter_mut().zip(&t.zpix[src..src + n]) {
                 if z.is_finite() {
                     *o = z;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::film::Filter;
+    use crate::sample::Rng;
+
+    /// Filters a 3 x 3 block of 8 x 8 buckets of random sample colours through the spread
+    /// path and through the per-sample path, which weights every sample in the pass.
+    fn both_paths(name: &str, width: f32, sx: u32, sy: u32) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
+        let f = IntFilter::new(&Filter::from_name(name, width as f64, width as f64));
+        let patterns = Arc::new(Patterns::new(3, sx, sy, true));
+        let spread = SpreadTable::new(&patterns, &f).expect("a narrow filter");
+        let mut rng = Rng::new(11);
+        let (mut spread_tiles, mut sample_tiles) = (Vec::new(), Vec::new());
+        for by in 0..3 {
+            for bx in 0..3 {
+                let mut s = Samples::new();
+                s.reset(bx * 8, by * 8, 8, 8, &patterns, (0.0, 0.0));
+                for (v, z) in s.vis.iter_mut().zip(s.depth.iter_mut()) {
+                    v.rgba = [rng.next_f32(), rng.next_f32(), rng.next_f32(), 1.0];
+                    *z = 1.0 + rng.next_f32();
+                }
+                spread_tiles.push(s.take_tile(Some(&spread)));
+                sample_tiles.push(s.take_tile(None));
+            }
+        }
+        let run = |tiles: &[SampleTile]| {
+            let refs: Vec<&SampleTile> = tiles.iter().collect();
+            let (mut out, mut z) = (vec![[0.0; 4]; 64], vec![0.0; 64]);
+            filter_tiles(&f, &refs, (8, 16, 8, 16), &mut out, &mut z, 1e30);
+            out
+        };
+        (run(&spread_tiles), run(&sample_tiles))
+    }
+
+    #[test]
+    fn spreading_gives_what_weighting_every_sample_gives() {
+        for (name, width, sx, sy) in [
+            ("gaussian", 2.0, 4, 4),
+            ("triangle", 2.0, 3, 5),
+            ("box", 1.0, 2, 2),
+            ("box", 2.0, 4, 4),
+            ("gaussian", 1.5, 1, 1),
+        ] {
+            let (spread, samples) = both_paths(name, width, sx, sy);
+            for (a, b) in spread.iter().zip(&samples) {
+                for k in 0..4 {
+                    assert!(
+                        (a[k] - b[k]).abs() < 1e-5,
+                        "{name} {width} at {sx}x{sy}: {a:?} against {b:?}"
+                    );
                 }
             }
         }
