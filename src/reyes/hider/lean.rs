@@ -4,8 +4,8 @@
 
 use glam::{IVec4, Vec3, Vec4};
 
-use super::moving::{SegmentEdges, live_interval, raster_box, verts_at};
-use super::{Samples, Tri};
+use super::Samples;
+use super::moving::{SegmentEdges, live_interval, raster_box, triangle_depth, verts_at};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
@@ -96,7 +96,6 @@ impl Samples {
             ],
         );
         let key = g.key.wrapping_add(mp.m as u64);
-        let (color, opacity) = (g.color[mp.m], g.opacity[mp.m]);
         let mut edges: Option<SegmentEdges> = None;
         let (mut tests, mut hits) = (0u64, 0u64);
         // Strata are in time order, so the live ones are a run: from the first whose end
@@ -172,30 +171,14 @@ impl Samples {
                         // t and fit the triangle's plane.
                         let z = fast.or_else(|| {
                             let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                            let r = v.map(|p| cam.project(p));
-                            let first = Tri::new(r[0], r[1], r[3]);
-                            let second = || Tri::new(r[0], r[3], r[2]);
-                            let tri = if in_first {
-                                first.or_else(second)
-                            } else {
-                                second().or(first)
-                            };
-                            tri.map(|tr| tr.plane_depth([x, y]))
+                            triangle_depth(v.map(|p| cam.project(p)), in_first, x, y)
                         });
                         let Some(z) = z else { continue };
                         if z < f.near || z > f.far {
                             continue;
                         }
                         hits += 1;
-                        let cell = self.strat_cell[k] as usize;
-                        let (cx, cy) = (cell % self.cw, cell / self.cw);
-                        if g.solid {
-                            self.record::<true>(cx, cy, z, key, color, opacity, g.matte, g.surface);
-                        } else {
-                            self.record::<false>(
-                                cx, cy, z, key, color, opacity, g.matte, g.surface,
-                            );
-                        }
+                        self.record_stratum_hit(g, mp.m, key, k, z);
                     }
                 }
             }

@@ -167,7 +167,34 @@ pub(super) fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f6
     }
 }
 
+/// The depth at raster `(x, y)` of the plane of triangle a b d (`in_first`) or a d c of
+/// projected corners `r`, falling back to the other triangle when that one is degenerate:
+/// the slow path, for orthographic views and slivers whose Cramer depth lost precision.
+pub(super) fn triangle_depth(r: [[f32; 3]; 4], in_first: bool, x: f32, y: f32) -> Option<f32> {
+    let first = Tri::new(r[0], r[1], r[3]);
+    let second = || Tri::new(r[0], r[3], r[2]);
+    let tri = if in_first {
+        first.or_else(second)
+    } else {
+        second().or(first)
+    };
+    tri.map(|t| t.plane_depth([x, y]))
+}
+
 impl Samples {
+    /// Records micropolygon `m`'s hit on the stratum sample at `k`, through the
+    /// opaque-only path when its grid is solid.
+    pub(super) fn record_stratum_hit(&mut self, g: &Grid, m: usize, key: u64, k: usize, z: f32) {
+        let cell = self.strat_cell[k] as usize;
+        let (cx, cy) = (cell % self.cw, cell / self.cw);
+        let (color, opacity) = (g.color[m], g.opacity[m]);
+        if g.solid {
+            self.record::<true>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+        } else {
+            self.record::<false>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+        }
+    }
+
     /// How far any corner of a moving micropolygon's projection can bow off its chord
     /// between two times, per unit time squared (multiply by the interval squared); None
     /// when a corner reaches the eye plane (then no time box is used).
@@ -631,32 +658,14 @@ impl Samples {
                                         return None;
                                     }
                                     let r = v.map(|p| cam.project(p));
-                                    let first = Tri::new(r[0], r[1], r[3]);
-                                    let second = || Tri::new(r[0], r[3], r[2]);
-                                    let tri = if in_first {
-                                        first.or_else(second)
-                                    } else {
-                                        second().or(first)
-                                    };
-                                    tri.map(|t| t.plane_depth([sample_x, sample_y]))
+                                    triangle_depth(r, in_first, sample_x, sample_y)
                                 });
                                 let Some(z) = z else { continue };
                                 if z < near || z > far {
                                     continue;
                                 }
                                 hits += 1;
-                                let cell = self.strat_cell[k] as usize;
-                                let (cx, cy) = (cell % self.cw, cell / self.cw);
-                                let (color, opacity) = (g.color[m], g.opacity[m]);
-                                if g.solid {
-                                    self.record::<true>(
-                                        cx, cy, z, key, color, opacity, g.matte, g.surface,
-                                    );
-                                } else {
-                                    self.record::<false>(
-                                        cx, cy, z, key, color, opacity, g.matte, g.surface,
-                                    );
-                                }
+                                self.record_stratum_hit(g, m, key, k, z);
                             }
                         }
                     }
