@@ -250,54 +250,24 @@ mod tests {
 
     #[test]
     fn bad_knot_vectors_are_refused() {
-        let k = [0.0, 0.0, 1.0, 0.5];
-        let bad = Knots {
-            order: 2,
-            knots: &k,
-            min: 0.0,
-            max: 1.0,
-        };
-        assert!(bad.validate(2, "u").is_err());
-        let k = [0.0, 0.0, 1.0, 1.0];
-        assert!(
+        // Whether `knots` of `order` over [min, max] are accepted for n control points.
+        let ok = |knots: &[f64], order: usize, (min, max): (f64, f64), n: usize| {
             Knots {
-                order: 2,
-                knots: &k,
-                min: 0.0,
-                max: 1.0
+                order,
+                knots,
+                min,
+                max,
             }
-            .validate(3, "u")
-            .is_err()
-        );
-        assert!(
-            Knots {
-                order: 2,
-                knots: &k,
-                min: 0.5,
-                max: 0.5
-            }
-            .validate(2, "u")
-            .is_err()
-        );
-        assert!(
-            Knots {
-                order: 1,
-                knots: &k,
-                min: 0.0,
-                max: 1.0
-            }
-            .validate(3, "u")
-            .is_err()
-        );
-        assert!(
-            Knots {
-                order: 2,
-                knots: &k,
-                min: 0.0,
-                max: 1.0
-            }
-            .validate(2, "u")
+            .validate(n, "u")
             .is_ok()
-        );
+        };
+        // Decreasing knots.
+        assert!(!ok(&[0.0, 0.0, 1.0, 0.5], 2, (0.0, 1.0), 2));
+        let k = [0.0, 0.0, 1.0, 1.0];
+        // Too few knots for the points, an empty range, an order below 2.
+        assert!(!ok(&k, 2, (0.0, 1.0), 3));
+        assert!(!ok(&k, 2, (0.5, 0.5), 2));
+        assert!(!ok(&k, 1, (0.0, 1.0), 3));
+        assert!(ok(&k, 2, (0.0, 1.0), 2));
     }
 }
