@@ -2,10 +2,11 @@
 //! throughout, with projected paths that stay within a quarter pixel of their chords (see
 //! `Samples::sample_linear`). The general path in `moving` hands such micropolygons here.
 
-use glam::{IVec4, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 
-use super::Samples;
-use super::moving::{SegmentEdges, live_interval, raster_box, triangle_depth, verts_at};
+use super::edges::SegmentEdges;
+use super::moving::{live_interval, raster_box, triangle_depth, verts_at};
+use super::{Samples, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
@@ -105,14 +106,13 @@ impl Samples {
         // Clipping the stratum box to the region and the i32 range, as lanes
         // [x0, x1, y0, y1]; the far edges stop half a pixel inside, so they floor to the
         // region's last pixel.
+        // A live stratum box meets the region, so clamping both its edges into the region
+        // (the far side half a pixel in, so it floors to the last pixel) keeps its pixels.
         let (clip_lo, clip_hi) = (
-            Vec4::new(r[0], -2.0e9, r[2], -2.0e9),
-            Vec4::new(2.0e9, r[1] - 0.5, 2.0e9, r[3] - 0.5),
+            Vec4::new(r[0], r[0], r[2], r[2]),
+            Vec4::new(r[1] - 0.5, r[1] - 0.5, r[3] - 0.5, r[3] - 0.5),
         );
-        let (first_px, last_px) = (
-            IVec4::new(self.px0, self.px0, self.py0, self.py0),
-            IVec4::new(self.pw - 1, self.pw - 1, self.ph - 1, self.ph - 1),
-        );
+        let origin = Vec4::new(r[0], r[0], r[2], r[2]);
         for st in first..nstrata {
             let (ua, ub) = (f.bounds_u[st] - pad, f.bounds_u[st + 1] + pad);
             if ua > u1 {
@@ -126,10 +126,8 @@ impl Samples {
             if sx1 < r[0] || sx0 >= r[1] || sy1 < r[2] || sy0 >= r[3] {
                 continue;
             }
-            let cells = (sbox.max(clip_lo).min(clip_hi).floor().as_ivec4() - first_px)
-                .max(IVec4::ZERO)
-                .min(last_px);
-            let [px0, px1, py0, py1] = cells.to_array();
+            // Region pixels; the subtraction of the whole-pixel origin is exact.
+            let [px0, px1, py0, py1] = small_floor((sbox.max(clip_lo).min(clip_hi)) - origin);
             for py in py0..=py1 {
                 let row = st * npix + py as usize * self.pw as usize;
                 let mut px = px0;

@@ -14,6 +14,7 @@ use super::camera::Camera;
 use super::grid::Grid;
 use super::layers::{Layer, Layers};
 
+mod edges;
 mod filter;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
 mod lean;
@@ -494,6 +495,17 @@ fn floor_i32(x: f32) -> i32 {
     t - i32::from((t as f32) > x)
 }
 
+/// The floors of four lanes below 2^22 in magnitude, as integers: adding 1.5 * 2^23 to
+/// an integral f32 that small leaves it in the low bits, which is cheaper than four
+/// saturating casts.
+#[inline(always)]
+fn small_floor(v: Vec4) -> [i32; 4] {
+    const MAGIC: f32 = 12_582_912.0;
+    (v.floor() + Vec4::splat(MAGIC))
+        .to_array()
+        .map(|f| f.to_bits() as i32 - MAGIC.to_bits() as i32)
+}
+
 /// `floor` as an i64 without a libm call, saturating at the ends of the range (an
 /// infinite input gives `i64::MIN` or `i64::MAX`; the caller rejects NaN).
 #[inline]
@@ -689,6 +701,13 @@ mod tests {
         assert_eq!(Samples::cell_range(1e30, f32::INFINITY, 16, 4, 64), None);
         assert_eq!(Samples::cell_range(f32::NAN, 18.0, 16, 4, 64), None);
         assert_eq!(Samples::cell_range(18.0, 17.0, 16, 4, 64), None);
+    }
+
+    #[test]
+    fn small_floor_is_floor() {
+        let v = Vec4::new(-3.5, 0.0, 2.999_999_8, 4_000_000.5);
+        assert_eq!(small_floor(v), [-4, 0, 2, 4_000_000]);
+        assert_eq!(small_floor(Vec4::new(-0.0, 1.0, -1.0, 0.5)), [0, 1, -1, 0]);
     }
 
     #[test]

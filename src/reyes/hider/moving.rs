@@ -6,6 +6,7 @@ use smallvec::SmallVec;
 
 use crate::motion::segment;
 
+use super::edges::SegmentEdges;
 use super::lean::{LinearFrame, LinearMp, MAX_LINEAR_BOW};
 use super::{Samples, Tri, floor_i32};
 use crate::reyes::camera::Camera;
@@ -69,85 +70,6 @@ pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Opti
 
 /// A micropolygon's raster boxes at increasing times within one stratum.
 type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
-
-/// The edges of the two triangles a b d and a d c: ab, bd, dc, ca and the diagonal.
-const EDGES: [(usize, usize); 5] = [(0, 1), (1, 3), (3, 2), (2, 0), (0, 3)];
-
-/// A moving micropolygon's edge functions within one key segment. Homogeneous raster
-/// coordinates are linear in camera space, so within a segment a corner's homogeneous
-/// position is linear in the segment parameter u, and an edge function (a cross product
-/// of two such positions, dotted with the sample) is a quadratic in u.
-pub(super) struct SegmentEdges {
-    coef: [[Vec3; 3]; 5],
-    /// Homogeneous corners (relative to the micropolygon's origin) at the segment's keys.
-    a: [Vec3; 4],
-    b: [Vec3; 4],
-}
-
-impl SegmentEdges {
-    pub(super) fn new(a: &[Vec3; 4], b: &[Vec3; 4]) -> SegmentEdges {
-        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
-        SegmentEdges {
-            coef: EDGES.map(|(p, q)| {
-                [
-                    a[p].cross(a[q]),
-                    a[p].cross(d[q]) + d[p].cross(a[q]),
-                    d[p].cross(d[q]),
-                ]
-            }),
-            a: *a,
-            b: *b,
-        }
-    }
-
-    /// Whether sample `pt` (relative to the origin, with 1 as its third coordinate) is
-    /// inside at `u`: in the first triangle (true) or the second (false), with the sum of
-    /// that triangle's edge values.
-    #[inline]
-    pub(super) fn inside(&self, pt: Vec3, u: f32) -> Option<(bool, f32)> {
-        let e = |c: &[Vec3; 3]| (c[0] + u * (c[1] + u * c[2])).dot(pt);
-        let (eab, ebd, edc, eca, ead) = (
-            e(&self.coef[0]),
-            e(&self.coef[1]),
-            e(&self.coef[2]),
-            e(&self.coef[3]),
-            e(&self.coef[4]),
-        );
-        let same = |x: f32, y: f32, z: f32| {
-            (x >= 0.0 && y >= 0.0 && z >= 0.0) || (x <= 0.0 && y <= 0.0 && z <= 0.0)
-        };
-        if same(eab, ebd, -ead) {
-            Some((true, eab + ebd - ead))
-        } else if same(ead, edc, eca) {
-            Some((false, ead + edc + eca))
-        } else {
-            None
-        }
-    }
-
-    /// Under perspective, the depth of the triangle's point seen at the sample, from the
-    /// same edge values: with homogeneous corners h, the point of triangle (i, j, k) has
-    /// depth det[hi hj hk] over the sum of its three edge functions (Cramer's rule on
-    /// h c = p, whose weights c sum to 1 / depth). None when the ratio lost its precision
-    /// (a sliver seen edge-on, or very near the eye): a plane point's depth lies within
-    /// its corners'.
-    #[inline]
-    pub(super) fn depth(&self, u: f32, in_first: bool, sum: f32) -> Option<f32> {
-        let (a, b) = (&self.a, &self.b);
-        let h = |c: usize| a[c] + u * (b[c] - a[c]);
-        let det = if in_first {
-            h(0).dot(h(1).cross(h(3)))
-        } else {
-            h(0).dot(h(3).cross(h(2)))
-        };
-        let zs = [h(0).z, h(1).z, h(2).z, h(3).z];
-        let lo = zs.iter().copied().fold(f32::INFINITY, f32::min);
-        let hi = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let slack = 1e-3 * hi.abs().max(1e-6);
-        Some(det / sum)
-            .filter(|z| z.is_finite() && *z > 0.0 && *z >= lo - slack && *z <= hi + slack)
-    }
-}
 
 /// A micropolygon's four camera-space vertices at time `t` (one key search).
 #[inline(always)]
