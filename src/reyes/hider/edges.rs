@@ -1,133 +1,107 @@
-//! A moving micropolygon's edge functions within one key segment, as quadratics in the
-//! segment parameter, four edges to a vector.
+//! A moving micropolygon's edge functions within one key segment, evaluated at a
+//! sample's segment parameter from its corners lerped there, four corners to a vector.
 
-use glam::{Vec3, Vec4};
+use glam::{Vec3, Vec4, Vec4Swizzles};
 
-/// A moving micropolygon's edge functions within one key segment. Homogeneous raster
-/// coordinates are linear in camera space, so within a segment a corner's homogeneous
-/// position is linear in the segment parameter u, and an edge function (a cross product
-/// of two such positions, dotted with the sample) is a quadratic in u.
+/// A moving micropolygon's homogeneous corners within one key segment (relative to its
+/// origin), corner c in lane c: at the segment's first key and their change over it.
+/// Homogeneous raster coordinates are linear in camera space, so within a segment a
+/// corner's homogeneous position is the lerp of its keys', and an edge function at a
+/// sample is a cross product of two lerped corners, dotted with the sample.
 ///
-/// The four outer edges ab, bd, dc and ca are the lanes of `x`, `y` and `one`: their
-/// coefficients of the sample's x, its y and 1, each for u^0, u^1 and u^2. The diagonal
-/// ad, shared by the triangles a b d and a d c, is kept apart. Lane for lane the
-/// arithmetic is the scalar cross-and-dot's, in the same order, so the values are the
-/// same to the bit.
+/// A micropolygon meets few samples in each bucket (about five on spheres400-moving), so
+/// lerping the corners per sample costs less than setting up quadratics in u per visit.
 pub(super) struct SegmentEdges {
-    x: [Vec4; 3],
-    y: [Vec4; 3],
-    one: [Vec4; 3],
-    diagonal: [Vec3; 3],
-    /// Homogeneous corners (relative to the micropolygon's origin) at the segment's keys.
-    a: [Vec3; 4],
-    b: [Vec3; 4],
-}
-
-/// Each outer edge's first and second corner, lane by lane: ab, bd, dc, ca.
-const FROM: [usize; 4] = [0, 1, 3, 2];
-const TO: [usize; 4] = [1, 3, 2, 0];
-
-/// Three lanes of vectors, one per coordinate.
-struct Lanes {
     x: Vec4,
     y: Vec4,
     z: Vec4,
+    dx: Vec4,
+    dy: Vec4,
+    dz: Vec4,
 }
 
-impl Lanes {
-    fn of(v: &[Vec3; 4], at: [usize; 4]) -> Lanes {
-        let l =
-            |f: fn(&Vec3) -> f32| Vec4::new(f(&v[at[0]]), f(&v[at[1]]), f(&v[at[2]]), f(&v[at[3]]));
-        Lanes {
-            x: l(|p| p.x),
-            y: l(|p| p.y),
-            z: l(|p| p.z),
-        }
-    }
-
-    /// The lanes' cross products, in glam's order of operations.
-    fn cross(&self, q: &Lanes) -> Lanes {
-        Lanes {
-            x: self.y * q.z - q.y * self.z,
-            y: self.z * q.x - q.z * self.x,
-            z: self.x * q.y - q.x * self.y,
-        }
-    }
-
-    fn add(&self, q: &Lanes) -> Lanes {
-        Lanes {
-            x: self.x + q.x,
-            y: self.y + q.y,
-            z: self.z + q.z,
-        }
-    }
+/// A sample inside a micropolygon: which of its triangles a b d (`first`) or a d c holds
+/// it, and what its Cramer depth needs.
+pub(super) struct Inside {
+    pub(super) first: bool,
+    /// The sum of that triangle's edge values, the determinant of its three corners and
+    /// the smallest and largest corner depth.
+    sum: f32,
+    det: f32,
+    z_lo: f32,
+    z_hi: f32,
 }
 
 impl SegmentEdges {
     pub(super) fn new(a: &[Vec3; 4], b: &[Vec3; 4]) -> SegmentEdges {
-        let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
-        let (ap, aq) = (Lanes::of(a, FROM), Lanes::of(a, TO));
-        let (dp, dq) = (Lanes::of(&d, FROM), Lanes::of(&d, TO));
-        let c0 = ap.cross(&aq);
-        let c1 = ap.cross(&dq).add(&dp.cross(&aq));
-        let c2 = dp.cross(&dq);
+        let lanes =
+            |v: &[Vec3; 4], f: fn(&Vec3) -> f32| Vec4::new(f(&v[0]), f(&v[1]), f(&v[2]), f(&v[3]));
+        let (x, y, z) = (lanes(a, |p| p.x), lanes(a, |p| p.y), lanes(a, |p| p.z));
         SegmentEdges {
-            x: [c0.x, c1.x, c2.x],
-            y: [c0.y, c1.y, c2.y],
-            one: [c0.z, c1.z, c2.z],
-            diagonal: [
-                a[0].cross(a[3]),
-                a[0].cross(d[3]) + d[0].cross(a[3]),
-                d[0].cross(d[3]),
-            ],
-            a: *a,
-            b: *b,
+            x,
+            y,
+            z,
+            dx: lanes(b, |p| p.x) - x,
+            dy: lanes(b, |p| p.y) - y,
+            dz: lanes(b, |p| p.z) - z,
         }
     }
 
     /// Whether sample `pt` (relative to the origin, with 1 as its third coordinate) is
-    /// inside at `u`: in the first triangle (true) or the second (false), with the sum of
-    /// that triangle's edge values.
+    /// inside at `u`. The outer edges ab, bd, dc and ca are the cross products of the
+    /// lanes taken in the orders a b d c and b d c a; the diagonal ad is shared by both
+    /// triangles.
     #[inline]
-    pub(super) fn inside(&self, pt: Vec3, u: f32) -> Option<(bool, f32)> {
-        let at = |c: &[Vec4; 3]| c[0] + u * (c[1] + u * c[2]);
-        let e = at(&self.x) * pt.x + at(&self.y) * pt.y + at(&self.one);
-        let [eab, ebd, edc, eca] = e.to_array();
-        let c = &self.diagonal;
-        let ead = (c[0] + u * (c[1] + u * c[2])).dot(pt);
+    pub(super) fn inside(&self, pt: Vec3, u: f32) -> Option<Inside> {
+        let (hx, hy, hz) = (
+            self.x + u * self.dx,
+            self.y + u * self.dy,
+            self.z + u * self.dz,
+        );
+        let (px, py, pz) = (hx.xywz(), hy.xywz(), hz.xywz());
+        let (qx, qy, qz) = (hx.ywzx(), hy.ywzx(), hz.ywzx());
+        let cx = py * qz - qy * pz;
+        let cy = pz * qx - qz * px;
+        let cz = px * qy - qx * py;
+        let [eab, ebd, edc, eca] = (cx * pt.x + cy * pt.y + cz).to_array();
+        let corner = |c: usize| Vec3::new(hx[c], hy[c], hz[c]);
+        let (h0, h3) = (corner(0), corner(3));
+        let ead = h0.cross(h3).dot(pt);
         let same = |x: f32, y: f32, z: f32| {
             (x >= 0.0 && y >= 0.0 && z >= 0.0) || (x <= 0.0 && y <= 0.0 && z <= 0.0)
         };
-        if same(eab, ebd, -ead) {
-            Some((true, eab + ebd - ead))
+        // The triangles' determinants: h0 . (h1 x h3) is h0 against edge bd's cross
+        // product (lane 1), and h0 . (h3 x h2) against edge dc's (lane 2).
+        let det = |lane: usize| h0.x * cx[lane] + h0.y * cy[lane] + h0.z * cz[lane];
+        let (first, sum, det) = if same(eab, ebd, -ead) {
+            (true, eab + ebd - ead, det(1))
         } else if same(ead, edc, eca) {
-            Some((false, ead + edc + eca))
+            (false, ead + edc + eca, det(2))
         } else {
-            None
-        }
-    }
-
-    /// Under perspective, the depth of the triangle's point seen at the sample, from the
-    /// same edge values: with homogeneous corners h, the point of triangle (i, j, k) has
-    /// depth det[hi hj hk] over the sum of its three edge functions (Cramer's rule on
-    /// h c = p, whose weights c sum to 1 / depth). None when the ratio lost its precision
-    /// (a sliver seen edge-on, or very near the eye): a plane point's depth lies within
-    /// its corners'.
-    #[inline]
-    pub(super) fn depth(&self, u: f32, in_first: bool, sum: f32) -> Option<f32> {
-        let (a, b) = (&self.a, &self.b);
-        let h = |c: usize| a[c] + u * (b[c] - a[c]);
-        let det = if in_first {
-            h(0).dot(h(1).cross(h(3)))
-        } else {
-            h(0).dot(h(3).cross(h(2)))
+            return None;
         };
-        let zs = [h(0).z, h(1).z, h(2).z, h(3).z];
-        let lo = zs.iter().copied().fold(f32::INFINITY, f32::min);
-        let hi = zs.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let slack = 1e-3 * hi.abs().max(1e-6);
-        Some(det / sum)
-            .filter(|z| z.is_finite() && *z > 0.0 && *z >= lo - slack && *z <= hi + slack)
+        Some(Inside {
+            first,
+            sum,
+            det,
+            z_lo: hz.min_element(),
+            z_hi: hz.max_element(),
+        })
+    }
+}
+
+impl Inside {
+    /// Under perspective, the depth of the triangle's point seen at the sample: with
+    /// homogeneous corners h, the point of triangle (i, j, k) has depth det[hi hj hk]
+    /// over the sum of its three edge functions (Cramer's rule on h c = p, whose weights
+    /// c sum to 1 / depth). None when the ratio lost its precision (a sliver seen
+    /// edge-on, or very near the eye): a plane point's depth lies within its corners'.
+    #[inline]
+    pub(super) fn depth(&self) -> Option<f32> {
+        let slack = 1e-3 * self.z_hi.abs().max(1e-6);
+        Some(self.det / self.sum).filter(|z| {
+            z.is_finite() && *z > 0.0 && *z >= self.z_lo - slack && *z <= self.z_hi + slack
+        })
     }
 }
 
@@ -136,45 +110,56 @@ mod tests {
     use super::*;
     use crate::sample::Rng;
 
-    /// Against the edge functions made the direct way, by lerping the corners to u and
-    /// crossing them: the same inside/outside answer and sum, to rounding.
+    /// Against edge functions made one corner at a time from the lerped corners, in
+    /// double precision: the same inside/outside answer, and the depth where the ray
+    /// through the sample meets the plane of the triangle that holds it.
     #[test]
-    fn quadratic_edges_agree_with_lerped_corners() {
+    fn edges_and_depth_agree_with_a_double_precision_plane() {
         let mut rng = Rng::new(11);
-        let mut r = || rng.next_f32() * 2.0 - 1.0;
-        let (mut agree, mut inside) = (0, 0);
+        let mut r = || rng.next_f32() as f64 * 2.0 - 1.0;
+        let (mut decided, mut inside) = (0, 0);
         for _ in 0..4000 {
-            let corner = |r: &mut dyn FnMut() -> f32, z: f32| Vec3::new(r() * z, r() * z, z);
+            // Corners near depth 2 at each key, as raster position times depth.
             let (za, zb) = (2.0 + r(), 2.0 + r());
-            let a = [0, 1, 2, 3].map(|_| corner(&mut r, za));
-            let b = [0, 1, 2, 3].map(|_| corner(&mut r, zb));
-            let (u, pt) = (0.5 + 0.5 * r(), Vec3::new(0.5 * r(), 0.5 * r(), 1.0));
-            let seg = SegmentEdges::new(&a, &b);
-            let h: Vec<Vec3> = (0..4).map(|c| a[c].lerp(b[c], u)).collect();
+            let mut corner = |z: f64| {
+                let z = z + 0.2 * r();
+                glam::DVec3::new(r() * z, r() * z, z)
+            };
+            let a = [0, 1, 2, 3].map(|_| corner(za));
+            let b = [0, 1, 2, 3].map(|_| corner(zb));
+            let (u, pt) = (0.5 + 0.5 * r(), glam::DVec3::new(0.5 * r(), 0.5 * r(), 1.0));
+            let h: Vec<glam::DVec3> = (0..4).map(|c| a[c].lerp(b[c], u)).collect();
             let e = |p: usize, q: usize| h[p].cross(h[q]).dot(pt);
             let (eab, ebd, edc, eca, ead) = (e(0, 1), e(1, 3), e(3, 2), e(2, 0), e(0, 3));
-            let scale = h.iter().map(|v| v.length_squared()).fold(0.0f32, f32::max);
-            let tol = 1e-4 * scale;
-            let clear = |v: [f32; 3]| v.iter().all(|x| x.abs() > tol);
             // Cases within rounding of an edge are skipped: either answer is right.
-            if !clear([eab, ebd, ead]) || !clear([ead, edc, eca]) {
+            if [eab, ebd, edc, eca, ead].iter().any(|v| v.abs() < 1e-3) {
                 continue;
             }
             let want = if (eab > 0.0) == (ebd > 0.0) && (ebd > 0.0) == (ead < 0.0) {
-                Some((true, eab + ebd - ead))
+                Some((true, [0, 1, 3]))
             } else if (ead > 0.0) == (edc > 0.0) && (edc > 0.0) == (eca > 0.0) {
-                Some((false, ead + edc + eca))
+                Some((false, [0, 3, 2]))
             } else {
                 None
             };
-            let got = seg.inside(pt, u);
-            assert_eq!(got.map(|g| g.0), want.map(|w| w.0), "u {u} pt {pt}");
-            if let (Some(g), Some(w)) = (got, want) {
-                assert!((g.1 - w.1).abs() <= 10.0 * tol, "{} vs {}", g.1, w.1);
+            let f = |v: &[glam::DVec3; 4]| v.map(|p| p.as_vec3());
+            let got = SegmentEdges::new(&f(&a), &f(&b)).inside(pt.as_vec3(), u as f32);
+            assert_eq!(
+                got.as_ref().map(|g| g.first),
+                want.map(|w| w.0),
+                "u {u} pt {pt}"
+            );
+            decided += 1;
+            let (Some(g), Some((_, [i, j, k]))) = (got, want) else {
+                continue;
+            };
+            let n = (h[j] - h[i]).cross(h[k] - h[i]);
+            let plane = n.dot(h[i]) / n.dot(pt);
+            if let Some(z) = g.depth() {
+                assert!((z as f64 - plane).abs() < 1e-3 * plane, "{z} vs {plane}");
                 inside += 1;
             }
-            agree += 1;
         }
-        assert!(agree > 3000 && inside > 300, "{agree} {inside}");
+        assert!(decided > 3000 && inside > 300, "{decided} {inside}");
     }
 }

@@ -157,19 +157,15 @@ impl Samples {
                         let seg =
                             edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
                         let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
-                        let Some((in_first, sum)) = seg.inside(pt, u) else {
+                        let Some(hit) = seg.inside(pt, u) else {
                             continue;
                         };
-                        let fast = if perspective {
-                            seg.depth(u, in_first, sum)
-                        } else {
-                            None
-                        };
+                        let fast = if perspective { hit.depth() } else { None };
                         // Orthographic, or a degenerate triangle: project the corners at
                         // t and fit the triangle's plane.
                         let z = fast.or_else(|| {
                             let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                            triangle_depth(v.map(|p| cam.project(p)), in_first, x, y)
+                            triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
                         });
                         let Some(z) = z else { continue };
                         if z < f.near || z > f.far {

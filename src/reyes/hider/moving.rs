@@ -563,14 +563,10 @@ impl Samples {
                                     }
                                 }
                                 let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
-                                let Some((in_first, sum)) = seg.inside(pt, u) else {
+                                let Some(hit) = seg.inside(pt, u) else {
                                     continue;
                                 };
-                                let fast = if perspective {
-                                    seg.depth(u, in_first, sum)
-                                } else {
-                                    None
-                                };
+                                let fast = if perspective { hit.depth() } else { None };
                                 // Orthographic, or a degenerate triangle: project the
                                 // corners at t and fit the triangle's plane.
                                 let z = fast.or_else(|| {
@@ -580,7 +576,7 @@ impl Samples {
                                         return None;
                                     }
                                     let r = v.map(|p| cam.project(p));
-                                    triangle_depth(r, in_first, sample_x, sample_y)
+                                    triangle_depth(r, hit.first, sample_x, sample_y)
                                 });
                                 let Some(z) = z else { continue };
                                 if z < near || z > far {
