@@ -103,9 +103,6 @@ impl Samples {
         // reaches u0 to the last whose start is within u1.
         let first = f.bounds_u[1..].partition_point(|&u| u + pad < u0);
         let r = f.region;
-        // Clipping the stratum box to the region and the i32 range, as lanes
-        // [x0, x1, y0, y1]; the far edges stop half a pixel inside, so they floor to the
-        // region's last pixel.
         // A live stratum box meets the region, so clamping both its edges into the region
         // (the far side half a pixel in, so it floors to the last pixel) keeps its pixels.
         let (clip_lo, clip_hi) = (

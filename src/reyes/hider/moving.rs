@@ -1,5 +1,5 @@
-//! Moving micropolygons: per time stratum boxes, the live strata of each key segment, and
-//! the edge functions as quadratics in the segment parameter (see `sample_moving`).
+//! Moving micropolygons: per time stratum boxes and the live strata of each key segment
+//! (see `sample_moving`); the edge test itself is `hider::edges`.
 
 use glam::{Vec3, Vec4};
 use smallvec::SmallVec;
@@ -160,10 +160,9 @@ impl Samples {
     /// each at its own time.
     ///
     /// Homogeneous raster coordinates are linear in camera space, so within a key segment
-    /// a vertex's homogeneous position is linear in the segment parameter u, and an edge
-    /// function (a cross product of two such positions, dotted with the sample) is a
-    /// quadratic in u whose coefficients are set once per micropolygon and segment. A test
-    /// is then five short polynomials: no transform, no divide.
+    /// a vertex's homogeneous position is linear in the segment parameter u: a sample's
+    /// edge test lerps the corners to its u and crosses them (`SegmentEdges`), with no
+    /// transform and no divide.
     pub(super) fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
         self.ensure_times();
         let w = g.nu + 1;
@@ -366,8 +365,8 @@ impl Samples {
                 // convex combination of the keys' depths.
                 let in_front = !perspective || hk.iter().all(|h| h.iter().all(|p| p.z > eye_eps));
                 let key = g.key.wrapping_add(m as u64);
-                // Edge functions for the segment in use, made at its first sample.
-                let mut coef_seg = usize::MAX;
+                // Corners of the segment in use, taken at its first sample.
+                let mut edges_seg = usize::MAX;
                 let mut edges: Option<SegmentEdges> = None;
                 let mut dz = [0.0f32; 4];
                 // Within a key segment the box moves linearly (within the bow), so the
@@ -549,8 +548,8 @@ impl Samples {
                                 let (sample_x, sample_y, sample_t) =
                                     (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
                                 let (s, u) = segment_of(sample_t);
-                                if s != coef_seg {
-                                    coef_seg = s;
+                                if s != edges_seg {
+                                    edges_seg = s;
                                     let (a, b) = (&hl[s], &hl[(s + 1).min(keys - 1)]);
                                     edges = Some(SegmentEdges::new(a, b));
                                     dz = std::array::from_fn(|c| b[c].z - a[c].z);
