@@ -248,3 +248,25 @@ fn a_square_flying_through_the_eye_covers_the_centre_while_in_front() {
     // A corner pixel is covered only while the square is near enough to fill the view.
     assert!(a[0] < centre, "corner {} centre {centre}", a[0]);
 }
+
+#[test]
+fn a_sphere_flying_through_the_eye_plane_far_aside_is_never_tested() {
+    // A small sphere passes behind the eye plane a thousand units to the left of the view,
+    // climbing fast: it is never in view. Its corners cross the eye plane during the
+    // shutter, which leaves its stratum boxes unbounded; the hider must still see that
+    // it stays outside the view's side planes (and behind the eye) and test no sample.
+    // It used to test every sample of every bucket in each such stratum, for minutes at
+    // full size and with a few spurious hits.
+    let src = format!(
+        "{}PixelSamples 4 4\nShutter 0 1\nWorldBegin\nSurface \"constant\"\n\
+         MotionBegin [0 1]\nTranslate -1000 0 5\nTranslate -1000 1e6 -500\nMotionEnd\n\
+         Sphere 0.5 -0.5 0.5 360\nWorldEnd\n",
+        persp(48, 32).replace("PixelSamples 2 2\n", "")
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let c = &f.result.counts;
+    assert!(c.micropolygons > 0, "the sphere was diced");
+    assert_eq!(c.sample_tests, 0, "{} sample tests", c.sample_tests);
+    assert!(alpha(&f).iter().all(|&a| a == 0.0));
+}

@@ -243,6 +243,8 @@ impl Samples {
         let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
         let mut ends_made: Vec<bool> = vec![false; nstrata + 1];
+        // Per stratum end: whether every corner is at or behind the eye plane there.
+        let mut ends_behind: Vec<bool> = vec![false; nstrata + 1];
         let max_span = times32
             .windows(2)
             .map(|w| w[1] - w[0])
@@ -430,6 +432,44 @@ impl Samples {
                                 }
                                 _ => raster_box(&h_at(bounds[e] as f32)),
                             };
+                            ends_behind[e] = ends[e].is_none()
+                                && perspective
+                                && h_at(bounds[e] as f32).iter().all(|p| p.z <= eye_eps);
+                        }
+                    }
+                    // A corner at or behind the eye plane leaves the stratum box unbounded,
+                    // and every sample of the bucket in the stratum would be tested. The
+                    // micropolygon is still out of sight if, at the stratum's ends and inner
+                    // keys, all its corners are behind the eye, or all lie outside one of the
+                    // planes through the eye and the region's edges: homogeneous positions
+                    // are linear in time, so they stay there in between.
+                    if perspective && (ends[st].is_none() || ends[st + 1].is_none()) {
+                        let at_ends = [h_at(bounds[st] as f32), h_at(bounds[st + 1] as f32)];
+                        let points = || {
+                            at_ends
+                                .iter()
+                                .chain(inner[st].iter().map(|&k| &hk[k]))
+                                .flatten()
+                        };
+                        let behind = ends_behind[st]
+                            && ends_behind[st + 1]
+                            && points().all(|p| p.z <= eye_eps);
+                        // Inside the region's pyramid: x0 z <= hx <= x1 z, and so for y,
+                        // with a pixel of slack for rounding.
+                        let [x0, x1, y0, y1] = [
+                            region[0] - 1.0,
+                            region[1] + 1.0,
+                            region[2] - 1.0,
+                            region[3] + 1.0,
+                        ];
+                        let outside = |f: &dyn Fn(&Vec3) -> f32| points().all(|p| f(p) < 0.0);
+                        if behind
+                            || outside(&|p| p.x - x0 * p.z)
+                            || outside(&|p| x1 * p.z - p.x)
+                            || outside(&|p| p.y - y0 * p.z)
+                            || outside(&|p| y1 * p.z - p.y)
+                        {
+                            continue;
                         }
                     }
                     let mut bb = match (ends[st], ends[st + 1]) {
