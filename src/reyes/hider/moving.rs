@@ -243,8 +243,6 @@ impl Samples {
         let mut hl = hk.clone();
         let mut ends: Vec<Option<[f32; 4]>> = vec![None; nstrata + 1];
         let mut ends_made: Vec<bool> = vec![false; nstrata + 1];
-        // Per stratum end: whether every corner is at or behind the eye plane there.
-        let mut ends_behind: Vec<bool> = vec![false; nstrata + 1];
         let max_span = times32
             .windows(2)
             .map(|w| w[1] - w[0])
@@ -432,9 +430,6 @@ impl Samples {
                                 }
                                 _ => raster_box(&h_at(bounds[e] as f32)),
                             };
-                            ends_behind[e] = ends[e].is_none()
-                                && perspective
-                                && h_at(bounds[e] as f32).iter().all(|p| p.z <= eye_eps);
                         }
                     }
                     // A corner at or behind the eye plane leaves the stratum box unbounded,
@@ -451,9 +446,7 @@ impl Samples {
                                 .chain(inner[st].iter().map(|&k| &hk[k]))
                                 .flatten()
                         };
-                        let behind = ends_behind[st]
-                            && ends_behind[st + 1]
-                            && points().all(|p| p.z <= eye_eps);
+                        let behind = points().all(|p| p.z <= eye_eps);
                         // Inside the region's pyramid: x0 z <= hx <= x1 z, and so for y,
                         // with a pixel of slack for rounding.
                         let [x0, x1, y0, y1] = [
