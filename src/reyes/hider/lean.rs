@@ -6,7 +6,7 @@ use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
 use super::moving::{live_interval, raster_box, triangle_depth, verts_at};
-use super::{Samples, small_floor};
+use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
@@ -124,55 +124,45 @@ impl Samples {
                 continue;
             }
             // Region pixels; the subtraction of the whole-pixel origin is exact.
-            let [px0, px1, py0, py1] = small_floor((sbox.max(clip_lo).min(clip_hi)) - origin);
-            for py in py0..=py1 {
-                let row = st * npix + py as usize * self.pw as usize;
-                let mut px = px0;
-                while px <= px1 {
-                    let base = row + px as usize;
-                    let n = ((px1 - px + 1) as usize).min(4);
-                    px += 4;
-                    tests += n as u64;
-                    // Lanes past the run read the next pixels' samples (or the padding)
-                    // and are masked off.
-                    let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                    let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                    let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
-                    let u = ((ts - Vec4::splat(mp.t0)) * mp.inv).clamp(Vec4::ZERO, Vec4::ONE);
-                    let edge = |k: usize| ax[k] + u * ad[k];
-                    let keep = xs.cmpge(edge(0))
-                        & xs.cmple(edge(1))
-                        & ys.cmpge(edge(2))
-                        & ys.cmple(edge(3));
-                    let mut mask = keep.bitmask() & ((1u32 << n) - 1);
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let k = base + lane;
-                        let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
-                        let u = u_of(t);
-                        let seg =
-                            edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
-                        let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
-                        let Some(hit) = seg.inside(pt, u) else {
-                            continue;
-                        };
-                        let fast = if perspective { hit.depth() } else { None };
-                        // Orthographic, or a degenerate triangle: project the corners at
-                        // t and fit the triangle's plane.
-                        let z = fast.or_else(|| {
-                            let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                            triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
-                        });
-                        let Some(z) = z else { continue };
-                        if z < f.near || z > f.far {
-                            continue;
-                        }
-                        hits += 1;
-                        self.record_stratum_hit(g, mp.m, key, k, z);
+            let pixels = small_floor((sbox.max(clip_lo).min(clip_hi)) - origin);
+            for_each_stratum_run((npix, self.pw as usize), st, pixels, |base, n| {
+                tests += n as u64;
+                // Lanes past the run read the next pixels' samples (or the padding)
+                // and are masked off.
+                let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                let u = ((ts - Vec4::splat(mp.t0)) * mp.inv).clamp(Vec4::ZERO, Vec4::ONE);
+                let edge = |k: usize| ax[k] + u * ad[k];
+                let keep =
+                    xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
+                let mut mask = keep.bitmask() & ((1u32 << n) - 1);
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let k = base + lane;
+                    let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                    let u = u_of(t);
+                    let seg = edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
+                    let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
+                    let Some(hit) = seg.inside(pt, u) else {
+                        continue;
+                    };
+                    let fast = if perspective { hit.depth() } else { None };
+                    // Orthographic, or a degenerate triangle: project the corners at
+                    // t and fit the triangle's plane.
+                    let z = fast.or_else(|| {
+                        let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
+                        triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
+                    });
+                    let Some(z) = z else { continue };
+                    if z < f.near || z > f.far {
+                        continue;
                     }
+                    hits += 1;
+                    self.record_stratum_hit(g, mp.m, key, k, z);
                 }
-            }
+            });
         }
         (tests, hits)
     }

@@ -486,6 +486,26 @@ impl Default for Samples {
     }
 }
 
+/// Calls `f(first, lanes)` for each run of up to four samples of stratum `st` in region
+/// pixels `[px0, px1] x [py0, py1]`, row by row, in stratum arrays of `npix` pixels a
+/// stratum and `pw` a row: both moving hiders test them four lanes at a time.
+#[inline(always)]
+fn for_each_stratum_run(
+    (npix, pw): (usize, usize),
+    st: usize,
+    [px0, px1, py0, py1]: [i32; 4],
+    mut f: impl FnMut(usize, usize),
+) {
+    for py in py0..=py1 {
+        let row = st * npix + py as usize * pw;
+        let mut px = px0;
+        while px <= px1 {
+            f(row + px as usize, ((px1 - px + 1) as usize).min(4));
+            px += 4;
+        }
+    }
+}
+
 /// `floor` as an integer without a libm call (baseline x86-64 has no rounding
 /// instruction); inputs are clamped to the i32 range.
 #[inline]

@@ -8,7 +8,7 @@ use crate::motion::segment;
 
 use super::edges::SegmentEdges;
 use super::lean::{LinearFrame, LinearMp, MAX_LINEAR_BOW};
-use super::{Samples, Tri, floor_i32};
+use super::{Samples, Tri, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
@@ -519,13 +519,11 @@ impl Samples {
                         let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
                         (start, change)
                     });
-                    for py in py0..=py1 {
-                        let row = st * npix + py as usize * self.pw as usize;
-                        let mut px = px0;
-                        while px <= px1 {
-                            let base = row + px as usize;
-                            let n = ((px1 - px + 1) as usize).min(4);
-                            px += 4;
+                    for_each_stratum_run(
+                        (npix, self.pw as usize),
+                        st,
+                        [px0, px1, py0, py1],
+                        |base, n| {
                             tests += n as u64;
                             // Which of the (up to) four samples the time box keeps.
                             let mut mask: u32 = match &lanes {
@@ -617,8 +615,8 @@ impl Samples {
                                 hits += 1;
                                 self.record_stratum_hit(g, m, key, k, z);
                             }
-                        }
-                    }
+                        },
+                    );
                 }
             }
         }
