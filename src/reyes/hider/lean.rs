@@ -77,28 +77,109 @@ impl Samples {
         };
         let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
         let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
-        let pad = f.pad * mp.inv;
-        let nstrata = f.bounds_u.len() - 1;
-        let npix = (self.pw * self.ph) as usize;
-        // The box edges at u, four lanes.
-        let (la, ld) = (Vec4::from_array(a), Vec4::from_array(d));
-        let (ax, ad) = (
-            [
-                Vec4::splat(a[0]),
-                Vec4::splat(a[1]),
-                Vec4::splat(a[2]),
-                Vec4::splat(a[3]),
-            ],
-            [
-                Vec4::splat(d[0]),
-                Vec4::splat(d[1]),
-                Vec4::splat(d[2]),
-                Vec4::splat(d[3]),
-            ],
-        );
+        let sweep = Sweep {
+            a,
+            d,
+            t0: mp.t0,
+            inv: mp.inv,
+            live: (u0, u1),
+        };
+        // The time-box pass runs apart from the edge tests: its loop then keeps its
+        // state in registers, and the candidates are packed without a branch per lane.
+        let mut candidates = std::mem::take(&mut self.candidates);
+        let strata = StratumSamples {
+            x: &self.strat_x,
+            y: &self.strat_y,
+            t: &self.strat_t,
+            npix: (self.pw * self.ph) as usize,
+            pw: self.pw as usize,
+        };
+        let (tests, found) = strata.within_sweep(&sweep, f, &mut candidates);
         let key = g.key.wrapping_add(mp.m as u64);
         let mut edges: Option<SegmentEdges> = None;
-        let (mut tests, mut hits) = (0u64, 0u64);
+        let mut hits = 0u64;
+        for &k in &candidates[..found] {
+            let k = k as usize;
+            let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+            let u = u_of(t);
+            let seg = edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
+            let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
+            let Some(hit) = seg.inside(pt, u) else {
+                continue;
+            };
+            let fast = if perspective { hit.depth() } else { None };
+            // Orthographic, or a degenerate triangle: project the corners at t and fit
+            // the triangle's plane.
+            let z = fast.or_else(|| {
+                let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
+                triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
+            });
+            let Some(z) = z else { continue };
+            if z < f.near || z > f.far {
+                continue;
+            }
+            hits += 1;
+            self.record_stratum_hit(g, mp.m, key, k, z);
+        }
+        self.candidates = candidates;
+        (tests, hits)
+    }
+}
+
+/// A box moving linearly in segment parameter u: `[x0, x1, y0, y1]` is `a + u d`, over
+/// the live part of the segment.
+struct Sweep {
+    a: [f32; 4],
+    d: [f32; 4],
+    /// The segment's first key time and one over its length.
+    t0: f32,
+    inv: f32,
+    /// The range of u in which the box meets the region.
+    live: (f32, f32),
+}
+
+/// A bucket's samples by time stratum (see `Samples::strat_x`).
+struct StratumSamples<'a> {
+    x: &'a [f32],
+    y: &'a [f32],
+    t: &'a [f32],
+    npix: usize,
+    pw: usize,
+}
+
+/// For each four-bit mask, the lanes of its set bits in order, then padding: the
+/// candidates of a run are stored in one go and the count moves on by the popcount.
+const PACKED_LANES: [[u32; 4]; 16] = {
+    let mut table = [[0u32; 4]; 16];
+    let mut mask = 0;
+    while mask < 16 {
+        let (mut lane, mut n) = (0, 0);
+        while lane < 4 {
+            if mask & (1 << lane) != 0 {
+                table[mask][n] = lane as u32;
+                n += 1;
+            }
+            lane += 1;
+        }
+        mask += 1;
+    }
+    table
+};
+
+impl StratumSamples<'_> {
+    /// Writes to `out` the indices of the samples inside the sweep's box at their own
+    /// times, stratum by stratum, and returns how many samples were looked at and how
+    /// many were written. `out` holds at least every stratum sample plus four.
+    #[inline(never)]
+    fn within_sweep(&self, sw: &Sweep, f: &LinearFrame, out: &mut [u32]) -> (u64, usize) {
+        let (u0, u1) = sw.live;
+        let pad = f.pad * sw.inv;
+        let nstrata = f.bounds_u.len() - 1;
+        let (la, ld) = (Vec4::from_array(sw.a), Vec4::from_array(sw.d));
+        let ax = sw.a.map(Vec4::splat);
+        let ad = sw.d.map(Vec4::splat);
+        let (t0, inv) = (Vec4::splat(sw.t0), Vec4::splat(sw.inv));
+        let (mut tests, mut found) = (0u64, 0usize);
         // Strata are in time order, so the live ones are a run: from the first whose end
         // reaches u0 to the last whose start is within u1.
         let first = f.bounds_u[1..].partition_point(|&u| u + pad < u0);
@@ -125,45 +206,23 @@ impl Samples {
             }
             // Region pixels; the subtraction of the whole-pixel origin is exact.
             let pixels = small_floor((sbox.max(clip_lo).min(clip_hi)) - origin);
-            for_each_stratum_run((npix, self.pw as usize), st, pixels, |base, n| {
+            for_each_stratum_run((self.npix, self.pw), st, pixels, |base, n| {
                 tests += n as u64;
                 // Lanes past the run read the next pixels' samples (or the padding)
                 // and are masked off.
-                let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
-                let u = ((ts - Vec4::splat(mp.t0)) * mp.inv).clamp(Vec4::ZERO, Vec4::ONE);
+                let xs = Vec4::from_slice(&self.x[base..base + 4]);
+                let ys = Vec4::from_slice(&self.y[base..base + 4]);
+                let ts = Vec4::from_slice(&self.t[base..base + 4]);
+                let u = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
                 let edge = |k: usize| ax[k] + u * ad[k];
                 let keep =
                     xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
-                let mut mask = keep.bitmask() & ((1u32 << n) - 1);
-                while mask != 0 {
-                    let lane = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let k = base + lane;
-                    let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
-                    let u = u_of(t);
-                    let seg = edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
-                    let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
-                    let Some(hit) = seg.inside(pt, u) else {
-                        continue;
-                    };
-                    let fast = if perspective { hit.depth() } else { None };
-                    // Orthographic, or a degenerate triangle: project the corners at
-                    // t and fit the triangle's plane.
-                    let z = fast.or_else(|| {
-                        let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                        triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
-                    });
-                    let Some(z) = z else { continue };
-                    if z < f.near || z > f.far {
-                        continue;
-                    }
-                    hits += 1;
-                    self.record_stratum_hit(g, mp.m, key, k, z);
-                }
+                let mask = (keep.bitmask() & ((1u32 << n) - 1)) as usize;
+                let lanes = PACKED_LANES[mask];
+                out[found..found + 4].copy_from_slice(&lanes.map(|l| base as u32 + l));
+                found += mask.count_ones() as usize;
             });
         }
-        (tests, hits)
+        (tests, found)
     }
 }

@@ -75,6 +75,9 @@ pub struct Samples {
     strat_x: Vec<f32>,
     strat_y: Vec<f32>,
     strat_t: Vec<f32>,
+    /// Scratch for the lean path's time-box pass: room for every stratum sample, plus
+    /// four for its unconditional stores.
+    candidates: Vec<u32>,
     pub tests: u64,
     pub hits: u64,
     /// Static micropolygons skipped whole because every pixel they touch already holds
@@ -108,6 +111,7 @@ impl Samples {
             strat_x: Vec::new(),
             strat_y: Vec::new(),
             strat_t: Vec::new(),
+            candidates: Vec::new(),
             tests: 0,
             hits: 0,
             occluded: 0,
@@ -177,6 +181,8 @@ impl Samples {
                 v.clear();
                 v.resize(n + 3, 0.0);
             }
+            self.candidates.clear();
+            self.candidates.resize(n + 4, 0);
         }
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
