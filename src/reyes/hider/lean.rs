@@ -5,26 +5,147 @@
 use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
-use super::moving::{live_interval, raster_box, triangle_depth, verts_at};
+use super::moving::{live_interval, triangle_depth, verts_at};
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
-/// projected corners stay within `grow` of their chords: its homogeneous corners at the
-/// two keys, as they are and relative to its origin.
+/// projected corners stay within `grow` of their chords.
 pub(super) struct LinearMp {
-    pub(super) hk: [[Vec3; 4]; 2],
-    pub(super) hl: [[Vec3; 4]; 2],
-    pub(super) origin: [f32; 2],
+    /// Its raster boxes `[x0, x1, y0, y1]` at the two keys.
+    boxes: [[f32; 4]; 2],
     /// The first key's time and one over the segment's length.
-    pub(super) t0: f32,
-    pub(super) inv: f32,
-    pub(super) idx: [usize; 4],
+    t0: f32,
+    inv: f32,
+    idx: [usize; 4],
     /// Its index in the grid.
-    pub(super) m: usize,
+    m: usize,
     /// How far its projected corners can stray from their chords, in pixels.
-    pub(super) grow: f32,
+    grow: f32,
+}
+
+/// What the lean path needs of each vertex of a two-key grid, made once per bucket
+/// visit: a vertex is shared by up to four micropolygons, which would otherwise each
+/// transform and project it.
+#[derive(Default)]
+pub(super) struct TwoKeyVertices {
+    /// Homogeneous raster positions at the two keys.
+    h: [Vec<Vec3>; 2],
+    /// Raster positions at the two keys.
+    xy: [Vec<[f32; 2]>; 2],
+    /// How far the vertex's projected path bows off its chord over the segment, per unit
+    /// time squared (see `Samples::bow_rate`); NaN when it is at or behind the eye at a
+    /// key, which keeps its micropolygons off the lean path.
+    bow: Vec<f32>,
+    perspective: bool,
+    t0: f32,
+    inv: f32,
+}
+
+impl TwoKeyVertices {
+    /// Fills the table for a grid with two keys at `times` (the second later).
+    pub(super) fn fill(&mut self, g: &Grid, cam: &Camera, times: [f32; 2]) {
+        let raster = cam.raster_map();
+        let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
+        let inv = 1.0 / (times[1] - times[0]);
+        (self.perspective, self.t0, self.inv) = (perspective, times[0], inv);
+        self.h.iter_mut().for_each(Vec::clear);
+        self.xy.iter_mut().for_each(Vec::clear);
+        self.bow.clear();
+        for (&p0, &p1) in g.pos[0].iter().zip(&g.pos[1]) {
+            let (a, b) = (raster.homogeneous(p0), raster.homogeneous(p1));
+            self.h[0].push(a);
+            self.h[1].push(b);
+            if !perspective {
+                self.xy[0].push([a.x, a.y]);
+                self.xy[1].push([b.x, b.y]);
+                self.bow.push(0.0);
+                continue;
+            }
+            let (ia, ib) = (1.0 / a.z, 1.0 / b.z);
+            self.xy[0].push([a.x * ia, a.y * ia]);
+            self.xy[1].push([b.x * ib, b.y * ib]);
+            let zmin = a.z.min(b.z);
+            self.bow
+                .push(if a.z <= eye_eps || b.z <= eye_eps || zmin <= 0.0 {
+                    f32::NAN
+                } else {
+                    // The same bound as `Samples::bow_rate`, one corner at a time.
+                    let (dx, dy, dz) = ((b.x - a.x) * inv, (b.y - a.y) * inv, (b.z - a.z) * inv);
+                    let k = (dz * a.x - dx * a.z).abs().max((dz * a.y - dy * a.z).abs());
+                    0.25 * dz.abs() * k / (zmin * zmin * zmin)
+                });
+        }
+    }
+
+    /// Micropolygon `m` with corners `idx` when the lean path can take it: every corner
+    /// in front of the eye at both keys and a bow of at most `MAX_LINEAR_BOW`.
+    #[inline]
+    pub(super) fn linear_mp(&self, idx: [usize; 4], m: usize) -> Option<LinearMp> {
+        let [i0, i1, i2, i3] = idx;
+        let bows = Vec4::new(self.bow[i0], self.bow[i1], self.bow[i2], self.bow[i3]);
+        if bows.is_nan_mask().any() {
+            return None;
+        }
+        let span = 1.0 / self.inv;
+        let grow = bows.max_element().max(0.0) * span * span;
+        if grow > MAX_LINEAR_BOW {
+            return None;
+        }
+        let key_box = |k: usize| {
+            let xy = &self.xy[k];
+            let (p0, p1, p2, p3) = (xy[i0], xy[i1], xy[i2], xy[i3]);
+            let (xs, ys) = (
+                Vec4::new(p0[0], p1[0], p2[0], p3[0]),
+                Vec4::new(p0[1], p1[1], p2[1], p3[1]),
+            );
+            let bb = [
+                xs.min_element(),
+                xs.max_element(),
+                ys.min_element(),
+                ys.max_element(),
+            ];
+            // As in `raster_box`: a hair for rounding in the f32 projection.
+            let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
+            [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
+        };
+        Some(LinearMp {
+            boxes: [key_box(0), key_box(1)],
+            t0: self.t0,
+            inv: self.inv,
+            idx,
+            m,
+            grow,
+        })
+    }
+
+    /// The micropolygon's raster origin (its first corner at the first key) and its
+    /// homogeneous corners at both keys relative to it, for the edge tests.
+    fn relative_corners(&self, idx: &[usize; 4]) -> ([f32; 2], [[Vec3; 4]; 2]) {
+        let o = self.h[0][idx[0]];
+        let origin = if self.perspective {
+            [o.x / o.z, o.y / o.z]
+        } else {
+            [o.x, o.y]
+        };
+        let relative = |mut h: Vec3| {
+            let w = if self.perspective { h.z } else { 1.0 };
+            h.x -= origin[0] * w;
+            h.y -= origin[1] * w;
+            h
+        };
+        let corners = |k: usize| {
+            let h = &self.h[k];
+            [
+                relative(h[idx[0]]),
+                relative(h[idx[1]]),
+                relative(h[idx[2]]),
+                relative(h[idx[3]]),
+            ]
+        };
+        (origin, [corners(0), corners(1)])
+    }
 }
 
 /// The largest bow (pixels) the lean path takes: beyond it the general path's per-stratum
@@ -53,16 +174,11 @@ impl Samples {
         g: &Grid,
         cam: &Camera,
         mp: &LinearMp,
+        verts: &TwoKeyVertices,
         f: &LinearFrame,
     ) -> (u64, u64) {
         let perspective = cam.perspective;
-        let eye_eps = cam.eye_eps as f32;
-        let (Some(a), Some(b)) = (
-            raster_box(&mp.hk[0], perspective, eye_eps),
-            raster_box(&mp.hk[1], perspective, eye_eps),
-        ) else {
-            return (0, 0);
-        };
+        let [a, b] = mp.boxes;
         let widen = |k: [f32; 4]| {
             [
                 k[0] - mp.grow,
@@ -96,14 +212,17 @@ impl Samples {
         };
         let (tests, found) = strata.within_sweep(&sweep, f, &mut candidates);
         let key = g.key.wrapping_add(mp.m as u64);
-        let mut edges: Option<SegmentEdges> = None;
+        let mut edges: Option<([f32; 2], SegmentEdges)> = None;
         let mut hits = 0u64;
         for &k in &candidates[..found] {
             let k = k as usize;
             let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
             let u = u_of(t);
-            let seg = edges.get_or_insert_with(|| SegmentEdges::new(&mp.hl[0], &mp.hl[1]));
-            let pt = Vec3::new(x - mp.origin[0], y - mp.origin[1], 1.0);
+            let (origin, seg) = edges.get_or_insert_with(|| {
+                let (origin, hl) = verts.relative_corners(&mp.idx);
+                (origin, SegmentEdges::new(&hl[0], &hl[1]))
+            });
+            let pt = Vec3::new(x - origin[0], y - origin[1], 1.0);
             let Some(hit) = seg.inside(pt, u) else {
                 continue;
             };

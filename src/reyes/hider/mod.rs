@@ -78,6 +78,8 @@ pub struct Samples {
     /// Scratch for the lean path's time-box pass: room for every stratum sample, plus
     /// four for its unconditional stores.
     candidates: Vec<u32>,
+    /// Scratch for the lean path's per-vertex work on a two-key grid.
+    two_key: lean::TwoKeyVertices,
     pub tests: u64,
     pub hits: u64,
     /// Static micropolygons skipped whole because every pixel they touch already holds
@@ -112,6 +114,7 @@ impl Samples {
             strat_y: Vec::new(),
             strat_t: Vec::new(),
             candidates: Vec::new(),
+            two_key: Default::default(),
             tests: 0,
             hits: 0,
             occluded: 0,

@@ -7,7 +7,7 @@ use smallvec::SmallVec;
 use crate::motion::segment;
 
 use super::edges::SegmentEdges;
-use super::lean::{LinearFrame, LinearMp, MAX_LINEAR_BOW};
+use super::lean::LinearFrame;
 use super::{Samples, Tri, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -262,6 +262,12 @@ impl Samples {
                 a[3].max(b[3]),
             ]
         };
+        // Two-key grids share the per-vertex work of the lean path's micropolygons.
+        let mut two_key = (keys == 2 && inv_span[0] > 0.0).then(|| {
+            let mut v = std::mem::take(&mut self.two_key);
+            v.fill(g, cam, [times32[0], times32[1]]);
+            v
+        });
         for j in 0..g.nv {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
@@ -277,6 +283,18 @@ impl Samples {
                     continue;
                 }
                 let idx = crate::reyes::grid::corners(w, i, j);
+                // One key segment with every corner in front of the eye at both keys (so
+                // throughout): the box at segment parameter u is the lerp of the key
+                // boxes, widened by how far a projected path can bow off its chord over
+                // the segment (zero when no depth changes). When that is small, the lean
+                // path serves it.
+                if let Some(mp) = two_key.as_ref().and_then(|v| v.linear_mp(idx, m)) {
+                    let verts = two_key.as_ref().expect("checked above");
+                    let (t, h) = self.sample_linear(g, cam, &mp, verts, &frame);
+                    tests += t;
+                    hits += h;
+                    continue;
+                }
                 for (h, a) in hk.iter_mut().zip(&g.pos) {
                     *h = [
                         homogeneous(a[idx[0]]),
@@ -301,41 +319,6 @@ impl Samples {
                     let w = if perspective { h.z } else { 1.0 };
                     h.x -= origin[0] * w;
                     h.y -= origin[1] * w;
-                }
-                // One key segment with every corner in front of the eye at both keys (so
-                // throughout): the box at segment parameter u is the lerp of the key
-                // boxes, widened by how far a projected path can bow off its chord over
-                // the segment (zero when no depth changes). When that is small, the lean
-                // path below serves it.
-                let grow = if keys == 2 && inv_span[0] > 0.0 {
-                    if !perspective {
-                        Some(0.0)
-                    } else if (0..4).all(|c| hk[0][c].z > eye_eps && hk[1][c].z > eye_eps) {
-                        let span = 1.0 / inv_span[0];
-                        Self::bow_rate(&hk, &inv_span)
-                            .map(|r| r * span * span)
-                            .filter(|&b| b <= MAX_LINEAR_BOW)
-                    } else {
-                        None
-                    }
-                } else {
-                    None
-                };
-                if let Some(grow) = grow {
-                    let mp = LinearMp {
-                        hk: [hk[0], hk[1]],
-                        hl: [hl[0], hl[1]],
-                        origin,
-                        t0: times32[0],
-                        inv: inv_span[0],
-                        idx,
-                        m,
-                        grow,
-                    };
-                    let (t, h) = self.sample_linear(g, cam, &mp, &frame);
-                    tests += t;
-                    hits += h;
-                    continue;
                 }
                 let h_at = |t: f32| -> [Vec3; 4] {
                     if keys < 2 {
@@ -619,6 +602,9 @@ impl Samples {
                     );
                 }
             }
+        }
+        if let Some(v) = two_key.take() {
+            self.two_key = v;
         }
         self.tests += tests;
         self.hits += hits;
