@@ -325,8 +325,7 @@ impl StratumSamples<'_> {
             }
             // Region pixels; the subtraction of the whole-pixel origin is exact.
             let pixels = small_floor((sbox.max(clip_lo).min(clip_hi)) - origin);
-            for_each_stratum_run((self.npix, self.pw), st, pixels, |base, n| {
-                tests += n as u64;
+            let mut run = |base: usize, n: usize| {
                 // Lanes past the run read the next pixels' samples (or the padding)
                 // and are masked off.
                 let xs = Vec4::from_slice(&self.x[base..base + 4]);
@@ -340,7 +339,22 @@ impl StratumSamples<'_> {
                 let lanes = PACKED_LANES[mask];
                 out[found..found + 4].copy_from_slice(&lanes.map(|l| base as u32 + l));
                 found += mask.count_ones() as usize;
-            });
+            };
+            let [px0, px1, py0, py1] = pixels;
+            let width = (px1 - px0 + 1) as usize;
+            if width <= 4 {
+                // Most stratum boxes are a few pixels wide: one run a row keeps the row
+                // free of a loop whose length the branch predictor would have to guess.
+                tests += (width * (py1 - py0 + 1) as usize) as u64;
+                for py in py0..=py1 {
+                    run(st * self.npix + py as usize * self.pw + px0 as usize, width);
+                }
+            } else {
+                for_each_stratum_run((self.npix, self.pw), st, pixels, |base, n| {
+                    tests += n as u64;
+                    run(base, n);
+                });
+            }
         }
         (tests, found)
     }
