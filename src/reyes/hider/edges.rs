@@ -63,19 +63,25 @@ impl SegmentEdges {
         let cx = py * qz - qy * pz;
         let cy = pz * qx - qz * px;
         let cz = px * qy - qx * py;
-        let [eab, ebd, edc, eca] = (cx * pt.x + cy * pt.y + cz).to_array();
+        let outer = cx * pt.x + cy * pt.y + cz;
+        let [eab, ebd, edc, eca] = outer.to_array();
         let corner = |c: usize| Vec3::new(hx[c], hy[c], hz[c]);
         let (h0, h3) = (corner(0), corner(3));
         let ead = h0.cross(h3).dot(pt);
-        let same = |x: f32, y: f32, z: f32| {
-            (x >= 0.0 && y >= 0.0 && z >= 0.0) || (x <= 0.0 && y <= 0.0 && z <= 0.0)
-        };
+        // Sign bits, lanes ab bd dc ca then ad: whether a triangle's three edge values
+        // share a sign is worked out without a branch per comparison, as whether a
+        // sample is inside is close to a coin toss.
+        let ge = outer.cmpge(Vec4::ZERO).bitmask() | u32::from(ead >= 0.0) << 4;
+        let le = outer.cmple(Vec4::ZERO).bitmask() | u32::from(ead <= 0.0) << 4;
+        // a b d: ab and bd with the diagonal reversed; a d c: ad, dc and ca.
+        let first = (ge & 3 == 3) & (le & 16 != 0) | (le & 3 == 3) & (ge & 16 != 0);
+        let second = (ge & 28 == 28) | (le & 28 == 28);
         // The triangles' determinants: h0 . (h1 x h3) is h0 against edge bd's cross
         // product (lane 1), and h0 . (h3 x h2) against edge dc's (lane 2).
         let det = |lane: usize| h0.x * cx[lane] + h0.y * cy[lane] + h0.z * cz[lane];
-        let (first, sum, det) = if same(eab, ebd, -ead) {
+        let (first, sum, det) = if first {
             (true, eab + ebd - ead, det(1))
-        } else if same(ead, edc, eca) {
+        } else if second {
             (false, ead + edc + eca, det(2))
         } else {
             return None;
