@@ -79,12 +79,15 @@ impl SegmentEdges {
         // The triangles' determinants: h0 . (h1 x h3) is h0 against edge bd's cross
         // product (lane 1), and h0 . (h3 x h2) against edge dc's (lane 2).
         let det = |lane: usize| h0.x * cx[lane] + h0.y * cy[lane] + h0.z * cz[lane];
-        let (first, sum, det) = if first {
-            (true, eab + ebd - ead, det(1))
-        } else if second {
-            (false, ead + edc + eca, det(2))
-        } else {
+        if !(first | second) {
             return None;
+        }
+        // Both triangles' sums and determinants are cheap: choosing between them keeps
+        // the choice of triangle off the branch predictor too.
+        let (sum, det) = if first {
+            (eab + ebd - ead, det(1))
+        } else {
+            (ead + edc + eca, det(2))
         };
         Some(Inside {
             first,
