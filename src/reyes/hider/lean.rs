@@ -299,6 +299,9 @@ impl StratumSamples<'_> {
         let ad = sw.d.map(Vec4::splat);
         let (t0, inv) = (Vec4::splat(sw.t0), Vec4::splat(sw.inv));
         let (mut tests, mut found) = (0u64, 0usize);
+        // One length for the three arrays, so one bounds check serves all three loads.
+        let len = self.x.len().min(self.y.len()).min(self.t.len());
+        let (x, y, t) = (&self.x[..len], &self.y[..len], &self.t[..len]);
         // Strata are in time order, so the live ones are a run: from the first whose end
         // reaches u0 to the last whose start is within u1.
         let first = f.bounds_u[1..].partition_point(|&u| u + pad < u0);
@@ -328,9 +331,9 @@ impl StratumSamples<'_> {
             let mut run = |base: usize, n: usize| {
                 // Lanes past the run read the next pixels' samples (or the padding)
                 // and are masked off.
-                let xs = Vec4::from_slice(&self.x[base..base + 4]);
-                let ys = Vec4::from_slice(&self.y[base..base + 4]);
-                let ts = Vec4::from_slice(&self.t[base..base + 4]);
+                let xs = Vec4::from_slice(&x[base..base + 4]);
+                let ys = Vec4::from_slice(&y[base..base + 4]);
+                let ts = Vec4::from_slice(&t[base..base + 4]);
                 let u = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
                 let edge = |k: usize| ax[k] + u * ad[k];
                 let keep =
