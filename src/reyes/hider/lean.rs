@@ -5,7 +5,7 @@
 use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
-use super::moving::{live_interval, triangle_depth, verts_at};
+use super::moving::{corner_bow_rate, live_interval, triangle_depth, verts_at};
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -66,16 +66,9 @@ impl TwoKeyVertices {
             let (ia, ib) = (1.0 / a.z, 1.0 / b.z);
             self.xy[0].push([a.x * ia, a.y * ia]);
             self.xy[1].push([b.x * ib, b.y * ib]);
-            let zmin = a.z.min(b.z);
-            self.bow
-                .push(if a.z <= eye_eps || b.z <= eye_eps || zmin <= 0.0 {
-                    f32::NAN
-                } else {
-                    // The same bound as `Samples::bow_rate`, one corner at a time.
-                    let (dx, dy, dz) = ((b.x - a.x) * inv, (b.y - a.y) * inv, (b.z - a.z) * inv);
-                    let k = (dz * a.x - dx * a.z).abs().max((dz * a.y - dy * a.z).abs());
-                    0.25 * dz.abs() * k / (zmin * zmin * zmin)
-                });
+            let in_front = a.z > eye_eps && b.z > eye_eps;
+            let bow = corner_bow_rate(a, b, inv).filter(|_| in_front);
+            self.bow.push(bow.unwrap_or(f32::NAN));
         }
     }
 

@@ -68,6 +68,19 @@ pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Opti
     Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
 }
 
+/// `Samples::bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
+/// a key segment `1 / inv` long; None when it reaches the eye plane.
+#[inline]
+pub(super) fn corner_bow_rate(a: Vec3, b: Vec3, inv: f32) -> Option<f32> {
+    let zmin = a.z.min(b.z);
+    if zmin <= 0.0 {
+        return None;
+    }
+    let (dx, dy, dz) = ((b.x - a.x) * inv, (b.y - a.y) * inv, (b.z - a.z) * inv);
+    let k = (dz * a.x - dx * a.z).abs().max((dz * a.y - dy * a.z).abs());
+    Some(0.25 * dz.abs() * k / (zmin * zmin * zmin))
+}
+
 /// A micropolygon's raster boxes at increasing times within one stratum.
 type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
 
@@ -124,30 +137,16 @@ impl Samples {
     /// A corner's raster x is hx(t) / hz(t) with both linear in t within a key segment,
     /// whose second derivative is 2 hz' (hz' hx - hx' hz) / hz^3 (the bracket is the same
     /// at every t); a curve strays from its chord by at most an eighth of that times the
-    /// interval squared. The smallest depth of a segment is at one of its keys. The four
-    /// corners are four lanes.
+    /// interval squared. The smallest depth of a segment is at one of its keys.
     fn bow_rate(hk: &[[Vec3; 4]], inv_span: &[f32]) -> Option<f32> {
-        let lanes =
-            |h: &[Vec3; 4], f: fn(&Vec3) -> f32| Vec4::new(f(&h[0]), f(&h[1]), f(&h[2]), f(&h[3]));
         let mut rate = 0.0f32;
         for (s, &inv) in inv_span.iter().enumerate() {
             if inv <= 0.0 {
                 continue;
             }
-            let (a, b) = (&hk[s], &hk[s + 1]);
-            let (ax, ay, az) = (lanes(a, |p| p.x), lanes(a, |p| p.y), lanes(a, |p| p.z));
-            let (bx, by, bz) = (lanes(b, |p| p.x), lanes(b, |p| p.y), lanes(b, |p| p.z));
-            let zmin = az.min(bz);
-            if zmin.min_element() <= 0.0 {
-                return None;
+            for (&a, &b) in hk[s].iter().zip(&hk[s + 1]) {
+                rate = rate.max(corner_bow_rate(a, b, inv)?);
             }
-            let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
-            if dz == Vec4::ZERO {
-                continue;
-            }
-            let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
-            let r = 0.25 * dz.abs() * k / (zmin * zmin * zmin);
-            rate = rate.max(r.max_element());
         }
         Some(rate)
     }
@@ -288,8 +287,9 @@ impl Samples {
                 // boxes, widened by how far a projected path can bow off its chord over
                 // the segment (zero when no depth changes). When that is small, the lean
                 // path serves it.
-                if let Some(mp) = two_key.as_ref().and_then(|v| v.linear_mp(idx, m)) {
-                    let verts = two_key.as_ref().expect("checked above");
+                if let Some(verts) = two_key.as_ref()
+                    && let Some(mp) = verts.linear_mp(idx, m)
+                {
                     let (t, h) = self.sample_linear(g, cam, &mp, verts, &frame);
                     tests += t;
                     hits += h;
