@@ -5,7 +5,7 @@
 use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
-use super::moving::{corner_bow_rate, live_interval, triangle_depth, verts_at};
+use super::moving::{corner_bow_rate, live_interval, raster_corner_box, triangle_depth, verts_at};
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -93,15 +93,7 @@ impl TwoKeyVertices {
                 Vec4::new(p0[0], p1[0], p2[0], p3[0]),
                 Vec4::new(p0[1], p1[1], p2[1], p3[1]),
             );
-            let bb = [
-                xs.min_element(),
-                xs.max_element(),
-                ys.min_element(),
-                ys.max_element(),
-            ];
-            // As in `raster_box`: a hair for rounding in the f32 projection.
-            let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
-            [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
+            raster_corner_box(xs, ys)
         };
         Some(LinearMp {
             boxes: [key_box(0), key_box(1)],

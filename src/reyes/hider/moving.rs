@@ -56,16 +56,22 @@ pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Opti
         xs *= iz;
         ys *= iz;
     }
+    Some(raster_corner_box(xs, ys))
+}
+
+/// The box `[x0, x1, y0, y1]` of four projected corners (x and y in lanes), grown by a
+/// hair for rounding in the f32 projection, so it still holds the micropolygon the f64
+/// path would have drawn.
+#[inline]
+pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
     let bb = [
         xs.min_element(),
         xs.max_element(),
         ys.min_element(),
         ys.max_element(),
     ];
-    // Rounding in f32 projection: grow by a hair so the box still holds the
-    // micropolygon the f64 path would have drawn.
     let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
-    Some([bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e])
+    [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
 
 /// `Samples::bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
