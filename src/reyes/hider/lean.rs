@@ -1,6 +1,7 @@
 //! The lean path for moving micropolygons: one key segment, in front of the eye
 //! throughout, with projected paths that stay within a quarter pixel of their chords (see
-//! `Samples::sample_linear`). The general path in `moving` hands such micropolygons here.
+//! `Samples::sample_linear`). `Samples::sample_moving` hands such micropolygons here, with
+//! their grid's per-vertex table (`TwoKeyVertices`), before its general path sees them.
 
 use glam::{Vec3, Vec4};
 
