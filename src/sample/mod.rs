@@ -67,6 +67,8 @@ pub struct PixelOffsets<'a> {
     pub entry: u32,
     pub offsets: &'a [[f32; 2]],
     pub sub: &'a [[u16; 2]],
+    /// How near (in pixels) the nearest offset comes to an edge of its cell.
+    pub margin: f32,
 }
 
 /// The time of each of a pixel's samples (in [0,1), in the same order as its offsets) and
@@ -92,6 +94,8 @@ pub struct Patterns {
     bits: u32,
     offsets: Vec<[f32; 2]>,
     sub: Vec<[u16; 2]>,
+    /// Per entry: `PixelOffsets::margin`.
+    margins: Vec<f32>,
     /// Drawn on first use: a still frame pays nothing for time sampling.
     times: OnceLock<TimeTable>,
 }
@@ -122,6 +126,19 @@ impl Patterns {
                 }
             }
         }
+        let margins = offsets
+            .chunks_exact(n)
+            .map(|e| {
+                let edge = |o: f32, cells: u32| {
+                    let q = o as f64 * cells as f64;
+                    let f = q - q.floor();
+                    f.min(1.0 - f) / cells as f64
+                };
+                e.iter()
+                    .map(|o| edge(o[0], sx).min(edge(o[1], sy)))
+                    .fold(f64::INFINITY, f64::min) as f32
+            })
+            .collect();
         Patterns {
             sx,
             sy,
@@ -131,6 +148,7 @@ impl Patterns {
             bits: entries.trailing_zeros(),
             offsets,
             sub,
+            margins,
             times: OnceLock::new(),
         }
     }
@@ -154,6 +172,7 @@ impl Patterns {
             entry: (e / self.n) as u32,
             offsets: &self.offsets[e..e + self.n],
             sub: &self.sub[e..e + self.n],
+            margin: self.margins[e / self.n],
         }
     }
 

@@ -202,10 +202,26 @@ impl Samples {
                     let p = patterns.offsets(x as i64, y as i64);
                     self.entry[(py * self.pw + px) as usize] = p.entry;
                     let (fx, fy) = (x as f32, y as f32);
+                    // The hiders find a sample's cell as the floor of its position
+                    // times the cells a pixel. Far from the origin, rounding in the sum
+                    // can put an offset near its cell's edge on a neighbour's, where a
+                    // micropolygon covering it would not look at its cell: such pixels
+                    // have their samples settled into their cells. The sum and the
+                    // product each round by at most an ulp of the position, below
+                    // 2^-23 of it.
+                    let rounding = (fx.abs().max(fy.abs()) + 2.0) * (4.0 / (1u32 << 23) as f32);
+                    let settled = p.margin <= rounding;
+                    let (cx0, cy0) = (x as i64 * sxu as i64, y as i64 * syu as i64);
                     for (j, o) in p.offsets.chunks_exact(sxu).enumerate() {
                         let row = base + j * self.cw;
-                        for (at, o) in self.pos[row..row + sxu].iter_mut().zip(o) {
+                        for (i, (at, o)) in self.pos[row..row + sxu].iter_mut().zip(o).enumerate() {
                             *at = [fx + o[0], fy + o[1]];
+                            if settled {
+                                *at = [
+                                    settle(at[0], cx0 + i as i64, self.sx as f32),
+                                    settle(at[1], cy0 + j as i64, self.sy as f32),
+                                ];
+                            }
                         }
                     }
                     continue;
@@ -515,6 +531,23 @@ fn for_each_stratum_run(
     }
 }
 
+/// `v` moved by the fewest ulps that put it in cell `cell` of an axis cut into `s` cells
+/// a unit, as `floor(v * s)` finds cells (`Samples::cell_range`).
+#[inline]
+fn settle(mut v: f32, cell: i64, s: f32) -> f32 {
+    // A region's cell numbers are integers far below 2^24, exact in f32.
+    if v * s >= cell as f32 && v * s < (cell + 1) as f32 {
+        return v;
+    }
+    while floor_i64(v * s) > cell {
+        v = v.next_down();
+    }
+    while floor_i64(v * s) < cell {
+        v = v.next_up();
+    }
+    v
+}
+
 /// `floor` as an integer without a libm call (baseline x86-64 has no rounding
 /// instruction); inputs are clamped to the i32 range.
 #[inline]
@@ -730,6 +763,29 @@ mod tests {
         assert_eq!(Samples::cell_range(1e30, f32::INFINITY, 16, 4, 64), None);
         assert_eq!(Samples::cell_range(f32::NAN, 18.0, 16, 4, 64), None);
         assert_eq!(Samples::cell_range(18.0, 17.0, 16, 4, 64), None);
+    }
+
+    #[test]
+    fn every_sample_lies_in_its_own_cell() {
+        // Far from the origin a pixel offset's rounding can land a sample on the next
+        // cell's edge, where `cell_range` would not find it.
+        for (sx, sy) in [(4, 4), (3, 5), (7, 2)] {
+            let patterns = Arc::new(Patterns::new(5, sx, sy, true));
+            let mut stray = 0;
+            for (px0, py0) in [(0, 0), (4000, 3000), (65_536, 1_000_000)] {
+                let mut s = Samples::new();
+                s.reset(px0, py0, 16, 16, &patterns, (0.0, 0.0));
+                for (c, p) in s.pos.iter().enumerate() {
+                    let (cx, cy) = ((c % s.cw) as i64, (c / s.cw) as i64);
+                    let want = (px0 as i64 * sx as i64 + cx, py0 as i64 * sy as i64 + cy);
+                    let got = (floor_i64(p[0] * sx as f32), floor_i64(p[1] * sy as f32));
+                    stray += usize::from(got != want);
+                    // It stays inside its pixel.
+                    assert_eq!(p[0].floor() as i64, px0 as i64 + cx / sx as i64);
+                }
+            }
+            assert_eq!(stray, 0, "{sx}x{sy}: samples outside their cells");
+        }
     }
 
     #[test]
