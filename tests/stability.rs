@@ -270,3 +270,53 @@ fn a_sphere_flying_through_the_eye_plane_far_aside_is_never_tested() {
     assert_eq!(c.sample_tests, 0, "{} sample tests", c.sample_tests);
     assert!(alpha(&f).iter().all(|&a| a == 0.0));
 }
+
+#[test]
+fn a_sphere_rushing_in_from_1e10_units_leaves_the_rest_intact() {
+    // One sphere stands still; another comes from 1e10 units away to beside it during the
+    // shutter. Straight motion needs no bound growth: grown by a fraction of its reach,
+    // the mover's bound used to cross the eye plane and be split until the node budget ran
+    // out, which dropped the whole picture. The mover spends all but about 1e-10 of the
+    // shutter too far away to cover anything (its time-averaged projected area is
+    // pi (f r)^2 / (z0 z1) with depths z0 = 1e10 and z1 = 5), so the picture is the
+    // still sphere's alone.
+    let still = "AttributeBegin\nTranslate -0.8 0 5\nSphere 0.5 -0.5 0.5 360\nAttributeEnd\n";
+    let mover = "AttributeBegin\nMotionBegin [0 1]\nTranslate 0.8 0 1e10\nTranslate 0.8 0 5\n\
+                 MotionEnd\nSphere 0.5 -0.5 0.5 360\nAttributeEnd\n";
+    let scene = |body: &str| {
+        format!(
+            "{}PixelSamples 4 4\nShutter 0 1\nWorldBegin\nSurface \"constant\"\n{body}WorldEnd\n",
+            persp(48, 32).replace("PixelSamples 2 2\n", "")
+        )
+    };
+    let alone = render_ok(&scene(still), 2);
+    let both = render_ok(&scene(&format!("{still}{mover}")), 2);
+    assert_finite(&both);
+    let c = &both.result.counts;
+    assert_eq!(c.eye_splits, 0, "the bound reached the eye");
+    let sum = |f: &streak::session::Frame| alpha(f).iter().map(|&a| a as f64).sum::<f64>();
+    assert!(sum(&alone) > 10.0);
+    assert!(
+        (sum(&both) - sum(&alone)).abs() < 1e-3,
+        "{} against {}",
+        sum(&both),
+        sum(&alone)
+    );
+}
+
+#[test]
+fn a_moving_camera_beside_a_long_wall_keeps_the_wall_off_the_eye_plane() {
+    // A wall from depth 1 to 5000 beside a camera that slides a hundredth of a unit: the
+    // wall never reaches the eye plane, so its bound must not either (a bound grown by a
+    // thousandth of its 5000-unit reach did, and was split for it).
+    let src = format!(
+        "{}Shutter 0 1\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 0.01 0 0\nMotionEnd\n\
+         WorldBegin\nSurface \"constant\"\n\
+         Polygon \"P\" [1 -1 1  1 1 1  1 1 5000  1 -1 5000]\nWorldEnd\n",
+        persp(64, 48)
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    assert_eq!(f.result.counts.eye_splits, 0);
+    assert!(f.result.counts.sample_hits > 0);
+}

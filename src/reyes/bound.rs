@@ -92,10 +92,13 @@ pub fn camera_bound(cam: &Camera, item: &Item, attrs: &Attributes, xform: &Chain
     for t in bound_times(cam, xform, &keys) {
         out = out.union(&bound_at_keys(cam, item, attrs, xform, t, (&boxes, &keys)));
     }
-    if !xform.is_static() || !cam.world_to_camera.is_static() {
+    let straight =
+        xform.moves_only_by_translation() && cam.world_to_camera.moves_only_by_translation();
+    if !straight {
         // Chords between samples BOUND_STEP_DEG apart stray up to r (1 - cos 2.5 deg), about
         // 1e-3 r, inside the arc; r is at most the box's reach from the camera-space origin
-        // plus its size.
+        // plus its size. Paths that are straight between keys need no growth: growing a
+        // box a billion units away by a millionth of its reach would bring it to the eye.
         let reach = out.min.abs().max(out.max.abs()).length() + (out.max - out.min).length();
         out = out.grown(1.0e-3 * reach);
     }

@@ -240,6 +240,20 @@ impl Chain {
             .sum()
     }
 
+    /// Whether only translations move, around affine static factors: then every point's
+    /// path is straight between the chain's key times (the static linear parts carry the
+    /// lerped offsets linearly), so boxes at those times bound it exactly.
+    pub fn moves_only_by_translation(&self) -> bool {
+        self.factors.iter().all(|f| match f {
+            Motion::Static(op) => match op {
+                Op::Perspective(_) => false,
+                Op::Matrix(m) => m.row(3) == glam::DVec4::W,
+                _ => true,
+            },
+            Motion::Keyed { values, .. } => values.iter().all(|v| matches!(v, Op::Translate(_))),
+        })
+    }
+
     /// Every key time of every moving factor, sorted and deduplicated.
     pub fn key_times(&self) -> SmallVec<[f64; 4]> {
         let mut t: SmallVec<[f64; 4]> = self
