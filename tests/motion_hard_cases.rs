@@ -1,0 +1,225 @@
+//! The motion issue's hard cases, each against an exact time-averaged coverage or a
+//! clear error: motion across the whole frame, 64 segments at uneven times, a shutter of
+//! 1e-6, a polygon that collapses to a line at one key, and NaN or infinite keys.
+//! (Flying through the eye plane and three turns in one shutter are in `stability.rs`
+//! and `motion_basics.rs`.)
+
+mod common;
+use common::*;
+
+/// Exact time-averaged coverage of the unit span `[p, p + 1]` by an interval
+/// `[a0 + v t, a1 + v t]`, t uniform in [0, 1], integrated in closed form: the overlap is
+/// piecewise linear in t, so Simpson's rule on its pieces is exact.
+fn moving_overlap(p: f64, a0: f64, a1: f64, v: f64) -> f64 {
+    let overlap = |t: f64| ((a1 + v * t).min(p + 1.0) - (a0 + v * t).max(p)).max(0.0);
+    // The overlap bends where an end of the interval crosses an end of the span.
+    let mut cuts = vec![0.0, 1.0];
+    if v != 0.0 {
+        for c in [p - a0, p + 1.0 - a0, p - a1, p + 1.0 - a1] {
+            let t = c / v;
+            if t > 0.0 && t < 1.0 {
+                cuts.push(t);
+            }
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    cuts.windows(2)
+        .map(|w| {
+            (w[1] - w[0]) * (overlap(w[0]) + 4.0 * overlap(0.5 * (w[0] + w[1])) + overlap(w[1]))
+                / 6.0
+        })
+        .sum()
+}
+
+/// A 64 by 16 orthographic frame, one unit a pixel with rows counted down, 8x8 samples.
+fn frame(shutter: &str, body: &str) -> String {
+    format!(
+        "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\n\
+         PixelFilter \"box\" 1 1\n{shutter}\nTranslate 0 0 5\nScale 1 -1 1\nWorldBegin\n\
+         Surface \"constant\"\n{body}\nWorldEnd\n"
+    )
+}
+
+/// The mean coverage of rows 5..11 (inside the test squares' height) per column.
+fn columns(a: &[f32]) -> Vec<f64> {
+    (0..64)
+        .map(|x| (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0)
+        .collect()
+}
+
+const SQUARE: &str = "Polygon \"P\" [0 4 0  8 4 0  8 12 0  0 12 0]";
+
+#[test]
+fn motion_across_the_whole_frame_in_one_shutter() {
+    // From wholly left of the frame to wholly right of it: 8 units wide, 84 travelled.
+    let src = frame(
+        "Shutter 0 1",
+        &format!("MotionBegin [0 1]\nTranslate -10 0 0\nTranslate 74 0 0\nMotionEnd\n{SQUARE}"),
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let got = columns(&a);
+    let mut expected = 0.0;
+    for (x, g) in got.iter().enumerate() {
+        let want = moving_overlap(x as f64, -10.0, -2.0, 84.0);
+        assert!((g - want).abs() < 0.03, "column {x}: {g} vs {want}");
+        expected += 8.0 * want;
+    }
+    // Energy: the time-averaged area in frame, summed over every pixel. Each pixel's 64
+    // samples see the square in 6 or 7 of their time strata, which leaves the sum a
+    // standard deviation of about 0.2% (7 samples in 3121): 1.5% still tells a 5% error.
+    let total: f64 = a.iter().map(|&v| v as f64).sum();
+    assert!(
+        (total / expected - 1.0).abs() < 0.015,
+        "{total} vs {expected}"
+    );
+}
+
+#[test]
+fn sixty_four_segments_at_uneven_times_keep_their_exact_coverage() {
+    // 65 keys at times bunched towards the shutter's start: out to the right over the
+    // first quarter of the shutter, back over the rest, with a wobble on the way.
+    let times: Vec<f64> = (0..=64).map(|k| (k as f64 / 64.0).powi(2)).collect();
+    let xs: Vec<f64> = (0..=64)
+        .map(|k| {
+            let k = k as f64;
+            let path = if k <= 32.0 {
+                1.5 * k
+            } else {
+                48.0 - (k - 32.0)
+            };
+            path + 2.0 * (k * 1.3).sin()
+        })
+        .collect();
+    let keys: String = xs.iter().map(|x| format!("Translate {x} 0 0\n")).collect();
+    let list: Vec<String> = times.iter().map(|t| t.to_string()).collect();
+    let src = frame(
+        "Shutter 0 1",
+        &format!(
+            "MotionBegin [{}]\n{keys}MotionEnd\n{SQUARE}",
+            list.join(" ")
+        ),
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    assert!(f.result.counts.motion_keys >= 65 * f.result.counts.moving_grids);
+    let got = columns(&alpha(&f));
+    for (x, g) in got.iter().enumerate() {
+        let want: f64 = (0..64)
+            .map(|s| {
+                let (x0, x1) = (xs[s], xs[s + 1]);
+                (times[s + 1] - times[s]) * moving_overlap(x as f64, x0, x0 + 8.0, x1 - x0)
+            })
+            .sum();
+        assert!((g - want).abs() < 0.04, "column {x}: {g} vs {want}");
+    }
+}
+
+#[test]
+fn a_shutter_of_1e_6_sees_the_object_still() {
+    // Keys a unit of time apart move the square 40 pixels; a shutter 1e-6 long sees it
+    // move 4e-5 of a pixel, sharp where it is then. The same far from time zero, where a
+    // single-precision time cannot tell the shutter's ends apart.
+    for (shutter, keys, at) in [
+        ("Shutter 0.5 0.500001", "[0 1]", 20.0),
+        ("Shutter 1000.25 1000.250001", "[1000 1001]", 10.0),
+    ] {
+        let src = frame(
+            shutter,
+            &format!("MotionBegin {keys}\nTranslate 0 0 0\nTranslate 40 0 0\nMotionEnd\n{SQUARE}"),
+        );
+        let f = render_ok(&src, 2);
+        assert_finite(&f);
+        let got = columns(&alpha(&f));
+        for (x, g) in got.iter().enumerate() {
+            let want = moving_overlap(x as f64, at, at + 8.0, 0.0);
+            assert!(
+                (g - want).abs() < 1e-3,
+                "{shutter}: column {x}: {g} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_polygon_collapsing_to_a_line_at_one_key_shrinks_linearly() {
+    // The top edge (y = 12) comes down onto the bottom edge (y = 4): at the second key the
+    // polygon is a line. Row y is covered while the top edge is below it by the overlap
+    // of [4, 12 - 8 t] with [y, y + 1].
+    let body = "MotionBegin [0 1]\n\
+        Polygon \"P\" [10 4 0  20 4 0  20 12 0  10 12 0]\n\
+        Polygon \"P\" [10 4 0  20 4 0  20 4 0  10 4 0]\nMotionEnd";
+    let f = render_ok(&frame("Shutter 0 1", body), 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let mut total = 0.0;
+    for y in 0..16 {
+        // The span [4, 12 - 8t] is [a0 + v t, a1 + v t] with its bottom end pinned: the
+        // overlap with the row is that of the moving top end minus nothing below 4.
+        let want = moving_overlap(y as f64, 4.0 - 8.0, 12.0, -8.0)
+            - moving_overlap(y as f64, 4.0 - 8.0, 4.0, 0.0);
+        let got: f64 = (11..19).map(|x| a[y * 64 + x] as f64).sum::<f64>() / 8.0;
+        assert!((got - want).abs() < 0.04, "row {y}: {got} vs {want}");
+        total += (0..64).map(|x| a[y * 64 + x] as f64).sum::<f64>();
+    }
+    // Energy: the mean area, half of 80.
+    assert!((total - 40.0).abs() < 0.5, "total {total}");
+}
+
+#[test]
+fn nan_or_infinite_motion_keys_are_errors_at_their_request() {
+    // The lexer cannot write NaN; the C API and procedurals can.
+    use streak::rib::{Arg, Diagnostics, Kind, Loc, Request, RiHandler};
+    let mut d = Diagnostics::new();
+    let mut prims = usize::MAX;
+    {
+        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
+        let at = |line| Loc::new("api".into(), line, 1);
+        let req = |kind, line, args| Request::new(kind, at(line), args, Default::default());
+        ctx.request(req(Kind::WorldBegin, 1, vec![]), &mut d);
+        ctx.request(
+            req(Kind::MotionBegin, 2, vec![Arg::Floats(vec![0.0, 1.0])]),
+            &mut d,
+        );
+        ctx.request(
+            req(Kind::Translate, 3, vec![Arg::Floats(vec![0.0, 0.0, 0.0])]),
+            &mut d,
+        );
+        ctx.request(
+            req(
+                Kind::Translate,
+                4,
+                vec![Arg::Floats(vec![f64::INFINITY, 0.0, 0.0])],
+            ),
+            &mut d,
+        );
+        ctx.request(req(Kind::MotionEnd, 5, vec![]), &mut d);
+        ctx.request(
+            req(Kind::MotionBegin, 6, vec![Arg::Floats(vec![0.0, f64::NAN])]),
+            &mut d,
+        );
+        ctx.request(req(Kind::MotionEnd, 7, vec![]), &mut d);
+        ctx.request(
+            req(
+                Kind::Sphere,
+                8,
+                vec![Arg::Floats(vec![1.0, -1.0, 1.0, 360.0])],
+            ),
+            &mut d,
+        );
+        ctx.request(req(Kind::WorldEnd, 9, vec![]), &mut d);
+    }
+    let m: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
+    assert!(
+        m.iter().any(|e| e.starts_with("api:4:1: error: Translate")),
+        "{m:?}"
+    );
+    assert!(
+        m.iter()
+            .any(|e| e.starts_with("api:6:1: error: MotionBegin")),
+        "{m:?}"
+    );
+    // The sphere after the bad blocks still renders, unmoved.
+    assert_eq!(prims, 1, "{m:?}");
+}
