@@ -223,3 +223,69 @@ fn nan_or_infinite_motion_keys_are_errors_at_their_request() {
     // The sphere after the bad blocks still renders, unmoved.
     assert_eq!(prims, 1, "{m:?}");
 }
+
+#[test]
+fn a_turning_bar_sweeps_its_exact_arc() {
+    // A bar from radius 2 to 7, half a unit wide, turns from -45 to +45 degrees about the
+    // view axis (symmetric, so the sense of the turn does not matter). Orthographic, four
+    // pixels a unit. The expected image integrates, for points spread over each pixel,
+    // the fraction of the shutter the bar covers them.
+    let src = "Format 64 64 1\nProjection \"orthographic\"\nScreenWindow -8 8 -8 8\n\
+        PixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\nTranslate 0 0 5\nWorldBegin\n\
+        Surface \"constant\"\nMotionBegin [0 1]\nRotate -45 0 0 1\nRotate 45 0 0 1\nMotionEnd\n\
+        Polygon \"P\" [2 -0.25 0  7 -0.25 0  7 0.25 0  2 0.25 0]\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let covered = |x: f64, y: f64| {
+        let steps = 360;
+        (0..steps)
+            .filter(|&i| {
+                let ang = (-45.0 + 90.0 * (i as f64 + 0.5) / steps as f64).to_radians();
+                // The point in the bar's own frame.
+                let (u, v) = (
+                    x * ang.cos() + y * ang.sin(),
+                    -x * ang.sin() + y * ang.cos(),
+                );
+                (2.0..=7.0).contains(&u) && v.abs() <= 0.25
+            })
+            .count() as f64
+            / steps as f64
+    };
+    let (mut got_sum, mut want_sum) = ([0.0f64; 9], [0.0f64; 9]);
+    for py in 0..64 {
+        for px in 0..64 {
+            let n = 6;
+            let mut want = 0.0;
+            for j in 0..n {
+                for i in 0..n {
+                    let x = -8.0 + (px as f64 + (i as f64 + 0.5) / n as f64) / 4.0;
+                    let y = 8.0 - (py as f64 + (j as f64 + 0.5) / n as f64) / 4.0;
+                    want += covered(x, y);
+                }
+            }
+            want /= (n * n) as f64;
+            let got = a[py * 64 + px] as f64;
+            assert!(
+                (got - want).abs() < 0.12,
+                "pixel {px},{py}: {got} vs {want}"
+            );
+            // Sums over 10-degree sectors of the sweep (and beyond its ends).
+            let (x, y) = (
+                -8.0 + (px as f64 + 0.5) / 4.0,
+                8.0 - (py as f64 + 0.5) / 4.0,
+            );
+            let sector = ((y.atan2(x).to_degrees() + 45.0) / 10.0)
+                .floor()
+                .clamp(0.0, 8.0);
+            got_sum[sector as usize] += got;
+            want_sum[sector as usize] += want;
+        }
+    }
+    for (k, (g, w)) in got_sum.iter().zip(&want_sum).enumerate() {
+        assert!((g - w).abs() < 0.03 * w + 0.2, "sector {k}: {g} vs {w}");
+    }
+    // Energy: the bar's area, 2.5 square units, is 40 pixels.
+    let total: f64 = a.iter().map(|&v| v as f64).sum();
+    assert!((total - 40.0).abs() < 0.5, "total {total}");
+}
