@@ -1,6 +1,7 @@
 //! The motion issue's hard cases, each against an exact time-averaged coverage or a
 //! clear error: motion across the whole frame, 64 segments at uneven times, a shutter of
-//! 1e-6, a polygon that collapses to a line at one key, and NaN or infinite keys.
+//! 1e-6, a polygon that collapses to a line at one key, NaN or infinite keys, the arc a
+//! turning bar sweeps, and the noise of a streak, which must have no structure.
 //! (Flying through the eye plane and three turns in one shutter are in `stability.rs`
 //! and `motion_basics.rs`.)
 
@@ -288,4 +289,66 @@ fn a_turning_bar_sweeps_its_exact_arc() {
     // Energy: the bar's area, 2.5 square units, is 40 pixels.
     let total: f64 = a.iter().map(|&v| v as f64).sum();
     assert!((total - 40.0).abs() < 0.5, "total {total}");
+}
+
+#[test]
+fn a_horizontal_streak_has_no_row_or_column_structure_in_its_noise() {
+    // A 60-unit square travels 240 units: every pixel of the frame is covered for exactly a
+    // quarter of the shutter, so the image is 0.25 plus sampling noise. Noise shared along
+    // columns or rows (time patterns repeating down a column, say) would make the column
+    // or row means spread more than independent pixels allow, and banding would correlate
+    // neighbours.
+    let (w, h) = (128usize, 96usize);
+    let src = format!(
+        "Format {w} {h} 1\nProjection \"orthographic\"\nScreenWindow 0 {w} -{h} 0\nPixelSamples 2 2\n\
+         PixelFilter \"box\" 1 1\nShutter 0 1\nTranslate 0 0 5\nScale 1 -1 1\nWorldBegin\n\
+         Surface \"constant\"\nMotionBegin [0 1]\nTranslate -60 0 0\nTranslate 180 0 0\nMotionEnd\n\
+         Polygon \"P\" [0 -1 0  60 -1 0  60 {y1} 0  0 {y1} 0]\nWorldEnd\n",
+        y1 = h + 1
+    );
+    let f = render_ok(&src, 2);
+    let a: Vec<f64> = alpha(&f).iter().map(|&v| v as f64).collect();
+    let mean = a.iter().sum::<f64>() / a.len() as f64;
+    assert!((mean - 0.25).abs() < 0.01, "mean coverage {mean}");
+    let var = a.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / a.len() as f64;
+    assert!(var > 0.0, "no noise at all: the test would see nothing");
+    let spread = |means: Vec<f64>, per: usize| {
+        let m = means.iter().sum::<f64>() / means.len() as f64;
+        let v = means.iter().map(|x| (x - m).powi(2)).sum::<f64>() / means.len() as f64;
+        // Independent pixels: each mean's variance is var / per.
+        v / (var / per as f64)
+    };
+    let cols = spread(
+        (0..w)
+            .map(|x| (0..h).map(|y| a[y * w + x]).sum::<f64>() / h as f64)
+            .collect(),
+        h,
+    );
+    let rows = spread(
+        (0..h)
+            .map(|y| (0..w).map(|x| a[y * w + x]).sum::<f64>() / w as f64)
+            .collect(),
+        w,
+    );
+    assert!(
+        cols < 2.0 && rows < 2.0,
+        "column spread {cols}, row spread {rows}"
+    );
+    // Neighbours' noise: lag-one correlations along rows and down columns.
+    let corr = |dx: usize, dy: usize| {
+        let mut s = 0.0;
+        let mut n = 0.0;
+        for y in 0..h - dy {
+            for x in 0..w - dx {
+                s += (a[y * w + x] - mean) * (a[(y + dy) * w + x + dx] - mean);
+                n += 1.0;
+            }
+        }
+        s / n / var
+    };
+    let (cx, cy) = (corr(1, 0), corr(0, 1));
+    assert!(
+        cx.abs() < 0.1 && cy.abs() < 0.1,
+        "neighbour correlations {cx}, {cy}"
+    );
 }
