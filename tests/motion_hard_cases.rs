@@ -352,3 +352,33 @@ fn a_horizontal_streak_has_no_row_or_column_structure_in_its_noise() {
         "neighbour correlations {cx}, {cy}"
     );
 }
+
+#[test]
+fn a_moving_camera_blurs_the_scene_and_instances_move_with_their_block() {
+    // A camera sliding 30 units right sees a still square slide 30 units left; an object
+    // instance under a motion block moves with it. Both against the closed form.
+    let camera = "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\n\
+        PixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+        MotionBegin [0 1]\nTranslate 0 0 0\nTranslate -30 0 0\nMotionEnd\n\
+        Translate 0 0 5\nScale 1 -1 1\nWorldBegin\nSurface \"constant\"\nTranslate 40 0 0\n\
+        Polygon \"P\" [0 4 0  8 4 0  8 12 0  0 12 0]\nWorldEnd\n";
+    let instance = frame(
+        "Shutter 0 1",
+        &format!(
+            "ObjectBegin \"sq\"\n{SQUARE}\nObjectEnd\n\
+             MotionBegin [0 1]\nTranslate 10 0 0\nTranslate 40 0 0\nMotionEnd\nObjectInstance \"sq\""
+        ),
+    );
+    for (src, start, travel) in [(camera.to_string(), 40.0, -30.0), (instance, 10.0, 30.0)] {
+        let f = render_ok(&src, 2);
+        assert_finite(&f);
+        assert!(f.result.counts.moving_grids > 0);
+        for (x, g) in columns(&alpha(&f)).iter().enumerate() {
+            let want = moving_overlap(x as f64, start, start + 8.0, travel);
+            assert!(
+                (g - want).abs() < 0.04,
+                "start {start}: column {x}: {g} vs {want}"
+            );
+        }
+    }
+}
