@@ -51,26 +51,34 @@ impl TwoKeyVertices {
         let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
         let inv = 1.0 / (times[1] - times[0]);
         (self.perspective, self.t0, self.inv) = (perspective, times[0], inv);
-        self.h.iter_mut().for_each(Vec::clear);
-        self.xy.iter_mut().for_each(Vec::clear);
-        self.bow.clear();
-        for (&p0, &p1) in g.pos[0].iter().zip(&g.pos[1]) {
-            let (a, b) = (raster.homogeneous(p0), raster.homogeneous(p1));
-            self.h[0].push(a);
-            self.h[1].push(b);
-            if !perspective {
-                self.xy[0].push([a.x, a.y]);
-                self.xy[1].push([b.x, b.y]);
-                self.bow.push(0.0);
-                continue;
+        // Each table is filled by one `extend` over slices, which sizes it once instead of
+        // checking its capacity at every vertex.
+        for (h, pos) in self.h.iter_mut().zip(&g.pos) {
+            h.clear();
+            h.extend(pos.iter().map(|&p| raster.homogeneous(p)));
+        }
+        let [h0, h1] = &self.h;
+        let project = |a: &Vec3| {
+            if perspective {
+                let i = 1.0 / a.z;
+                [a.x * i, a.y * i]
+            } else {
+                [a.x, a.y]
             }
-            let (ia, ib) = (1.0 / a.z, 1.0 / b.z);
-            self.xy[0].push([a.x * ia, a.y * ia]);
-            self.xy[1].push([b.x * ib, b.y * ib]);
+        };
+        for (xy, h) in self.xy.iter_mut().zip([h0, h1]) {
+            xy.clear();
+            xy.extend(h.iter().map(project));
+        }
+        self.bow.clear();
+        self.bow.extend(h0.iter().zip(h1).map(|(&a, &b)| {
+            if !perspective {
+                return 0.0;
+            }
             let in_front = a.z > eye_eps && b.z > eye_eps;
             let bow = corner_bow_rate(a, b, inv).filter(|_| in_front);
-            self.bow.push(bow.unwrap_or(f32::NAN));
-        }
+            bow.unwrap_or(f32::NAN)
+        }));
     }
 
     /// Micropolygon `m` with corners `idx` when the lean path can take it: every corner
