@@ -382,3 +382,66 @@ fn a_moving_camera_blurs_the_scene_and_instances_move_with_their_block() {
         }
     }
 }
+
+/// A 32 by 24 perspective view of a unit sphere 8 units ahead, the camera turned by
+/// `camera` (RIB before the translation that sets the sphere's distance).
+fn panned(samples: u32, camera: &str) -> Vec<f64> {
+    let src = format!(
+        "Format 32 24 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples {samples} {samples}\n\
+         PixelFilter \"box\" 1 1\nShutter 0 1\n{camera}\nTranslate 0 0 8\nWorldBegin\n\
+         Surface \"constant\"\nSphere 1 -1 1 360\nWorldEnd\n"
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    alpha(&f).iter().map(|&a| a as f64).collect()
+}
+
+#[test]
+fn a_panning_camera_matches_the_average_of_still_frames() {
+    // A quarter-turn whip pan, and three whole turns. Turning the camera turns the sphere
+    // round the eye: it ends beside the eye (a quarter turn) or passes behind it (whole
+    // turns), where its bound over the shutter reaches the eye plane. Neither may cost
+    // more than a still frame by much, nor lose the sphere while it is in view. The
+    // reference averages still frames at angles spread evenly over the sweep (over one
+    // turn for the whole turns: the sphere is in view within 33 degrees of straight ahead,
+    // and the rest of the turn is empty).
+    let quarter = panned(
+        16,
+        "MotionBegin [0 1]\nRotate 0 0 1 0\nRotate 90 0 1 0\nMotionEnd",
+    );
+    let turns = panned(
+        16,
+        "MotionBegin [0 1]\nRotate 0 0 1 0\nRotate 1080 0 1 0\nMotionEnd",
+    );
+    let still = |deg: f64| panned(4, &format!("Rotate {deg} 0 1 0"));
+    let mean = |angles: Vec<f64>, over: usize| {
+        let mut sum = vec![0.0; 32 * 24];
+        for a in angles {
+            for (s, v) in sum.iter_mut().zip(still(a)) {
+                *s += v;
+            }
+        }
+        sum.iter().map(|s| s / over as f64).collect::<Vec<f64>>()
+    };
+    let quarter_ref = mean((0..180).map(|k| (k as f64 + 0.5) * 0.5).collect(), 180);
+    let turn_ref = mean(
+        (0..160).map(|k| -40.0 + (k as f64 + 0.5) * 0.5).collect(),
+        720,
+    );
+    for (name, got, want) in [
+        ("quarter", &quarter, &quarter_ref),
+        ("turns", &turns, &turn_ref),
+    ] {
+        let (g, w): (f64, f64) = (got.iter().sum(), want.iter().sum());
+        assert!(w > 1.0, "{name}: the reference sees the sphere ({w})");
+        assert!((g / w - 1.0).abs() < 0.02, "{name}: energy {g} vs {w}");
+        let rmse = (got
+            .iter()
+            .zip(want)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            / got.len() as f64)
+            .sqrt();
+        assert!(rmse < 0.01, "{name}: RMSE {rmse}");
+    }
+}

@@ -338,10 +338,14 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     )
 }
 
-/// Whether a moving surface lies wholly in front of the near plane at one end of the
-/// shutter and wholly behind it at the other: it passes through the eye plane in time, not
-/// in extent. (One in front at both ends whose bound still crosses is near the eye, and is
-/// eye-split as usual.)
+/// Whether a moving surface whose bound over the shutter reaches the eye plane never
+/// straddles the near plane where it could be seen: it lies wholly in front of it at one
+/// end of the shutter and wholly behind it at the other, or, at every time key and
+/// sub-key, wholly on one side or wholly outside the view (and wholly in front at one of
+/// them at least). It then reaches the eye plane by moving (passing through it, or
+/// sweeping round the eye under a panning camera), not by its extent, and cutting it in
+/// parameter space cannot separate it. (One that straddles in view at some key is near
+/// the eye, and is eye-split as usual.)
 fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
     let cam = &frame.camera;
     let times = grid_times(cam, xform, s, 1.0);
@@ -352,22 +356,41 @@ fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
     let d = s.dice(N, N);
     let keys = s.key_times();
     // 1 wholly in front, -1 wholly behind, 0 straddling.
+    let win = frame.visible_window();
+    // 1 wholly in front, -1 wholly behind, 2 straddling but wholly beyond one of the planes
+    // through the eye and the visible window's edges (unseen then, as beside the eye under
+    // a panning camera), 0 straddling in view.
     let side = |t: f64| {
         let m = cam.object_to_camera(xform, t);
-        let z: Vec<f64> = d
+        let p: Vec<_> = d
             .positions_at(keys, t)
             .iter()
-            .map(|q| m.project_point3(*q).z)
+            .map(|q| m.project_point3(*q))
             .collect();
-        if z.iter().all(|&z| z > cam.near) {
-            1
-        } else if z.iter().all(|&z| z < cam.near) {
-            -1
-        } else {
-            0
+        if p.iter().all(|c| c.z > cam.near) {
+            return 1;
         }
+        if p.iter().all(|c| c.z < cam.near) {
+            return -1;
+        }
+        // Homogeneous raster x and y against the window's edges times depth.
+        let (hx, hy) = (
+            |c: &glam::DVec3| cam.ax * c.x + cam.bx * c.z,
+            |c: &glam::DVec3| cam.ay * c.y + cam.by * c.z,
+        );
+        let beyond = |f: &dyn Fn(&glam::DVec3) -> f64| p.iter().all(|c| f(c) < 0.0);
+        let unseen = beyond(&|c| hx(c) - win[0] * c.z)
+            || beyond(&|c| win[1] * c.z - hx(c))
+            || beyond(&|c| hy(c) - win[2] * c.z)
+            || beyond(&|c| win[3] * c.z - hy(c));
+        if unseen { 2 } else { 0 }
     };
-    side(cam.shutter.0) * side(cam.shutter.1) == -1
+    if side(cam.shutter.0) * side(cam.shutter.1) == -1 {
+        return true;
+    }
+    // Never straddling in view, and wholly in front at some key: diced for that look.
+    let sides: Vec<i32> = times.iter().map(|&t| side(t)).collect();
+    sides.iter().all(|&s| s != 0) && sides.contains(&1)
 }
 
 /// Where to cut a surface that straddles the eye plane along `dir`: measured on a test
@@ -487,6 +510,7 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
     let keys = s.key_times();
     let mut first: Option<Vec<(f64, f64)>> = None;
     let mut last: Vec<(f64, f64)> = Vec::new();
+    let (mut seen, mut unseen_u, mut unseen_v) = (false, f64::INFINITY, f64::INFINITY);
     let times = grid_times(cam, xform, s, 1.0);
     let in_front = |t: f64| {
         let m = cam.object_to_camera(xform, t);
@@ -544,6 +568,8 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
                 && a.1.max(b.1) >= win[2]
                 && a.1.min(b.1) <= win[3]
         };
+        // This time's lengths, and those of its edges on screen.
+        let (mut tu, mut tv) = (0.0f64, 0.0f64);
         let (mut vu, mut vv) = (None::<f64>, None::<f64>);
         for j in 0..=N {
             let mut row = 0.0;
@@ -555,7 +581,7 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
                     vu = Some(vu.unwrap_or(0.0).max(d * N as f64));
                 }
             }
-            lu = lu.max(row);
+            tu = tu.max(row);
         }
         for i in 0..=N {
             let mut col = 0.0;
@@ -567,18 +593,26 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
                     vv = Some(vv.unwrap_or(0.0).max(d * N as f64));
                 }
             }
-            lv = lv.max(col);
+            tv = tv.max(col);
         }
-        if let Some(v) = vu {
-            lu = lu.min(v);
-        }
-        if let Some(v) = vv {
-            lv = lv.min(v);
+        // A time at which the piece is wholly off screen does not set its rate: under a
+        // camera panning a quarter turn, the end key puts everything beside the eye, huge
+        // and unseen. If it is off screen at every time, its smallest look serves.
+        if vu.is_some() || vv.is_some() {
+            seen = true;
+            lu = lu.max(vu.map_or(tu, |v| tu.min(v)));
+            lv = lv.max(vv.map_or(tv, |v| tv.min(v)));
+        } else {
+            unseen_u = unseen_u.min(tu);
+            unseen_v = unseen_v.min(tv);
         }
         if first.is_none() {
             first = Some(r.clone());
         }
         last = r;
+    }
+    if !seen {
+        (lu, lv) = (unseen_u, unseen_v);
     }
     let motion = first.map_or(0.0, |f| {
         f.iter()
