@@ -7,8 +7,6 @@
 mod common;
 use common::*;
 
-use exr::prelude::*;
-
 /// Renders `scene` with `PixelSamples n n` and returns its RGB RMSE against `reference`.
 fn rmse(dir: &std::path::Path, n: u32) -> f64 {
     let path = dir.join("scene.rib");
@@ -25,30 +23,7 @@ fn rmse(dir: &std::path::Path, n: u32) -> f64 {
         .collect();
     let f = render_ok(&src, 2);
     assert_finite(&f);
-    let r = read_first_flat_layer_from_file(dir.join("reference.exr")).expect("reference exr");
-    let chan = |name: &str| -> Vec<f32> {
-        let c = r
-            .layer_data
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name.to_string() == name)
-            .expect("channel");
-        c.sample_data.values_as_f32().collect()
-    };
-    let refs = [chan("R"), chan("G"), chan("B")];
-    let img = &f.result.image.rgba;
-    assert_eq!(img.len(), refs[0].len(), "image size");
-    let se: f64 = img
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            (0..3)
-                .map(|c| (p[c] as f64 - refs[c][i] as f64).powi(2))
-                .sum::<f64>()
-        })
-        .sum();
-    (se / (3 * img.len()) as f64).sqrt()
+    streak::output::rgb_rmse(&f.result.image, &dir.join("reference.exr")).expect("reference")
 }
 
 #[test]

@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::film::{Image, expose, quantize};
+
+mod reference;
 use crate::sample::{Rng, pixel_seed};
+pub use reference::rgb_rmse;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
