@@ -355,7 +355,6 @@ fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
     const N: usize = 8;
     let d = s.dice(N, N);
     let keys = s.key_times();
-    // 1 wholly in front, -1 wholly behind, 0 straddling.
     let win = frame.visible_window();
     // 1 wholly in front, -1 wholly behind, 2 straddling but wholly beyond one of the planes
     // through the eye and the visible window's edges (unseen then, as beside the eye under
