@@ -40,7 +40,13 @@ pub fn shared_dir() -> Option<PathBuf> {
     if p.is_dir() {
         Some(p)
     } else {
-        eprintln!("SKIPPED: ../shared is not present beside the checkout");
+        // Straight to the standard error stream: the test harness captures `eprintln!`
+        // of a passing test, and a skip must show in the run's output.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED: ../shared is not present beside the checkout"
+        );
         None
     }
 }
