@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::film::{Image, expose, quantize};
+use crate::sample::{Rng, pixel_seed};
 
 mod reference;
-use crate::sample::{Rng, pixel_seed};
 pub use reference::rgb_rmse;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -384,12 +384,12 @@ fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
             || beyond(&|c| win[3] * c.z - hy(c));
         if unseen { 2 } else { 0 }
     };
-    if side(cam.shutter.0) * side(cam.shutter.1) == -1 {
-        return true;
-    }
-    // Never straddling in view, and wholly in front at some key: diced for that look.
+    // The times run from shutter open to shutter close.
     let sides: Vec<i32> = times.iter().map(|&t| side(t)).collect();
-    sides.iter().all(|&s| s != 0) && sides.contains(&1)
+    let (open, close) = (sides[0], sides[sides.len() - 1]);
+    // Through the eye plane between the ends; or never straddling in view, and wholly in
+    // front at some key: diced for that look.
+    open * close == -1 || (sides.iter().all(|&s| s != 0) && sides.contains(&1))
 }
 
 /// Where to cut a surface that straddles the eye plane along `dir`: measured on a test
