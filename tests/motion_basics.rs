@@ -4,20 +4,6 @@
 mod common;
 use common::*;
 
-/// Exact time-averaged coverage of pixel column `px` (width 1) by an interval
-/// `[x0 + v t, x1 + v t]`, t uniform in [0, 1].
-fn moving_interval_coverage(px: f64, x0: f64, x1: f64, v: f64) -> f64 {
-    let n = 20_000;
-    (0..n)
-        .map(|i| {
-            let t = (i as f64 + 0.5) / n as f64;
-            let (a, b) = (x0 + v * t, x1 + v * t);
-            (b.min(px + 1.0) - a.max(px)).max(0.0)
-        })
-        .sum::<f64>()
-        / n as f64
-}
-
 #[test]
 fn a_square_moving_at_constant_speed_has_the_exact_time_averaged_coverage() {
     let src = "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
@@ -29,7 +15,7 @@ fn a_square_moving_at_constant_speed_has_the_exact_time_averaged_coverage() {
     let a = alpha(&f);
     let mut total = 0.0;
     for x in 0..64 {
-        let want = moving_interval_coverage(x as f64, 10.0, 20.0, 30.0);
+        let want = moving_overlap(x as f64, 10.0, 20.0, 30.0);
         // Rows 5..11 are fully inside the square vertically.
         let got: f64 = (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0;
         assert!((got - want).abs() < 0.06, "column {x}: {got} vs {want}");
@@ -86,15 +72,8 @@ fn three_turns_in_one_shutter_keep_their_energy() {
 /// Renders a unit-height square moving along x under an orthographic camera (1 unit = 1
 /// pixel) and returns the mean coverage of its middle rows per column.
 fn column_profile(shutter: &str, motion: &str, polygon: &str) -> Vec<f64> {
-    let src = format!(
-        "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\n{shutter}\n\
-         Translate 0 0 5\nScale 1 -1 1\nWorldBegin\nSurface \"constant\"\n{motion}\n{polygon}\nWorldEnd\n"
-    );
-    let f = render_ok(&src, 2);
-    let a = alpha(&f);
-    (0..64)
-        .map(|x| (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0)
-        .collect()
+    let f = render_ok(&ortho_strip(shutter, &format!("{motion}\n{polygon}")), 2);
+    column_means(&alpha(&f))
 }
 
 fn square(x0: f64, x1: f64) -> String {
@@ -110,7 +89,7 @@ fn a_partial_shutter_sees_only_its_part_of_the_motion() {
         &square(10.0, 20.0),
     );
     for (x, g) in got.iter().enumerate() {
-        let want = moving_interval_coverage(x as f64, 20.0, 30.0, 20.0);
+        let want = moving_overlap(x as f64, 20.0, 30.0, 20.0);
         assert!((g - want).abs() < 0.06, "column {x}: {g} vs {want}");
     }
 }
@@ -124,9 +103,9 @@ fn a_shutter_wider_than_the_keys_holds_the_end_keys() {
         &square(10.0, 20.0),
     );
     for (x, g) in got.iter().enumerate() {
-        let want = 0.25 * moving_interval_coverage(x as f64, 10.0, 20.0, 0.0)
-            + 0.5 * moving_interval_coverage(x as f64, 10.0, 20.0, 20.0)
-            + 0.25 * moving_interval_coverage(x as f64, 30.0, 40.0, 0.0);
+        let want = 0.25 * moving_overlap(x as f64, 10.0, 20.0, 0.0)
+            + 0.5 * moving_overlap(x as f64, 10.0, 20.0, 20.0)
+            + 0.25 * moving_overlap(x as f64, 30.0, 40.0, 0.0);
         assert!((g - want).abs() < 0.06, "column {x}: {g} vs {want}");
     }
 }
@@ -230,7 +209,7 @@ fn a_three_key_path_keeps_its_exact_coverage_in_small_buckets() {
     let mut total = 0.0;
     for x in 0..64 {
         let got: f64 = (4..12).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 8.0;
-        let want = moving_interval_coverage(x as f64, 6.0, 14.0, 40.0);
+        let want = moving_overlap(x as f64, 6.0, 14.0, 40.0);
         assert!((got - want).abs() < 0.08, "column {x}: {got} vs {want}");
         total += got * 8.0;
     }

@@ -8,59 +8,19 @@
 mod common;
 use common::*;
 
-/// Exact time-averaged coverage of the unit span `[p, p + 1]` by an interval
-/// `[a0 + v t, a1 + v t]`, t uniform in [0, 1], integrated in closed form: the overlap is
-/// piecewise linear in t, so Simpson's rule on its pieces is exact.
-fn moving_overlap(p: f64, a0: f64, a1: f64, v: f64) -> f64 {
-    let overlap = |t: f64| ((a1 + v * t).min(p + 1.0) - (a0 + v * t).max(p)).max(0.0);
-    // The overlap bends where an end of the interval crosses an end of the span.
-    let mut cuts = vec![0.0, 1.0];
-    if v != 0.0 {
-        for c in [p - a0, p + 1.0 - a0, p - a1, p + 1.0 - a1] {
-            let t = c / v;
-            if t > 0.0 && t < 1.0 {
-                cuts.push(t);
-            }
-        }
-    }
-    cuts.sort_by(f64::total_cmp);
-    cuts.windows(2)
-        .map(|w| {
-            (w[1] - w[0]) * (overlap(w[0]) + 4.0 * overlap(0.5 * (w[0] + w[1])) + overlap(w[1]))
-                / 6.0
-        })
-        .sum()
-}
-
-/// A 64 by 16 orthographic frame, one unit a pixel with rows counted down, 8x8 samples.
-fn frame(shutter: &str, body: &str) -> String {
-    format!(
-        "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\n\
-         PixelFilter \"box\" 1 1\n{shutter}\nTranslate 0 0 5\nScale 1 -1 1\nWorldBegin\n\
-         Surface \"constant\"\n{body}\nWorldEnd\n"
-    )
-}
-
-/// The mean coverage of rows 5..11 (inside the test squares' height) per column.
-fn columns(a: &[f32]) -> Vec<f64> {
-    (0..64)
-        .map(|x| (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0)
-        .collect()
-}
-
 const SQUARE: &str = "Polygon \"P\" [0 4 0  8 4 0  8 12 0  0 12 0]";
 
 #[test]
 fn motion_across_the_whole_frame_in_one_shutter() {
     // From wholly left of the frame to wholly right of it: 8 units wide, 84 travelled.
-    let src = frame(
+    let src = ortho_strip(
         "Shutter 0 1",
         &format!("MotionBegin [0 1]\nTranslate -10 0 0\nTranslate 74 0 0\nMotionEnd\n{SQUARE}"),
     );
     let f = render_ok(&src, 2);
     assert_finite(&f);
     let a = alpha(&f);
-    let got = columns(&a);
+    let got = column_means(&a);
     let mut expected = 0.0;
     for (x, g) in got.iter().enumerate() {
         let want = moving_overlap(x as f64, -10.0, -2.0, 84.0);
@@ -95,7 +55,7 @@ fn sixty_four_segments_at_uneven_times_keep_their_exact_coverage() {
         .collect();
     let keys: String = xs.iter().map(|x| format!("Translate {x} 0 0\n")).collect();
     let list: Vec<String> = times.iter().map(|t| t.to_string()).collect();
-    let src = frame(
+    let src = ortho_strip(
         "Shutter 0 1",
         &format!(
             "MotionBegin [{}]\n{keys}MotionEnd\n{SQUARE}",
@@ -105,7 +65,7 @@ fn sixty_four_segments_at_uneven_times_keep_their_exact_coverage() {
     let f = render_ok(&src, 2);
     assert_finite(&f);
     assert!(f.result.counts.motion_keys >= 65 * f.result.counts.moving_grids);
-    let got = columns(&alpha(&f));
+    let got = column_means(&alpha(&f));
     for (x, g) in got.iter().enumerate() {
         let want: f64 = (0..64)
             .map(|s| {
@@ -126,13 +86,13 @@ fn a_shutter_of_1e_6_sees_the_object_still() {
         ("Shutter 0.5 0.500001", "[0 1]", 20.0),
         ("Shutter 1000.25 1000.250001", "[1000 1001]", 10.0),
     ] {
-        let src = frame(
+        let src = ortho_strip(
             shutter,
             &format!("MotionBegin {keys}\nTranslate 0 0 0\nTranslate 40 0 0\nMotionEnd\n{SQUARE}"),
         );
         let f = render_ok(&src, 2);
         assert_finite(&f);
-        let got = columns(&alpha(&f));
+        let got = column_means(&alpha(&f));
         for (x, g) in got.iter().enumerate() {
             let want = moving_overlap(x as f64, at, at + 8.0, 0.0);
             assert!(
@@ -151,13 +111,13 @@ fn a_polygon_collapsing_to_a_line_at_one_key_shrinks_linearly() {
     let body = "MotionBegin [0 1]\n\
         Polygon \"P\" [10 4 0  20 4 0  20 12 0  10 12 0]\n\
         Polygon \"P\" [10 4 0  20 4 0  20 4 0  10 4 0]\nMotionEnd";
-    let f = render_ok(&frame("Shutter 0 1", body), 2);
+    let f = render_ok(&ortho_strip("Shutter 0 1", body), 2);
     assert_finite(&f);
     let a = alpha(&f);
     let mut total = 0.0;
     for y in 0..16 {
-        // The span [4, 12 - 8t] is [a0 + v t, a1 + v t] with its bottom end pinned: the
-        // overlap with the row is that of the moving top end minus nothing below 4.
+        // The span [4, 12 - 8t] is [-4, 12 - 8t], which moves rigidly, less its part
+        // [-4, 4] below the pinned bottom edge, which stands still.
         let want = moving_overlap(y as f64, 4.0 - 8.0, 12.0, -8.0)
             - moving_overlap(y as f64, 4.0 - 8.0, 4.0, 0.0);
         let got: f64 = (11..19).map(|x| a[y * 64 + x] as f64).sum::<f64>() / 8.0;
@@ -362,7 +322,7 @@ fn a_moving_camera_blurs_the_scene_and_instances_move_with_their_block() {
         MotionBegin [0 1]\nTranslate 0 0 0\nTranslate -30 0 0\nMotionEnd\n\
         Translate 0 0 5\nScale 1 -1 1\nWorldBegin\nSurface \"constant\"\nTranslate 40 0 0\n\
         Polygon \"P\" [0 4 0  8 4 0  8 12 0  0 12 0]\nWorldEnd\n";
-    let instance = frame(
+    let instance = ortho_strip(
         "Shutter 0 1",
         &format!(
             "ObjectBegin \"sq\"\n{SQUARE}\nObjectEnd\n\
@@ -373,7 +333,7 @@ fn a_moving_camera_blurs_the_scene_and_instances_move_with_their_block() {
         let f = render_ok(&src, 2);
         assert_finite(&f);
         assert!(f.result.counts.moving_grids > 0);
-        for (x, g) in columns(&alpha(&f)).iter().enumerate() {
+        for (x, g) in column_means(&alpha(&f)).iter().enumerate() {
             let want = moving_overlap(x as f64, start, start + 8.0, travel);
             assert!(
                 (g - want).abs() < 0.04,

@@ -127,3 +127,44 @@ pub fn streak_in(dir: &Path) -> Command {
 pub fn streak(args: &[&str], dir: &Path) -> Output {
     streak_in(dir).args(args).output().unwrap()
 }
+
+/// Exact time-averaged coverage of the unit span `[p, p + 1]` by an interval
+/// `[a0 + v t, a1 + v t]`, t uniform in [0, 1], integrated in closed form: the overlap is
+/// piecewise linear in t, so Simpson's rule on its pieces is exact.
+pub fn moving_overlap(p: f64, a0: f64, a1: f64, v: f64) -> f64 {
+    let overlap = |t: f64| ((a1 + v * t).min(p + 1.0) - (a0 + v * t).max(p)).max(0.0);
+    // The overlap bends where an end of the interval crosses an end of the span.
+    let mut cuts = vec![0.0, 1.0];
+    if v != 0.0 {
+        for c in [p - a0, p + 1.0 - a0, p - a1, p + 1.0 - a1] {
+            let t = c / v;
+            if t > 0.0 && t < 1.0 {
+                cuts.push(t);
+            }
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    cuts.windows(2)
+        .map(|w| {
+            (w[1] - w[0]) * (overlap(w[0]) + 4.0 * overlap(0.5 * (w[0] + w[1])) + overlap(w[1]))
+                / 6.0
+        })
+        .sum()
+}
+
+/// A 64 by 16 orthographic frame, one unit a pixel with rows counted down, 8x8 samples,
+/// box filter, constant surface: the motion tests' strip.
+pub fn ortho_strip(shutter: &str, body: &str) -> String {
+    format!(
+        "Format 64 16 1\nProjection \"orthographic\"\nScreenWindow 0 64 -16 0\nPixelSamples 8 8\n\
+         PixelFilter \"box\" 1 1\n{shutter}\nTranslate 0 0 5\nScale 1 -1 1\nWorldBegin\n\
+         Surface \"constant\"\n{body}\nWorldEnd\n"
+    )
+}
+
+/// The mean coverage of rows 5..11 (inside the test squares' height) per column.
+pub fn column_means(a: &[f32]) -> Vec<f64> {
+    (0..64)
+        .map(|x| (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0)
+        .collect()
+}
