@@ -69,6 +69,47 @@ fn three_turns_in_one_shutter_keep_their_energy() {
     }
 }
 
+#[test]
+fn a_long_orbit_is_whole_in_buckets_that_see_few_of_its_key_segments() {
+    // One and a half turns with a perspective camera tilted to the orbit's plane, so that
+    // depth changes along the path: the grid gets dozens of sub-keys, and a 4x4-pixel
+    // bucket meets each micropolygon in a few of its key segments (the hider makes only
+    // those). Every bucket size must find the same hits, and with the camera looking down
+    // the orbit's axis (depth constant) the summed coverage is the disk's projected area.
+    let scene = |bucket: u32, tilt: f64| {
+        format!(
+            "Format 64 64 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 6 6\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+             Option \"limits\" \"bucketsize\" [{bucket} {bucket}]\n\
+             Translate 0 0 12\nRotate {tilt} 1 0 0\nWorldBegin\nSurface \"constant\"\n\
+             MotionBegin [0 1]\nRotate 0 0 0 1\nRotate 540 0 0 1\nMotionEnd\n\
+             Translate 3 0 0\nDisk 0 0.8 360\nWorldEnd\n"
+        )
+    };
+    for tilt in [0.0, 50.0] {
+        let small = render_ok(&scene(4, tilt), 2);
+        let whole = render_ok(&scene(64, tilt), 2);
+        assert_finite(&small);
+        let c = &small.result.counts;
+        assert!(
+            c.motion_subkeys >= 20 * c.moving_grids,
+            "{} sub-keys",
+            c.motion_subkeys
+        );
+        assert_eq!(
+            c.sample_hits, whole.result.counts.sample_hits,
+            "tilt {tilt}"
+        );
+        assert_eq!(alpha(&small), alpha(&whole), "tilt {tilt}");
+        if tilt == 0.0 {
+            // A unit at depth 12 is 64 / (2 * 12 * tan 20) pixels.
+            let s = 64.0 / (2.0 * 12.0 * 20f64.to_radians().tan());
+            let want = std::f64::consts::PI * (0.8 * s).powi(2);
+            let total: f64 = alpha(&small).iter().map(|&a| a as f64).sum();
+            assert!((total - want).abs() < 0.03 * want, "{total} vs {want}");
+        }
+    }
+}
+
 /// Renders a unit-height square moving along x under an orthographic camera (1 unit = 1
 /// pixel) and returns the mean coverage of its middle rows per column.
 fn column_profile(shutter: &str, motion: &str, polygon: &str) -> Vec<f64> {

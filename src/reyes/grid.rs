@@ -44,6 +44,11 @@ pub struct Grid {
     /// straight segments), or an infinite box when a corner reaches the eye plane. Lets
     /// each bucket skip the micropolygons that never come near it.
     pub motion_box: Vec<[f32; 4]>,
+    /// Per key segment of a moving grid: the raster box of every vertex at the segment's
+    /// two keys (infinite when one reaches the eye plane there). Under long multi-key
+    /// motion a bucket meets a grid in a few of its segments, and the hider does the
+    /// per-key work of only those.
+    pub segment_box: Vec<[f32; 4]>,
     pub matte: bool,
     /// Every micropolygon is fully opaque and not matte: the hider's plain nearest-point
     /// path serves the whole grid.
@@ -63,6 +68,7 @@ impl Grid {
             + self.raster.len() * 12
             + self.color.len() * 25
             + self.motion_box.len() * 16
+            + self.segment_box.len() * 16
             + self.visible.len()
     }
 }
@@ -268,10 +274,10 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     } else {
         p0.iter().map(|p| cam.project(*p)).collect()
     };
-    let motion_box = if moving {
+    let (motion_box, segment_box) = if moving {
         motion_boxes(cam, &pos, nu, nv)
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     let solid = !g.attrs.matte && opacity.iter().flatten().all(|&o| o >= 1.0);
     let grid = Grid {
@@ -292,6 +298,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         visible,
         away_sign,
         motion_box,
+        segment_box,
         matte: g.attrs.matte,
         solid,
     };
@@ -348,8 +355,14 @@ fn facing(
     vis
 }
 
-/// Each micropolygon's raster box over all keys (see `Grid::motion_box`).
-fn motion_boxes(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<[f32; 4]> {
+/// Each micropolygon's raster box over all keys (`Grid::motion_box`) and the grid's box
+/// over each key segment (`Grid::segment_box`).
+fn motion_boxes(
+    cam: &Camera,
+    pos: &[Vec<Vec3>],
+    nu: usize,
+    nv: usize,
+) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
     let w = nu + 1;
     let everywhere = [
         f32::NEG_INFINITY,
@@ -357,29 +370,68 @@ fn motion_boxes(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<[f
         f32::NEG_INFINITY,
         f32::INFINITY,
     ];
+    let empty = [
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ];
+    let grow = |b: [f32; 4], r: [f32; 3]| {
+        [
+            b[0].min(r[0]),
+            b[1].max(r[0]),
+            b[2].min(r[1]),
+            b[3].max(r[1]),
+        ]
+    };
     // Per vertex: its box over the keys, or None if it reaches the eye plane.
     let per_vertex: Vec<Option<[f32; 4]>> = (0..pos[0].len())
         .map(|v| {
-            let mut b = [
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-            ];
+            let mut b = empty;
             for key in pos {
                 let p = key[v];
                 if cam.perspective && (p.z as f64) <= cam.eye_eps {
                     return None;
                 }
-                let r = cam.project(p);
-                b = [
-                    b[0].min(r[0]),
-                    b[1].max(r[0]),
-                    b[2].min(r[1]),
-                    b[3].max(r[1]),
-                ];
+                b = grow(b, cam.project(p));
             }
             Some(b)
+        })
+        .collect();
+    let union = |a: [f32; 4], b: [f32; 4]| {
+        [
+            a[0].min(b[0]),
+            a[1].max(b[1]),
+            a[2].min(b[2]),
+            a[3].max(b[3]),
+        ]
+    };
+    // Per key: the box of every vertex there, or None if one reaches the eye plane. With
+    // two keys the one segment's box is the union of the vertices' boxes.
+    let key_box: Vec<Option<[f32; 4]>> = if pos.len() == 2 {
+        let all = per_vertex
+            .iter()
+            .try_fold(empty, |acc, v| v.map(|v| union(acc, v)));
+        vec![all, Some(empty)]
+    } else {
+        pos.iter()
+            .map(|key| {
+                key.iter().try_fold(empty, |acc, &p| {
+                    let in_front = !cam.perspective || (p.z as f64) > cam.eye_eps;
+                    in_front.then(|| grow(acc, cam.project(p)))
+                })
+            })
+            .collect()
+    };
+    let segment_box = key_box
+        .windows(2)
+        .map(|k| match (k[0], k[1]) {
+            (Some(a), Some(b)) => {
+                let u = union(a, b);
+                let e = 1e-3 * (u[1] - u[0]).max(u[3] - u[2]).max(1.0);
+                [u[0] - e, u[1] + e, u[2] - e, u[3] + e]
+            }
+            _ => everywhere,
         })
         .collect();
     let mut out = Vec::with_capacity(nu * nv);
@@ -415,5 +467,5 @@ fn motion_boxes(cam: &Camera, pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<[f
             });
         }
     }
-    out
+    (out, segment_box)
 }

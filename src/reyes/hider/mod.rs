@@ -16,6 +16,7 @@ use super::layers::{Layer, Layers};
 
 mod edges;
 mod filter;
+mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
 mod lean;
 mod moving;

@@ -1,0 +1,617 @@
+//! The general path for moving micropolygons: several key segments, or perspective paths
+//! that bow off their chords by more than the lean path allows. Each micropolygon is boxed
+//! per time stratum from its corners at the stratum's ends and inner keys, and only that
+//! stratum's samples in the box are tested (see `Samples::sample_moving`).
+
+use glam::{Vec3, Vec4};
+use smallvec::SmallVec;
+
+use super::edges::SegmentEdges;
+use super::moving::{
+    TimeBoxes, corner_bow_rate, live_interval, meets, raster_box, triangle_depth, verts_at,
+};
+use super::{Samples, floor_i32, for_each_stratum_run};
+use crate::reyes::camera::{Camera, RasterMap};
+use crate::reyes::grid::Grid;
+
+/// What one bucket visit of a moving grid shares among its micropolygons.
+pub(super) struct MovingFrame {
+    pub(super) keys: usize,
+    /// The key times (the shutter's opening for a grid with one key).
+    pub(super) times: Vec<f64>,
+    pub(super) times32: Vec<f32>,
+    /// Per key segment, one over its length (zero for a segment of no length).
+    pub(super) inv_span: Vec<f32>,
+    /// The time strata's bounds, `nstrata + 1` of them.
+    pub(super) bounds: Vec<f64>,
+    /// Which keys lie strictly inside each stratum (their boxes join the stratum's).
+    inner: Vec<Vec<usize>>,
+    nstrata: usize,
+    open: f32,
+    stratum_dt: f32,
+    inv_dt: f32,
+    /// Sample times are f32 and may sit a hair outside their stratum.
+    pub(super) pad: f32,
+    region: [f32; 4],
+    npix: usize,
+    perspective: bool,
+    eye_eps: f32,
+    raster: RasterMap,
+    pub(super) near: f32,
+    pub(super) far: f32,
+    /// The key segments in which some of the grid meets the region: every micropolygon is
+    /// out of it in the others.
+    pub(super) live_segs: SmallVec<[usize; 8]>,
+}
+
+impl MovingFrame {
+    pub(super) fn new(
+        g: &Grid,
+        cam: &Camera,
+        shutter: (f64, f64),
+        nstrata: usize,
+        region: [f32; 4],
+        npix: usize,
+    ) -> MovingFrame {
+        let times: Vec<f64> = if g.times.is_empty() {
+            vec![shutter.0]
+        } else {
+            g.times.iter().map(|&t| t as f64).collect()
+        };
+        let (open, span) = (shutter.0, shutter.1 - shutter.0);
+        let bounds: Vec<f64> = (0..=nstrata)
+            .map(|k| open + span * k as f64 / nstrata as f64)
+            .collect();
+        let keys = g.pos.len();
+        let times32: Vec<f32> = times.iter().map(|&t| t as f32).collect();
+        let inv_span: Vec<f32> = times32
+            .windows(2)
+            .map(|w| {
+                if w[1] > w[0] {
+                    1.0 / (w[1] - w[0])
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let inner = (0..nstrata)
+            .map(|st| {
+                (0..times.len())
+                    .filter(|&k| times[k] > bounds[st] && times[k] < bounds[st + 1])
+                    .collect()
+            })
+            .collect();
+        let stratum_dt = (span / nstrata as f64) as f32;
+        let live_segs = (0..keys.saturating_sub(1))
+            .filter(|&s| g.segment_box.get(s).is_none_or(|b| meets(b, region)))
+            .collect();
+        MovingFrame {
+            keys,
+            times,
+            times32,
+            inv_span,
+            bounds,
+            inner,
+            nstrata,
+            open: open as f32,
+            stratum_dt,
+            inv_dt: if stratum_dt > 0.0 {
+                1.0 / stratum_dt
+            } else {
+                0.0
+            },
+            pad: 1e-5 * span as f32,
+            region,
+            npix,
+            perspective: cam.perspective,
+            eye_eps: cam.eye_eps as f32,
+            raster: cam.raster_map(),
+            near: cam.near as f32,
+            far: cam.far.min(f32::MAX as f64) as f32,
+            live_segs,
+        }
+    }
+
+    /// The key segment holding `t`, and how far along it.
+    fn segment_of(&self, t: f32) -> (usize, f32) {
+        let keys = self.keys;
+        if keys < 2 {
+            return (0, 0.0);
+        }
+        let s = if keys == 2 {
+            0
+        } else {
+            self.times32[1..keys - 1].partition_point(|&k| k <= t)
+        };
+        (
+            s,
+            ((t - self.times32[s]) * self.inv_span[s]).clamp(0.0, 1.0),
+        )
+    }
+
+    /// The time stratum holding `t`, clamped to the shutter.
+    fn stratum_of(&self, t: f32) -> usize {
+        ((t - self.open) * self.inv_dt)
+            .floor()
+            .clamp(0.0, (self.nstrata - 1) as f32) as usize
+    }
+}
+
+/// A bucket visit's working space for the general path, reused from one micropolygon to
+/// the next.
+pub(super) struct GeneralScratch {
+    kc: KeyCorners,
+    /// The micropolygon's raster box at each stratum bound, and whether it has been made
+    /// for this micropolygon.
+    ends: Vec<Option<[f32; 4]>>,
+    ends_made: Vec<bool>,
+}
+
+impl GeneralScratch {
+    pub(super) fn new(keys: usize, nstrata: usize) -> GeneralScratch {
+        GeneralScratch {
+            kc: KeyCorners::new(keys),
+            ends: vec![None; nstrata + 1],
+            ends_made: vec![false; nstrata + 1],
+        }
+    }
+}
+
+/// How far any corner of a moving micropolygon's projection can bow off its chord between
+/// two times within the key segment from corners `a` to `b` (`1 / inv` long), per unit time
+/// squared (multiply by the interval squared); None when a corner reaches the eye plane
+/// (then no time box is used).
+///
+/// A corner's raster x is hx(t) / hz(t) with both linear in t within a key segment, whose
+/// second derivative is 2 hz' (hz' hx - hx' hz) / hz^3 (the bracket is the same at every
+/// t); a curve strays from its chord by at most an eighth of that times the interval
+/// squared. The smallest depth of a segment is at one of its keys.
+fn segment_bow_rate(a: &[Vec3; 4], b: &[Vec3; 4], inv: f32) -> Option<f32> {
+    if inv <= 0.0 {
+        return Some(0.0);
+    }
+    let mut rate = 0.0f32;
+    for (&p, &q) in a.iter().zip(b) {
+        rate = rate.max(corner_bow_rate(p, q, inv)?);
+    }
+    Some(rate)
+}
+
+/// What a micropolygon's corners at a key are made from.
+struct KeySource<'a> {
+    pos: &'a [Vec<Vec3>],
+    inv_span: &'a [f32],
+    raster: RasterMap,
+    perspective: bool,
+    eye_eps: f32,
+}
+
+/// One micropolygon's homogeneous corners and raster boxes at the grid's keys, and its bow
+/// rate per key segment, made only for the keys a bucket visit reads: under long multi-key
+/// motion a micropolygon meets a bucket in a few of its segments, and the per-key work of
+/// the others would be wasted. Reused from one micropolygon to the next.
+struct KeyCorners {
+    h: Vec<[Vec3; 4]>,
+    boxes: Vec<Option<[f32; 4]>>,
+    rate: Vec<Option<f32>>,
+    /// Which micropolygon key `k` (and segment `k`'s rate) was last made for.
+    made: Vec<u32>,
+    rate_made: Vec<u32>,
+    stamp: u32,
+}
+
+impl KeyCorners {
+    fn new(keys: usize) -> KeyCorners {
+        KeyCorners {
+            h: vec![[Vec3::ZERO; 4]; keys],
+            boxes: vec![None; keys],
+            rate: vec![None; keys],
+            made: vec![0; keys],
+            rate_made: vec![0; keys],
+            stamp: 0,
+        }
+    }
+
+    /// Forgets the previous micropolygon's keys.
+    fn next(&mut self) {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.made.fill(0);
+            self.rate_made.fill(0);
+            self.stamp = 1;
+        }
+    }
+
+    fn key(&mut self, src: &KeySource, idx: &[usize; 4], k: usize) {
+        if self.made[k] == self.stamp {
+            return;
+        }
+        self.made[k] = self.stamp;
+        let a = &src.pos[k];
+        self.h[k] = idx.map(|i| src.raster.homogeneous(a[i]));
+        self.boxes[k] = raster_box(&self.h[k], src.perspective, src.eye_eps);
+    }
+
+    /// Makes segment `s`'s two keys and returns its bow rate (`segment_bow_rate`; zero
+    /// without perspective).
+    fn segment(&mut self, src: &KeySource, idx: &[usize; 4], s: usize) -> Option<f32> {
+        self.key(src, idx, s);
+        self.key(src, idx, s + 1);
+        if self.rate_made[s] != self.stamp {
+            self.rate_made[s] = self.stamp;
+            self.rate[s] = if src.perspective {
+                segment_bow_rate(&self.h[s], &self.h[s + 1], src.inv_span[s])
+            } else {
+                Some(0.0)
+            };
+        }
+        self.rate[s]
+    }
+
+    /// Whether no corner's depth changes over segment `s` (made for this micropolygon), so
+    /// that raster motion is linear there.
+    fn still_depth(&self, s: usize) -> bool {
+        self.rate_made[s] == self.stamp && self.rate[s] == Some(0.0)
+    }
+
+    /// The corners at parameter `u` of segment `s` (or at the only key).
+    fn at(&self, (s, u): (usize, f32)) -> [Vec3; 4] {
+        debug_assert_eq!(self.made[s], self.stamp, "key {s} read before it was made");
+        if self.h.len() < 2 {
+            return self.h[0];
+        }
+        debug_assert_eq!(self.made[s + 1], self.stamp);
+        let (a, b) = (&self.h[s], &self.h[s + 1]);
+        std::array::from_fn(|c| a[c].lerp(b[c], u))
+    }
+}
+
+impl Samples {
+    /// Samples micropolygon `m` (corners `idx`) of moving grid `g` in the bucket: the
+    /// general path of `sample_moving`. Returns its sample tests and hits.
+    #[inline(never)]
+    pub(super) fn sample_general(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        fr: &MovingFrame,
+        scratch: &mut GeneralScratch,
+        m: usize,
+        idx: [usize; 4],
+    ) -> (u64, u64) {
+        let MovingFrame {
+            keys,
+            nstrata,
+            stratum_dt,
+            inv_dt,
+            pad,
+            region,
+            npix,
+            perspective,
+            eye_eps,
+            near,
+            far,
+            ..
+        } = *fr;
+        let (times32, bounds, inner) = (&fr.times32, &fr.bounds, &fr.inner);
+        let GeneralScratch {
+            kc,
+            ends,
+            ends_made,
+        } = scratch;
+        let src = KeySource {
+            pos: &g.pos,
+            inv_span: &fr.inv_span,
+            raster: fr.raster,
+            perspective,
+            eye_eps,
+        };
+        let segment_of = |t: f32| fr.segment_of(t);
+        let verts_at = |idx: &[usize; 4], t: f64| verts_at(&g.pos, &fr.times, idx, t);
+        let raster_box = |h: &[Vec3; 4]| raster_box(h, perspective, eye_eps);
+        let union = |a: [f32; 4], b: [f32; 4]| {
+            [
+                a[0].min(b[0]),
+                a[1].max(b[1]),
+                a[2].min(b[2]),
+                a[3].max(b[3]),
+            ]
+        };
+        let (mut tests, mut hits) = (0u64, 0u64);
+        kc.next();
+        // Within a key segment the box moves linearly (within the bow), so the
+        // times at which it can meet the region form one run per segment, solved
+        // for directly; only strata in those runs are visited (a micropolygon
+        // crosses a bucket in a few of its strata).
+        // Runs of live strata, in time order (they may share their end strata).
+        let mut runs: SmallVec<[(usize, usize); 4]> = SmallVec::new();
+        if keys < 2 {
+            kc.key(&src, &idx, 0);
+            runs.push((0, nstrata - 1));
+        } else {
+            let to_st = |t: f32| fr.stratum_of(t);
+            for &s in &fr.live_segs {
+                let rate = kc.segment(&src, &idx, s);
+                let (ta, tb) = (times32[s], times32[s + 1]);
+                let seg_bow = rate.map(|r| r * (tb - ta) * (tb - ta));
+                let u = match (kc.boxes[s], kc.boxes[s + 1], seg_bow) {
+                    (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
+                    _ => Some((0.0, 1.0)),
+                };
+                if let Some((u0, u1)) = u {
+                    // Before the first key and after the last, the ends are held.
+                    let x = if s == 0 && u0 <= 0.0 {
+                        f32::NEG_INFINITY
+                    } else {
+                        ta + u0.max(0.0) * (tb - ta)
+                    };
+                    let y = if s == keys - 2 && u1 >= 1.0 {
+                        f32::INFINITY
+                    } else {
+                        ta + u1.min(1.0) * (tb - ta)
+                    };
+                    runs.push((to_st(x - pad), to_st(y + pad)));
+                }
+            }
+        }
+        // The keys the live strata reach (their ends, inner keys and samples, with
+        // the samples' pad), and how far a path can bow there.
+        let mut bow_rate = Some(0.0f32);
+        if keys >= 2 {
+            for &(a, b) in &runs {
+                let lo = segment_of(bounds[a] as f32 - pad).0;
+                let hi = segment_of(bounds[b + 1] as f32 + pad).0;
+                for s in lo..=hi {
+                    let r = kc.segment(&src, &idx, s);
+                    bow_rate = bow_rate.zip(r).map(|(a, b)| a.max(b));
+                }
+            }
+        }
+        // Edge functions are cross products of homogeneous positions, which are
+        // raster position times depth: near x = 1000 they cancel badly in f32.
+        // Raster coordinates relative to the first corner keep them small.
+        kc.key(&src, &idx, 0);
+        let o = kc.h[0][0];
+        let origin = if perspective && o.z > 0.0 {
+            [o.x / o.z, o.y / o.z]
+        } else if perspective {
+            [0.0, 0.0]
+        } else {
+            [o.x, o.y]
+        };
+        let relative = |h: &[Vec3; 4]| {
+            h.map(|mut p| {
+                let w = if perspective { p.z } else { 1.0 };
+                p.x -= origin[0] * w;
+                p.y -= origin[1] * w;
+                p
+            })
+        };
+        let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
+        let key = g.key.wrapping_add(m as u64);
+        // Corners of the segment in use, taken at its first sample.
+        let mut edges_seg = usize::MAX;
+        let mut edges: Option<SegmentEdges> = None;
+        let mut dz = [0.0f32; 4];
+        let mut seg_in_front = true;
+        // Stratum end boxes are made only for the live strata: most micropolygons
+        // cross a bucket in a fraction of the shutter.
+        for &(a, b) in &runs {
+            ends_made[a..=b + 1].iter_mut().for_each(|m| *m = false);
+        }
+        let mut from = 0;
+        for st in runs.iter().flat_map(|&(a, b)| {
+            let lo = a.max(from);
+            from = from.max(b + 1);
+            lo..=b
+        }) {
+            for e in [st, st + 1] {
+                if !ends_made[e] {
+                    ends_made[e] = true;
+                    // No depth change within a segment: raster motion is linear
+                    // there, and so is the box between the key boxes.
+                    let (sg, u) = segment_of(bounds[e] as f32);
+                    let still_depth = keys >= 2 && kc.still_depth(sg);
+                    ends[e] = match (still_depth, kc.boxes[sg], kc.boxes.get(sg + 1)) {
+                        (true, Some(a), Some(Some(b))) => {
+                            Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k])))
+                        }
+                        _ => raster_box(&kc.at((sg, u))),
+                    };
+                }
+            }
+            // A corner at or behind the eye plane leaves the stratum box unbounded,
+            // and every sample of the bucket in the stratum would be tested. The
+            // micropolygon is still out of sight if, at the stratum's ends and inner
+            // keys, all its corners are behind the eye, or all lie outside one of the
+            // planes through the eye and the region's edges: homogeneous positions
+            // are linear in time, so they stay there in between.
+            if perspective && (ends[st].is_none() || ends[st + 1].is_none()) {
+                let at_ends = [
+                    kc.at(segment_of(bounds[st] as f32)),
+                    kc.at(segment_of(bounds[st + 1] as f32)),
+                ];
+                let points = || {
+                    at_ends
+                        .iter()
+                        .chain(inner[st].iter().map(|&k| &kc.h[k]))
+                        .flatten()
+                };
+                let behind = points().all(|p| p.z <= eye_eps);
+                // Inside the region's pyramid: x0 z <= hx <= x1 z, and so for y,
+                // with a pixel of slack for rounding.
+                let [x0, x1, y0, y1] = [
+                    region[0] - 1.0,
+                    region[1] + 1.0,
+                    region[2] - 1.0,
+                    region[3] + 1.0,
+                ];
+                let outside = |f: &dyn Fn(&Vec3) -> f32| points().all(|p| f(p) < 0.0);
+                if behind
+                    || outside(&|p| p.x - x0 * p.z)
+                    || outside(&|p| x1 * p.z - p.x)
+                    || outside(&|p| p.y - y0 * p.z)
+                    || outside(&|p| y1 * p.z - p.y)
+                {
+                    continue;
+                }
+            }
+            let mut bb = match (ends[st], ends[st + 1]) {
+                (Some(a), Some(b)) => Some(union(a, b)),
+                _ => None,
+            };
+            for &k in &inner[st] {
+                bb = bb.zip(kc.boxes[k]).map(|(a, b)| union(a, b));
+            }
+            let bb = bb.unwrap_or(region);
+            if bb[1] < region[0] || bb[0] >= region[1] || bb[3] < region[2] || bb[2] >= region[3] {
+                continue;
+            }
+            // The micropolygon's box at time t within the stratum: the lerp of its
+            // boxes at the stratum's ends (a box's edges bound its corners', whose
+            // paths are straight between keys), widened by how far a projected
+            // path can bow off its chord (zero without perspective). It rejects most
+            // samples of the stratum box in a few operations.
+            let tb = match (ends[st], ends[st + 1], bow, inner[st].is_empty()) {
+                (Some(a), Some(b), Some(bow), true) => Some((a, b, bow)),
+                _ => None,
+            };
+            // With keys inside the stratum, the time box is piecewise: the boxes at
+            // the stratum's ends and at its inner keys, lerped within the piece
+            // holding the sample's time (motion is straight within each piece).
+            let pieces: Option<TimeBoxes> = match (tb, bow) {
+                (None, Some(_)) if !inner[st].is_empty() => {
+                    let mut v = TimeBoxes::new();
+                    let mut ok = ends[st].map(|b| v.push((bounds[st] as f32, b))).is_some();
+                    for &k in &inner[st] {
+                        ok &= kc.boxes[k].map(|b| v.push((times32[k], b))).is_some();
+                    }
+                    ok &= ends[st + 1]
+                        .map(|b| v.push((bounds[st + 1] as f32, b)))
+                        .is_some();
+                    ok.then_some(v)
+                }
+                _ => None,
+            };
+            let bow_now = bow.unwrap_or(0.0);
+            let t_start = bounds[st] as f32;
+            let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
+            let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
+            let py0 = (floor_i32(bb[2].max(region[2])) - self.py0).max(0);
+            let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
+            // The time box as lanes: corner-box edges at the stratum's start and
+            // their change over it, and the bow.
+            let lanes = tb.map(|(a, b, bow)| {
+                let start = [a[0] - bow, a[1] + bow, a[2] - bow, a[3] + bow];
+                let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
+                (start, change)
+            });
+            for_each_stratum_run(
+                (npix, self.pw as usize),
+                st,
+                [px0, px1, py0, py1],
+                |base, n| {
+                    tests += n as u64;
+                    // Which of the (up to) four samples the time box keeps.
+                    let mut mask: u32 = match &lanes {
+                        Some((s0, ch)) => {
+                            // Lanes past the run read the next pixels' samples
+                            // (or the padding) and are masked off.
+                            let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                            let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                            let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                            let f =
+                                ((ts - Vec4::splat(t_start)) * inv_dt).clamp(Vec4::ZERO, Vec4::ONE);
+                            let edge = |k: usize| Vec4::splat(s0[k]) + f * ch[k];
+                            let keep = xs.cmpge(edge(0))
+                                & xs.cmple(edge(1))
+                                & ys.cmpge(edge(2))
+                                & ys.cmple(edge(3));
+                            keep.bitmask() & ((1u32 << n) - 1)
+                        }
+                        None => match &pieces {
+                            Some(pc) => {
+                                let mut m = 0u32;
+                                for lane in 0..n {
+                                    let k = base + lane;
+                                    let (t, x, y) =
+                                        (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
+                                    let i = pc[1..pc.len() - 1]
+                                        .partition_point(|p| p.0 <= t)
+                                        .min(pc.len() - 2);
+                                    let ((ta, a), (tb, b)) = (pc[i], pc[i + 1]);
+                                    let f = if tb > ta {
+                                        ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+                                    } else {
+                                        0.0
+                                    };
+                                    let at = |c: usize| a[c] + f * (b[c] - a[c]);
+                                    if x >= at(0) - bow_now
+                                        && x <= at(1) + bow_now
+                                        && y >= at(2) - bow_now
+                                        && y <= at(3) + bow_now
+                                    {
+                                        m |= 1 << lane;
+                                    }
+                                }
+                                m
+                            }
+                            None => (1u32 << n) - 1,
+                        },
+                    };
+                    while mask != 0 {
+                        let lane = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        let k = base + lane;
+                        let (sample_x, sample_y, sample_t) =
+                            (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                        let (s, u) = segment_of(sample_t);
+                        if s != edges_seg {
+                            edges_seg = s;
+                            let next = (s + 1).min(keys - 1);
+                            // A sample a hair outside its stratum can reach a key
+                            // the visit has not made yet.
+                            kc.key(&src, &idx, s);
+                            kc.key(&src, &idx, next);
+                            let (a, b) = (&kc.h[s], &kc.h[next]);
+                            // In front of the eye at both keys means in front
+                            // throughout: depth is a convex combination of theirs.
+                            seg_in_front = !perspective || a.iter().chain(b).all(|p| p.z > eye_eps);
+                            edges = Some(SegmentEdges::new(&relative(a), &relative(b)));
+                            dz = std::array::from_fn(|c| b[c].z - a[c].z);
+                        }
+                        let Some(seg) = edges.as_ref() else { continue };
+                        if !seg_in_front {
+                            let a = &kc.h[s];
+                            if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
+                                continue;
+                            }
+                        }
+                        let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
+                        let Some(hit) = seg.inside(pt, u) else {
+                            continue;
+                        };
+                        let fast = if perspective { hit.depth() } else { None };
+                        // Orthographic, or a degenerate triangle: project the
+                        // corners at t and fit the triangle's plane.
+                        let z = fast.or_else(|| {
+                            let v = verts_at(&idx, sample_t as f64);
+                            if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
+                                return None;
+                            }
+                            let r = v.map(|p| cam.project(p));
+                            triangle_depth(r, hit.first, sample_x, sample_y)
+                        });
+                        let Some(z) = z else { continue };
+                        if z < near || z > far {
+                            continue;
+                        }
+                        hits += 1;
+                        self.record_stratum_hit(g, m, key, k, z);
+                    }
+                },
+            );
+        }
+        (tests, hits)
+    }
+}
