@@ -247,6 +247,22 @@ fn a_square_flying_through_the_eye_covers_the_centre_while_in_front() {
     assert!((centre - 0.5).abs() < 0.1, "centre coverage {centre}");
     // A corner pixel is covered only while the square is near enough to fill the view.
     assert!(a[0] < centre, "corner {} centre {centre}", a[0]);
+
+    // Three keys, coming from behind: wholly behind the eye at the first two (depths -5 and
+    // -3), so the grid is out of sight over the first segment, then through the eye to
+    // depth 5. In front from t = 0.5 + 0.5 * 3 / 8 on: 0.3125 of the shutter.
+    let src = src.replace(
+        "MotionBegin [0 1]\nTranslate 0 0 5\nTranslate 0 0 -5\nMotionEnd",
+        "MotionBegin [0 0.5 1]\nTranslate 0 0 -5\nTranslate 0 0 -3\nTranslate 0 0 5\nMotionEnd",
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let centre = (a[15 * 32 + 15] + a[15 * 32 + 16] + a[16 * 32 + 15] + a[16 * 32 + 16]) / 4.0;
+    assert!(
+        (centre - 0.3125).abs() < 0.1,
+        "coming from behind: centre {centre}"
+    );
 }
 
 #[test]

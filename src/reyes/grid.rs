@@ -45,7 +45,8 @@ pub struct Grid {
     /// each bucket skip the micropolygons that never come near it.
     pub motion_box: Vec<[f32; 4]>,
     /// Per key segment of a moving grid: the raster box of every vertex at the segment's
-    /// two keys (infinite when one reaches the eye plane there). Under long multi-key
+    /// two keys (infinite when one reaches the eye plane there, empty when all are behind
+    /// the eye at both). Under long multi-key
     /// motion a bucket meets a grid in a few of its segments, and the hider does the
     /// per-key work of only those.
     pub segment_box: Vec<[f32; 4]>,
@@ -423,9 +424,21 @@ fn motion_boxes(
             })
             .collect()
     };
+    // A key at which every vertex is behind the eye: depth is linear between keys, so a
+    // segment with such keys at both ends is out of sight throughout (a panning or dollying
+    // camera can leave a grid behind it for part of the shutter).
+    let behind: Vec<bool> = if pos.len() == 2 || !cam.perspective {
+        vec![false; pos.len()]
+    } else {
+        pos.iter()
+            .map(|key| key.iter().all(|p| (p.z as f64) <= cam.eye_eps))
+            .collect()
+    };
     let segment_box = key_box
         .windows(2)
-        .map(|k| match (k[0], k[1]) {
+        .zip(behind.windows(2))
+        .map(|(k, hidden)| match (k[0], k[1]) {
+            _ if hidden[0] && hidden[1] => empty,
             (Some(a), Some(b)) => {
                 let u = union(a, b);
                 let e = 1e-3 * (u[1] - u[0]).max(u[3] - u[2]).max(1.0);
