@@ -268,14 +268,15 @@ fn a_square_flying_through_the_eye_covers_the_centre_while_in_front() {
 #[test]
 fn a_sphere_flying_through_the_eye_plane_far_aside_is_never_tested() {
     // A small sphere passes behind the eye plane a thousand units to the left of the view,
-    // climbing fast: it is never in view. Its corners cross the eye plane during the
-    // shutter, which leaves its stratum boxes unbounded; the hider must still see that
-    // it stays outside the view's side planes (and behind the eye) and test no sample.
-    // It used to test every sample of every bucket in each such stratum, for minutes at
-    // full size and with a few spurious hits.
+    // sweeping across to the right behind the eye: it is never in view, though its bound
+    // over the shutter is (so the split tree cannot cull it). Its corners cross the eye
+    // plane during the shutter, which leaves its stratum boxes unbounded; the hider must
+    // still see that it stays outside the view's side planes (and behind the eye) and test
+    // no sample. It used to test every sample of every bucket in each such stratum, for
+    // minutes at full size and with a few spurious hits.
     let src = format!(
         "{}PixelSamples 4 4\nShutter 0 1\nWorldBegin\nSurface \"constant\"\n\
-         MotionBegin [0 1]\nTranslate -1000 0 5\nTranslate -1000 1e6 -500\nMotionEnd\n\
+         MotionBegin [0 1]\nTranslate -1000 0 5\nTranslate 1000 0 -500\nMotionEnd\n\
          Sphere 0.5 -0.5 0.5 360\nWorldEnd\n",
         persp(48, 32).replace("PixelSamples 2 2\n", "")
     );
@@ -335,4 +336,26 @@ fn a_moving_camera_beside_a_long_wall_keeps_the_wall_off_the_eye_plane() {
     assert_finite(&f);
     assert_eq!(f.result.counts.eye_splits, 0);
     assert!(f.result.counts.sample_hits > 0);
+}
+
+#[test]
+fn a_surface_through_the_eye_plane_wholly_beside_the_view_costs_nothing() {
+    // A cylinder a million units below the view, reaching from 10,000 units behind the eye
+    // to 10,000 in front (and one sweeping there over the shutter): its bound crosses the
+    // eye plane, so it has no raster rectangle, but it lies below the plane through the
+    // eye and the window's bottom edge. It is culled whole, with no eye split or grid.
+    for body in [
+        "Translate 0 -1e6 0\nScale 1 1 1e4\nCylinder 1 -1 1 360\n",
+        "MotionBegin [0 1]\nTranslate 0 -1e6 -1e4\nTranslate 0 -1e6 1e4\nMotionEnd\nCylinder 1 -1 1 360\n",
+    ] {
+        let src = format!(
+            "{}Shutter 0 1\nWorldBegin\nSurface \"constant\"\n{body}WorldEnd\n",
+            persp(32, 24)
+        );
+        let f = render_ok(&src, 2);
+        let c = &f.result.counts;
+        assert_eq!((c.eye_splits, c.grids), (0, 0), "{body}");
+        assert!(c.frustum_culled >= 1, "{body}");
+        assert!(alpha(&f).iter().all(|&a| a == 0.0), "{body}");
+    }
 }

@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use glam::{DMat4, Vec3};
+use glam::{DMat4, DVec3, Vec3};
 
 use crate::geom::Aabb;
 use crate::ri::{Chain, Options, Projection};
@@ -127,6 +127,25 @@ impl Camera {
     /// Whether a camera-space box reaches the eye plane, where projection breaks down.
     pub fn crosses_eye(&self, b: &Aabb) -> bool {
         self.perspective && b.min.z <= self.eye_eps
+    }
+
+    /// Whether every camera-space point lies beyond one of the four planes through the eye
+    /// and the edges of raster window `win` (`[x0, x1, y0, y1]`). Then none of their
+    /// convex hull is in view, wherever it lies in depth: this holds for hulls that
+    /// straddle the eye plane, which have no raster rectangle. Perspective only.
+    pub fn beyond_view_side(&self, points: &[DVec3], win: [f64; 4]) -> bool {
+        if !self.perspective {
+            return false;
+        }
+        // Homogeneous raster x and y against the window's edges times depth: raster x is
+        // hx / z, so x >= x0 in front of the eye is hx - x0 z >= 0, a plane through the eye.
+        let hx = |c: &DVec3| self.ax * c.x + self.bx * c.z;
+        let hy = |c: &DVec3| self.ay * c.y + self.by * c.z;
+        let beyond = |f: &dyn Fn(&DVec3) -> f64| points.iter().all(|c| f(c) < 0.0);
+        beyond(&|c| hx(c) - win[0] * c.z)
+            || beyond(&|c| win[1] * c.z - hx(c))
+            || beyond(&|c| hy(c) - win[2] * c.z)
+            || beyond(&|c| win[3] * c.z - hy(c))
     }
 
     /// The raster rectangle `[x0, x1, y0, y1]` of a camera-space box entirely in front of

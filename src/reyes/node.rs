@@ -113,6 +113,12 @@ impl Node {
             return None;
         }
         let eye = c.crosses_eye(&cam);
+        // A bound through the eye plane has no raster rectangle, but it may still lie
+        // wholly beside the view (geometry far off to one side, stretched in depth).
+        if eye && c.beyond_view_side(&cam.corners(), frame.visible_window()) {
+            bump(&frame.stats.frustum_culled, 1);
+            return None;
+        }
         let rect = if eye {
             let m = 1.0;
             [-m, c.xres as f64 + m, -m, c.yres as f64 + m]
@@ -372,17 +378,7 @@ fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
         if p.iter().all(|c| c.z < cam.near) {
             return -1;
         }
-        // Homogeneous raster x and y against the window's edges times depth.
-        let (hx, hy) = (
-            |c: &glam::DVec3| cam.ax * c.x + cam.bx * c.z,
-            |c: &glam::DVec3| cam.ay * c.y + cam.by * c.z,
-        );
-        let beyond = |f: &dyn Fn(&glam::DVec3) -> f64| p.iter().all(|c| f(c) < 0.0);
-        let unseen = beyond(&|c| hx(c) - win[0] * c.z)
-            || beyond(&|c| win[1] * c.z - hx(c))
-            || beyond(&|c| hy(c) - win[2] * c.z)
-            || beyond(&|c| win[3] * c.z - hy(c));
-        if unseen { 2 } else { 0 }
+        if cam.beyond_view_side(&p, win) { 2 } else { 0 }
     };
     // The times run from shutter open to shutter close.
     let sides: Vec<i32> = times.iter().map(|&t| side(t)).collect();
