@@ -1,4 +1,5 @@
-//! The hider: static against moving micropolygons at equal samples.
+//! The hider: static against moving micropolygons at equal samples, and a grid spinning
+//! one and a half turns, whose sub-keys (dozens) take the general moving path.
 
 use std::sync::Arc;
 
@@ -15,7 +16,15 @@ use streak::ri::transform::Op;
 use streak::ri::{Attributes, Chain, Options, Projection};
 use streak::sample::Patterns;
 
-fn setup(moving: bool) -> (Camera, streak::reyes::grid::Grid) {
+/// How the benchmark grid moves.
+#[derive(Clone, Copy, PartialEq)]
+enum GridMotion {
+    Still,
+    Sliding,
+    Spinning,
+}
+
+fn setup(motion: GridMotion) -> (Camera, streak::reyes::grid::Grid) {
     let opts = Options {
         xres: 64,
         yres: 64,
@@ -33,7 +42,13 @@ fn setup(moving: bool) -> (Camera, streak::reyes::grid::Grid) {
     ];
     let surface = Bilinear::new(smallvec![quad], smallvec![], CornerVars::default());
     let mut xform = Chain::identity();
-    if moving {
+    if motion == GridMotion::Spinning {
+        xform.push(Motion::from_keys(
+            &[0.0, 1.0],
+            vec![Op::Rotate(0.0, DVec3::Z), Op::Rotate(540.0, DVec3::Z)],
+        ));
+    }
+    if motion == GridMotion::Sliding {
         xform.push(Motion::from_keys(
             &[0.0, 1.0],
             vec![
@@ -58,8 +73,12 @@ fn setup(moving: bool) -> (Camera, streak::reyes::grid::Grid) {
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("hider");
-    for (name, moving) in [("static_grid", false), ("moving_grid", true)] {
-        let (cam, grid) = setup(moving);
+    for (name, motion) in [
+        ("static_grid", GridMotion::Still),
+        ("moving_grid", GridMotion::Sliding),
+        ("spinning_grid", GridMotion::Spinning),
+    ] {
+        let (cam, grid) = setup(motion);
         let patterns = Arc::new(Patterns::new(1, 4, 4, true));
         let mut s = Samples::new();
         s.reset(16, 16, 32, 32, &patterns, (0.0, 1.0));

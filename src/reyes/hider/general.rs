@@ -137,6 +137,17 @@ impl MovingFrame {
     }
 }
 
+/// What a sample's edge test needs of the key segment holding its time.
+struct SegmentSetup {
+    seg: usize,
+    /// The corners' edge lanes, relative to the micropolygon's origin.
+    edges: SegmentEdges,
+    /// Each corner's change of depth over the segment.
+    dz: [f32; 4],
+    /// Every corner in front of the eye throughout the segment.
+    in_front: bool,
+}
+
 /// A bucket visit's working space for the general path, reused from one micropolygon to
 /// the next.
 pub(super) struct GeneralScratch {
@@ -222,6 +233,7 @@ impl KeyCorners {
         }
     }
 
+    #[inline(always)]
     fn key(&mut self, src: &KeySource, idx: &[usize; 4], k: usize) {
         if self.made[k] == self.stamp {
             return;
@@ -234,6 +246,7 @@ impl KeyCorners {
 
     /// Makes segment `s`'s two keys and returns its bow rate (`segment_bow_rate`; zero
     /// without perspective).
+    #[inline]
     fn segment(&mut self, src: &KeySource, idx: &[usize; 4], s: usize) -> Option<f32> {
         self.key(src, idx, s);
         self.key(src, idx, s + 1);
@@ -354,6 +367,17 @@ impl Samples {
                 }
             }
         }
+        // Many short key segments can share a stratum (sub-keys of a fast turn): merged,
+        // the runs are disjoint, and each stratum and key is visited once below.
+        runs.sort_unstable();
+        let mut merged: SmallVec<[(usize, usize); 4]> = SmallVec::new();
+        for (a, b) in runs {
+            match merged.last_mut() {
+                Some(last) if a <= last.1 + 1 => last.1 = last.1.max(b),
+                _ => merged.push((a, b)),
+            }
+        }
+        let runs = merged;
         // The keys the live strata reach (their ends, inner keys and samples, with
         // the samples' pad), and how far a path can bow there.
         let mut bow_rate = Some(0.0f32);
@@ -389,11 +413,10 @@ impl Samples {
         };
         let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
         let key = g.key.wrapping_add(m as u64);
-        // Corners of the segment in use, taken at its first sample.
-        let mut edges_seg = usize::MAX;
-        let mut edges: Option<SegmentEdges> = None;
-        let mut dz = [0.0f32; 4];
-        let mut seg_in_front = true;
+        // The edge set-ups of the last two key segments the samples were in: with a key
+        // inside a stratum, its samples alternate between the two segments around it.
+        let mut setups: [Option<SegmentSetup>; 2] = [None, None];
+        let mut cur = 0;
         // Stratum end boxes are made only for the live strata: most micropolygons
         // cross a bucket in a fraction of the shutter.
         for &(a, b) in &runs {
@@ -566,29 +589,37 @@ impl Samples {
                         let (sample_x, sample_y, sample_t) =
                             (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
                         let (s, u) = segment_of(sample_t);
-                        if s != edges_seg {
-                            edges_seg = s;
-                            let next = (s + 1).min(keys - 1);
-                            // A sample a hair outside its stratum can reach a key
-                            // the visit has not made yet.
-                            kc.key(&src, &idx, s);
-                            kc.key(&src, &idx, next);
-                            let (a, b) = (&kc.h[s], &kc.h[next]);
-                            // In front of the eye at both keys means in front
-                            // throughout: depth is a convex combination of theirs.
-                            seg_in_front = !perspective || a.iter().chain(b).all(|p| p.z > eye_eps);
-                            edges = Some(SegmentEdges::new(&relative(a), &relative(b)));
-                            dz = std::array::from_fn(|c| b[c].z - a[c].z);
+                        if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
+                            cur = 1 - cur;
+                            if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
+                                let next = (s + 1).min(keys - 1);
+                                // A sample a hair outside its stratum can reach a key
+                                // the visit has not made yet.
+                                kc.key(&src, &idx, s);
+                                kc.key(&src, &idx, next);
+                                let (a, b) = (&kc.h[s], &kc.h[next]);
+                                setups[cur] = Some(SegmentSetup {
+                                    seg: s,
+                                    edges: SegmentEdges::new(&relative(a), &relative(b)),
+                                    dz: std::array::from_fn(|c| b[c].z - a[c].z),
+                                    // In front of the eye at both keys means in front
+                                    // throughout: depth is a convex combination of theirs.
+                                    in_front: !perspective
+                                        || a.iter().chain(b).all(|p| p.z > eye_eps),
+                                });
+                            }
                         }
-                        let Some(seg) = edges.as_ref() else { continue };
-                        if !seg_in_front {
+                        let Some(setup) = setups[cur].as_ref() else {
+                            continue;
+                        };
+                        if !setup.in_front {
                             let a = &kc.h[s];
-                            if (0..4).any(|c| a[c].z + u * dz[c] <= eye_eps) {
+                            if (0..4).any(|c| a[c].z + u * setup.dz[c] <= eye_eps) {
                                 continue;
                             }
                         }
                         let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
-                        let Some(hit) = seg.inside(pt, u) else {
+                        let Some(hit) = setup.edges.inside(pt, u) else {
                             continue;
                         };
                         let fast = if perspective { hit.depth() } else { None };
