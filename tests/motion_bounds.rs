@@ -1,11 +1,14 @@
-//! Property test: the camera-space bound the renderer culls and buckets with contains the
-//! geometry it renders at every time in the shutter, for random keyed transform chains
-//! (Translate, Rotate, Scale at uneven key times, nested), camera motion and deformation.
+//! Property tests: the camera-space bound the renderer culls and buckets with contains the
+//! geometry it renders at every time in the shutter, and a moving grid's raster boxes (per
+//! micropolygon over the shutter, per key segment over the grid) contain its projection at
+//! every time, for random keyed transform chains (Translate, Rotate, Scale at uneven key
+//! times, nested), camera motion and deformation.
 
 use proptest::prelude::*;
 
 use streak::reyes::bound::camera_bound;
 use streak::reyes::camera::Camera;
+use streak::reyes::grid::{GridInput, corners, make_grid};
 use streak::reyes::node::Item;
 use streak::ri::{Context, PrimKind, Scene};
 use streak::rib::Diagnostics;
@@ -113,6 +116,71 @@ proptest! {
                     bound.grown(1e-9 * reach).contains_box(&streak::geom::Aabb::new(c, c), 0.0),
                     "point {c} at t {t} outside {bound:?}\n{src}"
                 );
+            }
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn grid_raster_boxes_contain_the_grid_at_every_shutter_time(
+        camera_motion in proptest::option::of(arb_motion()),
+        outer in arb_motion(),
+        prim in arb_prim(),
+        times in proptest::collection::vec(0.0f64..=1.0, 8),
+    ) {
+        let src = format!(
+            "Format 64 48 1\nProjection \"perspective\" \"fov\" [50]\nShutter 0 1\n{}Translate 0 0 12\nWorldBegin\n{outer}Translate 1.5 0.5 0\n{prim}WorldEnd\n",
+            camera_motion.clone().unwrap_or_default(),
+        );
+        let scene = scene_of(&src);
+        let cam = Camera::new(&scene.options, scene.camera.clone());
+        let p = &scene.prims[0];
+        let PrimKind::Surface(s) = &p.kind else { panic!("a surface") };
+        let input = GridInput {
+            surface: s.as_ref(),
+            attrs: &p.attrs,
+            xform: &p.xform,
+            lights: &[],
+            key: 1,
+            origin: 1,
+            raster_radius: 32.0,
+        };
+        let (g, _, _) = make_grid(&cam, &input, 8, 8);
+        prop_assume!(g.is_moving());
+        prop_assert_eq!(g.segment_box.len(), g.times.len() - 1);
+        prop_assert_eq!(g.motion_box.len(), g.nu * g.nv);
+        let inside = |b: &[f32; 4], r: [f32; 3]| r[0] >= b[0] && r[0] <= b[1] && r[1] >= b[2] && r[1] <= b[3];
+        let eye = cam.eye_eps as f32;
+        for &t in times.iter().chain([0.0, 1.0].iter()) {
+            // The grid as the hider moves it: camera-space positions lerped between keys.
+            let t = t as f32;
+            let seg = g.times[1..g.times.len() - 1].partition_point(|&k| k <= t);
+            let (t0, t1) = (g.times[seg], g.times[seg + 1]);
+            let u = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+            let (a, b) = (&g.pos[seg], &g.pos[seg + 1]);
+            let at = |v: usize| a[v].lerp(b[v], u);
+            let front = |v: usize| a[v].z > eye && b[v].z > eye;
+            for v in 0..a.len() {
+                if front(v) {
+                    let r = cam.project(at(v));
+                    prop_assert!(inside(&g.segment_box[seg], r),
+                        "vertex {v} at t {t}: {r:?} outside segment {seg}'s box {:?}\n{src}", g.segment_box[seg]);
+                }
+            }
+            for j in 0..g.nv {
+                for i in 0..g.nu {
+                    let m = j * g.nu + i;
+                    for c in corners(g.nu + 1, i, j) {
+                        if front(c) {
+                            let r = cam.project(at(c));
+                            prop_assert!(inside(&g.motion_box[m], r),
+                                "corner {c} at t {t}: {r:?} outside {:?}\n{src}", g.motion_box[m]);
+                        }
+                    }
+                }
             }
         }
     }
