@@ -359,3 +359,40 @@ fn a_surface_through_the_eye_plane_wholly_beside_the_view_costs_nothing() {
         assert!(alpha(&f).iter().all(|&a| a == 0.0), "{body}");
     }
 }
+
+#[test]
+fn a_grid_spends_the_node_budget_by_its_time_keys_too() {
+    // A wall four micropolygons to a pixel, quivering in depth by a thousandth over two
+    // keys and over 64: the same grids in the same buckets, but each key is a copy of a
+    // grid's vertices. At one node per pixel the two-key wall fits in every bucket's
+    // budget and the 64-key one does not, so the budget bounds its memory too.
+    let wall = |keys: usize, budget: u32| {
+        let times: Vec<String> = (0..keys)
+            .map(|k| format!("{}", k as f64 / (keys - 1) as f64))
+            .collect();
+        let mut block = format!("MotionBegin [{}]\n", times.join(" "));
+        for k in 0..keys {
+            let z = if k % 2 == 0 { 0.0 } else { 1e-3 };
+            block += &format!("Polygon \"P\" [-9 -9 {z}  9 -9 {z}  9 9 {z}  -9 9 {z}]\n");
+        }
+        format!(
+            "{}Option \"limits\" \"nodebudget\" [{budget}]\nShadingRate 0.25\nShutter 0 1\nWorldBegin\nSurface \"constant\"\n\
+             Translate 0 0 5\n{block}MotionEnd\nWorldEnd\n",
+            persp(64, 48)
+        )
+    };
+    let (two, many) = (render_ok(&wall(2, 1), 2), render_ok(&wall(64, 1), 2));
+    assert_finite(&many);
+    let (a, b) = (&two.result.counts, &many.result.counts);
+    // With the default budget the 64-key wall makes the same grids as the two-key one.
+    let roomy = render_ok(&wall(64, 64), 2);
+    assert_eq!(roomy.result.counts.grids, a.grids);
+    assert_eq!(roomy.result.counts.budget_skipped, 0);
+    assert!(
+        b.motion_keys >= 64 * b.moving_grids,
+        "{} keys",
+        b.motion_keys
+    );
+    assert_eq!(a.budget_skipped, 0);
+    assert!(b.budget_skipped > 0);
+}

@@ -378,10 +378,12 @@ fn overlaps(r: &[f64; 4], region: &[f64; 4]) -> bool {
 
 /// A bucket's work budget: Option "limits" "nodebudget" split-tree nodes per pixel of its
 /// sample region (counted as at least MIN_BUDGET_PIXELS pixels), where sampling a grid
-/// costs one node per MICROPOLYGONS_PER_NODE micropolygons. A bucket that spends it stops
-/// refining and skips the rest, with a warning. Real scenes stay far below it (at the
-/// default of 64, a bucket may sample 4096 micropolygons per pixel); it exists so that
-/// degenerate input which defeats the size estimates cannot split or dice without end.
+/// costs one node per MICROPOLYGONS_PER_NODE micropolygon keys (micropolygons times the
+/// grid's time keys, which is what its memory and its per-key work grow with). A bucket
+/// that spends it stops refining and skips the rest, with a warning. Real scenes stay far
+/// below it (at the default of 64, a bucket may sample 4096 still or 2048 two-key
+/// micropolygons per pixel); it exists so that degenerate input which defeats the size
+/// estimates cannot split or dice without end, nor hold gigabytes of sub-keys.
 const MIN_BUDGET_PIXELS: usize = 1024;
 const MICROPOLYGONS_PER_NODE: usize = 64;
 
@@ -447,7 +449,7 @@ fn run_bucket(
                     if fresh {
                         frame.retire_after_last_bucket(&node);
                     }
-                    spent += g.micropolygons() / MICROPOLYGONS_PER_NODE;
+                    spent += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                 }
             }
