@@ -336,7 +336,7 @@ impl Samples {
         // times at which it can meet the region form one run per segment, solved
         // for directly; only strata in those runs are visited (a micropolygon
         // crosses a bucket in a few of its strata).
-        // Runs of live strata, in time order (they may share their end strata).
+        // Runs of live strata, one per live segment (neighbours may share strata).
         let mut runs: SmallVec<[(usize, usize); 4]> = SmallVec::new();
         if keys < 2 {
             kc.key(&src, &idx, 0);
@@ -422,12 +422,7 @@ impl Samples {
         for &(a, b) in &runs {
             ends_made[a..=b + 1].iter_mut().for_each(|m| *m = false);
         }
-        let mut from = 0;
-        for st in runs.iter().flat_map(|&(a, b)| {
-            let lo = a.max(from);
-            from = from.max(b + 1);
-            lo..=b
-        }) {
+        for st in runs.iter().flat_map(|&(a, b)| a..=b) {
             for e in [st, st + 1] {
                 if !ends_made[e] {
                     ends_made[e] = true;

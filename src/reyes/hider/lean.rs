@@ -36,7 +36,7 @@ pub(super) struct TwoKeyVertices {
     /// Raster positions at the two keys.
     xy: [Vec<[f32; 2]>; 2],
     /// How far the vertex's projected path bows off its chord over the segment, per unit
-    /// time squared (see `Samples::bow_rate`); NaN when it is at or behind the eye at a
+    /// time squared (see `general::segment_bow_rate`); NaN when it is at or behind the eye at a
     /// key, which keeps its micropolygons off the lean path.
     bow: Vec<f32>,
     perspective: bool,

@@ -75,7 +75,7 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
     [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
 
-/// `Samples::bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
+/// `general::segment_bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
 /// a key segment `1 / inv` long; None when it reaches the eye plane.
 #[inline]
 pub(super) fn corner_bow_rate(a: Vec3, b: Vec3, inv: f32) -> Option<f32> {
