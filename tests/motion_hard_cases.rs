@@ -405,3 +405,35 @@ fn a_panning_camera_matches_the_average_of_still_frames() {
         assert!(rmse < 0.01, "{name}: RMSE {rmse}");
     }
 }
+
+#[test]
+fn a_turn_too_fast_for_sub_keys_is_rendered_with_a_warning_at_its_primitive() {
+    // A million degrees in one shutter would need 33,000 sub-keys of 30 degrees; a grid
+    // keeps at most 256 a segment, so its straight segments no longer follow the arc. The
+    // frame still renders (finite, the disk's ring of blur stays in frame) and says so
+    // once, at the primitive's request. Three turns are followed and draw no warning.
+    let spin = |deg: f64| {
+        format!(
+            "Format 48 48 1\nProjection \"orthographic\"\nScreenWindow -5 5 -5 5\nPixelSamples 4 4\nShutter 0 1\n\
+             Translate 0 0 5\nWorldBegin\nSurface \"constant\"\n\
+             MotionBegin [0 1]\nRotate 0 0 0 1\nRotate {deg} 0 0 1\nMotionEnd\n\
+             Translate 3 0 0\nDisk 0 1 360\nWorldEnd\n"
+        )
+    };
+    let warnings = |deg: f64| {
+        let (frames, d) = streak::session::render_rib(spin(deg).as_bytes(), "spin.rib", 2);
+        assert_eq!(d.errors, 0);
+        assert_finite(&frames[0]);
+        frames[0]
+            .result
+            .diagnostics
+            .iter()
+            .map(|x| x.to_string())
+            .filter(|t| t.contains("sub-keys"))
+            .collect::<Vec<_>>()
+    };
+    let fast = warnings(1e6);
+    assert_eq!(fast.len(), 1, "{fast:?}");
+    assert!(fast[0].starts_with("spin.rib:14:"), "{}", fast[0]);
+    assert!(warnings(1080.0).is_empty());
+}

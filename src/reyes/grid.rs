@@ -92,6 +92,21 @@ pub const MOTION_TOLERANCE_PX: f64 = 0.25;
 /// At most this many sub-keys are added to one segment.
 pub const MAX_SUBKEYS: usize = 256;
 
+/// The most a grid's straight segments between sub-keys may turn and still be said to
+/// follow the arc: beyond it the blur is a polygon's, not a ring's.
+pub const MAX_FOLLOWED_TURN_DEG: f64 = 30.0;
+
+/// The largest turn, in degrees, between neighbouring keys in the shutter (of the chain,
+/// the camera or the deformation `deform_keys`) that MAX_SUBKEYS sub-keys cannot follow
+/// within MAX_FOLLOWED_TURN_DEG each; None when they can follow every one.
+pub fn unfollowed_turn(cam: &Camera, xform: &Chain, deform_keys: &[f64]) -> Option<f64> {
+    let base = motion_times(cam, xform, deform_keys, f64::INFINITY);
+    base.windows(2)
+        .map(|w| xform.turn_between(w[0], w[1]) + cam.world_to_camera.turn_between(w[0], w[1]))
+        .filter(|&turn| turn > MAX_FOLLOWED_TURN_DEG * MAX_SUBKEYS as f64)
+        .reduce(f64::max)
+}
+
 /// The times a node's grid keeps positions at: shutter open, close, every key of the
 /// transforms and deformation inside the shutter, and sub-keys where a segment turns far
 /// enough that its chord would stray more than MOTION_TOLERANCE_PX from the arc of a point

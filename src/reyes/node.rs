@@ -9,7 +9,7 @@ use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
 use crate::rib::Loc;
 
 use super::bound::camera_bound;
-use super::grid::{Grid, GridInput, grid_times, make_grid};
+use super::grid::{Grid, GridInput, grid_times, make_grid, unfollowed_turn};
 use super::id::Id;
 use super::render::Frame;
 use super::stats::bump;
@@ -242,6 +242,11 @@ impl Node {
             bump(&frame.stats.moving_grids, 1);
             bump(&frame.stats.motion_keys, g.times.len() as u64);
             bump(&frame.stats.motion_subkeys, g.subkeys as u64);
+            if g.subkeys > 0
+                && let Some(turn) = unfollowed_turn(&frame.camera, &self.xform, s.key_times())
+            {
+                frame.warn_unfollowed_turn(&self.loc, turn);
+            }
         }
         bump(&frame.stats.micropolygons, g.micropolygons() as u64);
         bump(&frame.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);

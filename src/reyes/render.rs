@@ -247,6 +247,20 @@ impl<'a> Frame<'a> {
         prims
     }
 
+    /// Reports, once per frame, motion that turns faster than sub-keys can follow.
+    pub fn warn_unfollowed_turn(&self, loc: &crate::rib::Loc, turn: f64) {
+        let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
+        d.warning_once(
+            "motion-unfollowed-turn",
+            loc,
+            format!(
+                "motion turns {turn:.3e} degrees between two keys, more than {} sub-keys can \
+                 follow; its blur is only roughly that of the turn, and may be slow",
+                super::grid::MAX_SUBKEYS
+            ),
+        );
+    }
+
     /// Reports, once per frame, that a bucket spent its node budget.
     fn warn_budget(&self, loc: &crate::rib::Loc, bucket: usize, budget: usize, skipped: u64) {
         let (x0, _, y0, _) = self.bucket_rect(bucket);
