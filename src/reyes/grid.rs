@@ -46,9 +46,8 @@ pub struct Grid {
     pub motion_box: Vec<[f32; 4]>,
     /// Per key segment of a moving grid: the raster box of every vertex at the segment's
     /// two keys (infinite when one reaches the eye plane there, empty when all are behind
-    /// the eye at both). Under long multi-key
-    /// motion a bucket meets a grid in a few of its segments, and the hider does the
-    /// per-key work of only those.
+    /// the eye at both). Under long multi-key motion a bucket meets a grid in a few of its
+    /// segments, and the hider does the per-key work of only those.
     pub segment_box: Vec<[f32; 4]>,
     pub matte: bool,
     /// Every micropolygon is fully opaque and not matte: the hider's plain nearest-point
@@ -423,7 +422,8 @@ fn motion_boxes(
         ]
     };
     // Per key: the box of every vertex there, or None if one reaches the eye plane. With
-    // two keys the one segment's box is the union of the vertices' boxes.
+    // two keys the one segment's box is the union of the vertices' boxes, so that union
+    // stands first and an empty box second.
     let key_box: Vec<Option<[f32; 4]>> = if pos.len() == 2 {
         let all = per_vertex
             .iter()
@@ -441,7 +441,8 @@ fn motion_boxes(
     };
     // A key at which every vertex is behind the eye: depth is linear between keys, so a
     // segment with such keys at both ends is out of sight throughout (a panning or dollying
-    // camera can leave a grid behind it for part of the shutter).
+    // camera can leave a grid behind it for part of the shutter). A two-key grid behind
+    // the eye at both keys is culled before it is diced.
     let behind: Vec<bool> = if pos.len() == 2 || !cam.perspective {
         vec![false; pos.len()]
     } else {
