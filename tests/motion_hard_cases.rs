@@ -407,33 +407,59 @@ fn a_panning_camera_matches_the_average_of_still_frames() {
 }
 
 #[test]
-fn a_turn_too_fast_for_sub_keys_is_rendered_with_a_warning_at_its_primitive() {
-    // A million degrees in one shutter would need 33,000 sub-keys of 30 degrees; a grid
-    // keeps at most 256 a segment, so its straight segments no longer follow the arc. The
-    // frame still renders (finite, the disk's ring of blur stays in frame) and says so
-    // once, at the primitive's request. Three turns are followed and draw no warning.
-    let spin = |deg: f64| {
+fn turns_too_fast_for_sub_keys_blur_a_ring_with_a_warning() {
+    // A million degrees in one shutter would need 33,000 sub-keys of 30 degrees, and a grid
+    // keeps at most 256 a segment. Such a Rotate is rendered as 20 or 21 turns with the same
+    // fraction of a turn (280 degrees here), said once at its key: its disk of radius 1 at
+    // distance 3 blurs into a ring whose centre line is covered for the same share of time
+    // as under whole turns, 2 asin(1/6) / pi, less the fraction's weight (at most 1/20).
+    let spin = |motion: &str| {
         format!(
-            "Format 48 48 1\nProjection \"orthographic\"\nScreenWindow -5 5 -5 5\nPixelSamples 4 4\nShutter 0 1\n\
-             Translate 0 0 5\nWorldBegin\nSurface \"constant\"\n\
-             MotionBegin [0 1]\nRotate 0 0 0 1\nRotate {deg} 0 0 1\nMotionEnd\n\
-             Translate 3 0 0\nDisk 0 1 360\nWorldEnd\n"
+            "Format 64 64 1\nProjection \"orthographic\"\nScreenWindow -5 5 -5 5\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\nShutter 0 1\n\
+             Translate 0 0 5\nWorldBegin\nSurface \"constant\"\n{motion}Translate 3 0 0\nDisk 0 1 360\nWorldEnd\n"
         )
     };
-    let warnings = |deg: f64| {
-        let (frames, d) = streak::session::render_rib(spin(deg).as_bytes(), "spin.rib", 2);
+    let render = |motion: &str| {
+        let (frames, d) = streak::session::render_rib(spin(motion).as_bytes(), "spin.rib", 2);
         assert_eq!(d.errors, 0);
-        assert_finite(&frames[0]);
-        frames[0]
-            .result
-            .diagnostics
-            .iter()
-            .map(|x| x.to_string())
-            .filter(|t| t.contains("sub-keys"))
-            .collect::<Vec<_>>()
+        let f = frames.into_iter().next().expect("a frame");
+        assert_finite(&f);
+        // The session's diagnostics hold those of reading the scene and of rendering it.
+        let said: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
+        (f, said)
     };
-    let fast = warnings(1e6);
-    assert_eq!(fast.len(), 1, "{fast:?}");
-    assert!(fast[0].starts_with("spin.rib:14:"), "{}", fast[0]);
-    assert!(warnings(1080.0).is_empty());
+    let (f, said) = render("MotionBegin [0 1]\nRotate 0 0 0 1\nRotate 1e6 0 0 1\nMotionEnd\n");
+    assert_eq!(said.len(), 1, "{said:?}");
+    assert!(
+        said[0].starts_with("spin.rib:12:") && said[0].contains("7480.0"),
+        "{}",
+        said[0]
+    );
+    let a = alpha(&f);
+    let want = 2.0 * 2.0 * (1.0f64 / 6.0).asin() / (2.0 * std::f64::consts::PI);
+    for k in 0..16 {
+        let ang = k as f64 / 16.0 * std::f64::consts::TAU;
+        let (px, py) = (
+            ((3.0 * ang.cos() + 5.0) / 10.0 * 64.0) as usize,
+            ((5.0 - 3.0 * ang.sin()) / 10.0 * 64.0) as usize,
+        );
+        let got = a[py * 64 + px] as f64;
+        assert!(
+            (got - want).abs() < 0.04 + want / 20.0,
+            "ring at {ang:.2} rad: {got} vs {want}"
+        );
+    }
+    // Two Rotates, each within the cap, that together outrun the sub-keys: one warning a
+    // frame, at the primitive. Three turns need neither warning.
+    let (_, said) = render(
+        "MotionBegin [0 1]\nRotate 0 0 0 1\nRotate 5000 0 0 1\nMotionEnd\nMotionBegin [0 1]\nRotate 0 0 0 1\nRotate 5000 0 0 1\nMotionEnd\n",
+    );
+    assert_eq!(said.len(), 1, "{said:?}");
+    assert!(
+        said[0].starts_with("spin.rib:19:") && said[0].contains("sub-keys"),
+        "{}",
+        said[0]
+    );
+    let (_, said) = render("MotionBegin [0 1]\nRotate 0 0 0 1\nRotate 1080 0 0 1\nMotionEnd\n");
+    assert!(said.is_empty(), "{said:?}");
 }

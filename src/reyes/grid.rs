@@ -94,6 +94,9 @@ pub const MAX_SUBKEYS: usize = 256;
 /// The most a grid's straight segments between sub-keys may turn and still be said to
 /// follow the arc: beyond it the blur is a polygon's, not a ring's.
 pub const MAX_FOLLOWED_TURN_DEG: f64 = 30.0;
+// A single Rotate is capped (`ri::transform::cap_key_turns`) at what sub-keys follow.
+const _: () =
+    assert!(MAX_SUBKEYS as f64 * MAX_FOLLOWED_TURN_DEG == crate::ri::transform::MAX_KEY_TURN_DEG);
 
 /// The largest turn, in degrees, between neighbouring keys in the shutter (of the chain,
 /// the camera or the deformation `deform_keys`) that MAX_SUBKEYS sub-keys cannot follow

@@ -331,6 +331,20 @@ impl<'a> Context<'a> {
                 format!("{}: the matrix is singular", reqs[0].kind.name()),
             );
         }
+        let mut ops = ops;
+        if let Some((k, turn)) = super::transform::cap_key_turns(&mut ops)
+            && let (Op::Rotate(a, _), Op::Rotate(b, _)) = (&ops[k - 1], &ops[k])
+        {
+            diags.warning(
+                &reqs[k].loc,
+                format!(
+                    "Rotate: {turn:.6e} degrees from the previous key is more than the {} that \
+                     motion blur follows; rendered as {:.1}, the same fraction of a turn",
+                    super::transform::MAX_KEY_TURN_DEG,
+                    b - a
+                ),
+            );
+        }
         let f = if ops.len() == 1 {
             Motion::Static(ops[0].clone())
         } else {

@@ -22,6 +22,41 @@ pub enum Op {
     Perspective(f64),
 }
 
+/// The most a Rotate may turn between two of its motion keys, in degrees: 21⅓ turns, what
+/// the renderer's sub-keys can follow (256 a segment, 30° each; `reyes::grid`). A larger
+/// turn is rendered as the one with the same fraction of a turn and as many whole turns as
+/// fit (`cap_key_turns`): past a few turns the blur is a ring whatever their number, while
+/// sub-keys too far apart would draw chords across it.
+pub const MAX_KEY_TURN_DEG: f64 = 7680.0;
+
+/// Caps the turn between neighbouring Rotate keys at MAX_KEY_TURN_DEG, keeping each turn's
+/// direction and its fraction of a turn; returns the index of the first key whose turn to
+/// it was capped, and that turn.
+pub fn cap_key_turns(ops: &mut [Op]) -> Option<(usize, f64)> {
+    let mut first = None;
+    // The previous key's angle as given and as capped.
+    let mut prev = None;
+    for (k, op) in ops.iter_mut().enumerate() {
+        let Op::Rotate(angle, _) = op else {
+            return first;
+        };
+        let given = *angle;
+        if let Some((given_prev, capped_prev)) = prev {
+            let turn: f64 = given - given_prev;
+            if turn.abs() > MAX_KEY_TURN_DEG {
+                let part = turn.abs().rem_euclid(360.0);
+                let whole = ((MAX_KEY_TURN_DEG - part) / 360.0).floor() * 360.0;
+                *angle = capped_prev + turn.signum() * (whole + part);
+                first.get_or_insert((k, turn));
+            } else {
+                *angle = capped_prev + turn;
+            }
+        }
+        prev = Some((given, *angle));
+    }
+    first
+}
+
 /// RIB matrices are row-major for row vectors, which is glam's column-major layout.
 pub fn rib_matrix(m: &[f64]) -> DMat4 {
     let mut a = [0.0; 16];
@@ -360,6 +395,32 @@ mod tests {
             let p = c.at(t).transform_point3(DVec3::X);
             assert!((p - DVec3::new(a.cos(), a.sin(), 0.0)).length() < 1e-9);
         }
+    }
+
+    #[test]
+    fn rotate_keys_beyond_what_sub_keys_follow_keep_their_fraction_of_a_turn() {
+        let rot = |a: f64| Op::Rotate(a, DVec3::Z);
+        let angles = |ops: &[Op]| {
+            ops.iter()
+                .map(|o| match o {
+                    Op::Rotate(a, _) => *a,
+                    _ => f64::NAN,
+                })
+                .collect::<Vec<_>>()
+        };
+        // 1e6 = 2777 turns and 280 degrees: 20 turns and 280 fit. The next key keeps its
+        // own turn of 10, and a backward turn keeps its direction.
+        let mut ops = vec![
+            rot(5.0),
+            rot(5.0 + 1e6),
+            rot(15.0 + 1e6),
+            rot(15.0 + 1e6 - 8000.0),
+        ];
+        assert_eq!(cap_key_turns(&mut ops), Some((1, 1e6)));
+        assert_eq!(angles(&ops), [5.0, 7485.0, 7495.0, 7495.0 - 7640.0]);
+        let mut ops = vec![rot(0.0), rot(7680.0), rot(0.0)];
+        assert_eq!(cap_key_turns(&mut ops), None);
+        assert_eq!(angles(&ops), [0.0, 7680.0, 0.0]);
     }
 
     #[test]
