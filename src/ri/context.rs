@@ -316,7 +316,7 @@ impl<'a> Context<'a> {
             .iter()
             .map(|r| Self::op_of(r).map(|o| o.expect("transform kind")))
             .collect();
-        let ops = match ops {
+        let mut ops = match ops {
             Ok(o) => o,
             Err(e) => {
                 diags.error(&reqs[0].loc, format!("{}: {e}", reqs[0].kind.name()));
@@ -331,7 +331,6 @@ impl<'a> Context<'a> {
                 format!("{}: the matrix is singular", reqs[0].kind.name()),
             );
         }
-        let mut ops = ops;
         if let Some((k, turn)) = super::transform::cap_key_turns(&mut ops)
             && let (Op::Rotate(a, _), Op::Rotate(b, _)) = (&ops[k - 1], &ops[k])
         {

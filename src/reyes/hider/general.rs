@@ -14,7 +14,8 @@ use super::{Samples, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::{Camera, RasterMap};
 use crate::reyes::grid::Grid;
 
-/// What one bucket visit of a moving grid shares among its micropolygons.
+/// What one bucket visit of a moving grid shares among its micropolygons, on the lean path
+/// and the general one.
 pub(super) struct MovingFrame {
     pub(super) keys: usize,
     /// The key times (the shutter's opening for a grid with one key).
@@ -24,6 +25,9 @@ pub(super) struct MovingFrame {
     pub(super) inv_span: Vec<f32>,
     /// The time strata's bounds, `nstrata + 1` of them.
     pub(super) bounds: Vec<f64>,
+    /// The same as segment parameters of a two-key grid (for the lean path); empty for
+    /// other grids.
+    pub(super) bounds_u: Vec<f32>,
     /// Which keys lie strictly inside each stratum (their boxes join the stratum's).
     inner: Vec<Vec<usize>>,
     nstrata: usize,
@@ -32,7 +36,7 @@ pub(super) struct MovingFrame {
     inv_dt: f32,
     /// Sample times are f32 and may sit a hair outside their stratum.
     pub(super) pad: f32,
-    region: [f32; 4],
+    pub(super) region: [f32; 4],
     npix: usize,
     perspective: bool,
     eye_eps: f32,
@@ -81,6 +85,14 @@ impl MovingFrame {
                     .collect()
             })
             .collect();
+        let bounds_u = if keys == 2 && inv_span[0] > 0.0 {
+            bounds
+                .iter()
+                .map(|&b| ((b as f32 - times32[0]) * inv_span[0]).clamp(0.0, 1.0))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let stratum_dt = (span / nstrata as f64) as f32;
         let live_segs = (0..keys.saturating_sub(1))
             .filter(|&s| g.segment_box.get(s).is_none_or(|b| meets(b, region)))
@@ -91,6 +103,7 @@ impl MovingFrame {
             times32,
             inv_span,
             bounds,
+            bounds_u,
             inner,
             nstrata,
             open: open as f32,
@@ -482,7 +495,7 @@ impl Samples {
                 bb = bb.zip(kc.boxes[k]).map(|(a, b)| union(a, b));
             }
             let bb = bb.unwrap_or(region);
-            if bb[1] < region[0] || bb[0] >= region[1] || bb[3] < region[2] || bb[2] >= region[3] {
+            if !meets(&bb, region) {
                 continue;
             }
             // The micropolygon's box at time t within the stratum: the lerp of its

@@ -6,7 +6,10 @@
 use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
-use super::moving::{corner_bow_rate, live_interval, raster_corner_box, triangle_depth, verts_at};
+use super::general::MovingFrame;
+use super::moving::{
+    corner_bow_rate, live_interval, meets, raster_corner_box, triangle_depth, verts_at,
+};
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -146,17 +149,6 @@ impl TwoKeyVertices {
 /// boxes, exact at the stratum ends, test far fewer samples.
 pub(super) const MAX_LINEAR_BOW: f32 = 0.25;
 
-/// What every linear micropolygon of a grid shares in one bucket.
-pub(super) struct LinearFrame {
-    pub(super) region: [f32; 4],
-    /// The time strata's bounds, as segment parameters.
-    pub(super) bounds_u: Vec<f32>,
-    pub(super) pad: f32,
-    pub(super) near: f32,
-    pub(super) far: f32,
-    pub(super) times: Vec<f64>,
-}
-
 impl Samples {
     /// Samples one micropolygon of the lean path. Its box at segment parameter u is the
     /// lerp of the key boxes, widened by the bow: each edge of the chords' box is a min or
@@ -169,7 +161,7 @@ impl Samples {
         cam: &Camera,
         mp: &LinearMp,
         verts: &TwoKeyVertices,
-        f: &LinearFrame,
+        f: &MovingFrame,
     ) -> (u64, u64) {
         let perspective = cam.perspective;
         let [a, b] = mp.boxes;
@@ -284,7 +276,7 @@ impl StratumSamples<'_> {
     /// times, stratum by stratum, and returns how many samples were looked at and how
     /// many were written. `out` holds at least every stratum sample plus four.
     #[inline(never)]
-    fn within_sweep(&self, sw: &Sweep, f: &LinearFrame, out: &mut [u32]) -> (u64, usize) {
+    fn within_sweep(&self, sw: &Sweep, f: &MovingFrame, out: &mut [u32]) -> (u64, usize) {
         let (u0, u1) = sw.live;
         let pad = f.pad * sw.inv;
         let nstrata = f.bounds_u.len() - 1;
@@ -316,8 +308,7 @@ impl StratumSamples<'_> {
             let (lo, hi) = (ba.min(bb), ba.max(bb));
             // [x0, x1, y0, y1] of the box over the stratum.
             let sbox = Vec4::new(lo.x, hi.y, lo.z, hi.w);
-            let [sx0, sx1, sy0, sy1] = sbox.to_array();
-            if sx1 < r[0] || sx0 >= r[1] || sy1 < r[2] || sy0 >= r[3] {
+            if !meets(&sbox.to_array(), r) {
                 continue;
             }
             // Region pixels; the subtraction of the whole-pixel origin is exact.

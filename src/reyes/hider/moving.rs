@@ -8,7 +8,6 @@ use smallvec::SmallVec;
 use crate::motion::segment;
 
 use super::general::{GeneralScratch, MovingFrame};
-use super::lean::LinearFrame;
 use super::{Samples, Tri};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -163,22 +162,6 @@ impl Samples {
         if keys >= 2 && fr.live_segs.is_empty() {
             return;
         }
-        let frame = LinearFrame {
-            region,
-            // The strata's bounds as segment parameters of a two-key grid.
-            bounds_u: if keys == 2 && fr.inv_span[0] > 0.0 {
-                fr.bounds
-                    .iter()
-                    .map(|&b| ((b as f32 - fr.times32[0]) * fr.inv_span[0]).clamp(0.0, 1.0))
-                    .collect()
-            } else {
-                Vec::new()
-            },
-            pad: fr.pad,
-            near: fr.near,
-            far: fr.far,
-            times: fr.times.clone(),
-        };
         let mut scratch = GeneralScratch::new(keys, nstrata);
         let (mut tests, mut hits) = (0u64, 0u64);
         // Two-key grids share the per-vertex work of the lean path's micropolygons.
@@ -209,7 +192,7 @@ impl Samples {
                     .as_ref()
                     .and_then(|v| Some((v, v.linear_mp(idx, m)?)))
                 {
-                    Some((verts, mp)) => self.sample_linear(g, cam, &mp, verts, &frame),
+                    Some((verts, mp)) => self.sample_linear(g, cam, &mp, verts, &fr),
                     None => self.sample_general(g, cam, &fr, &mut scratch, m, idx),
                 };
                 tests += t;
