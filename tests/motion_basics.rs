@@ -341,3 +341,84 @@ fn a_square_moving_in_depth_keeps_its_time_averaged_area() {
         );
     }
 }
+
+/// Where a nearer opaque surface covers every sample a moving micropolygon that faces away
+/// could reach in a time stratum, that stratum is passed over; everywhere else the square
+/// is drawn with its exact time-averaged coverage. A still red wall at depth 4 covers
+/// columns 0..24 of rows 0..10; a blue square facing away at depth 5, rows 4..12, slides
+/// from columns 10..20 to 14..24, so its lower rows show below the wall and the rest is
+/// hidden (in the first bucket, wholly: the wall leaves rows 10..12 open, so the bucket
+/// still dices the square).
+#[test]
+fn a_moving_surface_facing_away_is_hidden_only_where_something_nearer_covers_it() {
+    let body = "AttributeBegin\nColor [1 0 0]\nPolygon \"P\" [0 0 -1  24 0 -1  24 10 -1  0 10 -1]\nAttributeEnd\n\
+        Color [0 0 1]\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 4 0 0\nMotionEnd\n\
+        Polygon \"P\" [10 4 0  10 12 0  20 12 0  20 4 0]";
+    let f = render_ok(&ortho_strip("Shutter 0 1", body), 2);
+    assert_finite(&f);
+    assert!(
+        f.result.counts.occluded_micropolygons > 0,
+        "no moving micropolygon was passed over"
+    );
+    let img = &f.result.image.rgba;
+    for x in 0..64 {
+        for y in 0..10 {
+            let want = if x < 24 {
+                [1.0, 0.0, 0.0, 1.0]
+            } else {
+                [0.0; 4]
+            };
+            assert_eq!(img[y * 64 + x], want, "pixel {x},{y}");
+        }
+        for y in 10..12 {
+            let (blue, want) = (
+                img[y * 64 + x][2] as f64,
+                moving_overlap(x as f64, 10.0, 20.0, 4.0),
+            );
+            assert!(
+                (blue - want).abs() < 0.08,
+                "pixel {x},{y}: {blue} vs {want}"
+            );
+        }
+    }
+}
+
+/// The hidden back half of a moving two-sided sphere is passed over stratum by stratum,
+/// so it costs a fraction of the sample tests the front does, and the picture is what
+/// backface culling of the one-sided sphere gives, which never samples the back at all.
+/// Two keys take the lean path, three the general one.
+#[test]
+fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
+    let two_keys = "MotionBegin [0 1]\nTranslate -0.6 -0.2 5\nTranslate 0.6 0.1 5\nMotionEnd";
+    let three_keys = "MotionBegin [0 0.4 1]\nTranslate -0.6 -0.2 5\nTranslate 0 0.3 5\nTranslate 0.6 0.1 5\nMotionEnd";
+    for motion in [two_keys, three_keys] {
+        let scene = |sides: u32| {
+            format!(
+                "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nShutter 0 1\nWorldBegin\n\
+                 LightSource \"distantlight\" 1 \"from\" [1 1 -1] \"to\" [0 0 0]\nSurface \"matte\"\nSides {sides}\n\
+                 {motion}\nSphere 0.8 -0.8 0.8 360\nWorldEnd\n"
+            )
+        };
+        let (two, one) = (render_ok(&scene(2), 2), render_ok(&scene(1), 2));
+        let (c2, c1) = (&two.result.counts, &one.result.counts);
+        assert!(c2.occluded_micropolygons > 0, "{motion}");
+        // Without the skip the back half's tests match the front's (about 2x).
+        assert!(
+            (c2.sample_tests as f64) < 1.3 * c1.sample_tests as f64,
+            "{motion}: two-sided {} tests, one-sided {}",
+            c2.sample_tests,
+            c1.sample_tests
+        );
+        let (mut worst, mut sum) = (0.0f32, 0.0f32);
+        for (p, q) in two.result.image.rgba.iter().zip(&one.result.image.rgba) {
+            let d = (0..4).map(|k| (p[k] - q[k]).abs()).fold(0.0, f32::max);
+            worst = worst.max(d);
+            sum += d;
+        }
+        let mean = sum / (64.0 * 48.0);
+        assert!(
+            worst < 0.05 && mean < 1e-3,
+            "{motion}: worst {worst}, mean {mean}"
+        );
+    }
+}

@@ -33,9 +33,10 @@ pub struct Grid {
     pub opacity: Vec<[f32; 3]>,
     /// Per micropolygon: false when backface culling removes it.
     pub visible: Vec<bool>,
-    /// For a still two-sided grid, the sign that a micropolygon's raster cross product
+    /// For a two-sided grid, the sign that a micropolygon's raster cross product
     /// `((b - a) + (d - c)) x ((c - a) + (d - b))` has, times this, when it faces away from
-    /// the eye (positive then); zero for other grids. The hider checks such micropolygons
+    /// the eye (positive then; at the first key for a moving grid); zero for one-sided
+    /// grids. The hider checks such micropolygons
     /// against the depths already in front before sampling them: on a closed surface they
     /// are hidden.
     pub away_sign: f32,
@@ -49,6 +50,11 @@ pub struct Grid {
     /// the eye at both). Under long multi-key motion a bucket meets a grid in a few of its
     /// segments, and the hider does the per-key work of only those.
     pub segment_box: Vec<[f32; 4]>,
+    /// Per micropolygon of a moving two-sided grid: a depth that every point of it stays
+    /// beyond throughout the shutter (its nearest corner over the keys, less the slack of
+    /// the hider's depths), for skipping it where every sample it could reach holds a
+    /// nearer opaque point; empty for other grids.
+    pub hidden_depth: Vec<f32>,
     pub matte: bool,
     /// Every micropolygon is fully opaque and not matte: the hider's plain nearest-point
     /// path serves the whole grid.
@@ -69,6 +75,7 @@ impl Grid {
             + self.color.len() * 25
             + self.motion_box.len() * 16
             + self.segment_box.len() * 16
+            + self.hidden_depth.len() * 4
             + self.visible.len()
     }
 }
@@ -279,7 +286,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         // product, times the sign of the raster scales (x right, y down).
         let o = orientation_sign(g.attrs.orientation);
         let raster = (cam.ax * cam.ay).signum() as f32;
-        (Vec::new(), if moving { 0.0 } else { o * raster })
+        (Vec::new(), o * raster)
     } else {
         (facing(cam, &pos, nu, nv, g.attrs.orientation), 0.0)
     };
@@ -296,6 +303,11 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         motion_boxes(cam, &pos, nu, nv)
     } else {
         (Vec::new(), Vec::new())
+    };
+    let hidden_depth = if moving && g.attrs.sides == 2 {
+        hidden_depths(&pos, nu, nv)
+    } else {
+        Vec::new()
     };
     let solid = !g.attrs.matte && opacity.iter().flatten().all(|&o| o >= 1.0);
     let grid = Grid {
@@ -317,6 +329,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         away_sign,
         motion_box,
         segment_box,
+        hidden_depth,
         matte: g.attrs.matte,
         solid,
     };
@@ -371,6 +384,35 @@ fn facing(
         }
     }
     vis
+}
+
+/// `Grid::hidden_depth`: each micropolygon's nearest corner depth over the keys (a point
+/// of it is a convex combination of its corners, whose paths are straight between keys),
+/// less the slack the hider's hit depths carry (`hider::edges`: a thousandth of the
+/// farthest corner's); NaN, which never culls, when that is not finite.
+fn hidden_depths(pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<f32> {
+    let w = nu + 1;
+    let range: Vec<(f32, f32)> = (0..pos[0].len())
+        .map(|v| {
+            pos.iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), key| {
+                    (lo.min(key[v].z), hi.max(key[v].z))
+                })
+        })
+        .collect();
+    let mut out = Vec::with_capacity(nu * nv);
+    for j in 0..nv {
+        for i in 0..nu {
+            let (near, far) = corners(w, i, j)
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &k| {
+                    (lo.min(range[k].0), hi.max(range[k].1))
+                });
+            let z = near - 1e-3 * far.abs().max(1e-6);
+            out.push(if z.is_finite() { z } else { f32::NAN });
+        }
+    }
+    out
 }
 
 /// Each micropolygon's raster box over all keys (`Grid::motion_box`) and the grid's box

@@ -8,7 +8,8 @@ use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
 use super::moving::{
-    TimeBoxes, corner_bow_rate, live_interval, meets, raster_box, triangle_depth, verts_at,
+    TimeBoxes, corner_bow_rate, hidden_behind, live_interval, meets, raster_box,
+    stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::{Samples, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::{Camera, RasterMap};
@@ -343,7 +344,23 @@ impl Samples {
                 a[3].max(b[3]),
             ]
         };
-        let (mut tests, mut hits) = (0u64, 0u64);
+        let (mut tests, mut hits, mut hidden) = (0u64, 0u64, false);
+        // The first key's projected corners, for the facing test of `hidden_behind`.
+        let first = || {
+            idx.map(|i| {
+                let h = fr.raster.homogeneous(g.pos[0][i]);
+                match perspective {
+                    true if h.z > eye_eps => [h.x / h.z, h.y / h.z],
+                    true => [f32::NAN; 2],
+                    false => [h.x, h.y],
+                }
+            })
+        };
+        let behind = if g.hidden_depth.is_empty() {
+            None
+        } else {
+            hidden_behind(g, m, first())
+        };
         kc.next();
         // Within a key segment the box moves linearly (within the bow), so the
         // times at which it can meet the region form one run per segment, solved
@@ -530,6 +547,18 @@ impl Samples {
             let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
             let py0 = (floor_i32(bb[2].max(region[2])) - self.py0).max(0);
             let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
+            if let Some(behind) = behind
+                && stratum_all_nearer(
+                    &self.strat_z,
+                    (npix, self.pw as usize),
+                    st,
+                    [px0, px1, py0, py1],
+                    behind,
+                )
+            {
+                hidden = true;
+                continue;
+            }
             // The time box as lanes: corner-box edges at the stratum's start and
             // their change over it, and the bow.
             let lanes = tb.map(|(a, b, bow)| {
@@ -650,6 +679,9 @@ impl Samples {
                     }
                 },
             );
+        }
+        if tests == 0 && hidden {
+            self.occluded += 1;
         }
         (tests, hits)
     }

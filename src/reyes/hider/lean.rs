@@ -8,7 +8,8 @@ use glam::{Vec3, Vec4};
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
 use super::moving::{
-    corner_bow_rate, live_interval, meets, raster_corner_box, triangle_depth, verts_at,
+    corner_bow_rate, hidden_behind, live_interval, meets, raster_corner_box, stratum_all_nearer,
+    triangle_depth, verts_at,
 };
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
@@ -193,10 +194,16 @@ impl Samples {
             x: &self.strat_x,
             y: &self.strat_y,
             t: &self.strat_t,
+            z: &self.strat_z,
             npix: (self.pw * self.ph) as usize,
             pw: self.pw as usize,
         };
-        let (tests, found) = strata.within_sweep(&sweep, f, &mut candidates);
+        let xy = &verts.xy[0];
+        let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]));
+        let (tests, found, hidden) = strata.within_sweep(&sweep, f, behind, &mut candidates);
+        if tests == 0 && hidden {
+            self.occluded += 1;
+        }
         let key = g.key.wrapping_add(mp.m as u64);
         let mut edges: Option<([f32; 2], SegmentEdges)> = None;
         let mut hits = 0u64;
@@ -248,6 +255,8 @@ struct StratumSamples<'a> {
     x: &'a [f32],
     y: &'a [f32],
     t: &'a [f32],
+    /// Their opaque points' depths.
+    z: &'a [f32],
     npix: usize,
     pw: usize,
 }
@@ -273,10 +282,19 @@ const PACKED_LANES: [[u32; 4]; 16] = {
 
 impl StratumSamples<'_> {
     /// Writes to `out` the indices of the samples inside the sweep's box at their own
-    /// times, stratum by stratum, and returns how many samples were looked at and how
-    /// many were written. `out` holds at least every stratum sample plus four.
+    /// times, stratum by stratum, and returns how many samples were looked at, how many
+    /// were written, and whether a stratum was hidden. `out` holds at least every stratum
+    /// sample plus four. With `hidden_behind`, a stratum whose samples in the box all
+    /// hold an opaque point nearer than that is hidden and passed over, as a still
+    /// micropolygon behind its pixels' depths is.
     #[inline(never)]
-    fn within_sweep(&self, sw: &Sweep, f: &MovingFrame, out: &mut [u32]) -> (u64, usize) {
+    fn within_sweep(
+        &self,
+        sw: &Sweep,
+        f: &MovingFrame,
+        hidden_behind: Option<f32>,
+        out: &mut [u32],
+    ) -> (u64, usize, bool) {
         let (u0, u1) = sw.live;
         let pad = f.pad * sw.inv;
         let nstrata = f.bounds_u.len() - 1;
@@ -284,7 +302,7 @@ impl StratumSamples<'_> {
         let ax = sw.a.map(Vec4::splat);
         let ad = sw.d.map(Vec4::splat);
         let (t0, inv) = (Vec4::splat(sw.t0), Vec4::splat(sw.inv));
-        let (mut tests, mut found) = (0u64, 0usize);
+        let (mut tests, mut found, mut hidden) = (0u64, 0usize, false);
         // One length for the three arrays, so one bounds check serves all three loads.
         let len = self.x.len().min(self.y.len()).min(self.t.len());
         let (x, y, t) = (&self.x[..len], &self.y[..len], &self.t[..len]);
@@ -330,6 +348,12 @@ impl StratumSamples<'_> {
             };
             let [px0, px1, py0, py1] = pixels;
             let width = (px1 - px0 + 1) as usize;
+            if let Some(behind) = hidden_behind
+                && stratum_all_nearer(self.z, (self.npix, self.pw), st, pixels, behind)
+            {
+                hidden = true;
+                continue;
+            }
             if width <= 4 {
                 // Most stratum boxes are a few pixels wide: one run a row keeps the row
                 // free of a loop whose length the branch predictor would have to guess.
@@ -344,6 +368,6 @@ impl StratumSamples<'_> {
                 });
             }
         }
-        (tests, found)
+        (tests, found, hidden)
     }
 }

@@ -76,6 +76,11 @@ pub struct Samples {
     strat_x: Vec<f32>,
     strat_y: Vec<f32>,
     strat_t: Vec<f32>,
+    /// The depth of each stratum sample's opaque point (as `depth`, in stratum order), and
+    /// each cell's place in the stratum arrays: a moving micropolygon that faces away
+    /// passes over a stratum whose samples in its box all hold something nearer.
+    strat_z: Vec<f32>,
+    cell_strat: Vec<u32>,
     /// Scratch for the lean path's time-box pass: room for every stratum sample, plus
     /// four for its unconditional stores.
     candidates: Vec<u32>,
@@ -114,6 +119,8 @@ impl Samples {
             strat_x: Vec::new(),
             strat_y: Vec::new(),
             strat_t: Vec::new(),
+            strat_z: Vec::new(),
+            cell_strat: Vec::new(),
             candidates: Vec::new(),
             two_key: Default::default(),
             tests: 0,
@@ -185,6 +192,10 @@ impl Samples {
                 v.clear();
                 v.resize(n + 3, 0.0);
             }
+            self.strat_z.clear();
+            self.strat_z.resize(n + 3, NO_DEPTH);
+            self.cell_strat.clear();
+            self.cell_strat.resize(n, 0);
             self.candidates.clear();
             self.candidates.resize(n + 4, 0);
         }
@@ -233,6 +244,10 @@ impl Samples {
                     let c = base + off;
                     let at = st as usize * npix + pix;
                     self.strat_cell[at] = c as u32;
+                    self.cell_strat[c] = at as u32;
+                    // Still grids sampled before the bucket's first moving one have
+                    // already left depths.
+                    self.strat_z[at] = self.depth[c];
                     (self.strat_x[at], self.strat_y[at]) = (self.pos[c][0], self.pos[c][1]);
                     self.strat_t[at] = open + span * tk;
                 }
@@ -366,6 +381,9 @@ impl Samples {
             }
         };
         self.depth[cell] = z;
+        if self.times_ready {
+            self.strat_z[self.cell_strat[cell] as usize] = z;
+        }
         let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
         self.pix_dirty[py * self.pw as usize + px] = true;
     }

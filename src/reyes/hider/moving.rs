@@ -207,6 +207,54 @@ impl Samples {
     }
 }
 
+/// For micropolygon `m` with corners projected to `first` at the first key, when it faces
+/// away there (most of those on a closed surface are hidden by its other half): its
+/// `Grid::hidden_depth`. Nothing for one facing the eye, where the check would seldom pay
+/// for itself, or for a one-sided grid.
+#[inline]
+pub(super) fn hidden_behind(g: &Grid, m: usize, first: [[f32; 2]; 4]) -> Option<f32> {
+    let [a, b, c, d] = first;
+    let du = [b[0] - a[0] + d[0] - c[0], b[1] - a[1] + d[1] - c[1]];
+    let dv = [c[0] - a[0] + d[0] - b[0], c[1] - a[1] + d[1] - b[1]];
+    // A NaN corner makes the product NaN, which does not face away.
+    let away = g.away_sign * (du[0] * dv[1] - du[1] * dv[0]) > 0.0;
+    g.hidden_depth
+        .get(m)
+        .copied()
+        .filter(|z| away && !z.is_nan())
+}
+
+/// Whether every sample of stratum `st` in region pixels `[px0, px1] x [py0, py1]` holds
+/// an opaque point nearer than `z`, from the stratum depths `depths` of a region
+/// `npix` pixels in all and `pw` a row.
+#[inline]
+pub(super) fn stratum_all_nearer(
+    depths: &[f32],
+    (npix, pw): (usize, usize),
+    st: usize,
+    [px0, px1, py0, py1]: [i32; 4],
+    z: f32,
+) -> bool {
+    if px1 < px0 || py1 < py0 || px0 < 0 || py0 < 0 {
+        return false;
+    }
+    let width = (px1 - px0 + 1) as usize;
+    let first = st * npix + px0 as usize;
+    let mut rows = (py0 as usize..=py1 as usize).map(|py| first + py * pw);
+    if width <= 4 {
+        // Four lanes a row; lanes past the box read the next pixels (or the padding)
+        // and are masked off.
+        let (zs, lanes) = (Vec4::splat(z), (1u32 << width) - 1);
+        rows.all(|at| {
+            depths
+                .get(at..at + 4)
+                .is_some_and(|d| Vec4::from_slice(d).cmplt(zs).bitmask() & lanes == lanes)
+        })
+    } else {
+        rows.all(|at| depths[at..at + width].iter().all(|&d| d < z))
+    }
+}
+
 /// Whether box `b` (`[x0, x1, y0, y1]`) meets the pixel region `r` (same layout, its upper
 /// edges exclusive).
 #[inline]
