@@ -8,8 +8,8 @@ use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
 use super::moving::{
-    TimeBoxes, corner_bow_rate, hidden_behind, live_interval, meets, raster_box,
-    stratum_all_nearer, triangle_depth, verts_at,
+    TimeBoxes, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
+    raster_box, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::{Samples, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::{Camera, RasterMap};
@@ -95,8 +95,28 @@ impl MovingFrame {
             Vec::new()
         };
         let stratum_dt = (span / nstrata as f64) as f32;
+        let raster = cam.raster_map();
+        let eye_eps = cam.eye_eps as f32;
         let live_segs = (0..keys.saturating_sub(1))
-            .filter(|&s| g.segment_box.get(s).is_none_or(|b| meets(b, region)))
+            .filter(|&s| {
+                let Some(b) = g.segment_box.get(s) else {
+                    return true;
+                };
+                if !meets(b, region) {
+                    return false;
+                }
+                // A vertex reaching the eye plane leaves the box unbounded; the grid can
+                // still be wholly out of this region's view over the segment.
+                if !cam.perspective || b.iter().all(|v| v.is_finite()) {
+                    return true;
+                }
+                let points: Vec<Vec3> = g.pos[s]
+                    .iter()
+                    .chain(&g.pos[s + 1])
+                    .map(|&p| raster.homogeneous(p))
+                    .collect();
+                !outside_region_view(&points, region, eye_eps)
+            })
             .collect();
         MovingFrame {
             keys,
@@ -201,6 +221,10 @@ fn segment_bow_rate(a: &[Vec3; 4], b: &[Vec3; 4], inv: f32) -> Option<f32> {
     }
     Some(rate)
 }
+
+/// Above this bow (pixels) over a stratum, the general path bounds the bow again from
+/// the stratum's own ends, which costs two corner lerps a stratum.
+const LOCAL_BOW_FROM: f32 = 0.5;
 
 /// What a micropolygon's corners at a key are made from.
 struct KeySource<'a> {
@@ -379,6 +403,11 @@ impl Samples {
                 let seg_bow = rate.map(|r| r * (tb - ta) * (tb - ta));
                 let u = match (kc.boxes[s], kc.boxes[s + 1], seg_bow) {
                     (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
+                    _ if perspective => {
+                        let (a, b) = (&kc.h[s], &kc.h[s + 1]);
+                        let corners = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
+                        (!outside_region_view(&corners, region, eye_eps)).then_some((0.0, 1.0))
+                    }
                     _ => Some((0.0, 1.0)),
                 };
                 if let Some((u0, u1)) = u {
@@ -474,33 +503,20 @@ impl Samples {
             // keys, all its corners are behind the eye, or all lie outside one of the
             // planes through the eye and the region's edges: homogeneous positions
             // are linear in time, so they stay there in between.
+            // A corner at or behind the eye plane leaves the stratum box unbounded, and
+            // every sample of the bucket in the stratum would be tested. The
+            // micropolygon is still out of sight if its corners at the stratum's ends
+            // and inner keys are all out of the region's view: homogeneous positions are
+            // linear in time, so they stay out in between.
             if perspective && (ends[st].is_none() || ends[st + 1].is_none()) {
-                let at_ends = [
-                    kc.at(segment_of(bounds[st] as f32)),
-                    kc.at(segment_of(bounds[st + 1] as f32)),
-                ];
-                let points = || {
-                    at_ends
-                        .iter()
-                        .chain(inner[st].iter().map(|&k| &kc.h[k]))
-                        .flatten()
-                };
-                let behind = points().all(|p| p.z <= eye_eps);
-                // Inside the region's pyramid: x0 z <= hx <= x1 z, and so for y,
-                // with a pixel of slack for rounding.
-                let [x0, x1, y0, y1] = [
-                    region[0] - 1.0,
-                    region[1] + 1.0,
-                    region[2] - 1.0,
-                    region[3] + 1.0,
-                ];
-                let outside = |f: &dyn Fn(&Vec3) -> f32| points().all(|p| f(p) < 0.0);
-                if behind
-                    || outside(&|p| p.x - x0 * p.z)
-                    || outside(&|p| x1 * p.z - p.x)
-                    || outside(&|p| p.y - y0 * p.z)
-                    || outside(&|p| y1 * p.z - p.y)
-                {
+                let mut points: SmallVec<[Vec3; 16]> = SmallVec::new();
+                for t in [bounds[st], bounds[st + 1]] {
+                    points.extend(kc.at(segment_of(t as f32)));
+                }
+                for &k in &inner[st] {
+                    points.extend(kc.h[k]);
+                }
+                if outside_region_view(&points, region, eye_eps) {
                     continue;
                 }
             }
@@ -520,6 +536,28 @@ impl Samples {
             // paths are straight between keys), widened by how far a projected
             // path can bow off its chord (zero without perspective). It rejects most
             // samples of the stratum box in a few operations.
+            // The micropolygon's bow is taken at its nearest depth over every live
+            // segment. A path rushing at the eye (or through it, where there is no bow
+            // bound at all) bows far less in strata away from its nearest point: there,
+            // the stratum's own ends give the bound (within one key segment).
+            let bow = match bow {
+                Some(b) if b <= LOCAL_BOW_FROM => Some(b),
+                _ if keys >= 2 && inner[st].is_empty() => {
+                    let (ta, tb) = (bounds[st] as f32, bounds[st + 1] as f32);
+                    let local = (tb > ta && ends[st].is_some() && ends[st + 1].is_some())
+                        .then(|| {
+                            let (p, q) = (kc.at(segment_of(ta)), kc.at(segment_of(tb)));
+                            segment_bow_rate(&p, &q, 1.0 / (tb - ta))
+                                .map(|r| r * (tb - ta) * (tb - ta))
+                        })
+                        .flatten();
+                    match (bow, local) {
+                        (Some(b), Some(l)) => Some(b.min(l)),
+                        (b, l) => b.or(l),
+                    }
+                }
+                _ => bow,
+            };
             let tb = match (ends[st], ends[st + 1], bow, inner[st].is_empty()) {
                 (Some(a), Some(b), Some(bow), true) => Some((a, b, bow)),
                 _ => None,

@@ -255,9 +255,153 @@ pub(super) fn stratum_all_nearer(
     }
 }
 
+/// Whether homogeneous raster points `points` (raster position times depth, and depth)
+/// all lie outside the part of the view in front of the eye that reaches pixel region
+/// `region` (with a pixel of slack): then so does every convex combination of them, and a
+/// micropolygon whose corners at two keys all pass is out of the region over the whole
+/// segment, since its homogeneous corners are linear in time between keys.
+///
+/// That view is the region's pyramid (x0 z <= hx <= x1 z, likewise in y) cut by the plane
+/// z = `eye_eps`. A side plane alone does not separate a point that has passed behind the
+/// eye, where the pyramid's mirror image lies; a plane through the meeting line of a side
+/// plane and the eye plane, tilted towards the eye, can: the points are separated when, for
+/// one side, some λ >= 0 makes side(p) + λ (z - eye_eps) negative at all of them.
+pub(super) fn outside_region_view(points: &[Vec3], region: [f32; 4], eye_eps: f32) -> bool {
+    let [x0, x1, y0, y1] = [
+        region[0] - 1.0,
+        region[1] + 1.0,
+        region[2] - 1.0,
+        region[3] + 1.0,
+    ];
+    let sides: [&dyn Fn(&Vec3) -> f32; 4] = [
+        &|p| p.x - x0 * p.z,
+        &|p| x1 * p.z - p.x,
+        &|p| p.y - y0 * p.z,
+        &|p| y1 * p.z - p.y,
+    ];
+    // A point that is not finite is never out of view.
+    if !points.iter().all(|p| p.is_finite()) {
+        return false;
+    }
+    sides.iter().any(|side| {
+        // The bounds on λ each point sets.
+        let (mut lo, mut hi) = (0.0f32, f32::INFINITY);
+        for p in points {
+            let (f, dz) = (side(p), p.z - eye_eps);
+            if f >= 0.0 {
+                // Inside the side's half-space: only a point behind the eye plane can be
+                // tilted out, and then by a large enough λ.
+                if dz >= 0.0 {
+                    return false;
+                }
+                lo = lo.max(f / -dz);
+            } else if dz > 0.0 {
+                hi = hi.min(-f / dz);
+            }
+        }
+        // A hair of room against rounding in the quotients.
+        lo * (1.0 + 1e-4) < hi
+    })
+}
+
 /// Whether box `b` (`[x0, x1, y0, y1]`) meets the pixel region `r` (same layout, its upper
 /// edges exclusive).
 #[inline]
 pub(super) fn meets(b: &[f32; 4], r: [f32; 4]) -> bool {
     !(b[1] < r[0] || b[0] >= r[1] || b[3] < r[2] || b[2] >= r[3])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample::Rng;
+
+    const REGION: [f32; 4] = [100.0, 116.0, 50.0, 66.0];
+    const EPS: f32 = 1e-3;
+
+    /// Whether some convex combination of `points` that is in front of the eye projects
+    /// into the region (with its pixel of slack), tried at random weights.
+    fn seen(points: &[Vec3], rng: &mut Rng) -> bool {
+        let [x0, x1, y0, y1] = [
+            REGION[0] - 1.0,
+            REGION[1] + 1.0,
+            REGION[2] - 1.0,
+            REGION[3] + 1.0,
+        ];
+        (0..4000).any(|_| {
+            // Sharp weights reach the corners and edges, where the view is usually met.
+            let w: Vec<f32> = points.iter().map(|_| rng.next_f32().powi(8)).collect();
+            let sum: f32 = w.iter().sum();
+            let p = points
+                .iter()
+                .zip(&w)
+                .fold(Vec3::ZERO, |acc, (&p, &w)| acc + p * (w / sum));
+            p.z > EPS && (x0..=x1).contains(&(p.x / p.z)) && (y0..=y1).contains(&(p.y / p.z))
+        })
+    }
+
+    /// Homogeneous raster point of raster position (x, y) at depth z.
+    fn at(x: f32, y: f32, z: f32) -> Vec3 {
+        Vec3::new(x * z, y * z, z)
+    }
+
+    #[test]
+    fn a_corner_passing_behind_the_eye_off_to_one_side_is_out_of_view() {
+        // In front, left of the region at its middle row; it passes the eye plane heading
+        // left and ends behind the eye, where its homogeneous point lies inside the left
+        // side's half-space (the pyramid's mirror image). That side alone does not
+        // separate it, the side tilted towards the eye does.
+        let (a, b) = (at(20.0, 58.0, 5.0), Vec3::new(-300.0, -290.0, -5.0));
+        assert!(b.x - (REGION[0] - 1.0) * b.z > 0.0);
+        assert!(outside_region_view(&[a, b], REGION, EPS));
+        assert!(!seen(&[a, b], &mut Rng::new(1)));
+    }
+
+    #[test]
+    fn a_corner_passing_the_eye_plane_towards_the_region_is_in_view() {
+        // From raster (60, 58) at depth 5 it heads right as it nears the eye plane, and
+        // sweeps through the region on the way.
+        let (a, b) = (at(60.0, 58.0, 5.0), Vec3::new(900.0, -290.0, -5.0));
+        assert!(seen(&[a, b], &mut Rng::new(2)));
+        assert!(!outside_region_view(&[a, b], REGION, EPS));
+    }
+
+    #[test]
+    fn points_all_behind_the_eye_are_out_of_view_and_a_visible_one_is_not() {
+        let behind = [Vec3::new(1.0, 2.0, -1.0), Vec3::new(-300.0, 900.0, -0.5)];
+        assert!(outside_region_view(&behind, REGION, EPS));
+        let inside = [at(108.0, 58.0, 2.0), Vec3::new(5.0, 5.0, -3.0)];
+        assert!(!outside_region_view(&inside, REGION, EPS));
+        let nan = [Vec3::new(f32::NAN, 0.0, 1.0)];
+        assert!(!outside_region_view(&nan, REGION, EPS));
+    }
+
+    /// Whenever the test says a set of points is out of view, no convex combination in
+    /// front of the eye projects into the region: checked on random sets, some of them
+    /// behind the eye.
+    #[test]
+    fn out_of_view_never_hides_a_point_in_view() {
+        let mut rng = Rng::new(7);
+        let (mut said_out, mut cases) = (0, 0);
+        while cases < 3000 {
+            let n = 2 + (rng.next_f32() * 7.0) as usize;
+            let pts: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    let z = rng.next_f32() * 12.0 - 4.0;
+                    let (x, y) = (
+                        rng.next_f32() * 400.0 - 100.0,
+                        rng.next_f32() * 300.0 - 80.0,
+                    );
+                    Vec3::new(x * z.abs().max(0.1), y * z.abs().max(0.1), z)
+                })
+                .collect();
+            cases += 1;
+            if outside_region_view(&pts, REGION, EPS) {
+                said_out += 1;
+                assert!(!seen(&pts, &mut rng), "{pts:?}");
+            }
+        }
+        // The check does say "out" often enough for this to test something.
+        assert!(said_out > 300, "{said_out}");
+    }
 }
