@@ -335,7 +335,7 @@ impl Samples {
     }
 
     /// Records a hit. With `SOLID` the caller knows the surface is opaque and not matte.
-    #[inline]
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn record<const SOLID: bool>(
         &mut self,
