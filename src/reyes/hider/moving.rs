@@ -111,7 +111,18 @@ pub(super) fn verts_at(pos: &[Vec<Vec3>], times: &[f64], idx: &[usize; 4], t: f6
 /// The depth at raster `(x, y)` of the plane of triangle a b d (`in_first`) or a d c of
 /// projected corners `r`, falling back to the other triangle when that one is degenerate:
 /// the slow path, for orthographic views and slivers whose Cramer depth lost precision.
+/// None when `(x, y)` lies outside the corners' box: the homogeneous edge test can call a
+/// point on the line through a sliver inside, far past its ends, as the sliver's edge
+/// values are all rounding there.
 pub(super) fn triangle_depth(r: [[f32; 3]; 4], in_first: bool, x: f32, y: f32) -> Option<f32> {
+    let (xs, ys) = (
+        Vec4::new(r[0][0], r[1][0], r[2][0], r[3][0]),
+        Vec4::new(r[0][1], r[1][1], r[2][1], r[3][1]),
+    );
+    let [x0, x1, y0, y1] = raster_corner_box(xs, ys);
+    if !(x >= x0 && x <= x1 && y >= y0 && y <= y1) {
+        return None;
+    }
     let first = Tri::new(r[0], r[1], r[3]);
     let second = || Tri::new(r[0], r[3], r[2]);
     let tri = if in_first {
@@ -364,6 +375,23 @@ mod tests {
         let (a, b) = (at(60.0, 58.0, 5.0), Vec3::new(900.0, -290.0, -5.0));
         assert!(seen(&[a, b], &mut Rng::new(2)));
         assert!(!outside_region_view(&[a, b], REGION, EPS));
+    }
+
+    /// A sliver's slow-path depth is given only within its corners' box: on the line
+    /// through it, past its ends, the homogeneous edge test can call a point inside.
+    #[test]
+    fn a_sliver_has_no_depth_past_its_ends() {
+        let r = [
+            [0.0, 0.0, 5.0],
+            [10.0, 5.0002, 5.1],
+            [0.0002, 0.0, 5.0],
+            [10.0, 5.0, 5.1],
+        ];
+        assert_eq!(triangle_depth(r, true, 20.0, 10.0), None);
+        assert_eq!(triangle_depth(r, false, -6.0, -3.0), None);
+        // Within the box the plane's depth still comes back, between the corners'.
+        let z = triangle_depth(r, true, 5.0, 2.5).expect("inside the box");
+        assert!((5.0..=5.1).contains(&z), "{z}");
     }
 
     #[test]
