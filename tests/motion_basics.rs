@@ -409,13 +409,7 @@ fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
             c2.sample_tests,
             c1.sample_tests
         );
-        let (mut worst, mut sum) = (0.0f32, 0.0f32);
-        for (p, q) in two.result.image.rgba.iter().zip(&one.result.image.rgba) {
-            let d = (0..4).map(|k| (p[k] - q[k]).abs()).fold(0.0, f32::max);
-            worst = worst.max(d);
-            sum += d;
-        }
-        let mean = sum / (64.0 * 48.0);
+        let (worst, mean) = image_difference(&two, &one);
         assert!(
             worst < 0.05 && mean < 1e-3,
             "{motion}: worst {worst}, mean {mean}"

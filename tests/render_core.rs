@@ -350,13 +350,7 @@ fn hidden_back_faces_are_skipped_without_changing_the_picture() {
     assert_eq!(one.result.counts.occluded_micropolygons, 0);
     let reference = raycast_sphere(64, 48, 40.0, [0.3, -0.2, 5.0], 1.0, 16);
     common::assert_matches_coverage(&alpha(&two), &reference);
-    let (mut worst, mut sum) = (0.0f32, 0.0f32);
-    for (p, q) in two.result.image.rgba.iter().zip(&one.result.image.rgba) {
-        let d = (0..4).map(|k| (p[k] - q[k]).abs()).fold(0.0, f32::max);
-        worst = worst.max(d);
-        sum += d;
-    }
-    let mean = sum / (64.0 * 48.0);
+    let (worst, mean) = common::image_difference(&two, &one);
     assert!(worst < 0.05 && mean < 1e-3, "worst {worst}, mean {mean}");
 }
 

@@ -168,3 +168,17 @@ pub fn column_means(a: &[f32]) -> Vec<f64> {
         .map(|x| (5..11).map(|y| a[y * 64 + x] as f64).sum::<f64>() / 6.0)
         .collect()
 }
+
+/// The largest and the mean per-pixel difference (the largest over the four channels)
+/// between two frames' images of the same size.
+pub fn image_difference(a: &Frame, b: &Frame) -> (f32, f32) {
+    let (pa, pb) = (&a.result.image.rgba, &b.result.image.rgba);
+    assert_eq!(pa.len(), pb.len(), "image sizes differ");
+    let (mut worst, mut sum) = (0.0f32, 0.0f32);
+    for (p, q) in pa.iter().zip(pb) {
+        let d = (0..4).map(|k| (p[k] - q[k]).abs()).fold(0.0, f32::max);
+        worst = worst.max(d);
+        sum += d;
+    }
+    (worst, sum / pa.len().max(1) as f32)
+}
