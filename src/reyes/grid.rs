@@ -36,9 +36,8 @@ pub struct Grid {
     /// For a two-sided grid, the sign that a micropolygon's raster cross product
     /// `((b - a) + (d - c)) x ((c - a) + (d - b))` has, times this, when it faces away from
     /// the eye (positive then; at the first key for a moving grid); zero for one-sided
-    /// grids. The hider checks such micropolygons
-    /// against the depths already in front before sampling them: on a closed surface they
-    /// are hidden.
+    /// grids. The hider checks such micropolygons against the depths already in front
+    /// before sampling them: on a closed surface they are hidden.
     pub away_sign: f32,
     /// Per micropolygon of a moving grid: its raster box over the whole shutter (the box
     /// of its corners at every key, since paths are straight between keys and project to

@@ -497,12 +497,6 @@ impl Samples {
                     };
                 }
             }
-            // A corner at or behind the eye plane leaves the stratum box unbounded,
-            // and every sample of the bucket in the stratum would be tested. The
-            // micropolygon is still out of sight if, at the stratum's ends and inner
-            // keys, all its corners are behind the eye, or all lie outside one of the
-            // planes through the eye and the region's edges: homogeneous positions
-            // are linear in time, so they stay there in between.
             // A corner at or behind the eye plane leaves the stratum box unbounded, and
             // every sample of the bucket in the stratum would be tested. The
             // micropolygon is still out of sight if its corners at the stratum's ends
@@ -536,6 +530,7 @@ impl Samples {
             // paths are straight between keys), widened by how far a projected
             // path can bow off its chord (zero without perspective). It rejects most
             // samples of the stratum box in a few operations.
+            //
             // The micropolygon's bow is taken at its nearest depth over every live
             // segment. A path rushing at the eye (or through it, where there is no bow
             // bound at all) bows far less in strata away from its nearest point: there,
