@@ -342,23 +342,33 @@ fn a_square_moving_in_depth_keeps_its_time_averaged_area() {
     }
 }
 
-/// Where a nearer opaque surface covers every sample a moving micropolygon that faces away
-/// could reach in a time stratum, that stratum is passed over; everywhere else the square
-/// is drawn with its exact time-averaged coverage. A still red wall at depth 4 covers
-/// columns 0..24 of rows 0..10; a blue square facing away at depth 5, rows 4..12, slides
-/// from columns 10..20 to 14..24, so its lower rows show below the wall and the rest is
-/// hidden (in the first bucket, wholly: the wall leaves rows 10..12 open, so the bucket
-/// still dices the square).
+/// Where a nearer opaque surface covers every sample a moving micropolygon could reach in a
+/// time stratum, that stratum is passed over; everywhere else the square is drawn with its
+/// exact time-averaged coverage. A still red wall at depth 4 covers columns 0..24 of rows
+/// 0..10; a blue square at depth 5, rows 4..12, slides from columns 10..20 to 14..24, so its
+/// lower rows show below the wall and the rest is hidden (in the first bucket, wholly: the
+/// wall leaves rows 10..12 open, so the bucket still dices the square). The square faces
+/// away in one winding (always checked) and the eye in the other (checked while checks pay).
 #[test]
-fn a_moving_surface_facing_away_is_hidden_only_where_something_nearer_covers_it() {
-    let body = "AttributeBegin\nColor [1 0 0]\nPolygon \"P\" [0 0 -1  24 0 -1  24 10 -1  0 10 -1]\nAttributeEnd\n\
-        Color [0 0 1]\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 4 0 0\nMotionEnd\n\
-        Polygon \"P\" [10 4 0  10 12 0  20 12 0  20 4 0]";
-    let f = render_ok(&ortho_strip("Shutter 0 1", body), 2);
+fn a_moving_surface_is_hidden_only_where_something_nearer_covers_it() {
+    for square in [
+        "Polygon \"P\" [10 4 0  10 12 0  20 12 0  20 4 0]",
+        "Polygon \"P\" [10 4 0  20 4 0  20 12 0  10 12 0]",
+    ] {
+        hidden_only_behind_the_wall(square);
+    }
+}
+
+fn hidden_only_behind_the_wall(square: &str) {
+    let body = format!(
+        "AttributeBegin\nColor [1 0 0]\nPolygon \"P\" [0 0 -1  24 0 -1  24 10 -1  0 10 -1]\nAttributeEnd\n\
+         Color [0 0 1]\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 4 0 0\nMotionEnd\n{square}"
+    );
+    let f = render_ok(&ortho_strip("Shutter 0 1", &body), 2);
     assert_finite(&f);
     assert!(
         f.result.counts.occluded_micropolygons > 0,
-        "no moving micropolygon was passed over"
+        "{square}: no moving micropolygon was passed over"
     );
     let img = &f.result.image.rgba;
     for x in 0..64 {

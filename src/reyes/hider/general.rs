@@ -8,8 +8,8 @@ use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
 use super::moving::{
-    TimeBoxes, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
-    raster_box, stratum_all_nearer, triangle_depth, verts_at,
+    FrontChecks, TimeBoxes, corner_bow_rate, hidden_behind, live_interval, meets,
+    outside_region_view, raster_box, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::{Samples, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::{Camera, RasterMap};
@@ -18,6 +18,8 @@ use crate::reyes::grid::Grid;
 /// What one bucket visit of a moving grid shares among its micropolygons, on the lean path
 /// and the general one.
 pub(super) struct MovingFrame {
+    /// How the hidden-stratum checks of micropolygons facing the eye are paying.
+    pub(super) front: FrontChecks,
     pub(super) keys: usize,
     /// The key times (the shutter's opening for a grid with one key).
     pub(super) times: Vec<f64>,
@@ -143,6 +145,7 @@ impl MovingFrame {
             near: cam.near as f32,
             far: cam.far.min(f32::MAX as f64) as f32,
             live_segs,
+            front: FrontChecks::default(),
         }
     }
 
@@ -383,8 +386,9 @@ impl Samples {
         let behind = if g.hidden_depth.is_empty() {
             None
         } else {
-            hidden_behind(g, m, first())
+            hidden_behind(g, m, first(), &fr.front)
         };
+        let (behind, front) = (behind.map(|b| b.0), behind.is_some_and(|b| b.1));
         kc.next();
         // Within a key segment the box moves linearly (within the bow), so the
         // times at which it can meet the region form one run per segment, solved
@@ -712,6 +716,9 @@ impl Samples {
                     }
                 },
             );
+        }
+        if front {
+            fr.front.record(hidden);
         }
         if tests == 0 && hidden {
             self.occluded += 1;

@@ -199,8 +199,12 @@ impl Samples {
             pw: self.pw as usize,
         };
         let xy = &verts.xy[0];
-        let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]));
-        let (tests, found, hidden) = strata.within_sweep(&sweep, f, behind, &mut candidates);
+        let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]), &f.front);
+        let (tests, found, hidden) =
+            strata.within_sweep(&sweep, f, behind.map(|b| b.0), &mut candidates);
+        if let Some((_, true)) = behind {
+            f.front.record(hidden);
+        }
         if tests == 0 && hidden {
             self.occluded += 1;
         }

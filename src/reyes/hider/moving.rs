@@ -218,21 +218,50 @@ impl Samples {
     }
 }
 
-/// For micropolygon `m` with corners projected to `first` at the first key, when it faces
-/// away there (most of those on a closed surface are hidden by its other half): its
-/// `Grid::hidden_depth`. Nothing for one facing the eye, where the check would seldom pay
-/// for itself, or for a one-sided grid.
+/// For micropolygon `m` with corners projected to `first` at the first key: its
+/// `Grid::hidden_depth`, and whether it faces the eye there. One that faces away is always
+/// checked (most of those on a closed surface are hidden by its other half); one facing the
+/// eye only while such checks keep paying in this grid's visit (`FrontChecks`), as they do
+/// where figures of a crowd hide each other and seldom do on a lone surface. Nothing for a
+/// one-sided grid.
 #[inline]
-pub(super) fn hidden_behind(g: &Grid, m: usize, first: [[f32; 2]; 4]) -> Option<f32> {
+pub(super) fn hidden_behind(
+    g: &Grid,
+    m: usize,
+    first: [[f32; 2]; 4],
+    front: &FrontChecks,
+) -> Option<(f32, bool)> {
+    let z = g.hidden_depth.get(m).copied().filter(|z| !z.is_nan())?;
     let [a, b, c, d] = first;
     let du = [b[0] - a[0] + d[0] - c[0], b[1] - a[1] + d[1] - c[1]];
     let dv = [c[0] - a[0] + d[0] - b[0], c[1] - a[1] + d[1] - b[1]];
     // A NaN corner makes the product NaN, which does not face away.
     let away = g.away_sign * (du[0] * dv[1] - du[1] * dv[0]) > 0.0;
-    g.hidden_depth
-        .get(m)
-        .copied()
-        .filter(|z| away && !z.is_nan())
+    (away || front.worth_trying()).then_some((z, !away))
+}
+
+/// How the hidden-stratum checks of micropolygons facing the eye have fared in one grid's
+/// bucket visit: they go on while at least a quarter of them hide something.
+#[derive(Default)]
+pub(super) struct FrontChecks {
+    tried: std::cell::Cell<u32>,
+    paid: std::cell::Cell<u32>,
+}
+
+impl FrontChecks {
+    /// Checks made before the share that paid decides.
+    const TRIAL: u32 = 4;
+
+    fn worth_trying(&self) -> bool {
+        let (tried, paid) = (self.tried.get(), self.paid.get());
+        tried < Self::TRIAL || 4 * paid >= tried
+    }
+
+    /// Counts one check of a micropolygon facing the eye, and whether it hid a stratum.
+    pub(super) fn record(&self, hid: bool) {
+        self.tried.set(self.tried.get() + 1);
+        self.paid.set(self.paid.get() + u32::from(hid));
+    }
 }
 
 /// Whether every sample of stratum `st` in region pixels `[px0, px1] x [py0, py1]` holds
