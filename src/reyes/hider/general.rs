@@ -372,23 +372,6 @@ impl Samples {
             ]
         };
         let (mut tests, mut hits, mut hidden) = (0u64, 0u64, false);
-        // The first key's projected corners, for the facing test of `hidden_behind`.
-        let first = || {
-            idx.map(|i| {
-                let h = fr.raster.homogeneous(g.pos[0][i]);
-                match perspective {
-                    true if h.z > eye_eps => [h.x / h.z, h.y / h.z],
-                    true => [f32::NAN; 2],
-                    false => [h.x, h.y],
-                }
-            })
-        };
-        let behind = if g.hidden_depth.is_empty() {
-            None
-        } else {
-            hidden_behind(g, m, first(), &fr.front)
-        };
-        let (behind, front) = (behind.map(|b| b.0), behind.is_some_and(|b| b.1));
         kc.next();
         // Within a key segment the box moves linearly (within the bow), so the
         // times at which it can meet the region form one run per segment, solved
@@ -458,6 +441,18 @@ impl Samples {
         // raster position times depth: near x = 1000 they cancel badly in f32.
         // Raster coordinates relative to the first corner keep them small.
         kc.key(&src, &idx, 0);
+        // The first key's projected corners, for the facing test of `hidden_behind`.
+        let behind = if g.hidden_depth.is_empty() {
+            None
+        } else {
+            let first = kc.h[0].map(|h| match perspective {
+                true if h.z > eye_eps => [h.x / h.z, h.y / h.z],
+                true => [f32::NAN; 2],
+                false => [h.x, h.y],
+            });
+            hidden_behind(g, m, first, &fr.front)
+        };
+        let (behind, front) = (behind.map(|b| b.0), behind.is_some_and(|b| b.1));
         let o = kc.h[0][0];
         let origin = if perspective && o.z > 0.0 {
             [o.x / o.z, o.y / o.z]

@@ -461,11 +461,7 @@ impl Samples {
                 // where the check would seldom pay for itself on the others.
                 let nearest = lo(lo(a[2], b[2]), lo(c[2], d[2]));
                 let (sxu, syu) = (self.sx as usize, self.sy as usize);
-                let across = |p: [f32; 3], q: [f32; 3], r: [f32; 3], t: [f32; 3]| {
-                    [q[0] - p[0] + t[0] - r[0], q[1] - p[1] + t[1] - r[1]]
-                };
-                let (du, dv) = (across(a, b, c, d), across(a, c, b, d));
-                if g.away_sign * (du[0] * dv[1] - du[1] * dv[0]) > 0.0
+                if faces_away(g.away_sign, [a, b, c, d])
                     && nearest > self.max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
                 {
                     self.occluded += 1;
@@ -522,6 +518,17 @@ impl Samples {
         self.tests += tests;
         self.hits += hits;
     }
+}
+
+/// Whether a micropolygon with raster corners `a b c d` (grid order; x and y first, as
+/// in the still path's raster x, y, depth) faces away from the eye: its cross product
+/// `((b - a) + (d - c)) x ((c - a) + (d - b))` times its grid's `Grid::away_sign` is
+/// positive. A NaN corner makes it NaN, which does not face away.
+#[inline(always)]
+fn faces_away<const N: usize>(away_sign: f32, [a, b, c, d]: [[f32; N]; 4]) -> bool {
+    let du = [b[0] - a[0] + d[0] - c[0], b[1] - a[1] + d[1] - c[1]];
+    let dv = [c[0] - a[0] + d[0] - b[0], c[1] - a[1] + d[1] - b[1]];
+    away_sign * (du[0] * dv[1] - du[1] * dv[0]) > 0.0
 }
 
 impl Default for Samples {

@@ -8,7 +8,7 @@ use smallvec::SmallVec;
 use crate::motion::segment;
 
 use super::general::{GeneralScratch, MovingFrame};
-use super::{Samples, Tri};
+use super::{Samples, Tri, faces_away};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
@@ -232,11 +232,7 @@ pub(super) fn hidden_behind(
     front: &FrontChecks,
 ) -> Option<(f32, bool)> {
     let z = g.hidden_depth.get(m).copied().filter(|z| !z.is_nan())?;
-    let [a, b, c, d] = first;
-    let du = [b[0] - a[0] + d[0] - c[0], b[1] - a[1] + d[1] - c[1]];
-    let dv = [c[0] - a[0] + d[0] - b[0], c[1] - a[1] + d[1] - b[1]];
-    // A NaN corner makes the product NaN, which does not face away.
-    let away = g.away_sign * (du[0] * dv[1] - du[1] * dv[0]) > 0.0;
+    let away = faces_away(g.away_sign, first);
     (away || front.worth_trying()).then_some((z, !away))
 }
 
