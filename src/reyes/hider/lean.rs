@@ -284,6 +284,10 @@ const PACKED_LANES: [[u32; 4]; 16] = {
     table
 };
 
+/// The set bits of each four-bit mask: a load, where the portable build's `count_ones`
+/// is a dozen instructions (it has no popcount instruction).
+const LANE_COUNTS: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
+
 impl StratumSamples<'_> {
     /// Writes to `out` the indices of the samples inside the sweep's box at their own
     /// times, stratum by stratum, and returns how many samples were looked at, how many
@@ -312,7 +316,12 @@ impl StratumSamples<'_> {
         let (x, y, t) = (&self.x[..len], &self.y[..len], &self.t[..len]);
         // Strata are in time order, so the live ones are a run: from the first whose end
         // reaches u0 to the last whose start is within u1.
-        let first = f.bounds_u[1..].partition_point(|&u| u + pad < u0);
+        // A scan rather than a binary search: the search's branches mispredict, and the
+        // scan's only at its end.
+        let first = f.bounds_u[1..]
+            .iter()
+            .position(|&u| u + pad >= u0)
+            .unwrap_or(nstrata);
         let r = f.region;
         // A live stratum box meets the region, so clamping both its edges into the region
         // (the far side half a pixel in, so it floors to the last pixel) keeps its pixels.
@@ -348,7 +357,7 @@ impl StratumSamples<'_> {
                 let mask = (keep.bitmask() & ((1u32 << n) - 1)) as usize;
                 let lanes = PACKED_LANES[mask];
                 out[found..found + 4].copy_from_slice(&lanes.map(|l| base as u32 + l));
-                found += mask.count_ones() as usize;
+                found += LANE_COUNTS[mask] as usize;
             };
             let [px0, px1, py0, py1] = pixels;
             let width = (px1 - px0 + 1) as usize;
@@ -373,5 +382,23 @@ impl StratumSamples<'_> {
             }
         }
         (tests, found, hidden)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_tables_agree_with_their_masks() {
+        for mask in 0..16usize {
+            assert_eq!(
+                LANE_COUNTS[mask] as u32,
+                (mask as u32).count_ones(),
+                "{mask}"
+            );
+            let set: Vec<u32> = (0..4).filter(|l| mask & (1 << l) != 0).collect();
+            assert_eq!(&PACKED_LANES[mask][..set.len()], &set[..], "{mask}");
+        }
     }
 }
