@@ -47,17 +47,42 @@ impl SegmentEdges {
         }
     }
 
+    /// The homogeneous corners at `u`, x, y and depth lanes.
+    #[inline]
+    fn corners_at(&self, u: f32) -> (Vec4, Vec4, Vec4) {
+        (
+            self.x + u * self.dx,
+            self.y + u * self.dy,
+            self.z + u * self.dz,
+        )
+    }
+
+    /// Of four samples at relative positions `xs`, `ys` and segment parameters `us`, the
+    /// lanes (a bit each) inside the corners' box projected at each one's own time, grown
+    /// by `grow`, which must cover the edge test's rounding: that scales with the
+    /// micropolygon's size, so `raster_corner_box`'s growth for a box at least as big does.
+    /// Every corner must be in front of the eye at those times.
+    #[inline]
+    pub(super) fn inside_boxes_at(&self, xs: Vec4, ys: Vec4, us: Vec4, grow: f32) -> u32 {
+        let (mut x0, mut x1) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
+        let (mut y0, mut y1) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
+        for c in 0..4 {
+            let iz = (Vec4::splat(self.z[c]) + us * self.dz[c]).recip();
+            let px = (Vec4::splat(self.x[c]) + us * self.dx[c]) * iz;
+            let py = (Vec4::splat(self.y[c]) + us * self.dy[c]) * iz;
+            (x0, x1, y0, y1) = (x0.min(px), x1.max(px), y0.min(py), y1.max(py));
+        }
+        let g = Vec4::splat(grow);
+        (xs.cmpge(x0 - g) & xs.cmple(x1 + g) & ys.cmpge(y0 - g) & ys.cmple(y1 + g)).bitmask()
+    }
+
     /// Whether sample `pt` (relative to the origin, with 1 as its third coordinate) is
     /// inside at `u`. The outer edges ab, bd, dc and ca are the cross products of the
     /// lanes taken in the orders a b d c and b d c a; the diagonal ad is shared by both
     /// triangles.
     #[inline]
     pub(super) fn inside(&self, pt: Vec3, u: f32) -> Option<Inside> {
-        let (hx, hy, hz) = (
-            self.x + u * self.dx,
-            self.y + u * self.dy,
-            self.z + u * self.dz,
-        );
+        let (hx, hy, hz) = self.corners_at(u);
         let (px, py, pz) = (hx.xywz(), hy.xywz(), hz.xywz());
         let (qx, qy, qz) = (hx.ywzx(), hy.ywzx(), hz.ywzx());
         let cx = py * qz - qy * pz;
@@ -118,6 +143,59 @@ impl Inside {
 mod tests {
     use super::*;
     use crate::sample::Rng;
+
+    /// Every sample the edge test calls inside is kept by the box at its own time, and
+    /// samples clear of the projected corners are not, for corners that change depth by
+    /// up to ten times over the segment (a surface rushing at the eye).
+    #[test]
+    fn boxes_at_sample_times_hold_every_inside_sample_and_drop_far_ones() {
+        let mut rng = Rng::new(5);
+        let mut r = || rng.next_f32() * 2.0 - 1.0;
+        let (mut inside, mut dropped, mut far) = (0, 0, 0);
+        for _ in 0..3000 {
+            let (za, zb) = (1.0 + r().abs() * 9.0, 0.1 + r().abs());
+            let mut corner = |z: f32, at: [f32; 2]| {
+                let z = z * (1.0 + 0.1 * r());
+                Vec3::new((at[0] + r()) * z, (at[1] + r()) * z, z)
+            };
+            let at = [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [2.0, 2.0]];
+            let a = at.map(|p| corner(za, p));
+            let b = at.map(|p| corner(zb, [p[0] * 4.0, p[1] * 4.0]));
+            let seg = SegmentEdges::new(&a, &b);
+            let grow = 1e-4 * 40.0;
+            let us = Vec4::new(r().abs(), r().abs(), r().abs(), r().abs());
+            let (xs, ys) = (
+                Vec4::new(r(), r(), r(), r()) * 6.0 + Vec4::splat(2.0),
+                Vec4::new(r(), r(), r(), r()) * 6.0 + Vec4::splat(2.0),
+            );
+            let kept = seg.inside_boxes_at(xs, ys, us, grow);
+            for lane in 0..4 {
+                let (u, x, y) = (us[lane], xs[lane], ys[lane]);
+                let kept = kept & (1 << lane) != 0;
+                if seg.inside(Vec3::new(x, y, 1.0), u).is_some() {
+                    inside += 1;
+                    assert!(kept, "inside at ({x}, {y}), u {u}, dropped by its box");
+                }
+                // Clear of every projected corner's box by a pixel on some side.
+                let p: Vec<[f32; 2]> = (0..4)
+                    .map(|c| {
+                        let h = a[c].lerp(b[c], u);
+                        [h.x / h.z, h.y / h.z]
+                    })
+                    .collect();
+                let clear = p.iter().all(|q| q[0] < x - 1.0)
+                    || p.iter().all(|q| q[0] > x + 1.0)
+                    || p.iter().all(|q| q[1] < y - 1.0)
+                    || p.iter().all(|q| q[1] > y + 1.0);
+                if clear {
+                    far += 1;
+                    dropped += usize::from(!kept);
+                }
+            }
+        }
+        assert!(inside > 500 && far > 2000, "{inside} inside, {far} far");
+        assert_eq!(dropped, far, "every sample clear of the corners is dropped");
+    }
 
     /// Against edge functions made one corner at a time from the lerped corners, in
     /// double precision: the same inside/outside answer, and the depth where the ray

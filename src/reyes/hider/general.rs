@@ -174,6 +174,33 @@ impl MovingFrame {
     }
 }
 
+/// A micropolygon's corners over the one key segment a stratum lies in, for boxing
+/// samples at their own times (`SegmentEdges::inside_boxes_at`).
+struct ExactBoxes {
+    edges: SegmentEdges,
+    /// The segment's first key time and one over its length.
+    t0: f32,
+    inv: f32,
+    /// The times this segment's corners hold.
+    span: (f32, f32),
+    grow: f32,
+    /// The micropolygon's raster origin, which `edges` are relative to.
+    origin: [f32; 2],
+}
+
+impl ExactBoxes {
+    /// Of four stratum samples, the lanes (a bit each) that the box at their own times
+    /// keeps, with those outside `span` kept too.
+    #[inline]
+    fn inside(&self, xs: Vec4, ys: Vec4, ts: Vec4) -> u32 {
+        let us = ((ts - Vec4::splat(self.t0)) * self.inv).clamp(Vec4::ZERO, Vec4::ONE);
+        let (ox, oy) = (Vec4::splat(self.origin[0]), Vec4::splat(self.origin[1]));
+        let inside = self.edges.inside_boxes_at(xs - ox, ys - oy, us, self.grow);
+        let elsewhere = ts.cmplt(Vec4::splat(self.span.0)) | ts.cmpgt(Vec4::splat(self.span.1));
+        inside | elsewhere.bitmask()
+    }
+}
+
 /// What a sample's edge test needs of the key segment holding its time.
 struct SegmentSetup {
     seg: usize,
@@ -319,6 +346,9 @@ impl KeyCorners {
         std::array::from_fn(|c| a[c].lerp(b[c], u))
     }
 }
+
+/// The bow (pixels) past which a stratum's time box counts as loose in `sample_general`.
+const LOOSE_BOW: f32 = 1.0;
 
 impl Samples {
     /// Samples micropolygon `m` (corners `idx`) of moving grid `g` in the bucket: the
@@ -591,6 +621,46 @@ impl Samples {
                 hidden = true;
                 continue;
             }
+            // Where the time box is loose (a large bow, or none) and the stratum lies in
+            // one key segment with every corner in front of the eye at its ends (so
+            // throughout), the corners' box at each sample's own time takes its place:
+            // it costs a division a corner, and rejects nearly every sample the edge
+            // test would. Its growth is `raster_corner_box`'s for the stratum box, which
+            // holds the micropolygon's boxes at every time in the stratum.
+            let bounded = ends[st].is_some() && ends[st + 1].is_some();
+            let exact = (perspective
+                && bounded
+                && keys >= 2
+                && inner[st].is_empty()
+                && bow.is_none_or(|b| b > LOOSE_BOW))
+            .then(|| {
+                let s = segment_of(0.5 * (bounds[st] + bounds[st + 1]) as f32).0;
+                kc.key(&src, &idx, s);
+                kc.key(&src, &idx, s + 1);
+                let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
+                let grow = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
+                // A sample a hair outside the stratum can be in the next segment, where
+                // this one's corners do not hold it: such lanes are kept. Before the
+                // first key and after the last the ends are held, as clamping holds them.
+                let before = if s == 0 {
+                    f32::NEG_INFINITY
+                } else {
+                    times32[s]
+                };
+                let after = if s + 2 == keys {
+                    f32::INFINITY
+                } else {
+                    times32[s + 1]
+                };
+                ExactBoxes {
+                    edges,
+                    t0: times32[s],
+                    inv: fr.inv_span[s],
+                    span: (before, after),
+                    grow,
+                    origin,
+                }
+            });
             // The time box as lanes: corner-box edges at the stratum's start and
             // their change over it, and the bow.
             let lanes = tb.map(|(a, b, bow)| {
@@ -605,8 +675,14 @@ impl Samples {
                 |base, n| {
                     tests += n as u64;
                     // Which of the (up to) four samples the time box keeps.
-                    let mut mask: u32 = match &lanes {
-                        Some((s0, ch)) => {
+                    let mut mask: u32 = match (&exact, &lanes) {
+                        (Some(ex), _) => {
+                            let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                            let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                            let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                            ex.inside(xs, ys, ts) & ((1u32 << n) - 1)
+                        }
+                        (None, Some((s0, ch))) => {
                             // Lanes past the run read the next pixels' samples
                             // (or the padding) and are masked off.
                             let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
@@ -621,7 +697,7 @@ impl Samples {
                                 & ys.cmple(edge(3));
                             keep.bitmask() & ((1u32 << n) - 1)
                         }
-                        None => match &pieces {
+                        (None, None) => match &pieces {
                             Some(pc) => {
                                 let mut m = 0u32;
                                 for lane in 0..n {
