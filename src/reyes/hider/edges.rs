@@ -58,22 +58,25 @@ impl SegmentEdges {
     }
 
     /// Of four samples at relative positions `xs`, `ys` and segment parameters `us`, the
-    /// lanes (a bit each) inside the corners' box projected at each one's own time, grown
-    /// by `grow`, which must cover the edge test's rounding: that scales with the
-    /// micropolygon's size, so `raster_corner_box`'s growth for a box at least as big does.
-    /// Every corner must be in front of the eye at those times.
+    /// lanes (a bit each) inside the corners' box projected at each one's own time, or
+    /// with a corner within `eye_eps` of the eye then, where no box bounds them. Each box
+    /// is grown as `raster_corner_box` grows boxes, to cover the edge test's rounding.
     #[inline]
-    pub(super) fn inside_boxes_at(&self, xs: Vec4, ys: Vec4, us: Vec4, grow: f32) -> u32 {
+    pub(super) fn inside_boxes_at(&self, xs: Vec4, ys: Vec4, us: Vec4, eye_eps: f32) -> u32 {
         let (mut x0, mut x1) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
         let (mut y0, mut y1) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
+        let mut near = Vec4::INFINITY;
         for c in 0..4 {
-            let iz = (Vec4::splat(self.z[c]) + us * self.dz[c]).recip();
+            let hz = Vec4::splat(self.z[c]) + us * self.dz[c];
+            near = near.min(hz);
+            let iz = hz.recip();
             let px = (Vec4::splat(self.x[c]) + us * self.dx[c]) * iz;
             let py = (Vec4::splat(self.y[c]) + us * self.dy[c]) * iz;
             (x0, x1, y0, y1) = (x0.min(px), x1.max(px), y0.min(py), y1.max(py));
         }
-        let g = Vec4::splat(grow);
-        (xs.cmpge(x0 - g) & xs.cmple(x1 + g) & ys.cmpge(y0 - g) & ys.cmple(y1 + g)).bitmask()
+        let g = Vec4::splat(1e-4) * (x1 - x0).max(y1 - y0).max(Vec4::ONE);
+        let boxed = xs.cmpge(x0 - g) & xs.cmple(x1 + g) & ys.cmpge(y0 - g) & ys.cmple(y1 + g);
+        (boxed | near.cmple(Vec4::splat(eye_eps))).bitmask()
     }
 
     /// Whether sample `pt` (relative to the origin, with 1 as its third coordinate) is
@@ -162,13 +165,12 @@ mod tests {
             let a = at.map(|p| corner(za, p));
             let b = at.map(|p| corner(zb, [p[0] * 4.0, p[1] * 4.0]));
             let seg = SegmentEdges::new(&a, &b);
-            let grow = 1e-4 * 40.0;
             let us = Vec4::new(r().abs(), r().abs(), r().abs(), r().abs());
             let (xs, ys) = (
                 Vec4::new(r(), r(), r(), r()) * 6.0 + Vec4::splat(2.0),
                 Vec4::new(r(), r(), r(), r()) * 6.0 + Vec4::splat(2.0),
             );
-            let kept = seg.inside_boxes_at(xs, ys, us, grow);
+            let kept = seg.inside_boxes_at(xs, ys, us, 1e-6);
             for lane in 0..4 {
                 let (u, x, y) = (us[lane], xs[lane], ys[lane]);
                 let kept = kept & (1 << lane) != 0;
@@ -195,6 +197,14 @@ mod tests {
         }
         assert!(inside > 500 && far > 2000, "{inside} inside, {far} far");
         assert_eq!(dropped, far, "every sample clear of the corners is dropped");
+
+        // A corner passing behind the eye: no box bounds the samples once it is there.
+        let a = [0.0f32, 1.0, 2.0, 3.0].map(|x| Vec3::new(x, x, 1.0));
+        let mut b = a;
+        b[0].z = -1.0;
+        let seg = SegmentEdges::new(&a, &b);
+        let (us, far) = (Vec4::new(0.1, 0.9, 0.2, 0.8), Vec4::splat(100.0));
+        assert_eq!(seg.inside_boxes_at(far, far, us, 1e-3), 0b1010);
     }
 
     /// Against edge functions made one corner at a time from the lerped corners, in

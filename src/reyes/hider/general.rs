@@ -183,7 +183,7 @@ struct ExactBoxes {
     inv: f32,
     /// The times this segment's corners hold.
     span: (f32, f32),
-    grow: f32,
+    eye_eps: f32,
     /// The micropolygon's raster origin, which `edges` are relative to.
     origin: [f32; 2],
 }
@@ -195,7 +195,9 @@ impl ExactBoxes {
     fn inside(&self, xs: Vec4, ys: Vec4, ts: Vec4) -> u32 {
         let us = ((ts - Vec4::splat(self.t0)) * self.inv).clamp(Vec4::ZERO, Vec4::ONE);
         let (ox, oy) = (Vec4::splat(self.origin[0]), Vec4::splat(self.origin[1]));
-        let inside = self.edges.inside_boxes_at(xs - ox, ys - oy, us, self.grow);
+        let inside = self
+            .edges
+            .inside_boxes_at(xs - ox, ys - oy, us, self.eye_eps);
         let elsewhere = ts.cmplt(Vec4::splat(self.span.0)) | ts.cmpgt(Vec4::splat(self.span.1));
         inside | elsewhere.bitmask()
     }
@@ -621,15 +623,12 @@ impl Samples {
                 hidden = true;
                 continue;
             }
-            // Where the time box is loose (a large bow, or none) and the stratum lies in
-            // one key segment with every corner in front of the eye at its ends (so
-            // throughout), the corners' box at each sample's own time takes its place:
-            // it costs a division a corner, and rejects nearly every sample the edge
-            // test would. Its growth is `raster_corner_box`'s for the stratum box, which
-            // holds the micropolygon's boxes at every time in the stratum.
-            let bounded = ends[st].is_some() && ends[st + 1].is_some();
+            // Where the time box is loose (a large bow, or none: a corner reaches the eye
+            // plane) and the stratum lies in one key segment, the corners' box at each
+            // sample's own time takes its place: it costs a division a corner, and
+            // rejects nearly every sample the edge test would. Samples seen with a corner
+            // at or behind the eye plane go to the edge test, as before.
             let exact = (perspective
-                && bounded
                 && keys >= 2
                 && inner[st].is_empty()
                 && bow.is_none_or(|b| b > LOOSE_BOW))
@@ -638,7 +637,6 @@ impl Samples {
                 kc.key(&src, &idx, s);
                 kc.key(&src, &idx, s + 1);
                 let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
-                let grow = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
                 // A sample a hair outside the stratum can be in the next segment, where
                 // this one's corners do not hold it: such lanes are kept. Before the
                 // first key and after the last the ends are held, as clamping holds them.
@@ -657,7 +655,7 @@ impl Samples {
                     t0: times32[s],
                     inv: fr.inv_span[s],
                     span: (before, after),
-                    grow,
+                    eye_eps,
                     origin,
                 }
             });
