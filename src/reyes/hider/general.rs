@@ -666,125 +666,147 @@ impl Samples {
                 let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
                 (start, change)
             });
-            for_each_stratum_run(
-                (npix, self.pw as usize),
-                st,
-                [px0, px1, py0, py1],
-                |base, n| {
-                    tests += n as u64;
-                    // Which of the (up to) four samples the time box keeps.
-                    let mut mask: u32 = match (&exact, &lanes) {
-                        (Some(ex), _) => {
-                            let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                            let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                            let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
-                            ex.inside(xs, ys, ts) & ((1u32 << n) - 1)
-                        }
-                        (None, Some((s0, ch))) => {
-                            // Lanes past the run read the next pixels' samples
-                            // (or the padding) and are masked off.
-                            let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                            let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                            let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
-                            let f =
-                                ((ts - Vec4::splat(t_start)) * inv_dt).clamp(Vec4::ZERO, Vec4::ONE);
-                            let edge = |k: usize| Vec4::splat(s0[k]) + f * ch[k];
-                            let keep = xs.cmpge(edge(0))
-                                & xs.cmple(edge(1))
-                                & ys.cmpge(edge(2))
-                                & ys.cmple(edge(3));
-                            keep.bitmask() & ((1u32 << n) - 1)
-                        }
-                        (None, None) => match &pieces {
-                            Some(pc) => {
-                                let mut m = 0u32;
-                                for lane in 0..n {
-                                    let k = base + lane;
-                                    let (t, x, y) =
-                                        (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
-                                    let i = pc[1..pc.len() - 1]
-                                        .partition_point(|p| p.0 <= t)
-                                        .min(pc.len() - 2);
-                                    let ((ta, a), (tb, b)) = (pc[i], pc[i + 1]);
-                                    let f = if tb > ta {
-                                        ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-                                    } else {
-                                        0.0
-                                    };
-                                    let at = |c: usize| a[c] + f * (b[c] - a[c]);
-                                    if x >= at(0) - bow_now
-                                        && x <= at(1) + bow_now
-                                        && y >= at(2) - bow_now
-                                        && y <= at(3) + bow_now
-                                    {
-                                        m |= 1 << lane;
-                                    }
-                                }
-                                m
-                            }
-                            None => (1u32 << n) - 1,
-                        },
-                    };
-                    while mask != 0 {
-                        let lane = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let k = base + lane;
-                        let (sample_x, sample_y, sample_t) =
-                            (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
-                        let (s, u) = segment_of(sample_t);
-                        if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
-                            cur = 1 - cur;
-                            if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
-                                let next = (s + 1).min(keys - 1);
-                                // A sample a hair outside its stratum can reach a key
-                                // the visit has not made yet.
-                                kc.key(&src, &idx, s);
-                                kc.key(&src, &idx, next);
-                                let (a, b) = (&kc.h[s], &kc.h[next]);
-                                setups[cur] = Some(SegmentSetup {
-                                    seg: s,
-                                    edges: SegmentEdges::new(&relative(a), &relative(b)),
-                                    dz: std::array::from_fn(|c| b[c].z - a[c].z),
-                                    // In front of the eye at both keys means in front
-                                    // throughout: depth is a convex combination of theirs.
-                                    in_front: !perspective
-                                        || a.iter().chain(b).all(|p| p.z > eye_eps),
-                                });
-                            }
-                        }
-                        let Some(setup) = setups[cur].as_ref() else {
-                            continue;
-                        };
-                        if !setup.in_front {
-                            let a = &kc.h[s];
-                            if (0..4).any(|c| a[c].z + u * setup.dz[c] <= eye_eps) {
-                                continue;
-                            }
-                        }
-                        let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
-                        let Some(hit) = setup.edges.inside(pt, u) else {
-                            continue;
-                        };
-                        let fast = if perspective { hit.depth() } else { None };
-                        // Orthographic, or a degenerate triangle: project the
-                        // corners at t and fit the triangle's plane.
-                        let z = fast.or_else(|| {
-                            let v = verts_at(&idx, sample_t as f64);
-                            if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
-                                return None;
-                            }
-                            let r = v.map(|p| cam.project(p));
-                            triangle_depth(r, hit.first, sample_x, sample_y)
-                        });
-                        let Some(z) = z else { continue };
-                        if z < near || z > far {
-                            continue;
-                        }
-                        hits += 1;
-                        self.record_stratum_hit(g, m, key, k, z);
+            let (rx0, ry0, pw) = (self.px0, self.py0, self.pw as usize);
+            let mut visit = |base: usize, n: usize| {
+                tests += n as u64;
+                // Which of the (up to) four samples the time box keeps.
+                let mut mask: u32 = match (&exact, &lanes) {
+                    (Some(ex), _) => {
+                        let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                        let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                        let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                        ex.inside(xs, ys, ts) & ((1u32 << n) - 1)
                     }
-                },
-            );
+                    (None, Some((s0, ch))) => {
+                        // Lanes past the run read the next pixels' samples
+                        // (or the padding) and are masked off.
+                        let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                        let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                        let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                        let f = ((ts - Vec4::splat(t_start)) * inv_dt).clamp(Vec4::ZERO, Vec4::ONE);
+                        let edge = |k: usize| Vec4::splat(s0[k]) + f * ch[k];
+                        let keep = xs.cmpge(edge(0))
+                            & xs.cmple(edge(1))
+                            & ys.cmpge(edge(2))
+                            & ys.cmple(edge(3));
+                        keep.bitmask() & ((1u32 << n) - 1)
+                    }
+                    (None, None) => match &pieces {
+                        Some(pc) => {
+                            let mut m = 0u32;
+                            for lane in 0..n {
+                                let k = base + lane;
+                                let (t, x, y) = (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
+                                let i = pc[1..pc.len() - 1]
+                                    .partition_point(|p| p.0 <= t)
+                                    .min(pc.len() - 2);
+                                let ((ta, a), (tb, b)) = (pc[i], pc[i + 1]);
+                                let f = if tb > ta {
+                                    ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+                                } else {
+                                    0.0
+                                };
+                                let at = |c: usize| a[c] + f * (b[c] - a[c]);
+                                if x >= at(0) - bow_now
+                                    && x <= at(1) + bow_now
+                                    && y >= at(2) - bow_now
+                                    && y <= at(3) + bow_now
+                                {
+                                    m |= 1 << lane;
+                                }
+                            }
+                            m
+                        }
+                        None => (1u32 << n) - 1,
+                    },
+                };
+                while mask != 0 {
+                    let lane = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let k = base + lane;
+                    let (sample_x, sample_y, sample_t) =
+                        (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                    let (s, u) = segment_of(sample_t);
+                    if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
+                        cur = 1 - cur;
+                        if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
+                            let next = (s + 1).min(keys - 1);
+                            // A sample a hair outside its stratum can reach a key
+                            // the visit has not made yet.
+                            kc.key(&src, &idx, s);
+                            kc.key(&src, &idx, next);
+                            let (a, b) = (&kc.h[s], &kc.h[next]);
+                            setups[cur] = Some(SegmentSetup {
+                                seg: s,
+                                edges: SegmentEdges::new(&relative(a), &relative(b)),
+                                dz: std::array::from_fn(|c| b[c].z - a[c].z),
+                                // In front of the eye at both keys means in front
+                                // throughout: depth is a convex combination of theirs.
+                                in_front: !perspective || a.iter().chain(b).all(|p| p.z > eye_eps),
+                            });
+                        }
+                    }
+                    let Some(setup) = setups[cur].as_ref() else {
+                        continue;
+                    };
+                    if !setup.in_front {
+                        let a = &kc.h[s];
+                        if (0..4).any(|c| a[c].z + u * setup.dz[c] <= eye_eps) {
+                            continue;
+                        }
+                    }
+                    let pt = Vec3::new(sample_x - origin[0], sample_y - origin[1], 1.0);
+                    let Some(hit) = setup.edges.inside(pt, u) else {
+                        continue;
+                    };
+                    let fast = if perspective { hit.depth() } else { None };
+                    // Orthographic, or a degenerate triangle: project the
+                    // corners at t and fit the triangle's plane.
+                    let z = fast.or_else(|| {
+                        let v = verts_at(&idx, sample_t as f64);
+                        if perspective && v.iter().any(|p| (p.z as f64) <= cam.eye_eps) {
+                            return None;
+                        }
+                        let r = v.map(|p| cam.project(p));
+                        triangle_depth(r, hit.first, sample_x, sample_y)
+                    });
+                    let Some(z) = z else { continue };
+                    if z < near || z > far {
+                        continue;
+                    }
+                    hits += 1;
+                    self.record_stratum_hit(g, m, key, k, z);
+                }
+            };
+            match &pieces {
+                // Keys inside the stratum: its box holds a path that may turn, and each row
+                // is looked at only where some piece's box (the boxes at its two ends, with
+                // the bow) reaches it, as every sample the pieces' time boxes keep is there.
+                Some(pc) if pc.len() > 2 => {
+                    let rect = |w: &[(f32, [f32; 4])]| {
+                        let b = union(w[0].1, w[1].1);
+                        [
+                            floor_i32(b[0] - bow_now) - rx0,
+                            floor_i32(b[1] + bow_now) - rx0,
+                            floor_i32(b[2] - bow_now) - ry0,
+                            floor_i32(b[3] + bow_now) - ry0,
+                        ]
+                    };
+                    let rects: SmallVec<[[i32; 4]; 8]> = pc.windows(2).map(rect).collect();
+                    for py in py0..=py1 {
+                        let (mut lo, mut hi) = (i32::MAX, i32::MIN);
+                        for r in rects.iter().filter(|r| r[2] <= py && py <= r[3]) {
+                            (lo, hi) = (lo.min(r[0]), hi.max(r[1]));
+                        }
+                        let (lo, hi) = (lo.max(px0), hi.min(px1));
+                        if lo <= hi {
+                            let row = [lo, hi, py, py];
+                            for_each_stratum_run((npix, pw), st, row, &mut visit);
+                        }
+                    }
+                }
+                _ => for_each_stratum_run((npix, pw), st, [px0, px1, py0, py1], &mut visit),
+            }
         }
         if front {
             fr.front.record(hidden);
