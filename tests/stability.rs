@@ -263,6 +263,28 @@ fn a_square_flying_through_the_eye_covers_the_centre_while_in_front() {
         (centre - 0.3125).abs() < 0.1,
         "coming from behind: centre {centre}"
     );
+
+    // One sample a pixel, so one time stratum holds the whole shutter and the key at 0.1
+    // lies inside it. The square reaches the eye at t = 0.1 + 0.9 * 4 / 9 = 0.5, within the
+    // piece after that key, which has no box at its far end but is in view: the centre
+    // must still be covered half the time (averaged over its 8 x 8 pixels, against a
+    // standard deviation of 0.06), not only while the first piece lasts (0.1).
+    let src = src.replace("PixelSamples 8 8", "PixelSamples 1 1").replace(
+        "MotionBegin [0 0.5 1]\nTranslate 0 0 -5\nTranslate 0 0 -3\nTranslate 0 0 5\nMotionEnd",
+        "MotionBegin [0 0.1 1]\nTranslate 0 0 5\nTranslate 0 0 4\nTranslate 0 0 -5\nMotionEnd",
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let a = &a;
+    let centre: f32 = (12..20)
+        .flat_map(|y| (12..20).map(move |x| a[y * 32 + x]))
+        .sum::<f32>()
+        / 64.0;
+    assert!(
+        (centre - 0.5).abs() < 0.2,
+        "a key inside the stratum: centre {centre}"
+    );
 }
 
 #[test]

@@ -8,8 +8,8 @@ use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
 use super::moving::{
-    FrontChecks, TimeBoxes, corner_bow_rate, hidden_behind, live_interval, meets,
-    outside_region_view, raster_box, stratum_all_nearer, triangle_depth, verts_at,
+    FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
+    raster_box, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::{Samples, floor_i32, for_each_stratum_run};
 use crate::reyes::camera::{Camera, RasterMap};
@@ -201,6 +201,71 @@ impl ExactBoxes {
         let elsewhere = ts.cmplt(Vec4::splat(self.span.0)) | ts.cmpgt(Vec4::splat(self.span.1));
         inside | elsewhere.bitmask()
     }
+}
+
+/// One piece of a stratum with keys inside it: its times, and its raster boxes at both
+/// ends with its bow, or none when it is out of the region's view.
+struct Piece {
+    t: (f32, f32),
+    boxed: Option<([f32; 4], [f32; 4], f32)>,
+}
+
+type Pieces = SmallVec<[Piece; 6]>;
+
+impl Piece {
+    /// Whether the sample at `(x, y)` and time `t` (held to the piece's ends) can be in
+    /// the micropolygon: inside the lerp of the end boxes at `t`, grown by the bow.
+    #[inline]
+    fn holds(&self, t: f32, x: f32, y: f32) -> bool {
+        let Some((a, b, bow)) = self.boxed else {
+            return false;
+        };
+        let (ta, tb) = self.t;
+        let f = if tb > ta {
+            ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let at = |c: usize| a[c] + f * (b[c] - a[c]);
+        x >= at(0) - bow && x <= at(1) + bow && y >= at(2) - bow && y <= at(3) + bow
+    }
+}
+
+/// A time in a stratum with keys inside it (its ends and those keys), the corners then and
+/// their raster box (none with a corner at or behind the eye plane).
+type Stop = (f32, [Vec3; 4], Option<[f32; 4]>);
+
+/// The pieces between consecutive stops, each boxed with its own bow or out of the
+/// region's view; None when one has no box and is in view.
+fn pieces_between(
+    stops: &[Stop],
+    perspective: bool,
+    region: [f32; 4],
+    eye_eps: f32,
+) -> Option<Pieces> {
+    let mut v = Pieces::new();
+    for w in stops.windows(2) {
+        let ((ta, ha, ba), (tb, hb, bb)) = (&w[0], &w[1]);
+        let boxed = ba.zip(*bb).map(|(a, b)| {
+            let bow = match (perspective, tb > ta) {
+                (true, true) => segment_bow_rate(ha, hb, 1.0 / (tb - ta))
+                    .map_or(f32::INFINITY, |r| r * (tb - ta) * (tb - ta)),
+                _ => 0.0,
+            };
+            (a, b, bow)
+        });
+        if boxed.is_none() {
+            let corners = [ha[0], ha[1], ha[2], ha[3], hb[0], hb[1], hb[2], hb[3]];
+            if !outside_region_view(&corners, region, eye_eps) {
+                return None;
+            }
+        }
+        v.push(Piece {
+            t: (*ta, *tb),
+            boxed,
+        });
+    }
+    Some(v)
 }
 
 /// What a sample's edge test needs of the key segment holding its time.
@@ -545,14 +610,49 @@ impl Samples {
                     continue;
                 }
             }
-            let mut bb = match (ends[st], ends[st + 1]) {
-                (Some(a), Some(b)) => Some(union(a, b)),
-                _ => None,
+            // With keys inside the stratum, the time box is piecewise: each piece between
+            // its end times (the stratum's ends and the inner keys) has the lerp of its
+            // end boxes, widened by its own bow (motion is straight within each piece).
+            // A piece with a corner at or behind the eye plane at an end has no box, but
+            // may be wholly out of the region's view, and then holds no sample; if it is
+            // not, the stratum falls back to the whole region, with no time box.
+            let pieces: Option<Pieces> = if inner[st].is_empty() {
+                None
+            } else {
+                let mut stops: SmallVec<[Stop; 8]> = SmallVec::new();
+                let start = bounds[st] as f32;
+                stops.push((start, kc.at(segment_of(start)), ends[st]));
+                for &k in &inner[st] {
+                    stops.push((times32[k], kc.h[k], kc.boxes[k]));
+                }
+                let end = bounds[st + 1] as f32;
+                stops.push((end, kc.at(segment_of(end)), ends[st + 1]));
+                pieces_between(&stops, perspective, region, eye_eps)
             };
-            for &k in &inner[st] {
-                bb = bb.zip(kc.boxes[k]).map(|(a, b)| union(a, b));
-            }
-            let bb = bb.unwrap_or(region);
+            let bb = match &pieces {
+                Some(pc) => {
+                    let grown = pc.iter().filter_map(|p| {
+                        p.boxed.map(|(a, b, bow)| {
+                            let u = union(a, b);
+                            [u[0] - bow, u[1] + bow, u[2] - bow, u[3] + bow]
+                        })
+                    });
+                    match grown.reduce(union) {
+                        Some(b) => b,
+                        None => continue,
+                    }
+                }
+                None => {
+                    let mut bb = match (ends[st], ends[st + 1]) {
+                        (Some(a), Some(b)) => Some(union(a, b)),
+                        _ => None,
+                    };
+                    for &k in &inner[st] {
+                        bb = bb.zip(kc.boxes[k]).map(|(a, b)| union(a, b));
+                    }
+                    bb.unwrap_or(region)
+                }
+            };
             if !meets(&bb, region) {
                 continue;
             }
@@ -588,24 +688,6 @@ impl Samples {
                 (Some(a), Some(b), Some(bow), true) => Some((a, b, bow)),
                 _ => None,
             };
-            // With keys inside the stratum, the time box is piecewise: the boxes at
-            // the stratum's ends and at its inner keys, lerped within the piece
-            // holding the sample's time (motion is straight within each piece).
-            let pieces: Option<TimeBoxes> = match (tb, bow) {
-                (None, Some(_)) if !inner[st].is_empty() => {
-                    let mut v = TimeBoxes::new();
-                    let mut ok = ends[st].map(|b| v.push((bounds[st] as f32, b))).is_some();
-                    for &k in &inner[st] {
-                        ok &= kc.boxes[k].map(|b| v.push((times32[k], b))).is_some();
-                    }
-                    ok &= ends[st + 1]
-                        .map(|b| v.push((bounds[st + 1] as f32, b)))
-                        .is_some();
-                    ok.then_some(v)
-                }
-                _ => None,
-            };
-            let bow_now = bow.unwrap_or(0.0);
             let t_start = bounds[st] as f32;
             let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
             let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
@@ -697,21 +779,10 @@ impl Samples {
                             for lane in 0..n {
                                 let k = base + lane;
                                 let (t, x, y) = (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
-                                let i = pc[1..pc.len() - 1]
-                                    .partition_point(|p| p.0 <= t)
-                                    .min(pc.len() - 2);
-                                let ((ta, a), (tb, b)) = (pc[i], pc[i + 1]);
-                                let f = if tb > ta {
-                                    ((t - ta) / (tb - ta)).clamp(0.0, 1.0)
-                                } else {
-                                    0.0
-                                };
-                                let at = |c: usize| a[c] + f * (b[c] - a[c]);
-                                if x >= at(0) - bow_now
-                                    && x <= at(1) + bow_now
-                                    && y >= at(2) - bow_now
-                                    && y <= at(3) + bow_now
-                                {
+                                // A sample a hair outside the stratum takes its first or
+                                // last piece, whose boxes are held past their ends.
+                                let i = pc[..pc.len() - 1].partition_point(|p| p.t.1 <= t);
+                                if pc[i].holds(t, x, y) {
                                     m |= 1 << lane;
                                 }
                             }
@@ -781,18 +852,20 @@ impl Samples {
             match &pieces {
                 // Keys inside the stratum: its box holds a path that may turn, and each row
                 // is looked at only where some piece's box (the boxes at its two ends, with
-                // the bow) reaches it, as every sample the pieces' time boxes keep is there.
-                Some(pc) if pc.len() > 2 => {
-                    let rect = |w: &[(f32, [f32; 4])]| {
-                        let b = union(w[0].1, w[1].1);
-                        [
-                            floor_i32(b[0] - bow_now) - rx0,
-                            floor_i32(b[1] + bow_now) - rx0,
-                            floor_i32(b[2] - bow_now) - ry0,
-                            floor_i32(b[3] + bow_now) - ry0,
-                        ]
+                // its bow) reaches it, as every sample the pieces' time boxes keep is there.
+                Some(pc) => {
+                    let rect = |p: &Piece| {
+                        p.boxed.map(|(a, b, bow)| {
+                            let b = union(a, b);
+                            [
+                                floor_i32(b[0] - bow) - rx0,
+                                floor_i32(b[1] + bow) - rx0,
+                                floor_i32(b[2] - bow) - ry0,
+                                floor_i32(b[3] + bow) - ry0,
+                            ]
+                        })
                     };
-                    let rects: SmallVec<[[i32; 4]; 8]> = pc.windows(2).map(rect).collect();
+                    let rects: SmallVec<[[i32; 4]; 8]> = pc.iter().filter_map(rect).collect();
                     for py in py0..=py1 {
                         let (mut lo, mut hi) = (i32::MAX, i32::MIN);
                         for r in rects.iter().filter(|r| r[2] <= py && py <= r[3]) {

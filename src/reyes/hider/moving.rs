@@ -3,7 +3,6 @@
 //! the box and bow helpers both use; the edge test itself is `hider::edges`.
 
 use glam::{Vec3, Vec4};
-use smallvec::SmallVec;
 
 use crate::motion::segment;
 
@@ -86,9 +85,6 @@ pub(super) fn corner_bow_rate(a: Vec3, b: Vec3, inv: f32) -> Option<f32> {
     let k = (dz * a.x - dx * a.z).abs().max((dz * a.y - dy * a.z).abs());
     Some(0.25 * dz.abs() * k / (zmin * zmin * zmin))
 }
-
-/// A micropolygon's raster boxes at increasing times within one stratum.
-pub(super) type TimeBoxes = SmallVec<[(f32, [f32; 4]); 6]>;
 
 /// A micropolygon's four camera-space vertices at time `t` (one key search).
 #[inline(always)]
