@@ -210,8 +210,6 @@ struct Piece {
     boxed: Option<([f32; 4], [f32; 4], f32)>,
 }
 
-type Pieces = SmallVec<[Piece; 6]>;
-
 impl Piece {
     /// Whether the sample at `(x, y)` and time `t` (held to the piece's ends) can be in
     /// the micropolygon: inside the lerp of the end boxes at `t`, grown by the bow.
@@ -235,15 +233,16 @@ impl Piece {
 /// their raster box (none with a corner at or behind the eye plane).
 type Stop = (f32, [Vec3; 4], Option<[f32; 4]>);
 
-/// The pieces between consecutive stops, each boxed with its own bow or out of the
-/// region's view; None when one has no box and is in view.
+/// Fills `v` with the pieces between consecutive stops, each boxed with its own bow or out
+/// of the region's view; false when one has no box and is in view.
 fn pieces_between(
     stops: &[Stop],
     perspective: bool,
     region: [f32; 4],
     eye_eps: f32,
-) -> Option<Pieces> {
-    let mut v = Pieces::new();
+    v: &mut Vec<Piece>,
+) -> bool {
+    v.clear();
     for w in stops.windows(2) {
         let ((ta, ha, ba), (tb, hb, bb)) = (&w[0], &w[1]);
         let boxed = ba.zip(*bb).map(|(a, b)| {
@@ -257,7 +256,7 @@ fn pieces_between(
         if boxed.is_none() {
             let corners = [ha[0], ha[1], ha[2], ha[3], hb[0], hb[1], hb[2], hb[3]];
             if !outside_region_view(&corners, region, eye_eps) {
-                return None;
+                return false;
             }
         }
         v.push(Piece {
@@ -265,7 +264,7 @@ fn pieces_between(
             boxed,
         });
     }
-    Some(v)
+    true
 }
 
 /// What a sample's edge test needs of the key segment holding its time.
@@ -287,6 +286,10 @@ pub(super) struct GeneralScratch {
     /// for this micropolygon.
     ends: Vec<Option<[f32; 4]>>,
     ends_made: Vec<bool>,
+    /// The pieces of the stratum being sampled, when keys lie inside it.
+    pieces: Vec<Piece>,
+    /// The pixel rects of that stratum to look at.
+    looks: Vec<[i32; 4]>,
 }
 
 impl GeneralScratch {
@@ -295,6 +298,8 @@ impl GeneralScratch {
             kc: KeyCorners::new(keys),
             ends: vec![None; nstrata + 1],
             ends_made: vec![false; nstrata + 1],
+            pieces: Vec::new(),
+            looks: Vec::new(),
         }
     }
 }
@@ -449,6 +454,8 @@ impl Samples {
             kc,
             ends,
             ends_made,
+            pieces: piece_list,
+            looks,
         } = scratch;
         let src = KeySource {
             pos: &g.pos,
@@ -577,7 +584,8 @@ impl Samples {
         for &(a, b) in &runs {
             ends_made[a..=b + 1].iter_mut().for_each(|m| *m = false);
         }
-        for st in runs.iter().flat_map(|&(a, b)| a..=b) {
+        // Half-open ranges: an inclusive range's iterator tests a flag at every step.
+        for st in runs.iter().flat_map(|&(a, b)| a..b + 1) {
             for e in [st, st + 1] {
                 if !ends_made[e] {
                     ends_made[e] = true;
@@ -616,7 +624,7 @@ impl Samples {
             // A piece with a corner at or behind the eye plane at an end has no box, but
             // may be wholly out of the region's view, and then holds no sample; if it is
             // not, the stratum falls back to the whole region, with no time box.
-            let pieces: Option<Pieces> = if inner[st].is_empty() {
+            let pieces: Option<&[Piece]> = if inner[st].is_empty() {
                 None
             } else {
                 let mut stops: SmallVec<[Stop; 8]> = SmallVec::new();
@@ -627,7 +635,8 @@ impl Samples {
                 }
                 let end = bounds[st + 1] as f32;
                 stops.push((end, kc.at(segment_of(end)), ends[st + 1]));
-                pieces_between(&stops, perspective, region, eye_eps)
+                pieces_between(&stops, perspective, region, eye_eps, piece_list)
+                    .then_some(&piece_list[..])
             };
             let bb = match &pieces {
                 Some(pc) => {
@@ -743,7 +752,7 @@ impl Samples {
             });
             // The time box as lanes: corner-box edges at the stratum's start and
             // their change over it, and the bow.
-            let lanes = tb.map(|(a, b, bow)| {
+            let lanes = tb.filter(|_| exact.is_none()).map(|(a, b, bow)| {
                 let start = [a[0] - bow, a[1] + bow, a[2] - bow, a[3] + bow];
                 let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
                 (start, change)
@@ -752,14 +761,8 @@ impl Samples {
             let mut visit = |base: usize, n: usize| {
                 tests += n as u64;
                 // Which of the (up to) four samples the time box keeps.
-                let mut mask: u32 = match (&exact, &lanes) {
-                    (Some(ex), _) => {
-                        let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                        let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                        let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
-                        ex.inside(xs, ys, ts) & ((1u32 << n) - 1)
-                    }
-                    (None, Some((s0, ch))) => {
+                let mut mask: u32 = match (&lanes, &exact) {
+                    (Some((s0, ch)), _) => {
                         // Lanes past the run read the next pixels' samples
                         // (or the padding) and are masked off.
                         let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
@@ -772,6 +775,12 @@ impl Samples {
                             & ys.cmpge(edge(2))
                             & ys.cmple(edge(3));
                         keep.bitmask() & ((1u32 << n) - 1)
+                    }
+                    (None, Some(ex)) => {
+                        let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
+                        let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
+                        let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                        ex.inside(xs, ys, ts) & ((1u32 << n) - 1)
                     }
                     (None, None) => match &pieces {
                         Some(pc) => {
@@ -849,10 +858,13 @@ impl Samples {
                     self.record_stratum_hit(g, m, key, k, z);
                 }
             };
-            match &pieces {
-                // Keys inside the stratum: its box holds a path that may turn, and each row
-                // is looked at only where some piece's box (the boxes at its two ends, with
-                // its bow) reaches it, as every sample the pieces' time boxes keep is there.
+            // The pixel rects to look at: the stratum box's, or with keys inside the stratum
+            // (whose box holds a path that may turn) one a row, only where some piece's box
+            // (the boxes at its two ends, with its bow) reaches, as every sample the
+            // pieces' time boxes keep is there. One call of the run loop below keeps the
+            // sampling closure inlined into it.
+            looks.clear();
+            match pieces {
                 Some(pc) => {
                     let rect = |p: &Piece| {
                         p.boxed.map(|(a, b, bow)| {
@@ -873,12 +885,14 @@ impl Samples {
                         }
                         let (lo, hi) = (lo.max(px0), hi.min(px1));
                         if lo <= hi {
-                            let row = [lo, hi, py, py];
-                            for_each_stratum_run((npix, pw), st, row, &mut visit);
+                            looks.push([lo, hi, py, py]);
                         }
                     }
                 }
-                _ => for_each_stratum_run((npix, pw), st, [px0, px1, py0, py1], &mut visit),
+                None => looks.push([px0, px1, py0, py1]),
+            }
+            for &rect in looks.iter() {
+                for_each_stratum_run((npix, pw), st, rect, &mut visit);
             }
         }
         if front {

@@ -547,7 +547,8 @@ fn for_each_stratum_run(
     [px0, px1, py0, py1]: [i32; 4],
     mut f: impl FnMut(usize, usize),
 ) {
-    for py in py0..=py1 {
+    // Half-open: an inclusive range's iterator tests a flag at every step.
+    for py in py0..py1 + 1 {
         let row = st * npix + py as usize * pw;
         let mut px = px0;
         while px <= px1 {
