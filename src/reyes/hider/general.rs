@@ -11,7 +11,7 @@ use super::moving::{
     FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
     raster_box, stratum_all_nearer, triangle_depth, verts_at,
 };
-use super::{Samples, floor_i32, for_each_stratum_run};
+use super::{Samples, floor_i32, for_each_stratum_run_in};
 use crate::reyes::camera::{Camera, RasterMap};
 use crate::reyes::grid::Grid;
 
@@ -758,7 +758,7 @@ impl Samples {
                 (start, change)
             });
             let (rx0, ry0, pw) = (self.px0, self.py0, self.pw as usize);
-            let mut visit = |base: usize, n: usize| {
+            let visit = |base: usize, n: usize| {
                 tests += n as u64;
                 // Which of the (up to) four samples the time box keeps.
                 let mut mask: u32 = match (&lanes, &exact) {
@@ -891,9 +891,7 @@ impl Samples {
                 }
                 None => looks.push([px0, px1, py0, py1]),
             }
-            for &rect in looks.iter() {
-                for_each_stratum_run((npix, pw), st, rect, &mut visit);
-            }
+            for_each_stratum_run_in(looks, (npix, pw), st, visit);
         }
         if front {
             fr.front.record(hidden);

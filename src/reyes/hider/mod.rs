@@ -558,6 +558,27 @@ fn for_each_stratum_run(
     }
 }
 
+/// `for_each_stratum_run` over each of the pixel rects `rects` in turn, taking `f` once so
+/// that it is inlined at its one call.
+#[inline(always)]
+fn for_each_stratum_run_in(
+    rects: &[[i32; 4]],
+    (npix, pw): (usize, usize),
+    st: usize,
+    mut f: impl FnMut(usize, usize),
+) {
+    for &[px0, px1, py0, py1] in rects {
+        for py in py0..py1 + 1 {
+            let row = st * npix + py as usize * pw;
+            let mut px = px0;
+            while px <= px1 {
+                f(row + px as usize, ((px1 - px + 1) as usize).min(4));
+                px += 4;
+            }
+        }
+    }
+}
+
 /// `v` moved by the fewest ulps that put it in cell `cell` of an axis cut into `s` cells
 /// a unit, as `floor(v * s)` finds cells (`Samples::cell_range`).
 #[inline]
