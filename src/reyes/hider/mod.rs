@@ -544,22 +544,15 @@ impl Default for Samples {
 fn for_each_stratum_run(
     (npix, pw): (usize, usize),
     st: usize,
-    [px0, px1, py0, py1]: [i32; 4],
-    mut f: impl FnMut(usize, usize),
+    rect: [i32; 4],
+    f: impl FnMut(usize, usize),
 ) {
-    // Half-open: an inclusive range's iterator tests a flag at every step.
-    for py in py0..py1 + 1 {
-        let row = st * npix + py as usize * pw;
-        let mut px = px0;
-        while px <= px1 {
-            f(row + px as usize, ((px1 - px + 1) as usize).min(4));
-            px += 4;
-        }
-    }
+    for_each_stratum_run_in(&[rect], (npix, pw), st, f);
 }
 
 /// `for_each_stratum_run` over each of the pixel rects `rects` in turn, taking `f` once so
-/// that it is inlined at its one call.
+/// that it is inlined at its one call. Half-open ranges: an inclusive range's iterator
+/// tests a flag at every step.
 #[inline(always)]
 fn for_each_stratum_run_in(
     rects: &[[i32; 4]],
