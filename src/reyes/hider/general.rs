@@ -189,6 +189,48 @@ struct ExactBoxes {
 }
 
 impl ExactBoxes {
+    /// The boxes of micropolygon `idx` over key segment `s`. Out of line: inlined, its key
+    /// set-up made the general path's stratum loop slower where it never runs (grid100's
+    /// crop: 2.12 against 2.27 G instructions).
+    #[inline(never)]
+    fn new(
+        kc: &mut KeyCorners,
+        src: &KeySource,
+        idx: &[usize; 4],
+        s: usize,
+        fr: &MovingFrame,
+        origin: [f32; 2],
+    ) -> ExactBoxes {
+        kc.key(src, idx, s);
+        kc.key(src, idx, s + 1);
+        let relative = |h: &[Vec3; 4]| {
+            h.map(|mut p| {
+                p.x -= origin[0] * p.z;
+                p.y -= origin[1] * p.z;
+                p
+            })
+        };
+        let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
+        // A sample a hair outside the stratum can be in the next segment, where this one's
+        // corners do not hold it: such lanes are kept. Before the first key and after the
+        // last the ends are held, as clamping holds them.
+        let times = &fr.times32;
+        let before = if s == 0 { f32::NEG_INFINITY } else { times[s] };
+        let after = if s + 2 == fr.keys {
+            f32::INFINITY
+        } else {
+            times[s + 1]
+        };
+        ExactBoxes {
+            edges,
+            t0: times[s],
+            inv: fr.inv_span[s],
+            span: (before, after),
+            eye_eps: fr.eye_eps,
+            origin,
+        }
+    }
+
     /// Of four stratum samples, the lanes (a bit each) that the box at their own times
     /// keeps, with those outside `span` kept too.
     #[inline]
@@ -426,7 +468,12 @@ impl Samples {
     /// Samples micropolygon `m` (corners `idx`) of moving grid `g` in the bucket: the
     /// general path of `sample_moving`. Returns its sample tests and hits.
     #[inline(never)]
-    pub(super) fn sample_general(
+    ///
+    /// `LOOSE` says whether a stratum may be loose (see `LOOSE_BOW`). A micropolygon is
+    /// first sampled without: once its bow is known it is begun again with, if it needs
+    /// it. The loose strata's code, though it never ran there, slowed the others' loop
+    /// (grid100's crop: 2.27 against 2.12 G instructions).
+    pub(super) fn sample_general<const LOOSE: bool>(
         &mut self,
         g: &Grid,
         cam: &Camera,
@@ -476,7 +523,11 @@ impl Samples {
             ]
         };
         let (mut tests, mut hits, mut hidden) = (0u64, 0u64, false);
-        kc.next();
+        // The loose pass only ever follows the plain one for the same micropolygon, and
+        // keeps the keys that one made.
+        if !LOOSE {
+            kc.next();
+        }
         // Within a key segment the box moves linearly (within the bow), so the
         // times at which it can meet the region form one run per segment, solved
         // for directly; only strata in those runs are visited (a micropolygon
@@ -574,6 +625,11 @@ impl Samples {
             })
         };
         let bow = bow_rate.map(|r| r * stratum_dt * stratum_dt);
+        // A stratum's bow is at most the micropolygon's, so none is loose unless this is.
+        let loose = perspective && keys >= 2 && bow.is_none_or(|b| b > LOOSE_BOW);
+        if loose && !LOOSE {
+            return self.sample_general::<true>(g, cam, fr, scratch, m, idx);
+        }
         let key = g.key.wrapping_add(m as u64);
         // The edge set-ups of the last two key segments the samples were in: with a key
         // inside a stratum, its samples alternate between the two segments around it.
@@ -719,37 +775,13 @@ impl Samples {
             // sample's own time takes its place: it costs a division a corner, and
             // rejects nearly every sample the edge test would. Samples seen with a corner
             // at or behind the eye plane go to the edge test, as before.
-            let exact = (perspective
-                && keys >= 2
-                && inner[st].is_empty()
-                && bow.is_none_or(|b| b > LOOSE_BOW))
-            .then(|| {
-                let s = segment_of(0.5 * (bounds[st] + bounds[st + 1]) as f32).0;
-                kc.key(&src, &idx, s);
-                kc.key(&src, &idx, s + 1);
-                let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
-                // A sample a hair outside the stratum can be in the next segment, where
-                // this one's corners do not hold it: such lanes are kept. Before the
-                // first key and after the last the ends are held, as clamping holds them.
-                let before = if s == 0 {
-                    f32::NEG_INFINITY
-                } else {
-                    times32[s]
-                };
-                let after = if s + 2 == keys {
-                    f32::INFINITY
-                } else {
-                    times32[s + 1]
-                };
-                ExactBoxes {
-                    edges,
-                    t0: times32[s],
-                    inv: fr.inv_span[s],
-                    span: (before, after),
-                    eye_eps,
-                    origin,
-                }
-            });
+            let exact =
+                (LOOSE && loose && inner[st].is_empty() && bow.is_none_or(|b| b > LOOSE_BOW)).then(
+                    || {
+                        let s = segment_of(0.5 * (bounds[st] + bounds[st + 1]) as f32).0;
+                        ExactBoxes::new(kc, &src, &idx, s, fr, origin)
+                    },
+                );
             // The time box as lanes: corner-box edges at the stratum's start and
             // their change over it, and the bow.
             let lanes = tb.filter(|_| exact.is_none()).map(|(a, b, bow)| {

@@ -200,7 +200,7 @@ impl Samples {
                     .and_then(|v| Some((v, v.linear_mp(idx, m)?)))
                 {
                     Some((verts, mp)) => self.sample_linear(g, cam, &mp, verts, &fr),
-                    None => self.sample_general(g, cam, &fr, &mut scratch, m, idx),
+                    None => self.sample_general::<false>(g, cam, &fr, &mut scratch, m, idx),
                 };
                 tests += t;
                 hits += h;
