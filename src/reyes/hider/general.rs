@@ -275,11 +275,13 @@ impl Piece {
 /// their raster box (none with a corner at or behind the eye plane).
 type Stop = (f32, [Vec3; 4], Option<[f32; 4]>);
 
-/// Fills `v` with the pieces between consecutive stops, each boxed with its own bow or out
-/// of the region's view; false when one has no box and is in view.
+/// Fills `v` with the pieces between consecutive stops, each boxed or out of the region's
+/// view; false when one has no box and is in view. `bow` is None without perspective (no
+/// bow), and otherwise a bow that holds for every piece, or none: then each boxed piece
+/// has its own, from its ends.
 fn pieces_between(
     stops: &[Stop],
-    perspective: bool,
+    bow: Option<Option<f32>>,
     region: [f32; 4],
     eye_eps: f32,
     v: &mut Vec<Piece>,
@@ -288,10 +290,12 @@ fn pieces_between(
     for w in stops.windows(2) {
         let ((ta, ha, ba), (tb, hb, bb)) = (&w[0], &w[1]);
         let boxed = ba.zip(*bb).map(|(a, b)| {
-            let bow = match (perspective, tb > ta) {
-                (true, true) => segment_bow_rate(ha, hb, 1.0 / (tb - ta))
+            let bow = match bow {
+                None => 0.0,
+                Some(Some(bow)) => bow,
+                Some(None) if tb > ta => segment_bow_rate(ha, hb, 1.0 / (tb - ta))
                     .map_or(f32::INFINITY, |r| r * (tb - ta) * (tb - ta)),
-                _ => 0.0,
+                Some(None) => 0.0,
             };
             (a, b, bow)
         });
@@ -691,8 +695,17 @@ impl Samples {
                 }
                 let end = bounds[st + 1] as f32;
                 stops.push((end, kc.at(segment_of(end)), ends[st + 1]));
-                pieces_between(&stops, perspective, region, eye_eps, piece_list)
-                    .then_some(&piece_list[..])
+                // A small bow over the whole micropolygon holds for every piece; a large
+                // one (or none) is worth bounding again from each piece's own ends.
+                let shared = bow.filter(|&b| b <= LOOSE_BOW);
+                pieces_between(
+                    &stops,
+                    perspective.then_some(shared),
+                    region,
+                    eye_eps,
+                    piece_list,
+                )
+                .then_some(&piece_list[..])
             };
             let bb = match &pieces {
                 Some(pc) => {
