@@ -189,28 +189,9 @@ struct ExactBoxes {
 }
 
 impl ExactBoxes {
-    /// The boxes of micropolygon `idx` over key segment `s`. Out of line: inlined, its key
-    /// set-up made the general path's stratum loop slower where it never runs (grid100's
-    /// crop: 2.12 against 2.27 G instructions).
-    #[inline(never)]
-    fn new(
-        kc: &mut KeyCorners,
-        src: &KeySource,
-        idx: &[usize; 4],
-        s: usize,
-        fr: &MovingFrame,
-        origin: [f32; 2],
-    ) -> ExactBoxes {
-        kc.key(src, idx, s);
-        kc.key(src, idx, s + 1);
-        let relative = |h: &[Vec3; 4]| {
-            h.map(|mut p| {
-                p.x -= origin[0] * p.z;
-                p.y -= origin[1] * p.z;
-                p
-            })
-        };
-        let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
+    /// The boxes of a micropolygon over key segment `s` of frame `fr`, from its corners
+    /// there as `edges` (relative to its raster `origin`).
+    fn new(edges: SegmentEdges, s: usize, fr: &MovingFrame, origin: [f32; 2]) -> ExactBoxes {
         // A sample a hair outside the stratum can be in the next segment, where this one's
         // corners do not hold it: such lanes are kept. Before the first key and after the
         // last the ends are held, as clamping holds them.
@@ -253,6 +234,15 @@ struct Piece {
 }
 
 impl Piece {
+    /// The raster box the piece can reach over its times (its end boxes' union grown by its
+    /// bow), or none when it holds no sample.
+    fn reach(&self) -> Option<[f32; 4]> {
+        self.boxed.map(|(a, b, bow)| {
+            let (x0, x1) = (a[0].min(b[0]) - bow, a[1].max(b[1]) + bow);
+            [x0, x1, a[2].min(b[2]) - bow, a[3].max(b[3]) + bow]
+        })
+    }
+
     /// Whether the sample at `(x, y)` and time `t` (held to the piece's ends) can be in
     /// the micropolygon: inside the lerp of the end boxes at `t`, grown by the bow.
     #[inline]
@@ -708,18 +698,10 @@ impl Samples {
                 .then_some(&piece_list[..])
             };
             let bb = match &pieces {
-                Some(pc) => {
-                    let grown = pc.iter().filter_map(|p| {
-                        p.boxed.map(|(a, b, bow)| {
-                            let u = union(a, b);
-                            [u[0] - bow, u[1] + bow, u[2] - bow, u[3] + bow]
-                        })
-                    });
-                    match grown.reduce(union) {
-                        Some(b) => b,
-                        None => continue,
-                    }
-                }
+                Some(pc) => match pc.iter().filter_map(Piece::reach).reduce(union) {
+                    Some(b) => b,
+                    None => continue,
+                },
                 None => {
                     let mut bb = match (ends[st], ends[st + 1]) {
                         (Some(a), Some(b)) => Some(union(a, b)),
@@ -788,13 +770,15 @@ impl Samples {
             // sample's own time takes its place: it costs a division a corner, and
             // rejects nearly every sample the edge test would. Samples seen with a corner
             // at or behind the eye plane go to the edge test, as before.
+            // (A loose pass is only begun for a perspective grid with keys, above.)
             let exact =
-                (LOOSE && loose && inner[st].is_empty() && bow.is_none_or(|b| b > LOOSE_BOW)).then(
-                    || {
-                        let s = segment_of(0.5 * (bounds[st] + bounds[st + 1]) as f32).0;
-                        ExactBoxes::new(kc, &src, &idx, s, fr, origin)
-                    },
-                );
+                (LOOSE && inner[st].is_empty() && bow.is_none_or(|b| b > LOOSE_BOW)).then(|| {
+                    let s = segment_of(0.5 * (bounds[st] + bounds[st + 1]) as f32).0;
+                    kc.key(&src, &idx, s);
+                    kc.key(&src, &idx, s + 1);
+                    let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
+                    ExactBoxes::new(edges, s, fr, origin)
+                });
             // The time box as lanes: corner-box edges at the stratum's start and
             // their change over it, and the bow.
             let lanes = tb.filter(|_| exact.is_none()).map(|(a, b, bow)| {
@@ -912,13 +896,12 @@ impl Samples {
             match pieces {
                 Some(pc) => {
                     let rect = |p: &Piece| {
-                        p.boxed.map(|(a, b, bow)| {
-                            let b = union(a, b);
+                        p.reach().map(|b| {
                             [
-                                floor_i32(b[0] - bow) - rx0,
-                                floor_i32(b[1] + bow) - rx0,
-                                floor_i32(b[2] - bow) - ry0,
-                                floor_i32(b[3] + bow) - ry0,
+                                floor_i32(b[0]) - rx0,
+                                floor_i32(b[1]) - rx0,
+                                floor_i32(b[2]) - ry0,
+                                floor_i32(b[3]) - ry0,
                             ]
                         })
                     };
