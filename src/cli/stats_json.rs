@@ -54,6 +54,8 @@ pub fn to_json(c: &Counts, t: &Times, frames: usize, threads: usize) -> String {
         ("moving_grids", c.moving_grids),
         ("motion_keys", c.motion_keys),
         ("motion_subkeys", c.motion_subkeys),
+        ("moving_frame_indices", c.moving_frame_indices),
+        ("moving_frame_micropolygons", c.moving_frame_micropolygons),
         ("grid_bytes", c.grid_bytes),
     ];
     for (k, v) in counters {

@@ -472,6 +472,11 @@ fn run_bucket(
     bump(&frame.stats.sample_tests, samples.tests);
     bump(&frame.stats.sample_hits, samples.hits);
     bump(&frame.stats.occluded_micropolygons, samples.occluded);
+    bump(&frame.stats.moving_frame_indices, samples.frame_indices);
+    bump(
+        &frame.stats.moving_frame_micropolygons,
+        samples.frame_micropolygons,
+    );
     samples.take_tile(frame.spread.as_ref())
 }
 

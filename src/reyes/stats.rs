@@ -58,6 +58,8 @@ counters!(
     moving_grids,
     motion_keys,
     motion_subkeys,
+    moving_frame_indices,
+    moving_frame_micropolygons,
     grid_bytes,
 );
 

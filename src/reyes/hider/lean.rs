@@ -11,6 +11,7 @@ use super::moving::{
     corner_bow_rate, hidden_behind, live_interval, meets, raster_corner_box, stratum_all_nearer,
     triangle_depth, verts_at,
 };
+use super::sheared::ShearedIndex;
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -28,6 +29,16 @@ pub(super) struct LinearMp {
     m: usize,
     /// How far its projected corners can stray from their chords, in pixels.
     grow: f32,
+}
+
+impl LinearMp {
+    /// Its key boxes grown by how far its corners can stray from their chords: the box at
+    /// segment parameter u is their lerp.
+    fn widened_boxes(&self) -> ([f32; 4], [f32; 4]) {
+        let g = self.grow;
+        let widen = |k: [f32; 4]| [k[0] - g, k[1] + g, k[2] - g, k[3] + g];
+        (widen(self.boxes[0]), widen(self.boxes[1]))
+    }
 }
 
 /// What the lean path needs of each vertex of a two-key grid, made once per bucket
@@ -83,6 +94,32 @@ impl TwoKeyVertices {
             let bow = corner_bow_rate(a, b, inv).filter(|_| in_front);
             bow.unwrap_or(f32::NAN)
         }));
+    }
+
+    /// The raster velocity (pixels per unit time) halfway between the slowest and fastest
+    /// of a grid `nu` by `nv` micropolygons' corner and centre vertices on each axis, and
+    /// how far over the shutter `span` one of them strays from a frame moving at it; None
+    /// when one is not finite. Five vertices stand for the grid: the velocity only chooses
+    /// a frame, and each micropolygon's box in it comes from its own corners.
+    pub(super) fn frame_velocity(
+        &self,
+        (nu, nv): (usize, usize),
+        span: f32,
+    ) -> Option<([f32; 2], f32)> {
+        let w = nu + 1;
+        let probes = [0, nu, nv * w, nv * w + nu, (nv / 2) * w + nu / 2];
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for v in probes {
+            let (a, b) = (self.xy[0].get(v)?, self.xy[1].get(v)?);
+            for k in 0..2 {
+                let v = (b[k] - a[k]) * self.inv;
+                lo[k] = lo[k].min(v);
+                hi[k] = hi[k].max(v);
+            }
+        }
+        let vel = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let stray = 0.5 * (hi[0] - lo[0]).max(hi[1] - lo[1]) * span;
+        (vel[0].is_finite() && vel[1].is_finite() && stray.is_finite()).then_some((vel, stray))
     }
 
     /// Micropolygon `m` with corners `idx` when the lean path can take it: every corner
@@ -156,6 +193,7 @@ impl Samples {
     /// max of linear functions, which the lerp bounds. So one box formula serves every
     /// stratum and every sample time, and a stratum needs only its two end boxes to find
     /// its pixels.
+    #[inline(never)]
     pub(super) fn sample_linear(
         &mut self,
         g: &Grid,
@@ -164,22 +202,11 @@ impl Samples {
         verts: &TwoKeyVertices,
         f: &MovingFrame,
     ) -> (u64, u64) {
-        let perspective = cam.perspective;
-        let [a, b] = mp.boxes;
-        let widen = |k: [f32; 4]| {
-            [
-                k[0] - mp.grow,
-                k[1] + mp.grow,
-                k[2] - mp.grow,
-                k[3] + mp.grow,
-            ]
-        };
-        let (a, b) = (widen(a), widen(b));
+        let (a, b) = mp.widened_boxes();
         let Some((u0, u1)) = live_interval(&a, &b, 0.0, f.region) else {
             return (0, 0);
         };
         let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
-        let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
         let sweep = Sweep {
             a,
             d,
@@ -208,10 +235,108 @@ impl Samples {
         if tests == 0 && hidden {
             self.occluded += 1;
         }
+        let hits = self.hits_among(g, cam, mp, verts, f, &candidates[..found]);
+        self.candidates = candidates;
+        (tests, hits)
+    }
+
+    /// `sample_linear` for a micropolygon whose grid moves at about the velocity that
+    /// index `ix` follows: its samples come from the index's cells that its box, in the
+    /// index's moving frame, reaches over the shutter, and are time-boxed as there.
+    pub(super) fn sample_linear_sheared(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        mp: &LinearMp,
+        verts: &TwoKeyVertices,
+        f: &MovingFrame,
+        (ix, times): (&ShearedIndex, (f32, f32)),
+    ) -> (u64, u64) {
+        let (a, b) = mp.widened_boxes();
+        if live_interval(&a, &b, 0.0, f.region).is_none() {
+            return (0, 0);
+        }
+        let Some(cells) = ix.cells_of_sweep(&a, &b, (mp.t0, mp.inv), times) else {
+            return (0, 0);
+        };
+        // A micropolygon behind the opaque points of every sample in its cells is passed
+        // over whole, as one behind every sample of a stratum's box is on the strata's
+        // path; where only some are nearer, those samples are passed over one by one.
+        let xy = &verts.xy[0];
+        let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]), &f.front);
+        if let Some((z, front)) = behind {
+            let hidden = ix.all_nearer(&cells, &self.strat_z, z);
+            if front {
+                f.front.record(hidden);
+            }
+            if hidden {
+                self.occluded += 1;
+                return (0, 0);
+            }
+        }
+        let mut candidates = std::mem::take(&mut self.candidates);
+        let (ax, ad) = (
+            a.map(Vec4::splat),
+            std::array::from_fn::<_, 4, _>(|k| Vec4::splat(b[k] - a[k])),
+        );
+        let (t0, inv) = (Vec4::splat(mp.t0), Vec4::splat(mp.inv));
+        let (mut tests, mut found) = (0u64, 0usize);
+        let len = ix.x.len().min(ix.y.len()).min(ix.t.len());
+        let (x, y, t) = (&ix.x[..len], &ix.y[..len], &ix.t[..len]);
+        ix.for_each_run(&cells, |lo, hi| {
+            tests += (hi - lo) as u64;
+            let mut base = lo;
+            while base < hi {
+                let n = (hi - base).min(4);
+                let xs = Vec4::from_slice(&x[base..base + 4]);
+                let ys = Vec4::from_slice(&y[base..base + 4]);
+                let ts = Vec4::from_slice(&t[base..base + 4]);
+                let u = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
+                let edge = |k: usize| ax[k] + u * ad[k];
+                let keep =
+                    xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
+                let mask = (keep.bitmask() & ((1u32 << n) - 1)) as usize;
+                let lanes = PACKED_LANES[mask];
+                candidates[found..found + 4]
+                    .copy_from_slice(&lanes.map(|l| ix.k[base + l as usize]));
+                found += LANE_COUNTS[mask] as usize;
+                base += 4;
+            }
+        });
+        if let Some((z, _)) = behind {
+            let depths = &self.strat_z;
+            let mut kept = 0;
+            for i in 0..found {
+                let k = candidates[i];
+                candidates[kept] = k;
+                kept += usize::from(depths[k as usize] >= z);
+            }
+            found = kept;
+        }
+        let hits = self.hits_among(g, cam, mp, verts, f, &candidates[..found]);
+        self.candidates = candidates;
+        (tests, hits)
+    }
+
+    /// Edge-tests micropolygon `mp` at the stratum samples `candidates`, recording its
+    /// hits, and returns how many there were. Inlined into both paths: out of line, the
+    /// corner set-up it calls is no longer inlined into it.
+    #[inline(always)]
+    fn hits_among(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        mp: &LinearMp,
+        verts: &TwoKeyVertices,
+        f: &MovingFrame,
+        candidates: &[u32],
+    ) -> u64 {
+        let perspective = cam.perspective;
+        let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
         let key = g.key.wrapping_add(mp.m as u64);
         let mut edges: Option<([f32; 2], SegmentEdges)> = None;
         let mut hits = 0u64;
-        for &k in &candidates[..found] {
+        for &k in candidates {
             let k = k as usize;
             let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
             let u = u_of(t);
@@ -224,21 +349,25 @@ impl Samples {
                 continue;
             };
             let fast = if perspective { hit.depth() } else { None };
-            // Orthographic, or a degenerate triangle: project the corners at t and fit
-            // the triangle's plane.
-            let z = fast.or_else(|| {
-                let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
-            });
-            let Some(z) = z else { continue };
+            let z = match fast {
+                Some(z) => z,
+                None => {
+                    // Orthographic, or a degenerate triangle: project the corners at t and
+                    // fit the triangle's plane.
+                    let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
+                    let Some(z) = triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y) else {
+                        continue;
+                    };
+                    z
+                }
+            };
             if z < f.near || z > f.far {
                 continue;
             }
             hits += 1;
             self.record_stratum_hit(g, mp.m, key, k, z);
         }
-        self.candidates = candidates;
-        (tests, hits)
+        hits
     }
 }
 

@@ -20,6 +20,7 @@ mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
 mod lean;
 mod moving;
+mod sheared;
 
 /// The nearest opaque point a sample sees: colour and alpha (zero for a matte surface,
 /// which hides what is behind it and shows nothing itself) and the tie-break key. Its
@@ -76,6 +77,8 @@ pub struct Samples {
     strat_x: Vec<f32>,
     strat_y: Vec<f32>,
     strat_t: Vec<f32>,
+    /// The earliest and latest of `strat_t`.
+    strat_times: (f32, f32),
     /// The depth of each stratum sample's opaque point (as `depth`, in stratum order), and
     /// each cell's place in the stratum arrays: a moving micropolygon that faces away
     /// passes over a stratum whose samples in its box all hold something nearer.
@@ -86,11 +89,17 @@ pub struct Samples {
     candidates: Vec<u32>,
     /// Scratch for the lean path's per-vertex work on a two-key grid.
     two_key: lean::TwoKeyVertices,
+    /// The bucket's samples indexed in frames moving with its grids (`hider::sheared`).
+    shear: sheared::ShearCache,
     pub tests: u64,
     pub hits: u64,
     /// Static micropolygons skipped whole because every pixel they touch already holds
     /// nearer opaque points at all its samples.
     pub occluded: u64,
+    /// Indices of the samples in a moving frame made in this bucket, and the moving
+    /// micropolygons sampled through them (`hider::sheared`).
+    pub frame_indices: u64,
+    pub frame_micropolygons: u64,
 }
 
 impl Samples {
@@ -119,13 +128,17 @@ impl Samples {
             strat_x: Vec::new(),
             strat_y: Vec::new(),
             strat_t: Vec::new(),
+            strat_times: (0.0, 0.0),
             strat_z: Vec::new(),
             cell_strat: Vec::new(),
             candidates: Vec::new(),
             two_key: Default::default(),
+            shear: Default::default(),
             tests: 0,
             hits: 0,
             occluded: 0,
+            frame_indices: 0,
+            frame_micropolygons: 0,
         }
     }
 
@@ -172,9 +185,12 @@ impl Samples {
         self.tests = 0;
         self.hits = 0;
         self.occluded = 0;
+        self.frame_indices = 0;
+        self.frame_micropolygons = 0;
         self.patterns = patterns.clone();
         self.shutter = shutter;
         self.times_ready = false;
+        self.shear.clear();
         self.fill_patterns(false);
     }
 
@@ -202,6 +218,7 @@ impl Samples {
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
         let patterns = self.patterns.clone();
+        let (times_wanted, mut times) = (times, (f32::INFINITY, f32::NEG_INFINITY));
         // Each sample's cell relative to its pixel's first.
         let offsets: Vec<usize> = (0..sxu * syu)
             .map(|k| (k / sxu) * self.cw + k % sxu)
@@ -210,7 +227,7 @@ impl Samples {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
                 let base = py as usize * syu * self.cw + px as usize * sxu;
-                if !times {
+                if !times_wanted {
                     let p = patterns.offsets(x as i64, y as i64);
                     self.entry[(py * self.pw + px) as usize] = p.entry;
                     let (fx, fy) = (x as f32, y as f32);
@@ -249,9 +266,15 @@ impl Samples {
                     // already left depths.
                     self.strat_z[at] = self.depth[c];
                     (self.strat_x[at], self.strat_y[at]) = (self.pos[c][0], self.pos[c][1]);
-                    self.strat_t[at] = open + span * tk;
+                    let t = open + span * tk;
+                    self.strat_t[at] = t;
+                    times.0 = times.0.min(t);
+                    times.1 = times.1.max(t);
                 }
             }
+        }
+        if times_wanted {
+            self.strat_times = times;
         }
     }
 

@@ -7,6 +7,9 @@ use glam::{Vec3, Vec4};
 use crate::motion::segment;
 
 use super::general::{GeneralScratch, MovingFrame};
+use super::lean::TwoKeyVertices;
+use super::sheared;
+use super::sheared::ShearedIndex;
 use super::{Samples, Tri, faces_away};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -177,6 +180,55 @@ impl Samples {
             v.fill(g, cam, [fr.times32[0], fr.times32[1]]);
             v
         });
+        // A grid whose vertices all move at about one raster velocity finds its samples in
+        // an index that moves with it, when it has enough micropolygons to share one.
+        let mut shear = std::mem::take(&mut self.shear);
+        let span = (self.shutter.1 - self.shutter.0) as f32;
+        let frame = two_key.as_ref().and_then(|v| {
+            let (vel, stray) = v.frame_velocity((g.nu, g.nv), span)?;
+            if stray > sheared::MAX_STRAY {
+                return None;
+            }
+            let samples = (&self.strat_x[..], &self.strat_y[..], &self.strat_t[..]);
+            Some(shear.frame_for(vel, span, samples, nstrata * npix, self.strat_times))
+        });
+        let (slot, indexed) = match frame {
+            Some(f) => (Some(f.slot), f.index),
+            None => (None, None),
+        };
+        let verts = two_key.as_ref();
+        let (t, h, lean) = self.sample_mps(g, cam, &fr, &mut scratch, verts, indexed);
+        tests += t;
+        hits += h;
+        if let Some(v) = two_key.take() {
+            self.two_key = v;
+        }
+        if indexed.is_some() {
+            self.frame_micropolygons += lean as u64;
+        }
+        if let Some(slot) = slot {
+            shear.count(slot, lean);
+        }
+        self.frame_indices += std::mem::take(&mut shear.built);
+        self.shear = shear;
+        self.tests += tests;
+        self.hits += hits;
+    }
+
+    /// Samples each micropolygon of a moving grid that meets the region, through frame
+    /// index `ix` on the lean path when `SHEARED` (one loop for each, so neither pays for
+    /// the other's branch); returns the tests, the hits and how many took the lean path.
+    fn sample_mps(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        fr: &MovingFrame,
+        scratch: &mut GeneralScratch,
+        two_key: Option<&TwoKeyVertices>,
+        ix: Option<(&ShearedIndex, (f32, f32))>,
+    ) -> (u64, u64, usize) {
+        let region = fr.region;
+        let (mut tests, mut hits, mut lean) = (0u64, 0u64, 0usize);
         let w = g.nu + 1;
         for j in 0..g.nv {
             for i in 0..g.nu {
@@ -195,22 +247,21 @@ impl Samples {
                 // boxes, widened by how far a projected path can bow off its chord over
                 // the segment (zero when no depth changes). When that is small, the lean
                 // path serves it.
-                let (t, h) = match two_key
-                    .as_ref()
-                    .and_then(|v| Some((v, v.linear_mp(idx, m)?)))
-                {
-                    Some((verts, mp)) => self.sample_linear(g, cam, &mp, verts, &fr),
-                    None => self.sample_general::<false>(g, cam, &fr, &mut scratch, m, idx),
+                let (t, h) = match two_key.and_then(|v| Some((v, v.linear_mp(idx, m)?))) {
+                    Some((verts, mp)) => {
+                        lean += 1;
+                        match ix {
+                            Some(ix) => self.sample_linear_sheared(g, cam, &mp, verts, fr, ix),
+                            None => self.sample_linear(g, cam, &mp, verts, fr),
+                        }
+                    }
+                    None => self.sample_general::<false>(g, cam, fr, scratch, m, idx),
                 };
                 tests += t;
                 hits += h;
             }
         }
-        if let Some(v) = two_key.take() {
-            self.two_key = v;
-        }
-        self.tests += tests;
-        self.hits += hits;
+        (tests, hits, lean)
     }
 }
 

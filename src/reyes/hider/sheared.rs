@@ -1,0 +1,430 @@
+//! A bucket's moving samples indexed in a frame that moves with a grid.
+//!
+//! A sample at raster `(x, y)` and time `t`, seen from a frame moving at raster velocity
+//! `v`, sits at `(x, y) - v (t - t_ref)`. A micropolygon moving at about `v` barely moves
+//! in that frame, so its box there over the whole shutter is little larger than its box at
+//! one time, and the samples inside that box are the only ones it can hit. The index sorts
+//! the bucket's samples by cell of the moving frame (a counting sort, rows of cells in
+//! order), so a box's samples in one row of cells are one run of the arrays.
+//!
+//! Per-stratum boxes (`hider::lean`) look at a whole pixel's sample in each stratum that a
+//! box touches; this looks at the samples within a quarter pixel of the box, at every
+//! time at once. It pays for the sort once per bucket and velocity, which the grids that
+//! share the velocity share.
+
+/// The finest cell side, in pixels.
+const CELL: f32 = 0.25;
+
+/// At most this many cells a sample: where a fast frame spreads the samples thin over a
+/// long box, cells grow rather than the table.
+const MAX_CELLS_PER_SAMPLE: f32 = 8.0;
+
+/// How far (pixels, over the shutter, per axis) a grid's velocity may differ from an
+/// index's for the grid to use it.
+pub(super) const SHARE_TOLERANCE: f32 = 0.5;
+
+/// How far (pixels, over the shutter) a grid's vertices may stray from the frame that
+/// follows the grid for it to be sampled through an index: beyond that, its boxes in the
+/// frame grow past what per-stratum boxes look at.
+pub(super) const MAX_STRAY: f32 = 1.0;
+
+/// How many of a frame's micropolygons a bucket samples by strata before it sorts its
+/// samples for the frame: the sort costs about as much as sampling a few hundred by strata,
+/// and a frame that few follow never pays for it.
+const BUILD_AFTER: usize = 1024;
+
+/// How many buckets on a frame stays followed without enough followers in one.
+const FOLLOWED_FOR: u64 = 4;
+
+/// At most this many frames a bucket: the least recently used makes room.
+const MAX_FRAMES: usize = 8;
+
+/// A bucket's stratum samples sorted by cell of a frame moving at `vel`.
+#[derive(Default)]
+pub(super) struct ShearedIndex {
+    /// Raster velocity of the frame, pixels per unit time, and the time it is at rest.
+    vel: [f32; 2],
+    t_ref: f32,
+    /// The lowest moving-frame coordinates of any sample: cell (0, 0) starts there.
+    origin: [f32; 2],
+    inv_cell: f32,
+    ncx: usize,
+    ncy: usize,
+    /// Row-major cells: cell c's samples are `start[c]..start[c + 1]`.
+    start: Vec<u32>,
+    /// The samples in cell order: raster position, time, and place in the stratum arrays.
+    /// Three more of each, so that four lanes can be read from any sample on.
+    pub(super) x: Vec<f32>,
+    pub(super) y: Vec<f32>,
+    pub(super) t: Vec<f32>,
+    pub(super) k: Vec<u32>,
+    last_used: u64,
+    /// Whether the samples have been sorted for this frame, and how many micropolygons
+    /// were sampled by strata while they were not.
+    built: bool,
+    seen: usize,
+    /// Storage for the sort: each sample's cell, and each cell's next free place.
+    scratch: (Vec<u32>, Vec<u32>),
+}
+
+/// Rows `ry0..ry1` of cells `cx0..cx1` each: where a box's samples lie.
+pub(super) struct CellRect {
+    cx0: usize,
+    cx1: usize,
+    ry0: usize,
+    ry1: usize,
+}
+
+impl ShearedIndex {
+    /// Sorts the `n` samples at `x`, `y`, `t` (each with at least `n` entries) by cell of
+    /// the frame moving at `vel`, reusing this index's storage.
+    fn build(&mut self, (x, y, t): (&[f32], &[f32], &[f32]), n: usize, vel: [f32; 2], t_ref: f32) {
+        self.vel = vel;
+        self.t_ref = t_ref;
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for i in 0..n {
+            let p = self.moving_frame(x[i], y[i], t[i]);
+            for a in 0..2 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        if n == 0
+            || !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite())
+        {
+            // Nothing to index (or a velocity no frame can follow): one empty cell.
+            lo = [0.0; 2];
+            hi = [0.0; 2];
+        }
+        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let cell =
+            CELL.max(((w + CELL) * (h + CELL) / (MAX_CELLS_PER_SAMPLE * n.max(1) as f32)).sqrt());
+        self.inv_cell = 1.0 / cell;
+        self.origin = lo;
+        self.ncx = (w * self.inv_cell) as usize + 1;
+        self.ncy = (h * self.inv_cell) as usize + 1;
+        let cells = self.ncx * self.ncy;
+        self.start.clear();
+        self.start.resize(cells + 1, 0);
+        // The cell of each sample, then each cell's next free place.
+        let (mut cell_of, mut next) = std::mem::take(&mut self.scratch);
+        cell_of.clear();
+        cell_of.extend((0..n).map(|i| {
+            let p = self.moving_frame(x[i], y[i], t[i]);
+            self.cell(p[0], p[1]) as u32
+        }));
+        for &c in &cell_of {
+            self.start[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.start[c + 1] += self.start[c];
+        }
+        next.clear();
+        next.extend_from_slice(&self.start[..cells]);
+        for v in [&mut self.x, &mut self.y, &mut self.t] {
+            v.clear();
+            v.resize(n + 3, 0.0);
+        }
+        self.k.clear();
+        self.k.resize(n, 0);
+        for (i, &c) in cell_of.iter().enumerate() {
+            let at = next[c as usize] as usize;
+            next[c as usize] += 1;
+            self.x[at] = x[i];
+            self.y[at] = y[i];
+            self.t[at] = t[i];
+            self.k[at] = i as u32;
+        }
+        self.scratch = (cell_of, next);
+    }
+
+    /// Where raster point `(x, y)` sits at time `t` in the moving frame.
+    #[inline]
+    fn moving_frame(&self, x: f32, y: f32, t: f32) -> [f32; 2] {
+        let dt = t - self.t_ref;
+        [x - self.vel[0] * dt, y - self.vel[1] * dt]
+    }
+
+    /// The cell of moving-frame point `(px, py)`, clamped into the table. The floor of a
+    /// rounded difference and product is monotonic in the point, so a box's corner cells
+    /// found the same way hold every point inside it.
+    #[inline]
+    fn cell(&self, px: f32, py: f32) -> usize {
+        let (cx, cy) = self.cell_xy(px, py);
+        cy * self.ncx + cx
+    }
+
+    #[inline]
+    fn cell_xy(&self, px: f32, py: f32) -> (usize, usize) {
+        let last = ((self.ncx - 1) as f32, (self.ncy - 1) as f32);
+        // `max` turns NaN into 0, so both lie in [0, last], finite.
+        let fx = ((px - self.origin[0]) * self.inv_cell).max(0.0).min(last.0);
+        let fy = ((py - self.origin[1]) * self.inv_cell).max(0.0).min(last.1);
+        // SAFETY: fx and fy are finite and within [0, ncx - 1] and [0, ncy - 1], cell
+        // counts far below i32::MAX, so the conversions are in range. (The checked `as`
+        // costs several instructions more here, where every sample passes twice.)
+        let (cx, cy) = unsafe { (fx.to_int_unchecked::<i32>(), fy.to_int_unchecked::<i32>()) };
+        (cx as usize, cy as usize)
+    }
+
+    /// The cells that can hold a sample inside a box that moves linearly from `a` at
+    /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), over a segment from
+    /// `t0` with one over its length `inv`, the parameter held at 0 and 1 outside it: the
+    /// box in the moving frame is linear in time between the segment's ends and the times
+    /// `times` of the first and last sample, so its corners there bound it.
+    pub(super) fn cells_of_sweep(
+        &self,
+        a: &[f32; 4],
+        b: &[f32; 4],
+        (t0, inv): (f32, f32),
+        times: (f32, f32),
+    ) -> Option<CellRect> {
+        let t1 = t0 + 1.0 / inv;
+        let ts = [
+            times.0,
+            times.1,
+            t0.clamp(times.0, times.1),
+            t1.clamp(times.0, times.1),
+        ];
+        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+        for t in ts {
+            let u = ((t - t0) * inv).clamp(0.0, 1.0);
+            let e = |k: usize| a[k] + u * (b[k] - a[k]);
+            let (p0, p1) = (
+                self.moving_frame(e(0), e(2), t),
+                self.moving_frame(e(1), e(3), t),
+            );
+            lo = [lo[0].min(p0[0]), lo[1].min(p0[1])];
+            hi = [hi[0].max(p1[0]), hi[1].max(p1[1])];
+        }
+        // Rounding in the frame's shift differs between a sample and a box corner by a
+        // few ulps of the coordinates.
+        let slack = |v: f32| (v.abs() + 16.0) * (8.0 / (1u32 << 23) as f32);
+        let (x0, x1) = (lo[0] - slack(lo[0]), hi[0] + slack(hi[0]));
+        let (y0, y1) = (lo[1] - slack(lo[1]), hi[1] + slack(hi[1]));
+        // NaN fails these and is rejected.
+        if !(x1 >= self.origin[0] && y1 >= self.origin[1] && x0 <= x1 && y0 <= y1) {
+            return None;
+        }
+        let (cx0, ry0) = self.cell_xy(x0, y0);
+        let (cx1, ry1) = self.cell_xy(x1, y1);
+        Some(CellRect {
+            cx0,
+            cx1: cx1 + 1,
+            ry0,
+            ry1: ry1 + 1,
+        })
+    }
+
+    /// Whether every sample in the cells of `r` holds an opaque point nearer than `z`, from
+    /// the stratum samples' depths `depths`; false when the cells hold none.
+    pub(super) fn all_nearer(&self, r: &CellRect, depths: &[f32], z: f32) -> bool {
+        let mut any = false;
+        let mut all = true;
+        self.for_each_run(r, |lo, hi| {
+            any = true;
+            all = all && self.k[lo..hi].iter().all(|&k| depths[k as usize] < z);
+        });
+        any && all
+    }
+
+    /// Calls `f` with each run of the arrays that the cells of `r` hold, one a row.
+    #[inline(always)]
+    pub(super) fn for_each_run(&self, r: &CellRect, mut f: impl FnMut(usize, usize)) {
+        for ry in r.ry0..r.ry1 {
+            let row = ry * self.ncx;
+            let (lo, hi) = (self.start[row + r.cx0], self.start[row + r.cx1]);
+            if hi > lo {
+                f(lo as usize, hi as usize);
+            }
+        }
+    }
+}
+
+/// The moving frames a bucket has met so far, with the indices made for those that enough
+/// micropolygons follow, reused by the grids whose velocities they match.
+#[derive(Default)]
+pub(super) struct ShearCache {
+    frames: Vec<ShearedIndex>,
+    /// How many of `frames` belong to this bucket; the rest are storage kept for reuse.
+    live: usize,
+    clock: u64,
+    /// Velocities of frames that enough micropolygons followed in one of the worker's
+    /// recent buckets, with the bucket count when they last did: the next buckets usually
+    /// see the same movers, and make their indices at once.
+    followed: Vec<([f32; 2], u64)>,
+    buckets: u64,
+    /// How many indices have been made, for the stats.
+    pub(super) built: u64,
+}
+
+/// How a grid's micropolygons find their samples in this bucket. Either way they are
+/// counted towards frame `slot` (`ShearCache::count`).
+pub(super) struct Frame<'a> {
+    pub(super) slot: usize,
+    /// The index of a frame that follows the grid, with the bucket's first and last
+    /// sample times; None while the frame has too few followers to pay for one, and its
+    /// micropolygons are sampled by time strata.
+    pub(super) index: Option<(&'a ShearedIndex, (f32, f32))>,
+}
+
+impl ShearCache {
+    /// Forgets the frames, keeping their storage, for a new bucket.
+    pub(super) fn clear(&mut self) {
+        self.buckets += 1;
+        let now = self.buckets;
+        for f in &self.frames[..self.live] {
+            if f.seen < BUILD_AFTER {
+                continue;
+            }
+            match self.followed.iter_mut().find(|(v, _)| *v == f.vel) {
+                Some(e) => e.1 = now,
+                None => self.followed.push((f.vel, now)),
+            }
+        }
+        self.followed
+            .retain(|&(_, when)| now - when <= FOLLOWED_FOR);
+        self.live = 0;
+    }
+
+    /// The frame following velocity `vel` to within `SHARE_TOLERANCE` over `span` (the
+    /// shutter's length). Its index is made from the bucket's `n` samples, whose times
+    /// lie in `times`, once
+    /// `BUILD_AFTER` micropolygons have followed it, here or in the previous bucket.
+    pub(super) fn frame_for(
+        &mut self,
+        vel: [f32; 2],
+        span: f32,
+        samples: (&[f32], &[f32], &[f32]),
+        n: usize,
+        times: (f32, f32),
+    ) -> Frame<'_> {
+        self.clock += 1;
+        let near = |v: [f32; 2]| {
+            (v[0] - vel[0]).abs() * span <= SHARE_TOLERANCE
+                && (v[1] - vel[1]).abs() * span <= SHARE_TOLERANCE
+        };
+        let at = match self.frames[..self.live].iter().position(|f| near(f.vel)) {
+            Some(at) => at,
+            None => {
+                let at = if self.live < MAX_FRAMES {
+                    if self.live == self.frames.len() {
+                        self.frames.push(ShearedIndex::default());
+                    }
+                    self.live += 1;
+                    self.live - 1
+                } else {
+                    (0..self.live)
+                        .min_by_key(|&i| self.frames[i].last_used)
+                        .unwrap_or(0)
+                };
+                let followed_before = self.followed.iter().any(|&(v, _)| near(v));
+                let f = &mut self.frames[at];
+                (f.vel, f.built, f.seen) = (vel, false, 0);
+                if followed_before {
+                    f.seen = BUILD_AFTER;
+                }
+                at
+            }
+        };
+        let f = &mut self.frames[at];
+        f.last_used = self.clock;
+        if !f.built && f.seen >= BUILD_AFTER {
+            f.build(samples, n, f.vel, times.0);
+            f.built = true;
+            self.built += 1;
+        }
+        Frame {
+            slot: at,
+            index: f.built.then_some((&*f, times)),
+        }
+    }
+
+    /// Counts `mps` micropolygons that followed frame `slot`.
+    pub(super) fn count(&mut self, slot: usize, mps: usize) {
+        if let Some(f) = self.frames[..self.live].get_mut(slot) {
+            f.seen += mps;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample::Rng;
+
+    /// Every sample inside a moving box at its own time lies in the cells the index gives
+    /// for the box, whatever the frame's velocity; and those cells are not the whole table.
+    #[test]
+    fn a_sweeps_cells_hold_every_sample_inside_it() {
+        let mut rng = Rng::new(11);
+        let n = 4096;
+        let (mut xs, mut ys, mut ts) = (vec![0.0; n + 3], vec![0.0; n + 3], vec![0.0; n + 3]);
+        for i in 0..n {
+            xs[i] = 320.0 + 16.0 * rng.next_f32();
+            ys[i] = 160.0 + 16.0 * rng.next_f32();
+            ts[i] = rng.next_f32();
+        }
+        let mut narrow_queries = 0;
+        for case in 0..200 {
+            let vel = [rng.next_f32() * 60.0 - 30.0, rng.next_f32() * 30.0 - 15.0];
+            let mut ix = ShearedIndex::default();
+            ix.build((&xs, &ys, &ts), n, vel, 0.0);
+            // A box about a pixel across, moving near the frame's velocity, on a segment
+            // that may start or end inside the shutter.
+            let (t0, t1) = if case % 3 == 0 {
+                (0.2 + 0.3 * rng.next_f32(), 0.6 + 0.4 * rng.next_f32())
+            } else {
+                (0.0, 1.0)
+            };
+            let inv = 1.0 / (t1 - t0);
+            let c = [310.0 + 30.0 * rng.next_f32(), 150.0 + 30.0 * rng.next_f32()];
+            let size = 0.2 + 1.5 * rng.next_f32();
+            let a = [c[0], c[0] + size, c[1], c[1] + size];
+            let drift = [rng.next_f32() - 0.5, rng.next_f32() - 0.5];
+            let d = [vel[0] * (t1 - t0) + drift[0], vel[1] * (t1 - t0) + drift[1]];
+            let b = [a[0] + d[0], a[1] + d[0], a[2] + d[1], a[3] + d[1]];
+            let Some(r) = ix.cells_of_sweep(&a, &b, (t0, inv), (0.0, 1.0)) else {
+                continue;
+            };
+            let mut seen = vec![false; n];
+            let mut looked = 0;
+            ix.for_each_run(&r, |lo, hi| {
+                for p in lo..hi {
+                    seen[ix.k[p] as usize] = true;
+                }
+                looked += hi - lo;
+            });
+            for i in 0..n {
+                let u = ((ts[i] - t0) * inv).clamp(0.0, 1.0);
+                let e = |k: usize| a[k] + u * (b[k] - a[k]);
+                let inside = xs[i] >= e(0) && xs[i] <= e(1) && ys[i] >= e(2) && ys[i] <= e(3);
+                assert!(!inside || seen[i], "case {case}: sample {i} missed");
+            }
+            if looked < n / 8 {
+                narrow_queries += 1;
+            }
+        }
+        assert!(narrow_queries > 100, "{narrow_queries}");
+    }
+
+    #[test]
+    fn the_cells_keep_every_sample_once() {
+        let mut rng = Rng::new(3);
+        let n = 1000;
+        let xs: Vec<f32> = (0..n + 3).map(|_| 8.0 * rng.next_f32()).collect();
+        let ys: Vec<f32> = (0..n + 3).map(|_| 8.0 * rng.next_f32()).collect();
+        let ts: Vec<f32> = (0..n + 3).map(|_| rng.next_f32()).collect();
+        let mut ix = ShearedIndex::default();
+        ix.build((&xs, &ys, &ts), n, [5.0, -3.0], 0.0);
+        let mut k: Vec<u32> = ix.k.clone();
+        k.sort_unstable();
+        assert_eq!(k, (0..n as u32).collect::<Vec<_>>());
+        for (p, &i) in ix.k.iter().enumerate() {
+            assert_eq!(
+                (ix.x[p], ix.y[p], ix.t[p]),
+                (xs[i as usize], ys[i as usize], ts[i as usize])
+            );
+        }
+    }
+}
