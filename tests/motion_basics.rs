@@ -426,3 +426,82 @@ fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
         );
     }
 }
+
+/// The time-averaged coverage of pixel `(px, py)` by the square `[x0, x0 + s] x [y0, y0 + s]`
+/// moving by `(dx, dy)` over the shutter: the exact box overlap integrated over time by the
+/// midpoint rule (the overlap is piecewise quadratic in time, so 4000 steps leave an error
+/// far below the test's tolerance).
+fn diagonal_coverage(px: f64, py: f64, (x0, y0, s): (f64, f64, f64), (dx, dy): (f64, f64)) -> f64 {
+    let n = 4000;
+    (0..n)
+        .map(|i| {
+            let t = (i as f64 + 0.5) / n as f64;
+            let (x, y) = (x0 + dx * t, y0 + dy * t);
+            overlap([px, px + 1.0, py, py + 1.0], [x, x + s, y, y + s])
+        })
+        .sum::<f64>()
+        / n as f64
+}
+
+/// A finely diced square moving diagonally: enough micropolygons follow its velocity for
+/// the buckets to sample it through indices of their samples in a frame moving with it,
+/// and every pixel keeps the exact time-averaged coverage.
+#[test]
+fn a_square_sampled_in_a_moving_frame_keeps_its_exact_coverage() {
+    let src = "Format 64 48 1\nProjection \"orthographic\"\nScreenWindow 0 64 -48 0\nPixelSamples 8 8\n\
+        PixelFilter \"box\" 1 1\nShadingRate 0.05\nShutter 0 1\nTranslate 0 0 5\nScale 1 -1 1\nWorldBegin\n\
+        Surface \"constant\"\nMotionBegin [0 1]\nTranslate 0 0 0\nTranslate 30 18 0\nMotionEnd\n\
+        Polygon \"P\" [8 8 0  20 8 0  20 20 0  8 20 0]\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_finite(&f);
+    let c = &f.result.counts;
+    assert!(
+        c.moving_frame_indices > 0 && c.moving_frame_micropolygons > c.micropolygons,
+        "indices {}, micropolygons sampled through them {} of {}",
+        c.moving_frame_indices,
+        c.moving_frame_micropolygons,
+        c.micropolygons
+    );
+    let a = alpha(&f);
+    let (mut sq, mut total, mut worst) = (0.0, 0.0, 0.0f64);
+    for py in 0..48 {
+        for px in 0..64 {
+            let want = diagonal_coverage(px as f64, py as f64, (8.0, 8.0, 12.0), (30.0, 18.0));
+            let got = a[py * 64 + px] as f64;
+            sq += (got - want).powi(2);
+            worst = worst.max((got - want).abs());
+            total += got;
+        }
+    }
+    let rms = (sq / (64.0 * 48.0)).sqrt();
+    // 64 samples a pixel: a half-covered pixel's noise is about 0.06.
+    assert!(rms < 0.03 && worst < 0.3, "rms {rms}, worst {worst}");
+    // Energy: the square's area (144) is unchanged by motion while it stays in frame.
+    assert!((total - 144.0).abs() < 1.5, "total coverage {total}");
+}
+
+/// As `the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing`, finely
+/// diced so that its micropolygons are sampled through a moving frame's index: the hidden
+/// back half is passed over whole there too.
+#[test]
+fn the_hidden_half_of_a_sphere_sampled_in_a_moving_frame_costs_few_tests() {
+    let scene = |sides: u32| {
+        format!(
+            "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nShadingRate 0.1\nShutter 0 1\n\
+             WorldBegin\nLightSource \"distantlight\" 1 \"from\" [1 1 -1] \"to\" [0 0 0]\nSurface \"matte\"\nSides {sides}\n\
+             MotionBegin [0 1]\nTranslate -0.6 -0.2 5\nTranslate 0.6 0.1 5\nMotionEnd\nSphere 0.8 -0.8 0.8 360\nWorldEnd\n"
+        )
+    };
+    let (two, one) = (render_ok(&scene(2), 2), render_ok(&scene(1), 2));
+    let (c2, c1) = (&two.result.counts, &one.result.counts);
+    assert!(c2.moving_frame_micropolygons > 0 && c1.moving_frame_micropolygons > 0);
+    assert!(c2.occluded_micropolygons > 0);
+    assert!(
+        (c2.sample_tests as f64) < 1.3 * c1.sample_tests as f64,
+        "two-sided {} tests, one-sided {}",
+        c2.sample_tests,
+        c1.sample_tests
+    );
+    let (worst, mean) = image_difference(&two, &one);
+    assert!(worst < 0.05 && mean < 1e-3, "worst {worst}, mean {mean}");
+}
