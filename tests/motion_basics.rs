@@ -492,7 +492,9 @@ fn the_hidden_half_of_a_sphere_sampled_in_a_moving_frame_costs_few_tests() {
              MotionBegin [0 1]\nTranslate -0.6 -0.2 5\nTranslate 0.6 0.1 5\nMotionEnd\nSphere 0.8 -0.8 0.8 360\nWorldEnd\n"
         )
     };
-    let (two, one) = (render_ok(&scene(2), 2), render_ok(&scene(1), 2));
+    // One thread: where a bucket makes its index depends on the buckets its worker did
+    // before, so with two the counts vary a little from run to run (the images do not).
+    let (two, one) = (render_ok(&scene(2), 1), render_ok(&scene(1), 1));
     let (c2, c1) = (&two.result.counts, &one.result.counts);
     assert!(c2.moving_frame_micropolygons > 0 && c1.moving_frame_micropolygons > 0);
     assert!(c2.occluded_micropolygons > 0);

@@ -12,6 +12,8 @@
 //! time at once. It pays for the sort once per bucket and velocity, which the grids that
 //! share the velocity share.
 
+use glam::Vec4;
+
 /// The finest cell side, in pixels.
 const CELL: f32 = 0.25;
 
@@ -63,8 +65,9 @@ pub(super) struct ShearedIndex {
     /// were sampled by strata while they were not.
     built: bool,
     seen: usize,
-    /// Storage for the sort: each sample's cell, and each cell's next free place.
-    scratch: (Vec<u32>, Vec<u32>),
+    /// Storage for the sort: the samples' moving-frame coordinates and cells, and each
+    /// cell's next free place.
+    scratch: (Vec<f32>, Vec<f32>, Vec<u32>, Vec<u32>),
 }
 
 /// Rows `ry0..ry1` of cells `cx0..cx1` each: where a box's samples lie.
@@ -81,51 +84,56 @@ impl ShearedIndex {
     fn build(&mut self, (x, y, t): (&[f32], &[f32], &[f32]), n: usize, vel: [f32; 2], t_ref: f32) {
         self.vel = vel;
         self.t_ref = t_ref;
-        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-        for i in 0..n {
-            let p = self.moving_frame(x[i], y[i], t[i]);
-            for a in 0..2 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
+        let (x, y, t) = (&x[..n], &y[..n], &t[..n]);
+        let (mut fx, mut fy, mut cell_of, mut next) = std::mem::take(&mut self.scratch);
+        // The samples' moving-frame coordinates, each axis in one pass the compiler can
+        // vectorise, and their extent.
+        let shift = |v: f32| move |(&p, &t): (&f32, &f32)| p - v * (t - t_ref);
+        fx.clear();
+        fx.extend(x.iter().zip(t).map(shift(vel[0])));
+        fy.clear();
+        fy.extend(y.iter().zip(t).map(shift(vel[1])));
+        let extent = |v: &[f32]| {
+            v.iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &p| {
+                    (lo.min(p), hi.max(p))
+                })
+        };
+        let ((mut x0, mut x1), (mut y0, mut y1)) = (extent(&fx), extent(&fy));
+        if !(x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite()) {
+            // Nothing to index (or a velocity no frame can follow): one cell holds all.
+            (x0, x1, y0, y1) = (0.0, 0.0, 0.0, 0.0);
         }
-        if n == 0
-            || !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite())
-        {
-            // Nothing to index (or a velocity no frame can follow): one empty cell.
-            lo = [0.0; 2];
-            hi = [0.0; 2];
-        }
-        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let (w, h) = (x1 - x0, y1 - y0);
         let cell =
             CELL.max(((w + CELL) * (h + CELL) / (MAX_CELLS_PER_SAMPLE * n.max(1) as f32)).sqrt());
         self.inv_cell = 1.0 / cell;
-        self.origin = lo;
+        self.origin = [x0, y0];
         self.ncx = (w * self.inv_cell) as usize + 1;
         self.ncy = (h * self.inv_cell) as usize + 1;
         let cells = self.ncx * self.ncy;
         self.start.clear();
         self.start.resize(cells + 1, 0);
-        // The cell of each sample, then each cell's next free place.
-        let (mut cell_of, mut next) = std::mem::take(&mut self.scratch);
         cell_of.clear();
-        cell_of.extend((0..n).map(|i| {
-            let p = self.moving_frame(x[i], y[i], t[i]);
-            self.cell(p[0], p[1]) as u32
-        }));
+        cell_of.extend(
+            fx.iter()
+                .zip(&fy)
+                .map(|(&px, &py)| self.cell(px, py) as u32),
+        );
         for &c in &cell_of {
             self.start[c as usize + 1] += 1;
         }
-        for c in 0..cells {
-            self.start[c + 1] += self.start[c];
+        let mut sum = 0;
+        for s in &mut self.start {
+            sum += *s;
+            *s = sum;
         }
         next.clear();
         next.extend_from_slice(&self.start[..cells]);
+        // Every place below n is written, and the padding is never read as a sample.
         for v in [&mut self.x, &mut self.y, &mut self.t] {
-            v.clear();
             v.resize(n + 3, 0.0);
         }
-        self.k.clear();
         self.k.resize(n, 0);
         for (i, &c) in cell_of.iter().enumerate() {
             let at = next[c as usize] as usize;
@@ -135,14 +143,7 @@ impl ShearedIndex {
             self.t[at] = t[i];
             self.k[at] = i as u32;
         }
-        self.scratch = (cell_of, next);
-    }
-
-    /// Where raster point `(x, y)` sits at time `t` in the moving frame.
-    #[inline]
-    fn moving_frame(&self, x: f32, y: f32, t: f32) -> [f32; 2] {
-        let dt = t - self.t_ref;
-        [x - self.vel[0] * dt, y - self.vel[1] * dt]
+        self.scratch = (fx, fy, cell_of, next);
     }
 
     /// The cell of moving-frame point `(px, py)`, clamped into the table. The floor of a
@@ -179,29 +180,33 @@ impl ShearedIndex {
         (t0, inv): (f32, f32),
         times: (f32, f32),
     ) -> Option<CellRect> {
-        let t1 = t0 + 1.0 / inv;
-        let ts = [
-            times.0,
-            times.1,
-            t0.clamp(times.0, times.1),
-            t1.clamp(times.0, times.1),
-        ];
-        let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-        for t in ts {
+        // Lanes x0, y0, x1, y1: the box's low corner, then its high one.
+        let la = Vec4::new(a[0], a[2], a[1], a[3]);
+        let ld = Vec4::new(b[0], b[2], b[1], b[3]) - la;
+        let vel = Vec4::new(self.vel[0], self.vel[1], self.vel[0], self.vel[1]);
+        let at = |t: f32| {
             let u = ((t - t0) * inv).clamp(0.0, 1.0);
-            let e = |k: usize| a[k] + u * (b[k] - a[k]);
-            let (p0, p1) = (
-                self.moving_frame(e(0), e(2), t),
-                self.moving_frame(e(1), e(3), t),
-            );
-            lo = [lo[0].min(p0[0]), lo[1].min(p0[1])];
-            hi = [hi[0].max(p1[0]), hi[1].max(p1[1])];
+            (la + ld * u) - vel * (t - self.t_ref)
+        };
+        let (p, q) = (at(times.0), at(times.1));
+        let (mut lo, mut hi) = (p.min(q), p.max(q));
+        let t1 = t0 + 1.0 / inv;
+        // A segment that starts or ends among the sample times bends the box's path there.
+        for t in [t0, t1] {
+            if t > times.0 && t < times.1 {
+                let r = at(t);
+                (lo, hi) = (lo.min(r), hi.max(r));
+            }
         }
-        // Rounding in the frame's shift differs between a sample and a box corner by a
-        // few ulps of the coordinates.
-        let slack = |v: f32| (v.abs() + 16.0) * (8.0 / (1u32 << 23) as f32);
-        let (x0, x1) = (lo[0] - slack(lo[0]), hi[0] + slack(hi[0]));
-        let (y0, y1) = (lo[1] - slack(lo[1]), hi[1] + slack(hi[1]));
+        // A sample's shift and a box corner's round differently, by a few ulps of the
+        // largest term in either: the coordinates, or the shift over the sample times.
+        let reach = la.abs().max((la + ld).abs()).max_element()
+            + vel.abs().max_element()
+                * (times.0 - self.t_ref)
+                    .abs()
+                    .max((times.1 - self.t_ref).abs());
+        let slack = (reach + 16.0) * (8.0 / (1u32 << 23) as f32);
+        let (x0, y0, x1, y1) = (lo.x - slack, lo.y - slack, hi.z + slack, hi.w + slack);
         // NaN fails these and is rejected.
         if !(x1 >= self.origin[0] && y1 >= self.origin[1] && x0 <= x1 && y0 <= y1) {
             return None;
@@ -353,36 +358,58 @@ mod tests {
     use super::*;
     use crate::sample::Rng;
 
-    /// Every sample inside a moving box at its own time lies in the cells the index gives
-    /// for the box, whatever the frame's velocity; and those cells are not the whole table.
-    #[test]
-    fn a_sweeps_cells_hold_every_sample_inside_it() {
-        let mut rng = Rng::new(11);
+    /// Checks, over `cases` random boxes about a pixel across moving near random frame
+    /// velocities up to `speed` (pixels per unit time), some on segments that start or end
+    /// inside the shutter, that every sample inside a box at its own time lies in the cells
+    /// the index gives for it; returns how many boxes looked at under an eighth of the
+    /// samples.
+    fn sweeps_keep_their_samples(origin: [f32; 2], speed: f32, cases: usize, seed: u64) -> usize {
+        let mut rng = Rng::new(seed);
         let n = 4096;
         let (mut xs, mut ys, mut ts) = (vec![0.0; n + 3], vec![0.0; n + 3], vec![0.0; n + 3]);
         for i in 0..n {
-            xs[i] = 320.0 + 16.0 * rng.next_f32();
-            ys[i] = 160.0 + 16.0 * rng.next_f32();
+            xs[i] = origin[0] + 16.0 * rng.next_f32();
+            ys[i] = origin[1] + 16.0 * rng.next_f32();
             ts[i] = rng.next_f32();
         }
-        let mut narrow_queries = 0;
-        for case in 0..200 {
-            let vel = [rng.next_f32() * 60.0 - 30.0, rng.next_f32() * 30.0 - 15.0];
+        let mut narrow = 0;
+        for case in 0..cases {
+            let vel = [
+                speed * (2.0 * rng.next_f32() - 1.0),
+                0.5 * speed * (2.0 * rng.next_f32() - 1.0),
+            ];
             let mut ix = ShearedIndex::default();
             ix.build((&xs, &ys, &ts), n, vel, 0.0);
-            // A box about a pixel across, moving near the frame's velocity, on a segment
-            // that may start or end inside the shutter.
             let (t0, t1) = if case % 3 == 0 {
                 (0.2 + 0.3 * rng.next_f32(), 0.6 + 0.4 * rng.next_f32())
             } else {
                 (0.0, 1.0)
             };
             let inv = 1.0 / (t1 - t0);
-            let c = [310.0 + 30.0 * rng.next_f32(), 150.0 + 30.0 * rng.next_f32()];
+            // Where the box is at time 0.5, somewhere over the samples' pixels.
+            let c = [
+                origin[0] - 4.0 + 24.0 * rng.next_f32(),
+                origin[1] - 4.0 + 24.0 * rng.next_f32(),
+            ];
             let size = 0.2 + 1.5 * rng.next_f32();
-            let a = [c[0], c[0] + size, c[1], c[1] + size];
             let drift = [rng.next_f32() - 0.5, rng.next_f32() - 0.5];
-            let d = [vel[0] * (t1 - t0) + drift[0], vel[1] * (t1 - t0) + drift[1]];
+            // Mostly at the frame's speed, sometimes at twice it: in the frame such a box
+            // then turns back where its segment starts and ends, and is farthest out there.
+            let with = if case % 5 == 3 { 2.0 } else { 1.0 };
+            let d = [
+                with * vel[0] * (t1 - t0) + drift[0],
+                with * vel[1] * (t1 - t0) + drift[1],
+            ];
+            let u_half = (0.5 - t0) * inv;
+            let mut s0 = [c[0] - u_half * d[0], c[1] - u_half * d[1]];
+            if case % 2 == 1 {
+                // The box's low edges through a sample at its time, where rounding decides
+                // whether it is inside.
+                let j = (rng.next_f32() * n as f32) as usize % n;
+                let u = ((ts[j] - t0) * inv).clamp(0.0, 1.0);
+                s0 = [xs[j] - u * d[0], ys[j] - u * d[1]];
+            }
+            let a = [s0[0], s0[0] + size, s0[1], s0[1] + size];
             let b = [a[0] + d[0], a[1] + d[0], a[2] + d[1], a[3] + d[1]];
             let Some(r) = ix.cells_of_sweep(&a, &b, (t0, inv), (0.0, 1.0)) else {
                 continue;
@@ -402,10 +429,26 @@ mod tests {
                 assert!(!inside || seen[i], "case {case}: sample {i} missed");
             }
             if looked < n / 8 {
-                narrow_queries += 1;
+                narrow += 1;
             }
         }
-        assert!(narrow_queries > 100, "{narrow_queries}");
+        narrow
+    }
+
+    /// Every sample inside a moving box at its own time lies in the cells the index gives
+    /// for the box, whatever the frame's velocity; and those cells are not the whole table.
+    #[test]
+    fn a_sweeps_cells_hold_every_sample_inside_it() {
+        let narrow = sweeps_keep_their_samples([320.0, 160.0], 30.0, 200, 11);
+        assert!(narrow > 100, "{narrow}");
+    }
+
+    /// The same far from the origin and fast, where the frame's shift nearly cancels large
+    /// coordinates and rounds at their scale.
+    #[test]
+    fn far_and_fast_sweeps_keep_their_samples() {
+        let narrow = sweeps_keep_their_samples([9000.0, -7000.0], 20000.0, 200, 5);
+        assert!(narrow > 100, "{narrow}");
     }
 
     #[test]
