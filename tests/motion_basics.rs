@@ -482,12 +482,15 @@ fn a_square_sampled_in_a_moving_frame_keeps_its_exact_coverage() {
 
 /// As `the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing`, finely
 /// diced so that its micropolygons are sampled through a moving frame's index: the hidden
-/// back half is passed over whole there too.
+/// back half is passed over there too. Orthographic, so that every grid follows the frame
+/// (under perspective the parts of a sphere move at different raster speeds, and which
+/// grids follow it differs between the one- and two-sided spheres, whose visible rows
+/// differ), and the comparison is of the hidden check alone.
 #[test]
 fn the_hidden_half_of_a_sphere_sampled_in_a_moving_frame_costs_few_tests() {
     let scene = |sides: u32| {
         format!(
-            "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nShadingRate 0.1\nShutter 0 1\n\
+            "Format 64 48 1\nProjection \"orthographic\"\nScreenWindow -2 2 -1.5 1.5\nPixelSamples 4 4\nShadingRate 0.1\nShutter 0 1\n\
              WorldBegin\nLightSource \"distantlight\" 1 \"from\" [1 1 -1] \"to\" [0 0 0]\nSurface \"matte\"\nSides {sides}\n\
              MotionBegin [0 1]\nTranslate -0.6 -0.2 5\nTranslate 0.6 0.1 5\nMotionEnd\nSphere 0.8 -0.8 0.8 360\nWorldEnd\n"
         )
@@ -496,10 +499,17 @@ fn the_hidden_half_of_a_sphere_sampled_in_a_moving_frame_costs_few_tests() {
     // before, so with two the counts vary a little from run to run (the images do not).
     let (two, one) = (render_ok(&scene(2), 1), render_ok(&scene(1), 1));
     let (c2, c1) = (&two.result.counts, &one.result.counts);
-    assert!(c2.moving_frame_micropolygons > 0 && c1.moving_frame_micropolygons > 0);
-    assert!(c2.occluded_micropolygons > 0);
+    // Most of both spheres' micropolygons are sampled through indices.
     assert!(
-        (c2.sample_tests as f64) < 1.3 * c1.sample_tests as f64,
+        2 * c1.moving_frame_micropolygons > c1.micropolygons,
+        "{} of {}",
+        c1.moving_frame_micropolygons,
+        c1.micropolygons
+    );
+    assert!(c2.occluded_micropolygons > 0);
+    // Without the check the back half's tests match the front's (about 2x).
+    assert!(
+        (c2.sample_tests as f64) < 1.2 * c1.sample_tests as f64,
         "two-sided {} tests, one-sided {}",
         c2.sample_tests,
         c1.sample_tests

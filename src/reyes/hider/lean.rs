@@ -61,16 +61,28 @@ pub(super) struct TwoKeyVertices {
 
 impl TwoKeyVertices {
     /// Fills the table for a grid with two keys at `times` (the second later).
-    pub(super) fn fill(&mut self, g: &Grid, cam: &Camera, times: [f32; 2]) {
+    /// Fills the table for a grid with two keys at `times` (the second later), for the
+    /// vertices of micropolygon rows `rows` (`[j0, j1)`); the others' entries are left as
+    /// they are, and no micropolygon outside those rows may be sampled with the table.
+    pub(super) fn fill(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        times: [f32; 2],
+        (j0, j1): (usize, usize),
+    ) {
         let raster = cam.raster_map();
         let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
         let inv = 1.0 / (times[1] - times[0]);
         (self.perspective, self.t0, self.inv) = (perspective, times[0], inv);
-        // Each table is filled by one `extend` over slices, which sizes it once instead of
-        // checking its capacity at every vertex.
+        let n = g.pos[0].len();
+        let w = g.nu + 1;
+        let span = (j0 * w).min(n)..((j1 + 1) * w).min(n);
         for (h, pos) in self.h.iter_mut().zip(&g.pos) {
-            h.clear();
-            h.extend(pos.iter().map(|&p| raster.homogeneous(p)));
+            h.resize(n, Vec3::ZERO);
+            for (h, &p) in h[span.clone()].iter_mut().zip(&pos[span.clone()]) {
+                *h = raster.homogeneous(p);
+            }
         }
         let [h0, h1] = &self.h;
         let project = |a: &Vec3| {
@@ -82,32 +94,38 @@ impl TwoKeyVertices {
             }
         };
         for (xy, h) in self.xy.iter_mut().zip([h0, h1]) {
-            xy.clear();
-            xy.extend(h.iter().map(project));
-        }
-        self.bow.clear();
-        self.bow.extend(h0.iter().zip(h1).map(|(&a, &b)| {
-            if !perspective {
-                return 0.0;
+            xy.resize(n, [0.0; 2]);
+            for (xy, h) in xy[span.clone()].iter_mut().zip(&h[span.clone()]) {
+                *xy = project(h);
             }
-            let in_front = a.z > eye_eps && b.z > eye_eps;
-            let bow = corner_bow_rate(a, b, inv).filter(|_| in_front);
-            bow.unwrap_or(f32::NAN)
-        }));
+        }
+        self.bow.resize(n, f32::NAN);
+        let ends = h0[span.clone()].iter().zip(&h1[span.clone()]);
+        for (bow, (&a, &b)) in self.bow[span].iter_mut().zip(ends) {
+            *bow = if !perspective {
+                0.0
+            } else {
+                let in_front = a.z > eye_eps && b.z > eye_eps;
+                let rate = corner_bow_rate(a, b, inv).filter(|_| in_front);
+                rate.unwrap_or(f32::NAN)
+            };
+        }
     }
 
     /// The raster velocity (pixels per unit time) halfway between the slowest and fastest
-    /// of a grid `nu` by `nv` micropolygons' corner and centre vertices on each axis, and
+    /// of the corner and centre vertices of rows `[j0, j1)` of a grid `nu` micropolygons
+    /// wide (those `fill` was given) on each axis, and
     /// how far over the shutter `span` one of them strays from a frame moving at it; None
     /// when one is not finite. Five vertices stand for the grid: the velocity only chooses
     /// a frame, and each micropolygon's box in it comes from its own corners.
     pub(super) fn frame_velocity(
         &self,
-        (nu, nv): (usize, usize),
+        (nu, (j0, j1)): (usize, (usize, usize)),
         span: f32,
     ) -> Option<([f32; 2], f32)> {
         let w = nu + 1;
-        let probes = [0, nu, nv * w, nv * w + nu, (nv / 2) * w + nu / 2];
+        let (top, bottom, middle) = (j0 * w, j1 * w, ((j0 + j1) / 2) * w);
+        let probes = [top, top + nu, bottom, bottom + nu, middle + nu / 2];
         let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
         for v in probes {
             let (a, b) = (self.xy[0].get(v)?, self.xy[1].get(v)?);
@@ -259,21 +277,15 @@ impl Samples {
         let Some(cells) = ix.cells_of_sweep(&a, &b, (mp.t0, mp.inv), times) else {
             return (0, 0);
         };
-        // A micropolygon behind the opaque points of every sample in its cells is passed
-        // over whole, as one behind every sample of a stratum's box is on the strata's
-        // path; where only some are nearer, those samples are passed over one by one.
+        // A row of cells whose samples all hold an opaque point nearer than the micropolygon
+        // can come is passed over, as a stratum whose samples in its box all do is on the
+        // strata's path; where only some are nearer, those samples are passed over one by
+        // one before the edge test.
         let xy = &verts.xy[0];
         let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]), &f.front);
-        if let Some((z, front)) = behind {
-            let hidden = ix.all_nearer(&cells, &self.strat_z, z);
-            if front {
-                f.front.record(hidden);
-            }
-            if hidden {
-                self.occluded += 1;
-                return (0, 0);
-            }
-        }
+        let behind_z = behind.map(|b| b.0);
+        let depths = &self.strat_z;
+        let (mut runs, mut hidden_runs) = (0u32, 0u32);
         let mut candidates = std::mem::take(&mut self.candidates);
         let (ax, ad) = (
             a.map(Vec4::splat),
@@ -284,6 +296,13 @@ impl Samples {
         let len = ix.x.len().min(ix.y.len()).min(ix.t.len());
         let (x, y, t) = (&ix.x[..len], &ix.y[..len], &ix.t[..len]);
         ix.for_each_run(&cells, |lo, hi| {
+            runs += 1;
+            if let Some(z) = behind_z
+                && ix.k[lo..hi].iter().all(|&k| depths[k as usize] < z)
+            {
+                hidden_runs += 1;
+                return;
+            }
             tests += (hi - lo) as u64;
             let mut base = lo;
             while base < hi {
@@ -303,8 +322,13 @@ impl Samples {
                 base += 4;
             }
         });
-        if let Some((z, _)) = behind {
-            let depths = &self.strat_z;
+        if let Some((_, true)) = behind {
+            f.front.record(hidden_runs > 0);
+        }
+        if runs > 0 && hidden_runs == runs {
+            self.occluded += 1;
+        }
+        if let Some(z) = behind_z {
             let mut kept = 0;
             for i in 0..found {
                 let k = candidates[i];

@@ -175,9 +175,12 @@ impl Samples {
         let mut scratch = GeneralScratch::new(keys, nstrata);
         let (mut tests, mut hits) = (0u64, 0u64);
         // Two-key grids share the per-vertex work of the lean path's micropolygons.
+        let Some(rows) = rows_meeting(g, region) else {
+            return;
+        };
         let mut two_key = (keys == 2 && fr.inv_span[0] > 0.0).then(|| {
             let mut v = std::mem::take(&mut self.two_key);
-            v.fill(g, cam, [fr.times32[0], fr.times32[1]]);
+            v.fill(g, cam, [fr.times32[0], fr.times32[1]], rows);
             v
         });
         // A grid whose vertices all move at about one raster velocity finds its samples in
@@ -185,7 +188,7 @@ impl Samples {
         let mut shear = std::mem::take(&mut self.shear);
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let frame = two_key.as_ref().and_then(|v| {
-            let (vel, stray) = v.frame_velocity((g.nu, g.nv), span)?;
+            let (vel, stray) = v.frame_velocity((g.nu, rows), span)?;
             if stray > sheared::MAX_STRAY {
                 return None;
             }
@@ -263,6 +266,24 @@ impl Samples {
         }
         (tests, hits, lean)
     }
+}
+
+/// The rows `[j0, j1)` of micropolygons of grid `g` that can meet pixel region `region`
+/// (visible, with a shutter box that meets it), or None when none can: the lean path's
+/// vertex table is made only for their vertices.
+fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
+    if g.motion_box.is_empty() {
+        return (g.nv > 0).then_some((0, g.nv));
+    }
+    let meets_row = |j: usize| {
+        (j * g.nu..(j + 1) * g.nu).any(|m| {
+            (g.visible.is_empty() || g.visible[m])
+                && g.motion_box.get(m).is_some_and(|b| meets(b, region))
+        })
+    };
+    let j0 = (0..g.nv).find(|&j| meets_row(j))?;
+    let j1 = (j0..g.nv).rev().find(|&j| meets_row(j))?;
+    Some((j0, j1 + 1))
 }
 
 /// For micropolygon `m` with corners projected to `first` at the first key: its

@@ -221,18 +221,6 @@ impl ShearedIndex {
         })
     }
 
-    /// Whether every sample in the cells of `r` holds an opaque point nearer than `z`, from
-    /// the stratum samples' depths `depths`; false when the cells hold none.
-    pub(super) fn all_nearer(&self, r: &CellRect, depths: &[f32], z: f32) -> bool {
-        let mut any = false;
-        let mut all = true;
-        self.for_each_run(r, |lo, hi| {
-            any = true;
-            all = all && self.k[lo..hi].iter().all(|&k| depths[k as usize] < z);
-        });
-        any && all
-    }
-
     /// Calls `f` with each run of the arrays that the cells of `r` hold, one a row.
     #[inline(always)]
     pub(super) fn for_each_run(&self, r: &CellRect, mut f: impl FnMut(usize, usize)) {
