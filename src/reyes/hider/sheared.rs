@@ -105,8 +105,13 @@ impl ShearedIndex {
             (x0, x1, y0, y1) = (0.0, 0.0, 0.0, 0.0);
         }
         let (w, h) = (x1 - x0, y1 - y0);
-        let cell =
-            CELL.max(((w + CELL) * (h + CELL) / (MAX_CELLS_PER_SAMPLE * n.max(1) as f32)).sqrt());
+        // Cells grow until the table has at most MAX_CELLS_PER_SAMPLE a sample by area, and
+        // no more than that many a sample along either side (a frame fast along one axis
+        // spreads the samples over a long thin strip).
+        let most = MAX_CELLS_PER_SAMPLE * n.max(1) as f32;
+        let cell = CELL
+            .max(((w + CELL) * (h + CELL) / most).sqrt())
+            .max(w.max(h) / most);
         self.inv_cell = 1.0 / cell;
         self.origin = [x0, y0];
         self.ncx = (w * self.inv_cell) as usize + 1;
@@ -437,6 +442,28 @@ mod tests {
     fn far_and_fast_sweeps_keep_their_samples() {
         let narrow = sweeps_keep_their_samples([9000.0, -7000.0], 20000.0, 200, 5);
         assert!(narrow > 100, "{narrow}");
+    }
+
+    /// However fast the frame, along one axis or both, the table stays within a few cells
+    /// a sample, and the sweeps keep their samples.
+    #[test]
+    fn a_fast_frame_keeps_a_small_table() {
+        let mut rng = Rng::new(9);
+        let n = 4096;
+        let xs: Vec<f32> = (0..n + 3).map(|_| 16.0 * rng.next_f32()).collect();
+        let ys: Vec<f32> = (0..n + 3).map(|_| 16.0 * rng.next_f32()).collect();
+        let ts: Vec<f32> = (0..n + 3).map(|_| rng.next_f32()).collect();
+        for vel in [[1e9, 0.0], [0.0, -3e7], [2e6, 2e6], [1e30, 1e30]] {
+            let mut ix = ShearedIndex::default();
+            ix.build((&xs, &ys, &ts), n, vel, 0.0);
+            assert!(
+                ix.ncx * ix.ncy <= 3 * 8 * n + 1,
+                "{vel:?}: {} x {}",
+                ix.ncx,
+                ix.ncy
+            );
+        }
+        sweeps_keep_their_samples([0.0, 0.0], 1e6, 60, 13);
     }
 
     #[test]
