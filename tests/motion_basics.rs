@@ -3,6 +3,7 @@
 
 mod common;
 use common::*;
+use streak::session::Frame;
 
 #[test]
 fn a_square_moving_at_constant_speed_has_the_exact_time_averaged_coverage() {
@@ -410,21 +411,27 @@ fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
             )
         };
         let (two, one) = (render_ok(&scene(2), 2), render_ok(&scene(1), 2));
-        let (c2, c1) = (&two.result.counts, &one.result.counts);
-        assert!(c2.occluded_micropolygons > 0, "{motion}");
-        // Without the skip the back half's tests match the front's (about 2x).
-        assert!(
-            (c2.sample_tests as f64) < 1.3 * c1.sample_tests as f64,
-            "{motion}: two-sided {} tests, one-sided {}",
-            c2.sample_tests,
-            c1.sample_tests
-        );
-        let (worst, mean) = image_difference(&two, &one);
-        assert!(
-            worst < 0.05 && mean < 1e-3,
-            "{motion}: worst {worst}, mean {mean}"
-        );
+        assert_hidden_half_is_cheap(&two, &one, 1.3, motion);
     }
+}
+
+/// That the two-sided sphere `two` passed over some micropolygons as hidden, made under
+/// `bound` times the sample tests of the one-sided `one` (without the skip its back half's
+/// tests match the front's, about 2x), and drew the same picture.
+fn assert_hidden_half_is_cheap(two: &Frame, one: &Frame, bound: f64, what: &str) {
+    let (c2, c1) = (&two.result.counts, &one.result.counts);
+    assert!(c2.occluded_micropolygons > 0, "{what}");
+    assert!(
+        (c2.sample_tests as f64) < bound * c1.sample_tests as f64,
+        "{what}: two-sided {} tests, one-sided {}",
+        c2.sample_tests,
+        c1.sample_tests
+    );
+    let (worst, mean) = image_difference(two, one);
+    assert!(
+        worst < 0.05 && mean < 1e-3,
+        "{what}: worst {worst}, mean {mean}"
+    );
 }
 
 /// The time-averaged coverage of pixel `(px, py)` by the square `[x0, x0 + s] x [y0, y0 + s]`
@@ -506,14 +513,6 @@ fn the_hidden_half_of_a_sphere_sampled_in_a_moving_frame_costs_few_tests() {
         c1.moving_frame_micropolygons,
         c1.micropolygons
     );
-    assert!(c2.occluded_micropolygons > 0);
-    // Without the check the back half's tests match the front's (about 2x).
-    assert!(
-        (c2.sample_tests as f64) < 1.2 * c1.sample_tests as f64,
-        "two-sided {} tests, one-sided {}",
-        c2.sample_tests,
-        c1.sample_tests
-    );
-    let (worst, mean) = image_difference(&two, &one);
-    assert!(worst < 0.05 && mean < 1e-3, "worst {worst}, mean {mean}");
+    assert!(c2.moving_frame_micropolygons > 0);
+    assert_hidden_half_is_cheap(&two, &one, 1.2, "through the index");
 }

@@ -287,11 +287,8 @@ impl Samples {
         let depths = &self.strat_z;
         let (mut runs, mut hidden_runs) = (0u32, 0u32);
         let mut candidates = std::mem::take(&mut self.candidates);
-        let (ax, ad) = (
-            a.map(Vec4::splat),
-            std::array::from_fn::<_, 4, _>(|k| Vec4::splat(b[k] - a[k])),
-        );
-        let (t0, inv) = (Vec4::splat(mp.t0), Vec4::splat(mp.inv));
+        let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
+        let time_box = SweepLanes::new(&a, &d, (mp.t0, mp.inv));
         let (mut tests, mut found) = (0u64, 0usize);
         let len = ix.x.len().min(ix.y.len()).min(ix.t.len());
         let (x, y, t) = (&ix.x[..len], &ix.y[..len], &ix.t[..len]);
@@ -307,14 +304,7 @@ impl Samples {
             let mut base = lo;
             while base < hi {
                 let n = (hi - base).min(4);
-                let xs = Vec4::from_slice(&x[base..base + 4]);
-                let ys = Vec4::from_slice(&y[base..base + 4]);
-                let ts = Vec4::from_slice(&t[base..base + 4]);
-                let u = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
-                let edge = |k: usize| ax[k] + u * ad[k];
-                let keep =
-                    xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
-                let mask = (keep.bitmask() & ((1u32 << n) - 1)) as usize;
+                let mask = time_box.inside((x, y, t), base, n);
                 let lanes = PACKED_LANES[mask];
                 candidates[found..found + 4]
                     .copy_from_slice(&lanes.map(|l| ix.k[base + l as usize]));
@@ -407,6 +397,41 @@ struct Sweep {
     live: (f32, f32),
 }
 
+/// A box moving linearly in segment parameter u (`a + u d`, `[x0, x1, y0, y1]`) over a
+/// segment from `t0` with one over its length `inv`, in lanes for testing four samples at
+/// their own times.
+struct SweepLanes {
+    a: [Vec4; 4],
+    d: [Vec4; 4],
+    t0: Vec4,
+    inv: Vec4,
+}
+
+impl SweepLanes {
+    fn new(a: &[f32; 4], d: &[f32; 4], (t0, inv): (f32, f32)) -> SweepLanes {
+        SweepLanes {
+            a: a.map(Vec4::splat),
+            d: d.map(Vec4::splat),
+            t0: Vec4::splat(t0),
+            inv: Vec4::splat(inv),
+        }
+    }
+
+    /// The mask of the first `n` (at most four) of the four samples from `base` of `x`,
+    /// `y`, `t` that lie inside the box at their own times (u held at 0 and 1 outside the
+    /// segment).
+    #[inline(always)]
+    fn inside(&self, (x, y, t): (&[f32], &[f32], &[f32]), base: usize, n: usize) -> usize {
+        let xs = Vec4::from_slice(&x[base..base + 4]);
+        let ys = Vec4::from_slice(&y[base..base + 4]);
+        let ts = Vec4::from_slice(&t[base..base + 4]);
+        let u = ((ts - self.t0) * self.inv).clamp(Vec4::ZERO, Vec4::ONE);
+        let edge = |k: usize| self.a[k] + u * self.d[k];
+        let keep = xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
+        (keep.bitmask() & ((1u32 << n) - 1)) as usize
+    }
+}
+
 /// A bucket's samples by time stratum (see `Samples::strat_x`).
 struct StratumSamples<'a> {
     x: &'a [f32],
@@ -460,9 +485,7 @@ impl StratumSamples<'_> {
         let pad = f.pad * sw.inv;
         let nstrata = f.bounds_u.len() - 1;
         let (la, ld) = (Vec4::from_array(sw.a), Vec4::from_array(sw.d));
-        let ax = sw.a.map(Vec4::splat);
-        let ad = sw.d.map(Vec4::splat);
-        let (t0, inv) = (Vec4::splat(sw.t0), Vec4::splat(sw.inv));
+        let time_box = SweepLanes::new(&sw.a, &sw.d, (sw.t0, sw.inv));
         let (mut tests, mut found, mut hidden) = (0u64, 0usize, false);
         // One length for the three arrays, so one bounds check serves all three loads.
         let len = self.x.len().min(self.y.len()).min(self.t.len());
@@ -500,14 +523,7 @@ impl StratumSamples<'_> {
             let mut run = |base: usize, n: usize| {
                 // Lanes past the run read the next pixels' samples (or the padding)
                 // and are masked off.
-                let xs = Vec4::from_slice(&x[base..base + 4]);
-                let ys = Vec4::from_slice(&y[base..base + 4]);
-                let ts = Vec4::from_slice(&t[base..base + 4]);
-                let u = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
-                let edge = |k: usize| ax[k] + u * ad[k];
-                let keep =
-                    xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
-                let mask = (keep.bitmask() & ((1u32 << n) - 1)) as usize;
+                let mask = time_box.inside((x, y, t), base, n);
                 let lanes = PACKED_LANES[mask];
                 out[found..found + 4].copy_from_slice(&lanes.map(|l| base as u32 + l));
                 found += LANE_COUNTS[mask] as usize;

@@ -351,6 +351,17 @@ mod tests {
     use super::*;
     use crate::sample::Rng;
 
+    /// `n` random samples (with the three entries of padding) over the square of side
+    /// `side` from `origin`, at random times in [0, 1).
+    fn random_samples(n: usize, origin: [f32; 2], side: f32, rng: &mut Rng) -> [Vec<f32>; 3] {
+        let mut along = |o: f32, s: f32| (0..n + 3).map(|_| o + s * rng.next_f32()).collect();
+        [
+            along(origin[0], side),
+            along(origin[1], side),
+            along(0.0, 1.0),
+        ]
+    }
+
     /// Checks, over `cases` random boxes about a pixel across moving near random frame
     /// velocities up to `speed` (pixels per unit time), some on segments that start or end
     /// inside the shutter, that every sample inside a box at its own time lies in the cells
@@ -359,12 +370,7 @@ mod tests {
     fn sweeps_keep_their_samples(origin: [f32; 2], speed: f32, cases: usize, seed: u64) -> usize {
         let mut rng = Rng::new(seed);
         let n = 4096;
-        let (mut xs, mut ys, mut ts) = (vec![0.0; n + 3], vec![0.0; n + 3], vec![0.0; n + 3]);
-        for i in 0..n {
-            xs[i] = origin[0] + 16.0 * rng.next_f32();
-            ys[i] = origin[1] + 16.0 * rng.next_f32();
-            ts[i] = rng.next_f32();
-        }
+        let [xs, ys, ts] = random_samples(n, origin, 16.0, &mut rng);
         let mut narrow = 0;
         for case in 0..cases {
             let vel = [
@@ -448,11 +454,8 @@ mod tests {
     /// a sample, and the sweeps keep their samples.
     #[test]
     fn a_fast_frame_keeps_a_small_table() {
-        let mut rng = Rng::new(9);
         let n = 4096;
-        let xs: Vec<f32> = (0..n + 3).map(|_| 16.0 * rng.next_f32()).collect();
-        let ys: Vec<f32> = (0..n + 3).map(|_| 16.0 * rng.next_f32()).collect();
-        let ts: Vec<f32> = (0..n + 3).map(|_| rng.next_f32()).collect();
+        let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 16.0, &mut Rng::new(9));
         for vel in [[1e9, 0.0], [0.0, -3e7], [2e6, 2e6], [1e30, 1e30]] {
             let mut ix = ShearedIndex::default();
             ix.build((&xs, &ys, &ts), n, vel, 0.0);
@@ -468,11 +471,8 @@ mod tests {
 
     #[test]
     fn the_cells_keep_every_sample_once() {
-        let mut rng = Rng::new(3);
         let n = 1000;
-        let xs: Vec<f32> = (0..n + 3).map(|_| 8.0 * rng.next_f32()).collect();
-        let ys: Vec<f32> = (0..n + 3).map(|_| 8.0 * rng.next_f32()).collect();
-        let ts: Vec<f32> = (0..n + 3).map(|_| rng.next_f32()).collect();
+        let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 8.0, &mut Rng::new(3));
         let mut ix = ShearedIndex::default();
         ix.build((&xs, &ys, &ts), n, [5.0, -3.0], 0.0);
         let mut k: Vec<u32> = ix.k.clone();
