@@ -112,12 +112,12 @@ impl TwoKeyVertices {
         }
     }
 
-    /// The raster velocity (pixels per unit time) halfway between the slowest and fastest
-    /// of the corner and centre vertices of rows `[j0, j1)` of a grid `nu` micropolygons
-    /// wide (those `fill` was given) on each axis, and
-    /// how far over the shutter `span` one of them strays from a frame moving at it; None
-    /// when one is not finite. Five vertices stand for the grid: the velocity only chooses
-    /// a frame, and each micropolygon's box in it comes from its own corners.
+    /// The raster velocity (pixels per unit time) halfway between the slowest and fastest,
+    /// on each axis, of the corner and centre vertices of rows `[j0, j1)` of a grid `nu`
+    /// micropolygons wide (the rows `fill` was given), and how far over the shutter `span`
+    /// one of them strays from a frame moving at it; None when one is not finite. Five
+    /// vertices stand for the grid: the velocity only chooses a frame, and each
+    /// micropolygon's box in it comes from its own corners.
     pub(super) fn frame_velocity(
         &self,
         (nu, (j0, j1)): (usize, (usize, usize)),
@@ -210,7 +210,8 @@ impl Samples {
     /// lerp of the key boxes, widened by the bow: each edge of the chords' box is a min or
     /// max of linear functions, which the lerp bounds. So one box formula serves every
     /// stratum and every sample time, and a stratum needs only its two end boxes to find
-    /// its pixels.
+    /// its pixels. Out of line: inlined beside `sample_linear_sheared` in the grid's loop,
+    /// the two made each other slower (bench crop 1.39 against 1.34 G).
     #[inline(never)]
     pub(super) fn sample_linear(
         &mut self,

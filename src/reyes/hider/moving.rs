@@ -8,8 +8,7 @@ use crate::motion::segment;
 
 use super::general::{GeneralScratch, MovingFrame};
 use super::lean::TwoKeyVertices;
-use super::sheared;
-use super::sheared::ShearedIndex;
+use super::sheared::{self, ShearedIndex};
 use super::{Samples, Tri, faces_away};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -174,10 +173,10 @@ impl Samples {
         }
         let mut scratch = GeneralScratch::new(keys, nstrata);
         let (mut tests, mut hits) = (0u64, 0u64);
-        // Two-key grids share the per-vertex work of the lean path's micropolygons.
         let Some(rows) = rows_meeting(g, region) else {
             return;
         };
+        // Two-key grids share the per-vertex work of the lean path's micropolygons.
         let mut two_key = (keys == 2 && fr.inv_span[0] > 0.0).then(|| {
             let mut v = std::mem::take(&mut self.two_key);
             v.fill(g, cam, [fr.times32[0], fr.times32[1]], rows);
@@ -218,9 +217,9 @@ impl Samples {
         self.hits += hits;
     }
 
-    /// Samples each micropolygon of a moving grid that meets the region, through frame
-    /// index `ix` on the lean path when `SHEARED` (one loop for each, so neither pays for
-    /// the other's branch); returns the tests, the hits and how many took the lean path.
+    /// Samples each micropolygon of a moving grid that meets the region, on the lean path
+    /// through frame index `ix` when there is one; returns the tests, the hits and how many
+    /// took the lean path.
     fn sample_mps(
         &mut self,
         g: &Grid,
@@ -277,8 +276,9 @@ fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
     }
     let meets_row = |j: usize| {
         (j * g.nu..(j + 1) * g.nu).any(|m| {
+            // As `sample_mps` skips them: invisible, or with a box that misses the region.
             (g.visible.is_empty() || g.visible[m])
-                && g.motion_box.get(m).is_some_and(|b| meets(b, region))
+                && g.motion_box.get(m).is_none_or(|b| meets(b, region))
         })
     };
     let j0 = (0..g.nv).find(|&j| meets_row(j))?;
