@@ -269,13 +269,13 @@ impl Samples {
         mp: &LinearMp,
         verts: &TwoKeyVertices,
         f: &MovingFrame,
-        (ix, times): (&ShearedIndex, (f32, f32)),
+        ix: &ShearedIndex,
     ) -> (u64, u64) {
         let (a, b) = mp.widened_boxes();
         if live_interval(&a, &b, 0.0, f.region).is_none() {
             return (0, 0);
         }
-        let Some(cells) = ix.cells_of_sweep(&a, &b, (mp.t0, mp.inv), times) else {
+        let Some(cells) = ix.cells_of_sweep(&a, &b, (mp.t0, mp.inv)) else {
             return (0, 0);
         };
         // A row of cells whose samples all hold an opaque point nearer than the micropolygon

@@ -227,7 +227,7 @@ impl Samples {
         fr: &MovingFrame,
         scratch: &mut GeneralScratch,
         two_key: Option<&TwoKeyVertices>,
-        ix: Option<(&ShearedIndex, (f32, f32))>,
+        ix: Option<&ShearedIndex>,
     ) -> (u64, u64, usize) {
         let region = fr.region;
         let (mut tests, mut hits, mut lean) = (0u64, 0u64, 0usize);

@@ -44,9 +44,10 @@ const MAX_FRAMES: usize = 8;
 /// A bucket's stratum samples sorted by cell of a frame moving at `vel`.
 #[derive(Default)]
 pub(super) struct ShearedIndex {
-    /// Raster velocity of the frame, pixels per unit time, and the time it is at rest.
+    /// Raster velocity of the frame, pixels per unit time, and the earliest and latest
+    /// sample times (the frame is at rest at the earliest).
     vel: [f32; 2],
-    t_ref: f32,
+    times: (f32, f32),
     /// The lowest moving-frame coordinates of any sample: cell (0, 0) starts there.
     origin: [f32; 2],
     inv_cell: f32,
@@ -79,11 +80,18 @@ pub(super) struct CellRect {
 }
 
 impl ShearedIndex {
-    /// Sorts the `n` samples at `x`, `y`, `t` (each with at least `n` entries) by cell of
-    /// the frame moving at `vel`, reusing this index's storage.
-    fn build(&mut self, (x, y, t): (&[f32], &[f32], &[f32]), n: usize, vel: [f32; 2], t_ref: f32) {
+    /// Sorts the `n` samples at `x`, `y`, `t` (each with at least `n` entries), whose times
+    /// lie in `times`, by cell of the frame moving at `vel`, reusing this index's storage.
+    fn build(
+        &mut self,
+        (x, y, t): (&[f32], &[f32], &[f32]),
+        n: usize,
+        vel: [f32; 2],
+        times: (f32, f32),
+    ) {
         self.vel = vel;
-        self.t_ref = t_ref;
+        self.times = times;
+        let t_ref = times.0;
         let (x, y, t) = (&x[..n], &y[..n], &t[..n]);
         let (mut fx, mut fy, mut cell_of, mut next) = std::mem::take(&mut self.scratch);
         // The samples' moving-frame coordinates, each axis in one pass the compiler can
@@ -176,22 +184,22 @@ impl ShearedIndex {
     /// The cells that can hold a sample inside a box that moves linearly from `a` at
     /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), over a segment from
     /// `t0` with one over its length `inv`, the parameter held at 0 and 1 outside it: the
-    /// box in the moving frame is linear in time between the segment's ends and the times
-    /// `times` of the first and last sample, so its corners there bound it.
+    /// box in the moving frame is linear in time between the segment's ends and the first
+    /// and last sample times, so its corners there bound it.
     pub(super) fn cells_of_sweep(
         &self,
         a: &[f32; 4],
         b: &[f32; 4],
         (t0, inv): (f32, f32),
-        times: (f32, f32),
     ) -> Option<CellRect> {
+        let (times, t_ref) = (self.times, self.times.0);
         // Lanes x0, y0, x1, y1: the box's low corner, then its high one.
         let la = Vec4::new(a[0], a[2], a[1], a[3]);
         let ld = Vec4::new(b[0], b[2], b[1], b[3]) - la;
         let vel = Vec4::new(self.vel[0], self.vel[1], self.vel[0], self.vel[1]);
         let at = |t: f32| {
             let u = ((t - t0) * inv).clamp(0.0, 1.0);
-            (la + ld * u) - vel * (t - self.t_ref)
+            (la + ld * u) - vel * (t - t_ref)
         };
         let (p, q) = (at(times.0), at(times.1));
         let (mut lo, mut hi) = (p.min(q), p.max(q));
@@ -206,10 +214,7 @@ impl ShearedIndex {
         // A sample's shift and a box corner's round differently, by a few ulps of the
         // largest term in either: the coordinates, or the shift over the sample times.
         let reach = la.abs().max((la + ld).abs()).max_element()
-            + vel.abs().max_element()
-                * (times.0 - self.t_ref)
-                    .abs()
-                    .max((times.1 - self.t_ref).abs());
+            + vel.abs().max_element() * (times.0 - t_ref).abs().max((times.1 - t_ref).abs());
         let slack = (reach + 16.0) * (8.0 / (1u32 << 23) as f32);
         let (x0, y0, x1, y1) = (lo.x - slack, lo.y - slack, hi.z + slack, hi.w + slack);
         // NaN fails these and is rejected.
@@ -260,10 +265,9 @@ pub(super) struct ShearCache {
 /// counted towards frame `slot` (`ShearCache::count`).
 pub(super) struct Frame<'a> {
     pub(super) slot: usize,
-    /// The index of a frame that follows the grid, with the bucket's first and last
-    /// sample times; None while the frame has too few followers to pay for one, and its
-    /// micropolygons are sampled by time strata.
-    pub(super) index: Option<(&'a ShearedIndex, (f32, f32))>,
+    /// The index of a frame that follows the grid; None while the frame has too few
+    /// followers to pay for one, and its micropolygons are sampled by time strata.
+    pub(super) index: Option<&'a ShearedIndex>,
 }
 
 impl ShearCache {
@@ -286,9 +290,9 @@ impl ShearCache {
     }
 
     /// The frame following velocity `vel` to within `SHARE_TOLERANCE` over `span` (the
-    /// shutter's length). Its index is made from the bucket's `n` samples, whose times
-    /// lie in `times`, once
-    /// `BUILD_AFTER` micropolygons have followed it, here or in the previous bucket.
+    /// shutter's length). Its index is made from the bucket's `n` samples, whose times lie
+    /// in `times`, once `BUILD_AFTER` micropolygons have followed it, here or in one of the
+    /// worker's last `FOLLOWED_FOR` buckets.
     pub(super) fn frame_for(
         &mut self,
         vel: [f32; 2],
@@ -328,13 +332,13 @@ impl ShearCache {
         let f = &mut self.frames[at];
         f.last_used = self.clock;
         if !f.built && f.seen >= BUILD_AFTER {
-            f.build(samples, n, f.vel, times.0);
+            f.build(samples, n, f.vel, times);
             f.built = true;
             self.built += 1;
         }
         Frame {
             slot: at,
-            index: f.built.then_some((&*f, times)),
+            index: f.built.then_some(&*f),
         }
     }
 
@@ -378,7 +382,7 @@ mod tests {
                 0.5 * speed * (2.0 * rng.next_f32() - 1.0),
             ];
             let mut ix = ShearedIndex::default();
-            ix.build((&xs, &ys, &ts), n, vel, 0.0);
+            ix.build((&xs, &ys, &ts), n, vel, (0.0, 1.0));
             let (t0, t1) = if case % 3 == 0 {
                 (0.2 + 0.3 * rng.next_f32(), 0.6 + 0.4 * rng.next_f32())
             } else {
@@ -410,7 +414,7 @@ mod tests {
             }
             let a = [s0[0], s0[0] + size, s0[1], s0[1] + size];
             let b = [a[0] + d[0], a[1] + d[0], a[2] + d[1], a[3] + d[1]];
-            let Some(r) = ix.cells_of_sweep(&a, &b, (t0, inv), (0.0, 1.0)) else {
+            let Some(r) = ix.cells_of_sweep(&a, &b, (t0, inv)) else {
                 continue;
             };
             let mut seen = vec![false; n];
@@ -458,7 +462,7 @@ mod tests {
         let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 16.0, &mut Rng::new(9));
         for vel in [[1e9, 0.0], [0.0, -3e7], [2e6, 2e6], [1e30, 1e30]] {
             let mut ix = ShearedIndex::default();
-            ix.build((&xs, &ys, &ts), n, vel, 0.0);
+            ix.build((&xs, &ys, &ts), n, vel, (0.0, 1.0));
             assert!(
                 ix.ncx * ix.ncy <= 3 * 8 * n + 1,
                 "{vel:?}: {} x {}",
@@ -474,7 +478,7 @@ mod tests {
         let n = 1000;
         let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 8.0, &mut Rng::new(3));
         let mut ix = ShearedIndex::default();
-        ix.build((&xs, &ys, &ts), n, [5.0, -3.0], 0.0);
+        ix.build((&xs, &ys, &ts), n, [5.0, -3.0], (0.0, 1.0));
         let mut k: Vec<u32> = ix.k.clone();
         k.sort_unstable();
         assert_eq!(k, (0..n as u32).collect::<Vec<_>>());
