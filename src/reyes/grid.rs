@@ -8,6 +8,7 @@ use crate::geom::Surface;
 use crate::ri::{Attributes, Chain, Handedness, Light};
 
 use super::camera::Camera;
+use super::hider::TwoKeyVertices;
 use super::shade::{ShadeInput, shade};
 
 /// A grid ready for the hider.
@@ -49,6 +50,10 @@ pub struct Grid {
     /// the eye at both). Under long multi-key motion a bucket meets a grid in a few of its
     /// segments, and the hider does the per-key work of only those.
     pub segment_box: Vec<[f32; 4]>,
+    /// The lean moving path's per-vertex table of a grid with two keys (raster positions
+    /// and chord bows at both), made once here rather than by every bucket it sweeps
+    /// through; None for other grids.
+    pub two_key: Option<TwoKeyVertices>,
     /// Per micropolygon of a moving two-sided grid: a depth that every point of it stays
     /// beyond throughout the shutter (its nearest corner over the keys, less the slack of
     /// the hider's depths), for skipping it where every sample it could reach holds a
@@ -76,6 +81,7 @@ impl Grid {
             + self.segment_box.len() * 16
             + self.hidden_depth.len() * 4
             + self.visible.len()
+            + self.two_key.as_ref().map_or(0, |t| t.bytes())
     }
 }
 
@@ -309,17 +315,19 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         Vec::new()
     };
     let solid = !g.attrs.matte && opacity.iter().flatten().all(|&o| o >= 1.0);
+    let times: SmallVec<[f32; 4]> = if moving {
+        times.iter().map(|&t| t as f32).collect()
+    } else {
+        SmallVec::new()
+    };
+    let two_key = TwoKeyVertices::new(cam, &pos, &times);
     let grid = Grid {
         nu,
         nv,
         key: g.key,
         surface: g.origin,
         subkeys,
-        times: if moving {
-            times.iter().map(|&t| t as f32).collect()
-        } else {
-            SmallVec::new()
-        },
+        times,
         pos,
         raster,
         color,
@@ -329,6 +337,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         motion_box,
         segment_box,
         hidden_depth,
+        two_key,
         matte: g.attrs.matte,
         solid,
     };

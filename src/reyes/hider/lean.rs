@@ -29,6 +29,8 @@ pub(super) struct LinearMp {
     m: usize,
     /// How far its projected corners can stray from their chords, in pixels.
     grow: f32,
+    /// Its corners projected at the first key.
+    first: [[f32; 2]; 4],
 }
 
 impl LinearMp {
@@ -41,15 +43,16 @@ impl LinearMp {
     }
 }
 
-/// What the lean path needs of each vertex of a two-key grid, made once per bucket
-/// visit: a vertex is shared by up to four micropolygons, which would otherwise each
-/// transform and project it.
-#[derive(Default)]
-pub(super) struct TwoKeyVertices {
-    /// Homogeneous raster positions at the two keys.
+/// What the lean path needs of each vertex of a two-key grid, made once per grid when it
+/// is diced (`Grid::two_key`): a vertex is shared by up to four micropolygons, and a
+/// moving micropolygon sweeps through several buckets, which would otherwise each
+/// transform and project it again.
+#[derive(Debug)]
+pub struct TwoKeyVertices {
+    /// Homogeneous raster positions at the two keys. (Their projections are not kept:
+    /// a micropolygon's four divide in two instructions, and the table is held for as
+    /// long as the grid.)
     h: [Vec<Vec3>; 2],
-    /// Raster positions at the two keys.
-    xy: [Vec<[f32; 2]>; 2],
     /// How far the vertex's projected path bows off its chord over the segment, per unit
     /// time squared (see `general::segment_bow_rate`); NaN when it is at or behind the eye at a
     /// key, which keeps its micropolygons off the lean path.
@@ -60,61 +63,77 @@ pub(super) struct TwoKeyVertices {
 }
 
 impl TwoKeyVertices {
-    /// Fills the table for a grid with two keys at `times` (the second later).
-    /// Fills the table for a grid with two keys at `times` (the second later), for the
-    /// vertices of micropolygon rows `rows` (`[j0, j1)`); the others' entries are left as
-    /// they are, and no micropolygon outside those rows may be sampled with the table.
-    pub(super) fn fill(
-        &mut self,
-        g: &Grid,
-        cam: &Camera,
-        times: [f32; 2],
-        (j0, j1): (usize, usize),
-    ) {
+    /// The table for vertices `pos` moving between two keys at `times`, or None unless
+    /// there are exactly two keys and the second is later.
+    pub fn new(cam: &Camera, pos: &[Vec<Vec3>], times: &[f32]) -> Option<TwoKeyVertices> {
+        // As `MovingFrame` decides which grids have a segment the lean path can take.
+        let ([p0, p1], &[t0, t1]) = (pos, times) else {
+            return None;
+        };
+        if t1 <= t0 {
+            return None;
+        }
         let raster = cam.raster_map();
         let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
-        let inv = 1.0 / (times[1] - times[0]);
-        (self.perspective, self.t0, self.inv) = (perspective, times[0], inv);
-        let n = g.pos[0].len();
-        let w = g.nu + 1;
-        let span = (j0 * w).min(n)..((j1 + 1) * w).min(n);
-        for (h, pos) in self.h.iter_mut().zip(&g.pos) {
-            h.resize(n, Vec3::ZERO);
-            for (h, &p) in h[span.clone()].iter_mut().zip(&pos[span.clone()]) {
-                *h = raster.homogeneous(p);
-            }
-        }
-        let [h0, h1] = &self.h;
-        let project = |a: &Vec3| {
-            if perspective {
-                let i = 1.0 / a.z;
-                [a.x * i, a.y * i]
-            } else {
-                [a.x, a.y]
-            }
-        };
-        for (xy, h) in self.xy.iter_mut().zip([h0, h1]) {
-            xy.resize(n, [0.0; 2]);
-            for (xy, h) in xy[span.clone()].iter_mut().zip(&h[span.clone()]) {
-                *xy = project(h);
-            }
-        }
-        self.bow.resize(n, f32::NAN);
-        let ends = h0[span.clone()].iter().zip(&h1[span.clone()]);
-        for (bow, (&a, &b)) in self.bow[span].iter_mut().zip(ends) {
-            *bow = if !perspective {
-                0.0
-            } else {
+        let inv = 1.0 / (t1 - t0);
+        let homogeneous =
+            |pos: &[Vec3]| -> Vec<Vec3> { pos.iter().map(|&p| raster.homogeneous(p)).collect() };
+        let h = [homogeneous(p0), homogeneous(p1)];
+        let bow = h[0]
+            .iter()
+            .zip(&h[1])
+            .map(|(&a, &b)| {
+                if !perspective {
+                    return 0.0;
+                }
                 let in_front = a.z > eye_eps && b.z > eye_eps;
                 let rate = corner_bow_rate(a, b, inv).filter(|_| in_front);
                 rate.unwrap_or(f32::NAN)
-            };
+            })
+            .collect();
+        Some(TwoKeyVertices {
+            h,
+            bow,
+            perspective,
+            t0,
+            inv,
+        })
+    }
+
+    /// Bytes held, for the memory report.
+    pub fn bytes(&self) -> usize {
+        self.bow.len() * (2 * 12 + 4)
+    }
+
+    /// Vertex `v` projected at key `k`, None past the table.
+    fn xy(&self, k: usize, v: usize) -> Option<[f32; 2]> {
+        let a = self.h[k].get(v)?;
+        Some(if self.perspective {
+            let i = 1.0 / a.z;
+            [a.x * i, a.y * i]
+        } else {
+            [a.x, a.y]
+        })
+    }
+
+    /// Corners `idx` projected at key `k`, x and y in lanes.
+    #[inline]
+    fn corners_xy(&self, k: usize, [i0, i1, i2, i3]: [usize; 4]) -> (Vec4, Vec4) {
+        let h = &self.h[k];
+        let (a, b, c, d) = (h[i0], h[i1], h[i2], h[i3]);
+        let (xs, ys) = (Vec4::new(a.x, b.x, c.x, d.x), Vec4::new(a.y, b.y, c.y, d.y));
+        if self.perspective {
+            // The reciprocal then a product, as `xy` projects.
+            let iz = Vec4::new(a.z, b.z, c.z, d.z).recip();
+            (xs * iz, ys * iz)
+        } else {
+            (xs, ys)
         }
     }
 
     /// The raster velocity (pixels per unit time) halfway between the slowest and fastest,
     /// on each axis, of the corner and centre vertices of rows `[j0, j1)` of a grid `nu`
-    /// micropolygons wide (the rows `fill` was given), and how far over the shutter `span`
+    /// micropolygons wide (the rows that can meet the bucket), and how far over the shutter `span`
     /// one of them strays from a frame moving at it; None when one is not finite. Five
     /// vertices stand for the grid: the velocity only chooses a frame, and each
     /// micropolygon's box in it comes from its own corners.
@@ -128,7 +147,7 @@ impl TwoKeyVertices {
         let probes = [top, top + nu, bottom, bottom + nu, middle + nu / 2];
         let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
         for v in probes {
-            let (a, b) = (self.xy[0].get(v)?, self.xy[1].get(v)?);
+            let (a, b) = (self.xy(0, v)?, self.xy(1, v)?);
             for k in 0..2 {
                 let v = (b[k] - a[k]) * self.inv;
                 lo[k] = lo[k].min(v);
@@ -154,17 +173,11 @@ impl TwoKeyVertices {
         if grow > MAX_LINEAR_BOW {
             return None;
         }
-        let key_box = |k: usize| {
-            let xy = &self.xy[k];
-            let (p0, p1, p2, p3) = (xy[i0], xy[i1], xy[i2], xy[i3]);
-            let (xs, ys) = (
-                Vec4::new(p0[0], p1[0], p2[0], p3[0]),
-                Vec4::new(p0[1], p1[1], p2[1], p3[1]),
-            );
-            raster_corner_box(xs, ys)
-        };
+        let (xs, ys) = self.corners_xy(0, idx);
+        let (xs1, ys1) = self.corners_xy(1, idx);
         Some(LinearMp {
-            boxes: [key_box(0), key_box(1)],
+            boxes: [raster_corner_box(xs, ys), raster_corner_box(xs1, ys1)],
+            first: std::array::from_fn(|c| [xs[c], ys[c]]),
             t0: self.t0,
             inv: self.inv,
             idx,
@@ -244,8 +257,7 @@ impl Samples {
             npix: (self.pw * self.ph) as usize,
             pw: self.pw as usize,
         };
-        let xy = &verts.xy[0];
-        let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]), &f.front);
+        let behind = hidden_behind(g, mp.m, mp.first, &f.front);
         let (tests, found, hidden) =
             strata.within_sweep(&sweep, f, behind.map(|b| b.0), &mut candidates);
         if let Some((_, true)) = behind {
@@ -282,8 +294,7 @@ impl Samples {
         // can come is passed over, as a stratum whose samples in its box all do is on the
         // strata's path; where only some are nearer, those samples are passed over one by
         // one before the edge test.
-        let xy = &verts.xy[0];
-        let behind = hidden_behind(g, mp.m, mp.idx.map(|i| xy[i]), &f.front);
+        let behind = hidden_behind(g, mp.m, mp.first, &f.front);
         let behind_z = behind.map(|b| b.0);
         let depths = &self.strat_z;
         let (mut runs, mut hidden_runs) = (0u32, 0u32);

@@ -18,6 +18,7 @@ mod edges;
 mod filter;
 mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
+pub use lean::TwoKeyVertices;
 mod lean;
 mod moving;
 mod sheared;
@@ -87,8 +88,6 @@ pub struct Samples {
     /// Scratch for the lean path's time-box pass: room for every stratum sample, plus
     /// four for its unconditional stores.
     candidates: Vec<u32>,
-    /// Scratch for the lean path's per-vertex work on a two-key grid.
-    two_key: lean::TwoKeyVertices,
     /// The bucket's samples indexed in frames moving with its grids (`hider::sheared`).
     shear: sheared::ShearCache,
     pub tests: u64,
@@ -132,7 +131,6 @@ impl Samples {
             strat_z: Vec::new(),
             cell_strat: Vec::new(),
             candidates: Vec::new(),
-            two_key: Default::default(),
             shear: Default::default(),
             tests: 0,
             hits: 0,
@@ -191,34 +189,72 @@ impl Samples {
         self.shutter = shutter;
         self.times_ready = false;
         self.shear.clear();
-        self.fill_patterns(false);
+        self.fill_positions();
     }
 
-    /// Lays out sample positions and, with `times`, sample times, copied from each
-    /// pixel's pattern table entries; positions are the same whether or not times were.
-    fn fill_patterns(&mut self, times: bool) {
+    /// Lays out the sample positions, copied from each pixel's pattern table entry; they
+    /// are the same whether or not the bucket draws times.
+    fn fill_positions(&mut self) {
+        let (sxu, syu) = (self.sx as usize, self.sy as usize);
+        let patterns = self.patterns.clone();
+        for py in 0..self.ph {
+            for px in 0..self.pw {
+                let (x, y) = (self.px0 + px, self.py0 + py);
+                let base = py as usize * syu * self.cw + px as usize * sxu;
+                let p = patterns.offsets(x as i64, y as i64);
+                self.entry[(py * self.pw + px) as usize] = p.entry;
+                let (fx, fy) = (x as f32, y as f32);
+                // The hiders find a sample's cell as the floor of its position times the
+                // cells a pixel. Far from the origin, rounding in the sum can put an
+                // offset near its cell's edge on a neighbour's, where a micropolygon
+                // covering it would not look at its cell: such pixels have their samples
+                // settled into their cells. The sum and the product each round by at most
+                // an ulp of the position, below 2^-23 of it.
+                let rounding = (fx.abs().max(fy.abs()) + 2.0) * (4.0 / (1u32 << 23) as f32);
+                let settled = p.margin <= rounding;
+                let (cx0, cy0) = (x as i64 * sxu as i64, y as i64 * syu as i64);
+                for (j, o) in p.offsets.chunks_exact(sxu).enumerate() {
+                    let row = base + j * self.cw;
+                    for (i, (at, o)) in self.pos[row..row + sxu].iter_mut().zip(o).enumerate() {
+                        *at = [fx + o[0], fy + o[1]];
+                        if settled {
+                            *at = [
+                                settle(at[0], cx0 + i as i64, self.sx as f32),
+                                settle(at[1], cy0 + j as i64, self.sy as f32),
+                            ];
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Lays out the stratum arrays (`strat_x` and the rest) from the positions, the depths
+    /// so far and each pixel's time pattern.
+    fn fill_times(&mut self) {
         let (sxu, syu) = (self.sx as usize, self.sy as usize);
         let npix = (self.pw * self.ph) as usize;
-        if times {
-            let n = sxu * syu * npix;
-            self.strat_cell.clear();
-            self.strat_cell.resize(n, 0);
-            // Three more, so four lanes can always be read from any sample on.
-            for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
-                v.clear();
-                v.resize(n + 3, 0.0);
-            }
-            self.strat_z.clear();
-            self.strat_z.resize(n + 3, NO_DEPTH);
-            self.cell_strat.clear();
-            self.cell_strat.resize(n, 0);
-            self.candidates.clear();
-            self.candidates.resize(n + 4, 0);
+        let n = sxu * syu * npix;
+        // Every entry below n is written below; the padding (four lanes can be read from
+        // any sample on) only feeds lanes that are masked off, so nothing is cleared.
+        self.strat_cell.resize(n, 0);
+        self.cell_strat.resize(n, 0);
+        for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
+            v.resize(n + 3, 0.0);
         }
+        self.strat_z.resize(n + 3, NO_DEPTH);
+        self.candidates.resize(n + 4, 0);
         let span = (self.shutter.1 - self.shutter.0) as f32;
         let open = self.shutter.0 as f32;
         let patterns = self.patterns.clone();
-        let (times_wanted, mut times) = (times, (f32::INFINITY, f32::NEG_INFINITY));
+        // Slices rather than the fields: a store through one field's buffer could
+        // otherwise, as far as the compiler knows, move another's, and each store would
+        // reload them all.
+        let (strat_cell, cell_strat) = (&mut self.strat_cell[..n], &mut self.cell_strat[..n]);
+        let (strat_x, strat_y) = (&mut self.strat_x[..n], &mut self.strat_y[..n]);
+        let (strat_t, strat_z) = (&mut self.strat_t[..n], &mut self.strat_z[..n]);
+        let (pos, depth) = (&self.pos[..n], &self.depth[..n]);
+        let mut times = (f32::INFINITY, f32::NEG_INFINITY);
         // Each sample's cell relative to its pixel's first.
         let offsets: Vec<usize> = (0..sxu * syu)
             .map(|k| (k / sxu) * self.cw + k % sxu)
@@ -227,55 +263,25 @@ impl Samples {
             for px in 0..self.pw {
                 let (x, y) = (self.px0 + px, self.py0 + py);
                 let base = py as usize * syu * self.cw + px as usize * sxu;
-                if !times_wanted {
-                    let p = patterns.offsets(x as i64, y as i64);
-                    self.entry[(py * self.pw + px) as usize] = p.entry;
-                    let (fx, fy) = (x as f32, y as f32);
-                    // The hiders find a sample's cell as the floor of its position
-                    // times the cells a pixel. Far from the origin, rounding in the sum
-                    // can put an offset near its cell's edge on a neighbour's, where a
-                    // micropolygon covering it would not look at its cell: such pixels
-                    // have their samples settled into their cells. The sum and the
-                    // product each round by at most an ulp of the position, below
-                    // 2^-23 of it.
-                    let rounding = (fx.abs().max(fy.abs()) + 2.0) * (4.0 / (1u32 << 23) as f32);
-                    let settled = p.margin <= rounding;
-                    let (cx0, cy0) = (x as i64 * sxu as i64, y as i64 * syu as i64);
-                    for (j, o) in p.offsets.chunks_exact(sxu).enumerate() {
-                        let row = base + j * self.cw;
-                        for (i, (at, o)) in self.pos[row..row + sxu].iter_mut().zip(o).enumerate() {
-                            *at = [fx + o[0], fy + o[1]];
-                            if settled {
-                                *at = [
-                                    settle(at[0], cx0 + i as i64, self.sx as f32),
-                                    settle(at[1], cy0 + j as i64, self.sy as f32),
-                                ];
-                            }
-                        }
-                    }
-                    continue;
-                }
                 let t = patterns.times(x as i64, y as i64);
                 let pix = (py * self.pw + px) as usize;
                 for ((&tk, &st), &off) in t.times.iter().zip(t.strata).zip(&offsets) {
                     let c = base + off;
                     let at = st as usize * npix + pix;
-                    self.strat_cell[at] = c as u32;
-                    self.cell_strat[c] = at as u32;
+                    strat_cell[at] = c as u32;
+                    cell_strat[c] = at as u32;
                     // Still grids sampled before the bucket's first moving one have
                     // already left depths.
-                    self.strat_z[at] = self.depth[c];
-                    (self.strat_x[at], self.strat_y[at]) = (self.pos[c][0], self.pos[c][1]);
+                    strat_z[at] = depth[c];
+                    (strat_x[at], strat_y[at]) = (pos[c][0], pos[c][1]);
                     let t = open + span * tk;
-                    self.strat_t[at] = t;
+                    strat_t[at] = t;
                     times.0 = times.0.min(t);
                     times.1 = times.1.max(t);
                 }
             }
         }
-        if times_wanted {
-            self.strat_times = times;
-        }
+        self.strat_times = times;
     }
 
     /// Draws the sample times, the first time a moving grid is sampled in this bucket:
@@ -283,7 +289,7 @@ impl Samples {
     fn ensure_times(&mut self) {
         if !self.times_ready {
             self.times_ready = true;
-            self.fill_patterns(true);
+            self.fill_times();
         }
     }
 

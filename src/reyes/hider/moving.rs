@@ -177,16 +177,12 @@ impl Samples {
             return;
         };
         // Two-key grids share the per-vertex work of the lean path's micropolygons.
-        let mut two_key = (keys == 2 && fr.inv_span[0] > 0.0).then(|| {
-            let mut v = std::mem::take(&mut self.two_key);
-            v.fill(g, cam, [fr.times32[0], fr.times32[1]], rows);
-            v
-        });
+        let two_key = g.two_key.as_ref();
         // A grid whose vertices all move at about one raster velocity finds its samples in
         // an index that moves with it, when it has enough micropolygons to share one.
         let mut shear = std::mem::take(&mut self.shear);
         let span = (self.shutter.1 - self.shutter.0) as f32;
-        let frame = two_key.as_ref().and_then(|v| {
+        let frame = two_key.and_then(|v| {
             let (vel, stray) = v.frame_velocity((g.nu, rows), span)?;
             if stray > sheared::MAX_STRAY {
                 return None;
@@ -198,13 +194,9 @@ impl Samples {
             Some(f) => (Some(f.slot), f.index),
             None => (None, None),
         };
-        let verts = two_key.as_ref();
-        let (t, h, lean) = self.sample_mps(g, cam, &fr, &mut scratch, verts, indexed);
+        let (t, h, lean) = self.sample_mps(g, cam, (&fr, rows), &mut scratch, two_key, indexed);
         tests += t;
         hits += h;
-        if let Some(v) = two_key.take() {
-            self.two_key = v;
-        }
         if indexed.is_some() {
             self.frame_micropolygons += lean as u64;
         }
@@ -217,14 +209,14 @@ impl Samples {
         self.hits += hits;
     }
 
-    /// Samples each micropolygon of a moving grid that meets the region, on the lean path
-    /// through frame index `ix` when there is one; returns the tests, the hits and how many
-    /// took the lean path.
+    /// Samples each micropolygon of a moving grid that meets the region, in its rows `rows`
+    /// that can (`rows_meeting`), on the lean path through frame index `ix` when there is
+    /// one; returns the tests, the hits and how many took the lean path.
     fn sample_mps(
         &mut self,
         g: &Grid,
         cam: &Camera,
-        fr: &MovingFrame,
+        (fr, (j0, j1)): (&MovingFrame, (usize, usize)),
         scratch: &mut GeneralScratch,
         two_key: Option<&TwoKeyVertices>,
         ix: Option<&ShearedIndex>,
@@ -232,7 +224,7 @@ impl Samples {
         let region = fr.region;
         let (mut tests, mut hits, mut lean) = (0u64, 0u64, 0usize);
         let w = g.nu + 1;
-        for j in 0..g.nv {
+        for j in j0..j1 {
             for i in 0..g.nu {
                 let m = j * g.nu + i;
                 if !g.visible.is_empty() && !g.visible[m] {
