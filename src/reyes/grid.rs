@@ -400,11 +400,17 @@ fn facing(
 /// farthest corner's); NaN, which never culls, when that is not finite.
 fn hidden_depths(pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<f32> {
     let w = nu + 1;
+    // Plain comparisons, single instructions where `f32::min` is several. They pass over
+    // a NaN depth as `min` does, and the ranges are never NaN.
+    let (lower, higher) = (
+        |b: f32, r: f32| if r < b { r } else { b },
+        |b: f32, r: f32| if r > b { r } else { b },
+    );
     let range: Vec<(f32, f32)> = (0..pos[0].len())
         .map(|v| {
             pos.iter()
                 .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), key| {
-                    (lo.min(key[v].z), hi.max(key[v].z))
+                    (lower(lo, key[v].z), higher(hi, key[v].z))
                 })
         })
         .collect();
@@ -414,7 +420,7 @@ fn hidden_depths(pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<f32> {
             let (near, far) = corners(w, i, j)
                 .iter()
                 .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &k| {
-                    (lo.min(range[k].0), hi.max(range[k].1))
+                    (lower(lo, range[k].0), higher(hi, range[k].1))
                 });
             let z = near - 1e-3 * far.abs().max(1e-6);
             out.push(if z.is_finite() { z } else { f32::NAN });
@@ -444,12 +450,19 @@ fn motion_boxes(
         f32::INFINITY,
         f32::NEG_INFINITY,
     ];
+    // Plain comparisons, single instructions where `f32::min` is several. As `min` and
+    // `max` would, they keep the box when the new value is NaN (a NaN vertex), and the
+    // boxes themselves are never NaN.
+    let (lower, higher) = (
+        |b: f32, r: f32| if r < b { r } else { b },
+        |b: f32, r: f32| if r > b { r } else { b },
+    );
     let grow = |b: [f32; 4], r: [f32; 3]| {
         [
-            b[0].min(r[0]),
-            b[1].max(r[0]),
-            b[2].min(r[1]),
-            b[3].max(r[1]),
+            lower(b[0], r[0]),
+            higher(b[1], r[0]),
+            lower(b[2], r[1]),
+            higher(b[3], r[1]),
         ]
     };
     // Per vertex: its box over the keys, or None if it reaches the eye plane.
@@ -468,10 +481,10 @@ fn motion_boxes(
         .collect();
     let union = |a: [f32; 4], b: [f32; 4]| {
         [
-            a[0].min(b[0]),
-            a[1].max(b[1]),
-            a[2].min(b[2]),
-            a[3].max(b[3]),
+            lower(a[0], b[0]),
+            higher(a[1], b[1]),
+            lower(a[2], b[2]),
+            higher(a[3], b[3]),
         ]
     };
     // Per key: the box of every vertex there, or None if one reaches the eye plane. With
@@ -529,14 +542,7 @@ fn motion_boxes(
             let mut ok = true;
             for c in quad {
                 match per_vertex[c] {
-                    Some(v) => {
-                        b = [
-                            b[0].min(v[0]),
-                            b[1].max(v[1]),
-                            b[2].min(v[2]),
-                            b[3].max(v[3]),
-                        ]
-                    }
+                    Some(v) => b = union(b, v),
                     None => ok = false,
                 }
             }

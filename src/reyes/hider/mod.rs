@@ -276,8 +276,10 @@ impl Samples {
                     (strat_x[at], strat_y[at]) = (pos[c][0], pos[c][1]);
                     let t = open + span * tk;
                     strat_t[at] = t;
-                    times.0 = times.0.min(t);
-                    times.1 = times.1.max(t);
+                    // Plain comparisons, single instructions where `f32::min` is
+                    // several (the times are finite).
+                    times.0 = if t < times.0 { t } else { times.0 };
+                    times.1 = if t > times.1 { t } else { times.1 };
                 }
             }
         }

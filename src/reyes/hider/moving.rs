@@ -22,12 +22,16 @@ pub(super) fn live_interval(
     region: [f32; 4],
 ) -> Option<(f32, f32)> {
     let (mut lo, mut hi) = (0.0f32, 1.0f32);
-    // Each condition is p + u q >= c (or <= c): a half-line in u.
+    // Each condition is p + u q >= c (or <= c): a half-line in u. Plain comparisons,
+    // single instructions where `f32::max` is several, keep the bound when the new one is
+    // NaN, as `max` and `min` do.
     let mut at_least = |p: f32, q: f32, c: f32| {
         if q > 0.0 {
-            lo = lo.max((c - p) / q);
+            let r = (c - p) / q;
+            lo = if r > lo { r } else { lo };
         } else if q < 0.0 {
-            hi = hi.min((c - p) / q);
+            let r = (c - p) / q;
+            hi = if r < hi { r } else { hi };
         } else if p < c {
             hi = -1.0;
         }
@@ -71,7 +75,11 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
         ys.min_element(),
         ys.max_element(),
     ];
-    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
+    // The larger side, at least 1, as `f32::max` takes it (a NaN side gives way), in
+    // plain comparisons, which are single instructions where `max` is several.
+    let (w, h) = (bb[1] - bb[0], bb[3] - bb[2]);
+    let side = if h > w || w.is_nan() { h } else { w };
+    let e = 1e-4 * if side > 1.0 { side } else { 1.0 };
     [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
 

@@ -66,9 +66,8 @@ pub(super) struct ShearedIndex {
     /// were sampled by strata while they were not.
     built: bool,
     seen: usize,
-    /// Storage for the sort: the samples' moving-frame coordinates and cells, and each
-    /// cell's next free place.
-    scratch: (Vec<f32>, Vec<f32>, Vec<u32>, Vec<u32>),
+    /// Storage for the sort: the samples' moving-frame coordinates and cells.
+    scratch: (Vec<f32>, Vec<f32>, Vec<u32>),
 }
 
 /// Rows `ry0..ry1` of cells `cx0..cx1` each: where a box's samples lie.
@@ -93,7 +92,7 @@ impl ShearedIndex {
         self.times = times;
         let t_ref = times.0;
         let (x, y, t) = (&x[..n], &y[..n], &t[..n]);
-        let (mut fx, mut fy, mut cell_of, mut next) = std::mem::take(&mut self.scratch);
+        let (mut fx, mut fy, mut cell_of) = std::mem::take(&mut self.scratch);
         // The samples' moving-frame coordinates, each axis in one pass the compiler can
         // vectorise, and their extent.
         let shift = |v: f32| move |(&p, &t): (&f32, &f32)| p - v * (t - t_ref);
@@ -101,10 +100,12 @@ impl ShearedIndex {
         fx.extend(x.iter().zip(t).map(shift(vel[0])));
         fy.clear();
         fy.extend(y.iter().zip(t).map(shift(vel[1])));
+        // Plain comparisons, single instructions where `f32::min` is several; they pass
+        // over a NaN coordinate as `min` would (its sample lands in cell 0).
         let extent = |v: &[f32]| {
             v.iter()
                 .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &p| {
-                    (lo.min(p), hi.max(p))
+                    (if p < lo { p } else { lo }, if p > hi { p } else { hi })
                 })
         };
         let ((mut x0, mut x1), (mut y0, mut y1)) = (extent(&fx), extent(&fy));
@@ -125,38 +126,49 @@ impl ShearedIndex {
         self.ncx = (w * self.inv_cell) as usize + 1;
         self.ncy = (h * self.inv_cell) as usize + 1;
         let cells = self.ncx * self.ncy;
-        self.start.clear();
-        self.start.resize(cells + 1, 0);
         cell_of.clear();
         cell_of.extend(
             fx.iter()
                 .zip(&fy)
                 .map(|(&px, &py)| self.cell(px, py) as u32),
         );
+        // A counting sort. Each cell's count goes two places on, so that after the running
+        // sum the entry one on is where the cell's samples begin, and moving it on as they
+        // are placed leaves it where the next cell's begin: `start` then needs no copy.
+        // Slices rather than the fields, so that a store through one buffer does not, as
+        // far as the compiler knows, move another.
+        self.start.clear();
+        self.start.resize(cells + 2, 0);
+        let start = &mut self.start[..];
         for &c in &cell_of {
-            self.start[c as usize + 1] += 1;
+            start[c as usize + 2] += 1;
         }
         let mut sum = 0;
-        for s in &mut self.start {
+        for s in start.iter_mut() {
             sum += *s;
             *s = sum;
         }
-        next.clear();
-        next.extend_from_slice(&self.start[..cells]);
         // Every place below n is written, and the padding is never read as a sample.
         for v in [&mut self.x, &mut self.y, &mut self.t] {
             v.resize(n + 3, 0.0);
         }
         self.k.resize(n, 0);
+        let (xs, ys, ts, ks) = (
+            &mut self.x[..n],
+            &mut self.y[..n],
+            &mut self.t[..n],
+            &mut self.k[..n],
+        );
         for (i, &c) in cell_of.iter().enumerate() {
-            let at = next[c as usize] as usize;
-            next[c as usize] += 1;
-            self.x[at] = x[i];
-            self.y[at] = y[i];
-            self.t[at] = t[i];
-            self.k[at] = i as u32;
+            let at = start[c as usize + 1] as usize;
+            start[c as usize + 1] += 1;
+            xs[at] = x[i];
+            ys[at] = y[i];
+            ts[at] = t[i];
+            ks[at] = i as u32;
         }
-        self.scratch = (fx, fy, cell_of, next);
+        self.start.truncate(cells + 1);
+        self.scratch = (fx, fy, cell_of);
     }
 
     /// The cell of moving-frame point `(px, py)`, clamped into the table. The floor of a
@@ -171,9 +183,14 @@ impl ShearedIndex {
     #[inline]
     fn cell_xy(&self, px: f32, py: f32) -> (usize, usize) {
         let last = ((self.ncx - 1) as f32, (self.ncy - 1) as f32);
-        // `max` turns NaN into 0, so both lie in [0, last], finite.
-        let fx = ((px - self.origin[0]) * self.inv_cell).max(0.0).min(last.0);
-        let fy = ((py - self.origin[1]) * self.inv_cell).max(0.0).min(last.1);
+        // Plain comparisons, which turn NaN into 0 as they are written, so both lie in
+        // [0, last], finite.
+        let clamp = |f: f32, last: f32| {
+            let f = if f > 0.0 { f } else { 0.0 };
+            if f < last { f } else { last }
+        };
+        let fx = clamp((px - self.origin[0]) * self.inv_cell, last.0);
+        let fy = clamp((py - self.origin[1]) * self.inv_cell, last.1);
         // SAFETY: fx and fy are finite and within [0, ncx - 1] and [0, ncy - 1], cell
         // counts far below i32::MAX, so the conversions are in range. (The checked `as`
         // costs several instructions more here, where every sample passes twice.)
