@@ -34,16 +34,23 @@ pub(super) struct Inside {
 
 impl SegmentEdges {
     pub(super) fn new(a: &[Vec3; 4], b: &[Vec3; 4]) -> SegmentEdges {
-        let lanes =
-            |v: &[Vec3; 4], f: fn(&Vec3) -> f32| Vec4::new(f(&v[0]), f(&v[1]), f(&v[2]), f(&v[3]));
-        let (x, y, z) = (lanes(a, |p| p.x), lanes(a, |p| p.y), lanes(a, |p| p.z));
+        let lanes = |v: &[Vec3; 4]| {
+            let f = |f: fn(&Vec3) -> f32| Vec4::new(f(&v[0]), f(&v[1]), f(&v[2]), f(&v[3]));
+            [f(|p| p.x), f(|p| p.y), f(|p| p.z)]
+        };
+        SegmentEdges::from_lanes(lanes(a), lanes(b))
+    }
+
+    /// From the corners' x, y and depth, a corner a lane, at the segment's two keys.
+    #[inline]
+    pub(super) fn from_lanes([x, y, z]: [Vec4; 3], [x1, y1, z1]: [Vec4; 3]) -> SegmentEdges {
         SegmentEdges {
             x,
             y,
             z,
-            dx: lanes(b, |p| p.x) - x,
-            dy: lanes(b, |p| p.y) - y,
-            dz: lanes(b, |p| p.z) - z,
+            dx: x1 - x,
+            dy: y1 - y,
+            dz: z1 - z,
         }
     }
 

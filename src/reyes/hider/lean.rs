@@ -186,31 +186,30 @@ impl TwoKeyVertices {
         })
     }
 
-    /// The micropolygon's raster origin (its first corner at the first key) and its
-    /// homogeneous corners at both keys relative to it, for the edge tests.
-    fn relative_corners(&self, idx: &[usize; 4]) -> ([f32; 2], [[Vec3; 4]; 2]) {
+    /// The micropolygon's raster origin (its first corner at the first key) and its edge
+    /// functions over the segment, from its homogeneous corners relative to that origin,
+    /// a corner a lane.
+    fn segment_edges(&self, idx: &[usize; 4]) -> ([f32; 2], SegmentEdges) {
         let o = self.h[0][idx[0]];
         let origin = if self.perspective {
             [o.x / o.z, o.y / o.z]
         } else {
             [o.x, o.y]
         };
-        let relative = |mut h: Vec3| {
-            let w = if self.perspective { h.z } else { 1.0 };
-            h.x -= origin[0] * w;
-            h.y -= origin[1] * w;
-            h
-        };
-        let corners = |k: usize| {
+        let (ox, oy) = (Vec4::splat(origin[0]), Vec4::splat(origin[1]));
+        let lanes = |k: usize| {
             let h = &self.h[k];
+            let (a, b, c, d) = (h[idx[0]], h[idx[1]], h[idx[2]], h[idx[3]]);
+            let z = Vec4::new(a.z, b.z, c.z, d.z);
+            // Homogeneous: the origin times each corner's w (its depth, under perspective).
+            let w = if self.perspective { z } else { Vec4::ONE };
             [
-                relative(h[idx[0]]),
-                relative(h[idx[1]]),
-                relative(h[idx[2]]),
-                relative(h[idx[3]]),
+                Vec4::new(a.x, b.x, c.x, d.x) - ox * w,
+                Vec4::new(a.y, b.y, c.y, d.y) - oy * w,
+                z,
             ]
         };
-        (origin, [corners(0), corners(1)])
+        (origin, SegmentEdges::from_lanes(lanes(0), lanes(1)))
     }
 }
 
@@ -366,10 +365,7 @@ impl Samples {
             let k = k as usize;
             let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
             let u = u_of(t);
-            let (origin, seg) = edges.get_or_insert_with(|| {
-                let (origin, hl) = verts.relative_corners(&mp.idx);
-                (origin, SegmentEdges::new(&hl[0], &hl[1]))
-            });
+            let (origin, seg) = edges.get_or_insert_with(|| verts.segment_edges(&mp.idx));
             let pt = Vec3::new(x - origin[0], y - origin[1], 1.0);
             let Some(hit) = seg.inside(pt, u) else {
                 continue;
