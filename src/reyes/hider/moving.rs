@@ -75,11 +75,7 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
         ys.min_element(),
         ys.max_element(),
     ];
-    // The larger side, at least 1, as `f32::max` takes it (a NaN side gives way), in
-    // plain comparisons, which are single instructions where `max` is several.
-    let (w, h) = (bb[1] - bb[0], bb[3] - bb[2]);
-    let side = if h > w || w.is_nan() { h } else { w };
-    let e = 1e-4 * if side > 1.0 { side } else { 1.0 };
+    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
     [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
 
@@ -412,7 +408,9 @@ pub(super) fn outside_region_view(points: &[Vec3], region: [f32; 4], eye_eps: f3
 /// edges exclusive).
 #[inline]
 pub(super) fn meets(b: &[f32; 4], r: [f32; 4]) -> bool {
-    !(b[1] < r[0] || b[0] >= r[1] || b[3] < r[2] || b[2] >= r[3])
+    // Without short cuts: a branch per comparison mispredicts where boxes straddle the
+    // region's edges.
+    !((b[1] < r[0]) | (b[0] >= r[1]) | (b[3] < r[2]) | (b[2] >= r[3]))
 }
 
 #[cfg(test)]

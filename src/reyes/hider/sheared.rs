@@ -100,11 +100,20 @@ impl ShearedIndex {
         fx.extend(x.iter().zip(t).map(shift(vel[0])));
         fy.clear();
         fy.extend(y.iter().zip(t).map(shift(vel[1])));
-        // Plain comparisons, single instructions where `f32::min` is several; they pass
-        // over a NaN coordinate as `min` would (its sample lands in cell 0).
+        // Four lanes at a time, so that the running minimum is not one chain of
+        // dependent comparisons. A lane's `min` and `max` give their second operand where
+        // the first is NaN, so a NaN coordinate is passed over (its sample lands in cell 0).
         let extent = |v: &[f32]| {
-            v.iter()
-                .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), &p| {
+            let mut chunks = v.chunks_exact(4);
+            let (mut lo, mut hi) = (Vec4::INFINITY, Vec4::NEG_INFINITY);
+            for c in &mut chunks {
+                let p = Vec4::from_slice(c);
+                (lo, hi) = (p.min(lo), p.max(hi));
+            }
+            chunks
+                .remainder()
+                .iter()
+                .fold((lo.min_element(), hi.max_element()), |(lo, hi), &p| {
                     (if p < lo { p } else { lo }, if p > hi { p } else { hi })
                 })
         };
