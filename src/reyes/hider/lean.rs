@@ -43,66 +43,72 @@ impl LinearMp {
     }
 }
 
-/// What the lean path needs of each vertex of a two-key grid, made once per grid when it
-/// is diced (`Grid::two_key`): a vertex is shared by up to four micropolygons, and a
-/// moving micropolygon sweeps through several buckets, which would otherwise each
-/// transform and project it again.
-#[derive(Debug)]
-pub struct TwoKeyVertices {
-    /// Homogeneous raster positions at the two keys. (Their projections are not kept:
-    /// a micropolygon's four divide in two instructions, and the table is held for as
-    /// long as the grid.)
+/// Each vertex's chord bow for a grid with vertices `pos` at key times `times`: how far its
+/// projected path bows off its chord over the segment, per unit time squared (see
+/// `general::segment_bow_rate`), NaN when it is at or behind the eye at a key, which keeps
+/// its micropolygons off the lean path. Empty unless there are exactly two keys and the
+/// second is later (as `MovingFrame` decides which grids have a segment the lean path can
+/// take). Made once per grid (`Grid::chord_bow`): it is the costly part of a vertex's
+/// lean-path set-up, which every bucket the grid sweeps through would otherwise repeat.
+pub fn chord_bows(cam: &Camera, pos: &[Vec<Vec3>], times: &[f32]) -> Vec<f32> {
+    let ([p0, p1], &[t0, t1]) = (pos, times) else {
+        return Vec::new();
+    };
+    if t1 <= t0 {
+        return Vec::new();
+    }
+    let raster = cam.raster_map();
+    let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
+    let inv = 1.0 / (t1 - t0);
+    p0.iter()
+        .zip(p1)
+        .map(|(&a, &b)| {
+            if !perspective {
+                return 0.0;
+            }
+            let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
+            let in_front = a.z > eye_eps && b.z > eye_eps;
+            let rate = corner_bow_rate(a, b, inv).filter(|_| in_front);
+            rate.unwrap_or(f32::NAN)
+        })
+        .collect()
+}
+
+/// The homogeneous raster positions of a two-key grid's vertices, made once per bucket
+/// visit for the rows that can meet the bucket: a vertex is shared by up to four
+/// micropolygons, which would otherwise each transform it. (Kept per grid instead, with
+/// the grid, they would save about 4% of spheres400-moving's instructions and cost
+/// crowd-dra's peak RSS 9%.)
+#[derive(Default)]
+pub(super) struct TwoKeyVertices {
     h: [Vec<Vec3>; 2],
-    /// How far the vertex's projected path bows off its chord over the segment, per unit
-    /// time squared (see `general::segment_bow_rate`); NaN when it is at or behind the eye at a
-    /// key, which keeps its micropolygons off the lean path.
-    bow: Vec<f32>,
     perspective: bool,
     t0: f32,
     inv: f32,
 }
 
 impl TwoKeyVertices {
-    /// The table for vertices `pos` moving between two keys at `times`, or None unless
-    /// there are exactly two keys and the second is later.
-    pub fn new(cam: &Camera, pos: &[Vec<Vec3>], times: &[f32]) -> Option<TwoKeyVertices> {
-        // As `MovingFrame` decides which grids have a segment the lean path can take.
-        let ([p0, p1], &[t0, t1]) = (pos, times) else {
-            return None;
-        };
-        if t1 <= t0 {
-            return None;
+    /// Fills the table for the vertices of micropolygon rows `rows` (`[j0, j1)`) of grid
+    /// `g`, when it has two keys the lean path can take (`Grid::chord_bow`); false when it
+    /// does not. The other vertices' entries are left as they are, and no micropolygon
+    /// outside those rows may be sampled with the table.
+    pub(super) fn fill(&mut self, g: &Grid, cam: &Camera, (j0, j1): (usize, usize)) -> bool {
+        if g.chord_bow.is_empty() {
+            return false;
         }
         let raster = cam.raster_map();
-        let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
-        let inv = 1.0 / (t1 - t0);
-        let homogeneous =
-            |pos: &[Vec3]| -> Vec<Vec3> { pos.iter().map(|&p| raster.homogeneous(p)).collect() };
-        let h = [homogeneous(p0), homogeneous(p1)];
-        let bow = h[0]
-            .iter()
-            .zip(&h[1])
-            .map(|(&a, &b)| {
-                if !perspective {
-                    return 0.0;
-                }
-                let in_front = a.z > eye_eps && b.z > eye_eps;
-                let rate = corner_bow_rate(a, b, inv).filter(|_| in_front);
-                rate.unwrap_or(f32::NAN)
-            })
-            .collect();
-        Some(TwoKeyVertices {
-            h,
-            bow,
-            perspective,
-            t0,
-            inv,
-        })
-    }
-
-    /// Bytes held, for the memory report.
-    pub fn bytes(&self) -> usize {
-        self.bow.len() * (2 * 12 + 4)
+        let (t0, t1) = (g.times[0], g.times[1]);
+        (self.perspective, self.t0, self.inv) = (cam.perspective, t0, 1.0 / (t1 - t0));
+        let n = g.pos[0].len();
+        let w = g.nu + 1;
+        let span = (j0 * w).min(n)..((j1 + 1) * w).min(n);
+        for (h, pos) in self.h.iter_mut().zip(&g.pos) {
+            h.resize(n, Vec3::ZERO);
+            for (h, &p) in h[span.clone()].iter_mut().zip(&pos[span.clone()]) {
+                *h = raster.homogeneous(p);
+            }
+        }
+        true
     }
 
     /// Vertex `v` projected at key `k`, None past the table.
@@ -159,12 +165,13 @@ impl TwoKeyVertices {
         (vel[0].is_finite() && vel[1].is_finite() && stray.is_finite()).then_some((vel, stray))
     }
 
-    /// Micropolygon `m` with corners `idx` when the lean path can take it: every corner
-    /// in front of the eye at both keys and a bow of at most `MAX_LINEAR_BOW`.
+    /// Micropolygon `m` with corners `idx`, of the grid whose chord bows are `bow`, when
+    /// the lean path can take it: every corner in front of the eye at both keys and a bow
+    /// of at most `MAX_LINEAR_BOW`.
     #[inline]
-    pub(super) fn linear_mp(&self, idx: [usize; 4], m: usize) -> Option<LinearMp> {
+    pub(super) fn linear_mp(&self, bow: &[f32], idx: [usize; 4], m: usize) -> Option<LinearMp> {
         let [i0, i1, i2, i3] = idx;
-        let bows = Vec4::new(self.bow[i0], self.bow[i1], self.bow[i2], self.bow[i3]);
+        let bows = Vec4::new(bow[i0], bow[i1], bow[i2], bow[i3]);
         if bows.is_nan_mask().any() {
             return None;
         }

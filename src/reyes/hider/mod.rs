@@ -18,7 +18,7 @@ mod edges;
 mod filter;
 mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
-pub use lean::TwoKeyVertices;
+pub use lean::chord_bows;
 mod lean;
 mod moving;
 mod sheared;
@@ -88,6 +88,8 @@ pub struct Samples {
     /// Scratch for the lean path's time-box pass: room for every stratum sample, plus
     /// four for its unconditional stores.
     candidates: Vec<u32>,
+    /// Scratch for the lean path's per-vertex work on a two-key grid.
+    two_key: lean::TwoKeyVertices,
     /// The bucket's samples indexed in frames moving with its grids (`hider::sheared`).
     shear: sheared::ShearCache,
     pub tests: u64,
@@ -131,6 +133,7 @@ impl Samples {
             strat_z: Vec::new(),
             cell_strat: Vec::new(),
             candidates: Vec::new(),
+            two_key: Default::default(),
             shear: Default::default(),
             tests: 0,
             hits: 0,

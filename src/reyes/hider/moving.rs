@@ -181,7 +181,8 @@ impl Samples {
             return;
         };
         // Two-key grids share the per-vertex work of the lean path's micropolygons.
-        let two_key = g.two_key.as_ref();
+        let mut table = std::mem::take(&mut self.two_key);
+        let two_key = table.fill(g, cam, rows).then_some(&table);
         // A grid whose vertices all move at about one raster velocity finds its samples in
         // an index that moves with it, when it has enough micropolygons to share one.
         let mut shear = std::mem::take(&mut self.shear);
@@ -199,6 +200,7 @@ impl Samples {
             None => (None, None),
         };
         let (t, h, lean) = self.sample_mps(g, cam, (&fr, rows), &mut scratch, two_key, indexed);
+        self.two_key = table;
         tests += t;
         hits += h;
         if indexed.is_some() {
@@ -245,7 +247,8 @@ impl Samples {
                 // boxes, widened by how far a projected path can bow off its chord over
                 // the segment (zero when no depth changes). When that is small, the lean
                 // path serves it.
-                let (t, h) = match two_key.and_then(|v| Some((v, v.linear_mp(idx, m)?))) {
+                let linear = two_key.and_then(|v| Some((v, v.linear_mp(&g.chord_bow, idx, m)?)));
+                let (t, h) = match linear {
                     Some((verts, mp)) => {
                         lean += 1;
                         match ix {
