@@ -175,7 +175,9 @@ impl Samples {
         if keys >= 2 && fr.live_segs.is_empty() {
             return;
         }
-        let mut scratch = GeneralScratch::new(keys, nstrata);
+        // Made when the general path first needs it: a grid the lean path takes whole
+        // would only allocate it.
+        let mut scratch = None;
         let (mut tests, mut hits) = (0u64, 0u64);
         let Some(rows) = rows_meeting(g, region) else {
             return;
@@ -223,7 +225,7 @@ impl Samples {
         g: &Grid,
         cam: &Camera,
         (fr, (j0, j1)): (&MovingFrame, (usize, usize)),
-        scratch: &mut GeneralScratch,
+        scratch: &mut Option<GeneralScratch>,
         two_key: Option<&TwoKeyVertices>,
         ix: Option<&ShearedIndex>,
     ) -> (u64, u64, usize) {
@@ -256,7 +258,12 @@ impl Samples {
                             None => self.sample_linear(g, cam, &mp, verts, fr),
                         }
                     }
-                    None => self.sample_general::<false>(g, cam, fr, scratch, m, idx),
+                    None => {
+                        let nstrata = fr.bounds.len() - 1;
+                        let scratch =
+                            scratch.get_or_insert_with(|| GeneralScratch::new(fr.keys, nstrata));
+                        self.sample_general::<false>(g, cam, fr, scratch, m, idx)
+                    }
                 };
                 tests += t;
                 hits += h;
