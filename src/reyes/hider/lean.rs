@@ -77,8 +77,8 @@ pub fn chord_bows(cam: &Camera, pos: &[Vec<Vec3>], times: &[f32]) -> Vec<f32> {
 /// The homogeneous raster positions of a two-key grid's vertices, made once per bucket
 /// visit for the rows that can meet the bucket: a vertex is shared by up to four
 /// micropolygons, which would otherwise each transform it. (Kept per grid instead, with
-/// the grid, they would save about 4% of spheres400-moving's instructions and cost
-/// crowd-dra's peak RSS 9%.)
+/// the grid, they saved 1.5% of spheres400-moving's instructions and cost crowd-dra 9% of
+/// its peak RSS.)
 #[derive(Default)]
 pub(super) struct TwoKeyVertices {
     h: [Vec<Vec3>; 2],
@@ -139,10 +139,10 @@ impl TwoKeyVertices {
 
     /// The raster velocity (pixels per unit time) halfway between the slowest and fastest,
     /// on each axis, of the corner and centre vertices of rows `[j0, j1)` of a grid `nu`
-    /// micropolygons wide (the rows that can meet the bucket), and how far over the shutter `span`
-    /// one of them strays from a frame moving at it; None when one is not finite. Five
-    /// vertices stand for the grid: the velocity only chooses a frame, and each
-    /// micropolygon's box in it comes from its own corners.
+    /// micropolygons wide (the rows that can meet the bucket), and how far over the
+    /// shutter `span` one of them strays from a frame moving at it; None when one is not
+    /// finite. Five vertices stand for the grid: the velocity only chooses a frame, and
+    /// each micropolygon's box in it comes from its own corners.
     pub(super) fn frame_velocity(
         &self,
         (nu, (j0, j1)): (usize, (usize, usize)),
