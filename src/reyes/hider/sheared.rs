@@ -499,6 +499,49 @@ mod tests {
         sweeps_keep_their_samples([0.0, 0.0], 1e6, 60, 13);
     }
 
+    /// The table starts at the lowest sample in the frame and reaches the highest, also
+    /// when those are among the last one to three samples, past the four-lane passes, and
+    /// a NaN sample is kept without moving the extent.
+    #[test]
+    fn the_table_spans_every_sample_past_the_last_four() {
+        for n in [1001, 1002, 1003] {
+            let [mut xs, mut ys, ts] = random_samples(n, [0.0, 0.0], 8.0, &mut Rng::new(5));
+            (xs[n - 1], ys[n - 1]) = (-50.0, 70.0);
+            xs[n - 2] = f32::NAN;
+            let vel = [5.0, -3.0];
+            let mut ix = ShearedIndex::default();
+            ix.build((&xs, &ys, &ts), n, vel, (0.0, 1.0));
+            let frame = |i: usize| [xs[i] - vel[0] * ts[i], ys[i] - vel[1] * ts[i]];
+            let finite: Vec<[f32; 2]> = (0..n).map(frame).filter(|p| p[0].is_finite()).collect();
+            let lowest = |a: usize| finite.iter().map(|p| p[a]).fold(f32::INFINITY, f32::min);
+            let highest = |a: usize| {
+                finite
+                    .iter()
+                    .map(|p| p[a])
+                    .fold(f32::NEG_INFINITY, f32::max)
+            };
+            assert_eq!(ix.origin, [lowest(0), lowest(1)], "n {n}");
+            assert_eq!(
+                frame(n - 1)[0],
+                lowest(0),
+                "n {n}: the last sample is the lowest"
+            );
+            // The far side lies in the last cells.
+            let reach = |a: usize| (highest(a) - ix.origin[a]) * ix.inv_cell;
+            assert!(
+                reach(0) < ix.ncx as f32 && reach(0) >= (ix.ncx - 1) as f32,
+                "n {n}"
+            );
+            assert!(
+                reach(1) < ix.ncy as f32 && reach(1) >= (ix.ncy - 1) as f32,
+                "n {n}"
+            );
+            let mut k: Vec<u32> = ix.k.clone();
+            k.sort_unstable();
+            assert_eq!(k, (0..n as u32).collect::<Vec<_>>(), "n {n}");
+        }
+    }
+
     #[test]
     fn the_cells_keep_every_sample_once() {
         let n = 1000;
