@@ -34,12 +34,23 @@ pub(super) struct LinearMp {
 }
 
 impl LinearMp {
-    /// Its key boxes grown by how far its corners can stray from their chords: the box at
-    /// segment parameter u is their lerp.
-    fn widened_boxes(&self) -> ([f32; 4], [f32; 4]) {
+    /// Its box over the segment, from its key boxes grown by how far its corners can
+    /// stray from their chords (the box at segment parameter u is their lerp), with the
+    /// range of u in which it meets `region`, and the grown box at the segment's end; None
+    /// when it never meets the region. Both lean paths start here.
+    fn live_sweep(&self, region: [f32; 4]) -> Option<(Sweep, [f32; 4])> {
         let g = self.grow;
         let widen = |k: [f32; 4]| [k[0] - g, k[1] + g, k[2] - g, k[3] + g];
-        (widen(self.boxes[0]), widen(self.boxes[1]))
+        let (a, b) = (widen(self.boxes[0]), widen(self.boxes[1]));
+        let live = live_interval(&a, &b, 0.0, region)?;
+        let sweep = Sweep {
+            a,
+            d: std::array::from_fn(|k| b[k] - a[k]),
+            t0: self.t0,
+            inv: self.inv,
+            live,
+        };
+        Some((sweep, b))
     }
 }
 
@@ -240,17 +251,8 @@ impl Samples {
         verts: &TwoKeyVertices,
         f: &MovingFrame,
     ) -> (u64, u64) {
-        let (a, b) = mp.widened_boxes();
-        let Some((u0, u1)) = live_interval(&a, &b, 0.0, f.region) else {
+        let Some((sweep, _)) = mp.live_sweep(f.region) else {
             return (0, 0);
-        };
-        let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
-        let sweep = Sweep {
-            a,
-            d,
-            t0: mp.t0,
-            inv: mp.inv,
-            live: (u0, u1),
         };
         // The time-box pass runs apart from the edge tests: its loop then keeps its
         // state in registers, and the candidates are packed without a branch per lane.
@@ -289,11 +291,10 @@ impl Samples {
         f: &MovingFrame,
         ix: &ShearedIndex,
     ) -> (u64, u64) {
-        let (a, b) = mp.widened_boxes();
-        if live_interval(&a, &b, 0.0, f.region).is_none() {
+        let Some((sweep, b)) = mp.live_sweep(f.region) else {
             return (0, 0);
-        }
-        let Some(cells) = ix.cells_of_sweep(&a, &b, (mp.t0, mp.inv)) else {
+        };
+        let Some(cells) = ix.cells_of_sweep(&sweep.a, &b, (mp.t0, mp.inv)) else {
             return (0, 0);
         };
         // A row of cells whose samples all hold an opaque point nearer than the micropolygon
@@ -305,8 +306,7 @@ impl Samples {
         let depths = &self.strat_z;
         let (mut runs, mut hidden_runs) = (0u32, 0u32);
         let mut candidates = std::mem::take(&mut self.candidates);
-        let d: [f32; 4] = std::array::from_fn(|k| b[k] - a[k]);
-        let time_box = SweepLanes::new(&a, &d, (mp.t0, mp.inv));
+        let time_box = SweepLanes::new(&sweep.a, &sweep.d, (mp.t0, mp.inv));
         let (mut tests, mut found) = (0u64, 0usize);
         let len = ix.x.len().min(ix.y.len()).min(ix.t.len());
         let (x, y, t) = (&ix.x[..len], &ix.y[..len], &ix.t[..len]);
