@@ -8,7 +8,7 @@ use crate::geom::Surface;
 use crate::ri::{Attributes, Chain, Handedness, Light};
 
 use super::camera::Camera;
-use super::hider::chord_bows;
+use super::hider::{LeanBoxes, lean_boxes};
 use super::shade::{ShadeInput, shade};
 
 /// A grid ready for the hider.
@@ -50,9 +50,9 @@ pub struct Grid {
     /// the eye at both). Under long multi-key motion a bucket meets a grid in a few of its
     /// segments, and the hider does the per-key work of only those.
     pub segment_box: Vec<[f32; 4]>,
-    /// Per vertex of a grid with two keys the lean moving path can take: how far its
-    /// projected path bows off its chord (`hider::chord_bows`); empty for other grids.
-    pub chord_bow: Vec<f32>,
+    /// Per micropolygon of a grid with two keys the lean moving path can take: its grown
+    /// raster boxes at the keys and its facing (`hider::lean_boxes`); empty for other grids.
+    pub lean: LeanBoxes,
     /// Per micropolygon of a moving two-sided grid: a depth that every point of it stays
     /// beyond throughout the shutter (its nearest corner over the keys, less the slack of
     /// the hider's depths), for skipping it where every sample it could reach holds a
@@ -80,7 +80,7 @@ impl Grid {
             + self.segment_box.len() * 16
             + self.hidden_depth.len() * 4
             + self.visible.len()
-            + self.chord_bow.len() * 4
+            + self.lean.bytes()
     }
 }
 
@@ -319,7 +319,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     } else {
         SmallVec::new()
     };
-    let chord_bow = chord_bows(cam, &pos, &times);
+    let lean = lean_boxes(cam, &pos, &times, (nu, nv), away_sign);
     let grid = Grid {
         nu,
         nv,
@@ -336,7 +336,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         motion_box,
         segment_box,
         hidden_depth,
-        chord_bow,
+        lean,
         matte: g.attrs.matte,
         solid,
     };

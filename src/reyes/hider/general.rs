@@ -11,7 +11,7 @@ use super::moving::{
     FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
     raster_box, stratum_all_nearer, triangle_depth, verts_at,
 };
-use super::{Samples, floor_i32, for_each_stratum_run_in};
+use super::{Samples, faces_away, floor_i32, for_each_stratum_run_in};
 use crate::reyes::camera::{Camera, RasterMap};
 use crate::reyes::grid::Grid;
 
@@ -599,7 +599,7 @@ impl Samples {
                 true => [f32::NAN; 2],
                 false => [h.x, h.y],
             });
-            hidden_behind(g, m, first, &fr.front)
+            hidden_behind(g, m, faces_away(g.away_sign, first), &fr.front)
         };
         let (behind, front) = (behind.map(|b| b.0), behind.is_some_and(|b| b.1));
         let o = kc.h[0][0];

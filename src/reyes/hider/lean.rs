@@ -12,36 +12,33 @@ use super::moving::{
     triangle_depth, verts_at,
 };
 use super::sheared::ShearedIndex;
-use super::{Samples, for_each_stratum_run, small_floor};
+use super::{Samples, faces_away, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
-/// projected corners stay within `grow` of their chords.
-pub(super) struct LinearMp {
-    /// Its raster boxes `[x0, x1, y0, y1]` at the two keys.
-    boxes: [[f32; 4]; 2],
+/// projected corners stay within `MAX_LINEAR_BOW` of their chords.
+pub(super) struct LinearMp<'g> {
+    /// Its raster boxes `[x0, x1, y0, y1]` at the two keys, grown by how far its corners
+    /// can stray from their chords (`LeanBoxes::boxes`). Read in place: a copy made
+    /// here is stored in pieces and then loaded whole, which stalls.
+    boxes: &'g [[f32; 4]; 2],
     /// The first key's time and one over the segment's length.
     t0: f32,
     inv: f32,
     idx: [usize; 4],
     /// Its index in the grid.
     m: usize,
-    /// How far its projected corners can stray from their chords, in pixels.
-    grow: f32,
-    /// Its corners projected at the first key.
-    first: [[f32; 2]; 4],
+    /// Whether it faces away from the eye at the first key (`LeanBoxes::away`).
+    away: bool,
 }
 
-impl LinearMp {
-    /// Its box over the segment, from its key boxes grown by how far its corners can
-    /// stray from their chords (the box at segment parameter u is their lerp), with the
-    /// range of u in which it meets `region`, and the grown box at the segment's end; None
-    /// when it never meets the region. Both lean paths start here.
+impl LinearMp<'_> {
+    /// Its box over the segment (the box at segment parameter u is the lerp of the grown
+    /// key boxes), with the range of u in which it meets `region`, and the grown box at
+    /// the segment's end; None when it never meets the region. Both lean paths start here.
     fn live_sweep(&self, region: [f32; 4]) -> Option<(Sweep, [f32; 4])> {
-        let g = self.grow;
-        let widen = |k: [f32; 4]| [k[0] - g, k[1] + g, k[2] - g, k[3] + g];
-        let (a, b) = (widen(self.boxes[0]), widen(self.boxes[1]));
+        let [a, b] = *self.boxes;
         let live = live_interval(&a, &b, 0.0, region)?;
         let sweep = Sweep {
             a,
@@ -54,35 +51,115 @@ impl LinearMp {
     }
 }
 
-/// Each vertex's chord bow for a grid with vertices `pos` at key times `times`: how far its
-/// projected path bows off its chord over the segment, per unit time squared (see
-/// `general::segment_bow_rate`), NaN when it is at or behind the eye at a key, which keeps
-/// its micropolygons off the lean path. Empty unless there are exactly two keys and the
-/// second is later (as `MovingFrame` decides which grids have a segment the lean path can
-/// take). Made once per grid (`Grid::chord_bow`): it is the costly part of a vertex's
-/// lean-path set-up, which every bucket the grid sweeps through would otherwise repeat.
-pub fn chord_bows(cam: &Camera, pos: &[Vec<Vec3>], times: &[f32]) -> Vec<f32> {
+/// A two-key grid's per-micropolygon set-up for the lean path, made once with the grid
+/// (`Grid::lean`): every bucket the grid sweeps through used to redo it, and it was a
+/// third of a lean micropolygon's cost in each (the projections, the chord bows and the
+/// boxes).
+#[derive(Debug, Default)]
+pub struct LeanBoxes {
+    /// Per micropolygon: its raster boxes `[x0, x1, y0, y1]` at the two keys, each grown
+    /// by how far its corners' projected paths can bow off their chords over the segment
+    /// (so the box at segment parameter u is the lerp of the two); NaN when the lean path
+    /// cannot take it (a corner at or behind the eye at a key, or a bow over
+    /// `MAX_LINEAR_BOW`). Empty unless the grid has exactly two keys and the second is
+    /// later (as `MovingFrame` decides which grids have a segment the lean path can take).
+    pub boxes: Vec<[[f32; 4]; 2]>,
+    /// Per micropolygon of a two-sided grid: whether it faces away from the eye at the
+    /// first key (`hider::faces_away`), for `hidden_behind`; empty for one-sided grids.
+    pub away: Vec<bool>,
+}
+
+impl LeanBoxes {
+    /// Bytes held, for the memory report.
+    pub fn bytes(&self) -> usize {
+        self.boxes.len() * 32 + self.away.len()
+    }
+}
+
+/// `LeanBoxes` for a grid of `nu` by `nv` micropolygons with vertices `pos` at key times
+/// `times`, whose `Grid::away_sign` is `away_sign`. A corner's bow is how far its projected
+/// path bows off its chord, per unit time squared (see `general::segment_bow_rate`), times
+/// the segment's length squared.
+pub fn lean_boxes(
+    cam: &Camera,
+    pos: &[Vec<Vec3>],
+    times: &[f32],
+    (nu, nv): (usize, usize),
+    away_sign: f32,
+) -> LeanBoxes {
     let ([p0, p1], &[t0, t1]) = (pos, times) else {
-        return Vec::new();
+        return LeanBoxes::default();
     };
     if t1 <= t0 {
-        return Vec::new();
+        return LeanBoxes::default();
     }
     let raster = cam.raster_map();
     let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
     let inv = 1.0 / (t1 - t0);
-    p0.iter()
-        .zip(p1)
-        .map(|(&a, &b)| {
-            if !perspective {
-                return 0.0;
-            }
-            let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
+    let span = 1.0 / inv;
+    // Per vertex: projected at both keys (the reciprocal then a product, as the edge
+    // tests' corners are), and its bow rate, NaN when it is at or behind the eye at a key.
+    let project = |h: Vec3| {
+        if perspective {
+            let i = 1.0 / h.z;
+            [h.x * i, h.y * i]
+        } else {
+            [h.x, h.y]
+        }
+    };
+    let (mut xy0, mut xy1, mut bow) = (
+        Vec::with_capacity(p0.len()),
+        Vec::with_capacity(p0.len()),
+        Vec::with_capacity(p0.len()),
+    );
+    for (&a, &b) in p0.iter().zip(p1) {
+        let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
+        xy0.push(project(a));
+        xy1.push(project(b));
+        bow.push(if perspective {
             let in_front = a.z > eye_eps && b.z > eye_eps;
             let rate = corner_bow_rate(a, b, inv).filter(|_| in_front);
             rate.unwrap_or(f32::NAN)
-        })
-        .collect()
+        } else {
+            0.0
+        });
+    }
+    let w = nu + 1;
+    // Lanes loaded one by one: an array of the corners built first and read as a vector
+    // stalls on the store (the narrow stores cannot forward to the wide load).
+    let lanes = |xy: &[[f32; 2]], [i0, i1, i2, i3]: [usize; 4]| {
+        let (a, b, c, d) = (xy[i0], xy[i1], xy[i2], xy[i3]);
+        (
+            Vec4::new(a[0], b[0], c[0], d[0]),
+            Vec4::new(a[1], b[1], c[1], d[1]),
+        )
+    };
+    let mut out = LeanBoxes {
+        boxes: Vec::with_capacity(nu * nv),
+        away: Vec::with_capacity(if away_sign != 0.0 { nu * nv } else { 0 }),
+    };
+    for j in 0..nv {
+        for i in 0..nu {
+            let idx = crate::reyes::grid::corners(w, i, j);
+            if away_sign != 0.0 {
+                out.away.push(faces_away(away_sign, idx.map(|v| xy0[v])));
+            }
+            let [i0, i1, i2, i3] = idx;
+            let bows = Vec4::new(bow[i0], bow[i1], bow[i2], bow[i3]);
+            let grow = bows.max_element().max(0.0) * span * span;
+            if bows.is_nan_mask().any() || grow > MAX_LINEAR_BOW {
+                out.boxes.push([[f32::NAN; 4]; 2]);
+                continue;
+            }
+            let widen = |k: [f32; 4]| [k[0] - grow, k[1] + grow, k[2] - grow, k[3] + grow];
+            let box_at = |xy: &[[f32; 2]]| {
+                let (xs, ys) = lanes(xy, idx);
+                widen(raster_corner_box(xs, ys))
+            };
+            out.boxes.push([box_at(&xy0), box_at(&xy1)]);
+        }
+    }
+    out
 }
 
 /// The homogeneous raster positions of a two-key grid's vertices, made once per bucket
@@ -100,11 +177,11 @@ pub(super) struct TwoKeyVertices {
 
 impl TwoKeyVertices {
     /// Fills the table for the vertices of micropolygon rows `rows` (`[j0, j1)`) of grid
-    /// `g`, when it has two keys the lean path can take (`Grid::chord_bow`); false when it
+    /// `g`, when it has two keys the lean path can take (`Grid::lean`); false when it
     /// does not. The other vertices' entries are left as they are, and no micropolygon
     /// outside those rows may be sampled with the table.
     pub(super) fn fill(&mut self, g: &Grid, cam: &Camera, (j0, j1): (usize, usize)) -> bool {
-        if g.chord_bow.is_empty() {
+        if g.lean.boxes.is_empty() {
             return false;
         }
         let raster = cam.raster_map();
@@ -131,21 +208,6 @@ impl TwoKeyVertices {
         } else {
             [a.x, a.y]
         })
-    }
-
-    /// Corners `idx` projected at key `k`, x and y in lanes.
-    #[inline]
-    fn corners_xy(&self, k: usize, [i0, i1, i2, i3]: [usize; 4]) -> (Vec4, Vec4) {
-        let h = &self.h[k];
-        let (a, b, c, d) = (h[i0], h[i1], h[i2], h[i3]);
-        let (xs, ys) = (Vec4::new(a.x, b.x, c.x, d.x), Vec4::new(a.y, b.y, c.y, d.y));
-        if self.perspective {
-            // The reciprocal then a product, as `xy` projects.
-            let iz = Vec4::new(a.z, b.z, c.z, d.z).recip();
-            (xs * iz, ys * iz)
-        } else {
-            (xs, ys)
-        }
     }
 
     /// The raster velocity (pixels per unit time) halfway between the slowest and fastest,
@@ -176,31 +238,26 @@ impl TwoKeyVertices {
         (vel[0].is_finite() && vel[1].is_finite() && stray.is_finite()).then_some((vel, stray))
     }
 
-    /// Micropolygon `m` with corners `idx`, of the grid whose chord bows are `bow`, when
-    /// the lean path can take it: every corner in front of the eye at both keys and a bow
-    /// of at most `MAX_LINEAR_BOW`.
+    /// Micropolygon `m` with corners `idx` of the grid whose lean set-up is `lean`, when
+    /// the lean path can take it.
     #[inline]
-    pub(super) fn linear_mp(&self, bow: &[f32], idx: [usize; 4], m: usize) -> Option<LinearMp> {
-        let [i0, i1, i2, i3] = idx;
-        let bows = Vec4::new(bow[i0], bow[i1], bow[i2], bow[i3]);
-        if bows.is_nan_mask().any() {
+    pub(super) fn linear_mp<'g>(
+        &self,
+        lean: &'g LeanBoxes,
+        idx: [usize; 4],
+        m: usize,
+    ) -> Option<LinearMp<'g>> {
+        let boxes = lean.boxes.get(m)?;
+        if boxes[0][0].is_nan() {
             return None;
         }
-        let span = 1.0 / self.inv;
-        let grow = bows.max_element().max(0.0) * span * span;
-        if grow > MAX_LINEAR_BOW {
-            return None;
-        }
-        let (xs, ys) = self.corners_xy(0, idx);
-        let (xs1, ys1) = self.corners_xy(1, idx);
         Some(LinearMp {
-            boxes: [raster_corner_box(xs, ys), raster_corner_box(xs1, ys1)],
-            first: std::array::from_fn(|c| [xs[c], ys[c]]),
+            boxes,
             t0: self.t0,
             inv: self.inv,
             idx,
             m,
-            grow,
+            away: lean.away.get(m).copied().unwrap_or(false),
         })
     }
 
@@ -247,7 +304,7 @@ impl Samples {
         &mut self,
         g: &Grid,
         cam: &Camera,
-        mp: &LinearMp,
+        mp: &LinearMp<'_>,
         verts: &TwoKeyVertices,
         f: &MovingFrame,
     ) -> (u64, u64) {
@@ -265,7 +322,7 @@ impl Samples {
             npix: (self.pw * self.ph) as usize,
             pw: self.pw as usize,
         };
-        let behind = hidden_behind(g, mp.m, mp.first, &f.front);
+        let behind = hidden_behind(g, mp.m, mp.away, &f.front);
         let (tests, found, hidden) =
             strata.within_sweep(&sweep, f, behind.map(|b| b.0), &mut candidates);
         if let Some((_, true)) = behind {
@@ -286,7 +343,7 @@ impl Samples {
         &mut self,
         g: &Grid,
         cam: &Camera,
-        mp: &LinearMp,
+        mp: &LinearMp<'_>,
         verts: &TwoKeyVertices,
         f: &MovingFrame,
         ix: &ShearedIndex,
@@ -301,7 +358,7 @@ impl Samples {
         // can come is passed over, as a stratum whose samples in its box all do is on the
         // strata's path; where only some are nearer, those samples are passed over one by
         // one before the edge test.
-        let behind = hidden_behind(g, mp.m, mp.first, &f.front);
+        let behind = hidden_behind(g, mp.m, mp.away, &f.front);
         let behind_z = behind.map(|b| b.0);
         let depths = &self.strat_z;
         let (mut runs, mut hidden_runs) = (0u32, 0u32);
@@ -358,7 +415,7 @@ impl Samples {
         &mut self,
         g: &Grid,
         cam: &Camera,
-        mp: &LinearMp,
+        mp: &LinearMp<'_>,
         verts: &TwoKeyVertices,
         f: &MovingFrame,
         candidates: &[u32],
@@ -572,6 +629,86 @@ impl StratumSamples<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ri::{Chain, Options, Projection};
+    use crate::sample::Rng;
+    use std::sync::Arc;
+
+    /// Every micropolygon the lean path may take lies, at any time in its segment, inside
+    /// the lerp of its two grown key boxes at that time (projected exactly, in f64, from
+    /// its lerped camera-space corners); and the boxes of those that swerve hard in depth
+    /// are refused. Random two-key grids, some rushing at the eye, some passing behind it.
+    #[test]
+    fn lean_boxes_hold_the_micropolygon_throughout_the_segment() {
+        let opts = Options {
+            projection: Projection::Perspective { fov: 40.0 },
+            ..Options::default()
+        };
+        let cam = Camera::new(&opts, Arc::new(Chain::identity()));
+        let mut rng = Rng::new(17);
+        let (nu, nv) = (3, 2);
+        let (mut taken, mut refused, mut checked) = (0, 0, 0);
+        for case in 0..400 {
+            let mut r = || rng.next_f32() * 2.0 - 1.0;
+            let z0 = 3.0 + 20.0 * r().abs();
+            // Depth at the second key: the same, a little nearer, much nearer, or past
+            // the eye.
+            let z1 = match case % 4 {
+                0 => z0,
+                1 => z0 * (1.0 + 0.05 * r()),
+                2 => 0.3 + r().abs(),
+                _ => -1.0 - r().abs(),
+            };
+            let shift = Vec3::new(3.0 * r(), 2.0 * r(), z1 - z0);
+            let (o, step) = (Vec3::new(2.0 * r(), 1.5 * r(), z0), 0.02 + 0.05 * r().abs());
+            let key0: Vec<Vec3> = (0..(nu + 1) * (nv + 1))
+                .map(|v| {
+                    let (i, j) = ((v % (nu + 1)) as f32, (v / (nu + 1)) as f32);
+                    o + Vec3::new(i * step, j * step, 0.1 * step * r())
+                })
+                .collect();
+            let key1: Vec<Vec3> = key0.iter().map(|&p| p + shift).collect();
+            let (t0, t1) = (0.1, 0.1 + 0.9 * r().abs().max(0.05));
+            let pos = vec![key0, key1];
+            let lean = lean_boxes(&cam, &pos, &[t0, t1], (nu, nv), 1.0);
+            assert_eq!(lean.boxes.len(), nu * nv);
+            for j in 0..nv {
+                for i in 0..nu {
+                    let m = j * nu + i;
+                    let [a, b] = lean.boxes[m];
+                    if a[0].is_nan() {
+                        refused += 1;
+                        continue;
+                    }
+                    taken += 1;
+                    let idx = crate::reyes::grid::corners(nu + 1, i, j);
+                    for k in 0..=16 {
+                        let u = k as f32 / 16.0;
+                        let lerp = |q: usize| a[q] + u * (b[q] - a[q]);
+                        for &v in &idx {
+                            let p = pos[0][v].lerp(pos[1][v], u);
+                            let [x, y, _] = cam.project(p);
+                            let hair = 1e-5 * (1.0 + x.abs().max(y.abs()));
+                            assert!(
+                                x >= lerp(0) - hair && x <= lerp(1) + hair,
+                                "case {case}, micropolygon {m}, u {u}: x {x} outside"
+                            );
+                            assert!(
+                                y >= lerp(2) - hair && y <= lerp(3) + hair,
+                                "case {case}, micropolygon {m}, u {u}: y {y} outside"
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // Both kinds occur: the test would notice a path that took everything or nothing.
+        assert!(
+            taken > 500 && refused > 500,
+            "{taken} taken, {refused} refused"
+        );
+        assert!(checked > 30_000, "{checked}");
+    }
 
     #[test]
     fn lane_tables_agree_with_their_masks() {

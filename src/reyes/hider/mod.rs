@@ -18,7 +18,7 @@ mod edges;
 mod filter;
 mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
-pub use lean::chord_bows;
+pub use lean::{LeanBoxes, lean_boxes};
 mod lean;
 mod moving;
 mod sheared;

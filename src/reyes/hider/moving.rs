@@ -9,7 +9,7 @@ use crate::motion::segment;
 use super::general::{GeneralScratch, MovingFrame};
 use super::lean::TwoKeyVertices;
 use super::sheared::{self, ShearedIndex};
-use super::{Samples, Tri, faces_away};
+use super::{Samples, Tri};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 
@@ -249,7 +249,7 @@ impl Samples {
                 // boxes, widened by how far a projected path can bow off its chord over
                 // the segment (zero when no depth changes). When that is small, the lean
                 // path serves it.
-                let linear = two_key.and_then(|v| Some((v, v.linear_mp(&g.chord_bow, idx, m)?)));
+                let linear = two_key.and_then(|v| Some((v, v.linear_mp(&g.lean, idx, m)?)));
                 let (t, h) = match linear {
                     Some((verts, mp)) => {
                         lean += 1;
@@ -292,7 +292,7 @@ fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
     Some((j0, j1 + 1))
 }
 
-/// For micropolygon `m` with corners projected to `first` at the first key: its
+/// For micropolygon `m`, which faces away from the eye at the first key when `away`: its
 /// `Grid::hidden_depth`, and whether it faces the eye there. One that faces away is always
 /// checked (most of those on a closed surface are hidden by its other half); one facing the
 /// eye only while such checks keep paying in this grid's visit (`FrontChecks`), as they do
@@ -302,11 +302,10 @@ fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
 pub(super) fn hidden_behind(
     g: &Grid,
     m: usize,
-    first: [[f32; 2]; 4],
+    away: bool,
     front: &FrontChecks,
 ) -> Option<(f32, bool)> {
     let z = g.hidden_depth.get(m).copied().filter(|z| !z.is_nan())?;
-    let away = faces_away(g.away_sign, first);
     (away || front.worth_trying()).then_some((z, !away))
 }
 
