@@ -43,7 +43,8 @@ pub struct Grid {
     /// Per micropolygon of a moving grid: its raster box over the whole shutter (the box
     /// of its corners at every key, since paths are straight between keys and project to
     /// straight segments), or an infinite box when a corner reaches the eye plane. Lets
-    /// each bucket skip the micropolygons that never come near it.
+    /// each bucket skip the micropolygons that never come near it. Empty when `lean`
+    /// stands for it (`Grid::shutter_box`).
     pub motion_box: Vec<[f32; 4]>,
     /// Per key segment of a moving grid: the raster box of every vertex at the segment's
     /// two keys (infinite when one reaches the eye plane there, empty when all are behind
@@ -70,6 +71,15 @@ impl Grid {
     }
     pub fn is_moving(&self) -> bool {
         !self.times.is_empty()
+    }
+    /// Micropolygon `m`'s raster box over the shutter (`motion_box`), None for a grid that
+    /// does not move.
+    #[inline]
+    pub fn shutter_box(&self, m: usize) -> Option<[f32; 4]> {
+        match self.motion_box.get(m) {
+            Some(b) => Some(*b),
+            None => self.lean.shutter_box(m),
+        }
     }
     /// Bytes held, for the memory report.
     pub fn bytes(&self) -> usize {
@@ -319,7 +329,13 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     } else {
         SmallVec::new()
     };
-    let lean = lean_boxes(cam, &pos, &times, (nu, nv), away_sign);
+    let lean = lean_boxes(cam, (&pos, &times), (nu, nv), &motion_box, away_sign);
+    // The lean boxes stand for the motion boxes.
+    let motion_box = if lean.boxes.is_empty() {
+        motion_box
+    } else {
+        Vec::new()
+    };
     let grid = Grid {
         nu,
         nv,

@@ -54,37 +54,60 @@ impl LinearMp<'_> {
 /// A two-key grid's per-micropolygon set-up for the lean path, made once with the grid
 /// (`Grid::lean`): every bucket the grid sweeps through used to redo it, and it was a
 /// third of a lean micropolygon's cost in each (the projections, the chord bows and the
-/// boxes).
+/// boxes). It also stands for the grid's `Grid::motion_box`, which such a grid does not
+/// keep.
 #[derive(Debug, Default)]
 pub struct LeanBoxes {
-    /// Per micropolygon: its raster boxes `[x0, x1, y0, y1]` at the two keys, each grown
-    /// by how far its corners' projected paths can bow off their chords over the segment
-    /// (so the box at segment parameter u is the lerp of the two); NaN when the lean path
-    /// cannot take it (a corner at or behind the eye at a key, or a bow over
-    /// `MAX_LINEAR_BOW`). Empty unless the grid has exactly two keys and the second is
-    /// later (as `MovingFrame` decides which grids have a segment the lean path can take).
+    /// Per micropolygon the lean path takes: its raster boxes `[x0, x1, y0, y1]` at the
+    /// two keys, each grown by how far its corners' projected paths can bow off their
+    /// chords over the segment (so the box at segment parameter u is the lerp of the two,
+    /// and their union holds it over the shutter). Per other micropolygon (a corner at or
+    /// behind the eye at a key, or a bow over `MAX_LINEAR_BOW`): its motion box, twice.
+    /// Empty unless the grid has exactly two keys and the second is later (as
+    /// `MovingFrame` decides which grids have a segment the lean path can take).
     pub boxes: Vec<[[f32; 4]; 2]>,
-    /// Per micropolygon of a two-sided grid: whether it faces away from the eye at the
-    /// first key (`hider::faces_away`), for `hidden_behind`; empty for one-sided grids.
-    pub away: Vec<bool>,
+    /// Per micropolygon: `LEAN` when the lean path takes it, and `AWAY` when its grid is
+    /// two-sided and it faces away from the eye at the first key (`hider::faces_away`),
+    /// for `hidden_behind`.
+    pub flags: Vec<u8>,
 }
 
 impl LeanBoxes {
+    pub const LEAN: u8 = 1;
+    pub const AWAY: u8 = 2;
+
     /// Bytes held, for the memory report.
     pub fn bytes(&self) -> usize {
-        self.boxes.len() * 32 + self.away.len()
+        self.boxes.len() * 32 + self.flags.len()
+    }
+
+    /// Micropolygon `m`'s box over the shutter, None past the table.
+    #[inline]
+    pub fn shutter_box(&self, m: usize) -> Option<[f32; 4]> {
+        let [a, b] = self.boxes.get(m)?;
+        // Plain comparisons, as `motion_box`'s are made.
+        let (lower, higher) = (
+            |p: f32, q: f32| if q < p { q } else { p },
+            |p: f32, q: f32| if q > p { q } else { p },
+        );
+        Some([
+            lower(a[0], b[0]),
+            higher(a[1], b[1]),
+            lower(a[2], b[2]),
+            higher(a[3], b[3]),
+        ])
     }
 }
 
 /// `LeanBoxes` for a grid of `nu` by `nv` micropolygons with vertices `pos` at key times
-/// `times`, whose `Grid::away_sign` is `away_sign`. A corner's bow is how far its projected
-/// path bows off its chord, per unit time squared (see `general::segment_bow_rate`), times
-/// the segment's length squared.
+/// `times`, motion boxes `motion_box` (`Grid::motion_box`) and `Grid::away_sign`
+/// `away_sign`. A corner's bow is how far its projected path bows off its chord, per unit
+/// time squared (see `general::segment_bow_rate`), times the segment's length squared.
 pub fn lean_boxes(
     cam: &Camera,
-    pos: &[Vec<Vec3>],
-    times: &[f32],
+    (pos, times): (&[Vec<Vec3>], &[f32]),
     (nu, nv): (usize, usize),
+    motion_box: &[[f32; 4]],
     away_sign: f32,
 ) -> LeanBoxes {
     let ([p0, p1], &[t0, t1]) = (pos, times) else {
@@ -136,19 +159,19 @@ pub fn lean_boxes(
     };
     let mut out = LeanBoxes {
         boxes: Vec::with_capacity(nu * nv),
-        away: Vec::with_capacity(if away_sign != 0.0 { nu * nv } else { 0 }),
+        flags: Vec::with_capacity(nu * nv),
     };
     for j in 0..nv {
         for i in 0..nu {
-            let idx = crate::reyes::grid::corners(w, i, j);
-            if away_sign != 0.0 {
-                out.away.push(faces_away(away_sign, idx.map(|v| xy0[v])));
-            }
+            let (m, idx) = (j * nu + i, crate::reyes::grid::corners(w, i, j));
+            let away = away_sign != 0.0 && faces_away(away_sign, idx.map(|v| xy0[v]));
+            let away = if away { LeanBoxes::AWAY } else { 0 };
             let [i0, i1, i2, i3] = idx;
             let bows = Vec4::new(bow[i0], bow[i1], bow[i2], bow[i3]);
             let grow = bows.max_element().max(0.0) * span * span;
             if bows.is_nan_mask().any() || grow > MAX_LINEAR_BOW {
-                out.boxes.push([[f32::NAN; 4]; 2]);
+                out.boxes.push([motion_box[m]; 2]);
+                out.flags.push(away);
                 continue;
             }
             let widen = |k: [f32; 4]| [k[0] - grow, k[1] + grow, k[2] - grow, k[3] + grow];
@@ -157,6 +180,7 @@ pub fn lean_boxes(
                 widen(raster_corner_box(xs, ys))
             };
             out.boxes.push([box_at(&xy0), box_at(&xy1)]);
+            out.flags.push(away | LeanBoxes::LEAN);
         }
     }
     out
@@ -247,17 +271,18 @@ impl TwoKeyVertices {
         idx: [usize; 4],
         m: usize,
     ) -> Option<LinearMp<'g>> {
-        let boxes = lean.boxes.get(m)?;
-        if boxes[0][0].is_nan() {
+        let flags = *lean.flags.get(m)?;
+        if flags & LeanBoxes::LEAN == 0 {
             return None;
         }
+        let boxes = lean.boxes.get(m)?;
         Some(LinearMp {
             boxes,
             t0: self.t0,
             inv: self.inv,
             idx,
             m,
-            away: lean.away.get(m).copied().unwrap_or(false),
+            away: flags & LeanBoxes::AWAY != 0,
         })
     }
 
@@ -669,13 +694,21 @@ mod tests {
             let key1: Vec<Vec3> = key0.iter().map(|&p| p + shift).collect();
             let (t0, t1) = (0.1, 0.1 + 0.9 * r().abs().max(0.05));
             let pos = vec![key0, key1];
-            let lean = lean_boxes(&cam, &pos, &[t0, t1], (nu, nv), 1.0);
+            let unbounded = [
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+            ];
+            let motion_box = vec![unbounded; nu * nv];
+            let lean = lean_boxes(&cam, (&pos, &[t0, t1]), (nu, nv), &motion_box, 1.0);
             assert_eq!(lean.boxes.len(), nu * nv);
             for j in 0..nv {
                 for i in 0..nu {
                     let m = j * nu + i;
                     let [a, b] = lean.boxes[m];
-                    if a[0].is_nan() {
+                    if lean.flags[m] & LeanBoxes::LEAN == 0 {
+                        assert_eq!([a, b], [unbounded; 2], "the motion box stands in");
                         refused += 1;
                         continue;
                     }

@@ -238,8 +238,8 @@ impl Samples {
                 if !g.visible.is_empty() && !g.visible[m] {
                     continue;
                 }
-                if let Some(b) = g.motion_box.get(m)
-                    && !meets(b, region)
+                if let Some(b) = g.shutter_box(m)
+                    && !meets(&b, region)
                 {
                     continue;
                 }
@@ -277,14 +277,14 @@ impl Samples {
 /// (visible, with a shutter box that meets it), or None when none can: the lean path's
 /// vertex table is made only for their vertices.
 fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
-    if g.motion_box.is_empty() {
+    if !g.is_moving() {
         return (g.nv > 0).then_some((0, g.nv));
     }
     let meets_row = |j: usize| {
         (j * g.nu..(j + 1) * g.nu).any(|m| {
             // As `sample_mps` skips them: invisible, or with a box that misses the region.
             (g.visible.is_empty() || g.visible[m])
-                && g.motion_box.get(m).is_none_or(|b| meets(b, region))
+                && g.shutter_box(m).is_none_or(|b| meets(&b, region))
         })
     };
     let j0 = (0..g.nv).find(|&j| meets_row(j))?;
