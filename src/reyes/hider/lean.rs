@@ -11,7 +11,7 @@ use super::moving::{
     corner_bow_rate, hidden_behind, live_interval, meets, raster_corner_box, stratum_all_nearer,
     triangle_depth, verts_at,
 };
-use super::sheared::ShearedIndex;
+use super::sheared::SweepFrame;
 use super::{Samples, faces_away, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
@@ -223,6 +223,11 @@ impl TwoKeyVertices {
         true
     }
 
+    /// The segment's first key time and one over its length.
+    pub(super) fn segment(&self) -> (f32, f32) {
+        (self.t0, self.inv)
+    }
+
     /// Vertex `v` projected at key `k`, None past the table.
     fn xy(&self, k: usize, v: usize) -> Option<[f32; 2]> {
         let a = self.h[k].get(v)?;
@@ -371,14 +376,15 @@ impl Samples {
         mp: &LinearMp<'_>,
         verts: &TwoKeyVertices,
         f: &MovingFrame,
-        ix: &ShearedIndex,
+        frame: &SweepFrame<'_>,
     ) -> (u64, u64) {
         let Some((sweep, b)) = mp.live_sweep(f.region) else {
             return (0, 0);
         };
-        let Some(cells) = ix.cells_of_sweep(&sweep.a, &b, (mp.t0, mp.inv)) else {
+        let Some(cells) = frame.cells(&sweep.a, &b) else {
             return (0, 0);
         };
+        let ix = frame.ix;
         // A row of cells whose samples all hold an opaque point nearer than the micropolygon
         // can come is passed over, as a stratum whose samples in its box all do is on the
         // strata's path; where only some are nearer, those samples are passed over one by

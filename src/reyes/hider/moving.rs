@@ -231,6 +231,8 @@ impl Samples {
     ) -> (u64, u64, usize) {
         let region = fr.region;
         let (mut tests, mut hits, mut lean) = (0u64, 0u64, 0usize);
+        // The index's frame as this grid's segment meets it.
+        let frame = ix.zip(two_key).map(|(ix, v)| ix.sweep_frame(v.segment()));
         let w = g.nu + 1;
         for j in j0..j1 {
             for i in 0..g.nu {
@@ -253,8 +255,8 @@ impl Samples {
                 let (t, h) = match linear {
                     Some((verts, mp)) => {
                         lean += 1;
-                        match ix {
-                            Some(ix) => self.sample_linear_sheared(g, cam, &mp, verts, fr, ix),
+                        match &frame {
+                            Some(sf) => self.sample_linear_sheared(g, cam, &mp, verts, fr, sf),
                             None => self.sample_linear(g, cam, &mp, verts, fr),
                         }
                     }

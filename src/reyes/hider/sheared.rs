@@ -209,52 +209,39 @@ impl ShearedIndex {
 
     /// The cells that can hold a sample inside a box that moves linearly from `a` at
     /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), over a segment from
-    /// `t0` with one over its length `inv`, the parameter held at 0 and 1 outside it: the
-    /// box in the moving frame is linear in time between the segment's ends and the first
-    /// and last sample times, so its corners there bound it.
-    pub(super) fn cells_of_sweep(
-        &self,
-        a: &[f32; 4],
-        b: &[f32; 4],
-        (t0, inv): (f32, f32),
-    ) -> Option<CellRect> {
+    /// `t0` with one over its length `inv` (see `SweepFrame::cells`).
+    #[cfg(test)]
+    fn cells_of_sweep(&self, a: &[f32; 4], b: &[f32; 4], segment: (f32, f32)) -> Option<CellRect> {
+        self.sweep_frame(segment).cells(a, b)
+    }
+
+    /// What the boxes of the micropolygons on a segment from `t0` with one over its length
+    /// `inv` share when their cells are found (`SweepFrame::cells`): the times their
+    /// corners in the moving frame are taken at, and the shift of the frame then.
+    pub(super) fn sweep_frame(&self, (t0, inv): (f32, f32)) -> SweepFrame<'_> {
         let (times, t_ref) = (self.times, self.times.0);
-        // Lanes x0, y0, x1, y1: the box's low corner, then its high one.
-        let la = Vec4::new(a[0], a[2], a[1], a[3]);
-        let ld = Vec4::new(b[0], b[2], b[1], b[3]) - la;
         let vel = Vec4::new(self.vel[0], self.vel[1], self.vel[0], self.vel[1]);
-        let at = |t: f32| {
+        let point = |t: f32| {
             let u = ((t - t0) * inv).clamp(0.0, 1.0);
-            (la + ld * u) - vel * (t - t_ref)
+            (Vec4::splat(u), vel * (t - t_ref))
         };
-        let (p, q) = (at(times.0), at(times.1));
-        let (mut lo, mut hi) = (p.min(q), p.max(q));
+        let mut points = [point(times.0), point(times.1), point(times.1), point(times.1)];
+        let mut n = 2;
         let t1 = t0 + 1.0 / inv;
         // A segment that starts or ends among the sample times bends the box's path there.
         for t in [t0, t1] {
             if t > times.0 && t < times.1 {
-                let r = at(t);
-                (lo, hi) = (lo.min(r), hi.max(r));
+                points[n] = point(t);
+                n += 1;
             }
         }
-        // A sample's shift and a box corner's round differently, by a few ulps of the
-        // largest term in either: the coordinates, or the shift over the sample times.
-        let reach = la.abs().max((la + ld).abs()).max_element()
-            + vel.abs().max_element() * (times.0 - t_ref).abs().max((times.1 - t_ref).abs());
-        let slack = (reach + 16.0) * (8.0 / (1u32 << 23) as f32);
-        let (x0, y0, x1, y1) = (lo.x - slack, lo.y - slack, hi.z + slack, hi.w + slack);
-        // NaN fails these and is rejected.
-        if !(x1 >= self.origin[0] && y1 >= self.origin[1] && x0 <= x1 && y0 <= y1) {
-            return None;
+        SweepFrame {
+            ix: self,
+            points,
+            n,
+            shift_reach: vel.abs().max_element()
+                * (times.0 - t_ref).abs().max((times.1 - t_ref).abs()),
         }
-        let (cx0, ry0) = self.cell_xy(x0, y0);
-        let (cx1, ry1) = self.cell_xy(x1, y1);
-        Some(CellRect {
-            cx0,
-            cx1: cx1 + 1,
-            ry0,
-            ry1: ry1 + 1,
-        })
     }
 
     /// Calls `f` with each run of the arrays that the cells of `r` hold, one a row.
@@ -267,6 +254,58 @@ impl ShearedIndex {
                 f(lo as usize, hi as usize);
             }
         }
+    }
+}
+
+/// An index's moving frame as the boxes of micropolygons on one key segment meet it
+/// (`ShearedIndex::sweep_frame`).
+pub(super) struct SweepFrame<'a> {
+    pub(super) ix: &'a ShearedIndex,
+    /// Segment parameter (all lanes) and the frame's shift (lanes x, y, x, y) at the
+    /// earliest and latest sample times, then at the segment's ends that fall between
+    /// them: `n` in all.
+    points: [(Vec4, Vec4); 4],
+    n: usize,
+    /// The largest shift over the sample times, on either axis.
+    shift_reach: f32,
+}
+
+impl SweepFrame<'_> {
+    /// The cells that can hold a sample inside a box that moves linearly from `a` at
+    /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), the parameter held at
+    /// 0 and 1 outside the segment: the box in the moving frame is linear in time between
+    /// the segment's ends and the first and last sample times, so its corners there bound
+    /// it.
+    #[inline]
+    pub(super) fn cells(&self, a: &[f32; 4], b: &[f32; 4]) -> Option<CellRect> {
+        let ix = self.ix;
+        // Lanes x0, y0, x1, y1: the box's low corner, then its high one.
+        let la = Vec4::new(a[0], a[2], a[1], a[3]);
+        let ld = Vec4::new(b[0], b[2], b[1], b[3]) - la;
+        let at = |(u, shift): (Vec4, Vec4)| (la + ld * u) - shift;
+        let (p, q) = (at(self.points[0]), at(self.points[1]));
+        let (mut lo, mut hi) = (p.min(q), p.max(q));
+        for &point in &self.points[2..self.n] {
+            let r = at(point);
+            (lo, hi) = (lo.min(r), hi.max(r));
+        }
+        // A sample's shift and a box corner's round differently, by a few ulps of the
+        // largest term in either: the coordinates, or the shift over the sample times.
+        let reach = la.abs().max((la + ld).abs()).max_element() + self.shift_reach;
+        let slack = (reach + 16.0) * (8.0 / (1u32 << 23) as f32);
+        let (x0, y0, x1, y1) = (lo.x - slack, lo.y - slack, hi.z + slack, hi.w + slack);
+        // NaN fails these and is rejected.
+        if !(x1 >= ix.origin[0] && y1 >= ix.origin[1] && x0 <= x1 && y0 <= y1) {
+            return None;
+        }
+        let (cx0, ry0) = ix.cell_xy(x0, y0);
+        let (cx1, ry1) = ix.cell_xy(x1, y1);
+        Some(CellRect {
+            cx0,
+            cx1: cx1 + 1,
+            ry0,
+            ry1: ry1 + 1,
+        })
     }
 }
 
