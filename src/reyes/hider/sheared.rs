@@ -8,14 +8,20 @@
 //! order), so a box's samples in one row of cells are one run of the arrays.
 //!
 //! Per-stratum boxes (`hider::lean`) look at a whole pixel's sample in each stratum that a
-//! box touches; this looks at the samples within a quarter pixel of the box, at every
-//! time at once. It pays for the sort once per bucket and velocity, which the grids that
-//! share the velocity share.
+//! box touches; this looks at the samples within a cell (a quarter pixel wide, half a
+//! pixel tall) of the box, at every time at once. It pays for the sort once per bucket and
+//! velocity, which the grids that share the velocity share.
 
 use glam::Vec4;
 
-/// The finest cell side, in pixels.
+/// The finest cell width, in pixels.
 const CELL: f32 = 0.25;
+
+/// Cells are this many times as tall as they are wide. A box's samples in one row of cells
+/// are one run of the arrays, so a box costs by the rows it spans more than by the columns:
+/// on spheres400-moving, cells of 0.25 by 0.5 pixels against square ones look at 21% more
+/// samples (16.3% of them hit, against 19.8%) and take 5% less time.
+const CELL_ASPECT: f32 = 2.0;
 
 /// At most this many cells a sample: where a fast frame spreads the samples thin over a
 /// long box, cells grow rather than the table.
@@ -50,7 +56,8 @@ pub(super) struct ShearedIndex {
     times: (f32, f32),
     /// The lowest moving-frame coordinates of any sample: cell (0, 0) starts there.
     origin: [f32; 2],
-    inv_cell: f32,
+    /// One over the cells' width and height.
+    inv_cell: [f32; 2],
     ncx: usize,
     ncy: usize,
     /// Row-major cells: cell c's samples are `start[c]..start[c + 1]`.
@@ -130,10 +137,10 @@ impl ShearedIndex {
         let cell = CELL
             .max(((w + CELL) * (h + CELL) / most).sqrt())
             .max(w.max(h) / most);
-        self.inv_cell = 1.0 / cell;
+        self.inv_cell = [1.0 / cell, 1.0 / (CELL_ASPECT * cell)];
         self.origin = [x0, y0];
-        self.ncx = (w * self.inv_cell) as usize + 1;
-        self.ncy = (h * self.inv_cell) as usize + 1;
+        self.ncx = (w * self.inv_cell[0]) as usize + 1;
+        self.ncy = (h * self.inv_cell[1]) as usize + 1;
         let cells = self.ncx * self.ncy;
         cell_of.clear();
         cell_of.extend(
@@ -198,8 +205,8 @@ impl ShearedIndex {
             let f = if f > 0.0 { f } else { 0.0 };
             if f < last { f } else { last }
         };
-        let fx = clamp((px - self.origin[0]) * self.inv_cell, last.0);
-        let fy = clamp((py - self.origin[1]) * self.inv_cell, last.1);
+        let fx = clamp((px - self.origin[0]) * self.inv_cell[0], last.0);
+        let fy = clamp((py - self.origin[1]) * self.inv_cell[1], last.1);
         // SAFETY: fx and fy are finite and within [0, ncx - 1] and [0, ncy - 1], cell
         // counts far below i32::MAX, so the conversions are in range. (The checked `as`
         // costs several instructions more here, where every sample passes twice.)
@@ -225,7 +232,12 @@ impl ShearedIndex {
             let u = ((t - t0) * inv).clamp(0.0, 1.0);
             (Vec4::splat(u), vel * (t - t_ref))
         };
-        let mut points = [point(times.0), point(times.1), point(times.1), point(times.1)];
+        let mut points = [
+            point(times.0),
+            point(times.1),
+            point(times.1),
+            point(times.1),
+        ];
         let mut n = 2;
         let t1 = t0 + 1.0 / inv;
         // A segment that starts or ends among the sample times bends the box's path there.
@@ -566,7 +578,7 @@ mod tests {
                 "n {n}: the last sample is the lowest"
             );
             // The far side lies in the last cells.
-            let reach = |a: usize| (highest(a) - ix.origin[a]) * ix.inv_cell;
+            let reach = |a: usize| (highest(a) - ix.origin[a]) * ix.inv_cell[a];
             assert!(
                 reach(0) < ix.ncx as f32 && reach(0) >= (ix.ncx - 1) as f32,
                 "n {n}"
