@@ -151,7 +151,10 @@ proptest! {
         let (g, _, _) = make_grid(&cam, &input, 8, 8);
         prop_assume!(g.is_moving());
         prop_assert_eq!(g.segment_box.len(), g.times.len() - 1);
-        prop_assert_eq!(g.motion_box.len(), g.nu * g.nv);
+        // Each micropolygon's box over the shutter: its motion box, or for a grid the lean
+        // path takes, the union of its lean boxes.
+        let shutter_box: Vec<[f32; 4]> = (0..g.nu * g.nv).filter_map(|m| g.shutter_box(m)).collect();
+        prop_assert_eq!(shutter_box.len(), g.nu * g.nv);
         let inside = |b: &[f32; 4], r: [f32; 3]| r[0] >= b[0] && r[0] <= b[1] && r[1] >= b[2] && r[1] <= b[3];
         let eye = cam.eye_eps as f32;
         for &t in times.iter().chain([0.0, 1.0].iter()) {
@@ -176,8 +179,8 @@ proptest! {
                     for c in corners(g.nu + 1, i, j) {
                         if front(c) {
                             let r = cam.project(at(c));
-                            prop_assert!(inside(&g.motion_box[m], r),
-                                "corner {c} at t {t}: {r:?} outside {:?}\n{src}", g.motion_box[m]);
+                            prop_assert!(inside(&shutter_box[m], r),
+                                "corner {c} at t {t}: {r:?} outside {:?}\n{src}", shutter_box[m]);
                         }
                     }
                 }

@@ -134,6 +134,58 @@ impl SegmentEdges {
     }
 }
 
+impl SegmentEdges {
+    /// `inside` and `Inside::depth` for four samples at once, a sample a lane, at relative
+    /// positions `xs`, `ys` and segment parameters `us`: the lanes inside (a bit each), the
+    /// lanes whose Cramer depth kept its precision, and those depths. Each lane is worked
+    /// out with the same operations in the same order as `inside` and `depth` would, so
+    /// gives the same answer; a lane inside without a depth goes to the slow path.
+    #[inline]
+    pub(super) fn depths4(&self, xs: Vec4, ys: Vec4, us: Vec4) -> (u32, u32, Vec4) {
+        let corner = |c: usize| {
+            (
+                Vec4::splat(self.x[c]) + us * self.dx[c],
+                Vec4::splat(self.y[c]) + us * self.dy[c],
+                Vec4::splat(self.z[c]) + us * self.dz[c],
+            )
+        };
+        let h = [corner(0), corner(1), corner(2), corner(3)];
+        // Edge p q's cross product of homogeneous corners, as `inside` takes it.
+        let cross = |p: usize, q: usize| {
+            let ((px, py, pz), (qx, qy, qz)) = (h[p], h[q]);
+            (py * qz - qy * pz, pz * qx - qz * px, px * qy - qx * py)
+        };
+        let value = |(cx, cy, cz): (Vec4, Vec4, Vec4)| cx * xs + cy * ys + cz;
+        let (ab, bd, dc, ca, ad) = (
+            cross(0, 1),
+            cross(1, 3),
+            cross(3, 2),
+            cross(2, 0),
+            cross(0, 3),
+        );
+        let (eab, ebd, edc, eca, ead) = (value(ab), value(bd), value(dc), value(ca), value(ad));
+        let ge = |e: Vec4| e.cmpge(Vec4::ZERO);
+        let le = |e: Vec4| e.cmple(Vec4::ZERO);
+        let first = (ge(eab) & ge(ebd) & le(ead)) | (le(eab) & le(ebd) & ge(ead));
+        let second = (ge(ead) & ge(edc) & ge(eca)) | (le(ead) & le(edc) & le(eca));
+        let (h0x, h0y, h0z) = h[0];
+        let det = |(cx, cy, cz): (Vec4, Vec4, Vec4)| h0x * cx + h0y * cy + h0z * cz;
+        let sum = Vec4::select(first, eab + ebd - ead, ead + edc + eca);
+        let det = Vec4::select(first, det(bd), det(dc));
+        let (z_lo, z_hi) = (
+            h[0].2.min(h[1].2).min(h[2].2).min(h[3].2),
+            h[0].2.max(h[1].2).max(h[2].2).max(h[3].2),
+        );
+        let slack = Vec4::splat(1e-3) * z_hi.abs().max(Vec4::splat(1e-6));
+        let z = det / sum;
+        let ok = z.is_finite_mask()
+            & z.cmpgt(Vec4::ZERO)
+            & z.cmpge(z_lo - slack)
+            & z.cmple(z_hi + slack);
+        ((first | second).bitmask(), ok.bitmask(), z)
+    }
+}
+
 impl Inside {
     /// Under perspective, the depth of the triangle's point seen at the sample: with
     /// homogeneous corners h, the point of triangle (i, j, k) has depth det[hi hj hk]
@@ -153,6 +205,68 @@ impl Inside {
 mod tests {
     use super::*;
     use crate::sample::Rng;
+
+    /// Four samples tested at once get, lane by lane, exactly what one at a time gets:
+    /// inside or not, and the same depth bits where the depth kept its precision. On
+    /// random micropolygons changing depth, some of them slivers and some folded, with
+    /// samples spread over and around them.
+    #[test]
+    fn four_lanes_agree_with_one_sample_at_a_time() {
+        let mut rng = Rng::new(23);
+        let mut r = || rng.next_f32() * 2.0 - 1.0;
+        let (mut inside, mut fast, mut slow) = (0, 0, 0);
+        for case in 0..2000 {
+            let z = 1.0 + 20.0 * r().abs();
+            let z1 = z * (1.0 + 0.5 * r());
+            let shift = [2.0 * r(), 2.0 * r()];
+            // Every fifth one flattened onto the line y = 0, where its samples lie too: its
+            // edge values there are all zero, and its depth is the slow path's.
+            let flat = case % 5 == 0;
+            let (squash, jitter) = if flat { (0.0, 0.0) } else { (1.0, 0.3) };
+            let mut corner = |z: f32, at: [f32; 2]| {
+                let z = z * (1.0 + 0.05 * r());
+                let (x, y) = (at[0] + 0.3 * r(), at[1] * squash + jitter * r());
+                Vec3::new(x * z, y * z, z)
+            };
+            // A folded quad where d and c swap sides.
+            let fold = if case % 7 == 0 { -1.0 } else { 1.0 };
+            let at = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [fold, 1.0]];
+            let a = at.map(|p| corner(z, p));
+            let b = at.map(|p| corner(z1, [p[0] + shift[0], p[1] + shift[1]]));
+            let seg = SegmentEdges::new(&a, &b);
+            let xs = Vec4::new(r(), r(), r(), r()) * 0.8 + Vec4::splat(0.5);
+            let ys = Vec4::new(r(), r(), r(), r()) * 0.8 + Vec4::splat(0.5);
+            let ys = if flat { Vec4::ZERO } else { ys };
+            let us = Vec4::new(r().abs(), r().abs(), r().abs(), r().abs());
+            let (lanes_in, lanes_fast, zs) = seg.depths4(xs, ys, us);
+            for l in 0..4 {
+                let one = seg.inside(Vec3::new(xs[l], ys[l], 1.0), us[l]);
+                assert_eq!(
+                    lanes_in & (1 << l) != 0,
+                    one.is_some(),
+                    "case {case} lane {l}"
+                );
+                let Some(hit) = one else { continue };
+                inside += 1;
+                match hit.depth() {
+                    Some(z) => {
+                        fast += 1;
+                        assert!(lanes_fast & (1 << l) != 0, "case {case} lane {l}");
+                        assert_eq!(zs[l].to_bits(), z.to_bits(), "case {case} lane {l}");
+                    }
+                    None => {
+                        slow += 1;
+                        assert_eq!(lanes_fast & (1 << l), 0, "case {case} lane {l}");
+                    }
+                }
+            }
+        }
+        // Both depth outcomes occur, so both branches were compared.
+        assert!(
+            inside > 1000 && fast > 500 && slow > 0,
+            "{inside} {fast} {slow}"
+        );
+    }
 
     /// Every sample the edge test calls inside is kept by the box at its own time, and
     /// samples clear of the projected corners are not, for corners that change depth by

@@ -439,8 +439,9 @@ impl Samples {
     }
 
     /// Edge-tests micropolygon `mp` at the stratum samples `candidates`, recording its
-    /// hits, and returns how many there were. Inlined into both paths: out of line, the
-    /// corner set-up it calls is no longer inlined into it.
+    /// hits, and returns how many there were. Under perspective four samples are tested at
+    /// once, a sample a lane (`SegmentEdges::depths4`). Inlined into both paths: out of
+    /// line, the corner set-up it calls is no longer inlined into it.
     #[inline(always)]
     fn hits_among(
         &mut self,
@@ -451,38 +452,69 @@ impl Samples {
         f: &MovingFrame,
         candidates: &[u32],
     ) -> u64 {
+        if candidates.is_empty() {
+            return 0;
+        }
         let perspective = cam.perspective;
-        let u_of = |t: f32| ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
         let key = g.key.wrapping_add(mp.m as u64);
-        let mut edges: Option<([f32; 2], SegmentEdges)> = None;
-        let mut hits = 0u64;
-        for &k in candidates {
-            let k = k as usize;
-            let (x, y, t) = (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
-            let u = u_of(t);
-            let (origin, seg) = edges.get_or_insert_with(|| verts.segment_edges(&mp.idx));
-            let pt = Vec3::new(x - origin[0], y - origin[1], 1.0);
-            let Some(hit) = seg.inside(pt, u) else {
-                continue;
-            };
-            let fast = if perspective { hit.depth() } else { None };
-            let z = match fast {
-                Some(z) => z,
-                None => {
-                    // Orthographic, or a degenerate triangle: project the corners at t and
-                    // fit the triangle's plane.
-                    let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
-                    let Some(z) = triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y) else {
-                        continue;
-                    };
-                    z
-                }
-            };
-            if z < f.near || z > f.far {
-                continue;
+        let (origin, seg) = verts.segment_edges(&mp.idx);
+        // One sample's depth where the micropolygon covers it, one at a time.
+        let depth_at = |x: f32, y: f32, t: f32| {
+            let u = ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);
+            let hit = seg.inside(Vec3::new(x - origin[0], y - origin[1], 1.0), u)?;
+            if perspective && let Some(z) = hit.depth() {
+                return Some(z);
             }
-            hits += 1;
-            self.record_stratum_hit(g, mp.m, key, k, z);
+            // Orthographic, or a degenerate triangle: project the corners at t and fit
+            // the triangle's plane.
+            let v = verts_at(&g.pos, &f.times, &mp.idx, t as f64);
+            triangle_depth(v.map(|p| cam.project(p)), hit.first, x, y)
+        };
+        let mut hits = 0u64;
+        if !perspective {
+            for &k in candidates {
+                let k = k as usize;
+                let Some(z) = depth_at(self.strat_x[k], self.strat_y[k], self.strat_t[k]) else {
+                    continue;
+                };
+                if !(z < f.near || z > f.far) {
+                    hits += 1;
+                    self.record_stratum_hit(g, mp.m, key, k, z);
+                }
+            }
+            return hits;
+        }
+        let (t0, inv) = (Vec4::splat(mp.t0), Vec4::splat(mp.inv));
+        let (ox, oy) = (Vec4::splat(origin[0]), Vec4::splat(origin[1]));
+        for group in candidates.chunks(4) {
+            // Lanes past the group repeat its last sample and are masked off.
+            let last = group.len() - 1;
+            let ks: [usize; 4] = std::array::from_fn(|l| group[l.min(last)] as usize);
+            let lanes = |v: &[f32]| Vec4::new(v[ks[0]], v[ks[1]], v[ks[2]], v[ks[3]]);
+            let (xs, ys, ts) = (
+                lanes(&self.strat_x),
+                lanes(&self.strat_y),
+                lanes(&self.strat_t),
+            );
+            let us = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
+            let (inside, fast, zs) = seg.depths4(xs - ox, ys - oy, us);
+            for (l, &k) in ks.iter().enumerate().take(group.len()) {
+                if inside & (1 << l) == 0 {
+                    continue;
+                }
+                let z = if fast & (1 << l) != 0 {
+                    zs[l]
+                } else {
+                    match depth_at(xs[l], ys[l], ts[l]) {
+                        Some(z) => z,
+                        None => continue,
+                    }
+                };
+                if !(z < f.near || z > f.far) {
+                    hits += 1;
+                    self.record_stratum_hit(g, mp.m, key, k, z);
+                }
+            }
         }
         hits
     }
