@@ -75,6 +75,9 @@ pub struct Samples {
     /// sample in the stratum, as its cell and its x, y and t, laid out so a moving
     /// micropolygon's tests read memory in order, four at a time.
     strat_cell: Vec<u32>,
+    /// And its pixel in the region, row-major: a hit marks the pixel's farthest depth
+    /// stale, and finding it from the cell would take two integer divisions.
+    strat_pix: Vec<u32>,
     strat_x: Vec<f32>,
     strat_y: Vec<f32>,
     strat_t: Vec<f32>,
@@ -126,6 +129,7 @@ impl Samples {
             shutter: (0.0, 0.0),
             times_ready: false,
             strat_cell: Vec::new(),
+            strat_pix: Vec::new(),
             strat_x: Vec::new(),
             strat_y: Vec::new(),
             strat_t: Vec::new(),
@@ -241,6 +245,7 @@ impl Samples {
         // Every entry below n is written below; the padding (four lanes can be read from
         // any sample on) only feeds lanes that are masked off, so nothing is cleared.
         self.strat_cell.resize(n, 0);
+        self.strat_pix.resize(n, 0);
         self.cell_strat.resize(n, 0);
         for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
             v.resize(n + 3, 0.0);
@@ -254,6 +259,7 @@ impl Samples {
         // otherwise, as far as the compiler knows, move another's, and each store would
         // reload them all.
         let (strat_cell, cell_strat) = (&mut self.strat_cell[..n], &mut self.cell_strat[..n]);
+        let strat_pix = &mut self.strat_pix[..n];
         let (strat_x, strat_y) = (&mut self.strat_x[..n], &mut self.strat_y[..n]);
         let (strat_t, strat_z) = (&mut self.strat_t[..n], &mut self.strat_z[..n]);
         let (pos, depth) = (&self.pos[..n], &self.depth[..n]);
@@ -272,6 +278,7 @@ impl Samples {
                     let c = base + off;
                     let at = st as usize * npix + pix;
                     strat_cell[at] = c as u32;
+                    strat_pix[at] = pix as u32;
                     cell_strat[c] = at as u32;
                     // Still grids sampled before the bucket's first moving one have
                     // already left depths.
@@ -368,7 +375,8 @@ impl Samples {
         m
     }
 
-    /// Records a hit. With `SOLID` the caller knows the surface is opaque and not matte.
+    /// Records a hit on the sample in cell `(cx, cy)`. With `SOLID` the caller knows the
+    /// surface is opaque and not matte.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn record<const SOLID: bool>(
@@ -382,7 +390,20 @@ impl Samples {
         matte: bool,
         surface: u64,
     ) {
-        let cell = cy * self.cw + cx;
+        let pix = |s: &Self| s.cell_py[cy] as usize * s.pw as usize + s.cell_px[cx] as usize;
+        let hit = (z, key, color, opacity, matte, surface);
+        self.record_cell::<SOLID>(cy * self.cw + cx, pix, hit);
+    }
+
+    /// Records a hit `(z, key, color, opacity, matte, surface)` on the sample in cell `cell`,
+    /// whose region pixel (row-major) `pix` gives, asked only when the hit is nearer.
+    #[inline(always)]
+    fn record_cell<const SOLID: bool>(
+        &mut self,
+        cell: usize,
+        pix: impl FnOnce(&Self) -> usize,
+        (z, key, color, opacity, matte, surface): (f32, u64, [f32; 3], [f32; 3], bool, u64),
+    ) {
         let near = self.depth[cell];
         if !(z < near || (z == near && key < self.vis[cell].key)) {
             return;
@@ -418,8 +439,8 @@ impl Samples {
         if self.times_ready {
             self.strat_z[self.cell_strat[cell] as usize] = z;
         }
-        let (px, py) = (self.cell_px[cx] as usize, self.cell_py[cy] as usize);
-        self.pix_dirty[py * self.pw as usize + px] = true;
+        let pix = pix(self);
+        self.pix_dirty[pix] = true;
     }
 
     /// A sample's premultiplied colour and alpha, its layers composited over its opaque

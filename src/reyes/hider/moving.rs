@@ -140,12 +140,12 @@ impl Samples {
     /// opaque-only path when its grid is solid.
     pub(super) fn record_stratum_hit(&mut self, g: &Grid, m: usize, key: u64, k: usize, z: f32) {
         let cell = self.strat_cell[k] as usize;
-        let (cx, cy) = (cell % self.cw, cell / self.cw);
-        let (color, opacity) = (g.color[m], g.opacity[m]);
+        let pix = |s: &Self| s.strat_pix[k] as usize;
+        let hit = (z, key, g.color[m], g.opacity[m], g.matte, g.surface);
         if g.solid {
-            self.record::<true>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+            self.record_cell::<true>(cell, pix, hit);
         } else {
-            self.record::<false>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+            self.record_cell::<false>(cell, pix, hit);
         }
     }
 
