@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use glam::{DMat4, DVec3, Vec3};
+use glam::{DMat4, DVec3, Vec3, Vec4};
 
 use crate::geom::Aabb;
 use crate::ri::{Chain, Options, Projection};
@@ -50,6 +50,17 @@ impl RasterMap {
         } else {
             Vec3::new(self.ax * p.x + self.bx, self.ay * p.y + self.by, 1.0)
         }
+    }
+
+    /// `homogeneous` for four points under perspective, x, y and z in lanes: the same
+    /// operations in the same order, lane by lane.
+    #[inline]
+    pub fn homogeneous4_perspective(&self, [x, y, z]: [Vec4; 3]) -> [Vec4; 3] {
+        [
+            Vec4::splat(self.ax) * x + Vec4::splat(self.bx) * z,
+            Vec4::splat(self.ay) * y + Vec4::splat(self.by) * z,
+            z,
+        ]
     }
 }
 

@@ -135,7 +135,36 @@ pub fn lean_boxes(
         Vec::with_capacity(p0.len()),
         Vec::with_capacity(p0.len()),
     );
-    for (&a, &b) in p0.iter().zip(p1) {
+    // Under perspective four vertices at a time, with `corner_bow_rate`'s and `project`'s
+    // operations lane by lane: the three divisions a vertex were most of the time here.
+    let quads = if perspective { p0.len() / 4 } else { 0 };
+    for q in 0..quads {
+        let lanes = |p: &[Vec3]| {
+            let (a, b, c, d) = (p[4 * q], p[4 * q + 1], p[4 * q + 2], p[4 * q + 3]);
+            [
+                Vec4::new(a.x, b.x, c.x, d.x),
+                Vec4::new(a.y, b.y, c.y, d.y),
+                Vec4::new(a.z, b.z, c.z, d.z),
+            ]
+        };
+        let [ax, ay, az] = raster.homogeneous4_perspective(lanes(p0));
+        let [bx, by, bz] = raster.homogeneous4_perspective(lanes(p1));
+        let (ia, ib) = (Vec4::ONE / az, Vec4::ONE / bz);
+        let (xa, ya, xb, yb) = (ax * ia, ay * ia, bx * ib, by * ib);
+        let zmin = az.min(bz);
+        let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
+        let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
+        let rate = Vec4::splat(0.25) * dz.abs() * k / (zmin * zmin * zmin);
+        let eps = Vec4::splat(eye_eps);
+        let fine = zmin.cmpgt(Vec4::ZERO) & az.cmpgt(eps) & bz.cmpgt(eps);
+        let rate = Vec4::select(fine, rate, Vec4::NAN);
+        for l in 0..4 {
+            xy0.push([xa[l], ya[l]]);
+            xy1.push([xb[l], yb[l]]);
+            bow.push(rate[l]);
+        }
+    }
+    for (&a, &b) in p0.iter().zip(p1).skip(4 * quads) {
         let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
         xy0.push(project(a));
         xy1.push(project(b));
