@@ -37,9 +37,12 @@ pub(super) const SHARE_TOLERANCE: f32 = 0.5;
 pub(super) const MAX_STRAY: f32 = 1.0;
 
 /// How many of a frame's micropolygons a bucket samples by strata before it sorts its
-/// samples for the frame: the sort costs about as much as sampling a few hundred by strata,
-/// and a frame that few follow never pays for it.
-const BUILD_AFTER: usize = 1024;
+/// samples for the frame, so that a frame that few follow never pays for the sort. Sorting
+/// is cheap against the strata path's per-micropolygon cost: against 1024, 64 takes
+/// crowd-dra's instructions from 10.46 to 8.30 G (4801 indices then serve 1.50 M
+/// micropolygons, against 1041 serving 0.28 M) and spheres400-moving's from 4.86 to
+/// 4.81 G; 256 and 128 lie between.
+const BUILD_AFTER: usize = 64;
 
 /// How many buckets on a frame stays followed without enough followers in one.
 const FOLLOWED_FOR: u64 = 4;
