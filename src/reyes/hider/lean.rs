@@ -52,10 +52,10 @@ impl LinearMp<'_> {
 }
 
 /// A two-key grid's per-micropolygon set-up for the lean path, made once with the grid
-/// (`Grid::lean`): every bucket the grid sweeps through used to redo it, and it was a
-/// third of a lean micropolygon's cost in each (the projections, the chord bows and the
-/// boxes). It also stands for the grid's `Grid::motion_box`, which such a grid does not
-/// keep.
+/// (`Grid::lean`): every bucket the grid sweeps through used to redo it (the projections,
+/// the chord bows and the boxes), about a quarter of a lean micropolygon's instructions in
+/// each on spheres400-moving. It also stands for the grid's `Grid::motion_box`, which such a
+/// grid does not keep.
 #[derive(Debug, Default)]
 pub struct LeanBoxes {
     /// Per micropolygon the lean path takes: its raster boxes `[x0, x1, y0, y1]` at the
