@@ -444,6 +444,21 @@ fn hidden_depths(pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<f32> {
     out
 }
 
+/// The box `[x0, x1, y0, y1]` holding boxes `a` and `b`. Plain comparisons, single
+/// instructions where `f32::min` is several; like `min` and `max` they keep `a`'s edge
+/// where `b`'s is NaN.
+#[inline]
+pub fn box_union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
+    let lower = |p: f32, q: f32| if q < p { q } else { p };
+    let higher = |p: f32, q: f32| if q > p { q } else { p };
+    [
+        lower(a[0], b[0]),
+        higher(a[1], b[1]),
+        lower(a[2], b[2]),
+        higher(a[3], b[3]),
+    ]
+}
+
 /// Each micropolygon's raster box over all keys (`Grid::motion_box`) and the grid's box
 /// over each key segment (`Grid::segment_box`).
 fn motion_boxes(
@@ -494,14 +509,7 @@ fn motion_boxes(
             Some(b)
         })
         .collect();
-    let union = |a: [f32; 4], b: [f32; 4]| {
-        [
-            lower(a[0], b[0]),
-            higher(a[1], b[1]),
-            lower(a[2], b[2]),
-            higher(a[3], b[3]),
-        ]
-    };
+    let union = box_union;
     // Per key: the box of every vertex there, or None if one reaches the eye plane. With
     // two keys the one segment's box is the union of the vertices' boxes, so that union
     // stands first and an empty box second.

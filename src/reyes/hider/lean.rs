@@ -8,13 +8,13 @@ use glam::{Vec3, Vec4};
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
 use super::moving::{
-    corner_bow_rate, hidden_behind, live_interval, meets, raster_corner_box, stratum_all_nearer,
-    triangle_depth, verts_at,
+    hidden_behind, live_interval, meets, raster_corner_box, stratum_all_nearer, triangle_depth,
+    verts_at,
 };
 use super::sheared::SweepFrame;
 use super::{Samples, faces_away, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
-use crate::reyes::grid::Grid;
+use crate::reyes::grid::{Grid, box_union};
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
 /// projected corners stay within `MAX_LINEAR_BOW` of their chords.
@@ -85,17 +85,7 @@ impl LeanBoxes {
     #[inline]
     pub fn shutter_box(&self, m: usize) -> Option<[f32; 4]> {
         let [a, b] = self.boxes.get(m)?;
-        // Plain comparisons, as `motion_box`'s are made.
-        let (lower, higher) = (
-            |p: f32, q: f32| if q < p { q } else { p },
-            |p: f32, q: f32| if q > p { q } else { p },
-        );
-        Some([
-            lower(a[0], b[0]),
-            higher(a[1], b[1]),
-            lower(a[2], b[2]),
-            higher(a[3], b[3]),
-        ])
+        Some(box_union(*a, *b))
     }
 }
 
@@ -121,60 +111,51 @@ pub fn lean_boxes(
     let inv = 1.0 / (t1 - t0);
     let span = 1.0 / inv;
     // Per vertex: projected at both keys (the reciprocal then a product, as the edge
-    // tests' corners are), and its bow rate, NaN when it is at or behind the eye at a key.
-    let project = |h: Vec3| {
-        if perspective {
-            let i = 1.0 / h.z;
-            [h.x * i, h.y * i]
-        } else {
-            [h.x, h.y]
-        }
-    };
+    // tests' corners are), and its bow rate (`corner_bow_rate`), NaN when it is at or
+    // behind the eye at a key. Under perspective four vertices at a time, lane by lane in
+    // the scalar operations' order: the three divisions a vertex were most of the time
+    // here. The last four repeat the last vertex, whose copies are dropped.
+    let n = p0.len();
     let (mut xy0, mut xy1, mut bow) = (
-        Vec::with_capacity(p0.len()),
-        Vec::with_capacity(p0.len()),
-        Vec::with_capacity(p0.len()),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
     );
-    // Under perspective four vertices at a time, with `corner_bow_rate`'s and `project`'s
-    // operations lane by lane: the three divisions a vertex were most of the time here.
-    let quads = if perspective { p0.len() / 4 } else { 0 };
-    for q in 0..quads {
-        let lanes = |p: &[Vec3]| {
-            let (a, b, c, d) = (p[4 * q], p[4 * q + 1], p[4 * q + 2], p[4 * q + 3]);
-            [
-                Vec4::new(a.x, b.x, c.x, d.x),
-                Vec4::new(a.y, b.y, c.y, d.y),
-                Vec4::new(a.z, b.z, c.z, d.z),
-            ]
-        };
-        let [ax, ay, az] = raster.homogeneous4_perspective(lanes(p0));
-        let [bx, by, bz] = raster.homogeneous4_perspective(lanes(p1));
-        let (ia, ib) = (Vec4::ONE / az, Vec4::ONE / bz);
-        let (xa, ya, xb, yb) = (ax * ia, ay * ia, bx * ib, by * ib);
-        let zmin = az.min(bz);
-        let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
-        let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
-        let rate = Vec4::splat(0.25) * dz.abs() * k / (zmin * zmin * zmin);
-        let eps = Vec4::splat(eye_eps);
-        let fine = zmin.cmpgt(Vec4::ZERO) & az.cmpgt(eps) & bz.cmpgt(eps);
-        let rate = Vec4::select(fine, rate, Vec4::NAN);
-        for l in 0..4 {
-            xy0.push([xa[l], ya[l]]);
-            xy1.push([xb[l], yb[l]]);
-            bow.push(rate[l]);
+    if perspective {
+        for q in (0..n).step_by(4) {
+            let at: [usize; 4] = std::array::from_fn(|l| (q + l).min(n - 1));
+            let lanes = |p: &[Vec3]| {
+                let (a, b, c, d) = (p[at[0]], p[at[1]], p[at[2]], p[at[3]]);
+                [
+                    Vec4::new(a.x, b.x, c.x, d.x),
+                    Vec4::new(a.y, b.y, c.y, d.y),
+                    Vec4::new(a.z, b.z, c.z, d.z),
+                ]
+            };
+            let [ax, ay, az] = raster.homogeneous4_perspective(lanes(p0));
+            let [bx, by, bz] = raster.homogeneous4_perspective(lanes(p1));
+            let (ia, ib) = (Vec4::ONE / az, Vec4::ONE / bz);
+            let (xa, ya, xb, yb) = (ax * ia, ay * ia, bx * ib, by * ib);
+            let zmin = az.min(bz);
+            let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
+            let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
+            let rate = Vec4::splat(0.25) * dz.abs() * k / (zmin * zmin * zmin);
+            let eps = Vec4::splat(eye_eps);
+            let fine = zmin.cmpgt(Vec4::ZERO) & az.cmpgt(eps) & bz.cmpgt(eps);
+            let rate = Vec4::select(fine, rate, Vec4::NAN);
+            for l in 0..(n - q).min(4) {
+                xy0.push([xa[l], ya[l]]);
+                xy1.push([xb[l], yb[l]]);
+                bow.push(rate[l]);
+            }
         }
-    }
-    for (&a, &b) in p0.iter().zip(p1).skip(4 * quads) {
-        let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
-        xy0.push(project(a));
-        xy1.push(project(b));
-        bow.push(if perspective {
-            let in_front = a.z > eye_eps && b.z > eye_eps;
-            let rate = corner_bow_rate(a, b, inv).filter(|_| in_front);
-            rate.unwrap_or(f32::NAN)
-        } else {
-            0.0
-        });
+    } else {
+        for (&a, &b) in p0.iter().zip(p1) {
+            let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
+            xy0.push([a.x, a.y]);
+            xy1.push([b.x, b.y]);
+            bow.push(0.0);
+        }
     }
     let w = nu + 1;
     // Lanes loaded one by one: an array of the corners built first and read as a vector
@@ -728,7 +709,8 @@ mod tests {
     /// Every micropolygon the lean path may take lies, at any time in its segment, inside
     /// the lerp of its two grown key boxes at that time (projected exactly, in f64, from
     /// its lerped camera-space corners); and the boxes of those that swerve hard in depth
-    /// are refused. Random two-key grids, some rushing at the eye, some passing behind it.
+    /// are refused. Random two-key grids, some rushing at the eye, some passing behind it,
+    /// of sizes that fill the four-vertex lanes and that do not.
     #[test]
     fn lean_boxes_hold_the_micropolygon_throughout_the_segment() {
         let opts = Options {
@@ -737,9 +719,10 @@ mod tests {
         };
         let cam = Camera::new(&opts, Arc::new(Chain::identity()));
         let mut rng = Rng::new(17);
-        let (nu, nv) = (3, 2);
         let (mut taken, mut refused, mut checked) = (0, 0, 0);
         for case in 0..400 {
+            // 12 vertices, whole fours of lanes, or 15, the last four padded.
+            let (nu, nv) = if (case / 4) % 2 == 0 { (3, 2) } else { (4, 2) };
             let mut r = || rng.next_f32() * 2.0 - 1.0;
             let z0 = 3.0 + 20.0 * r().abs();
             // Depth at the second key: the same, a little nearer, much nearer, or past
