@@ -135,56 +135,100 @@ proptest! {
             "Format 64 48 1\nProjection \"perspective\" \"fov\" [50]\nShutter 0 1\n{}Translate 0 0 12\nWorldBegin\n{outer}Translate 1.5 0.5 0\n{prim}WorldEnd\n",
             camera_motion.clone().unwrap_or_default(),
         );
-        let scene = scene_of(&src);
-        let cam = Camera::new(&scene.options, scene.camera.clone());
-        let p = &scene.prims[0];
-        let PrimKind::Surface(s) = &p.kind else { panic!("a surface") };
-        let input = GridInput {
-            surface: s.as_ref(),
-            attrs: &p.attrs,
-            xform: &p.xform,
-            lights: &[],
-            key: 1,
-            origin: 1,
-            raster_radius: 32.0,
-        };
-        let (g, _, _) = make_grid(&cam, &input, 8, 8);
-        prop_assume!(g.is_moving());
-        prop_assert_eq!(g.segment_box.len(), g.times.len() - 1);
-        // Each micropolygon's box over the shutter: its motion box, or for a grid the lean
-        // path takes, the union of its lean boxes.
-        let shutter_box: Vec<[f32; 4]> = (0..g.nu * g.nv).filter_map(|m| g.shutter_box(m)).collect();
-        prop_assert_eq!(shutter_box.len(), g.nu * g.nv);
-        let inside = |b: &[f32; 4], r: [f32; 3]| r[0] >= b[0] && r[0] <= b[1] && r[1] >= b[2] && r[1] <= b[3];
-        let eye = cam.eye_eps as f32;
-        for &t in times.iter().chain([0.0, 1.0].iter()) {
-            // The grid as the hider moves it: camera-space positions lerped between keys.
-            let t = t as f32;
-            let seg = g.times[1..g.times.len() - 1].partition_point(|&k| k <= t);
-            let (t0, t1) = (g.times[seg], g.times[seg + 1]);
-            let u = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
-            let (a, b) = (&g.pos[seg], &g.pos[seg + 1]);
-            let at = |v: usize| a[v].lerp(b[v], u);
-            let front = |v: usize| a[v].z > eye && b[v].z > eye;
-            for v in 0..a.len() {
-                if front(v) {
-                    let r = cam.project(at(v));
-                    prop_assert!(inside(&g.segment_box[seg], r),
-                        "vertex {v} at t {t}: {r:?} outside segment {seg}'s box {:?}\n{src}", g.segment_box[seg]);
-                }
+        check_grid_raster_boxes(&src, &times, false)?;
+    }
+
+    /// The same for grids the lean path takes whole (two keys at or beyond the shutter's
+    /// ends, which the shutter cuts to its own; motion in the image plane
+    /// and a little in depth), which the random chains above draw only now and then: their
+    /// lean boxes stand for the motion boxes and their union for the segment's box.
+    #[test]
+    fn lean_grid_raster_boxes_contain_the_grid_at_every_shutter_time(
+        keys in (-0.4f64..=0.0, 1.0f64..1.4),
+        shift in proptest::collection::vec(-1.0f64..1.0, 3),
+        prim in arb_prim().prop_filter("not deforming", |p| !p.contains("MotionBegin")),
+        times in proptest::collection::vec(0.0f64..=1.0, 8),
+    ) {
+        let src = format!(
+            "Format 64 48 1\nProjection \"perspective\" \"fov\" [50]\nShutter 0 1\nTranslate 0 0 12\nWorldBegin\nMotionBegin [{} {}]\nTranslate 0 0 0\nTranslate {} {} {}\nMotionEnd\nTranslate 1.5 0.5 0\n{prim}WorldEnd\n",
+            keys.0, keys.1, 2.0 * shift[0], 2.0 * shift[1], shift[2],
+        );
+        check_grid_raster_boxes(&src, &times, true)?;
+    }
+}
+
+/// Checks a moving grid diced from the first primitive of scene `src` (none when it does
+/// not move): each key segment's box holds every vertex in front of the eye throughout it,
+/// and each micropolygon's box over the shutter holds such corners, at each of `times` and
+/// the shutter's ends. With `lean`, the grid must be one the lean path takes.
+fn check_grid_raster_boxes(src: &str, times: &[f64], lean: bool) -> Result<(), TestCaseError> {
+    let scene = scene_of(src);
+    let cam = Camera::new(&scene.options, scene.camera.clone());
+    let p = &scene.prims[0];
+    let PrimKind::Surface(s) = &p.kind else {
+        panic!("a surface")
+    };
+    let input = GridInput {
+        surface: s.as_ref(),
+        attrs: &p.attrs,
+        xform: &p.xform,
+        lights: &[],
+        key: 1,
+        origin: 1,
+        raster_radius: 32.0,
+    };
+    let (g, _, _) = make_grid(&cam, &input, 8, 8);
+    prop_assume!(g.is_moving());
+    if lean {
+        prop_assert!(
+            !g.lean.boxes.is_empty(),
+            "a lean grid, keys {:?}, {} sub-keys\n{src}",
+            g.times,
+            g.subkeys
+        );
+    }
+    prop_assert_eq!(g.segment_box.len(), g.times.len() - 1);
+    // Each micropolygon's box over the shutter: its motion box, or for a grid the lean
+    // path takes, the union of its lean boxes.
+    let shutter_box: Vec<[f32; 4]> = (0..g.nu * g.nv).filter_map(|m| g.shutter_box(m)).collect();
+    prop_assert_eq!(shutter_box.len(), g.nu * g.nv);
+    let inside =
+        |b: &[f32; 4], r: [f32; 3]| r[0] >= b[0] && r[0] <= b[1] && r[1] >= b[2] && r[1] <= b[3];
+    let eye = cam.eye_eps as f32;
+    for &t in times.iter().chain([0.0, 1.0].iter()) {
+        // The grid as the hider moves it: camera-space positions lerped between keys.
+        let t = t as f32;
+        let seg = g.times[1..g.times.len() - 1].partition_point(|&k| k <= t);
+        let (t0, t1) = (g.times[seg], g.times[seg + 1]);
+        let u = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        let (a, b) = (&g.pos[seg], &g.pos[seg + 1]);
+        let at = |v: usize| a[v].lerp(b[v], u);
+        let front = |v: usize| a[v].z > eye && b[v].z > eye;
+        for v in 0..a.len() {
+            if front(v) {
+                let r = cam.project(at(v));
+                prop_assert!(
+                    inside(&g.segment_box[seg], r),
+                    "vertex {v} at t {t}: {r:?} outside segment {seg}'s box {:?}\n{src}",
+                    g.segment_box[seg]
+                );
             }
-            for j in 0..g.nv {
-                for i in 0..g.nu {
-                    let m = j * g.nu + i;
-                    for c in corners(g.nu + 1, i, j) {
-                        if front(c) {
-                            let r = cam.project(at(c));
-                            prop_assert!(inside(&shutter_box[m], r),
-                                "corner {c} at t {t}: {r:?} outside {:?}\n{src}", shutter_box[m]);
-                        }
+        }
+        for j in 0..g.nv {
+            for i in 0..g.nu {
+                let m = j * g.nu + i;
+                for c in corners(g.nu + 1, i, j) {
+                    if front(c) {
+                        let r = cam.project(at(c));
+                        prop_assert!(
+                            inside(&shutter_box[m], r),
+                            "corner {c} at t {t}: {r:?} outside {:?}\n{src}",
+                            shutter_box[m]
+                        );
                     }
                 }
             }
         }
     }
+    Ok(())
 }

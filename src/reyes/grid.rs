@@ -313,11 +313,6 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     } else {
         p0.iter().map(|p| cam.project(*p)).collect()
     };
-    let (motion_box, segment_box) = if moving {
-        motion_boxes(cam, &pos, nu, nv)
-    } else {
-        (Vec::new(), Vec::new())
-    };
     let hidden_depth = if moving && g.attrs.sides == 2 {
         hidden_depths(&pos, nu, nv)
     } else {
@@ -329,12 +324,22 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     } else {
         SmallVec::new()
     };
-    let lean = lean_boxes(cam, (&pos, &times), (nu, nv), &motion_box, away_sign);
-    // The lean boxes stand for the motion boxes.
-    let motion_box = if lean.boxes.is_empty() {
-        motion_box
+    let lean = lean_boxes(
+        cam,
+        (&pos, &times),
+        (nu, nv),
+        |quad| corner_motion_box(cam, &pos, quad),
+        away_sign,
+    );
+    // The lean boxes stand for the motion boxes, and their union for the one segment's
+    // box: each lean micropolygon is sampled only inside its boxes, and each other one
+    // inside its motion box, which its pair holds.
+    let (motion_box, segment_box) = if !lean.boxes.is_empty() {
+        (Vec::new(), vec![lean.grid_box()])
+    } else if moving {
+        motion_boxes(cam, &pos, nu, nv)
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     let grid = Grid {
         nu,
@@ -459,6 +464,65 @@ pub fn box_union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
     ]
 }
 
+/// The raster box of every point that can land in: not a box at all.
+const EVERYWHERE: [f32; 4] = [
+    f32::NEG_INFINITY,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    f32::INFINITY,
+];
+
+/// The box that holds nothing, which any union replaces.
+pub const EMPTY: [f32; 4] = [
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+];
+
+/// Vertex `v`'s raster box over the keys `pos`, or None if it reaches the eye plane at
+/// one: a motion box's piece.
+#[inline]
+fn vertex_motion_box(cam: &Camera, pos: &[Vec<Vec3>], v: usize) -> Option<[f32; 4]> {
+    let mut b = EMPTY;
+    for key in pos {
+        let p = key[v];
+        if cam.perspective && (p.z as f64) <= cam.eye_eps {
+            return None;
+        }
+        b = grow_to_point(b, cam.project(p));
+    }
+    Some(b)
+}
+
+/// Box `b` grown to hold projected point `r`. As `box_union` does, it keeps the box when
+/// a coordinate is NaN (a NaN vertex), so the boxes themselves are never NaN.
+#[inline]
+fn grow_to_point(b: [f32; 4], r: [f32; 3]) -> [f32; 4] {
+    box_union(b, [r[0], r[0], r[1], r[1]])
+}
+
+/// A micropolygon's `Grid::motion_box` from its corners' boxes over the keys (None for
+/// one that reaches the eye plane): their union, with a hair of slack for the hider's
+/// f32 projection, or `EVERYWHERE`.
+fn quad_motion_box(corner_boxes: [Option<[f32; 4]>; 4]) -> [f32; 4] {
+    let mut b = EMPTY;
+    for c in corner_boxes {
+        match c {
+            Some(v) => b = box_union(b, v),
+            None => return EVERYWHERE,
+        }
+    }
+    let e = 1e-3 * (b[1] - b[0]).max(b[3] - b[2]).max(1.0);
+    [b[0] - e, b[1] + e, b[2] - e, b[3] + e]
+}
+
+/// Micropolygon `quad`'s `Grid::motion_box`, its corners projected here: for the few
+/// micropolygons of a two-key grid that the lean path refuses.
+pub fn corner_motion_box(cam: &Camera, pos: &[Vec<Vec3>], quad: [usize; 4]) -> [f32; 4] {
+    quad_motion_box(quad.map(|v| vertex_motion_box(cam, pos, v)))
+}
+
 /// Each micropolygon's raster box over all keys (`Grid::motion_box`) and the grid's box
 /// over each key segment (`Grid::segment_box`).
 fn motion_boxes(
@@ -468,46 +532,10 @@ fn motion_boxes(
     nv: usize,
 ) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
     let w = nu + 1;
-    let everywhere = [
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-    ];
-    let empty = [
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-    ];
-    // Plain comparisons, single instructions where `f32::min` is several. As `min` and
-    // `max` would, they keep the box when the new value is NaN (a NaN vertex), and the
-    // boxes themselves are never NaN.
-    let (lower, higher) = (
-        |b: f32, r: f32| if r < b { r } else { b },
-        |b: f32, r: f32| if r > b { r } else { b },
-    );
-    let grow = |b: [f32; 4], r: [f32; 3]| {
-        [
-            lower(b[0], r[0]),
-            higher(b[1], r[0]),
-            lower(b[2], r[1]),
-            higher(b[3], r[1]),
-        ]
-    };
+    let (everywhere, empty) = (EVERYWHERE, EMPTY);
     // Per vertex: its box over the keys, or None if it reaches the eye plane.
     let per_vertex: Vec<Option<[f32; 4]>> = (0..pos[0].len())
-        .map(|v| {
-            let mut b = empty;
-            for key in pos {
-                let p = key[v];
-                if cam.perspective && (p.z as f64) <= cam.eye_eps {
-                    return None;
-                }
-                b = grow(b, cam.project(p));
-            }
-            Some(b)
-        })
+        .map(|v| vertex_motion_box(cam, pos, v))
         .collect();
     let union = box_union;
     // Per key: the box of every vertex there, or None if one reaches the eye plane. With
@@ -523,7 +551,7 @@ fn motion_boxes(
             .map(|key| {
                 key.iter().try_fold(empty, |acc, &p| {
                     let in_front = !cam.perspective || (p.z as f64) > cam.eye_eps;
-                    in_front.then(|| grow(acc, cam.project(p)))
+                    in_front.then(|| grow_to_point(acc, cam.project(p)))
                 })
             })
             .collect()
@@ -555,27 +583,7 @@ fn motion_boxes(
     let mut out = Vec::with_capacity(nu * nv);
     for j in 0..nv {
         for i in 0..nu {
-            let quad = corners(w, i, j);
-            let mut b = [
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-            ];
-            let mut ok = true;
-            for c in quad {
-                match per_vertex[c] {
-                    Some(v) => b = union(b, v),
-                    None => ok = false,
-                }
-            }
-            // A hair of slack for the hider's f32 projection.
-            let e = 1e-3 * (b[1] - b[0]).max(b[3] - b[2]).max(1.0);
-            out.push(if ok {
-                [b[0] - e, b[1] + e, b[2] - e, b[3] + e]
-            } else {
-                everywhere
-            });
+            out.push(quad_motion_box(corners(w, i, j).map(|c| per_vertex[c])));
         }
     }
     (out, segment_box)

@@ -14,7 +14,7 @@ use super::moving::{
 use super::sheared::SweepFrame;
 use super::{Samples, faces_away, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
-use crate::reyes::grid::{Grid, box_union};
+use crate::reyes::grid::{EMPTY, Grid, box_union};
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
 /// projected corners stay within `MAX_LINEAR_BOW` of their chords.
@@ -87,17 +87,24 @@ impl LeanBoxes {
         let [a, b] = self.boxes.get(m)?;
         Some(box_union(*a, *b))
     }
+
+    /// The box of every micropolygon's boxes (`EMPTY` for none).
+    pub fn grid_box(&self) -> [f32; 4] {
+        self.boxes
+            .iter()
+            .fold(EMPTY, |acc, [a, b]| box_union(acc, box_union(*a, *b)))
+    }
 }
 
 /// `LeanBoxes` for a grid of `nu` by `nv` micropolygons with vertices `pos` at key times
-/// `times`, motion boxes `motion_box` (`Grid::motion_box`) and `Grid::away_sign`
-/// `away_sign`. A corner's bow is how far its projected path bows off its chord, per unit
+/// `times` and `Grid::away_sign` `away_sign`; `motion_box` gives a refused micropolygon's
+/// `Grid::motion_box` from its corners. A corner's bow is how far its projected path bows off its chord, per unit
 /// time squared (see `general::segment_bow_rate`), times the segment's length squared.
 pub fn lean_boxes(
     cam: &Camera,
     (pos, times): (&[Vec<Vec3>], &[f32]),
     (nu, nv): (usize, usize),
-    motion_box: &[[f32; 4]],
+    motion_box: impl Fn([usize; 4]) -> [f32; 4],
     away_sign: f32,
 ) -> LeanBoxes {
     let ([p0, p1], &[t0, t1]) = (pos, times) else {
@@ -173,14 +180,14 @@ pub fn lean_boxes(
     };
     for j in 0..nv {
         for i in 0..nu {
-            let (m, idx) = (j * nu + i, crate::reyes::grid::corners(w, i, j));
+            let idx = crate::reyes::grid::corners(w, i, j);
             let away = away_sign != 0.0 && faces_away(away_sign, idx.map(|v| xy0[v]));
             let away = if away { LeanBoxes::AWAY } else { 0 };
             let [i0, i1, i2, i3] = idx;
             let bows = Vec4::new(bow[i0], bow[i1], bow[i2], bow[i3]);
             let grow = bows.max_element().max(0.0) * span * span;
             if bows.is_nan_mask().any() || grow > MAX_LINEAR_BOW {
-                out.boxes.push([motion_box[m]; 2]);
+                out.boxes.push([motion_box(idx); 2]);
                 out.flags.push(away);
                 continue;
             }
@@ -750,8 +757,7 @@ mod tests {
                 f32::NEG_INFINITY,
                 f32::INFINITY,
             ];
-            let motion_box = vec![unbounded; nu * nv];
-            let lean = lean_boxes(&cam, (&pos, &[t0, t1]), (nu, nv), &motion_box, 1.0);
+            let lean = lean_boxes(&cam, (&pos, &[t0, t1]), (nu, nv), |_| unbounded, 1.0);
             assert_eq!(lean.boxes.len(), nu * nv);
             for j in 0..nv {
                 for i in 0..nu {
