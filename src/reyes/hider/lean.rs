@@ -3,16 +3,15 @@
 //! `Samples::sample_linear`). `Samples::sample_moving` hands such micropolygons here, with
 //! their grid's per-vertex table (`TwoKeyVertices`), before its general path sees them.
 
-use glam::{Vec3, Vec4};
+use glam::{BVec4A, Mat4, Vec3, Vec4};
 
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
 use super::moving::{
-    hidden_behind, live_interval, meets, raster_corner_box, stratum_all_nearer, triangle_depth,
-    verts_at,
+    hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::sheared::SweepFrame;
-use super::{Samples, faces_away, for_each_stratum_run, small_floor};
+use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::{EMPTY, Grid, box_union};
 
@@ -98,8 +97,9 @@ impl LeanBoxes {
 
 /// `LeanBoxes` for a grid of `nu` by `nv` micropolygons with vertices `pos` at key times
 /// `times` and `Grid::away_sign` `away_sign`; `motion_box` gives a refused micropolygon's
-/// `Grid::motion_box` from its corners. A corner's bow is how far its projected path bows off its chord, per unit
-/// time squared (see `general::segment_bow_rate`), times the segment's length squared.
+/// `Grid::motion_box` from its corners. A corner's bow is how far its projected path bows
+/// off its chord, per unit time squared (see `general::segment_bow_rate`), times the
+/// segment's length squared.
 pub fn lean_boxes(
     cam: &Camera,
     (pos, times): (&[Vec<Vec3>], &[f32]),
@@ -113,22 +113,127 @@ pub fn lean_boxes(
     if t1 <= t0 {
         return LeanBoxes::default();
     }
-    let raster = cam.raster_map();
-    let (perspective, eye_eps) = (cam.perspective, cam.eye_eps as f32);
     let inv = 1.0 / (t1 - t0);
+    let v = ProjectedVertices::new(cam, [p0, p1], inv);
     let span = 1.0 / inv;
-    // Per vertex: projected at both keys (the reciprocal then a product, as the edge
-    // tests' corners are), and its bow rate (`corner_bow_rate`), NaN when it is at or
-    // behind the eye at a key. Under perspective four vertices at a time, lane by lane in
-    // the scalar operations' order: the three divisions a vertex were most of the time
-    // here. The last four repeat the last vertex, whose copies are dropped.
-    let n = p0.len();
-    let (mut xy0, mut xy1, mut bow) = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    if perspective {
+    let w = nu + 1;
+    let mut out = LeanBoxes {
+        boxes: Vec::with_capacity(nu * nv),
+        flags: Vec::with_capacity(nu * nv),
+    };
+    // Four micropolygons of a row at a time, a micropolygon a lane: its corners are four
+    // runs of the vertex arrays (this row's and the next one's, from its own column and
+    // from the next), which whole-vector loads read. Every lane's operations are the
+    // scalar ones in the same order, so lanes and scalars give the same boxes.
+    for j in 0..nv {
+        for i in (0..nu).step_by(4) {
+            let at = [
+                j * w + i,
+                j * w + i + 1,
+                (j + 1) * w + i,
+                (j + 1) * w + i + 1,
+            ];
+            let runs = |a: &[f32]| at.map(|k| Vec4::from_slice(&a[k..k + 4]));
+            let ([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]) = (runs(&v.x[0]), runs(&v.y[0]));
+            let away = if away_sign != 0.0 {
+                let du = [x0b - x0a + x0d - x0c, y0b - y0a + y0d - y0c];
+                let dv = [x0c - x0a + x0d - x0b, y0c - y0a + y0d - y0b];
+                (Vec4::splat(away_sign) * (du[0] * dv[1] - du[1] * dv[0])).cmpgt(Vec4::ZERO)
+            } else {
+                BVec4A::FALSE
+            };
+            let bows = runs(&v.bow);
+            let grow = bows[0]
+                .max(bows[1])
+                .max(bows[2].max(bows[3]))
+                .max(Vec4::ZERO)
+                * span
+                * span;
+            // A NaN bow (a corner at or behind the eye, or not finite) refuses the lane.
+            let bows_nan = bows.iter().fold(BVec4A::FALSE, |m, b| m | b.is_nan_mask());
+            let refused = bows_nan | grow.cmpgt(Vec4::splat(MAX_LINEAR_BOW));
+            let key_boxes = |x: [Vec4; 4], y: [Vec4; 4]| {
+                let bb = [
+                    x[0].min(x[1]).min(x[2].min(x[3])),
+                    x[0].max(x[1]).max(x[2].max(x[3])),
+                    y[0].min(y[1]).min(y[2].min(y[3])),
+                    y[0].max(y[1]).max(y[2].max(y[3])),
+                ];
+                // `raster_corner_box`'s hair, then the bow.
+                let e = Vec4::splat(1e-4) * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(Vec4::ONE);
+                let cols = Mat4::from_cols(
+                    bb[0] - e - grow,
+                    bb[1] + e + grow,
+                    bb[2] - e - grow,
+                    bb[3] + e + grow,
+                );
+                cols.transpose()
+            };
+            let k0 = key_boxes([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]);
+            let k1 = key_boxes(runs(&v.x[1]), runs(&v.y[1]));
+            let refused = refused.bitmask();
+            let away = away.bitmask();
+            for l in 0..(nu - i).min(4) {
+                let flags = if away & (1 << l) != 0 {
+                    LeanBoxes::AWAY
+                } else {
+                    0
+                };
+                if refused & (1 << l) != 0 {
+                    let idx = crate::reyes::grid::corners(w, i + l, j);
+                    out.boxes.push([motion_box(idx); 2]);
+                    out.flags.push(flags);
+                } else {
+                    out.boxes.push([k0.col(l).to_array(), k1.col(l).to_array()]);
+                    out.flags.push(flags | LeanBoxes::LEAN);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A two-key grid's vertices projected at both keys (the reciprocal then a product, as
+/// the edge tests' corners are), with each one's bow rate (`corner_bow_rate`), NaN when it
+/// is at or behind the eye at a key or a coordinate is not finite: arrays of the vertices
+/// in order, each padded so that four lanes can be read from any vertex on.
+struct ProjectedVertices {
+    x: [Vec<f32>; 2],
+    y: [Vec<f32>; 2],
+    bow: Vec<f32>,
+}
+
+impl ProjectedVertices {
+    fn new(cam: &Camera, [p0, p1]: [&[Vec3]; 2], inv: f32) -> ProjectedVertices {
+        let raster = cam.raster_map();
+        let n = p0.len();
+        // Whole fours, and four more for the runs that start at the last vertices.
+        let len = n.div_ceil(4) * 4 + 4;
+        let mut v = ProjectedVertices {
+            x: [vec![0.0; len], vec![0.0; len]],
+            y: [vec![0.0; len], vec![0.0; len]],
+            bow: vec![0.0; len],
+        };
+        if n == 0 {
+            return v;
+        }
+        if !cam.perspective {
+            for (k, p) in [p0, p1].into_iter().enumerate() {
+                for (q, &a) in p.iter().enumerate() {
+                    let a = raster.homogeneous(a);
+                    (v.x[k][q], v.y[k][q]) = (a.x, a.y);
+                }
+            }
+            for q in 0..n {
+                let sum = v.x[0][q] + v.y[0][q] + v.x[1][q] + v.y[1][q];
+                v.bow[q] = if sum.is_finite() { 0.0 } else { f32::NAN };
+            }
+            return v;
+        }
+        // Four vertices at a time, lane by lane in the scalar operations' order: the three
+        // divisions a vertex were most of the time here. Past the last vertex the lanes
+        // repeat it.
+        let eps = Vec4::splat(cam.eye_eps as f32);
         for q in (0..n).step_by(4) {
             let at: [usize; 4] = std::array::from_fn(|l| (q + l).min(n - 1));
             let lanes = |p: &[Vec3]| {
@@ -142,65 +247,25 @@ pub fn lean_boxes(
             let [ax, ay, az] = raster.homogeneous4_perspective(lanes(p0));
             let [bx, by, bz] = raster.homogeneous4_perspective(lanes(p1));
             let (ia, ib) = (Vec4::ONE / az, Vec4::ONE / bz);
-            let (xa, ya, xb, yb) = (ax * ia, ay * ia, bx * ib, by * ib);
             let zmin = az.min(bz);
             let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
             let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
             let rate = Vec4::splat(0.25) * dz.abs() * k / (zmin * zmin * zmin);
-            let eps = Vec4::splat(eye_eps);
-            let fine = zmin.cmpgt(Vec4::ZERO) & az.cmpgt(eps) & bz.cmpgt(eps);
-            let rate = Vec4::select(fine, rate, Vec4::NAN);
-            for l in 0..(n - q).min(4) {
-                xy0.push([xa[l], ya[l]]);
-                xy1.push([xb[l], yb[l]]);
-                bow.push(rate[l]);
-            }
+            let (xa, ya, xb, yb) = (ax * ia, ay * ia, bx * ib, by * ib);
+            // A sum is finite only when every term is.
+            let fine = zmin.cmpgt(Vec4::ZERO)
+                & az.cmpgt(eps)
+                & bz.cmpgt(eps)
+                & (xa + ya + xb + yb).is_finite_mask();
+            let store = |a: &mut [f32], x: Vec4| x.write_to_slice(&mut a[q..q + 4]);
+            store(&mut v.x[0], xa);
+            store(&mut v.y[0], ya);
+            store(&mut v.x[1], xb);
+            store(&mut v.y[1], yb);
+            store(&mut v.bow, Vec4::select(fine, rate, Vec4::NAN));
         }
-    } else {
-        for (&a, &b) in p0.iter().zip(p1) {
-            let (a, b) = (raster.homogeneous(a), raster.homogeneous(b));
-            xy0.push([a.x, a.y]);
-            xy1.push([b.x, b.y]);
-            bow.push(0.0);
-        }
+        v
     }
-    let w = nu + 1;
-    // Lanes loaded one by one: an array of the corners built first and read as a vector
-    // stalls on the store (the narrow stores cannot forward to the wide load).
-    let lanes = |xy: &[[f32; 2]], [i0, i1, i2, i3]: [usize; 4]| {
-        let (a, b, c, d) = (xy[i0], xy[i1], xy[i2], xy[i3]);
-        (
-            Vec4::new(a[0], b[0], c[0], d[0]),
-            Vec4::new(a[1], b[1], c[1], d[1]),
-        )
-    };
-    let mut out = LeanBoxes {
-        boxes: Vec::with_capacity(nu * nv),
-        flags: Vec::with_capacity(nu * nv),
-    };
-    for j in 0..nv {
-        for i in 0..nu {
-            let idx = crate::reyes::grid::corners(w, i, j);
-            let away = away_sign != 0.0 && faces_away(away_sign, idx.map(|v| xy0[v]));
-            let away = if away { LeanBoxes::AWAY } else { 0 };
-            let [i0, i1, i2, i3] = idx;
-            let bows = Vec4::new(bow[i0], bow[i1], bow[i2], bow[i3]);
-            let grow = bows.max_element().max(0.0) * span * span;
-            if bows.is_nan_mask().any() || grow > MAX_LINEAR_BOW {
-                out.boxes.push([motion_box(idx); 2]);
-                out.flags.push(away);
-                continue;
-            }
-            let widen = |k: [f32; 4]| [k[0] - grow, k[1] + grow, k[2] - grow, k[3] + grow];
-            let box_at = |xy: &[[f32; 2]]| {
-                let (xs, ys) = lanes(xy, idx);
-                widen(raster_corner_box(xs, ys))
-            };
-            out.boxes.push([box_at(&xy0), box_at(&xy1)]);
-            out.flags.push(away | LeanBoxes::LEAN);
-        }
-    }
-    out
 }
 
 /// The homogeneous raster positions of a two-key grid's vertices, made once per bucket
@@ -716,8 +781,9 @@ mod tests {
     /// Every micropolygon the lean path may take lies, at any time in its segment, inside
     /// the lerp of its two grown key boxes at that time (projected exactly, in f64, from
     /// its lerped camera-space corners); and the boxes of those that swerve hard in depth
-    /// are refused. Random two-key grids, some rushing at the eye, some passing behind it,
-    /// of sizes that fill the four-vertex lanes and that do not.
+    /// are refused; and each one's facing is the one-micropolygon test's. Random two-key
+    /// grids of irregular quads (some folded over), some rushing at the eye, some passing
+    /// behind it, of sizes that fill the four-lane groups and that do not.
     #[test]
     fn lean_boxes_hold_the_micropolygon_throughout_the_segment() {
         let opts = Options {
@@ -728,8 +794,10 @@ mod tests {
         let mut rng = Rng::new(17);
         let (mut taken, mut refused, mut checked) = (0, 0, 0);
         for case in 0..400 {
-            // 12 vertices, whole fours of lanes, or 15, the last four padded.
-            let (nu, nv) = if (case / 4) % 2 == 0 { (3, 2) } else { (4, 2) };
+            // Rows of three micropolygons (part of a four-lane group), of four (one whole
+            // group) and of six (a group and part of the next); 12, 15 and 28 vertices,
+            // whole fours of vertex lanes and not.
+            let (nu, nv) = [(3, 2), (4, 2), (6, 3)][(case / 4) % 3];
             let mut r = || rng.next_f32() * 2.0 - 1.0;
             let z0 = 3.0 + 20.0 * r().abs();
             // Depth at the second key: the same, a little nearer, much nearer, or past
@@ -745,7 +813,7 @@ mod tests {
             let key0: Vec<Vec3> = (0..(nu + 1) * (nv + 1))
                 .map(|v| {
                     let (i, j) = ((v % (nu + 1)) as f32, (v / (nu + 1)) as f32);
-                    o + Vec3::new(i * step, j * step, 0.1 * step * r())
+                    o + Vec3::new(i + 0.8 * r(), j + 0.8 * r(), 0.1 * r()) * step
                 })
                 .collect();
             let key1: Vec<Vec3> = key0.iter().map(|&p| p + shift).collect();
@@ -757,11 +825,26 @@ mod tests {
                 f32::NEG_INFINITY,
                 f32::INFINITY,
             ];
-            let lean = lean_boxes(&cam, (&pos, &[t0, t1]), (nu, nv), |_| unbounded, 1.0);
+            // Either side may be the one facing away.
+            let away_sign = if case % 2 == 0 { 1.0 } else { -1.0 };
+            let lean = lean_boxes(&cam, (&pos, &[t0, t1]), (nu, nv), |_| unbounded, away_sign);
             assert_eq!(lean.boxes.len(), nu * nv);
+            let raster = cam.raster_map();
             for j in 0..nv {
                 for i in 0..nu {
                     let m = j * nu + i;
+                    // The facing is the one-micropolygon test's, on the first key's corners
+                    // projected as the hider projects them.
+                    let first_key = crate::reyes::grid::corners(nu + 1, i, j).map(|v| {
+                        let h = raster.homogeneous(pos[0][v]);
+                        let iz = 1.0 / h.z;
+                        [h.x * iz, h.y * iz]
+                    });
+                    assert_eq!(
+                        lean.flags[m] & LeanBoxes::AWAY != 0,
+                        super::super::faces_away(away_sign, first_key),
+                        "case {case}, micropolygon {m}: facing"
+                    );
                     let [a, b] = lean.boxes[m];
                     if lean.flags[m] & LeanBoxes::LEAN == 0 {
                         assert_eq!([a, b], [unbounded; 2], "the motion box stands in");
