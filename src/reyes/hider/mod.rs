@@ -841,6 +841,58 @@ mod tests {
         );
     }
 
+    /// On random boxes, growths and regions, some with edges that do not move: every u at
+    /// which the lerped box meets the region lies in the interval, and every u well inside
+    /// the interval is one at which it does.
+    #[test]
+    fn live_interval_holds_every_meeting_and_no_more() {
+        let mut rng = crate::sample::Rng::new(41);
+        let mut r = || rng.next_f32() * 2.0 - 1.0;
+        let (mut met, mut missed) = (0, 0);
+        for case in 0..3000 {
+            let mut side = |still: bool, at: f32| {
+                let lo = at + 4.0 * r();
+                let w = 2.0 * r().abs();
+                let d = if still { 0.0 } else { 8.0 * r() };
+                ([lo, lo + w], [lo + d, lo + w + d])
+            };
+            let (ax, bx) = side(case % 7 == 0, 0.0);
+            let (ay, by) = side(case % 11 == 0, 0.0);
+            let (a, b) = ([ax[0], ax[1], ay[0], ay[1]], [bx[0], bx[1], by[0], by[1]]);
+            let grow = if case % 3 == 0 { 0.0 } else { r().abs() };
+            let (x0, y0) = (3.0 * r(), 3.0 * r());
+            let region = [x0, x0 + 1.0 + r().abs(), y0, y0 + 1.0 + r().abs()];
+            let live = live_interval(&a, &b, grow, region);
+            for k in 0..=64 {
+                let u = k as f32 / 64.0;
+                let at = |q: usize| a[q] + u * (b[q] - a[q]);
+                let meets = |e: f32| {
+                    at(1) + grow >= region[0] + e
+                        && at(0) - grow <= region[1] - e
+                        && at(3) + grow >= region[2] + e
+                        && at(2) - grow <= region[3] - e
+                };
+                if meets(0.0) {
+                    met += 1;
+                    let (lo, hi) = live.expect("meets somewhere, so an interval");
+                    assert!(u >= lo && u <= hi, "case {case}: u {u} outside {lo}..{hi}");
+                } else {
+                    missed += 1;
+                }
+                if let Some((lo, hi)) = live
+                    && u > lo + 1e-3
+                    && u < hi - 1e-3
+                {
+                    assert!(meets(-1e-3), "case {case}: u {u} inside {lo}..{hi} misses");
+                }
+            }
+        }
+        assert!(
+            met > 10_000 && missed > 10_000,
+            "{met} met, {missed} missed"
+        );
+    }
+
     #[test]
     fn cell_ranges_clamp_infinite_and_reject_nan_bounds() {
         // 4 cells per pixel, region from pixel 16, 64 cells across.

@@ -21,26 +21,26 @@ pub(super) fn live_interval(
     grow: f32,
     region: [f32; 4],
 ) -> Option<(f32, f32)> {
-    let (mut lo, mut hi) = (0.0f32, 1.0f32);
-    // Each condition is p + u q >= c (or <= c): a half-line in u. Plain comparisons,
-    // single instructions where `f32::max` is several, keep the bound when the new one is
-    // NaN, as `max` and `min` do.
-    let mut at_least = |p: f32, q: f32, c: f32| {
-        if q > 0.0 {
-            let r = (c - p) / q;
-            lo = if r > lo { r } else { lo };
-        } else if q < 0.0 {
-            let r = (c - p) / q;
-            hi = if r < hi { r } else { hi };
-        } else if p < c {
-            hi = -1.0;
-        }
-    };
+    // Each condition, a lane, is p + u q >= c: a half-line in u. The lanes are
     // hi_x(u) >= region x0, -lo_x(u) >= -region x1, and likewise in y.
-    at_least(a[1] + grow, b[1] - a[1], region[0]);
-    at_least(-(a[0] - grow), -(b[0] - a[0]), -region[1]);
-    at_least(a[3] + grow, b[3] - a[3], region[2]);
-    at_least(-(a[2] - grow), -(b[2] - a[2]), -region[3]);
+    let (va, vb) = (
+        Vec4::new(a[1], -a[0], a[3], -a[2]),
+        Vec4::new(b[1], -b[0], b[3], -b[2]),
+    );
+    let p = va + Vec4::splat(grow);
+    let q = vb - va;
+    let c = Vec4::new(region[0], -region[1], region[2], -region[3]);
+    let (rising, falling) = (q.cmpgt(Vec4::ZERO), q.cmplt(Vec4::ZERO));
+    // A lane that does not move (or whose rate is NaN) either always holds or never does.
+    if (!(rising | falling) & p.cmplt(c)).any() {
+        return None;
+    }
+    let r = (c - p) / q;
+    // The latest start and the earliest end. A NaN bound (infinite edges) fails both
+    // comparisons and is passed over, as are bounds that 0 and 1 already beat, so the
+    // selected values are never NaN and their extremes are exact.
+    let lo = Vec4::select(rising & r.cmpgt(Vec4::ZERO), r, Vec4::ZERO).max_element();
+    let hi = Vec4::select(falling & r.cmplt(Vec4::ONE), r, Vec4::ONE).min_element();
     // A little slack either side for rounding in the division.
     (lo <= hi + 1e-6).then_some((lo - 1e-6, hi + 1e-6))
 }
