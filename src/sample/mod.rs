@@ -73,14 +73,17 @@ pub struct PixelOffsets<'a> {
 
 /// The time of each of a pixel's samples (in [0,1), in the same order as its offsets) and
 /// its time stratum: the `sx * sy` strata are a random permutation over the samples.
+/// `in_stratum` is the inverse permutation: the sample in each stratum.
 pub struct PixelTimes<'a> {
     pub times: &'a [f32],
     pub strata: &'a [u16],
+    pub in_stratum: &'a [u16],
 }
 
 struct TimeTable {
     times: Vec<f32>,
     strata: Vec<u16>,
+    in_stratum: Vec<u16>,
 }
 
 /// A frame's sample pattern tables.
@@ -194,6 +197,7 @@ impl Patterns {
         PixelTimes {
             times: &table.times[e..e + self.n],
             strata: &table.strata[e..e + self.n],
+            in_stratum: &table.in_stratum[e..e + self.n],
         }
     }
 
@@ -215,7 +219,17 @@ impl Patterns {
                 times.push(((st as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
             }
         }
-        TimeTable { times, strata }
+        let mut in_stratum = vec![0; strata.len()];
+        for (e, perm) in strata.chunks_exact(n).enumerate() {
+            for (k, &st) in perm.iter().enumerate() {
+                in_stratum[e * n + st as usize] = k as u16;
+            }
+        }
+        TimeTable {
+            times,
+            strata,
+            in_stratum,
+        }
     }
 }
 
@@ -237,8 +251,9 @@ mod tests {
         let mut s: Vec<u16> = t.strata.to_vec();
         s.sort();
         assert_eq!(s, (0..16).collect::<Vec<u16>>());
-        for (t, st) in t.times.iter().zip(t.strata) {
-            assert_eq!((t * 16.0) as u16, *st);
+        for (k, (time, st)) in t.times.iter().zip(t.strata).enumerate() {
+            assert_eq!((time * 16.0) as u16, *st);
+            assert_eq!(t.in_stratum[*st as usize] as usize, k);
         }
         assert_eq!(a.times(3, 7).times, b.times(3, 7).times);
         // Another frame draws other tables.

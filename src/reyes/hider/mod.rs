@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use glam::Vec4;
 
-use crate::sample::Patterns;
+use crate::sample::{Patterns, PixelTimes};
 
 use super::camera::Camera;
 use super::grid::Grid;
@@ -268,29 +268,41 @@ impl Samples {
         let offsets: Vec<usize> = (0..sxu * syu)
             .map(|k| (k / sxu) * self.cw + k % sxu)
             .collect();
-        for py in 0..self.ph {
-            for px in 0..self.pw {
+        // Each pixel's time pattern and first cell, in pixel order.
+        let pixels: Vec<(PixelTimes, usize)> = (0..self.ph)
+            .flat_map(|py| (0..self.pw).map(move |px| (px, py)))
+            .map(|(px, py)| {
                 let (x, y) = (self.px0 + px, self.py0 + py);
                 let base = py as usize * syu * self.cw + px as usize * sxu;
-                let t = patterns.times(x as i64, y as i64);
-                let pix = (py * self.pw + px) as usize;
-                for ((&tk, &st), &off) in t.times.iter().zip(t.strata).zip(&offsets) {
-                    let c = base + off;
-                    let at = st as usize * npix + pix;
-                    strat_cell[at] = c as u32;
-                    strat_pix[at] = pix as u32;
-                    cell_strat[c] = at as u32;
-                    // Still grids sampled before the bucket's first moving one have
-                    // already left depths.
-                    strat_z[at] = depth[c];
-                    (strat_x[at], strat_y[at]) = (pos[c][0], pos[c][1]);
-                    let t = open + span * tk;
-                    strat_t[at] = t;
-                    // Plain comparisons, single instructions where `f32::min` is
-                    // several (the times are finite).
-                    times.0 = if t < times.0 { t } else { times.0 };
-                    times.1 = if t > times.1 { t } else { times.1 };
-                }
+                (patterns.times(x as i64, y as i64), base)
+            })
+            .collect();
+        // Stratum by stratum, so that the stratum arrays are written in order: written a
+        // pixel at a time, their writes went to as many places as a pixel has samples.
+        let m = pixels.len();
+        for st in 0..sxu * syu {
+            // This stratum's rows of the arrays, sliced to the pixels' count so that the
+            // writes below need no bounds checks.
+            let row = st * npix;
+            let (s_cell, s_pix) = (&mut strat_cell[row..][..m], &mut strat_pix[row..][..m]);
+            let (s_x, s_y) = (&mut strat_x[row..][..m], &mut strat_y[row..][..m]);
+            let (s_t, s_z) = (&mut strat_t[row..][..m], &mut strat_z[row..][..m]);
+            for (pix, (t, base)) in pixels.iter().enumerate() {
+                let k = t.in_stratum[st] as usize;
+                let c = base + offsets[k];
+                s_cell[pix] = c as u32;
+                s_pix[pix] = pix as u32;
+                cell_strat[c] = (row + pix) as u32;
+                // Still grids sampled before the bucket's first moving one have already
+                // left depths.
+                s_z[pix] = depth[c];
+                (s_x[pix], s_y[pix]) = (pos[c][0], pos[c][1]);
+                let t = open + span * t.times[k];
+                s_t[pix] = t;
+                // Plain comparisons, single instructions where `f32::min` is several (the
+                // times are finite).
+                times.0 = if t < times.0 { t } else { times.0 };
+                times.1 = if t > times.1 { t } else { times.1 };
             }
         }
         self.strat_times = times;
