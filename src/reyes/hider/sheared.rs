@@ -63,6 +63,8 @@ pub(super) struct ShearedIndex {
     inv_cell: [f32; 2],
     ncx: usize,
     ncy: usize,
+    /// The last cell's column and row, as floats: cell coordinates are clamped to them.
+    last: [f32; 2],
     /// Row-major cells: cell c's samples are `start[c]..start[c + 1]`.
     start: Vec<u32>,
     /// The samples in cell order: raster position, time, and place in the stratum arrays.
@@ -144,6 +146,7 @@ impl ShearedIndex {
         self.origin = [x0, y0];
         self.ncx = (w * self.inv_cell[0]) as usize + 1;
         self.ncy = (h * self.inv_cell[1]) as usize + 1;
+        self.last = [(self.ncx - 1) as f32, (self.ncy - 1) as f32];
         let cells = self.ncx * self.ncy;
         cell_of.clear();
         cell_of.extend(
@@ -201,15 +204,14 @@ impl ShearedIndex {
 
     #[inline]
     fn cell_xy(&self, px: f32, py: f32) -> (usize, usize) {
-        let last = ((self.ncx - 1) as f32, (self.ncy - 1) as f32);
         // Plain comparisons, which turn NaN into 0 as they are written, so both lie in
         // [0, last], finite.
         let clamp = |f: f32, last: f32| {
             let f = if f > 0.0 { f } else { 0.0 };
             if f < last { f } else { last }
         };
-        let fx = clamp((px - self.origin[0]) * self.inv_cell[0], last.0);
-        let fy = clamp((py - self.origin[1]) * self.inv_cell[1], last.1);
+        let fx = clamp((px - self.origin[0]) * self.inv_cell[0], self.last[0]);
+        let fy = clamp((py - self.origin[1]) * self.inv_cell[1], self.last[1]);
         // SAFETY: fx and fy are finite and within [0, ncx - 1] and [0, ncy - 1], cell
         // counts far below i32::MAX, so the conversions are in range. (The checked `as`
         // costs several instructions more here, where every sample passes twice.)
