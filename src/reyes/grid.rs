@@ -464,7 +464,8 @@ pub fn box_union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
     ]
 }
 
-/// The raster box of every point that can land in: not a box at all.
+/// The box holding every raster point: the motion box of a micropolygon that reaches the
+/// eye plane, whose projection is unbounded.
 const EVERYWHERE: [f32; 4] = [
     f32::NEG_INFINITY,
     f32::INFINITY,
@@ -532,7 +533,6 @@ fn motion_boxes(
     nv: usize,
 ) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
     let w = nu + 1;
-    let (everywhere, empty) = (EVERYWHERE, EMPTY);
     // Per vertex: its box over the keys, or None if it reaches the eye plane.
     let per_vertex: Vec<Option<[f32; 4]>> = (0..pos[0].len())
         .map(|v| vertex_motion_box(cam, pos, v))
@@ -544,12 +544,12 @@ fn motion_boxes(
     let key_box: Vec<Option<[f32; 4]>> = if pos.len() == 2 {
         let all = per_vertex
             .iter()
-            .try_fold(empty, |acc, v| v.map(|v| union(acc, v)));
-        vec![all, Some(empty)]
+            .try_fold(EMPTY, |acc, v| v.map(|v| union(acc, v)));
+        vec![all, Some(EMPTY)]
     } else {
         pos.iter()
             .map(|key| {
-                key.iter().try_fold(empty, |acc, &p| {
+                key.iter().try_fold(EMPTY, |acc, &p| {
                     let in_front = !cam.perspective || (p.z as f64) > cam.eye_eps;
                     in_front.then(|| grow_to_point(acc, cam.project(p)))
                 })
@@ -571,13 +571,13 @@ fn motion_boxes(
         .windows(2)
         .zip(behind.windows(2))
         .map(|(k, hidden)| match (k[0], k[1]) {
-            _ if hidden[0] && hidden[1] => empty,
+            _ if hidden[0] && hidden[1] => EMPTY,
             (Some(a), Some(b)) => {
                 let u = union(a, b);
                 let e = 1e-3 * (u[1] - u[0]).max(u[3] - u[2]).max(1.0);
                 [u[0] - e, u[1] + e, u[2] - e, u[3] + e]
             }
-            _ => everywhere,
+            _ => EVERYWHERE,
         })
         .collect();
     let mut out = Vec::with_capacity(nu * nv);
