@@ -538,24 +538,17 @@ fn motion_boxes(
         .map(|v| vertex_motion_box(cam, pos, v))
         .collect();
     let union = box_union;
-    // Per key: the box of every vertex there, or None if one reaches the eye plane. With
-    // two keys the one segment's box is the union of the vertices' boxes, so that union
-    // stands first and an empty box second.
-    let key_box: Vec<Option<[f32; 4]>> = if pos.len() == 2 {
-        let all = per_vertex
-            .iter()
-            .try_fold(EMPTY, |acc, v| v.map(|v| union(acc, v)));
-        vec![all, Some(EMPTY)]
-    } else {
-        pos.iter()
-            .map(|key| {
-                key.iter().try_fold(EMPTY, |acc, &p| {
-                    let in_front = !cam.perspective || (p.z as f64) > cam.eye_eps;
-                    in_front.then(|| grow_to_point(acc, cam.project(p)))
-                })
+    // Per key: the box of every vertex there, or None if one reaches the eye plane. (Most
+    // two-key grids take `lean_boxes` instead; the ones here have keys too close for f32.)
+    let key_box: Vec<Option<[f32; 4]>> = pos
+        .iter()
+        .map(|key| {
+            key.iter().try_fold(EMPTY, |acc, &p| {
+                let in_front = !cam.perspective || (p.z as f64) > cam.eye_eps;
+                in_front.then(|| grow_to_point(acc, cam.project(p)))
             })
-            .collect()
-    };
+        })
+        .collect();
     // A key at which every vertex is behind the eye: depth is linear between keys, so a
     // segment with such keys at both ends is out of sight throughout (a panning or dollying
     // camera can leave a grid behind it for part of the shutter). A two-key grid behind
