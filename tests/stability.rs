@@ -51,6 +51,33 @@ fn sphere_enclosing_the_eye_covers_every_pixel() {
     assert!(alpha(&f).iter().all(|&a| a == 1.0));
 }
 
+/// The eye split cuts a sphere round the eye along test-grid rows; turned 30 degrees, one
+/// such row lies on the eye plane, and a piece beside it touches the plane at its edge.
+/// Measured with its crack overlap reaching behind the eye, that piece looked unboundedly
+/// large at every split, until the bucket's budget ran out and nothing was drawn.
+#[test]
+fn sphere_enclosing_a_turned_eye_covers_every_pixel() {
+    for turn in [
+        "30 1 0 0",
+        "30 0 1 0",
+        "60 1 0 0",
+        "45 1 1 0",
+        "150 0.3 1 0.2",
+    ] {
+        let src = format!(
+            "Format 40 30 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 2 2\nRotate {turn}\nWorldBegin\nSurface \"constant\"\nSphere 10 -10 10 360\nWorldEnd\n"
+        );
+        let f = render_ok(&src, 2);
+        assert_finite(&f);
+        assert_eq!(f.result.counts.budget_skipped, 0, "Rotate {turn}");
+        let a = alpha(&f);
+        assert!(
+            a.iter().all(|&a| a == 1.0),
+            "Rotate {turn}: a pixel is not covered"
+        );
+    }
+}
+
 #[test]
 fn wall_grazing_the_eye_covers_half_the_image() {
     // The plane x = 0.001 seen almost edge-on covers what lies right of the centre line.

@@ -106,6 +106,14 @@ pub trait Surface: Send + Sync + Debug {
     }
     /// Evaluates an `nu` x `nv` micropolygon grid.
     fn dice(&self, nu: usize, nv: usize) -> Diced;
+    /// A test grid for measuring the piece (how large it looks, where it meets the eye
+    /// plane): `dice`, but over the piece alone. A grid that reaches past the piece's edges
+    /// against cracks would be measured there too; near the eye plane that reach can go
+    /// behind the eye, and the piece would look unboundedly large however finely it is
+    /// split. The default suits surfaces whose grids end at their edges.
+    fn probe(&self, nu: usize, nv: usize) -> Diced {
+        self.dice(nu, nv)
+    }
     /// A bound of the shape at deformation key `key` after the affine map `m`, when the
     /// shape knows one tighter than its object box mapped through `m` (a rotated sphere's
     /// box is up to sqrt(3) too wide). None when it does not.

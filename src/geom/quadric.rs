@@ -602,6 +602,18 @@ impl Surface for Quadric {
     }
 
     fn dice(&self, nu: usize, nv: usize) -> Diced {
+        self.dice_over(nu, nv, true)
+    }
+
+    fn probe(&self, nu: usize, nv: usize) -> Diced {
+        self.dice_over(nu, nv, false)
+    }
+}
+
+impl Quadric {
+    /// An `nu` x `nv` grid over the piece, reaching half a micropolygon past its shared
+    /// edges when `overlap` is set (`overlapped_ranges`).
+    fn dice_over(&self, nu: usize, nv: usize, overlap: bool) -> Diced {
         let (nu, nv) = (nu.max(1), nv.max(1));
         let mut d = Diced {
             nu,
@@ -610,7 +622,11 @@ impl Surface for Quadric {
         };
         let verts = d.verts();
         for (k, s) in self.keys.iter().enumerate() {
-            let (ur, vr) = self.overlapped_ranges(s, nu, nv);
+            let (ur, vr) = if overlap {
+                self.overlapped_ranges(s, nu, nv)
+            } else {
+                (self.u, self.v)
+            };
             let th = s.thetamax();
             let trig: Vec<(f64, f64)> = (0..=nu)
                 .map(|i| {

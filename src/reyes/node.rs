@@ -504,6 +504,8 @@ struct Measure {
 fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: bool) -> Measure {
     const N: usize = 4;
     let d = s.dice(N, N);
+    // The piece's own points, without the overlap `dice` adds: how near the piece comes.
+    let own = s.probe(N, N);
     let cam = &frame.camera;
     let (mut lu, mut lv) = (0.0f64, 0.0f64);
     let (mut cam_u, mut cam_v) = (0.0f64, 0.0f64);
@@ -556,6 +558,18 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
                 }
             })
             .collect();
+        // The test grid reaches past the piece against cracks (`Surface::dice`). A test
+        // vertex at or behind the near plane, or nearer than half the nearest of the
+        // piece's own points, is such an overlap vertex reaching toward the eye, and its
+        // edges are not measured: projected from beside the eye they would make a piece
+        // next to the eye plane look unboundedly large however finely it was split.
+        let nearest = own
+            .positions_at(keys, t)
+            .iter()
+            .map(|q| m.project_point3(*q).z)
+            .fold(f64::INFINITY, f64::min);
+        let near_limit = cam.near.max(0.5 * nearest);
+        let past = |k: usize| cam.perspective && c[k].z <= near_limit;
         let dist =
             |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
         // Edges whose box touches the visible window. A piece reaching far off screen
@@ -574,6 +588,9 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
         for j in 0..=N {
             let mut row = 0.0;
             for i in 0..N {
+                if past(j * w + i) || past(j * w + i + 1) {
+                    continue;
+                }
                 let (a, b) = (r[j * w + i], r[j * w + i + 1]);
                 let d = dist(a, b);
                 row += d;
@@ -586,6 +603,9 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
         for i in 0..=N {
             let mut col = 0.0;
             for j in 0..N {
+                if past(j * w + i) || past((j + 1) * w + i) {
+                    continue;
+                }
                 let (a, b) = (r[j * w + i], r[(j + 1) * w + i]);
                 let d = dist(a, b);
                 col += d;
