@@ -257,6 +257,41 @@ fn node_budget_out_of_range_is_an_error() {
     assert!(d.items[0].to_string().contains("nodebudget"));
 }
 
+/// A wall turned 60 degrees flies through the eye: while it passes, its micropolygons
+/// straddle the eye plane in view, and their part in front must be seen (by casting the
+/// sample's ray, as they cannot be projected). Coarse micropolygons straddle for longer;
+/// skipping them lost 7% of the wall's coverage at ShadingRate 100. The reference averages
+/// still frames, which eye-split the wall instead.
+#[test]
+fn a_tilted_wall_through_the_eye_is_seen_while_it_straddles() {
+    let scene = |samples: u32, shutter: &str| {
+        format!(
+            "{}ShadingRate 100\n{shutter}\nWorldBegin\nSurface \"constant\"\n\
+             MotionBegin [0 1]\nTranslate 0 0 2\nTranslate 0 0 -2\nMotionEnd\n\
+             Rotate 60 0 1 0\nPolygon \"P\" [-3 -1 0  3 -1 0  3 1 0  -3 1 0]\nWorldEnd\n",
+            persp(48, 48).replace(
+                "PixelSamples 2 2",
+                &format!("PixelSamples {samples} {samples}")
+            )
+        )
+    };
+    let f = render_ok(&scene(4, "Shutter 0 1"), 2);
+    assert_finite(&f);
+    let got: Vec<f64> = alpha(&f).iter().map(|&a| a as f64).collect();
+    let n = 32;
+    let mut want = vec![0.0; got.len()];
+    for k in 0..n {
+        let t = (k as f64 + 0.5) / n as f64;
+        let still = render_ok(&scene(2, &format!("Shutter {t} {t}")), 2);
+        for (w, a) in want.iter_mut().zip(alpha(&still)) {
+            *w += a as f64 / n as f64;
+        }
+    }
+    let (g, w): (f64, f64) = (got.iter().sum(), want.iter().sum());
+    assert!(w > 100.0, "the reference sees the wall ({w})");
+    assert!((g / w - 1.0).abs() < 0.01, "coverage {g} against {w}");
+}
+
 #[test]
 fn a_square_flying_through_the_eye_covers_the_centre_while_in_front() {
     // A wide square moves from depth 5 to depth -5 during the shutter, through the eye.

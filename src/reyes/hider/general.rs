@@ -9,7 +9,7 @@ use smallvec::SmallVec;
 use super::edges::SegmentEdges;
 use super::moving::{
     FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
-    raster_box, stratum_all_nearer, triangle_depth, verts_at,
+    raster_box, ray_quad_depth, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::{Samples, faces_away, floor_i32, for_each_stratum_run_in};
 use crate::reyes::camera::{Camera, RasterMap};
@@ -861,6 +861,12 @@ impl Samples {
                     if !setup.in_front {
                         let a = &kc.h[s];
                         if (0..4).any(|c| a[c].z + u * setup.dz[c] <= eye_eps) {
+                            let v = verts_at(&idx, sample_t as f64);
+                            let z = ray_quad_depth(cam, v, sample_x, sample_y);
+                            if let Some(z) = z.filter(|z| (near..=far).contains(z)) {
+                                hits += 1;
+                                self.record_stratum_hit(g, m, key, k, z);
+                            }
                             continue;
                         }
                     }

@@ -135,6 +135,43 @@ pub(super) fn triangle_depth(r: [[f32; 3]; 4], in_first: bool, x: f32, y: f32) -
     tri.map(|t| t.plane_depth([x, y]))
 }
 
+/// The depth at which the eye ray through raster `(x, y)` meets the micropolygon with
+/// camera-space corners `v` (triangles 0-1-3 and 0-3-2, as `triangle_depth`), for a
+/// micropolygon with a corner at or behind the eye plane, which cannot be projected. Its
+/// part in front is still seen; skipping it would leave a hole while it straddles the
+/// plane. The nearer hit in front of the eye, or None.
+pub(super) fn ray_quad_depth(cam: &Camera, v: [Vec3; 4], x: f32, y: f32) -> Option<f32> {
+    if !cam.perspective {
+        return None;
+    }
+    let d = glam::DVec3::new(
+        (x as f64 - cam.bx) / cam.ax,
+        (y as f64 - cam.by) / cam.ay,
+        1.0,
+    );
+    let p = v.map(|c| c.as_dvec3());
+    // Moller-Trumbore; with d.z = 1 the ray parameter is the camera depth.
+    let hit = |a: glam::DVec3, b: glam::DVec3, c: glam::DVec3| {
+        let (e1, e2) = (b - a, c - a);
+        let q = d.cross(e2);
+        let det = e1.dot(q);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let s = -a;
+        let beta = s.dot(q) / det;
+        let r = s.cross(e1);
+        let gamma = d.dot(r) / det;
+        let z = e2.dot(r) / det;
+        (beta >= 0.0 && gamma >= 0.0 && beta + gamma <= 1.0 && z > cam.eye_eps).then_some(z)
+    };
+    let near = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+    near(hit(p[0], p[1], p[3]), hit(p[0], p[3], p[2])).map(|z| z as f32)
+}
+
 impl Samples {
     /// Records micropolygon `m`'s hit on the stratum sample at `k`, through the
     /// opaque-only path when its grid is solid.
