@@ -407,6 +407,26 @@ fn a_panning_camera_matches_the_average_of_still_frames() {
 }
 
 #[test]
+fn a_camera_panning_inside_a_sphere_sees_it_everywhere() {
+    // A 150 degree whip pan from the centre of a sphere: at every time the sphere fills
+    // the view. Each piece's bound over the shutter sweeps round the eye and reaches every
+    // bucket, so each bucket walked the whole swept scene and spent its node budget before
+    // reaching what it sees (52% coverage). Pieces now reach only the buckets their bounds
+    // over the shutter's intervals meet. About 0.6% of the coverage is still lost; that
+    // is not traced yet, and the bound allows for it.
+    let src = "Format 96 72 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\n\
+               Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
+               MotionBegin [0 1] Rotate 0 0 1 0 Rotate 150 0 1 0 MotionEnd\n\
+               WorldBegin\nSurface \"constant\"\nSphere 10 -10 10 360\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_finite(&f);
+    assert_eq!(f.result.counts.budget_skipped, 0);
+    let a = alpha(&f);
+    let mean = a.iter().map(|&v| v as f64).sum::<f64>() / a.len() as f64;
+    assert!(mean > 0.98, "mean coverage {mean}");
+}
+
+#[test]
 fn turns_too_fast_for_sub_keys_blur_a_ring_with_a_warning() {
     // A million degrees in one shutter would need 33,000 sub-keys of 30 degrees, and a grid
     // keeps at most 256 a segment. Such a Rotate is rendered as 20 or 21 turns with the same

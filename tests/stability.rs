@@ -357,7 +357,9 @@ fn a_sphere_flying_through_the_eye_plane_far_aside_is_never_tested() {
     // plane during the shutter, which leaves its stratum boxes unbounded; the hider must
     // still see that it stays outside the view's side planes (and behind the eye) and test
     // no sample. It used to test every sample of every bucket in each such stratum, for
-    // minutes at full size and with a few spurious hits.
+    // minutes at full size and with a few spurious hits. Now the split tree sees it first:
+    // its bound over each interval of the shutter is behind the eye or beside the view, so
+    // it is culled before dicing (`outside_region_view` keeps its own unit tests).
     let src = format!(
         "{}PixelSamples 4 4\nShutter 0 1\nWorldBegin\nSurface \"constant\"\n\
          MotionBegin [0 1]\nTranslate -1000 0 5\nTranslate 1000 0 -500\nMotionEnd\n\
@@ -367,7 +369,8 @@ fn a_sphere_flying_through_the_eye_plane_far_aside_is_never_tested() {
     let f = render_ok(&src, 2);
     assert_finite(&f);
     let c = &f.result.counts;
-    assert!(c.micropolygons > 0, "the sphere was diced");
+    assert!(c.frustum_culled > 0, "the sphere was culled");
+    assert_eq!(c.micropolygons, 0, "the sphere was diced");
     assert_eq!(c.sample_tests, 0, "{} sample tests", c.sample_tests);
     assert!(alpha(&f).iter().all(|&a| a == 0.0));
 }

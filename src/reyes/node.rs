@@ -4,11 +4,13 @@
 
 use std::sync::{Arc, Mutex, OnceLock};
 
+use smallvec::SmallVec;
+
 use crate::geom::{Aabb, Dir, Surface};
 use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
 use crate::rib::Loc;
 
-use super::bound::camera_bound;
+use super::bound::camera_bounds;
 use super::grid::{Grid, GridInput, grid_times, make_grid, unfollowed_turn};
 use super::id::Id;
 use super::render::Frame;
@@ -81,6 +83,10 @@ pub struct Node {
     pub eye: bool,
     /// Raster rectangle `[x0, x1, y0, y1]` (the whole image when `eye`).
     pub rect: [f64; 4],
+    /// For a moving node, the raster rectangles of its bounds over the intervals between
+    /// bound times (the whole image for one through the eye plane); empty when still.
+    /// `rect` holds them all.
+    pub spans: SmallVec<[[f64; 4]; 4]>,
     pub split_depth: u16,
     pub eye_depth: u16,
     action: OnceLock<Action>,
@@ -102,7 +108,7 @@ impl Node {
         loc: Loc,
         (split_depth, eye_depth): (u16, u16),
     ) -> Option<Arc<Node>> {
-        let cam = camera_bound(&frame.camera, &item, &attrs, &xform);
+        let (cam, span_bounds) = camera_bounds(&frame.camera, &item, &attrs, &xform);
         if cam.is_empty() || !cam.min.is_finite() || !cam.max.is_finite() {
             bump(&frame.stats.frustum_culled, 1);
             return None;
@@ -119,17 +125,38 @@ impl Node {
             bump(&frame.stats.frustum_culled, 1);
             return None;
         }
-        let rect = if eye {
-            let m = 1.0;
-            [-m, c.xres as f64 + m, -m, c.yres as f64 + m]
-        } else {
-            // Grids overlap their split siblings by half a micropolygon (see the quadrics),
-            // so the rectangle reaches a micropolygon further.
-            let r = c.raster_rect(&cam);
-            let g = attrs.shading_rate.max(1.0).sqrt();
-            [r[0] - g, r[1] + g, r[2] - g, r[3] + g]
+        let raster = |b: &Aabb, eye: bool| {
+            if eye {
+                let m = 1.0;
+                [-m, c.xres as f64 + m, -m, c.yres as f64 + m]
+            } else {
+                // Grids overlap their split siblings by half a micropolygon (see the
+                // quadrics), so the rectangle reaches a micropolygon further.
+                let r = c.raster_rect(b);
+                let g = attrs.shading_rate.max(1.0).sqrt();
+                [r[0] - g, r[1] + g, r[2] - g, r[3] + g]
+            }
         };
+        let rect = raster(&cam, eye);
         if !eye && !frame.rect_visible(&rect) {
+            bump(&frame.stats.frustum_culled, 1);
+            return None;
+        }
+        // Only a bound through the eye plane is worth dividing: one in front has a raster
+        // rectangle that its intervals' rectangles would only refine a little.
+        let spans = if eye && span_bounds.len() > 1 {
+            let win = frame.visible_window();
+            span_bounds
+                .iter()
+                .filter(|b| !(c.crosses_eye(b) && c.beyond_view_side(&b.corners(), win)))
+                .filter(|b| b.min.z <= c.far && b.max.z >= c.near)
+                .map(|b| raster(b, c.crosses_eye(b)))
+                .collect()
+        } else {
+            SmallVec::new()
+        };
+        if eye && span_bounds.len() > 1 && spans.is_empty() {
+            // Behind the eye or beside the view throughout.
             bump(&frame.stats.frustum_culled, 1);
             return None;
         }
@@ -142,12 +169,21 @@ impl Node {
             cam,
             eye,
             rect,
+            spans,
             split_depth,
             eye_depth,
             action: OnceLock::new(),
             children: OnceLock::new(),
             slot: Mutex::new(Slot::Empty),
         }))
+    }
+
+    /// Whether the node can reach raster region `region` at some time in the shutter.
+    pub fn meets(&self, region: &[f64; 4]) -> bool {
+        let overlaps = |r: &[f64; 4]| {
+            r[1] >= region[0] && r[0] <= region[1] && r[3] >= region[2] && r[2] <= region[3]
+        };
+        overlaps(&self.rect) && (self.spans.is_empty() || self.spans.iter().any(overlaps))
     }
 
     pub fn from_prim(frame: &Frame, id: Id, p: &Prim) -> Option<Arc<Node>> {

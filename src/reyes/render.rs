@@ -386,10 +386,6 @@ impl Ord for Queued {
     }
 }
 
-fn overlaps(r: &[f64; 4], region: &[f64; 4]) -> bool {
-    r[1] >= region[0] && r[0] <= region[1] && r[3] >= region[2] && r[2] <= region[3]
-}
-
 /// A bucket's work budget: Option "limits" "nodebudget" split-tree nodes per pixel of its
 /// sample region (counted as at least MIN_BUDGET_PIXELS pixels), where sampling a grid
 /// costs one node per MICROPOLYGONS_PER_NODE micropolygon keys (micropolygons times the
@@ -422,7 +418,7 @@ fn run_bucket(
     let mut heap = BinaryHeap::new();
     for &i in bin {
         let n = &roots[i as usize];
-        if overlaps(&n.rect, &region) {
+        if n.meets(&region) {
             heap.push(Queued(n.clone()));
         }
     }
@@ -452,7 +448,7 @@ fn run_bucket(
             Action::Discard | Action::Unresolvable => {}
             Action::Split(_) | Action::EyeSplit(..) | Action::Expand => {
                 for c in node.children(frame).iter() {
-                    if overlaps(&c.rect, &region) {
+                    if c.meets(&region) {
                         heap.push(Queued(c.clone()));
                     }
                 }
