@@ -83,9 +83,10 @@ pub struct Node {
     pub eye: bool,
     /// Raster rectangle `[x0, x1, y0, y1]` (the whole image when `eye`).
     pub rect: [f64; 4],
-    /// For a moving node, the raster rectangles of its bounds over the intervals between
-    /// bound times (the whole image for one through the eye plane); empty when still.
-    /// `rect` holds them all.
+    /// For a moving node whose bound over the shutter crosses the eye plane, the raster
+    /// rectangles of its bounds over the intervals between bound times that can be seen
+    /// (the whole image for one through the eye plane); empty for every other node, whose
+    /// `rect` is all there is.
     pub spans: SmallVec<[[f64; 4]; 4]>,
     pub split_depth: u16,
     pub eye_depth: u16,
