@@ -247,6 +247,46 @@ fn a_spent_node_budget_skips_geometry_with_a_warning() {
     let warned: Vec<_> = text.iter().filter(|t| t.contains("budget")).collect();
     assert_eq!(warned.len(), 1, "{text:?}");
     assert!(warned[0].starts_with("budget.rib:"), "{}", warned[0]);
+    // Nodes spent it, and the warning says so.
+    assert!(
+        warned[0].contains("(degenerate geometry?)"),
+        "{}",
+        warned[0]
+    );
+}
+
+#[test]
+fn a_budget_spent_on_sub_keys_says_so() {
+    // A cylinder turning 4000 degrees between each of 64 keys: each grid keeps hundreds of
+    // sub-keys, and a few grids spend the bucket's budget. The warning must put it down to
+    // the motion keys, not to split-tree nodes.
+    let n = 64;
+    let times: Vec<String> = (0..n)
+        .map(|k| format!("{}", k as f64 / (n - 1) as f64))
+        .collect();
+    let turns: Vec<String> = (0..n)
+        .map(|k| format!("Rotate {} 0.3 1 0.2", if k % 2 == 1 { 2000 } else { -2000 }))
+        .collect();
+    let src = format!(
+        "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 2 2\nShutter 0 1\n\
+         Translate 0 0 8\nWorldBegin\nSurface \"constant\"\nMotionBegin [{}] {} MotionEnd\n\
+         Cylinder 1.5 -1 1 360\nWorldEnd\n",
+        times.join(" "),
+        turns.join(" ")
+    );
+    let (frames, d) = streak::session::render_rib(src.as_bytes(), "spin.rib", 2);
+    assert_eq!(d.errors, 0);
+    let f = &frames[0];
+    assert_finite(f);
+    assert!(f.result.counts.budget_skipped > 0);
+    let text: Vec<String> = f.result.diagnostics.iter().map(|x| x.to_string()).collect();
+    let warned: Vec<_> = text.iter().filter(|t| t.contains("budget")).collect();
+    assert_eq!(warned.len(), 1, "{text:?}");
+    assert!(
+        warned[0].contains("(motion keys of fast turns?)"),
+        "{}",
+        warned[0]
+    );
 }
 
 #[test]

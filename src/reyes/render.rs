@@ -261,16 +261,31 @@ impl<'a> Frame<'a> {
         );
     }
 
-    /// Reports, once per frame, that a bucket spent its node budget.
-    fn warn_budget(&self, loc: &crate::rib::Loc, bucket: usize, budget: usize, skipped: u64) {
+    /// Reports, once per frame, that a bucket spent its node budget, and on what: nodes
+    /// visited, or the grids' micropolygon time keys (fast turns add many sub-keys).
+    fn warn_budget(&self, loc: &crate::rib::Loc, bucket: usize, spent: &BudgetSpent) {
         let (x0, _, y0, _) = self.bucket_rect(bucket);
+        let BudgetSpent {
+            budget,
+            nodes,
+            grid_keys,
+            skipped,
+        } = *spent;
+        let hint = if nodes >= grid_keys / MICROPOLYGONS_PER_NODE {
+            "degenerate geometry?"
+        } else {
+            "motion keys of fast turns?"
+        };
         let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
         d.warning_once(
             "bucket-node-budget",
             loc,
             format!(
-                "bucket at pixel ({x0}, {y0}) spent its budget of {budget} split-tree nodes; \
-                 {skipped} pieces skipped, the first from this primitive (degenerate geometry?)"
+                "bucket at pixel ({x0}, {y0}) spent its budget of {budget} split-tree nodes \
+                 (Option \"limits\" \"nodebudget\"): {nodes} nodes visited, and grids of \
+                 {grid_keys} micropolygon time keys sampled at one node per \
+                 {MICROPOLYGONS_PER_NODE}; {skipped} pieces skipped, the first from this \
+                 primitive ({hint})"
             ),
         );
     }
@@ -397,6 +412,15 @@ impl Ord for Queued {
 const MIN_BUDGET_PIXELS: usize = 1024;
 const MICROPOLYGONS_PER_NODE: usize = 64;
 
+/// What a bucket had spent its budget on when it ran out.
+#[derive(Clone, Copy)]
+struct BudgetSpent {
+    budget: usize,
+    nodes: usize,
+    grid_keys: usize,
+    skipped: u64,
+}
+
 /// Samples bucket `b`'s own pixels; filtering waits until its neighbours have sampled
 /// theirs (`Frame::hand_over`).
 fn run_bucket(
@@ -424,15 +448,22 @@ fn run_bucket(
     }
     let per_pixel = o.node_budget as usize;
     let budget = per_pixel * ((pw * ph).max(0) as usize).max(MIN_BUDGET_PIXELS);
-    let mut spent = 0usize;
+    let (mut spent, mut nodes, mut grid_keys) = (0usize, 0usize, 0usize);
     while let Some(Queued(node)) = heap.pop() {
         spent += 1;
+        nodes += 1;
         if spent > budget {
             // Counted per bucket, from the bucket's own deterministic walk, so the image
             // does not depend on which thread made a node first.
             let skipped = heap.len() as u64 + 1;
             bump(&frame.stats.budget_skipped, skipped);
-            frame.warn_budget(&node.loc, b, budget, skipped);
+            let spent = BudgetSpent {
+                budget,
+                nodes,
+                grid_keys,
+                skipped,
+            };
+            frame.warn_budget(&node.loc, b, &spent);
             break;
         }
         // A grid reaches past its piece's bound (split siblings overlap by up to half a
@@ -459,7 +490,9 @@ fn run_bucket(
                     if fresh {
                         frame.retire_after_last_bucket(&node);
                     }
-                    spent += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
+                    let keys = g.micropolygons() * g.pos.len();
+                    grid_keys += keys;
+                    spent += keys / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                 }
             }
