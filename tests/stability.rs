@@ -238,7 +238,16 @@ fn a_spent_node_budget_skips_geometry_with_a_warning() {
         "{}Option \"limits\" \"nodebudget\" [1]\nOption \"limits\" \"gridsize\" [1]\nShadingRate 0.25\nWorldBegin\nSurface \"constant\"\nPolygon \"P\" [-9 -9 5  9 -9 5  9 9 5  -9 9 5]\nWorldEnd\n",
         persp(64, 48)
     );
-    let (frames, d) = streak::session::render_rib(src.as_bytes(), "budget.rib", 2);
+    let warned = the_budget_warning(&src, "budget.rib");
+    assert!(warned.starts_with("budget.rib:"), "{warned}");
+    // Nodes spent it, and the warning says so.
+    assert!(warned.contains("(degenerate geometry?)"), "{warned}");
+}
+
+/// Renders `src` as file `name`, checks that some pieces were skipped for the budget and
+/// that this was warned of once, and returns that warning.
+fn the_budget_warning(src: &str, name: &str) -> String {
+    let (frames, d) = streak::session::render_rib(src.as_bytes(), name, 2);
     assert_eq!(d.errors, 0);
     let f = &frames[0];
     assert_finite(f);
@@ -246,13 +255,7 @@ fn a_spent_node_budget_skips_geometry_with_a_warning() {
     let text: Vec<String> = f.result.diagnostics.iter().map(|x| x.to_string()).collect();
     let warned: Vec<_> = text.iter().filter(|t| t.contains("budget")).collect();
     assert_eq!(warned.len(), 1, "{text:?}");
-    assert!(warned[0].starts_with("budget.rib:"), "{}", warned[0]);
-    // Nodes spent it, and the warning says so.
-    assert!(
-        warned[0].contains("(degenerate geometry?)"),
-        "{}",
-        warned[0]
-    );
+    warned[0].clone()
 }
 
 #[test]
@@ -274,19 +277,8 @@ fn a_budget_spent_on_sub_keys_says_so() {
         times.join(" "),
         turns.join(" ")
     );
-    let (frames, d) = streak::session::render_rib(src.as_bytes(), "spin.rib", 2);
-    assert_eq!(d.errors, 0);
-    let f = &frames[0];
-    assert_finite(f);
-    assert!(f.result.counts.budget_skipped > 0);
-    let text: Vec<String> = f.result.diagnostics.iter().map(|x| x.to_string()).collect();
-    let warned: Vec<_> = text.iter().filter(|t| t.contains("budget")).collect();
-    assert_eq!(warned.len(), 1, "{text:?}");
-    assert!(
-        warned[0].contains("(motion keys of fast turns?)"),
-        "{}",
-        warned[0]
-    );
+    let warned = the_budget_warning(&src, "spin.rib");
+    assert!(warned.contains("(motion keys of fast turns?)"), "{warned}");
 }
 
 #[test]
