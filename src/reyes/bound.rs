@@ -90,10 +90,10 @@ pub fn camera_bound(cam: &Camera, item: &Item, attrs: &Attributes, xform: &Chain
     camera_bounds(cam, item, attrs, xform).0
 }
 
-/// The camera-space bound of an item over the whole shutter, and when it moves, its bounds
-/// over each interval between consecutive bound times, whose union that is. A fast pan
-/// sweeps a piece across the frame; each interval's bound says which part of it the piece
-/// can be in then.
+/// The camera-space bound of an item over the whole shutter, and its bounds at each bound
+/// time. Between two consecutive times the item lies in the union of their bounds, so a
+/// fast pan's interval bounds come from these pairs: each says which part of the frame the
+/// piece can be in then, where the whole bound covers its whole sweep.
 pub fn camera_bounds(
     cam: &Camera,
     item: &Item,
@@ -101,12 +101,11 @@ pub fn camera_bounds(
     xform: &Chain,
 ) -> (Aabb, SmallVec<[Aabb; 8]>) {
     let (boxes, keys) = object_keys(cam, item);
-    let at: SmallVec<[Aabb; 8]> = bound_times(cam, xform, &keys)
+    let mut at: SmallVec<[Aabb; 8]> = bound_times(cam, xform, &keys)
         .into_iter()
         .map(|t| bound_at_keys(cam, item, attrs, xform, t, (&boxes, &keys)))
         .collect();
     let mut out = at.iter().fold(Aabb::EMPTY, |a, b| a.union(b));
-    let mut spans: SmallVec<[Aabb; 8]> = at.windows(2).map(|w| w[0].union(&w[1])).collect();
     let straight =
         xform.moves_only_by_translation() && cam.world_to_camera.moves_only_by_translation();
     if !straight {
@@ -114,12 +113,13 @@ pub fn camera_bounds(
         // 1e-3 r, inside the arc; r is at most the box's reach from the camera-space origin
         // plus its size. Paths that are straight between keys need no growth: growing a
         // box a billion units away by a millionth of its reach would bring it to the eye.
-        // Each interval takes the whole bound's growth, which holds for its chords too.
+        // Every time's box takes the whole bound's growth, which holds for its chords too
+        // (growing the union of two boxes is the union of the grown boxes).
         let reach = out.min.abs().max(out.max.abs()).length() + (out.max - out.min).length();
         out = out.grown(1.0e-3 * reach);
-        for b in &mut spans {
+        for b in &mut at {
             *b = b.grown(1.0e-3 * reach);
         }
     }
-    (out, spans)
+    (out, at)
 }

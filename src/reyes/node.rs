@@ -109,7 +109,7 @@ impl Node {
         loc: Loc,
         (split_depth, eye_depth): (u16, u16),
     ) -> Option<Arc<Node>> {
-        let (cam, span_bounds) = camera_bounds(&frame.camera, &item, &attrs, &xform);
+        let (cam, bounds_at) = camera_bounds(&frame.camera, &item, &attrs, &xform);
         if cam.is_empty() || !cam.min.is_finite() || !cam.max.is_finite() {
             bump(&frame.stats.frustum_culled, 1);
             return None;
@@ -145,21 +145,23 @@ impl Node {
         }
         // Only a bound through the eye plane is worth dividing: one in front has a raster
         // rectangle that its intervals' rectangles would only refine a little.
-        let spans = if eye && span_bounds.len() > 1 {
+        let mut spans = SmallVec::new();
+        if eye && bounds_at.len() > 1 {
             let win = frame.visible_window();
-            span_bounds
-                .iter()
-                .filter(|b| !(c.crosses_eye(b) && c.beyond_view_side(&b.corners(), win)))
-                .filter(|b| b.min.z <= c.far && b.max.z >= c.near)
-                .map(|b| raster(b, c.crosses_eye(b)))
-                .collect()
-        } else {
-            SmallVec::new()
-        };
-        if eye && span_bounds.len() > 1 && spans.is_empty() {
-            // Behind the eye or beside the view throughout.
-            bump(&frame.stats.frustum_culled, 1);
-            return None;
+            for b in bounds_at.windows(2).map(|w| w[0].union(&w[1])) {
+                let through = c.crosses_eye(&b);
+                let unseen = (through && c.beyond_view_side(&b.corners(), win))
+                    || b.min.z > c.far
+                    || b.max.z < c.near;
+                if !unseen {
+                    spans.push(raster(&b, through));
+                }
+            }
+            if spans.is_empty() {
+                // Behind the eye or beside the view throughout.
+                bump(&frame.stats.frustum_culled, 1);
+                return None;
+            }
         }
         Some(Arc::new(Node {
             id,
@@ -600,13 +602,17 @@ fn raster_lengths(s: &dyn Surface, xform: &Chain, frame: &Frame, front_only: boo
         // piece's own points, is such an overlap vertex reaching toward the eye, and its
         // edges are not measured: projected from beside the eye they would make a piece
         // next to the eye plane look unboundedly large however finely it was split.
-        let nearest = own
-            .positions_at(keys, t)
-            .iter()
-            .map(|q| m.project_point3(*q).z)
-            .fold(f64::INFINITY, f64::min);
-        let near_limit = cam.near.max(0.5 * nearest);
-        let past = |k: usize| cam.perspective && c[k].z <= near_limit;
+        let near_limit = if cam.perspective {
+            let nearest = own
+                .positions_at(keys, t)
+                .iter()
+                .map(|q| m.project_point3(*q).z)
+                .fold(f64::INFINITY, f64::min);
+            cam.near.max(0.5 * nearest)
+        } else {
+            f64::NEG_INFINITY
+        };
+        let past = |k: usize| c[k].z <= near_limit;
         let dist =
             |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
         // Edges whose box touches the visible window. A piece reaching far off screen

@@ -268,10 +268,10 @@ impl<'a> Frame<'a> {
         let BudgetSpent {
             budget,
             nodes,
-            grid_keys,
+            grid_units,
             skipped,
         } = *spent;
-        let hint = if nodes >= grid_keys / MICROPOLYGONS_PER_NODE {
+        let hint = if nodes >= grid_units {
             "degenerate geometry?"
         } else {
             "motion keys of fast turns?"
@@ -282,10 +282,9 @@ impl<'a> Frame<'a> {
             loc,
             format!(
                 "bucket at pixel ({x0}, {y0}) spent its budget of {budget} split-tree nodes \
-                 (Option \"limits\" \"nodebudget\"): {nodes} nodes visited, and grids of \
-                 {grid_keys} micropolygon time keys sampled at one node per \
-                 {MICROPOLYGONS_PER_NODE}; {skipped} pieces skipped, the first from this \
-                 primitive ({hint})"
+                 (Option \"limits\" \"nodebudget\"): {nodes} nodes visited, and {grid_units} \
+                 for the grids sampled (one per {MICROPOLYGONS_PER_NODE} micropolygon time \
+                 keys); {skipped} pieces skipped, the first from this primitive ({hint})"
             ),
         );
     }
@@ -412,12 +411,13 @@ impl Ord for Queued {
 const MIN_BUDGET_PIXELS: usize = 1024;
 const MICROPOLYGONS_PER_NODE: usize = 64;
 
-/// What a bucket had spent its budget on when it ran out.
+/// What a bucket had spent its budget on when it ran out: one per node visited, and one
+/// per MICROPOLYGONS_PER_NODE micropolygon keys of each grid sampled.
 #[derive(Clone, Copy)]
 struct BudgetSpent {
     budget: usize,
     nodes: usize,
-    grid_keys: usize,
+    grid_units: usize,
     skipped: u64,
 }
 
@@ -448,11 +448,10 @@ fn run_bucket(
     }
     let per_pixel = o.node_budget as usize;
     let budget = per_pixel * ((pw * ph).max(0) as usize).max(MIN_BUDGET_PIXELS);
-    let (mut spent, mut nodes, mut grid_keys) = (0usize, 0usize, 0usize);
+    let (mut nodes, mut grid_units) = (0usize, 0usize);
     while let Some(Queued(node)) = heap.pop() {
-        spent += 1;
         nodes += 1;
-        if spent > budget {
+        if nodes + grid_units > budget {
             // Counted per bucket, from the bucket's own deterministic walk, so the image
             // does not depend on which thread made a node first.
             let skipped = heap.len() as u64 + 1;
@@ -460,7 +459,7 @@ fn run_bucket(
             let spent = BudgetSpent {
                 budget,
                 nodes,
-                grid_keys,
+                grid_units,
                 skipped,
             };
             frame.warn_budget(&node.loc, b, &spent);
@@ -490,9 +489,7 @@ fn run_bucket(
                     if fresh {
                         frame.retire_after_last_bucket(&node);
                     }
-                    let keys = g.micropolygons() * g.pos.len();
-                    grid_keys += keys;
-                    spent += keys / MICROPOLYGONS_PER_NODE;
+                    grid_units += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                 }
             }
