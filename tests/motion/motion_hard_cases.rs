@@ -405,24 +405,66 @@ fn a_panning_camera_matches_the_average_of_still_frames() {
     }
 }
 
+/// Pixels of `f` short of full coverage, as (x, y, alpha).
+fn uncovered(f: &streak::session::Frame) -> Vec<(usize, usize, f32)> {
+    let w = f.result.image.width as usize;
+    alpha(f)
+        .iter()
+        .enumerate()
+        .filter(|&(_, &a)| a < 1.0 - 1e-6)
+        .map(|(i, &a)| (i % w, i / w, a))
+        .collect()
+}
+
 #[test]
 fn a_camera_panning_inside_a_sphere_sees_it_everywhere() {
-    // A 150 degree whip pan from the centre of a sphere: at every time the sphere fills
-    // the view. Each piece's bound over the shutter sweeps round the eye and reaches every
-    // bucket, so each bucket walked the whole swept scene and spent its node budget before
-    // reaching what it sees (52% coverage). Pieces now reach only the buckets their bounds
-    // over the shutter's intervals meet. About 0.6% of the coverage is still lost; that
-    // is not traced yet, and the bound allows for it.
-    let src = "Format 96 72 1\nPixelSamples 1 1\nPixelFilter \"box\" 1 1\n\
+    // Whip pans from the centre of a sphere: at every time the sphere fills the view, so
+    // every sample must hit it. Each piece's bound over the shutter sweeps round the eye
+    // and reaches every bucket; pieces reach only the buckets their bounds over the
+    // shutter's intervals meet, so no bucket spends its node budget before reaching what
+    // it sees. Under the pan a micropolygon's later key segments are thousands of pixels
+    // from its first key; edge functions taken relative to each micropolygon's first
+    // corner there lost about one sample in a hundred, more with finer dicing.
+    for (angle, samples, rate) in [(150, 1, 1.0), (90, 3, 1.0), (90, 3, 0.25), (45, 3, 4.0)] {
+        let src = format!(
+            "Format 160 120 1\nPixelSamples {samples} {samples}\nPixelFilter \"box\" 1 1\n\
+             ShadingRate {rate}\nProjection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
+             MotionBegin [0 1] Rotate 0 0 1 0 Rotate {angle} 0 1 0 MotionEnd\n\
+             WorldBegin\nSurface \"constant\"\nSphere 10 -10 10 360\nWorldEnd\n"
+        );
+        let f = render_ok(&src, 2);
+        assert_finite(&f);
+        assert_eq!(f.result.counts.budget_skipped, 0);
+        let short = uncovered(&f);
+        assert!(
+            short.is_empty(),
+            "{angle} degrees, {samples}x{samples}, rate {rate}: {} pixels short, first {:?}",
+            short.len(),
+            &short[..short.len().min(5)]
+        );
+    }
+}
+
+#[test]
+fn a_fast_camera_slide_before_a_wall_sees_it_everywhere() {
+    // Two keys, the wall crossing the frame a hundred times over in the shutter (16,500
+    // pixels at its depth): every sample is on the wall at its time. Boxes lerped from
+    // coordinates that large are grown for their rounding, and edge functions are taken
+    // near the samples, not where each micropolygon started.
+    let src = "Format 160 120 1\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
                Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
-               MotionBegin [0 1] Rotate 0 0 1 0 Rotate 150 0 1 0 MotionEnd\n\
-               WorldBegin\nSurface \"constant\"\nSphere 10 -10 10 360\nWorldEnd\n";
+               MotionBegin [0 1] Translate 0 0 0 Translate 1000 0 0 MotionEnd\n\
+               WorldBegin\nSurface \"constant\"\n\
+               Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
+               WorldEnd\n";
     let f = render_ok(src, 2);
-    assert_finite(&f);
-    assert_eq!(f.result.counts.budget_skipped, 0);
-    let a = alpha(&f);
-    let mean = a.iter().map(|&v| v as f64).sum::<f64>() / a.len() as f64;
-    assert!(mean > 0.98, "mean coverage {mean}");
+    let short = uncovered(&f);
+    assert!(
+        short.is_empty(),
+        "{} pixels short: {:?}",
+        short.len(),
+        &short[..short.len().min(5)]
+    );
 }
 
 #[test]

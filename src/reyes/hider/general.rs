@@ -40,6 +40,9 @@ pub(super) struct MovingFrame {
     /// Sample times are f32 and may sit a hair outside their stratum.
     pub(super) pad: f32,
     pub(super) region: [f32; 4],
+    /// The raster point every micropolygon's edge functions are taken relative to in this
+    /// visit (`edge_origin`).
+    pub(super) origin: [f32; 2],
     npix: usize,
     perspective: bool,
     eye_eps: f32,
@@ -138,6 +141,7 @@ impl MovingFrame {
             },
             pad: 1e-5 * span as f32,
             region,
+            origin: edge_origin(region),
             npix,
             perspective: cam.perspective,
             eye_eps: cam.eye_eps as f32,
@@ -174,6 +178,24 @@ impl MovingFrame {
     }
 }
 
+/// The raster point a bucket visit's edge functions are relative to: the region's centre,
+/// in whole pixels.
+///
+/// Edge functions are cross products of homogeneous positions (raster position times
+/// depth), which cancel badly in f32 far from their origin, so the origin is where the
+/// samples are. It is the same for every micropolygon of the visit: a corner two
+/// neighbours share then has the same relative coordinates in both, their shared edge's
+/// function is exactly negated from one to the other, and no sample can fall between
+/// them. (Taken at each micropolygon's first corner at the first key, neighbours rounded
+/// their shared edges differently, and under a whip pan, where that corner is thousands of
+/// pixels from the samples of later keys, about one sample in a hundred was lost.)
+pub(super) fn edge_origin(region: [f32; 4]) -> [f32; 2] {
+    [
+        (0.5 * (region[0] + region[1])).floor(),
+        (0.5 * (region[2] + region[3])).floor(),
+    ]
+}
+
 /// A micropolygon's corners over the one key segment a stratum lies in, for boxing
 /// samples at their own times (`SegmentEdges::inside_boxes_at`).
 struct ExactBoxes {
@@ -184,7 +206,7 @@ struct ExactBoxes {
     /// The times this segment's corners hold.
     span: (f32, f32),
     eye_eps: f32,
-    /// The micropolygon's raster origin, which `edges` are relative to.
+    /// The raster point `edges` are relative to (`edge_origin`).
     origin: [f32; 2],
 }
 
@@ -306,7 +328,7 @@ fn pieces_between(
 /// What a sample's edge test needs of the key segment holding its time.
 struct SegmentSetup {
     seg: usize,
-    /// The corners' edge lanes, relative to the micropolygon's origin.
+    /// The corners' edge lanes, relative to the visit's origin (`edge_origin`).
     edges: SegmentEdges,
     /// Each corner's change of depth over the segment.
     dz: [f32; 4],
@@ -586,9 +608,6 @@ impl Samples {
                 }
             }
         }
-        // Edge functions are cross products of homogeneous positions, which are
-        // raster position times depth: near x = 1000 they cancel badly in f32.
-        // Raster coordinates relative to the first corner keep them small.
         kc.key(&src, &idx, 0);
         // The first key's projected corners, for the facing test of `hidden_behind`.
         let behind = if g.hidden_depth.is_empty() {
@@ -602,14 +621,7 @@ impl Samples {
             hidden_behind(g, m, faces_away(g.away_sign, first), &fr.front)
         };
         let (behind, front) = (behind.map(|b| b.0), behind.is_some_and(|b| b.1));
-        let o = kc.h[0][0];
-        let origin = if perspective && o.z > 0.0 {
-            [o.x / o.z, o.y / o.z]
-        } else if perspective {
-            [0.0, 0.0]
-        } else {
-            [o.x, o.y]
-        };
+        let origin = fr.origin;
         let relative = |h: &[Vec3; 4]| {
             h.map(|mut p| {
                 let w = if perspective { p.z } else { 1.0 };

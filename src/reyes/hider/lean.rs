@@ -8,7 +8,8 @@ use glam::{BVec4A, Mat4, Vec3, Vec4};
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
 use super::moving::{
-    hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth, verts_at,
+    ROUNDING_PER_PIXEL, hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth,
+    verts_at,
 };
 use super::sheared::SweepFrame;
 use super::{Samples, for_each_stratum_run, small_floor};
@@ -160,7 +161,12 @@ pub fn lean_boxes(
                     y[0].max(y[1]).max(y[2].max(y[3])),
                 ];
                 // `raster_corner_box`'s hair, then the bow.
-                let e = Vec4::splat(1e-4) * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(Vec4::ONE);
+                let reach = bb[0]
+                    .abs()
+                    .max(bb[1].abs())
+                    .max(bb[2].abs().max(bb[3].abs()));
+                let e = Vec4::splat(1e-4) * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(Vec4::ONE)
+                    + Vec4::splat(ROUNDING_PER_PIXEL) * reach;
                 let cols = Mat4::from_cols(
                     bb[0] - e - grow,
                     bb[1] + e + grow,
@@ -373,16 +379,9 @@ impl TwoKeyVertices {
         })
     }
 
-    /// The micropolygon's raster origin (its first corner at the first key) and its edge
-    /// functions over the segment, from its homogeneous corners relative to that origin,
-    /// a corner a lane.
-    fn segment_edges(&self, idx: &[usize; 4]) -> ([f32; 2], SegmentEdges) {
-        let o = self.h[0][idx[0]];
-        let origin = if self.perspective {
-            [o.x / o.z, o.y / o.z]
-        } else {
-            [o.x, o.y]
-        };
+    /// The micropolygon's edge functions over the segment, from its homogeneous corners
+    /// relative to raster point `origin` (`general::edge_origin`), a corner a lane.
+    fn segment_edges(&self, idx: &[usize; 4], origin: [f32; 2]) -> SegmentEdges {
         let (ox, oy) = (Vec4::splat(origin[0]), Vec4::splat(origin[1]));
         let lanes = |k: usize| {
             let h = &self.h[k];
@@ -396,7 +395,7 @@ impl TwoKeyVertices {
                 z,
             ]
         };
-        (origin, SegmentEdges::from_lanes(lanes(0), lanes(1)))
+        SegmentEdges::from_lanes(lanes(0), lanes(1))
     }
 }
 
@@ -539,7 +538,8 @@ impl Samples {
         }
         let perspective = cam.perspective;
         let key = g.key.wrapping_add(mp.m as u64);
-        let (origin, seg) = verts.segment_edges(&mp.idx);
+        let origin = f.origin;
+        let seg = verts.segment_edges(&mp.idx, origin);
         // One sample's depth where the micropolygon covers it, one at a time.
         let depth_at = |x: f32, y: f32, t: f32| {
             let u = ((t - mp.t0) * mp.inv).clamp(0.0, 1.0);

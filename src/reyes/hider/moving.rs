@@ -75,9 +75,16 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
         ys.min_element(),
         ys.max_element(),
     ];
-    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0);
+    let reach = bb.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0) + ROUNDING_PER_PIXEL * reach;
     [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
+
+/// How far, per pixel of distance from the raster origin, a box is grown beyond its hair
+/// for the rounding of the f32 lerps and subtractions that place it at a sample's time:
+/// about eight units in the last place. A fast micropolygon's box thousands of pixels
+/// from where it started is lerped from coordinates that large.
+pub(super) const ROUNDING_PER_PIXEL: f32 = 1e-6;
 
 /// `general::segment_bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
 /// a key segment `1 / inv` long; None when it reaches the eye plane.
