@@ -543,6 +543,7 @@ fn run_bucket(
     let (pw, ph) = (bx1 - bx0, by1 - by0);
     let t_reset = Instant::now();
     samples.reset(px0, py0, pw, ph, &frame.patterns, o.shutter);
+    samples.paths = o.motion_paths;
     bump(&frame.stats.reset_ns, t_reset.elapsed().as_nanos() as u64);
     // The region a node must touch to matter here: the bucket, as a raster rectangle.
     let region = [px0 as f64, (px0 + pw) as f64, py0 as f64, (py0 + ph) as f64];

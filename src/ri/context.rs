@@ -17,7 +17,9 @@ use crate::rib::{
 
 use super::attributes::{Attributes, Handedness, Light, SurfaceShader};
 use super::conditional::{CondLookup, CondValue, Conditionals};
-use super::options::{Display, FilterDesc, MAX_RES, MAX_SAMPLES, Options, Projection, Quantize};
+use super::options::{
+    Display, FilterDesc, MAX_RES, MAX_SAMPLES, MotionPaths, Options, Projection, Quantize,
+};
 use super::scene::{
     ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind,
     Procedural, SavedState, Scene,
@@ -1367,6 +1369,19 @@ impl<'a> Context<'a> {
                             self.options.hider = "hidden".into();
                             if let Some(j) = req.params.int("jitter") {
                                 self.options.jitter = j != 0;
+                            }
+                            if let Some(name) = req.params.string("motionpaths") {
+                                match MotionPaths::from_name(name) {
+                                    Some(p) => self.options.motion_paths = p,
+                                    None => diags.error(
+                                        loc,
+                                        format!(
+                                            "Hider: unknown \"motionpaths\" \"{name}\" \
+                                             (expected one of {})",
+                                            MotionPaths::NAMES.join(", ")
+                                        ),
+                                    ),
+                                }
                             }
                         }
                         other => diags.warning(

@@ -71,6 +71,10 @@ pub struct Options {
     pub displays: Vec<Display>,
     pub hider: String,
     pub jitter: bool,
+    /// `Hider "hidden" "string motionpaths"`: which of the moving hider's paths may serve a
+    /// grid. Every choice draws the same image; the narrower ones exist so that tests can
+    /// check that, and so that a suspected fast-path fault can be ruled out.
+    pub motion_paths: MotionPaths,
     /// fstop, focal length, focal distance.
     pub depth_of_field: Option<(f64, f64, f64)>,
     pub bucket_size: (u32, u32),
@@ -123,6 +127,7 @@ impl Default for Options {
             displays: Vec::new(),
             hider: "hidden".into(),
             jitter: true,
+            motion_paths: MotionPaths::All,
             depth_of_field: None,
             bucket_size: (16, 16),
             grid_size: 256,
@@ -218,5 +223,31 @@ impl Options {
         let (x0, x1) = (px(c[0], self.xres), px(c[1], self.xres));
         let (y0, y1) = (px(c[2], self.yres), px(c[3], self.yres));
         (x0, x1.max(x0), y0, y1.max(y0))
+    }
+}
+
+/// Which of the moving hider's paths may serve a grid (`Options::motion_paths`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MotionPaths {
+    /// Each grid takes the cheapest path that holds it (`"all"`, the default).
+    All,
+    /// No sheared sample index: two-key grids the lean path can take are sampled through
+    /// the time strata (`"lean"`).
+    Lean,
+    /// Every moving micropolygon takes the general path (`"general"`).
+    General,
+}
+
+impl MotionPaths {
+    /// The RIB names, in the order of the variants.
+    pub const NAMES: [&'static str; 3] = ["all", "lean", "general"];
+
+    pub fn from_name(name: &str) -> Option<MotionPaths> {
+        match name {
+            "all" => Some(MotionPaths::All),
+            "lean" => Some(MotionPaths::Lean),
+            "general" => Some(MotionPaths::General),
+            _ => None,
+        }
     }
 }

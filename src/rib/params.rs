@@ -271,6 +271,7 @@ fn standard_table() -> Arc<Table> {
             ("display", Uniform, String, None),
             ("resource", Uniform, String, None),
             ("jitter", Uniform, Int, None),
+            ("motionpaths", Uniform, String, None),
             ("depthfilter", Uniform, String, None),
             ("motionfactor", Uniform, Float, None),
             ("origin", Uniform, Int, Some(2)),

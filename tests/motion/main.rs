@@ -10,3 +10,4 @@ mod check_bounds;
 mod motion_basics;
 mod motion_bounds;
 mod motion_hard_cases;
+mod motion_paths;

@@ -178,6 +178,63 @@ fn images_are_bit_identical_for_any_thread_count() {
 }
 
 #[test]
+fn moving_images_are_bit_identical_for_any_thread_count() {
+    // Moving grids take the lean, sheared and general paths, whose per-worker scratch
+    // (sample indices, key corners) must not leak between buckets: an orbit and a
+    // three-key V path, and a small walking crowd (procedurals, five-key limbs, a cape
+    // deforming).
+    let arcs = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/motion-arcs.rib"
+    ))
+    .unwrap()
+    .replace("PixelSamples 6 6", "PixelSamples 3 3");
+    let one = render_ok(&arcs, 1);
+    assert!(one.result.counts.moving_grids > 0);
+    for threads in [2, 3] {
+        assert!(
+            one.result.image == render_ok(&arcs, threads).result.image,
+            "motion-arcs: {threads} threads differ from 1"
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let made = streak(
+        &[
+            "crowd",
+            "--characters",
+            "12",
+            "--spread",
+            "3",
+            "--width",
+            "160",
+            "--height",
+            "90",
+            "--out",
+            "crowd",
+        ],
+        dir.path(),
+    );
+    assert!(
+        made.status.success(),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    let crowd = dir.path().join("crowd");
+    for (threads, name) in [("1", "one.exr"), ("3", "three.exr")] {
+        let o = streak(
+            &["render", "crowd-dra.rib", "--threads", threads, "-o", name],
+            &crowd,
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let read = |name: &str| std::fs::read(crowd.join(name)).unwrap();
+    assert!(
+        read("one.exr") == read("three.exr"),
+        "crowd: 3 threads differ from 1"
+    );
+}
+
+#[test]
 fn every_grid_is_shaded_once() {
     let src = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),

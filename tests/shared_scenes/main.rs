@@ -6,6 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod bench;
 mod binary;
 mod exporters;
 mod external;
@@ -20,6 +21,10 @@ use libtest_mimic::{Arguments, Trial};
 type SharedTest = fn(&Path);
 
 const TESTS: &[(&str, SharedTest)] = &[
+    (
+        "bench::the_moving_bench_is_the_same_for_any_threads_and_paths",
+        bench::the_moving_bench_is_the_same_for_any_threads_and_paths,
+    ),
     (
         "binary::the_aqsis_binary_scenes_parse_to_their_ascii_twin",
         binary::the_aqsis_binary_scenes_parse_to_their_ascii_twin,

@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use glam::Vec4;
 
+use crate::ri::options::MotionPaths;
 use crate::sample::{Patterns, PixelTimes};
 
 use super::camera::Camera;
@@ -95,6 +96,8 @@ pub struct Samples {
     two_key: lean::TwoKeyVertices,
     /// The bucket's samples indexed in frames moving with its grids (`hider::sheared`).
     shear: sheared::ShearCache,
+    /// Which moving paths may serve a grid (`Options::motion_paths`).
+    pub paths: MotionPaths,
     pub tests: u64,
     pub hits: u64,
     /// Static micropolygons skipped whole because every pixel they touch already holds
@@ -139,6 +142,7 @@ impl Samples {
             candidates: Vec::new(),
             two_key: Default::default(),
             shear: Default::default(),
+            paths: MotionPaths::All,
             tests: 0,
             hits: 0,
             occluded: 0,

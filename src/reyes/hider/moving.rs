@@ -12,6 +12,7 @@ use super::sheared::{self, ShearedIndex};
 use super::{Samples, Tri};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
+use crate::ri::options::MotionPaths;
 
 /// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
 /// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
@@ -233,7 +234,8 @@ impl Samples {
         // an index that moves with it, when it has enough micropolygons to share one.
         let mut shear = std::mem::take(&mut self.shear);
         let span = (self.shutter.1 - self.shutter.0) as f32;
-        let frame = two_key.and_then(|v| {
+        let indexed_ok = self.paths == MotionPaths::All;
+        let frame = two_key.filter(|_| indexed_ok).and_then(|v| {
             let (vel, stray) = v.frame_velocity((g.nu, rows), span)?;
             if stray > sheared::MAX_STRAY {
                 return None;
@@ -295,7 +297,9 @@ impl Samples {
                 // boxes, widened by how far a projected path can bow off its chord over
                 // the segment (zero when no depth changes). When that is small, the lean
                 // path serves it.
-                let linear = two_key.and_then(|v| Some((v, v.linear_mp(&g.lean, idx, m)?)));
+                let linear = two_key
+                    .filter(|_| self.paths != MotionPaths::General)
+                    .and_then(|v| Some((v, v.linear_mp(&g.lean, idx, m)?)));
                 let (t, h) = match linear {
                     Some((verts, mp)) => {
                         lean += 1;

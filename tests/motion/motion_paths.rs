@@ -1,0 +1,157 @@
+//! The moving hider's paths draw the same image: `Hider "hidden" "motionpaths"` narrows
+//! which paths may serve a grid (all; lean without the sheared index; general only), and
+//! on random moving scenes every choice must record the same hits, so give byte-identical
+//! images.
+
+use streak::sample::Rng;
+
+use crate::common::{alpha, render_ok};
+
+/// A random moving scene of a few quads and spheres, 64x48 at 3x3 samples: two-key
+/// slides (some fast, some along the view axis rushing at the eye), turns that need
+/// sub-keys, deforming polygons with 2 to 8 keys, and moving cameras.
+fn random_scene(rng: &mut Rng) -> String {
+    let mut r = || rng.next_f32();
+    let mut s = String::from(
+        "Format 64 48 1\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
+         Projection \"perspective\" \"fov\" [45]\nShutter 0 1\n",
+    );
+    let pick = r();
+    if pick < 0.3 {
+        // The camera pans or slides.
+        let turn = 40.0 * (r() - 0.5);
+        s += &format!("MotionBegin [0 1] Rotate 0 0 1 0 Rotate {turn} 0 1 0 MotionEnd\n");
+    } else if pick < 0.45 {
+        let d = 3.0 * (r() - 0.5);
+        s += &format!("MotionBegin [0 1] Translate 0 0 0 Translate {d} 0 0 MotionEnd\n");
+    }
+    s += "WorldBegin\nSurface \"constant\"\n";
+    let shapes = 2 + (r() * 4.0) as usize;
+    for _ in 0..shapes {
+        let (x, y, z) = (4.0 * (r() - 0.5), 3.0 * (r() - 0.5), 3.0 + 5.0 * r());
+        s += &format!(
+            "AttributeBegin\nColor [{} {} {}]\n",
+            0.2 + 0.8 * r(),
+            0.2 + 0.8 * r(),
+            0.2 + 0.8 * r()
+        );
+        if r() < 0.15 {
+            s += "Sides 1\n";
+        }
+        let kind = r();
+        if kind < 0.35 {
+            // Two keys: a slide, fast or slow, or a rush towards the eye.
+            let (dx, dy) = (4.0 * (r() - 0.5), 2.0 * (r() - 0.5));
+            let dz = if r() < 0.3 {
+                0.1 - z
+            } else {
+                2.0 * (r() - 0.5)
+            };
+            s += &format!(
+                "MotionBegin [0 1] Translate {x} {y} {z} Translate {} {} {} MotionEnd\n",
+                x + dx,
+                y + dy,
+                z + dz
+            );
+        } else if kind < 0.6 {
+            // A turn about a tilted axis, fast enough for sub-keys.
+            let turn = 200.0 * r();
+            s += &format!(
+                "Translate {x} {y} {z}\nMotionBegin [0 1] Rotate 0 0.3 1 0.2 Rotate {turn} 0.3 1 0.2 MotionEnd\n"
+            );
+        } else {
+            s += &format!("Translate {x} {y} {z}\n");
+        }
+        if r() < 0.5 {
+            s += &format!("Sphere {} -1 1 360\n", 0.3 + 0.7 * r());
+        } else {
+            // A quad deforming over 2 to 8 keys at uneven times.
+            let keys = 2 + (r() * 7.0) as usize;
+            let mut times: Vec<f32> = (0..keys).map(|_| r()).collect();
+            times.sort_by(f32::total_cmp);
+            times[0] = 0.0;
+            times[keys - 1] = 1.0;
+            times.dedup();
+            let list: Vec<String> = times.iter().map(|t| t.to_string()).collect();
+            s += &format!("MotionBegin [{}]\n", list.join(" "));
+            for _ in &times {
+                let c: Vec<String> = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+                    .iter()
+                    .map(|[cx, cy]| {
+                        format!(
+                            "{} {} {}",
+                            cx * (0.5 + r()),
+                            cy * (0.5 + r()),
+                            0.8 * (r() - 0.5)
+                        )
+                    })
+                    .collect();
+                s += &format!("Polygon \"P\" [{}]\n", c.join("  "));
+            }
+            s += "MotionEnd\n";
+        }
+        s += "AttributeEnd\n";
+    }
+    s + "WorldEnd\n"
+}
+
+fn with_paths(src: &str, paths: &str) -> String {
+    src.replace(
+        "WorldBegin\n",
+        &format!("Hider \"hidden\" \"motionpaths\" \"{paths}\"\nWorldBegin\n"),
+    )
+}
+
+#[test]
+fn every_moving_path_records_the_same_hits_on_random_scenes() {
+    let mut rng = Rng::new(2024);
+    let (mut covered, mut lean_differs, mut index_used) = (0usize, 0usize, 0usize);
+    for case in 0..24 {
+        let src = random_scene(&mut rng);
+        let all = render_ok(&with_paths(&src, "all"), 2);
+        let lean = render_ok(&with_paths(&src, "lean"), 2);
+        let general = render_ok(&with_paths(&src, "general"), 2);
+        for (name, other) in [("lean", &lean), ("general", &general)] {
+            assert!(
+                all.result.image == other.result.image,
+                "case {case}: \"{name}\" draws a different image from \"all\":\n{src}"
+            );
+        }
+        covered += alpha(&all).iter().filter(|&&a| a > 0.0).count();
+        let (ca, cl, cg) = (
+            &all.result.counts,
+            &lean.result.counts,
+            &general.result.counts,
+        );
+        lean_differs += usize::from(cl.sample_tests != cg.sample_tests);
+        index_used += usize::from(ca.moving_frame_micropolygons > 0);
+        assert_eq!(cl.moving_frame_micropolygons, 0, "case {case}");
+        assert_eq!(cg.moving_frame_micropolygons, 0, "case {case}");
+    }
+    // The comparison means something only if the scenes are drawn and the paths differ:
+    // the lean path served some grids the general one took, and the index served some.
+    assert!(covered > 10_000, "{covered} pixels covered in all");
+    assert!(
+        lean_differs >= 8,
+        "the lean path differed in {lean_differs} scenes"
+    );
+    assert!(
+        index_used >= 4,
+        "the sheared index served {index_used} scenes"
+    );
+}
+
+#[test]
+fn an_unknown_motion_path_choice_is_an_error_that_names_the_choices() {
+    let src = "Hider \"hidden\" \"motionpaths\" \"fastest\"\nWorldBegin\nWorldEnd\n";
+    let (_, d) = streak::session::render_rib(src.as_bytes(), "paths.rib", 1);
+    let errors = crate::common::errors(&d);
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("paths.rib:1:")
+            && errors[0].contains("\"fastest\"")
+            && errors[0].contains("all, lean, general"),
+        "{}",
+        errors[0]
+    );
+}
