@@ -22,6 +22,9 @@ struct Cli {
 enum Command {
     /// Render every frame of the RIB stream (several files are one stream; `-` is stdin).
     Render(cli::render::RenderArgs),
+    /// Assemble tiles of a frame (from `render --tile` or `--crop`) into the whole frame,
+    /// refusing tiles that overlap, leave holes, or come from other scenes or settings.
+    Merge(cli::merge::MergeArgs),
     /// Print the parsed requests as normalised ASCII RIB (whatever the input's encoding).
     Cat {
         /// RIB files (`-` for standard input).
@@ -62,6 +65,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let ok = match cli.command {
         Command::Render(args) => cli::render::run(args),
+        Command::Merge(args) => cli::merge::run(args),
         Command::Crowd(args) => cli::crowd::run(args),
         Command::Cat { files } => cli::cat::run(&files),
         Command::CheckBounds {

@@ -3,8 +3,11 @@
 pub mod cat;
 pub mod check_bounds;
 pub mod crowd;
+pub mod frames;
+pub mod merge;
 pub mod render;
 pub mod stats_json;
+pub mod tiles;
 
 use streak::rib::{Diagnostic, Diagnostics};
 
@@ -13,6 +16,30 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
     for d in items {
         eprintln!("{d}");
     }
+}
+
+/// Reads every input (`-` is standard input): each one's bytes and the name diagnostics
+/// give it. One that cannot be read is reported and left out.
+pub fn read_inputs(files: &[String], diags: &mut Diagnostics) -> Vec<(Vec<u8>, String)> {
+    let mut out = Vec::new();
+    for name in files {
+        let (bytes, label) = if name == "-" {
+            (streak::rib::source::read_stdin(), "<stdin>".to_string())
+        } else {
+            (
+                streak::rib::source::read_rib(std::path::Path::new(name)),
+                name.clone(),
+            )
+        };
+        match bytes {
+            Ok(b) => out.push((b, label)),
+            Err(e) => {
+                let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
+                diags.error(&loc, format!("cannot read `{label}`: {e}"));
+            }
+        }
+    }
+    out
 }
 
 /// Reads each input (`-` is standard input) and hands its bytes to `f`.

@@ -7,12 +7,14 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use streak::output::{self, Channels, Encoding};
+use streak::output::{self, Channels, Encoding, Format, Provenance};
 use streak::reyes::{Counts, RenderConfig, render};
 use streak::ri::{Context, Options, Scene};
 use streak::rib::{Diagnostics, Loc};
 
+use super::frames::{self, Frames};
 use super::stats_json::{Times, to_json};
+use super::tiles::{self, Tile};
 
 #[derive(Args)]
 pub struct RenderArgs {
@@ -38,10 +40,81 @@ pub struct RenderArgs {
     /// Write frame statistics as JSON.
     #[arg(long, value_name = "FILE")]
     stats_json: Option<PathBuf>,
+    /// Render only this window of each frame, in NDC as CropWindow takes it (the stream's
+    /// CropWindow is replaced). An EXR keeps the whole frame as its display window.
+    #[arg(long, num_args = 4, value_names = ["X0", "X1", "Y0", "Y1"], allow_hyphen_values = true)]
+    crop: Option<Vec<String>>,
+    /// Render tile I of N into an EXR (tiles numbered from 0, row by row from the top
+    /// left, in a grid docs/farm.md describes; or I/CxR for C columns and R rows).
+    #[arg(long, value_name = "I/N", allow_hyphen_values = true)]
+    tile: Option<String>,
+    /// Render only these frames, by frame number: A-B[,C…]. The others are read past.
+    #[arg(long, value_name = "A-B[,C…]", allow_hyphen_values = true)]
+    frames: Option<String>,
+}
+
+/// The window `--crop` or `--tile` chose.
+#[derive(Clone, Copy)]
+enum Window {
+    Crop([f64; 4]),
+    Tile(Tile),
+}
+
+impl Window {
+    fn ndc(self) -> [f64; 4] {
+        match self {
+            Window::Crop(c) => c,
+            Window::Tile(t) => t.ndc(),
+        }
+    }
+
+    /// How the user asked for it, for messages.
+    fn describe(self) -> String {
+        match self {
+            Window::Crop(c) => format!("--crop {} {} {} {}", c[0], c[1], c[2], c[3]),
+            Window::Tile(t) => {
+                let (c, r) = t.place();
+                format!(
+                    "--tile {}/{}x{} (column {c}, row {r})",
+                    t.index, t.grid.cols, t.grid.rows
+                )
+            }
+        }
+    }
+}
+
+/// The window and frames asked for, checked before any input is read.
+fn parse_choices(args: &RenderArgs) -> Result<(Option<Window>, Option<Frames>), String> {
+    let window = match (&args.crop, &args.tile) {
+        (Some(_), Some(_)) => {
+            return Err("--crop and --tile both choose the window to render; give one".into());
+        }
+        (Some(c), None) => Some(Window::Crop(tiles::parse_crop(c)?)),
+        (None, Some(t)) => Some(Window::Tile(Tile::parse(t)?)),
+        (None, None) => None,
+    };
+    let frames = args.frames.as_deref().map(Frames::parse).transpose()?;
+    Ok((window, frames))
+}
+
+/// Where one Display of a frame goes.
+struct Target {
+    /// Its place among the frame's displays (0 is the first).
+    display: usize,
+    path: PathBuf,
+    format: Format,
+    channels: Channels,
+    /// Where messages point: the Display request, or `-o` when it replaced the name.
+    here: String,
 }
 
 struct State<'a> {
     args: &'a RenderArgs,
+    window: Option<Window>,
+    /// The RIB stream's digest, recorded in every EXR (`output::provenance`).
+    digest: String,
+    /// The numbers of the frames the stream delivered (with `--frames`, those chosen).
+    delivered: Vec<i32>,
     threads: usize,
     counts: Counts,
     times: Times,
@@ -75,6 +148,7 @@ fn beside_name(path: &Path, ordinal: usize) -> PathBuf {
 impl State<'_> {
     fn frame(&mut self, scene: Scene, diags: &mut Diagnostics) {
         super::print_diagnostics(&diags.drain());
+        self.delivered.push(scene.frame);
         if self.frames > 0
             && let Some(out) = &self.args.output
             && !out.contains('#')
@@ -91,6 +165,27 @@ impl State<'_> {
             return;
         }
         let o = scene.options.clone();
+        if !self.window_has_pixels(&o, scene.frame) {
+            return;
+        }
+        let targets = self.targets(&o, scene.frame);
+        if let Some(Window::Tile(_)) = self.window
+            && let Some(t) = targets.iter().find(|t| t.format != Format::Exr)
+        {
+            eprintln!(
+                "{}: error: --tile writes OpenEXR, whose data window places the tile in the \
+                 frame, but `{}` would be {}; name the output .exr (frame {} not rendered)",
+                t.here,
+                t.path.display(),
+                match t.format {
+                    Format::Png => "a PNG",
+                    _ => "a TIFF",
+                },
+                scene.frame
+            );
+            self.failed = true;
+            return;
+        }
         let bar = self.args.progress.then(|| {
             let pb = ProgressBar::new(0);
             pb.set_style(
@@ -128,7 +223,7 @@ impl State<'_> {
         self.times.sampling += (r.sampling_s - geo - shade).max(0.0);
         self.times.filter += r.filter_s;
         let t = Instant::now();
-        self.write_displays(&o, frame_no, &r.image);
+        self.write_displays(&o, frame_no, &r.image, targets);
         self.times.output += t.elapsed().as_secs_f64();
         if o.statistics > 0 {
             eprintln!(
@@ -146,7 +241,34 @@ impl State<'_> {
         self.frames += 1;
     }
 
-    fn write_displays(&mut self, o: &Options, frame_no: i32, img: &streak::film::Image) {
+    /// Whether the window `--crop` or `--tile` chose holds a pixel of this frame; says why
+    /// not when it does not.
+    fn window_has_pixels(&mut self, o: &Options, frame_no: i32) -> bool {
+        let Some(w) = self.window else {
+            return true;
+        };
+        let (x0, x1, y0, y1) = o.crop_pixels();
+        if x0 < x1 && y0 < y1 {
+            return true;
+        }
+        let hint = match w {
+            Window::Tile(_) => "; use fewer tiles",
+            Window::Crop(_) => "; widen the window",
+        };
+        eprintln!(
+            "streak: error: {} holds no pixel of frame {frame_no}'s {}x{} image (pixels are \
+             rounded as CropWindow rounds them){hint}",
+            w.describe(),
+            o.xres,
+            o.yres
+        );
+        self.failed = true;
+        false
+    }
+
+    /// Where each Display of the frame goes; a Display of an unknown mode is reported and
+    /// left out.
+    fn targets(&mut self, o: &Options, frame_no: i32) -> Vec<Target> {
         let mut displays = o.displays.clone();
         if displays.is_empty() {
             displays.push(streak::ri::Display {
@@ -157,6 +279,7 @@ impl State<'_> {
                 loc: None,
             });
         }
+        let mut targets = Vec::new();
         for (i, d) in displays.iter().enumerate() {
             let mut name = d.name.clone();
             let mut driver = d.driver.clone();
@@ -204,7 +327,7 @@ impl State<'_> {
                 path = beside;
             }
             let format = output::format_for(&driver, &path);
-            let Some(ch) = Channels::parse(&d.mode) else {
+            let Some(channels) = Channels::parse(&d.mode) else {
                 eprintln!(
                     "{here}: error: Display \"{name}\": unknown mode \"{}\"",
                     d.mode
@@ -212,10 +335,29 @@ impl State<'_> {
                 self.failed = true;
                 continue;
             };
+            targets.push(Target {
+                display: i,
+                path,
+                format,
+                channels,
+                here,
+            });
+        }
+        targets
+    }
+
+    fn write_displays(
+        &mut self,
+        o: &Options,
+        frame_no: i32,
+        img: &streak::film::Image,
+        targets: Vec<Target>,
+    ) {
+        for t in targets {
             let q = o.quantize.map_or([0.0; 4], |q| {
                 [q.one as f32, q.min as f32, q.max as f32, q.dither as f32]
             });
-            let q = if q[0] == 0.0 && format != output::Format::Exr {
+            let q = if q[0] == 0.0 && t.format != Format::Exr {
                 [255.0, 0.0, 255.0, 0.5]
             } else {
                 q
@@ -226,12 +368,25 @@ impl State<'_> {
                 quantize: q,
                 frame: frame_no as i64,
             };
-            match output::write(img, &path, format, ch, &enc, o.crop_pixels()) {
+            let provenance = Provenance {
+                digest: self.digest.clone(),
+                settings: Provenance::settings_for(frame_no, t.display, self.args.no_exec),
+            };
+            let window = o.crop_pixels();
+            match output::write(
+                img,
+                &t.path,
+                t.format,
+                t.channels,
+                &enc,
+                window,
+                &provenance,
+            ) {
                 Ok(()) => {
-                    self.written.insert(path, frame_no);
+                    self.written.insert(t.path, frame_no);
                 }
                 Err(e) => {
-                    eprintln!("{here}: error: Display: {e}");
+                    eprintln!("{}: error: Display: {e}", t.here);
                     self.failed = true;
                 }
             }
@@ -241,12 +396,27 @@ impl State<'_> {
 
 pub fn run(args: RenderArgs) -> bool {
     let t0 = Instant::now();
+    let (window, frames) = match parse_choices(&args) {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("streak: error: {e}");
+            return false;
+        }
+    };
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
+    let mut diags = Diagnostics::new();
+    // Read whole before any frame is rendered: every frame's files record the digest of
+    // the whole stream.
+    let inputs = super::read_inputs(&args.files, &mut diags);
+    let digest = output::digest_of(inputs.iter().map(|(b, _)| b.as_slice()));
     let mut state = State {
         args: &args,
+        window,
+        digest,
+        delivered: Vec::new(),
         threads,
         counts: Counts::default(),
         times: Times::default(),
@@ -256,20 +426,37 @@ pub fn run(args: RenderArgs) -> bool {
         written: HashMap::new(),
         only_first: false,
     };
-    let mut diags = Diagnostics::new();
     {
         let mut ctx = Context::new(Box::new(|scene, d| state.frame(scene, d)));
         ctx.set_no_exec(args.no_exec);
         ctx.set_arrival_cull(streak::reyes::view::arrival_cull);
+        ctx.set_crop(window.map(Window::ndc));
+        if let Some(f) = &frames {
+            ctx.select_frames(Box::new(|n| f.contains(n)));
+        }
         let mut end = Loc::new("<stdin>".into(), 0, 0);
-        super::for_each_input(&args.files, &mut diags, |bytes, label, d| {
+        for (bytes, label) in &inputs {
+            if diags.aborted {
+                break;
+            }
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            streak::rib::parse(bytes, label, &mut ctx, d);
+            streak::rib::parse(bytes, label, &mut ctx, &mut diags);
             end = streak::rib::end_loc(bytes, label);
-        });
+        }
         ctx.finish(&end, &mut diags);
     }
     super::print_diagnostics(&diags.drain());
+    if let Some(f) = &frames {
+        let missing = f.missing(&state.delivered);
+        if !missing.is_empty() && !diags.aborted {
+            eprintln!(
+                "streak: error: --frames `{}`: the stream has no frame {}",
+                f.text(),
+                frames::describe(&missing)
+            );
+            state.failed = true;
+        }
+    }
     let mut times = state.times;
     times.total = t0.elapsed().as_secs_f64();
     times.parse = (times.total

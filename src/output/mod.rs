@@ -4,12 +4,14 @@
 
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
-
 use crate::film::{Image, expose, quantize};
 use crate::sample::{Rng, pixel_seed};
 
+pub mod exr;
+pub mod merge;
+pub mod provenance;
 mod reference;
+pub use provenance::{Provenance, digest_of};
 pub use reference::rgb_rmse;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -120,8 +122,8 @@ fn window_pixels(img: &Image, (x0, x1, y0, y1): Window) -> Vec<usize> {
 }
 
 /// Writes the `window` of `img` to `path` in `format` with the channels `ch`. An EXR keeps
-/// the full frame as its display window and the crop as its data window; PNG and TIFF
-/// hold the window's pixels alone.
+/// the full frame as its display window and the crop as its data window, and records
+/// `provenance` in its header; PNG and TIFF hold the window's pixels alone.
 pub fn write(
     img: &Image,
     path: &Path,
@@ -129,13 +131,22 @@ pub fn write(
     ch: Channels,
     enc: &Encoding,
     window: Window,
+    provenance: &Provenance,
+) -> Result<(), String> {
+    write_via_temp(path, |tmp| match format {
+        Format::Exr => exr::write_planes(exr::planes_of(img, ch, enc, window, provenance), tmp),
+        Format::Png | Format::Tiff => write_8bit(img, tmp, format, ch, enc, window),
+    })
+}
+
+/// Runs `write` on a temporary name beside `path`, then renames the result into place;
+/// on failure the temporary file is removed and `path` is left as it was.
+pub fn write_via_temp(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
 ) -> Result<(), String> {
     let tmp = temp_name(path);
-    let result = match format {
-        Format::Exr => write_exr(img, &tmp, ch, enc, window),
-        Format::Png | Format::Tiff => write_8bit(img, &tmp, format, ch, enc, window),
-    };
-    match result {
+    match write(&tmp) {
         Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
             format!("cannot rename to `{}`: {e}", path.display())
@@ -162,72 +173,6 @@ fn encode(v: f32, i: usize, c: usize, img: &Image, enc: &Encoding, is_alpha: boo
     let mut r = Rng::new(pixel_seed(x, y, enc.frame, 100 + c as u64));
     let noise = r.next_f32() * 2.0 - 1.0;
     quantize(e, one, min, max, dither, noise)
-}
-
-fn write_exr(
-    img: &Image,
-    path: &Path,
-    ch: Channels,
-    enc: &Encoding,
-    window: Window,
-) -> Result<(), String> {
-    use exr::prelude::*;
-    let one = enc.quantize[0];
-    let scale = if one != 0.0 { 1.0 / one } else { 1.0 };
-    // Unquantized at unit exposure (the default), values go out as they are.
-    let plain = one == 0.0 && enc.gain == 1.0 && enc.gamma == 1.0;
-    let (x0, x1, y0, y1) = window;
-    let w = img.width as usize;
-    // Channel index (3 is alpha, 4 is depth) and name.
-    let mut wanted: smallvec::SmallVec<[(usize, &str); 5]> = smallvec::SmallVec::new();
-    if ch.rgb {
-        wanted.extend([(0, "R"), (1, "G"), (2, "B")]);
-    }
-    if ch.a {
-        wanted.push((3, "A"));
-    }
-    if ch.z {
-        wanted.push((4, "Z"));
-    }
-    // One channel per task: gathering a full frame's channels is a few milliseconds of
-    // the frame's serial tail.
-    let build = |&(c, name): &(usize, &str)| {
-        let mut v = Vec::with_capacity((x1 - x0) as usize * (y1 - y0) as usize);
-        for y in y0 as usize..y1 as usize {
-            let row = y * w + x0 as usize..y * w + x1 as usize;
-            if c == 4 {
-                v.extend_from_slice(&img.z[row]);
-            } else if plain {
-                v.extend(img.rgba[row].iter().map(|p| p[c]));
-            } else {
-                v.extend(row.map(|i| encode(img.rgba[i][c], i, c, img, enc, c == 3) * scale));
-            }
-        }
-        AnyChannel::new(name, FlatSamples::F32(v))
-    };
-    let list: smallvec::SmallVec<[AnyChannel<FlatSamples>; 4]> =
-        wanted.par_iter().map(build).collect::<Vec<_>>().into();
-    let attributes = LayerAttributes {
-        layer_position: Vec2(x0 as i32, y0 as i32),
-        ..Default::default()
-    };
-    let layer = Layer::new(
-        ((x1 - x0) as usize, (y1 - y0) as usize),
-        attributes,
-        // Scan lines in increasing order keep the file the same byte for byte whatever
-        // order the compression threads finish in.
-        exr::image::Encoding {
-            compression: Compression::RLE,
-            blocks: Blocks::ScanLines,
-            line_order: LineOrder::Increasing,
-        },
-        AnyChannels::sort(list),
-    );
-    let full = IntegerBounds::new((0, 0), (img.width as usize, img.height as usize));
-    exr::image::Image::new(ImageAttributes::new(full), layer)
-        .write()
-        .to_file(path)
-        .map_err(|e| format!("cannot write `{}`: {e}", path.display()))
 }
 
 fn write_8bit(

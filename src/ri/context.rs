@@ -33,6 +33,9 @@ pub const MAX_PROCEDURAL_DEPTH: u32 = 64;
 /// What WorldEnd hands the renderer.
 pub type FrameSink<'a> = Box<dyn FnMut(Scene, &mut Diagnostics) + 'a>;
 
+/// Which frames to build, by frame number (`Context::select_frames`).
+pub type FrameSelection<'a> = Box<dyn Fn(i32) -> bool + 'a>;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Scope {
     Attribute,
@@ -117,6 +120,13 @@ pub struct Context<'a> {
     resource_handles: SavedResources,
     resources: Vec<SavedResources>,
     sink: Option<FrameSink<'a>>,
+    /// Replaces every world's CropWindow (the renderer's `--crop` and `--tile`).
+    crop_override: Option<[f64; 4]>,
+    /// The frames to build; the worlds of the others are read past (`skipping_world`).
+    frame_selection: Option<FrameSelection<'a>>,
+    /// Inside the world block of a frame not selected: nothing is carried out until its
+    /// WorldEnd, and the parser reads past the requests without building them.
+    skipping_world: bool,
 }
 
 impl<'a> Context<'a> {
@@ -151,6 +161,9 @@ impl<'a> Context<'a> {
             resource_handles: HashMap::new(),
             resources: Vec::new(),
             sink: Some(sink),
+            crop_override: None,
+            frame_selection: None,
+            skipping_world: false,
         }
     }
 
@@ -196,6 +209,33 @@ impl<'a> Context<'a> {
     /// Refuses RunProgram and DynamicLoad procedurals from now on (`--no-exec`).
     pub fn set_no_exec(&mut self, no_exec: bool) {
         self.shared.no_exec = no_exec;
+    }
+
+    /// Renders every frame with the crop window `crop` (NDC, as CropWindow takes it)
+    /// whatever CropWindow the stream gives.
+    pub fn set_crop(&mut self, crop: Option<[f64; 4]>) {
+        self.crop_override = crop;
+    }
+
+    /// Builds only the frames whose number `selected` accepts. A frame's number is its
+    /// FrameBegin's, or for a world outside any frame block its place among the worlds
+    /// (the number `Scene::frame` gets). The world block of any other frame is read past:
+    /// its requests are not carried out (so it reads no archives and makes no scene),
+    /// and the parser reads them only as far as needed to find its WorldEnd, applying
+    /// only `Declare` and `ErrorHandler`, which outlast the block. What a frame block
+    /// sets before WorldBegin is still carried out, so the frames after it see the same
+    /// state as in a full render.
+    pub fn select_frames(&mut self, selected: FrameSelection<'a>) {
+        self.frame_selection = Some(selected);
+    }
+
+    /// Ends the world block of a frame not selected: what `world_end` does to the state,
+    /// without a scene.
+    fn end_skipped_world(&mut self, req: &Request, diags: &mut Diagnostics) {
+        self.skipping_world = false;
+        self.frame_count += 1;
+        self.pop(Scope::World, req, diags);
+        self.in_world = false;
     }
 
     /// Sets the folder relative names resolve against (the top-level file's).
@@ -1163,6 +1203,14 @@ impl<'a> Context<'a> {
                 }
                 self.push(Scope::World, loc);
                 self.in_world = true;
+                let frame = self.options.frame.unwrap_or(self.frame_count + 1);
+                if self.frame_selection.as_ref().is_some_and(|s| !s(frame)) {
+                    self.skipping_world = true;
+                    return;
+                }
+                if let Some(c) = self.crop_override {
+                    self.options.crop = c;
+                }
                 self.camera = self.xform.clone();
                 self.xform = Arc::new(Chain::identity());
                 self.attrs_mut().relative_detail = self.options.relative_detail;
@@ -1873,6 +1921,13 @@ impl<'a> Context<'a> {
 
 impl RiHandler for Context<'_> {
     fn request(&mut self, req: Request, diags: &mut Diagnostics) {
+        // A world not selected ends at its WorldEnd, whatever comes before it.
+        if self.skipping_world {
+            if req.kind == Kind::WorldEnd {
+                self.end_skipped_world(&req, diags);
+            }
+            return;
+        }
         // Conditionals come first: a request in a branch not taken is not recorded into an
         // object or archive, nor gathered into a motion block.
         if matches!(
@@ -1960,6 +2015,10 @@ impl RiHandler for Context<'_> {
 
     fn declarations(&mut self) -> &mut Declarations {
         &mut self.decls
+    }
+
+    fn skips(&self, kind: Kind) -> bool {
+        self.skipping_world && !matches!(kind, Kind::WorldEnd | Kind::Declare | Kind::ErrorHandler)
     }
 }
 

@@ -15,7 +15,7 @@ pub mod teapot;
 pub mod transform;
 
 pub use attributes::{Attributes, Handedness, Light, LightKind, SurfaceShader};
-pub use context::{Context, FrameSink};
+pub use context::{Context, FrameSelection, FrameSink};
 pub use options::{Display, Options, Projection, Quantize};
 pub use scene::{
     ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind,

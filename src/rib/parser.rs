@@ -14,6 +14,11 @@ pub trait RiHandler {
     /// The declaration table the parser types parameters with. It belongs to the handler so
     /// that archives read from inside a stream share the declarations of that stream.
     fn declarations(&mut self) -> &mut Declarations;
+    /// Whether the handler would ignore a request of `kind` here (a frame not chosen by
+    /// `--frames`). The parser then reads past its arguments without building it.
+    fn skips(&self, _kind: Kind) -> bool {
+        false
+    }
 }
 
 /// How a parse ended.
@@ -160,6 +165,10 @@ impl<'a> Parser<'a> {
                         self.recover(diags);
                         continue;
                     };
+                    if handler.skips(kind) {
+                        self.recover(diags);
+                        continue;
+                    }
                     match self.request(kind, loc.clone(), handler, diags) {
                         Ok(req) => self.dispatch(req, handler, diags),
                         Err(bad) => {
