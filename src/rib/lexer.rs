@@ -198,6 +198,45 @@ impl<'a> Lexer<'a> {
         closed
     }
 
+    /// Reads past the ASCII numbers and blanks of an array body without reading the
+    /// numbers' values, for a request being skipped: the bytes of numbers are passed over
+    /// as they come, so a malformed number there is not an error (its request is never
+    /// made). Returns true when it has consumed the `]` that closes the array; anything
+    /// else (a string, a comment, a binary byte, held binary values) stops it before that
+    /// byte, as `number_run` stops.
+    pub fn skip_number_run(&mut self) -> bool {
+        if self.held != Held::Nothing {
+            return false;
+        }
+        let src = self.src;
+        let mut pos = self.pos;
+        let closed = loop {
+            let Some(&c) = src.get(pos) else {
+                break false;
+            };
+            match c {
+                b' ' | b'\t' | b'\r' | 0x0c | 0x0b | 0 => pos += 1,
+                b'0'..=b'9' | b'-' | b'+' | b'.' => pos += 1,
+                // An exponent only after a digit or point, so that a request name after an
+                // unterminated array (`Exposure`) is left whole for the parser to find.
+                b'e' | b'E' if pos > self.pos && matches!(src[pos - 1], b'0'..=b'9' | b'.') => {
+                    pos += 1
+                }
+                b'\n' => {
+                    pos += 1;
+                    self.newline(pos);
+                }
+                b']' => {
+                    pos += 1;
+                    break true;
+                }
+                _ => break false,
+            }
+        };
+        self.pos = pos;
+        closed
+    }
+
     /// The next token's value when it is an ASCII number, read without making a token:
     /// bare arguments (`Translate 0 0 1`) are mostly this. Anything else (a string, a
     /// comment, a binary byte, a number that overflows, held binary values) returns None

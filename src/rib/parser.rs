@@ -137,6 +137,34 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// Reads past the arguments of a request the handler skips, to the next request name,
+    /// as `recover` does, but with bare numbers read without a token and arrays' numbers
+    /// passed over unread: the worlds of frames `--frames` leaves out are mostly those.
+    fn skip_arguments(&mut self, diags: &mut Diagnostics) {
+        let mut in_array = false;
+        loop {
+            if self.peeked.is_none() {
+                if in_array {
+                    // Stopped short of the `]` (at a string, say): that is read as a token
+                    // below, and the run resumes after it.
+                    in_array = !self.lexer.skip_number_run();
+                } else if self.lexer.bare_number().is_some() {
+                    continue;
+                }
+            }
+            let t = self.peek(diags);
+            if Self::at_request_boundary(&t.tok) {
+                return;
+            }
+            match t.tok {
+                Tok::Open => in_array = true,
+                Tok::Close => in_array = false,
+                _ => {}
+            }
+            self.next(diags);
+        }
+    }
+
     fn run(mut self, handler: &mut dyn RiHandler, diags: &mut Diagnostics) -> ParseEnd {
         loop {
             if diags.aborted {
@@ -166,7 +194,7 @@ impl<'a> Parser<'a> {
                         continue;
                     };
                     if handler.skips(kind) {
-                        self.recover(diags);
+                        self.skip_arguments(diags);
                         continue;
                     }
                     match self.request(kind, loc.clone(), handler, diags) {
@@ -916,5 +944,71 @@ mod tests {
         let end = parse_framed(src, "reply", &mut rec, &mut d);
         assert_eq!(end, ParseEnd::ReplyEnd(19));
         assert_eq!(rec.requests.len(), 1);
+    }
+
+    /// A handler that skips every request from WorldBegin to WorldEnd, as the scene
+    /// builder does for a frame `--frames` leaves out.
+    #[derive(Default)]
+    struct Skipper {
+        rec: Recorder,
+        inside: bool,
+    }
+
+    impl RiHandler for Skipper {
+        fn request(&mut self, req: Request, d: &mut Diagnostics) {
+            match req.kind {
+                Kind::WorldBegin => self.inside = true,
+                Kind::WorldEnd => self.inside = false,
+                _ => {}
+            }
+            self.rec.request(req, d);
+        }
+        fn declarations(&mut self) -> &mut Declarations {
+            &mut self.rec.decls
+        }
+        fn skips(&self, kind: Kind) -> bool {
+            self.inside && !matches!(kind, Kind::WorldEnd | Kind::Declare)
+        }
+    }
+
+    /// Skipped requests are read past whatever their arguments hold (arrays of numbers,
+    /// strings and malformed numbers, bare numbers, comments, binary RIB), and the requests
+    /// after them keep their lines and columns; Declare still applies.
+    #[test]
+    fn skipped_requests_are_read_past_and_later_lines_hold() {
+        // Binary: an array of three singles (0310 + 0, a count of 3), a short string (0220
+        // + 2, "ab") and a single (0244).
+        let mut binary = b"WorldBegin\nPolygon \"P\" ".to_vec();
+        binary.extend([0xc8, 0x03]);
+        binary.extend([0x3f, 0x80, 0x00, 0x00].repeat(3));
+        binary.extend([0x92, b'a', b'b', 0xa4, 0x3f, 0x80, 0x00, 0x00]);
+        binary.extend(b"\nWorldEnd\nSphere 1 -1 1 360\n");
+        for (src, at) in [
+            (
+                &b"WorldBegin\nPolygon \"P\" [0 0 0  1 0 0\n 1 1 0] \"st\" [\"x\" 1.2.3 -]\n\
+                   # a comment [ with \"quotes\n\
+                   Translate 1e5 -2 .5 Declare \"k\" \"uniform float\"\nWorldEnd\nSphere 1 -1 1 360 \"k\" [2]\n"[..],
+                (7, 1),
+            ),
+            (&binary[..], (4, 1)),
+        ] {
+            let mut s = Skipper::default();
+            let mut d = Diagnostics::new();
+            parse(src, "t.rib", &mut s, &mut d);
+            assert_eq!(d.errors, 0, "{:?}", d.items);
+            let kinds: Vec<Kind> = s.rec.requests.iter().map(|r| r.kind).collect();
+            let declared = kinds.contains(&Kind::Declare);
+            let want: &[Kind] = if declared {
+                &[Kind::WorldBegin, Kind::Declare, Kind::WorldEnd, Kind::Sphere]
+            } else {
+                &[Kind::WorldBegin, Kind::WorldEnd, Kind::Sphere]
+            };
+            assert_eq!(kinds, want);
+            let last = s.rec.requests.last().unwrap();
+            assert_eq!((last.loc.line, last.loc.col), at);
+            if declared {
+                assert_eq!(last.params.float("k"), Some(2.0));
+            }
+        }
     }
 }
