@@ -18,51 +18,49 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
     }
 }
 
+/// Reads input `name` (`-` is standard input): its bytes, or the error reported (and
+/// None) when it cannot be read, and the name diagnostics give it.
+fn read_input(name: &str, diags: &mut Diagnostics) -> (Option<Vec<u8>>, String) {
+    let (bytes, label) = if name == "-" {
+        (streak::rib::source::read_stdin(), "<stdin>".to_string())
+    } else {
+        (
+            streak::rib::source::read_rib(std::path::Path::new(name)),
+            name.to_string(),
+        )
+    };
+    match bytes {
+        Ok(b) => (Some(b), label),
+        Err(e) => {
+            let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
+            diags.error(&loc, format!("cannot read `{label}`: {e}"));
+            (None, label)
+        }
+    }
+}
+
 /// Reads every input (`-` is standard input): each one's bytes and the name diagnostics
 /// give it. One that cannot be read is reported and left out.
 pub fn read_inputs(files: &[String], diags: &mut Diagnostics) -> Vec<(Vec<u8>, String)> {
-    let mut out = Vec::new();
-    for name in files {
-        let (bytes, label) = if name == "-" {
-            (streak::rib::source::read_stdin(), "<stdin>".to_string())
-        } else {
-            (
-                streak::rib::source::read_rib(std::path::Path::new(name)),
-                name.clone(),
-            )
-        };
-        match bytes {
-            Ok(b) => out.push((b, label)),
-            Err(e) => {
-                let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
-                diags.error(&loc, format!("cannot read `{label}`: {e}"));
-            }
-        }
-    }
-    out
+    files
+        .iter()
+        .filter_map(|name| match read_input(name, diags) {
+            (Some(b), label) => Some((b, label)),
+            (None, _) => None,
+        })
+        .collect()
 }
 
-/// Reads each input (`-` is standard input) and hands its bytes to `f`.
+/// Reads each input (`-` is standard input) and hands its bytes to `f`, one at a time,
+/// until an error handler aborts.
 pub fn for_each_input(
     files: &[String],
     diags: &mut Diagnostics,
     mut f: impl FnMut(&[u8], &str, &mut Diagnostics),
 ) {
     for name in files {
-        let (bytes, label) = if name == "-" {
-            (streak::rib::source::read_stdin(), "<stdin>".to_string())
-        } else {
-            (
-                streak::rib::source::read_rib(std::path::Path::new(name)),
-                name.clone(),
-            )
-        };
-        match bytes {
-            Ok(b) => f(&b, &label, diags),
-            Err(e) => {
-                let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
-                diags.error(&loc, format!("cannot read `{label}`: {e}"));
-            }
+        if let (Some(b), label) = read_input(name, diags) {
+            f(&b, &label, diags);
         }
         if diags.aborted {
             break;
