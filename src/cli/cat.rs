@@ -36,8 +36,8 @@ pub fn run(files: &[String]) -> bool {
         out: String::new(),
         decls: Declarations::default(),
     };
-    super::for_each_input(files, &mut diags, |bytes, label, d| {
-        streak::rib::parse(bytes, label, &mut cat, d);
+    super::for_each_input(files, &mut diags, |input, label, d| {
+        streak::rib::parse_stream(input, label, &mut cat, d);
     });
     flush(&mut cat.out);
     super::print_diagnostics(&diags.drain());

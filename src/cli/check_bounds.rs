@@ -25,9 +25,9 @@ pub fn run(files: &[String], no_exec: bool, verbose: bool) -> bool {
         }));
         ctx.set_no_exec(no_exec);
         let mut last = String::from("<stdin>");
-        super::for_each_input(files, &mut diags, |bytes, label, d| {
+        super::for_each_input(files, &mut diags, |input, label, d| {
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            streak::rib::parse(bytes, label, &mut ctx, d);
+            streak::rib::parse_stream(input, label, &mut ctx, d);
             last = label.to_string();
         });
         ctx.finish(&Loc::new(last.as_str().into(), 0, 0), &mut diags);

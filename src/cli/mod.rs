@@ -15,23 +15,24 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
     }
 }
 
-/// Reads each input (`-` is standard input) and hands its bytes to `f`.
+/// Opens each input (`-` is standard input) and hands it to `f` as a stream, to be parsed
+/// as it is read (`streak::rib::parse_stream`).
 pub fn for_each_input(
     files: &[String],
     diags: &mut Diagnostics,
-    mut f: impl FnMut(&[u8], &str, &mut Diagnostics),
+    mut f: impl FnMut(&mut dyn std::io::Read, &str, &mut Diagnostics),
 ) {
     for name in files {
-        let (bytes, label) = if name == "-" {
-            (streak::rib::source::read_stdin(), "<stdin>".to_string())
+        let (reader, label) = if name == "-" {
+            (streak::rib::source::open_stdin(), "<stdin>".to_string())
         } else {
             (
-                streak::rib::source::read_rib(std::path::Path::new(name)),
+                streak::rib::source::open_rib(std::path::Path::new(name)),
                 name.clone(),
             )
         };
-        match bytes {
-            Ok(b) => f(&b, &label, diags),
+        match reader {
+            Ok(mut r) => f(&mut r, &label, diags),
             Err(e) => {
                 let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
                 diags.error(&loc, format!("cannot read `{label}`: {e}"));

@@ -262,10 +262,9 @@ pub fn run(args: RenderArgs) -> bool {
         ctx.set_no_exec(args.no_exec);
         ctx.set_arrival_cull(streak::reyes::view::arrival_cull);
         let mut end = Loc::new("<stdin>".into(), 0, 0);
-        super::for_each_input(&args.files, &mut diags, |bytes, label, d| {
+        super::for_each_input(&args.files, &mut diags, |input, label, d| {
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            streak::rib::parse(bytes, label, &mut ctx, d);
-            end = streak::rib::end_loc(bytes, label);
+            end = streak::rib::parse_stream(input, label, &mut ctx, d).last;
         });
         ctx.finish(&end, &mut diags);
     }

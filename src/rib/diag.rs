@@ -38,7 +38,7 @@ pub fn end_loc(src: &[u8], file: &str) -> Loc {
 /// The number of `\n` bytes, counted a block of 255 at a time in a byte-wide sum (which
 /// cannot overflow) that the compiler turns into vector compares: a whole file is
 /// counted at the end of every parse.
-fn count_newlines(bytes: &[u8]) -> usize {
+pub(crate) fn count_newlines(bytes: &[u8]) -> usize {
     bytes
         .chunks(255)
         .map(|c| c.iter().fold(0u8, |n, &b| n + u8::from(b == b'\n')) as usize)
@@ -103,6 +103,15 @@ pub struct Diagnostics {
     pub max_items: usize,
 }
 
+/// A count of what `Diagnostics` held, to go back to.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Checkpoint {
+    items: usize,
+    errors: usize,
+    warnings: usize,
+    aborted: bool,
+}
+
 impl Diagnostics {
     pub fn new() -> Self {
         Diagnostics {
@@ -143,6 +152,27 @@ impl Diagnostics {
                 message,
             });
         }
+    }
+
+    /// What has been reported so far, for `rewind`.
+    pub(crate) fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            items: self.items.len(),
+            errors: self.errors,
+            warnings: self.warnings,
+            aborted: self.aborted,
+        }
+    }
+
+    /// Takes back everything reported since `at` (by `error` and `warning`; not
+    /// `warning_once`'s memory of keys, nor `mode`, which only requests carried out change).
+    /// A stream read in pieces parses again a request that the end of a piece cut short,
+    /// and its first try's errors are not the input's.
+    pub(crate) fn rewind(&mut self, at: Checkpoint) {
+        self.items.truncate(at.items);
+        self.errors = at.errors;
+        self.warnings = at.warnings;
+        self.aborted = at.aborted;
     }
 
     pub fn has_errors(&self) -> bool {

@@ -13,8 +13,10 @@ use super::requests::Kind;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum Tok<'a> {
-    /// A bare identifier: a request name, or something misplaced.
-    Name(&'a str),
+    /// A bare identifier: a request name, or something misplaced. Borrowed from the input,
+    /// or from the request table; owned only for a binary request definition of a name the
+    /// table lacks that was carried over from an earlier piece of a stream.
+    Name(Cow<'a, str>),
     /// A number; `int` is true when it was written without `.` or exponent.
     Num(f64, bool),
     Str(Cow<'a, str>),
@@ -62,6 +64,9 @@ pub struct Lexer<'a> {
     src: &'a [u8],
     pos: usize,
     line: u32,
+    /// Where the current line starts, so that a column is `pos - line_start + 1`. Wrapping:
+    /// a lexer resumed on a later piece of a stream (`Lexer::resume`) may be in a line that
+    /// began before its piece did, a "negative" offset.
     line_start: usize,
     /// In a RunProgram reply, `\377` ends the stream.
     framed: bool,
@@ -71,6 +76,50 @@ pub struct Lexer<'a> {
     /// that ASCII streams never pay for the tables.
     defs: Option<Box<Definitions<'a>>>,
 }
+
+/// Where a lexer stands between tokens: enough to go on lexing the same stream from the
+/// same byte in another piece of it (`Lexer::resume`), with the same lines and columns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Mark {
+    pos: usize,
+    line: u32,
+    line_start: usize,
+    held: Held,
+}
+
+impl Mark {
+    /// The start of a stream.
+    pub fn start() -> Mark {
+        Mark {
+            pos: 0,
+            line: 1,
+            line_start: 0,
+            held: Held::Nothing,
+        }
+    }
+
+    /// The line the next byte is on.
+    pub fn line(&self) -> u32 {
+        self.line
+    }
+
+    /// The byte offset, in the piece it was taken in, of the next byte to read.
+    pub fn offset(&self) -> usize {
+        self.pos
+    }
+
+    /// The same place in a piece that starts `cut` bytes later (`cut` at most `offset()`).
+    pub fn rebased(self, cut: usize) -> Mark {
+        Mark {
+            pos: self.pos - cut,
+            line_start: self.line_start.wrapping_sub(cut),
+            ..self
+        }
+    }
+}
+
+/// Binary definitions carried from one piece of a stream to the next, owning their text.
+pub struct Carried(Box<Definitions<'static>>);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Held {
@@ -85,9 +134,26 @@ enum Held {
 
 /// What the binary definition codes (0314, 0315, 0316) have bound so far in this stream.
 struct Definitions<'a> {
-    requests: [Option<&'a str>; 256],
+    requests: [Option<Cow<'a, str>>; 256],
     /// Indexed by string token (up to 65535), grown as tokens are defined.
     strings: Vec<Option<Cow<'a, str>>>,
+}
+
+impl Definitions<'_> {
+    /// The same definitions owning their text. Names the request table has are borrowed
+    /// from it, so that only a name it lacks is copied at each use.
+    fn into_owned(self) -> Definitions<'static> {
+        let owned = |s: Cow<'_, str>| Cow::Owned(s.into_owned());
+        Definitions {
+            requests: self.requests.map(|r| {
+                r.map(|name| match Kind::lookup(&name) {
+                    Some(kind) => Cow::Borrowed(kind.name()),
+                    None => owned(name),
+                })
+            }),
+            strings: self.strings.into_iter().map(|s| s.map(owned)).collect(),
+        }
+    }
 }
 
 /// Where a RunProgram reply read so far ends: the offset just past its `\377` frame end as
@@ -132,13 +198,44 @@ impl<'a> Lexer<'a> {
         }
     }
 
+    /// A lexer going on with a stream read in pieces: `src` is a later piece, `at` a mark
+    /// taken in an earlier one and rebased to `src`, `defs` the binary definitions made
+    /// before it.
+    pub fn resume(src: &'a [u8], at: Mark, defs: Option<Carried>) -> Self {
+        Lexer {
+            src,
+            pos: at.pos,
+            line: at.line,
+            line_start: at.line_start,
+            framed: false,
+            held: at.held,
+            defs: defs.map(|Carried(d)| d as Box<Definitions<'a>>),
+        }
+    }
+
+    /// Where the lexer stands now.
+    pub fn mark(&self) -> Mark {
+        Mark {
+            pos: self.pos,
+            line: self.line,
+            line_start: self.line_start,
+            held: self.held,
+        }
+    }
+
+    /// The binary definitions made so far, made to own their text so that they outlive this
+    /// piece of the stream.
+    pub fn take_definitions(&mut self) -> Option<Carried> {
+        self.defs.take().map(|d| Carried(Box::new(d.into_owned())))
+    }
+
     /// Byte offset of the next unread byte.
     pub fn offset(&self) -> usize {
         self.pos
     }
 
     fn col_at(&self, pos: usize) -> u32 {
-        (pos - self.line_start + 1) as u32
+        (pos.wrapping_sub(self.line_start) + 1) as u32
     }
 
     fn newline(&mut self, pos_after: usize) {
@@ -317,7 +414,7 @@ impl<'a> Lexer<'a> {
                     // SAFETY: `IDENT` admits only ASCII bytes, and `c` is an ASCII letter
                     // or `_`, so `bytes` is ASCII, which is valid UTF-8.
                     let name = unsafe { std::str::from_utf8_unchecked(bytes) };
-                    return tok(Tok::Name(name));
+                    return tok(Tok::Name(Cow::Borrowed(name)));
                 }
                 0xff if self.framed => {
                     self.pos += 1;
@@ -462,7 +559,11 @@ impl<'a> Lexer<'a> {
                 tok(Tok::Open)
             }
             Encoded::UseRequest(c) => {
-                match self.defs.as_ref().and_then(|d| d.requests[c as usize]) {
+                match self
+                    .defs
+                    .as_ref()
+                    .and_then(|d| d.requests[c as usize].clone())
+                {
                     Some(name) => tok(Tok::Name(name)),
                     None => {
                         self.held = Held::Skip;
@@ -489,7 +590,7 @@ impl<'a> Lexer<'a> {
                         false,
                     )
                 })?;
-                self.definitions().requests[c as usize] = Some(name);
+                self.definitions().requests[c as usize] = Some(Cow::Borrowed(name));
                 Ok(None)
             }
             Encoded::DefineString(t) => {
@@ -507,7 +608,7 @@ impl<'a> Lexer<'a> {
     fn definitions(&mut self) -> &mut Definitions<'a> {
         self.defs.get_or_insert_with(|| {
             Box::new(Definitions {
-                requests: [None; 256],
+                requests: std::array::from_fn(|_| None),
                 strings: Vec::new(),
             })
         })
@@ -794,7 +895,7 @@ line""#,
         assert_eq!(
             t,
             vec![
-                Tok::Name("Color"),
+                Tok::Name("Color".into()),
                 Tok::Open,
                 Tok::Num(1.0, true),
                 Tok::Num(2.0, true),
@@ -859,7 +960,7 @@ line""#,
 
     fn owned(t: Tok<'_>) -> Tok<'static> {
         match t {
-            Tok::Name(n) => Tok::Name(Kind::lookup(n).map_or("?", Kind::name)),
+            Tok::Name(n) => Tok::Name(Cow::Borrowed(Kind::lookup(&n).map_or("?", Kind::name))),
             Tok::Str(s) => Tok::Str(Cow::Owned(s.into_owned())),
             Tok::Num(v, i) => Tok::Num(v, i),
             Tok::Open => Tok::Open,
@@ -880,9 +981,9 @@ line""#,
         assert_eq!(
             all(&mut lx),
             vec![
-                Ok(Tok::Name("version")),
+                Ok(Tok::Name("version".into())),
                 Ok(Tok::Num(3.03, false)),
-                Ok(Tok::Name("Sphere")),
+                Ok(Tok::Name("Sphere".into())),
                 Ok(Tok::Num(1.0, true)),
                 Ok(Tok::Num(-1.0, true)),
                 Ok(Tok::Num(1.0, false)),
@@ -919,7 +1020,7 @@ line""#,
         let got = all(&mut lx);
         assert_eq!(got.len(), 2, "{got:?}");
         assert!(got[0].as_ref().unwrap_err().contains("request code 9"));
-        assert_eq!(got[1], Ok(Tok::Name("WorldEnd")));
+        assert_eq!(got[1], Ok(Tok::Name("WorldEnd".into())));
     }
 
     #[test]
@@ -930,7 +1031,7 @@ line""#,
         let b = lx.next_token().unwrap();
         assert_eq!((s.line, s.col), (2, 1));
         assert_eq!(s.tok, Tok::Str("a\n".into()));
-        assert_eq!((b.line, b.col, b.tok), (2, 4, Tok::Name("B")));
+        assert_eq!((b.line, b.col, b.tok), (2, 4, Tok::Name("B".into())));
     }
 
     #[test]

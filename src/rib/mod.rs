@@ -12,6 +12,7 @@ pub mod parser;
 pub mod recorder;
 pub mod requests;
 pub mod source;
+pub mod stream;
 pub mod writer;
 
 pub use diag::{Diagnostic, Diagnostics, ErrorMode, Loc, Severity, end_loc};
@@ -19,3 +20,4 @@ pub use params::{Class, Decl, Declarations, Param, ParamList, Type, Values};
 pub use parser::{ParseEnd, RiHandler, parse, parse_framed};
 pub use recorder::{Recorder, record};
 pub use requests::{Arg, ArgSpec, Kind, Request};
+pub use stream::{StreamEnd, parse_stream};

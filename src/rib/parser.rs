@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::diag::{Diagnostics, ErrorMode, Loc};
-use super::lexer::{LexError, Lexer, Tok, Token};
+use super::lexer::{Carried, LexError, Lexer, Mark, Tok, Token};
 use super::params::{Class, Decl, Declarations, Param, ParamList, Type, Values, parse_decl};
 use super::requests::{Arg, ArgSpec, Kind, Request};
 
@@ -46,6 +46,34 @@ pub fn parse_framed(
     Parser::new(Lexer::framed(src), file).run(handler, diags)
 }
 
+/// How the parse of one piece of a stream read in pieces ended.
+pub(super) enum PieceEnd {
+    /// The stream's end (in the last piece), or an abort.
+    Done(ParseEnd),
+    /// The piece ran out inside a request, or between requests: the stream goes on at
+    /// `at` (a mark in this piece) with the lexer's binary definitions `defs`.
+    More { at: Mark, defs: Option<Carried> },
+}
+
+/// Parses one piece of a stream read in pieces, from `at` (a mark rebased to `src`).
+/// Unless it is the `last`, the piece must end just after a newline (so that a name or
+/// number token is never cut), and every request is carried out only once the token after
+/// it is in the piece: one that reaches the piece's end is taken back, with its
+/// diagnostics, to be parsed again with more of the stream.
+pub(super) fn parse_piece(
+    src: &[u8],
+    at: Mark,
+    defs: Option<Carried>,
+    last: bool,
+    file: &str,
+    handler: &mut dyn RiHandler,
+    diags: &mut Diagnostics,
+) -> PieceEnd {
+    let mut p = Parser::new(Lexer::resume(src, at, defs), file);
+    p.partial = !last;
+    p.run_piece(handler, diags)
+}
+
 struct Parser<'a> {
     lexer: Lexer<'a>,
     file: Arc<str>,
@@ -56,6 +84,13 @@ struct Parser<'a> {
     /// one allocation of its exact size (its copy into the request) however long it is,
     /// and an integer array none as floats.
     nums: Vec<f64>,
+    /// The input is a piece of a stream that goes on after it (`parse_piece`).
+    partial: bool,
+    /// Where the lexer stood before the token last lexed (the peeked one, when there is
+    /// one): where a request that starts with that token starts.
+    before: Mark,
+    /// The end of the input was met since the current request began.
+    hit_end: bool,
 }
 
 /// Why a request could not be parsed: a message and where.
@@ -70,11 +105,14 @@ type PResult<T> = Result<T, Bad>;
 impl<'a> Parser<'a> {
     fn new(lexer: Lexer<'a>, file: &str) -> Self {
         Parser {
+            before: lexer.mark(),
             lexer,
             file: Arc::from(file),
             peeked: None,
             dead: false,
             nums: Vec::new(),
+            partial: false,
+            hit_end: false,
         }
     }
 
@@ -95,8 +133,10 @@ impl<'a> Parser<'a> {
         if let Some(t) = self.peeked.take() {
             return t;
         }
+        self.before = self.lexer.mark();
         loop {
             if self.dead {
+                self.hit_end = true;
                 return Token {
                     tok: Tok::Eof,
                     line: 0,
@@ -104,7 +144,10 @@ impl<'a> Parser<'a> {
                 };
             }
             match self.lexer.next_token() {
-                Ok(t) => return t,
+                Ok(t) => {
+                    self.hit_end |= t.tok == Tok::Eof;
+                    return t;
+                }
                 Err(e) => self.report_lex(e, diags),
             }
         }
@@ -132,15 +175,33 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn run(mut self, handler: &mut dyn RiHandler, diags: &mut Diagnostics) -> ParseEnd {
+    fn run(self, handler: &mut dyn RiHandler, diags: &mut Diagnostics) -> ParseEnd {
+        match self.run_piece(handler, diags) {
+            PieceEnd::Done(end) => end,
+            // Only a parse of a piece that is not the last stops for more.
+            PieceEnd::More { .. } => ParseEnd::Eof,
+        }
+    }
+
+    fn run_piece(mut self, handler: &mut dyn RiHandler, diags: &mut Diagnostics) -> PieceEnd {
         loop {
             if diags.aborted {
-                return ParseEnd::Aborted;
+                return PieceEnd::Done(ParseEnd::Aborted);
             }
+            // Where this request starts, and what was reported before it, to go back to
+            // when the piece ends inside it.
+            let start = if self.peeked.is_some() {
+                self.before
+            } else {
+                self.lexer.mark()
+            };
+            let reported = diags.checkpoint();
+            self.hit_end = false;
             let t = self.next(diags);
-            match t.tok {
-                Tok::Eof => return ParseEnd::Eof,
-                Tok::ReplyEnd => return ParseEnd::ReplyEnd(self.lexer.offset()),
+            let at_end = t.tok == Tok::Eof;
+            let request = match t.tok {
+                Tok::Eof => None,
+                Tok::ReplyEnd => return PieceEnd::Done(ParseEnd::ReplyEnd(self.lexer.offset())),
                 Tok::Structure(text) => {
                     let req = Request::new(
                         Kind::ArchiveRecord,
@@ -151,31 +212,34 @@ impl<'a> Parser<'a> {
                         ],
                         ParamList::default(),
                     );
-                    handler.request(req, diags);
+                    Some(req)
                 }
                 Tok::Name(name) => {
                     let loc = self.loc(t.line, t.col);
-                    let Some(kind) = Kind::lookup(name) else {
-                        diags.error(&loc, format!("unknown request `{name}`"));
-                        self.recover(diags);
-                        continue;
-                    };
-                    match self.request(kind, loc.clone(), handler, diags) {
-                        Ok(req) => self.dispatch(req, handler, diags),
-                        Err(bad) => {
-                            let at = if bad.line == 0 {
-                                loc
-                            } else {
-                                self.loc(bad.line, bad.col)
-                            };
-                            // After a fatal lexer error (a reserved binary code, or a
-                            // binary value cut short) the stream has ended; that one
-                            // error says all there is to say.
-                            if !self.dead {
-                                diags.error(&at, format!("{}: {}", kind.name(), bad.message));
-                            }
+                    match Kind::lookup(&name) {
+                        None => {
+                            diags.error(&loc, format!("unknown request `{name}`"));
                             self.recover(diags);
+                            None
                         }
+                        Some(kind) => match self.request(kind, loc.clone(), handler, diags) {
+                            Ok(req) => Some(req),
+                            Err(bad) => {
+                                let at = if bad.line == 0 {
+                                    loc
+                                } else {
+                                    self.loc(bad.line, bad.col)
+                                };
+                                // After a fatal lexer error (a reserved binary code, or a
+                                // binary value cut short) the stream has ended; that one
+                                // error says all there is to say.
+                                if !self.dead {
+                                    diags.error(&at, format!("{}: {}", kind.name(), bad.message));
+                                }
+                                self.recover(diags);
+                                None
+                            }
+                        },
                     }
                 }
                 other => {
@@ -185,7 +249,20 @@ impl<'a> Parser<'a> {
                         format!("expected a request, found {}", describe(&other)),
                     );
                     self.recover(diags);
+                    None
                 }
+            };
+            if self.hit_end && self.partial {
+                diags.rewind(reported);
+                return PieceEnd::More {
+                    at: start,
+                    defs: self.lexer.take_definitions(),
+                };
+            }
+            match request {
+                Some(req) => self.dispatch(req, handler, diags),
+                None if at_end => return PieceEnd::Done(ParseEnd::Eof),
+                None => {}
             }
         }
     }

@@ -235,6 +235,35 @@ fn config_prints_the_architecture() {
     assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "custom-arch");
 }
 
+/// Peak RSS of `streak render` on `rib` (from its stats JSON).
+fn render_peak_rss(rib: &str, dir: &Path) -> u64 {
+    std::fs::write(dir.join("p.rib"), rib).unwrap();
+    let o = streak(
+        &["render", "p.rib", "-o", "p.exr", "--stats-json", "p.json"],
+        dir,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = std::fs::read_to_string(dir.join("p.json")).unwrap();
+    let v = json.split("\"peak_rss_bytes\": ").nth(1).unwrap();
+    v.trim().trim_end_matches('}').trim().parse().unwrap()
+}
+
+/// A frame renders inside its WorldEnd request. The text before it is parsed as it is
+/// read and not held: 24 MB of requests ahead of a small scene add far less than 24 MB to
+/// the peak (holding the file whole, they added all of it).
+#[test]
+fn the_text_already_parsed_is_not_held_while_a_frame_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let alone = render_peak_rss(SMALL, dir.path());
+    let padding = "Color [0.5 0.5 0.5]\n".repeat(1_200_000);
+    let padded = render_peak_rss(&format!("{padding}{SMALL}"), dir.path());
+    assert!(
+        padded < alone + 8_000_000,
+        "{} MB of text ahead of the scene: peak RSS {padded} B against {alone} B without it",
+        padding.len() / 1_000_000
+    );
+}
+
 #[test]
 fn unreadable_input_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
