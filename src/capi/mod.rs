@@ -884,7 +884,7 @@ pub unsafe extern "C" fn RiProcedural(
             unsafe { c_strings(data, 1) }
                 .first()
                 .map(|f| ProcKind::DelayedReadArchive {
-                    filename: f.clone(),
+                    filename: f.as_str().into(),
                 })
         } else if addr == RiProcRunProgram as *const () as usize {
             // SAFETY: RiProcRunProgram's data is a char ** of program and datablock.
@@ -907,7 +907,7 @@ pub unsafe extern "C" fn RiProcedural(
             })
         };
         match kind {
-            Some(k) => ctx.make_procedural(k, pair, Some(blind), &loc, diags),
+            Some(k) => ctx.make_procedural(k, pair, Some(Box::new(blind)), &loc, diags),
             None => {
                 diags.error(
                     &loc,
@@ -972,10 +972,7 @@ pub unsafe extern "C" fn RiProcedural2V(
         // SAFETY: Bound reads the list (kept alive by `c`) and writes two RtBounds.
         unsafe { bnd(c.n(), c.tokens(), c.values(), out.as_mut_ptr()) };
         let bx = |r: &[f32; 6]| Aabb::from_rib(&r.map(f64::from));
-        let pair = BoundPair {
-            open: bx(&out[0]),
-            close: bx(&out[1]),
-        };
+        let pair = BoundPair::new(bx(&out[0]), bx(&out[1]));
         if builtin.is_some() {
             diags.error(
                 &loc,

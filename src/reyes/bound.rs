@@ -41,10 +41,10 @@ pub fn object_keys(cam: &Camera, item: &Item) -> (SmallVec<[Aabb; 1]>, SmallVec<
     match item {
         Item::Surface(s) => (s.bounds(), s.key_times().iter().copied().collect()),
         Item::Procedural(p) if !p.bound.is_single() && cam.shutter.1 > cam.shutter.0 => (
-            smallvec::smallvec![p.bound.open, p.bound.close],
+            smallvec::smallvec![p.bound.open(), p.bound.close()],
             smallvec::smallvec![cam.shutter.0, cam.shutter.1],
         ),
-        Item::Procedural(p) => (smallvec::smallvec![p.bound.open], SmallVec::new()),
+        Item::Procedural(p) => (smallvec::smallvec![p.bound.open()], SmallVec::new()),
     }
 }
 

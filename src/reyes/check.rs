@@ -258,7 +258,7 @@ impl BoundSites {
 fn unclipped_detail(cam: &Camera, p: &Procedural) -> f64 {
     let rd = p.state.attrs.relative_detail;
     let m = cam.object_to_camera(&p.state.xform, cam.shutter.0);
-    let b = p.bound.open.transformed(&m);
+    let b = p.bound.open().transformed(&m);
     if cam.crosses_eye(&b) {
         return cam.xres as f64 * cam.yres as f64 * rd;
     }
@@ -359,10 +359,7 @@ mod tests {
             kind: ProcKind::DelayedReadArchive {
                 filename: "pair.rib".into(),
             },
-            bound: BoundPair {
-                open: unit(0.0),
-                close: unit(10.0),
-            },
+            bound: BoundPair::new(unit(0.0), unit(10.0)),
             state: SavedState {
                 attrs: Default::default(),
                 xform: Default::default(),

@@ -311,7 +311,7 @@ impl<'a> Frame<'a> {
         let rd = n.attrs.relative_detail;
         let c = &self.camera;
         let m = c.object_to_camera(&p.state.xform, c.shutter.0);
-        let b = p.bound.open.transformed(&m);
+        let b = p.bound.open().transformed(&m);
         let (x0, x1, y0, y1) = (0, c.xres as i32, 0, c.yres as i32);
         let mg = self.margin;
         let (ix0, ix1, iy0, iy1) = (

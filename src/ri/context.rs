@@ -19,8 +19,8 @@ use super::attributes::{Attributes, Handedness, Light, SurfaceShader};
 use super::conditional::{CondLookup, CondValue, Conditionals};
 use super::options::{Display, FilterDesc, MAX_RES, MAX_SAMPLES, Options, Projection, Quantize};
 use super::scene::{
-    ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind,
-    Procedural, SavedState, Scene,
+    ArchiveNames, ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind,
+    ProcKind, Procedural, SavedState, Scene,
 };
 use super::transform::{Chain, Op, RecentFactors, rib_matrix};
 use super::{lights, prims, searchpath};
@@ -91,6 +91,8 @@ pub struct Context<'a> {
     xform: Arc<Chain>,
     /// Moving factors made lately, so that repeats are held once (`RecentFactors`).
     recent_factors: RecentFactors,
+    /// DelayedReadArchive file names, each held once.
+    archive_names: ArchiveNames,
     stack: Vec<Saved>,
     motion: Option<MotionBlock>,
     lights: Vec<Light>,
@@ -131,6 +133,7 @@ impl<'a> Context<'a> {
             attrs: Arc::new(Attributes::default()),
             xform: Arc::new(Chain::identity()),
             recent_factors: RecentFactors::default(),
+            archive_names: ArchiveNames::default(),
             stack: Vec::new(),
             motion: None,
             lights: Vec::new(),
@@ -888,7 +891,9 @@ impl<'a> Context<'a> {
                 let Some(filename) = file else {
                     return bad(diags, "DelayedReadArchive needs a file name");
                 };
-                ProcKind::DelayedReadArchive { filename }
+                ProcKind::DelayedReadArchive {
+                    filename: self.archive_names.share(filename),
+                }
             }
             "RunProgram" if !proc2 => {
                 let (Some(program), Some(datablock)) = (data.first(), data.get(1)) else {
@@ -973,12 +978,9 @@ impl<'a> Context<'a> {
             unsafe { bound(c.n(), c.tokens(), c.values(), out.as_mut_ptr()) };
         }
         let b = |r: &[f32; 6]| Aabb::from_rib(&r.map(f64::from));
-        let pair = BoundPair {
-            open: b(&out[0]),
-            close: b(&out[1]),
-        };
+        let pair = BoundPair::new(b(&out[0]), b(&out[1]));
         let finite = |b: &Aabb| b.min.is_finite() && b.max.is_finite();
-        if !(finite(&pair.open) && finite(&pair.close)) {
+        if !(finite(&pair.open()) && finite(&pair.close())) {
             return Err(format!("`{dso}` gave a bound that is not finite"));
         }
         Ok(pair)
@@ -989,7 +991,7 @@ impl<'a> Context<'a> {
         &mut self,
         kind: ProcKind,
         bound: BoundPair,
-        blind: Option<crate::exec::plugin::Blind>,
+        blind: Option<Box<crate::exec::plugin::Blind>>,
         loc: &Loc,
         diags: &mut Diagnostics,
     ) {

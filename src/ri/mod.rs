@@ -18,7 +18,7 @@ pub use attributes::{Attributes, Handedness, Light, LightKind, SurfaceShader};
 pub use context::{Context, FrameSink};
 pub use options::{Display, Options, Projection, Quantize};
 pub use scene::{
-    ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind,
-    ProcLifetimes, Procedural, SavedState, Scene,
+    ArchiveNames, ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind,
+    ProcKind, ProcLifetimes, Procedural, SavedState, Scene,
 };
 pub use transform::Chain;

@@ -15,26 +15,17 @@ use super::transform::Chain;
 /// How a deferred primitive makes its children.
 #[derive(Clone, Debug)]
 pub enum ProcKind {
-    DelayedReadArchive {
-        filename: String,
-    },
+    /// The file name is shared by every procedural that names the same file (the scene
+    /// builder holds each name once), as a crowd's thousands of figures do.
+    DelayedReadArchive { filename: Arc<str> },
     /// A helper program (its command line, split like a shell's) and the datablock sent to
     /// it.
-    RunProgram {
-        program: String,
-        datablock: String,
-    },
+    RunProgram { program: String, datablock: String },
     /// `Procedural "DynamicLoad"`: a plugin and the string its ConvertParameters reads.
-    DynamicLoad {
-        dso: String,
-        initial: String,
-    },
+    DynamicLoad { dso: String, initial: String },
     /// `Procedural2 "DynamicLoad"`: a plugin and the parameters its Subdivide2 gets
     /// (meta-parameters removed).
-    DynamicLoad2 {
-        dso: String,
-        params: ParamList,
-    },
+    DynamicLoad2 { dso: String, params: ParamList },
     /// Made by a plugin's RiProcedural with its own Subdivide; the blind data is in
     /// `Procedural::blind`.
     Native {
@@ -47,6 +38,22 @@ pub enum ProcKind {
         params: ParamList,
         plugin: Option<Arc<crate::exec::plugin::Plugin>>,
     },
+}
+
+/// The archive file names procedurals have named, each held once: a crowd's figures name
+/// a few files thousands of times.
+#[derive(Debug, Default)]
+pub struct ArchiveNames(std::collections::HashSet<Arc<str>>);
+
+impl ArchiveNames {
+    pub fn share(&mut self, name: String) -> Arc<str> {
+        if let Some(held) = self.0.get(name.as_str()) {
+            return held.clone();
+        }
+        let held: Arc<str> = name.into();
+        self.0.insert(held.clone());
+        held
+    }
 }
 
 /// The graphics state a procedural was created under, restored before it expands.
@@ -64,28 +71,46 @@ pub struct SavedState {
 }
 
 /// A procedural's bound in its object space, at shutter open and shutter close. A
-/// SimpleBound gives the same box twice; a plugin's Bound routine may give two.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// SimpleBound gives the same box twice; a plugin's Bound routine may give two. The
+/// close box is held only when it differs: every waiting procedural holds one of these.
+#[derive(Clone, Debug, PartialEq)]
 pub struct BoundPair {
-    pub open: Aabb,
-    pub close: Aabb,
+    open: Aabb,
+    close: Option<Box<Aabb>>,
 }
 
 impl BoundPair {
     pub fn single(b: Aabb) -> Self {
-        BoundPair { open: b, close: b }
+        BoundPair {
+            open: b,
+            close: None,
+        }
+    }
+
+    pub fn new(open: Aabb, close: Aabb) -> Self {
+        BoundPair {
+            open,
+            close: (close != open).then(|| Box::new(close)),
+        }
+    }
+
+    pub fn open(&self) -> Aabb {
+        self.open
+    }
+
+    pub fn close(&self) -> Aabb {
+        self.close.as_deref().copied().unwrap_or(self.open)
     }
 
     pub fn is_single(&self) -> bool {
-        self.open == self.close
+        self.close.is_none()
     }
 
     /// The box at shutter fraction `u` (0 at open, 1 at close), on the straight path.
     pub fn at(&self, u: f64) -> Aabb {
-        if self.is_single() {
-            self.open
-        } else {
-            self.open.lerp(&self.close, u.clamp(0.0, 1.0))
+        match &self.close {
+            None => self.open,
+            Some(close) => self.open.lerp(close, u.clamp(0.0, 1.0)),
         }
     }
 }
@@ -124,8 +149,9 @@ pub struct Procedural {
     pub state: SavedState,
     pub loc: Loc,
     pub lifetime: Lifetime,
-    /// A plugin's blind data, freed by its Free when this procedural goes.
-    pub blind: Option<crate::exec::plugin::Blind>,
+    /// A plugin's blind data, freed by its Free when this procedural goes. Boxed: only
+    /// a plugin's own procedurals have it.
+    pub blind: Option<Box<crate::exec::plugin::Blind>>,
 }
 
 #[derive(Clone, Debug)]
@@ -195,3 +221,39 @@ pub trait ArrivalCull: Send + Sync {
 /// Makes a world's `ArrivalCull` from its options and world-to-camera chain, at
 /// WorldBegin, when both are fixed for the world.
 pub type ArrivalCullMaker = fn(&Options, &Arc<Chain>) -> Box<dyn ArrivalCull>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every procedural still waiting to expand holds a `Procedural`, so a crowd of a
+    /// million holds a million: the close box only when it differs, blind data boxed.
+    #[test]
+    fn a_single_bound_holds_one_box_and_reads_back_both() {
+        let a = Aabb::new(glam::DVec3::ZERO, glam::DVec3::ONE);
+        let b = Aabb::new(glam::DVec3::ONE, glam::DVec3::splat(2.0));
+        let single = BoundPair::single(a);
+        assert!(single.is_single() && BoundPair::new(a, a).is_single());
+        assert_eq!((single.open(), single.close(), single.at(0.5)), (a, a, a));
+        let pair = BoundPair::new(a, b);
+        assert!(!pair.is_single());
+        assert_eq!((pair.open(), pair.close()), (a, b));
+        assert_eq!(pair.at(0.5), a.lerp(&b, 0.5));
+        assert!(
+            std::mem::size_of::<BoundPair>() <= std::mem::size_of::<Aabb>() + 8,
+            "{}",
+            std::mem::size_of::<BoundPair>()
+        );
+    }
+
+    #[test]
+    fn an_archive_name_is_held_once() {
+        let mut names = ArchiveNames::default();
+        let a = names.share("walk-1.rib".to_string());
+        let b = names.share("walk-1.rib".to_string());
+        let c = names.share("walk-2.rib".to_string());
+        assert!(Arc::ptr_eq(&a, &b));
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!((&*a, &*c), ("walk-1.rib", "walk-2.rib"));
+    }
+}

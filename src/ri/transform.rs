@@ -295,25 +295,78 @@ fn same_motion(a: &Motion<Op>, b: &Motion<Op>) -> bool {
     }
 }
 
+/// FNV-1a over 64-bit words: a motion's fingerprint (`fingerprint`).
+struct Fnv(u64);
+
+impl Fnv {
+    fn mix(&mut self, x: f64) {
+        self.0 = (self.0 ^ x.to_bits()).wrapping_mul(0x0100_0000_01b3);
+    }
+
+    fn mix3(&mut self, v: &DVec3) {
+        self.mix(v.x);
+        self.mix(v.y);
+        self.mix(v.z);
+    }
+
+    fn op(&mut self, o: &Op) {
+        match o {
+            Op::Translate(v) | Op::Scale(v) => self.mix3(v),
+            Op::Rotate(a, v) => {
+                self.mix(*a);
+                self.mix3(v);
+            }
+            Op::Skew(s) => {
+                self.mix(s.0);
+                self.mix3(&s.1);
+                self.mix3(&s.2);
+            }
+            Op::Matrix(m) => m.to_cols_array().iter().for_each(|&x| self.mix(x)),
+            Op::Perspective(f) => self.mix(*f),
+        }
+    }
+}
+
+/// A hash of a motion's bits: equal for motions `same_motion` finds the same, so that a
+/// factor need be compared in full only with those whose fingerprint it shares. (Ops of
+/// different kinds may collide; the full comparison tells them apart.)
+fn fingerprint(m: &Motion<Op>) -> u64 {
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    match m {
+        Motion::Keyed { times, values } => {
+            times.iter().for_each(|&t| h.mix(t));
+            values.iter().for_each(|v| h.op(v));
+        }
+        Motion::Static(o) => h.op(o),
+    }
+    h.0
+}
+
 /// The last few moving factors a scene builder made, so that one given again, bit for bit,
 /// is held once: a walking crowd's characters of one walk phase travel by the same keys
-/// (in their own frames), and each would otherwise hold its own 400 bytes of them.
+/// (in their own frames), and each would otherwise hold its own 400 bytes of them. Each is
+/// kept with its fingerprint, which a miss compares instead of the keys.
 #[derive(Clone, Debug, Default)]
-pub struct RecentFactors(std::collections::VecDeque<std::sync::Arc<Motion<Op>>>);
+pub struct RecentFactors(std::collections::VecDeque<(u64, std::sync::Arc<Motion<Op>>)>);
 
 impl RecentFactors {
-    /// Enough for the phases of a crowd; a miss costs a comparison of the first key each.
+    /// Enough for the phases of a crowd.
     const KEPT: usize = 16;
 
     fn share(&mut self, f: Motion<Op>) -> std::sync::Arc<Motion<Op>> {
-        if let Some(old) = self.0.iter().find(|old| same_motion(old, &f)) {
+        let print = fingerprint(&f);
+        if let Some((_, old)) = self
+            .0
+            .iter()
+            .find(|(p, old)| *p == print && same_motion(old, &f))
+        {
             return old.clone();
         }
         let new = std::sync::Arc::new(f);
         if self.0.len() == Self::KEPT {
             self.0.pop_back();
         }
-        self.0.push_front(new.clone());
+        self.0.push_front((print, new.clone()));
         new
     }
 }
@@ -403,11 +456,20 @@ impl Chain {
 
     /// Appends a factor on the object side (RenderMan's concatenation order).
     pub fn push(&mut self, f: Motion<Op>) {
-        match (&f, self.factors.last_mut()) {
+        let only = self.factors.len() == 1;
+        match (f, self.factors.last_mut()) {
+            // A first op on the identity is the op itself, kept as it is: a Translate
+            // needs no boxed matrix (every figure of a stand-in crowd is one).
+            (Motion::Static(op), Some(Factor::Static(Op::Matrix(m))))
+                if only && **m == DMat4::IDENTITY =>
+            {
+                self.factors[0] = Factor::Static(op);
+            }
+            (Motion::Static(op), Some(Factor::Static(Op::Matrix(m)))) => **m *= op.matrix(),
             (Motion::Static(op), Some(Factor::Static(last))) => {
                 *last = Op::Matrix(Box::new(last.matrix() * op.matrix()));
             }
-            _ => self.factors.push(Factor::of(f)),
+            (f, _) => self.factors.push(Factor::of(f)),
         }
     }
 
