@@ -439,7 +439,41 @@ impl<'a> Context<'a> {
         }))
     }
 
+    /// Warns of a singular matrix request (the first key's, in a motion block).
+    fn warn_singular(req: &Request, op: &Op, diags: &mut Diagnostics) {
+        if let Op::Matrix(m) = op
+            && (m.determinant().abs() < 1e-300 || !m.is_finite())
+        {
+            diags.warning(
+                &req.loc,
+                format!("{}: the matrix is singular", req.kind.name()),
+            );
+        }
+    }
+
     fn transform(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
+        // One request outside a motion block, most of a scene's, needs no list of keys.
+        let [req] = reqs else {
+            return self.transform_keys(reqs, times, diags);
+        };
+        let op = match Self::op_of(req) {
+            Ok(Some(op)) => op,
+            // Only transform requests come here.
+            Ok(None) => return,
+            Err(e) => {
+                diags.error(&req.loc, format!("{}: {e}", req.kind.name()));
+                return;
+            }
+        };
+        Self::warn_singular(req, &op, diags);
+        if req.kind == Kind::Transform {
+            self.xform = Arc::new(Chain::identity());
+        }
+        self.push_transform(Motion::Static(op));
+    }
+
+    /// `transform` for a motion block's keys.
+    fn transform_keys(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
         let ops: Result<Vec<Op>, String> = reqs
             .iter()
             .map(|r| Self::op_of(r).map(|o| o.expect("transform kind")))
@@ -451,14 +485,7 @@ impl<'a> Context<'a> {
                 return;
             }
         };
-        if let Op::Matrix(m) = &ops[0]
-            && (m.determinant().abs() < 1e-300 || !m.is_finite())
-        {
-            diags.warning(
-                &reqs[0].loc,
-                format!("{}: the matrix is singular", reqs[0].kind.name()),
-            );
-        }
+        Self::warn_singular(&reqs[0], &ops[0], diags);
         if let Some((k, turn)) = super::transform::cap_key_turns(&mut ops)
             && let (Op::Rotate(a, _), Op::Rotate(b, _)) = (&ops[k - 1], &ops[k])
         {
