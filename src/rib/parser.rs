@@ -161,6 +161,19 @@ impl<'a> Parser<'a> {
         self.peeked.as_ref().expect("just filled")
     }
 
+    /// Where the next token is, as a stand-in `[` token (for locating errors), and whether
+    /// it is a `[`: no copy of the token itself, whose name or string may be owned.
+    fn peek_open(&mut self, diags: &mut Diagnostics) -> (Token<'a>, bool) {
+        let t = self.peek(diags);
+        let open = t.tok == Tok::Open;
+        let place = Token {
+            tok: Tok::Open,
+            line: t.line,
+            col: t.col,
+        };
+        (place, open)
+    }
+
     fn at_request_boundary(t: &Tok) -> bool {
         matches!(
             t,
@@ -441,8 +454,8 @@ impl<'a> Parser<'a> {
                 }
             }
             ArgSpec::Floats(n) => {
-                let first = self.peek(diags).clone();
-                let v = if first.tok == Tok::Open {
+                let (first, open) = self.peek_open(diags);
+                let v = if open {
                     self.next(diags);
                     self.float_array_body(&first, diags)?;
                     self.nums.to_vec()
@@ -462,8 +475,8 @@ impl<'a> Parser<'a> {
                 Ok(Arg::Floats(v))
             }
             ArgSpec::FloatArray => {
-                let first = self.peek(diags).clone();
-                if first.tok == Tok::Open {
+                let (first, open) = self.peek_open(diags);
+                if open {
                     self.next(diags);
                     self.float_array_body(&first, diags)?;
                     Ok(Arg::Floats(self.nums.to_vec()))
@@ -474,36 +487,32 @@ impl<'a> Parser<'a> {
                         self.next(diags);
                     }
                     if v.is_empty() {
+                        // Not a number: the token is still the one peeked first.
+                        let found = describe(&self.peek(diags).tok);
                         return Err(Self::bad_at(
                             &first,
-                            format!(
-                                "expected an array of numbers, found {}",
-                                describe(&first.tok)
-                            ),
+                            format!("expected an array of numbers, found {found}"),
                         ));
                     }
                     Ok(Arg::Floats(v))
                 }
             }
             ArgSpec::IntArray => {
-                let first = self.peek(diags).clone();
-                match first.tok {
-                    Tok::Open => {
-                        self.next(diags);
-                        self.float_array_body(&first, diags)?;
-                    }
-                    Tok::Num(x, _) => {
-                        self.next(diags);
-                        self.nums.clear();
-                        self.nums.push(x);
-                    }
-                    ref other => {
-                        return Err(Self::bad_at(
-                            &first,
-                            format!("expected an array of integers, found {}", describe(other)),
-                        ));
-                    }
-                };
+                let (first, open) = self.peek_open(diags);
+                if open {
+                    self.next(diags);
+                    self.float_array_body(&first, diags)?;
+                } else if let Tok::Num(x, _) = self.peek(diags).tok {
+                    self.next(diags);
+                    self.nums.clear();
+                    self.nums.push(x);
+                } else {
+                    let found = describe(&self.peek(diags).tok);
+                    return Err(Self::bad_at(
+                        &first,
+                        format!("expected an array of integers, found {found}"),
+                    ));
+                }
                 ints_of(&self.nums)
                     .map(Arg::Ints)
                     .ok_or_else(|| Self::bad_at(&first, "expected integers in the array".into()))

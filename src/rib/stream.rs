@@ -138,10 +138,14 @@ struct LastLine {
 
 impl LastLine {
     fn add(&mut self, block: &[u8]) {
-        if let Some(i) = block.iter().rposition(|b| !b.is_ascii_whitespace()) {
-            self.line = self.newlines + count_newlines(&block[..i]) + 1;
+        match block.iter().rposition(|b| !b.is_ascii_whitespace()) {
+            Some(i) => {
+                let before = count_newlines(&block[..i]);
+                self.line = self.newlines + before + 1;
+                self.newlines += before + count_newlines(&block[i..]);
+            }
+            None => self.newlines += count_newlines(block),
         }
-        self.newlines += count_newlines(block);
     }
 
     fn loc(&self, file: &str) -> Loc {

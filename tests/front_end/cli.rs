@@ -264,6 +264,30 @@ fn the_text_already_parsed_is_not_held_while_a_frame_renders() {
     );
 }
 
+/// A gzipped file is inflated as it is read (by its magic bytes, whatever its name), and
+/// renders the image its plain text does.
+#[test]
+fn a_gzipped_file_renders_as_its_text_does() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plain.rib"), SMALL).unwrap();
+    let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::fast());
+    gz.write_all(SMALL.as_bytes()).unwrap();
+    std::fs::write(dir.path().join("packed.rib"), gz.finish().unwrap()).unwrap();
+    for (rib, out) in [("plain.rib", "plain.exr"), ("packed.rib", "packed.exr")] {
+        let o = streak(&["render", rib, "-o", out], dir.path());
+        assert!(o.status.success(), "{rib}: {}", stderr(&o));
+    }
+    let (a, b) = (
+        std::fs::read(dir.path().join("plain.exr")).unwrap(),
+        std::fs::read(dir.path().join("packed.exr")).unwrap(),
+    );
+    assert!(
+        a == b,
+        "the gzipped file's image differs from the plain file's"
+    );
+}
+
 #[test]
 fn unreadable_input_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
