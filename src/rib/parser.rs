@@ -51,8 +51,13 @@ pub(super) enum PieceEnd {
     /// The stream's end (in the last piece), or an abort.
     Done(ParseEnd),
     /// The piece ran out inside a request, or between requests: the stream goes on at
-    /// `at` (a mark in this piece) with the lexer's binary definitions `defs`.
-    More { at: Mark, defs: Option<Carried> },
+    /// `at` (a mark in this piece) with the lexer's binary definitions `defs`. `complete`
+    /// when the request there was whole and only the token after it was missing.
+    More {
+        at: Mark,
+        defs: Option<Carried>,
+        complete: bool,
+    },
 }
 
 /// Parses one piece of a stream read in pieces, from `at` (a mark rebased to `src`).
@@ -270,6 +275,7 @@ impl<'a> Parser<'a> {
                 return PieceEnd::More {
                     at: start,
                     defs: self.lexer.take_definitions(),
+                    complete: request.is_some(),
                 };
             }
             match request {

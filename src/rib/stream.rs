@@ -102,16 +102,26 @@ pub fn parse_stream_in(
                     last: lines.loc(file),
                 };
             }
-            PieceEnd::More { at: next, defs: d } => {
+            PieceEnd::More {
+                at: next,
+                defs: d,
+                complete,
+            } => {
                 defs = d;
                 let cut = next.offset();
                 // The next piece must reach past this one's end, which ran out inside a
-                // request or just after one; twice as far when not one request fitted.
+                // request or just after one. When not one request fitted, twice as far
+                // (so that a request over many pieces is parsed a bounded number of
+                // times), unless it was whole and only wants the token after it: then a
+                // piece more, rather than as much again as a long request.
                 past = end - cut;
-                want = if cut == at.offset() {
-                    2 * (buf.len() - cut).max(piece)
-                } else {
+                let held = buf.len() - cut;
+                want = if cut != at.offset() {
                     piece
+                } else if complete {
+                    held + piece
+                } else {
+                    2 * held.max(piece)
                 };
                 buf.drain(..cut);
                 at = next.rebased(cut);

@@ -146,64 +146,103 @@ fn an_empty_or_blank_stream_ends_on_line_one() {
     }
 }
 
-/// The text already parsed is let go: a handler that sees a request long after the
-/// stream's start finds only about a piece's worth held, which `Trickle` shows as how
-/// much has been read when the request arrives.
+/// A handler that notes how much of the stream had been read when a request of `kind`
+/// arrived.
+struct Watch<'a> {
+    kind: crate::rib::Kind,
+    read: &'a std::cell::Cell<usize>,
+    read_at: Option<usize>,
+    decls: crate::rib::Declarations,
+}
+
+impl RiHandler for Watch<'_> {
+    fn request(&mut self, req: Request, _: &mut Diagnostics) {
+        if req.kind == self.kind {
+            self.read_at = Some(self.read.get());
+        }
+    }
+    fn declarations(&mut self) -> &mut crate::rib::Declarations {
+        &mut self.decls
+    }
+}
+
+/// A reader that counts what it has handed out.
+struct Counting<'a> {
+    src: &'a [u8],
+    read: &'a std::cell::Cell<usize>,
+}
+
+impl Read for Counting<'_> {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let n = out.len().min(self.src.len());
+        out[..n].copy_from_slice(&self.src[..n]);
+        self.src = &self.src[n..];
+        self.read.set(self.read.get() + n);
+        Ok(n)
+    }
+}
+
+/// How much had been read when the first request of `kind` arrived, parsing `src` in
+/// pieces of `piece` bytes.
+fn read_when(src: &[u8], kind: crate::rib::Kind, piece: usize) -> usize {
+    let read = std::cell::Cell::new(0);
+    let mut w = Watch {
+        kind,
+        read: &read,
+        read_at: None,
+        decls: Default::default(),
+    };
+    let mut d = Diagnostics::new();
+    let mut r = Counting { src, read: &read };
+    parse_stream_in(&mut r, piece, "s.rib", &mut w, &mut d);
+    assert!(d.items.is_empty(), "{:?}", d.items);
+    w.read_at.expect("the request was carried out")
+}
+
+/// The text already parsed is let go: a request long after the stream's start is carried
+/// out with about a piece's worth read past it, not the whole stream.
 #[test]
 fn what_is_parsed_is_not_held() {
-    struct Watch<'a> {
-        read: &'a std::cell::Cell<usize>,
-        at_world_end: Option<usize>,
-        decls: crate::rib::Declarations,
-    }
-    impl RiHandler for Watch<'_> {
-        fn request(&mut self, req: Request, _: &mut Diagnostics) {
-            if req.kind == crate::rib::Kind::WorldEnd {
-                self.at_world_end = Some(self.read.get());
-            }
-        }
-        fn declarations(&mut self) -> &mut crate::rib::Declarations {
-            &mut self.decls
-        }
-    }
-    struct Counting<'a> {
-        src: &'a [u8],
-        read: &'a std::cell::Cell<usize>,
-    }
-    impl Read for Counting<'_> {
-        fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
-            let n = out.len().min(self.src.len());
-            out[..n].copy_from_slice(&self.src[..n]);
-            self.src = &self.src[n..];
-            self.read.set(self.read.get() + n);
-            Ok(n)
-        }
-    }
     let mut src = b"WorldBegin\n".to_vec();
     for i in 0..20_000 {
         src.extend(format!("Color [{i} 0.5 0.25]\n").bytes());
     }
     src.extend(b"WorldEnd\n");
+    let world_end = src.len();
     for _ in 0..20_000 {
         src.extend(b"Color [0.5 0.5 0.5]\n");
     }
-    let read = std::cell::Cell::new(0);
-    let mut w = Watch {
-        read: &read,
-        at_world_end: None,
-        decls: Default::default(),
-    };
-    let mut d = Diagnostics::new();
-    let mut r = Counting {
-        src: &src,
-        read: &read,
-    };
-    parse_stream_in(&mut r, 4096, "s.rib", &mut w, &mut d);
-    let world_end = src.len() - 20_000 * 20;
-    let at = w.at_world_end.expect("WorldEnd was carried out");
+    let at = read_when(&src, crate::rib::Kind::WorldEnd, 4096);
     assert!(
         at >= world_end && at <= world_end + 2 * 4096,
-        "WorldEnd at byte {world_end} was carried out with {at} bytes read"
+        "WorldEnd, ending at byte {world_end}, was carried out with {at} bytes read"
     );
-    assert!(d.items.is_empty(), "{:?}", d.items);
+}
+
+/// A request longer than a piece, on one line, waits only for the token after it: the
+/// stream is not read as far again ahead of it. (The line after it is longer than a piece
+/// too, so that a piece ends just after the long one.)
+#[test]
+fn a_long_line_waits_only_for_the_next_token() {
+    let line = |name: &str, n: usize| {
+        let mut l = format!("Attribute \"user\" \"uniform float {name}\" [").into_bytes();
+        for i in 0..n {
+            l.extend(format!("{i} ").bytes());
+        }
+        l.extend(b"1]\n");
+        l
+    };
+    let mut src = line("x", 30_000);
+    let long_end = src.len();
+    let next = line("y", 2_000);
+    src.extend(&next);
+    for _ in 0..20_000 {
+        src.extend(b"Opacity [0.5 0.5 0.5]\n");
+    }
+    let at = read_when(&src, crate::rib::Kind::Attribute, 4096);
+    assert!(
+        at <= long_end + next.len() + 2 * 4096,
+        "a {long_end}-byte line, with a {}-byte one after it, was carried out with {at} bytes read",
+        next.len()
+    );
 }
