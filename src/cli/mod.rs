@@ -18,19 +18,30 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
     }
 }
 
-/// Reads input `name` (`-` is standard input): its bytes, or the error reported (and
-/// None) when it cannot be read, and the name diagnostics give it.
-fn read_input(name: &str, diags: &mut Diagnostics) -> (Option<Vec<u8>>, String) {
-    let (bytes, label) = if name == "-" {
-        (streak::rib::source::read_stdin(), "<stdin>".to_string())
-    } else {
-        (
-            streak::rib::source::read_rib(std::path::Path::new(name)),
+/// An input named on the command line, opened as a stream (`-` is standard input, or
+/// its bytes when `stdin` holds them already), and the name diagnostics give it; the
+/// error is reported when it cannot be opened.
+fn open_input<'a>(
+    name: &str,
+    stdin: Option<&'a [u8]>,
+    diags: &mut Diagnostics,
+) -> (Option<Box<dyn std::io::Read + 'a>>, String) {
+    let (reader, label): (std::io::Result<Box<dyn std::io::Read + 'a>>, String) = match name {
+        "-" => match stdin {
+            Some(held) => (Ok(Box::new(held)), "<stdin>".to_string()),
+            None => (
+                streak::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read>),
+                "<stdin>".to_string(),
+            ),
+        },
+        _ => (
+            streak::rib::source::open_rib(std::path::Path::new(name))
+                .map(|r| r as Box<dyn std::io::Read>),
             name.to_string(),
-        )
+        ),
     };
-    match bytes {
-        Ok(b) => (Some(b), label),
+    match reader {
+        Ok(r) => (Some(r), label),
         Err(e) => {
             let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
             diags.error(&loc, format!("cannot read `{label}`: {e}"));
@@ -39,33 +50,39 @@ fn read_input(name: &str, diags: &mut Diagnostics) -> (Option<Vec<u8>>, String) 
     }
 }
 
-/// Reads every input (`-` is standard input): each one's bytes and the name diagnostics
-/// give it. One that cannot be read is reported and left out.
-pub fn read_inputs(files: &[String], diags: &mut Diagnostics) -> Vec<(Vec<u8>, String)> {
-    files
-        .iter()
-        .filter_map(|name| match read_input(name, diags) {
-            (Some(b), label) => Some((b, label)),
-            (None, _) => None,
-        })
-        .collect()
-}
-
-/// Reads each input (`-` is standard input) and hands its bytes to `f`, one at a time,
-/// until an error handler aborts.
+/// Opens each input (`-` is standard input, or `stdin`'s bytes when given) and hands it
+/// to `f` as a stream, to be parsed as it is read (`streak::rib::parse_stream`), one at a
+/// time, until an error handler aborts.
 pub fn for_each_input(
     files: &[String],
+    stdin: Option<&[u8]>,
     diags: &mut Diagnostics,
-    mut f: impl FnMut(&[u8], &str, &mut Diagnostics),
+    mut f: impl FnMut(&mut dyn std::io::Read, &str, &mut Diagnostics),
 ) {
     for name in files {
-        if let (Some(b), label) = read_input(name, diags) {
-            f(&b, &label, diags);
+        if let (Some(mut r), label) = open_input(name, stdin, diags) {
+            f(&mut r, &label, diags);
         }
         if diags.aborted {
             break;
         }
     }
+}
+
+/// The digest of every input (`output::RibDigest`), each read through once for it before
+/// the render reads it again to parse: every frame's files record the digest of the whole
+/// stream, and the stream is not held. An input that cannot be opened is left out here;
+/// the parse reports it.
+pub fn digest_inputs(files: &[String], stdin: Option<&[u8]>) -> String {
+    let mut digest = streak::output::RibDigest::new();
+    for name in files {
+        let mut quiet = Diagnostics::new();
+        if let (Some(mut r), _) = open_input(name, stdin, &mut quiet) {
+            // A read error here is met again, and reported, by the parse.
+            let _ = digest.add(&mut r);
+        }
+    }
+    digest.finish()
 }
 
 /// The folder holding `ri.h`: the source tree's `include/` when it is still there, else a

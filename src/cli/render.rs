@@ -408,10 +408,20 @@ pub fn run(args: RenderArgs) -> bool {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let mut diags = Diagnostics::new();
-    // Read whole before any frame is rendered: every frame's files record the digest of
-    // the whole stream.
-    let inputs = super::read_inputs(&args.files, &mut diags);
-    let digest = output::digest_of(inputs.iter().map(|(b, _)| b.as_slice()));
+    // Every frame's files record the digest of the whole stream, so it is taken before
+    // the first frame: files are read through once for it and again as they are parsed;
+    // standard input, which can be read only once, is held.
+    let stdin = match args.files.iter().any(|f| f == "-") {
+        true => match streak::rib::source::read_stdin() {
+            Ok(b) => Some(b),
+            Err(e) => {
+                eprintln!("<stdin>: error: cannot read `<stdin>`: {e}");
+                return false;
+            }
+        },
+        false => None,
+    };
+    let digest = super::digest_inputs(&args.files, stdin.as_deref());
     let mut state = State {
         args: &args,
         window,
@@ -435,14 +445,15 @@ pub fn run(args: RenderArgs) -> bool {
             ctx.select_frames(Box::new(|n| f.contains(n)));
         }
         let mut end = Loc::new("<stdin>".into(), 0, 0);
-        for (bytes, label) in &inputs {
-            if diags.aborted {
-                break;
-            }
-            ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            streak::rib::parse(bytes, label, &mut ctx, &mut diags);
-            end = streak::rib::end_loc(bytes, label);
-        }
+        super::for_each_input(
+            &args.files,
+            stdin.as_deref(),
+            &mut diags,
+            |input, label, d| {
+                ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
+                end = streak::rib::parse_stream(input, label, &mut ctx, d).last;
+            },
+        );
         ctx.finish(&end, &mut diags);
     }
     super::print_diagnostics(&diags.drain());

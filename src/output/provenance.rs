@@ -17,7 +17,7 @@ pub const SETTINGS_ATTRIBUTE: &str = "streak/settings";
 
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Provenance {
-    /// `sha256:` and the hex SHA-256 of the RIB stream (`digest_of`).
+    /// `sha256:` and the hex SHA-256 of the RIB stream (`RibDigest`).
     pub digest: String,
     /// What else decides the pixels, as `key=value` words: the Streak version, the frame
     /// number, which Display of the frame, whether procedural code could run.
@@ -35,34 +35,73 @@ impl Provenance {
     }
 }
 
-/// The digest of a RIB stream given as the bytes of each of its files, in order. Each
-/// file's length goes in before its bytes, so moving text from one file to the next
-/// changes the digest. File names are left out: the same scene may sit under another
-/// path on each farm node.
+/// The digest of a RIB stream, taken file by file as each is read (`add`): the SHA-256 of
+/// each file's bytes followed by its length (8 little-endian bytes), so moving text from
+/// one file to the next changes the digest. File names are left out: the same scene may
+/// sit under another path on each farm node.
+pub struct RibDigest {
+    h: Sha256,
+}
+
+impl Default for RibDigest {
+    fn default() -> Self {
+        RibDigest::new()
+    }
+}
+
+impl RibDigest {
+    pub fn new() -> RibDigest {
+        RibDigest { h: Sha256::new() }
+    }
+
+    /// Adds one file, read to its end in pieces (it is not held).
+    pub fn add(&mut self, r: &mut dyn std::io::Read) -> std::io::Result<()> {
+        let mut buf = vec![0u8; 1 << 16];
+        let mut len = 0u64;
+        loop {
+            let n = match r.read(&mut buf) {
+                Ok(0) => break,
+                Ok(n) => n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            self.h.update(&buf[..n]);
+            len += n as u64;
+        }
+        self.h.update(len.to_le_bytes());
+        Ok(())
+    }
+
+    /// `sha256:` and the hex digest.
+    pub fn finish(self) -> String {
+        let sum = self.h.finalize();
+        let mut s = String::with_capacity(7 + 64);
+        s.push_str("sha256:");
+        for b in sum.iter() {
+            s.push_str(&format!("{b:02x}"));
+        }
+        s
+    }
+}
+
+/// The `RibDigest` of a stream given as the bytes of each of its files, in order.
 pub fn digest_of<'a>(files: impl IntoIterator<Item = &'a [u8]>) -> String {
-    let mut h = Sha256::new();
-    for f in files {
-        h.update((f.len() as u64).to_le_bytes());
-        h.update(f);
+    let mut d = RibDigest::new();
+    for mut f in files {
+        d.add(&mut f).expect("reading a byte slice cannot fail");
     }
-    let sum = h.finalize();
-    let mut s = String::with_capacity(7 + 64);
-    s.push_str("sha256:");
-    for b in sum.iter() {
-        s.push_str(&format!("{b:02x}"));
-    }
-    s
+    d.finish()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// FIPS 180-2's first example, "abc", framed the way `digest_of` frames a file: the
-    /// length as 8 little-endian bytes, then the bytes.
+    /// FIPS 180-2's first example, "abc", framed the way `RibDigest` frames a file: the
+    /// bytes, then the length as 8 little-endian bytes.
     #[test]
     fn digest_is_sha256_of_the_framed_files() {
-        let framed = [3u8, 0, 0, 0, 0, 0, 0, 0, b'a', b'b', b'c'];
+        let framed = [b'a', b'b', b'c', 3u8, 0, 0, 0, 0, 0, 0, 0];
         let direct = Sha256::digest(framed);
         let hex: String = direct.iter().map(|b| format!("{b:02x}")).collect();
         assert_eq!(digest_of([&b"abc"[..]]), format!("sha256:{hex}"));

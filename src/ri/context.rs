@@ -21,8 +21,8 @@ use super::options::{
     Display, FilterDesc, MAX_RES, MAX_SAMPLES, MotionPaths, Options, Projection, Quantize,
 };
 use super::scene::{
-    ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind, ProcKind,
-    Procedural, SavedState, Scene,
+    ArchiveNames, ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind,
+    ProcKind, Procedural, SavedState, Scene,
 };
 use super::transform::{Chain, Op, RecentFactors, rib_matrix};
 use super::{lights, prims, searchpath};
@@ -96,6 +96,8 @@ pub struct Context<'a> {
     xform: Arc<Chain>,
     /// Moving factors made lately, so that repeats are held once (`RecentFactors`).
     recent_factors: RecentFactors,
+    /// DelayedReadArchive file names, each held once.
+    archive_names: ArchiveNames,
     stack: Vec<Saved>,
     motion: Option<MotionBlock>,
     lights: Vec<Light>,
@@ -143,6 +145,7 @@ impl<'a> Context<'a> {
             attrs: Arc::new(Attributes::default()),
             xform: Arc::new(Chain::identity()),
             recent_factors: RecentFactors::default(),
+            archive_names: ArchiveNames::default(),
             stack: Vec::new(),
             motion: None,
             lights: Vec::new(),
@@ -478,7 +481,41 @@ impl<'a> Context<'a> {
         }))
     }
 
+    /// Warns of a singular matrix request (the first key's, in a motion block).
+    fn warn_singular(req: &Request, op: &Op, diags: &mut Diagnostics) {
+        if let Op::Matrix(m) = op
+            && (m.determinant().abs() < 1e-300 || !m.is_finite())
+        {
+            diags.warning(
+                &req.loc,
+                format!("{}: the matrix is singular", req.kind.name()),
+            );
+        }
+    }
+
     fn transform(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
+        // One request outside a motion block, most of a scene's, needs no list of keys.
+        let [req] = reqs else {
+            return self.transform_keys(reqs, times, diags);
+        };
+        let op = match Self::op_of(req) {
+            Ok(Some(op)) => op,
+            // Only transform requests come here.
+            Ok(None) => return,
+            Err(e) => {
+                diags.error(&req.loc, format!("{}: {e}", req.kind.name()));
+                return;
+            }
+        };
+        Self::warn_singular(req, &op, diags);
+        if req.kind == Kind::Transform {
+            self.xform = Arc::new(Chain::identity());
+        }
+        self.push_transform(Motion::Static(op));
+    }
+
+    /// `transform` for a motion block's keys.
+    fn transform_keys(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
         let ops: Result<Vec<Op>, String> = reqs
             .iter()
             .map(|r| Self::op_of(r).map(|o| o.expect("transform kind")))
@@ -490,14 +527,7 @@ impl<'a> Context<'a> {
                 return;
             }
         };
-        if let Op::Matrix(m) = &ops[0]
-            && (m.determinant().abs() < 1e-300 || !m.is_finite())
-        {
-            diags.warning(
-                &reqs[0].loc,
-                format!("{}: the matrix is singular", reqs[0].kind.name()),
-            );
-        }
+        Self::warn_singular(&reqs[0], &ops[0], diags);
         if let Some((k, turn)) = super::transform::cap_key_turns(&mut ops)
             && let (Op::Rotate(a, _), Op::Rotate(b, _)) = (&ops[k - 1], &ops[k])
         {
@@ -930,7 +960,9 @@ impl<'a> Context<'a> {
                 let Some(filename) = file else {
                     return bad(diags, "DelayedReadArchive needs a file name");
                 };
-                ProcKind::DelayedReadArchive { filename }
+                ProcKind::DelayedReadArchive {
+                    filename: self.archive_names.share(filename),
+                }
             }
             "RunProgram" if !proc2 => {
                 let (Some(program), Some(datablock)) = (data.first(), data.get(1)) else {
@@ -1015,12 +1047,9 @@ impl<'a> Context<'a> {
             unsafe { bound(c.n(), c.tokens(), c.values(), out.as_mut_ptr()) };
         }
         let b = |r: &[f32; 6]| Aabb::from_rib(&r.map(f64::from));
-        let pair = BoundPair {
-            open: b(&out[0]),
-            close: b(&out[1]),
-        };
+        let pair = BoundPair::new(b(&out[0]), b(&out[1]));
         let finite = |b: &Aabb| b.min.is_finite() && b.max.is_finite();
-        if !(finite(&pair.open) && finite(&pair.close)) {
+        if !(finite(&pair.open()) && finite(&pair.close())) {
             return Err(format!("`{dso}` gave a bound that is not finite"));
         }
         Ok(pair)
@@ -1031,7 +1060,7 @@ impl<'a> Context<'a> {
         &mut self,
         kind: ProcKind,
         bound: BoundPair,
-        blind: Option<crate::exec::plugin::Blind>,
+        blind: Option<Box<crate::exec::plugin::Blind>>,
         loc: &Loc,
         diags: &mut Diagnostics,
     ) {

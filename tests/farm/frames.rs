@@ -166,3 +166,53 @@ fn frames_and_tiles_combine() {
     );
     assert_same_file(&d.join("f3.exr"), &d.join("all-3.exr"));
 }
+
+#[test]
+fn a_skipped_world_larger_than_a_stream_piece_is_read_past() {
+    // The stream is parsed a piece (1 MiB) at a time: frame 1's world is 2.4 MB of
+    // polygons, some arrays many lines long and one a single 400 KB line, so that
+    // skipped requests run across the ends of pieces. Frame 2 alone, and frame 2 of the
+    // whole stream, are the same file; the skipped world is not built.
+    let base = scene("PixelFilter \"gaussian\" 2 2", "");
+    let (head, world) = base.split_once("WorldBegin\n").unwrap();
+    let mut big = String::new();
+    for i in 0..6000 {
+        big += "Polygon \"P\" [\n";
+        for k in 0..40 {
+            big += &format!("{} {} 5.{k}\n", i % 7, k % 3);
+        }
+        big += "]\n";
+    }
+    big += "Points \"P\" [";
+    for k in 0..40_000 {
+        big += &format!("{k}.5 1 2 ");
+    }
+    big += "] \"constantwidth\" [0.1]\n";
+    let shot = format!(
+        "FrameBegin 1\n{head}WorldBegin\n{big}{world}FrameEnd\nFrameBegin 2\n{head}WorldBegin\n{world}FrameEnd\n"
+    );
+    assert!(shot.len() > 2_300_000, "{}", shot.len());
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("shot.rib"), &shot).unwrap();
+    run_ok(&["render", "shot.rib", "-o", "all-#.exr"], d);
+    let o = run_ok(
+        &[
+            "render",
+            "shot.rib",
+            "--frames",
+            "2",
+            "-o",
+            "two-#.exr",
+            "--stats-json",
+            "s.json",
+        ],
+        d,
+    );
+    let said = super::support::text(&o);
+    assert!(!said.contains("error"), "{said}");
+    assert_same_file(&d.join("all-2.exr"), &d.join("two-2.exr"));
+    assert!(!d.join("two-1.exr").exists());
+    let stats = std::fs::read_to_string(d.join("s.json")).unwrap();
+    assert!(stats.contains("\"frames\": 1"), "{stats}");
+}

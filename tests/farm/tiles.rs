@@ -266,3 +266,40 @@ fn tiles_of_the_same_stream_under_other_paths_merge() {
     run_ok(&["merge", "a.exr", "b.exr", "-o", "m.exr"], d);
     assert_same_file(&d.join("m.exr"), &d.join("full.exr"));
 }
+
+#[test]
+fn tiles_of_a_stream_on_standard_input_merge_to_its_whole_render() {
+    // Standard input can be read only once: it is held for the digest and parsed from
+    // there, so its tiles carry the same digest as each other and merge.
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let src = super::support::scene("PixelFilter \"box\" 1 1", "");
+    std::fs::write(d.join("scene.rib"), &src).unwrap();
+    let render_stdin = |args: &[&str]| {
+        let mut c = crate::common::streak_in(d);
+        let mut child = c
+            .args(args)
+            .stdin(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(src.as_bytes())
+            .unwrap();
+        let o = child.wait_with_output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    render_stdin(&["render", "-", "-o", "whole.exr"]);
+    render_stdin(&["render", "-", "--tile", "0/2", "-o", "t0.exr"]);
+    render_stdin(&["render", "-", "--tile", "1/2", "-o", "t1.exr"]);
+    super::support::run_ok(&["merge", "t0.exr", "t1.exr", "-o", "merged.exr"], d);
+    super::support::assert_same_file(&d.join("whole.exr"), &d.join("merged.exr"));
+    // A tile of the same scene read from its file has the same digest.
+    super::support::run_ok(&["render", "scene.rib", "--tile", "1/2", "-o", "f1.exr"], d);
+    super::support::run_ok(&["merge", "t0.exr", "f1.exr", "-o", "mixed.exr"], d);
+    super::support::assert_same_file(&d.join("whole.exr"), &d.join("mixed.exr"));
+}
