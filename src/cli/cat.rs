@@ -36,9 +36,14 @@ pub fn run(files: &[String]) -> bool {
         out: String::new(),
         decls: Declarations::default(),
     };
-    super::for_each_input(files, None, &mut diags, |input, label, d| {
-        streak::rib::parse_stream(input, label, &mut cat, d);
-    });
+    super::for_each_input(
+        files,
+        &super::Held::default(),
+        &mut diags,
+        |input, label, d| {
+            streak::rib::parse_stream(input, label, &mut cat, d);
+        },
+    );
     flush(&mut cat.out);
     super::print_diagnostics(&diags.drain());
     !diags.has_errors()

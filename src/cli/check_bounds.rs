@@ -25,11 +25,16 @@ pub fn run(files: &[String], no_exec: bool, verbose: bool) -> bool {
         }));
         ctx.set_no_exec(no_exec);
         let mut last = String::from("<stdin>");
-        super::for_each_input(files, None, &mut diags, |input, label, d| {
-            ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            streak::rib::parse_stream(input, label, &mut ctx, d);
-            last = label.to_string();
-        });
+        super::for_each_input(
+            files,
+            &super::Held::default(),
+            &mut diags,
+            |input, label, d| {
+                ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
+                streak::rib::parse_stream(input, label, &mut ctx, d);
+                last = label.to_string();
+            },
+        );
         ctx.finish(&Loc::new(last.as_str().into(), 0, 0), &mut diags);
     }
     super::print_diagnostics(&diags.drain());

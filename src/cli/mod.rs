@@ -18,27 +18,67 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
     }
 }
 
-/// An input named on the command line, opened as a stream (`-` is standard input, or
-/// its bytes when `stdin` holds them already), and the name diagnostics give it; the
-/// error is reported when it cannot be opened.
+/// Inputs read whole before the render, because they can be read only once (standard
+/// input, a pipe) and the digest reads every input before it is parsed: each one's name
+/// on the command line and its bytes.
+#[derive(Default)]
+pub struct Held(Vec<(String, Vec<u8>)>);
+
+impl Held {
+    /// Reads whole every input of `files` that is standard input (`-`) or not a regular
+    /// file; Err names the first that cannot be read.
+    pub fn once_only(files: &[String]) -> Result<Held, String> {
+        let mut held = Vec::new();
+        for name in files {
+            let once =
+                name == "-" || std::fs::metadata(name).is_ok_and(|m| !m.is_file() && !m.is_dir());
+            if !once || held.iter().any(|(n, _)| n == name) {
+                continue;
+            }
+            let bytes = if name == "-" {
+                streak::rib::source::read_stdin()
+            } else {
+                streak::rib::source::read_rib(std::path::Path::new(name))
+            };
+            let label = if name == "-" {
+                "<stdin>"
+            } else {
+                name.as_str()
+            };
+            let bytes = bytes.map_err(|e| format!("{label}: error: cannot read `{label}`: {e}"))?;
+            held.push((name.clone(), bytes));
+        }
+        Ok(Held(held))
+    }
+
+    fn get(&self, name: &str) -> Option<&[u8]> {
+        self.0
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, b)| b.as_slice())
+    }
+}
+
+/// An input named on the command line, opened as a stream (`-` is standard input), or
+/// its bytes when `held` has them, and the name diagnostics give it; the error is
+/// reported when it cannot be opened.
 fn open_input<'a>(
     name: &str,
-    stdin: Option<&'a [u8]>,
+    held: &'a Held,
     diags: &mut Diagnostics,
 ) -> (Option<Box<dyn std::io::Read + 'a>>, String) {
-    let (reader, label): (std::io::Result<Box<dyn std::io::Read + 'a>>, String) = match name {
-        "-" => match stdin {
-            Some(held) => (Ok(Box::new(held)), "<stdin>".to_string()),
-            None => (
-                streak::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read>),
-                "<stdin>".to_string(),
-            ),
-        },
-        _ => (
-            streak::rib::source::open_rib(std::path::Path::new(name))
-                .map(|r| r as Box<dyn std::io::Read>),
-            name.to_string(),
-        ),
+    let label = if name == "-" {
+        "<stdin>".to_string()
+    } else {
+        name.to_string()
+    };
+    let reader: std::io::Result<Box<dyn std::io::Read + 'a>> = match held.get(name) {
+        Some(bytes) => Ok(Box::new(bytes)),
+        None if name == "-" => {
+            streak::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read>)
+        }
+        None => streak::rib::source::open_rib(std::path::Path::new(name))
+            .map(|r| r as Box<dyn std::io::Read>),
     };
     match reader {
         Ok(r) => (Some(r), label),
@@ -50,17 +90,17 @@ fn open_input<'a>(
     }
 }
 
-/// Opens each input (`-` is standard input, or `stdin`'s bytes when given) and hands it
-/// to `f` as a stream, to be parsed as it is read (`streak::rib::parse_stream`), one at a
+/// Opens each input (`-` is standard input, or its bytes when `held` has them) and hands
+/// it to `f` as a stream, to be parsed as it is read (`streak::rib::parse_stream`), one at a
 /// time, until an error handler aborts.
 pub fn for_each_input(
     files: &[String],
-    stdin: Option<&[u8]>,
+    held: &Held,
     diags: &mut Diagnostics,
     mut f: impl FnMut(&mut dyn std::io::Read, &str, &mut Diagnostics),
 ) {
     for name in files {
-        if let (Some(mut r), label) = open_input(name, stdin, diags) {
+        if let (Some(mut r), label) = open_input(name, held, diags) {
             f(&mut r, &label, diags);
         }
         if diags.aborted {
@@ -71,13 +111,13 @@ pub fn for_each_input(
 
 /// The digest of every input (`output::RibDigest`), each read through once for it before
 /// the render reads it again to parse: every frame's files record the digest of the whole
-/// stream, and the stream is not held. An input that cannot be opened is left out here;
+/// stream, and the stream is not held (but for the inputs in `held`). An input that cannot be opened is left out here;
 /// the parse reports it.
-pub fn digest_inputs(files: &[String], stdin: Option<&[u8]>) -> String {
+pub fn digest_inputs(files: &[String], held: &Held) -> String {
     let mut digest = streak::output::RibDigest::new();
     for name in files {
         let mut quiet = Diagnostics::new();
-        if let (Some(mut r), _) = open_input(name, stdin, &mut quiet) {
+        if let (Some(mut r), _) = open_input(name, held, &mut quiet) {
             // A read error here is met again, and reported, by the parse.
             let _ = digest.add(&mut r);
         }

@@ -410,18 +410,15 @@ pub fn run(args: RenderArgs) -> bool {
     let mut diags = Diagnostics::new();
     // Every frame's files record the digest of the whole stream, so it is taken before
     // the first frame: files are read through once for it and again as they are parsed;
-    // standard input, which can be read only once, is held.
-    let stdin = match args.files.iter().any(|f| f == "-") {
-        true => match streak::rib::source::read_stdin() {
-            Ok(b) => Some(b),
-            Err(e) => {
-                eprintln!("<stdin>: error: cannot read `<stdin>`: {e}");
-                return false;
-            }
-        },
-        false => None,
+    // standard input and pipes, which can be read only once, are held.
+    let held = match super::Held::once_only(&args.files) {
+        Ok(h) => h,
+        Err(e) => {
+            eprintln!("{e}");
+            return false;
+        }
     };
-    let digest = super::digest_inputs(&args.files, stdin.as_deref());
+    let digest = super::digest_inputs(&args.files, &held);
     let mut state = State {
         args: &args,
         window,
@@ -445,15 +442,10 @@ pub fn run(args: RenderArgs) -> bool {
             ctx.select_frames(Box::new(|n| f.contains(n)));
         }
         let mut end = Loc::new("<stdin>".into(), 0, 0);
-        super::for_each_input(
-            &args.files,
-            stdin.as_deref(),
-            &mut diags,
-            |input, label, d| {
-                ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-                end = streak::rib::parse_stream(input, label, &mut ctx, d).last;
-            },
-        );
+        super::for_each_input(&args.files, &held, &mut diags, |input, label, d| {
+            ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
+            end = streak::rib::parse_stream(input, label, &mut ctx, d).last;
+        });
         ctx.finish(&end, &mut diags);
     }
     super::print_diagnostics(&diags.drain());

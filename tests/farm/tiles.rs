@@ -303,3 +303,25 @@ fn tiles_of_a_stream_on_standard_input_merge_to_its_whole_render() {
     super::support::run_ok(&["merge", "t0.exr", "f1.exr", "-o", "mixed.exr"], d);
     super::support::assert_same_file(&d.join("whole.exr"), &d.join("mixed.exr"));
 }
+
+#[test]
+fn a_scene_read_from_a_named_pipe_renders_as_from_its_file() {
+    // A pipe can be read only once, and the digest reads every input before it is
+    // parsed: the pipe is held whole, not opened twice (the second open would wait for a
+    // writer that never comes).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let src = super::support::scene("PixelFilter \"box\" 1 1", "");
+    std::fs::write(d.join("scene.rib"), &src).unwrap();
+    let made = std::process::Command::new("mkfifo")
+        .arg(d.join("pipe.rib"))
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let path = d.join("pipe.rib");
+    let writer = std::thread::spawn(move || std::fs::write(path, src).unwrap());
+    super::support::run_ok(&["render", "pipe.rib", "-o", "piped.exr"], d);
+    writer.join().unwrap();
+    super::support::run_ok(&["render", "scene.rib", "-o", "file.exr"], d);
+    super::support::assert_same_file(&d.join("file.exr"), &d.join("piped.exr"));
+}
