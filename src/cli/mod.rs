@@ -19,7 +19,7 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
 }
 
 /// Inputs read whole before the render, because they can be read only once (standard
-/// input, a pipe) and the digest reads every input before it is parsed: each one's name
+/// input, a pipe) and the digest reads every input apart from the parse: each one's name
 /// on the command line and its bytes.
 #[derive(Default)]
 pub struct Held(Vec<(String, Vec<u8>)>);
@@ -109,10 +109,9 @@ pub fn for_each_input(
     }
 }
 
-/// The digest of every input (`output::RibDigest`), each read through once for it before
-/// the render reads it again to parse: every frame's files record the digest of the whole
-/// stream, and the stream is not held (but for the inputs in `held`). An input that cannot be opened is left out here;
-/// the parse reports it.
+/// The digest of every input (`output::RibDigest`), each read through for it apart from
+/// the parse, which reads it as a stream and does not hold it (only the inputs in `held`
+/// are held). An input that cannot be opened is left out here; the parse reports it.
 pub fn digest_inputs(files: &[String], held: &Held) -> String {
     let mut digest = streak::output::RibDigest::new();
     for name in files {

@@ -111,8 +111,11 @@ struct Target {
 struct State<'a> {
     args: &'a RenderArgs,
     window: Option<Window>,
-    /// The RIB stream's digest, recorded in every EXR (`output::provenance`).
-    digest: String,
+    /// Inputs that can be read only once, held for the digest (`cli::Held`).
+    held: &'a super::Held,
+    /// The RIB stream's digest, recorded in every EXR (`output::provenance`): taken when
+    /// the first EXR is written, so that a render writing none never reads its input twice.
+    digest: std::cell::OnceCell<String>,
     /// The numbers of the frames the stream delivered (with `--frames`, those chosen).
     delivered: Vec<i32>,
     threads: usize,
@@ -368,8 +371,16 @@ impl State<'_> {
                 quantize: q,
                 frame: frame_no as i64,
             };
+            // PNG and TIFF record no provenance.
+            let digest = match t.format {
+                Format::Exr => self
+                    .digest
+                    .get_or_init(|| super::digest_inputs(&self.args.files, self.held))
+                    .clone(),
+                _ => String::new(),
+            };
             let provenance = Provenance {
-                digest: self.digest.clone(),
+                digest,
                 settings: Provenance::settings_for(frame_no, t.display, self.args.no_exec),
             };
             let window = o.crop_pixels();
@@ -408,9 +419,9 @@ pub fn run(args: RenderArgs) -> bool {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let mut diags = Diagnostics::new();
-    // Every frame's files record the digest of the whole stream, so it is taken before
-    // the first frame: files are read through once for it and again as they are parsed;
-    // standard input and pipes, which can be read only once, are held.
+    // Every EXR records the digest of the whole stream, taken when the first is written
+    // (`State::digest`): files are then read through again for it; standard input and
+    // pipes, which can be read only once, are held from the start.
     let held = match super::Held::once_only(&args.files) {
         Ok(h) => h,
         Err(e) => {
@@ -418,11 +429,11 @@ pub fn run(args: RenderArgs) -> bool {
             return false;
         }
     };
-    let digest = super::digest_inputs(&args.files, &held);
     let mut state = State {
         args: &args,
         window,
-        digest,
+        held: &held,
+        digest: std::cell::OnceCell::new(),
         delivered: Vec::new(),
         threads,
         counts: Counts::default(),
