@@ -11,7 +11,7 @@ pub mod exr;
 pub mod merge;
 pub mod provenance;
 mod reference;
-pub use provenance::{Provenance, RibDigest, digest_of};
+pub use provenance::{Provenance, RibDigest};
 pub use reference::rgb_rmse;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

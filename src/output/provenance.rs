@@ -84,18 +84,18 @@ impl RibDigest {
     }
 }
 
-/// The `RibDigest` of a stream given as the bytes of each of its files, in order.
-pub fn digest_of<'a>(files: impl IntoIterator<Item = &'a [u8]>) -> String {
-    let mut d = RibDigest::new();
-    for mut f in files {
-        d.add(&mut f).expect("reading a byte slice cannot fail");
-    }
-    d.finish()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The `RibDigest` of a stream given as the bytes of each of its files, in order.
+    fn digest_of<'a>(files: impl IntoIterator<Item = &'a [u8]>) -> String {
+        let mut d = RibDigest::new();
+        for mut f in files {
+            d.add(&mut f).expect("reading a byte slice cannot fail");
+        }
+        d.finish()
+    }
 
     /// FIPS 180-2's first example, "abc", framed the way `RibDigest` frames a file: the
     /// bytes, then the length as 8 little-endian bytes.
