@@ -421,15 +421,17 @@ fn hidden_only_behind_the_wall(square: &str) {
 /// The hidden back half of a moving two-sided sphere is passed over stratum by stratum,
 /// so it costs a fraction of the sample tests the front does, and the picture is what
 /// backface culling of the one-sided sphere gives, which never samples the back at all.
-/// Two keys take the lean path, three the general one.
+/// Two keys take the lean path, three the lean path segment by segment, and forced, the
+/// general one.
 #[test]
 fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
     let two_keys = "MotionBegin [0 1]\nTranslate -0.6 -0.2 5\nTranslate 0.6 0.1 5\nMotionEnd";
     let three_keys = "MotionBegin [0 0.4 1]\nTranslate -0.6 -0.2 5\nTranslate 0 0.3 5\nTranslate 0.6 0.1 5\nMotionEnd";
-    for motion in [two_keys, three_keys] {
+    let general = "Hider \"hidden\" \"motionpaths\" \"general\"";
+    for (motion, hider) in [(two_keys, ""), (three_keys, ""), (three_keys, general)] {
         let scene = |sides: u32| {
             format!(
-                "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nShutter 0 1\nWorldBegin\n\
+                "Format 64 48 1\nProjection \"perspective\" \"fov\" [40]\nPixelSamples 4 4\nShutter 0 1\n{hider}\nWorldBegin\n\
                  LightSource \"distantlight\" 1 \"from\" [1 1 -1] \"to\" [0 0 0]\nSurface \"matte\"\nSides {sides}\n\
                  {motion}\nSphere 0.8 -0.8 0.8 360\nWorldEnd\n"
             )

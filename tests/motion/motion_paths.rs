@@ -141,6 +141,111 @@ fn every_moving_path_records_the_same_hits_on_random_scenes() {
     );
 }
 
+/// A random scene whose every moving thing has three to six keys: spheres on paths that
+/// wander in depth (as the grid100 reference's do), some fast enough to cross the frame,
+/// some of them one-sided, under a camera that is still or whip-pans over several keys.
+fn multi_key_scene(rng: &mut Rng) -> String {
+    let mut r = || rng.next_f32();
+    let mut s = String::from(
+        "Format 64 48 1\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
+         Projection \"perspective\" \"fov\" [45]\nShutter 0 1\n",
+    );
+    let keys = |r: &mut dyn FnMut() -> f32| {
+        let n = 3 + (r() * 4.0) as usize;
+        let mut t: Vec<f32> = (0..n).map(|k| k as f32 / (n - 1) as f32).collect();
+        for key in &mut t[1..n - 1] {
+            *key += 0.4 * (r() - 0.5) / (n - 1) as f32;
+        }
+        t
+    };
+    let list = |t: &[f32]| {
+        t.iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    if r() < 0.4 {
+        let t = keys(&mut r);
+        let turn = 60.0 * (r() - 0.5);
+        let rotations: Vec<String> = t
+            .iter()
+            .map(|&k| format!("Rotate {} 0 1 0", turn * k))
+            .collect();
+        s += &format!(
+            "MotionBegin [{}] {} MotionEnd\n",
+            list(&t),
+            rotations.join(" ")
+        );
+    }
+    s += "WorldBegin\nSurface \"constant\"\n";
+    for _ in 0..2 + (r() * 4.0) as usize {
+        s += &format!(
+            "AttributeBegin\nColor [{} {} {}]\n",
+            0.2 + 0.8 * r(),
+            0.2 + 0.8 * r(),
+            0.2 + 0.8 * r()
+        );
+        if r() < 0.3 {
+            s += "Sides 1\n";
+        }
+        let t = keys(&mut r);
+        let reach = if r() < 0.3 { 3.0 } else { 0.6 };
+        let (mut x, mut y, mut z) = (3.0 * (r() - 0.5), 2.0 * (r() - 0.5), 3.0 + 4.0 * r());
+        let mut moves = Vec::new();
+        for _ in &t {
+            moves.push(format!("Translate {x} {y} {z}"));
+            x += reach * (r() - 0.5);
+            y += reach * (r() - 0.5);
+            z = (z + 1.5 * (r() - 0.5)).max(1.0);
+        }
+        s += &format!(
+            "MotionBegin [{}] {} MotionEnd\nSphere {} -1 1 360\nAttributeEnd\n",
+            list(&t),
+            moves.join(" "),
+            0.3 + 0.6 * r()
+        );
+    }
+    s + "WorldEnd\n"
+}
+
+/// Grids with more than two keys take the lean path segment by segment (and the sheared
+/// index in the segments a grid follows a moving frame through), each segment owning just
+/// the samples of its own times: every choice of paths draws the same image.
+#[test]
+fn every_moving_path_records_the_same_hits_on_multi_key_scenes() {
+    let mut rng = Rng::new(77);
+    let (mut covered, mut lean_differs, mut index_used) = (0usize, 0usize, 0usize);
+    for case in 0..16 {
+        let src = multi_key_scene(&mut rng);
+        let all = render_ok(&with_paths(&src, "all"), 2);
+        let lean = render_ok(&with_paths(&src, "lean"), 2);
+        let general = render_ok(&with_paths(&src, "general"), 2);
+        for (name, other) in [("lean", &lean), ("general", &general)] {
+            assert!(
+                all.result.image == other.result.image,
+                "case {case}: \"{name}\" draws a different image from \"all\":\n{src}"
+            );
+        }
+        covered += alpha(&all).iter().filter(|&&a| a > 0.0).count();
+        let (ca, cl, cg) = (
+            &all.result.counts,
+            &lean.result.counts,
+            &general.result.counts,
+        );
+        lean_differs += usize::from(cl.sample_tests != cg.sample_tests);
+        index_used += usize::from(ca.moving_frame_micropolygons > 0);
+    }
+    assert!(covered > 8_000, "{covered} pixels covered in all");
+    assert!(
+        lean_differs >= 12,
+        "the lean path differed in {lean_differs} scenes"
+    );
+    assert!(
+        index_used >= 8,
+        "the sheared index served {index_used} scenes"
+    );
+}
+
 #[test]
 fn an_unknown_motion_path_choice_is_an_error_that_names_the_choices() {
     let src = "Hider \"hidden\" \"motionpaths\" \"fastest\"\nWorldBegin\nWorldEnd\n";

@@ -11,6 +11,7 @@ use super::moving::{
     FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
     raster_box, ray_quad_depth, stratum_all_nearer, triangle_depth, verts_at,
 };
+use super::segments::SegmentStrata;
 use super::{Samples, faces_away, floor_i32, for_each_stratum_run_in};
 use crate::reyes::camera::{Camera, RasterMap};
 use crate::reyes::grid::Grid;
@@ -28,9 +29,8 @@ pub(super) struct MovingFrame {
     pub(super) inv_span: Vec<f32>,
     /// The time strata's bounds, `nstrata + 1` of them.
     pub(super) bounds: Vec<f64>,
-    /// The same as segment parameters of a two-key grid (for the lean path); empty for
-    /// other grids.
-    pub(super) bounds_u: Vec<f32>,
+    /// A two-key grid's segment's strata (for the lean path); empty for other grids.
+    pub(super) two_key_strata: SegmentStrata,
     /// Which keys lie strictly inside each stratum (their boxes join the stratum's).
     inner: Vec<Vec<usize>>,
     nstrata: usize,
@@ -91,14 +91,6 @@ impl MovingFrame {
                     .collect()
             })
             .collect();
-        let bounds_u = if keys == 2 && inv_span[0] > 0.0 {
-            bounds
-                .iter()
-                .map(|&b| ((b as f32 - times32[0]) * inv_span[0]).clamp(0.0, 1.0))
-                .collect()
-        } else {
-            Vec::new()
-        };
         let stratum_dt = (span / nstrata as f64) as f32;
         let raster = cam.raster_map();
         let eye_eps = cam.eye_eps as f32;
@@ -123,13 +115,13 @@ impl MovingFrame {
                 !outside_region_view(&points, region, eye_eps)
             })
             .collect();
-        MovingFrame {
+        let mut fr = MovingFrame {
+            two_key_strata: SegmentStrata::default(),
             keys,
             times,
             times32,
             inv_span,
             bounds,
-            bounds_u,
             inner,
             nstrata,
             open: open as f32,
@@ -150,7 +142,11 @@ impl MovingFrame {
             far: cam.far.min(f32::MAX as f64) as f32,
             live_segs,
             front: FrontChecks::default(),
+        };
+        if keys == 2 && fr.inv_span[0] > 0.0 {
+            fr.two_key_strata = SegmentStrata::new(&fr, 0);
         }
+        fr
     }
 
     /// The key segment holding `t`, and how far along it.

@@ -11,13 +11,14 @@ use super::moving::{
     ROUNDING_PER_PIXEL, hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth,
     verts_at,
 };
+use super::segments::SegmentStrata;
 use super::sheared::SweepFrame;
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::{EMPTY, Grid, box_union};
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
-/// projected corners stay within `MAX_LINEAR_BOW` of their chords.
+/// projected corners stay near enough their chords (`MAX_LINEAR_BOW`).
 pub(super) struct LinearMp<'g> {
     /// Its raster boxes `[x0, x1, y0, y1]` at the two keys, grown by how far its corners
     /// can stray from their chords (`LeanBoxes::boxes`). Read in place: a copy made
@@ -31,6 +32,8 @@ pub(super) struct LinearMp<'g> {
     m: usize,
     /// Whether it faces away from the eye at the first key (`LeanBoxes::away`).
     away: bool,
+    /// Its segment's strata and the sample times it owns.
+    strata: &'g SegmentStrata,
 }
 
 impl LinearMp<'_> {
@@ -46,6 +49,7 @@ impl LinearMp<'_> {
             t0: self.t0,
             inv: self.inv,
             live,
+            window: self.strata.window,
         };
         Some((sweep, b))
     }
@@ -62,7 +66,7 @@ pub struct LeanBoxes {
     /// two keys, each grown by how far its corners' projected paths can bow off their
     /// chords over the segment (so the box at segment parameter u is the lerp of the two,
     /// and their union holds it over the shutter). Per other micropolygon (a corner at or
-    /// behind the eye at a key, or a bow over `MAX_LINEAR_BOW`): its motion box, twice.
+    /// behind the eye at a key, or a bow the lean path refuses): its motion box, twice.
     /// Empty unless the grid has exactly two keys and the second is later (as
     /// `MovingFrame` decides which grids have a segment the lean path can take).
     pub boxes: Vec<[[f32; 4]; 2]>,
@@ -111,6 +115,20 @@ pub fn lean_boxes(
     let ([p0, p1], &[t0, t1]) = (pos, times) else {
         return LeanBoxes::default();
     };
+    segment_lean_boxes(cam, ([p0, p1], (t0, t1)), (nu, nv), motion_box, away_sign)
+}
+
+/// `lean_boxes` for one key segment from `t0` to `t1`, whose vertices are `p0` and `p1`
+/// at its ends: a two-key grid's only segment, or one segment of a grid with more keys
+/// (`hider::segments`), or a run of a grid's rows (then `p0` and `p1` hold just their
+/// vertices, and `nv` counts just those rows). Empty when the segment has no length.
+pub(super) fn segment_lean_boxes(
+    cam: &Camera,
+    ([p0, p1], (t0, t1)): ([&[Vec3]; 2], (f32, f32)),
+    (nu, nv): (usize, usize),
+    motion_box: impl Fn([usize; 4]) -> [f32; 4],
+    away_sign: f32,
+) -> LeanBoxes {
     if t1 <= t0 {
         return LeanBoxes::default();
     }
@@ -152,7 +170,6 @@ pub fn lean_boxes(
                 * span;
             // A NaN bow (a corner at or behind the eye, or not finite) refuses the lane.
             let bows_nan = bows.iter().fold(BVec4A::FALSE, |m, b| m | b.is_nan_mask());
-            let refused = bows_nan | grow.cmpgt(Vec4::splat(MAX_LINEAR_BOW));
             let key_boxes = |x: [Vec4; 4], y: [Vec4; 4]| {
                 let bb = [
                     x[0].min(x[1]).min(x[2].min(x[3])),
@@ -173,11 +190,13 @@ pub fn lean_boxes(
                     bb[2] - e - grow,
                     bb[3] + e + grow,
                 );
-                cols.transpose()
+                (cols.transpose(), (bb[1] - bb[0]).min(bb[3] - bb[2]))
             };
-            let k0 = key_boxes([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]);
-            let k1 = key_boxes(runs(&v.x[1]), runs(&v.y[1]));
-            let refused = refused.bitmask();
+            let (k0, size0) = key_boxes([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]);
+            let (k1, size1) = key_boxes(runs(&v.x[1]), runs(&v.y[1]));
+            let allowed = (Vec4::splat(LINEAR_BOW_PER_SIZE) * size0.min(size1))
+                .max(Vec4::splat(MAX_LINEAR_BOW));
+            let refused = (bows_nan | grow.cmpgt(allowed)).bitmask();
             let away = away.bitmask();
             for l in 0..(nu - i).min(4) {
                 let flags = if away & (1 << l) != 0 {
@@ -292,23 +311,35 @@ impl TwoKeyVertices {
     /// `g`, when it has two keys the lean path can take (`Grid::lean`); false when it
     /// does not. The other vertices' entries are left as they are, and no micropolygon
     /// outside those rows may be sampled with the table.
-    pub(super) fn fill(&mut self, g: &Grid, cam: &Camera, (j0, j1): (usize, usize)) -> bool {
+    pub(super) fn fill(&mut self, g: &Grid, cam: &Camera, rows: (usize, usize)) -> bool {
         if g.lean.boxes.is_empty() {
             return false;
         }
+        self.fill_segment(g, cam, rows, 0);
+        true
+    }
+
+    /// Fills the table as `fill` does, for key segment `s` of grid `g` (which has a later
+    /// key `s + 1`), as if the grid had just that segment's two keys.
+    pub(super) fn fill_segment(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        (j0, j1): (usize, usize),
+        s: usize,
+    ) {
         let raster = cam.raster_map();
-        let (t0, t1) = (g.times[0], g.times[1]);
+        let (t0, t1) = (g.times[s], g.times[s + 1]);
         (self.perspective, self.t0, self.inv) = (cam.perspective, t0, 1.0 / (t1 - t0));
-        let n = g.pos[0].len();
+        let n = g.pos[s].len();
         let w = g.nu + 1;
         let span = (j0 * w).min(n)..((j1 + 1) * w).min(n);
-        for (h, pos) in self.h.iter_mut().zip(&g.pos) {
+        for (h, pos) in self.h.iter_mut().zip(&g.pos[s..s + 2]) {
             h.resize(n, Vec3::ZERO);
             for (h, &p) in h[span.clone()].iter_mut().zip(&pos[span.clone()]) {
                 *h = raster.homogeneous(p);
             }
         }
-        true
     }
 
     /// The segment's first key time and one over its length.
@@ -355,20 +386,21 @@ impl TwoKeyVertices {
         (vel[0].is_finite() && vel[1].is_finite() && stray.is_finite()).then_some((vel, stray))
     }
 
-    /// Micropolygon `m` with corners `idx` of the grid whose lean set-up is `lean`, when
-    /// the lean path can take it.
+    /// Micropolygon `m` with corners `idx` of the grid, whose lean set-up for this
+    /// table's segment is entry `entry` of `lean` and whose segment's strata are `strata`,
+    /// when the lean path can take it.
     #[inline]
     pub(super) fn linear_mp<'g>(
         &self,
-        lean: &'g LeanBoxes,
+        (lean, strata): (&'g LeanBoxes, &'g SegmentStrata),
         idx: [usize; 4],
-        m: usize,
+        (m, entry): (usize, usize),
     ) -> Option<LinearMp<'g>> {
-        let flags = *lean.flags.get(m)?;
+        let flags = *lean.flags.get(entry)?;
         if flags & LeanBoxes::LEAN == 0 {
             return None;
         }
-        let boxes = lean.boxes.get(m)?;
+        let boxes = lean.boxes.get(entry)?;
         Some(LinearMp {
             boxes,
             t0: self.t0,
@@ -376,6 +408,7 @@ impl TwoKeyVertices {
             idx,
             m,
             away: flags & LeanBoxes::AWAY != 0,
+            strata,
         })
     }
 
@@ -399,9 +432,19 @@ impl TwoKeyVertices {
     }
 }
 
-/// The largest bow (pixels) the lean path takes: beyond it the general path's per-stratum
-/// boxes, exact at the stratum ends, test far fewer samples.
+/// The bow (pixels) the lean path always takes. Beyond it, and beyond `LINEAR_BOW_PER_SIZE`
+/// of the micropolygon's size, the general path's per-stratum boxes, exact at the stratum
+/// ends, test so many fewer samples that they pay for their cost per test.
 pub(super) const MAX_LINEAR_BOW: f32 = 0.25;
+
+/// The bow the lean path takes as a share of the micropolygon's smaller side at either key
+/// (its raster box's width or height). Its box grows by the bow on every side, so it tests
+/// up to about (1 + 2 × this)² times the samples of an exact box, but a test of the general
+/// path costs many lean ones. On grid100 (the reference scene's 3-key paths in depth, at
+/// 320×240 and 4×4 samples) shares of 0.5, 2 and 4 took 3.02, 2.70 and 2.68 G
+/// instructions, against 3.23 G with none; a square rushing at the eye, whose bows far
+/// exceed either, took 3% more with any of them.
+pub(super) const LINEAR_BOW_PER_SIZE: f32 = 2.0;
 
 impl Samples {
     /// Samples one micropolygon of the lean path. Its box at segment parameter u is the
@@ -425,7 +468,7 @@ impl Samples {
         // The time-box pass runs apart from the edge tests: its loop then keeps its
         // state in registers, and the candidates are packed without a branch per lane.
         let mut candidates = std::mem::take(&mut self.candidates);
-        let strata = StratumSamples {
+        let by_stratum = StratumSamples {
             x: &self.strat_x,
             y: &self.strat_y,
             t: &self.strat_t,
@@ -434,8 +477,12 @@ impl Samples {
             pw: self.pw as usize,
         };
         let behind = hidden_behind(g, mp.m, mp.away, &f.front);
-        let (tests, found, hidden) =
-            strata.within_sweep(&sweep, f, behind.map(|b| b.0), &mut candidates);
+        let behind_z = behind.map(|b| b.0);
+        let (tests, found, hidden) = if mp.strata.is_whole() {
+            by_stratum.within_sweep::<false>((&sweep, mp.strata), f, behind_z, &mut candidates)
+        } else {
+            by_stratum.within_sweep::<true>((&sweep, mp.strata), f, behind_z, &mut candidates)
+        };
         if let Some((_, true)) = behind {
             f.front.record(hidden);
         }
@@ -475,23 +522,36 @@ impl Samples {
         let depths = &self.strat_z;
         let (mut runs, mut hidden_runs) = (0u32, 0u32);
         let mut candidates = std::mem::take(&mut self.candidates);
-        let time_box = SweepLanes::new(&sweep.a, &sweep.d, (mp.t0, mp.inv));
+        let time_box = SweepLanes::new(&sweep.a, &sweep.d, (mp.t0, mp.inv), sweep.window);
         let (mut tests, mut found) = (0u64, 0usize);
         let len = ix.x.len().min(ix.y.len()).min(ix.t.len());
         let (x, y, t) = (&ix.x[..len], &ix.y[..len], &ix.t[..len]);
+        // A segment of a grid with more keys owns only some of the run's samples, and the
+        // others do not keep it from being hidden.
+        let (lo_t, hi_t) = sweep.window;
+        let windowed = !mp.strata.is_whole();
         ix.for_each_run(&cells, |lo, hi| {
             runs += 1;
-            if let Some(z) = behind_z
-                && ix.k[lo..hi].iter().all(|&k| depths[k as usize] < z)
-            {
-                hidden_runs += 1;
-                return;
+            if let Some(z) = behind_z {
+                let hidden = if windowed {
+                    (lo..hi).all(|p| depths[ix.k[p] as usize] < z || !(t[p] >= lo_t && t[p] < hi_t))
+                } else {
+                    ix.k[lo..hi].iter().all(|&k| depths[k as usize] < z)
+                };
+                if hidden {
+                    hidden_runs += 1;
+                    return;
+                }
             }
             tests += (hi - lo) as u64;
             let mut base = lo;
             while base < hi {
                 let n = (hi - base).min(4);
-                let mask = time_box.inside((x, y, t), base, n);
+                let mask = if windowed {
+                    time_box.inside::<true>((x, y, t), base, n)
+                } else {
+                    time_box.inside::<false>((x, y, t), base, n)
+                };
                 let lanes = PACKED_LANES[mask];
                 candidates[found..found + 4]
                     .copy_from_slice(&lanes.map(|l| ix.k[base + l as usize]));
@@ -517,6 +577,22 @@ impl Samples {
         let hits = self.hits_among(g, cam, mp, verts, f, &candidates[..found]);
         self.candidates = candidates;
         (tests, hits)
+    }
+
+    /// `sample_linear_sheared` for a segment of a grid with more keys, out of line: with a
+    /// second call site the two-key grids' loop no longer inlines it, and spheres400-moving
+    /// took 1% more instructions.
+    #[inline(never)]
+    pub(super) fn sample_segment_sheared(
+        &mut self,
+        g: &Grid,
+        cam: &Camera,
+        mp: &LinearMp<'_>,
+        verts: &TwoKeyVertices,
+        f: &MovingFrame,
+        frame: &SweepFrame<'_>,
+    ) -> (u64, u64) {
+        self.sample_linear_sheared(g, cam, mp, verts, f, frame)
     }
 
     /// Edge-tests micropolygon `mp` at the stratum samples `candidates`, recording its
@@ -612,6 +688,8 @@ struct Sweep {
     inv: f32,
     /// The range of u in which the box meets the region.
     live: (f32, f32),
+    /// The sample times the segment owns (`SegmentStrata::window`).
+    window: (f32, f32),
 }
 
 /// A box moving linearly in segment parameter u (`a + u d`, `[x0, x1, y0, y1]`) over a
@@ -622,29 +700,43 @@ struct SweepLanes {
     d: [Vec4; 4],
     t0: Vec4,
     inv: Vec4,
+    /// The sample times the segment owns, `[lo, hi)`.
+    window: (Vec4, Vec4),
 }
 
 impl SweepLanes {
-    fn new(a: &[f32; 4], d: &[f32; 4], (t0, inv): (f32, f32)) -> SweepLanes {
+    fn new(a: &[f32; 4], d: &[f32; 4], (t0, inv): (f32, f32), (lo, hi): (f32, f32)) -> SweepLanes {
         SweepLanes {
             a: a.map(Vec4::splat),
             d: d.map(Vec4::splat),
             t0: Vec4::splat(t0),
             inv: Vec4::splat(inv),
+            window: (Vec4::splat(lo), Vec4::splat(hi)),
         }
     }
 
     /// The mask of the first `n` (at most four) of the four samples from `base` of `x`,
-    /// `y`, `t` that lie inside the box at their own times (u held at 0 and 1 outside the
-    /// segment).
+    /// `y`, `t` whose times the segment owns and that lie inside the box at their own
+    /// times (u held at 0 and 1 outside the segment, where only the first and last
+    /// segments of a grid own samples).
+    /// Whether the window is checked is `WINDOWED`: a grid's only segment owns every time.
     #[inline(always)]
-    fn inside(&self, (x, y, t): (&[f32], &[f32], &[f32]), base: usize, n: usize) -> usize {
+    fn inside<const WINDOWED: bool>(
+        &self,
+        (x, y, t): (&[f32], &[f32], &[f32]),
+        base: usize,
+        n: usize,
+    ) -> usize {
         let xs = Vec4::from_slice(&x[base..base + 4]);
         let ys = Vec4::from_slice(&y[base..base + 4]);
         let ts = Vec4::from_slice(&t[base..base + 4]);
         let u = ((ts - self.t0) * self.inv).clamp(Vec4::ZERO, Vec4::ONE);
         let edge = |k: usize| self.a[k] + u * self.d[k];
-        let keep = xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
+        let mut keep =
+            xs.cmpge(edge(0)) & xs.cmple(edge(1)) & ys.cmpge(edge(2)) & ys.cmple(edge(3));
+        if WINDOWED {
+            keep &= ts.cmpge(self.window.0) & ts.cmplt(self.window.1);
+        }
         (keep.bitmask() & ((1u32 << n) - 1)) as usize
     }
 }
@@ -691,18 +783,19 @@ impl StratumSamples<'_> {
     /// hold an opaque point nearer than that is hidden and passed over, as a still
     /// micropolygon behind its pixels' depths is.
     #[inline(never)]
-    fn within_sweep(
+    fn within_sweep<const WINDOWED: bool>(
         &self,
-        sw: &Sweep,
+        (sw, strata): (&Sweep, &SegmentStrata),
         f: &MovingFrame,
         hidden_behind: Option<f32>,
         out: &mut [u32],
     ) -> (u64, usize, bool) {
         let (u0, u1) = sw.live;
         let pad = f.pad * sw.inv;
-        let nstrata = f.bounds_u.len() - 1;
+        let bounds_u = &strata.bounds_u;
+        let (lo_st, end_st) = strata.strata;
         let (la, ld) = (Vec4::from_array(sw.a), Vec4::from_array(sw.d));
-        let time_box = SweepLanes::new(&sw.a, &sw.d, (sw.t0, sw.inv));
+        let time_box = SweepLanes::new(&sw.a, &sw.d, (sw.t0, sw.inv), sw.window);
         let (mut tests, mut found, mut hidden) = (0u64, 0usize, false);
         // One length for the three arrays, so one bounds check serves all three loads.
         let len = self.x.len().min(self.y.len()).min(self.t.len());
@@ -711,10 +804,11 @@ impl StratumSamples<'_> {
         // reaches u0 to the last whose start is within u1.
         // A scan rather than a binary search: the search's branches mispredict, and the
         // scan's only at its end.
-        let first = f.bounds_u[1..]
-            .iter()
-            .position(|&u| u + pad >= u0)
-            .unwrap_or(nstrata);
+        let first = lo_st
+            + bounds_u[lo_st + 1..end_st + 1]
+                .iter()
+                .position(|&u| u + pad >= u0)
+                .unwrap_or(end_st - lo_st);
         let r = f.region;
         // A live stratum box meets the region, so clamping both its edges into the region
         // (the far side half a pixel in, so it floors to the last pixel) keeps its pixels.
@@ -723,8 +817,8 @@ impl StratumSamples<'_> {
             Vec4::new(r[1] - 0.5, r[1] - 0.5, r[3] - 0.5, r[3] - 0.5),
         );
         let origin = Vec4::new(r[0], r[0], r[2], r[2]);
-        for st in first..nstrata {
-            let (ua, ub) = (f.bounds_u[st] - pad, f.bounds_u[st + 1] + pad);
+        for st in first..end_st {
+            let (ua, ub) = (bounds_u[st] - pad, bounds_u[st + 1] + pad);
             if ua > u1 {
                 break;
             }
@@ -740,7 +834,7 @@ impl StratumSamples<'_> {
             let mut run = |base: usize, n: usize| {
                 // Lanes past the run read the next pixels' samples (or the padding)
                 // and are masked off.
-                let mask = time_box.inside((x, y, t), base, n);
+                let mask = time_box.inside::<WINDOWED>((x, y, t), base, n);
                 let lanes = PACKED_LANES[mask];
                 out[found..found + 4].copy_from_slice(&lanes.map(|l| base as u32 + l));
                 found += LANE_COUNTS[mask] as usize;

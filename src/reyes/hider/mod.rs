@@ -22,6 +22,7 @@ pub use filter::{SampleTile, SpreadTable, filter_tiles};
 pub use lean::{LeanBoxes, lean_boxes};
 mod lean;
 mod moving;
+mod segments;
 mod sheared;
 
 /// The nearest opaque point a sample sees: colour and alpha (zero for a matte surface,
@@ -96,6 +97,8 @@ pub struct Samples {
     two_key: lean::TwoKeyVertices,
     /// The bucket's samples indexed in frames moving with its grids (`hider::sheared`).
     shear: sheared::ShearCache,
+    /// Scratch for the lean path's segments of grids with more than two keys.
+    segments: segments::SegmentScratch,
     /// Which moving paths may serve a grid (`Options::motion_paths`).
     pub paths: MotionPaths,
     pub tests: u64,
@@ -141,6 +144,7 @@ impl Samples {
             cell_strat: Vec::new(),
             candidates: Vec::new(),
             two_key: Default::default(),
+            segments: Default::default(),
             shear: Default::default(),
             paths: MotionPaths::All,
             tests: 0,

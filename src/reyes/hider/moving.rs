@@ -227,40 +227,61 @@ impl Samples {
         let Some(rows) = rows_meeting(g, region) else {
             return;
         };
-        // Two-key grids share the per-vertex work of the lean path's micropolygons.
-        let mut table = std::mem::take(&mut self.two_key);
-        let two_key = table.fill(g, cam, rows).then_some(&table);
-        // A grid whose vertices all move at about one raster velocity finds its samples in
-        // an index that moves with it, when it has enough micropolygons to share one.
         let mut shear = std::mem::take(&mut self.shear);
-        let span = (self.shutter.1 - self.shutter.0) as f32;
-        let indexed_ok = self.paths == MotionPaths::All;
-        let frame = two_key.filter(|_| indexed_ok).and_then(|v| {
-            let (vel, stray) = v.frame_velocity((g.nu, rows), span)?;
-            if stray > sheared::MAX_STRAY {
-                return None;
+        if keys > 2 && self.paths != MotionPaths::General {
+            let (t, h) = self.sample_segments(g, cam, (&fr, rows), &mut scratch, &mut shear);
+            tests += t;
+            hits += h;
+        } else {
+            // Two-key grids share the per-vertex work of the lean path's micropolygons.
+            let mut table = std::mem::take(&mut self.two_key);
+            let two_key = table.fill(g, cam, rows).then_some(&table);
+            // A grid whose vertices all move at about one raster velocity finds its
+            // samples in an index that moves with it, when it has enough micropolygons to
+            // share one.
+            let span = (self.shutter.1 - self.shutter.0) as f32;
+            let frame = two_key.and_then(|v| self.frame_for(&mut shear, v, (g.nu, rows), span));
+            let (slot, indexed) = match frame {
+                Some(f) => (Some(f.slot), f.index),
+                None => (None, None),
+            };
+            let (t, h, lean) = self.sample_mps(g, cam, (&fr, rows), &mut scratch, two_key, indexed);
+            self.two_key = table;
+            tests += t;
+            hits += h;
+            if indexed.is_some() {
+                self.frame_micropolygons += lean as u64;
             }
-            let samples = (&self.strat_x[..], &self.strat_y[..], &self.strat_t[..]);
-            Some(shear.frame_for(vel, span, samples, nstrata * npix, self.strat_times))
-        });
-        let (slot, indexed) = match frame {
-            Some(f) => (Some(f.slot), f.index),
-            None => (None, None),
-        };
-        let (t, h, lean) = self.sample_mps(g, cam, (&fr, rows), &mut scratch, two_key, indexed);
-        self.two_key = table;
-        tests += t;
-        hits += h;
-        if indexed.is_some() {
-            self.frame_micropolygons += lean as u64;
-        }
-        if let Some(slot) = slot {
-            shear.count(slot, lean);
+            if let Some(slot) = slot {
+                shear.count(slot, lean);
+            }
         }
         self.frame_indices += std::mem::take(&mut shear.built);
         self.shear = shear;
         self.tests += tests;
         self.hits += hits;
+    }
+
+    /// The moving frame, in `shear`, that the vertices `verts` of rows `rows` of a grid
+    /// `nu` micropolygons wide follow over a time `span` (their key segment's within the
+    /// shutter), when their velocities agree closely enough and indexed paths may be taken.
+    pub(super) fn frame_for<'s>(
+        &self,
+        shear: &'s mut sheared::ShearCache,
+        verts: &TwoKeyVertices,
+        (nu, rows): (usize, (usize, usize)),
+        span: f32,
+    ) -> Option<sheared::Frame<'s>> {
+        if self.paths != MotionPaths::All {
+            return None;
+        }
+        let (vel, stray) = verts.frame_velocity((nu, rows), span)?;
+        if stray > sheared::MAX_STRAY {
+            return None;
+        }
+        let nsamples = (self.sx * self.sy * (self.pw * self.ph) as u32) as usize;
+        let samples = (&self.strat_x[..], &self.strat_y[..], &self.strat_t[..]);
+        Some(shear.frame_for(vel, span, samples, nsamples, self.strat_times))
     }
 
     /// Samples each micropolygon of a moving grid that meets the region, in its rows `rows`
@@ -278,7 +299,10 @@ impl Samples {
         let region = fr.region;
         let (mut tests, mut hits, mut lean) = (0u64, 0u64, 0usize);
         // The index's frame as this grid's segment meets it.
-        let frame = ix.zip(two_key).map(|(ix, v)| ix.sweep_frame(v.segment()));
+        let whole = (f32::NEG_INFINITY, f32::INFINITY);
+        let frame = ix
+            .zip(two_key)
+            .and_then(|(ix, v)| ix.sweep_frame(v.segment(), whole));
         let w = g.nu + 1;
         for j in j0..j1 {
             for i in 0..g.nu {
@@ -299,7 +323,9 @@ impl Samples {
                 // path serves it.
                 let linear = two_key
                     .filter(|_| self.paths != MotionPaths::General)
-                    .and_then(|v| Some((v, v.linear_mp(&g.lean, idx, m)?)));
+                    .and_then(|v| {
+                        Some((v, v.linear_mp((&g.lean, &fr.two_key_strata), idx, (m, m))?))
+                    });
                 let (t, h) = match linear {
                     Some((verts, mp)) => {
                         lean += 1;

@@ -223,15 +223,32 @@ impl ShearedIndex {
     /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), over a segment from
     /// `t0` with one over its length `inv` (see `SweepFrame::cells`).
     #[cfg(test)]
-    fn cells_of_sweep(&self, a: &[f32; 4], b: &[f32; 4], segment: (f32, f32)) -> Option<CellRect> {
-        self.sweep_frame(segment).cells(a, b)
+    fn cells_of_sweep(
+        &self,
+        a: &[f32; 4],
+        b: &[f32; 4],
+        segment: (f32, f32),
+        window: (f32, f32),
+    ) -> Option<CellRect> {
+        self.sweep_frame(segment, window)?.cells(a, b)
     }
 
     /// What the boxes of the micropolygons on a segment from `t0` with one over its length
-    /// `inv` share when their cells are found (`SweepFrame::cells`): the times their
-    /// corners in the moving frame are taken at, and the shift of the frame then.
-    pub(super) fn sweep_frame(&self, (t0, inv): (f32, f32)) -> SweepFrame<'_> {
-        let (times, t_ref) = (self.times, self.times.0);
+    /// `inv` share when their cells are found (`SweepFrame::cells`), for the samples whose
+    /// times lie in `[lo, hi]`: the times their corners in the moving frame are taken at,
+    /// and the shift of the frame then. None when no sample time is in that window.
+    pub(super) fn sweep_frame(
+        &self,
+        (t0, inv): (f32, f32),
+        (lo, hi): (f32, f32),
+    ) -> Option<SweepFrame<'_>> {
+        let t_ref = self.times.0;
+        // The sample times the window keeps (all of them for a grid's only segment).
+        let times = (self.times.0.max(lo), self.times.1.min(hi));
+        // NaN times fail this and give no frame.
+        if times.0.partial_cmp(&times.1).is_none_or(|o| o.is_gt()) {
+            return None;
+        }
         let vel = Vec4::new(self.vel[0], self.vel[1], self.vel[0], self.vel[1]);
         let point = |t: f32| {
             let u = ((t - t0) * inv).clamp(0.0, 1.0);
@@ -252,13 +269,13 @@ impl ShearedIndex {
                 n += 1;
             }
         }
-        SweepFrame {
+        Some(SweepFrame {
             ix: self,
             points,
             n,
             shift_reach: vel.abs().max_element()
                 * (times.0 - t_ref).abs().max((times.1 - t_ref).abs()),
-        }
+        })
     }
 
     /// Calls `f` with each run of the arrays that the cells of `r` hold, one a row.
@@ -496,7 +513,14 @@ mod tests {
             }
             let a = [s0[0], s0[0] + size, s0[1], s0[1] + size];
             let b = [a[0] + d[0], a[1] + d[0], a[2] + d[1], a[3] + d[1]];
-            let Some(r) = ix.cells_of_sweep(&a, &b, (t0, inv)) else {
+            // Some boxes are for a middle segment of a grid with more keys, which owns
+            // only the samples in its own times.
+            let window = if case % 7 == 6 {
+                (t0, t1)
+            } else {
+                (f32::NEG_INFINITY, f32::INFINITY)
+            };
+            let Some(r) = ix.cells_of_sweep(&a, &b, (t0, inv), window) else {
                 continue;
             };
             let mut seen = vec![false; n];
@@ -507,7 +531,7 @@ mod tests {
                 }
                 looked += hi - lo;
             });
-            for i in 0..n {
+            for i in (0..n).filter(|&i| ts[i] >= window.0 && ts[i] < window.1) {
                 let u = ((ts[i] - t0) * inv).clamp(0.0, 1.0);
                 let e = |k: usize| a[k] + u * (b[k] - a[k]);
                 let inside = xs[i] >= e(0) && xs[i] <= e(1) && ys[i] >= e(2) && ys[i] <= e(3);
