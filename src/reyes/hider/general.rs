@@ -12,6 +12,7 @@ use super::moving::{
     raster_box, ray_quad_depth, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::segments::SegmentStrata;
+use super::time_sorted::live_window;
 use super::{Samples, faces_away, floor_i32, for_each_stratum_run_in};
 use crate::reyes::camera::{Camera, RasterMap};
 use crate::reyes::grid::Grid;
@@ -378,6 +379,14 @@ fn segment_bow_rate(a: &[Vec3; 4], b: &[Vec3; 4], inv: f32) -> Option<f32> {
     Some(rate)
 }
 
+/// Stratum boxes over at least this many pixels are worth a look for a narrower time
+/// window (`time_sorted::live_window`).
+const BY_TIME_FROM: usize = 16;
+
+/// The samples found by time are taken instead of the box's pixels when they are fewer by
+/// this factor: the box's samples are looked at four to a step.
+const BY_TIME_GAIN: usize = 4;
+
 /// Above this bow (pixels) over a stratum, the general path bounds the bow again from
 /// the stratum's own ends, which costs two corner lerps a stratum.
 const LOCAL_BOW_FROM: f32 = 0.5;
@@ -556,6 +565,17 @@ impl Samples {
                 let (ta, tb) = (times32[s], times32[s + 1]);
                 let seg_bow = rate.map(|r| r * (tb - ta) * (tb - ta));
                 let u = match (kc.boxes[s], kc.boxes[s + 1], seg_bow) {
+                    // Boxed at both keys, so in front of the eye throughout. Grown by a
+                    // large bow the lerped boxes are loose; the side planes of the
+                    // region's view are exact for straight homogeneous motion.
+                    (Some(a), Some(b), Some(bw)) if bw > LOCAL_BOW_FROM => {
+                        live_interval(&a, &b, bw, region).and_then(|(u0, u1)| {
+                            let (w0, w1) =
+                                live_window(&kc.h[s], &kc.h[s + 1], region, perspective)?;
+                            let (lo, hi) = (u0.max(w0), u1.min(w1));
+                            (lo <= hi).then_some((lo, hi))
+                        })
+                    }
                     (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
                     _ if perspective => {
                         let (a, b) = (&kc.h[s], &kc.h[s + 1]);
@@ -637,6 +657,8 @@ impl Samples {
         // inside a stratum, its samples alternate between the two segments around it.
         let mut setups: [Option<SegmentSetup>; 2] = [None, None];
         let mut cur = 0;
+        // Out of `self` while the strata are visited, which record hits through it.
+        let mut by_time = std::mem::take(&mut self.by_time);
         // Stratum end boxes are made only for the live strata: most micropolygons
         // cross a bucket in a fraction of the shutter.
         for &(a, b) in &runs {
@@ -773,6 +795,41 @@ impl Samples {
                 hidden = true;
                 continue;
             }
+            // A stratum box over many pixels may hold the micropolygon's path across the
+            // bucket in a sliver of the stratum's time (a surface rushing at the eye moves
+            // hundreds of pixels in one): then only the samples from that sliver are
+            // looked at, found by time.
+            let pixels = ((px1 - px0 + 1).max(0) * (py1 - py0 + 1).max(0)) as usize;
+            let mut by_time_window = None;
+            if pieces.is_none() && keys >= 2 && pixels >= BY_TIME_FROM {
+                let (ta, tb) = (bounds[st] as f32, bounds[st + 1] as f32);
+                let (p, q) = (kc.at(segment_of(ta)), kc.at(segment_of(tb)));
+                let in_front = !perspective || p.iter().chain(&q).all(|h| h.z > eye_eps);
+                if in_front {
+                    let Some((u0, u1)) = live_window(&p, &q, region, perspective) else {
+                        continue;
+                    };
+                    // Samples a hair outside the stratum belong to it too; where the
+                    // window reaches an end of the stratum, so do they.
+                    let lo = if u0 <= 0.0 {
+                        f32::NEG_INFINITY
+                    } else {
+                        ta + u0 * (tb - ta)
+                    };
+                    let hi = if u1 >= 1.0 {
+                        f32::INFINITY
+                    } else {
+                        ta + u1 * (tb - ta)
+                    };
+                    by_time_window = Some((lo, hi));
+                }
+            }
+            if by_time_window.is_some() && !by_time.ready {
+                by_time.build(&self.strat_t[..nstrata * npix], nstrata, npix);
+            }
+            let by_time_samples = by_time_window
+                .map(|w| by_time.within(st, npix, w))
+                .filter(|c| c.len() * BY_TIME_GAIN < pixels);
             // Where the time box is loose (a large bow, or none: a corner reaches the eye
             // plane) and the stratum lies in one key segment, the corners' box at each
             // sample's own time takes its place: it costs a division a corner, and
@@ -795,7 +852,7 @@ impl Samples {
                 (start, change)
             });
             let (rx0, ry0, pw) = (self.px0, self.py0, self.pw as usize);
-            let visit = |base: usize, n: usize| {
+            let mut visit = |base: usize, n: usize| {
                 tests += n as u64;
                 // Which of the (up to) four samples the time box keeps.
                 let mut mask: u32 = match (&lanes, &exact) {
@@ -906,6 +963,17 @@ impl Samples {
             // (the boxes at its two ends, with its bow) reaches, as every sample the
             // pieces' time boxes keep is there. One call of the run loop below keeps the
             // sampling closure inlined into it.
+            if let Some(samples) = by_time_samples {
+                let first = st * npix;
+                for &k in samples {
+                    let pix = k as usize - first;
+                    let (px, py) = ((pix % pw) as i32, (pix / pw) as i32);
+                    if px >= px0 && px <= px1 && py >= py0 && py <= py1 {
+                        visit(k as usize, 1);
+                    }
+                }
+                continue;
+            }
             looks.clear();
             match pieces {
                 Some(pc) => {
@@ -935,6 +1003,7 @@ impl Samples {
             }
             for_each_stratum_run_in(looks, (npix, pw), st, visit);
         }
+        self.by_time = by_time;
         if front {
             fr.front.record(hidden);
         }

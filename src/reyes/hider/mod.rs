@@ -24,6 +24,7 @@ mod lean;
 mod moving;
 mod segments;
 mod sheared;
+mod time_sorted;
 
 /// The nearest opaque point a sample sees: colour and alpha (zero for a matte surface,
 /// which hides what is behind it and shows nothing itself) and the tie-break key. Its
@@ -99,6 +100,9 @@ pub struct Samples {
     shear: sheared::ShearCache,
     /// Scratch for the lean path's segments of grids with more than two keys.
     segments: segments::SegmentScratch,
+    /// The samples of each time stratum sorted by time, made when the general path first
+    /// wants them in a bucket.
+    by_time: time_sorted::TimeSorted,
     /// Which moving paths may serve a grid (`Options::motion_paths`).
     pub paths: MotionPaths,
     pub tests: u64,
@@ -145,6 +149,7 @@ impl Samples {
             candidates: Vec::new(),
             two_key: Default::default(),
             segments: Default::default(),
+            by_time: Default::default(),
             shear: Default::default(),
             paths: MotionPaths::All,
             tests: 0,
@@ -202,6 +207,7 @@ impl Samples {
         self.patterns = patterns.clone();
         self.shutter = shutter;
         self.times_ready = false;
+        self.by_time.ready = false;
         self.shear.clear();
         self.fill_positions();
     }
