@@ -16,3 +16,4 @@ pub mod ri;
 pub mod rib;
 pub mod sample;
 pub mod session;
+pub mod sl;

@@ -49,6 +49,8 @@ enum Command {
     /// Write a walking crowd: DelayedReadArchive files, and the same crowd as RunProgram
     /// and DynamicLoad scenes (see docs/crowd.md).
     Crowd(cli::crowd::CrowdArgs),
+    /// Check and compile Shading Language (.sl) files, reporting errors with their place.
+    Shader(cli::shader::ShaderArgs),
     /// Print configuration values.
     Config {
         /// Print what $ARCH expands to.
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
         Command::Render(args) => cli::render::run(args),
         Command::Merge(args) => cli::merge::run(args),
         Command::Crowd(args) => cli::crowd::run(args),
+        Command::Shader(args) => cli::shader::run(args),
         Command::Cat { files } => cli::cat::run(&files),
         Command::CheckBounds {
             files,

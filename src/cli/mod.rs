@@ -6,6 +6,7 @@ pub mod crowd;
 pub mod frames;
 pub mod merge;
 pub mod render;
+pub mod shader;
 pub mod stats_json;
 pub mod tiles;
 
