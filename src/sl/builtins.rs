@@ -475,18 +475,12 @@ fn deriv(e: &mut Exec, d: R, a: &[R]) {
     })
 }
 
+/// Deterministic: the stream depends on how many random() calls the run has made and
+/// on the point, so a grid shades the same every time.
 fn random(e: &mut Exec, d: R, _: &[R]) {
-    let base = e.warnings.len() as u32 ^ (d << 8) ^ e.printed.len() as u32;
-    let counter = RANDOM_CALLS.with(|c| {
-        let v = c.get();
-        c.set(v.wrapping_add(1));
-        v
-    }) ^ base;
+    e.random_calls = e.random_calls.wrapping_add(1);
+    let counter = e.random_calls.wrapping_mul(0x9e37_79b9);
     e.map(d, |_, c, i| noise::random(counter.wrapping_add(c as u32 * 7919), i as u32))
-}
-
-thread_local! {
-    static RANDOM_CALLS: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
 }
 
 /// noise (KIND 0), pnoise (1), cellnoise (2), each in the argument forms of the table.
@@ -813,10 +807,7 @@ fn transform_m(e: &mut Exec, d: R, from: Option<R>, m: R, p: R, kind: u8) {
 /// Depth in [0, 1] between the near and far clipping planes.
 fn depth(e: &mut Exec, d: R, a: &[R]) {
     let p = a[0];
-    let (near, far) = match e.grid.get("__clip") {
-        Some(v) if v.len() >= 2 => (v[0], v[1]),
-        _ => (0.0, 1.0),
-    };
+    let [near, far] = e.grid.clipping;
     e.map(d, |e, _, i| safe_div(e.get(p, 2, i) - near, far - near))
 }
 
@@ -864,12 +855,8 @@ pub fn to_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
             [f(h + 1.0 / 3.0), f(h), f(h - 1.0 / 3.0)]
         }
         "XYZ" | "xyz" => {
-            let [x, y, z] = c;
-            [
-                3.240479 * x - 1.537150 * y - 0.498535 * z,
-                -0.969256 * x + 1.875991 * y + 0.041556 * z,
-                0.055648 * x - 0.204043 * y + 1.057311 * z,
-            ]
+            let m = glam::Mat3::from_cols_array(&XYZ_FROM_RGB).transpose().inverse();
+            (m * glam::Vec3::from(c)).to_array()
         }
         "xyY" => {
             let [x, y, yy] = c;
@@ -879,12 +866,9 @@ pub fn to_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
             to_rgb("XYZ", [x * yy / y, yy, (1.0 - x - y) * yy / y])?
         }
         "YIQ" | "yiq" => {
-            let [y, i, q] = c;
-            [
-                y + 0.956 * i + 0.621 * q,
-                y - 0.272 * i - 0.647 * q,
-                y - 1.105 * i + 1.702 * q,
-            ]
+            // The exact inverse of from_rgb's matrix, so that round trips return.
+            let m = glam::Mat3::from_cols_array(&YIQ_FROM_RGB).transpose().inverse();
+            (m * glam::Vec3::from(c)).to_array()
         }
         _ => return None,
     })
@@ -915,24 +899,30 @@ pub fn from_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
             };
             [hue(r, g, b, max, min), s, l]
         }
-        "XYZ" | "xyz" => [
-            0.412453 * r + 0.357580 * g + 0.180423 * b,
-            0.212671 * r + 0.715160 * g + 0.072169 * b,
-            0.019334 * r + 0.119193 * g + 0.950227 * b,
-        ],
+        "XYZ" | "xyz" => {
+            let m = glam::Mat3::from_cols_array(&XYZ_FROM_RGB).transpose();
+            (m * glam::Vec3::new(r, g, b)).to_array()
+        }
         "xyY" => {
             let [x, y, z] = from_rgb("XYZ", c)?;
             let s = x + y + z;
             if s == 0.0 { [0.0; 3] } else { [x / s, y / s, y] }
         }
-        "YIQ" | "yiq" => [
-            0.299 * r + 0.587 * g + 0.114 * b,
-            0.596 * r - 0.274 * g - 0.322 * b,
-            0.211 * r - 0.523 * g + 0.312 * b,
-        ],
+        "YIQ" | "yiq" => {
+            let m = glam::Mat3::from_cols_array(&YIQ_FROM_RGB).transpose();
+            (m * glam::Vec3::new(r, g, b)).to_array()
+        }
         _ => return None,
     })
 }
+
+/// Linear RGB (Rec. 709 primaries, D65 white) to CIE XYZ, rows of the matrix.
+const XYZ_FROM_RGB: [f32; 9] = [
+    0.412453, 0.357580, 0.180423, 0.212671, 0.715160, 0.072169, 0.019334, 0.119193, 0.950227,
+];
+
+/// RGB to YIQ, rows of the matrix (NTSC).
+const YIQ_FROM_RGB: [f32; 9] = [0.299, 0.587, 0.114, 0.596, -0.274, -0.322, 0.211, -0.523, 0.312];
 
 fn hue(r: f32, g: f32, b: f32, max: f32, min: f32) -> f32 {
     let d = max - min;

@@ -81,12 +81,14 @@ impl Loader {
     }
 }
 
-/// Blanks comments (keeping newlines, so lines and columns stay where they were).
-fn strip_comments(src: &str) -> String {
+/// Blanks comments (keeping newlines, so lines and columns stay where they were); the
+/// place of a `/*` never closed is returned too (line, column).
+fn strip_comments(src: &str) -> (String, Option<(u32, u32)>) {
     let b: Vec<char> = src.chars().collect();
     let mut out = String::with_capacity(src.len());
     let mut i = 0;
     let mut in_str = false;
+    let mut unclosed = None;
     while i < b.len() {
         let c = b[i];
         if in_str {
@@ -110,6 +112,9 @@ fn strip_comments(src: &str) -> String {
                 i += 1;
             }
         } else if c == '/' && b.get(i + 1) == Some(&'*') {
+            let before: String = b[..i].iter().collect();
+            let line = before.matches('\n').count() as u32 + 1;
+            let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) as u32 + 1;
             out.push_str("  ");
             i += 2;
             while i < b.len() && !(b[i] == '*' && b.get(i + 1) == Some(&'/')) {
@@ -119,13 +124,15 @@ fn strip_comments(src: &str) -> String {
             if i < b.len() {
                 out.push_str("  ");
                 i += 2;
+            } else {
+                unclosed = Some((line, col));
             }
         } else {
             out.push(c);
             i += 1;
         }
     }
-    out
+    (out, unclosed)
 }
 
 /// Lexes one logical line into tokens.
@@ -280,10 +287,13 @@ impl<'a> Preprocessor<'a> {
         let mut out = Vec::new();
         let dir = Path::new(name).parent().map(Path::to_path_buf);
         self.file(name, text, dir.as_deref(), sink, &mut out);
-        let span = out.last().map_or(Span::default(), |t: &Token| t.span);
+        // End of file is placed after the main file's last character.
+        let text = self.sources.files.first().map_or("", |f| f.1.as_str());
+        let line = text.matches('\n').count() as u32 + 1;
+        let col = text.rsplit('\n').next().map_or(0, |l| l.chars().count()) as u32 + 1;
         out.push(Token {
             tok: Tok::Eof,
-            span,
+            span: Span { file: 0, line, col },
         });
         out
     }
@@ -296,8 +306,11 @@ impl<'a> Preprocessor<'a> {
         sink: &mut Sink,
         out: &mut Vec<Token>,
     ) {
-        let stripped = strip_comments(&text);
+        let (stripped, unclosed) = strip_comments(&text);
         let file = self.sources.add(name, text);
+        if let Some((line, col)) = unclosed {
+            sink.error(Span { file, line, col }, "unterminated comment");
+        }
         let mut conds: Vec<Cond> = Vec::new();
         let lines: Vec<&str> = stripped.split('\n').collect();
         let mut k = 0;

@@ -444,11 +444,11 @@ impl<'a> Lower<'a> {
         if !var.ty.varying {
             let in_varying = self.varying_depth > 0;
             if v.ty.varying || in_varying {
-                if let Some(id) = var.cand {
-                    self.new_promoted.insert(id);
-                } else if var.ty.base == Base::String {
+                if var.ty.base == Base::String {
                     self.sink.error(span, format!("string `{name}` cannot be given a value under a varying condition (strings are uniform)"));
                     return;
+                } else if let Some(id) = var.cand {
+                    self.new_promoted.insert(id);
                 } else if v.ty.varying {
                     self.sink.error(
                         span,
@@ -851,6 +851,10 @@ impl<'a> Lower<'a> {
                 Some(v) => Some(Val {
                     ty: v.ty,
                     reg: v.reg,
+                }),
+                None if name == "PI" => Some(Val {
+                    ty: Ty::uniform(Base::Float),
+                    reg: self.konst(vec![std::f32::consts::PI]),
                 }),
                 None => self.err(e.span, format!("unknown variable `{name}`")),
             },

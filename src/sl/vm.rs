@@ -4,7 +4,7 @@
 use super::ir::*;
 
 /// The points a run covers and the values of the globals there.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct ShadingGrid {
     pub n: usize,
     /// Vertices across and down when the points form a grid in u and v (derivatives are
@@ -15,6 +15,8 @@ pub struct ShadingGrid {
     pub vals: Vec<Option<Vec<f32>>>,
     /// Matrices from "current" (camera) space to named spaces, row-vector convention.
     pub spaces: Vec<(String, [f32; 16])>,
+    /// Camera-space depths of the near and far clipping planes, for depth().
+    pub clipping: [f32; 2],
 }
 
 impl ShadingGrid {
@@ -24,6 +26,7 @@ impl ShadingGrid {
             shape: None,
             vals: vec![None; GLOBALS.len()],
             spaces: Vec::new(),
+            clipping: [0.0, 1.0],
         }
     }
     /// Sets global `name` from component-major values.
@@ -133,6 +136,7 @@ pub struct Exec<'a> {
     /// Warnings raised (each once per run), and printf's output.
     pub warnings: Vec<String>,
     pub printed: Vec<String>,
+    pub random_calls: u32,
     loops: Vec<LoopState>,
     /// Per function scope: the points that returned.
     returned: Vec<Vec<bool>>,
@@ -168,6 +172,7 @@ impl<'a> Exec<'a> {
             shader_space: IDENTITY,
             warnings: Vec::new(),
             printed: Vec::new(),
+            random_calls: 0,
             loops: Vec::new(),
             returned: vec![vec![false; n]],
         };

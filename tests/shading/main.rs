@@ -1,0 +1,12 @@
+//! The Shading Language: the library against reference formulas, uniform and varying
+//! rules, masks in varying control flow, located errors, the standard shaders against
+//! analytic answers on synthetic grids, and the compile cache.
+
+mod cache;
+mod control;
+mod errors;
+mod fuzz;
+mod helpers;
+mod library;
+mod standard;
+mod uniformity;
