@@ -328,6 +328,11 @@ fn shade_vertices(
         .iter()
         .filter_map(|&i| g.lights.get(i as usize))
         .collect();
+    let n_at = |v: usize| diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n));
+    let sl = super::shade::shade_grid_sl(cam, g.attrs, g.xform, &lights, diced, p0, &n_at);
+    if let Some(shaded) = sl {
+        return shaded;
+    }
     let mut ci = Vec::with_capacity(p0.len());
     let mut oi = Vec::with_capacity(p0.len());
     let uses_st = g.attrs.surface.uses_st();

@@ -1,9 +1,12 @@
 //! The built-in surface shaders and light sources, evaluated at grid vertices in camera
 //! space. Colours follow RenderMan's convention: `Ci` is premultiplied by `Oi`.
 
-use glam::{Vec2, Vec3};
+use glam::{DMat4, Vec2, Vec3};
 
-use crate::ri::{Light, LightKind, SurfaceShader};
+use super::camera::Camera;
+use crate::geom::Diced;
+use crate::ri::{Attributes, Chain, Light, LightKind, SurfaceShader};
+use crate::sl;
 
 /// What one vertex is shaded with.
 pub struct ShadeInput {
@@ -24,7 +27,8 @@ fn faceforward(n: Vec3, i: Vec3) -> Vec3 {
 /// Direction to the light (unit) and its colour at `p`; None for ambient lights.
 fn illuminance(l: &Light, p: Vec3) -> Option<(Vec3, Vec3)> {
     match &l.kind {
-        LightKind::Ambient => None,
+        // Shader lights are run by `shade_grid_sl`, which every grid they light takes.
+        LightKind::Ambient | LightKind::Program(_) => None,
         LightKind::Distant { dir } => Some((-*dir, l.color)),
         LightKind::Point { pos } => {
             let d = *pos - p;
@@ -120,8 +124,332 @@ pub fn shade(shader: &SurfaceShader, lights: &[&Light], s: &ShadeInput) -> (Vec3
         }
         SurfaceShader::ShowN => s.n * 0.5 + Vec3::splat(0.5),
         SurfaceShader::ShowSt => Vec3::new(s.st.x, s.st.y, 0.0),
+        // Run a grid at a time by `shade_grid_sl`, never here.
+        SurfaceShader::Program(_) => s.cs,
     };
     (ci * os, os)
+}
+
+/// Shades a whole grid through the Shading Language: a shader surface, or a built-in
+/// surface lit by a shader light (its standard shader from shaders/ then runs in its
+/// place, with the same parameters). None when the built-in per-vertex path applies.
+/// `n_at` gives vertex normals (unit, oriented); `p0` the camera-space positions.
+pub fn shade_grid_sl(
+    cam: &Camera,
+    attrs: &Attributes,
+    xform: &Chain,
+    lights: &[&Light],
+    diced: &Diced,
+    p0: &[Vec3],
+    n_at: &dyn Fn(usize) -> Vec3,
+) -> Option<(Vec<Vec3>, Vec<Vec3>)> {
+    let sl_lights = lights
+        .iter()
+        .any(|l| matches!(l.kind, LightKind::Program(_)));
+    let surface = match &*attrs.surface {
+        SurfaceShader::Program(b) => bound_instance(b, diced),
+        other if sl_lights => builtin_instance(other)?,
+        _ => return None,
+    };
+    let grid = shading_grid(cam, attrs, xform, diced, p0, n_at, &surface);
+    let instances: Vec<&sl::Instance> = lights
+        .iter()
+        .filter_map(|l| match &l.kind {
+            LightKind::Program(b) => Some(&b.instance),
+            _ => None,
+        })
+        .collect();
+    let mut set = sl::ProgramLights::new(instances);
+    set.fixed = lights
+        .iter()
+        .filter(|l| !matches!(l.kind, LightKind::Program(_)))
+        .map(|l| builtin_light(l, p0))
+        .collect();
+    let per_point = per_point_params(&surface, diced);
+    let refs: Vec<(&str, &[f32])> = per_point
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    let r = sl::run(&surface, &grid, &mut set, &refs);
+    report(r.warnings.iter().chain(&set.warnings), &r.printed, &set.printed);
+    let n = p0.len();
+    let read = |name: &str, default: Vec3| -> Vec<Vec3> {
+        match r.global(name) {
+            Some(v) if v.len() >= 3 * n => (0..n)
+                .map(|i| Vec3::new(v[i], v[n + i], v[2 * n + i]))
+                .collect(),
+            _ => vec![default; n],
+        }
+    };
+    Some((read("Ci", Vec3::ZERO), read("Oi", Vec3::ONE)))
+}
+
+/// The surface's instance, compiled again with the parameters that primitive variables
+/// give per vertex made varying.
+fn bound_instance(b: &sl::bind::Bound, diced: &Diced) -> sl::Instance {
+    let names: Vec<String> = diced
+        .user
+        .iter()
+        .flat_map(|g| g.layout.vars.iter().map(|v| v.0.clone()))
+        .filter(|n| {
+            b.instance
+                .program
+                .param(n)
+                .is_some_and(|p| !p.ty.varying && p.ty.array.is_none())
+        })
+        .collect();
+    if names.is_empty() {
+        return b.instance.clone();
+    }
+    b.with_varying(&names).unwrap_or_else(|_| b.instance.clone())
+}
+
+/// A built-in surface as its standard shader, for grids lit by shader lights.
+fn builtin_instance(s: &SurfaceShader) -> Option<sl::Instance> {
+    use sl::run::Value::Floats;
+    let (name, params): (&str, Vec<(&str, Vec<f32>)>) = match *s {
+        SurfaceShader::Constant => ("constant", vec![]),
+        SurfaceShader::Matte { ka, kd } => ("matte", vec![("Ka", vec![ka]), ("Kd", vec![kd])]),
+        SurfaceShader::Plastic {
+            ka,
+            kd,
+            ks,
+            roughness,
+            specular,
+        } => (
+            "plastic",
+            vec![
+                ("Ka", vec![ka]),
+                ("Kd", vec![kd]),
+                ("Ks", vec![ks]),
+                ("roughness", vec![roughness]),
+                ("specularcolor", specular.to_array().to_vec()),
+            ],
+        ),
+        SurfaceShader::Metal { ka, ks, roughness } => (
+            "metal",
+            vec![("Ka", vec![ka]), ("Ks", vec![ks]), ("roughness", vec![roughness])],
+        ),
+        SurfaceShader::Default => ("defaultsurface", vec![]),
+        _ => return None,
+    };
+    let mut inst = sl::Instance::new(sl::bind::embedded(name)?);
+    for (k, v) in params {
+        inst.set(k, Floats(v)).ok()?;
+    }
+    Some(inst)
+}
+
+/// Per-vertex values of the surface's varying parameters, from primitive variables of
+/// their names (component-major).
+fn per_point_params(inst: &sl::Instance, diced: &Diced) -> Vec<(String, Vec<f32>)> {
+    let n = diced.verts();
+    let mut out = Vec::new();
+    for group in &diced.user {
+        let d = group.layout.dim;
+        for (name, at, size) in &group.layout.vars {
+            let Some(p) = inst.program.param(name) else {
+                continue;
+            };
+            if !p.ty.varying || p.ty.base.comps() != *size {
+                continue;
+            }
+            let mut v = vec![0.0; size * n];
+            for i in 0..n {
+                for c in 0..*size {
+                    v[c * n + i] = group.vals.get(i * d + at + c).copied().unwrap_or(0.0);
+                }
+            }
+            out.push((name.clone(), v));
+        }
+    }
+    out
+}
+
+/// The globals of a grid at its shutter-open position, and the named spaces.
+fn shading_grid(
+    cam: &Camera,
+    attrs: &Attributes,
+    xform: &Chain,
+    diced: &Diced,
+    p0: &[Vec3],
+    n_at: &dyn Fn(usize) -> Vec3,
+    surface: &sl::Instance,
+) -> sl::ShadingGrid {
+    let n = p0.len();
+    let (w, h) = (diced.nu + 1, diced.nv + 1);
+    let mut g = sl::ShadingGrid::new(n);
+    g.shape = (w * h == n).then_some((w, h));
+    let uses = |name: &str| surface.program.global(name).is_some();
+    let triples = |f: &dyn Fn(usize) -> Vec3| -> Vec<f32> {
+        let mut v = vec![0.0; 3 * n];
+        for i in 0..n {
+            let x = f(i);
+            v[i] = x.x;
+            v[n + i] = x.y;
+            v[2 * n + i] = x.z;
+        }
+        v
+    };
+    g.set("P", triples(&|i| p0[i]));
+    let normals = triples(n_at);
+    g.set("Ng", normals.clone());
+    g.set("N", normals);
+    g.set(
+        "I",
+        triples(&|i| {
+            if cam.perspective {
+                p0[i]
+            } else {
+                Vec3::new(0.0, 0.0, p0[i].z)
+            }
+        }),
+    );
+    g.set("E", vec![0.0; 3]);
+    g.set(
+        "Cs",
+        match &diced.cs {
+            Some(c) => triples(&|i| c[i]),
+            None => attrs.color.to_array().to_vec(),
+        },
+    );
+    g.set(
+        "Os",
+        match &diced.os {
+            Some(c) => triples(&|i| c[i]),
+            None => attrs.opacity.to_array().to_vec(),
+        },
+    );
+    let (nu, nv) = (diced.nu.max(1) as f32, diced.nv.max(1) as f32);
+    g.set("u", (0..n).map(|i| (i % w) as f32 / nu).collect());
+    g.set("v", (0..n).map(|i| (i / w) as f32 / nv).collect());
+    g.set("du", vec![1.0 / nu]);
+    g.set("dv", vec![1.0 / nv]);
+    if uses("s") || uses("t") {
+        let st: Vec<Vec2> = (0..n).map(|i| diced.st_at(i)).collect();
+        g.set("s", st.iter().map(|v| v.x).collect());
+        g.set("t", st.iter().map(|v| v.y).collect());
+    }
+    g.set("time", vec![cam.shutter.0 as f32]);
+    g.spaces = spaces(cam, xform);
+    g.clipping = [cam.near as f32, cam.far as f32];
+    g
+}
+
+/// RSL's row-vector matrix of a column-vector transform.
+fn rsl(m: DMat4) -> [f32; 16] {
+    let a = m.to_cols_array();
+    std::array::from_fn(|k| a[k] as f32)
+}
+
+/// From camera ("current") to world, object, raster, NDC and screen space at shutter
+/// open. Screen space is NDC mapped to [-1, 1] with y up (the screen window's aspect is
+/// not applied).
+fn spaces(cam: &Camera, xform: &Chain) -> Vec<(String, [f32; 16])> {
+    let t = cam.shutter.0;
+    let world = cam.world_to_camera.at(t).inverse();
+    let object = cam.object_to_camera(xform, t).inverse();
+    let (near, far) = (cam.near, cam.far.max(cam.near + 1e-6));
+    let raster = if cam.perspective {
+        DMat4::from_cols_array(&[
+            cam.ax,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            cam.ay,
+            0.0,
+            0.0,
+            cam.bx,
+            cam.by,
+            far / (far - near),
+            1.0,
+            0.0,
+            0.0,
+            -far * near / (far - near),
+            0.0,
+        ])
+    } else {
+        DMat4::from_cols_array(&[
+            cam.ax,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            cam.ay,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            1.0 / (far - near),
+            0.0,
+            cam.bx,
+            cam.by,
+            -near / (far - near),
+            1.0,
+        ])
+    };
+    let ndc = DMat4::from_scale(glam::DVec3::new(
+        1.0 / cam.xres.max(1) as f64,
+        1.0 / cam.yres.max(1) as f64,
+        1.0,
+    )) * raster;
+    let screen = DMat4::from_cols_array(&[
+        2.0, 0.0, 0.0, 0.0, 0.0, -2.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 1.0, 0.0, 1.0,
+    ]) * ndc;
+    vec![
+        ("world".into(), rsl(world)),
+        ("object".into(), rsl(object)),
+        ("raster".into(), rsl(raster)),
+        ("NDC".into(), rsl(ndc)),
+        ("screen".into(), rsl(screen)),
+    ]
+}
+
+/// A built-in light as a shader light loop sees it, at each of `p`.
+fn builtin_light(l: &Light, p: &[Vec3]) -> sl::LightResult {
+    let n = p.len();
+    let mut res = sl::LightResult {
+        ambient: matches!(l.kind, LightKind::Ambient),
+        ..Default::default()
+    };
+    if res.ambient {
+        res.l = vec![0.0; 3];
+        res.cl = l.color.to_array().to_vec();
+        return res;
+    }
+    res.l = vec![0.0; 3 * n];
+    res.cl = vec![0.0; 3 * n];
+    for (i, &q) in p.iter().enumerate() {
+        let (to_light, cl) = illuminance(l, q).unwrap_or((Vec3::ZERO, Vec3::ZERO));
+        // From the light to the point: a distant light's direction of travel, else the
+        // offset from the light's position.
+        let from_light = match &l.kind {
+            LightKind::Point { pos } | LightKind::Spot { pos, .. } => q - *pos,
+            _ => -to_light,
+        };
+        for c in 0..3 {
+            res.l[c * n + i] = from_light[c];
+            res.cl[c * n + i] = cl[c];
+        }
+    }
+    res
+}
+
+/// Shader warnings, each once per process, and printf's output, on standard error.
+fn report<'a>(warnings: impl Iterator<Item = &'a String>, printed: &[String], more: &[String]) {
+    use std::sync::Mutex;
+    static SEEN: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    for w in warnings {
+        let mut seen = SEEN.lock().unwrap_or_else(|e| e.into_inner());
+        if !seen.contains(w) {
+            seen.push(w.clone());
+            eprintln!("streak: warning: shader: {w}");
+        }
+    }
+    for p in printed.iter().chain(more) {
+        eprint!("{p}");
+    }
 }
 
 #[cfg(test)]

@@ -43,12 +43,14 @@ pub enum SurfaceShader {
     Default,
     ShowN,
     ShowSt,
+    /// A Shading Language surface (`reyes::shade::shade_grid_sl` runs it).
+    Program(Arc<crate::sl::bind::Bound>),
 }
 
 impl SurfaceShader {
     /// Whether the shader reads texture coordinates (grids make them only then).
     pub fn uses_st(&self) -> bool {
-        matches!(self, SurfaceShader::ShowSt)
+        matches!(self, SurfaceShader::ShowSt | SurfaceShader::Program(_))
     }
 
     /// This shader with parameter `name` set to `v` (see BINDABLE_PARAMS); parameters
@@ -345,6 +347,8 @@ pub enum LightKind {
         cos_inner: f32,
         beam: f32,
     },
+    /// A Shading Language light, declared in the space its shader-space matrix gives.
+    Program(Arc<crate::sl::bind::Bound>),
 }
 
 #[derive(Clone, Debug, PartialEq)]

@@ -842,13 +842,23 @@ impl<'a> Context<'a> {
             );
             return;
         }
-        let built = match req.kind {
-            Kind::LightSource => lights::build(name, &req.params, &self.to_camera_open()),
+        let sl = match req.kind {
+            Kind::LightSource => self.sl_shader(req, &[crate::sl::ast::ShaderKind::Light], diags),
+            _ => None,
+        };
+        let built = match (req.kind, sl) {
+            (_, Some(b)) => Some(super::Light {
+                kind: super::LightKind::Program(Arc::new(b)),
+                color: Vec3::ZERO,
+            }),
+            (Kind::LightSource, None) => lights::build(name, &req.params, &self.to_camera_open()),
             _ => None,
         };
         let light = match built {
             Some(light) => {
-                lights::check_params(name, &req.params, &req.loc, what, diags);
+                if !matches!(light.kind, super::LightKind::Program(_)) {
+                    lights::check_params(name, &req.params, &req.loc, what, diags);
+                }
                 light
             }
             None => match lights::stand_in(name, &req.params, &self.to_camera_open()) {
@@ -881,6 +891,21 @@ impl<'a> Context<'a> {
         self.lights.push(light);
         self.shared.light_handles.insert(handle, idx);
         self.attrs_mut().lights.push(idx);
+    }
+
+    /// The Shading Language shader a request names, found along the shader searchpath
+    /// (`sl::bind::for_request`); None when there is no `.sl` of that name.
+    fn sl_shader(
+        &self,
+        req: &Request,
+        want: &[crate::sl::ast::ShaderKind],
+        diags: &mut Diagnostics,
+    ) -> Option<crate::sl::bind::Bound> {
+        let (paths, base) = (&self.options.search.shader, self.base_dir.as_deref());
+        let resolve = |n: &str| searchpath::resolve(n, paths, base);
+        let (what, name) = (req.kind.name(), req.str(0));
+        let m = self.to_camera_open();
+        crate::sl::bind::for_request(what, name, want, &req.params, &m, resolve, &req.loc, diags)
     }
 
     fn illuminate(&mut self, req: &Request, diags: &mut Diagnostics) {
@@ -1532,6 +1557,10 @@ impl<'a> Context<'a> {
             Kind::Illuminate => self.illuminate(&req, diags),
             Kind::Surface => {
                 let name = req.str(0);
+                if let Some(b) = self.sl_shader(&req, &[crate::sl::ast::ShaderKind::Surface], diags) {
+                    self.attrs_mut().surface = Arc::new(SurfaceShader::Program(Arc::new(b)));
+                    return;
+                }
                 let shader = SurfaceShader::from_request(name, &req.params).unwrap_or_else(|| {
                     diags.warning_once(
                         &format!("surface:{name}"),

@@ -6,6 +6,7 @@
 //! lights.
 
 pub mod ast;
+pub mod bind;
 pub mod builtins;
 pub mod cache;
 pub mod diag;

@@ -26,6 +26,15 @@ pub struct Instance {
     pub shader_space: [f32; 16],
 }
 
+/// The same program (the same compile) with the same values.
+impl PartialEq for Instance {
+    fn eq(&self, o: &Instance) -> bool {
+        Arc::ptr_eq(&self.program, &o.program)
+            && self.values == o.values
+            && self.shader_space == o.shader_space
+    }
+}
+
 impl Instance {
     pub fn new(program: Arc<Program>) -> Instance {
         Instance {

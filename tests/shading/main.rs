@@ -8,5 +8,6 @@ mod errors;
 mod fuzz;
 mod helpers;
 mod library;
+mod render;
 mod standard;
 mod uniformity;
