@@ -101,6 +101,11 @@ fn a_shader_reads_world_space_and_its_parameters() {
         let p = img.rgba[row + x];
         let cx = -2.0 + (x as f32 + 0.5) * 0.1;
         let world_x = cx + 0.5;
+        // The patch covers camera x in [-2.5, 1.5]; its edge pixels are partly covered.
+        if cx > 1.3 {
+            assert!(p[3] < 1.0);
+            continue;
+        }
         if world_x < -0.35 {
             assert!(p[0] > 0.99 && p[2] < 0.01, "column {x}: {p:?}");
         } else if world_x > 0.35 {
