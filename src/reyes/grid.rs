@@ -213,10 +213,12 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let times = grid_times(cam, g.xform, g.surface, g.raster_radius);
     let subkeys =
         times.len() - motion_times(cam, g.xform, g.surface.key_times(), f64::INFINITY).len();
-    let (pos, m_open) = camera_positions(cam, g, &diced, &times);
+    let (mut pos, m_open) = camera_positions(cam, g, &diced, &times);
     let normals = NormalMap::new(m_open, g.attrs.orientation);
     let t1 = std::time::Instant::now();
-    let (ci, oi) = shade_vertices(cam, g, &diced, &pos[0], &normals);
+    let n_at = |v: usize| diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n));
+    let shaded_n = super::shade::displace(cam, g.attrs, g.xform, &diced, &mut pos, &n_at);
+    let (ci, oi) = shade_vertices(cam, g, &diced, &pos[0], &normals, shaded_n.as_deref());
     let (color, opacity) = micropolygon_means(&ci, &oi, nu, nv);
     let moving = times.len() > 1;
     let (visible, away_sign) = visibility(cam, g.attrs, &pos, &diced.kept, (nu, nv));
@@ -321,6 +323,7 @@ fn shade_vertices(
     diced: &Diced,
     p0: &[Vec3],
     normals: &NormalMap,
+    displaced_n: Option<&[Vec3]>,
 ) -> (Vec<Vec3>, Vec<Vec3>) {
     let lights: Vec<&Light> = g
         .attrs
@@ -328,7 +331,10 @@ fn shade_vertices(
         .iter()
         .filter_map(|&i| g.lights.get(i as usize))
         .collect();
-    let n_at = |v: usize| diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n));
+    let n_at = |v: usize| match displaced_n {
+        Some(n) => n[v],
+        None => diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n)),
+    };
     let sl = super::shade::shade_grid_sl(cam, g.attrs, g.xform, &lights, diced, p0, &n_at);
     if let Some(shaded) = sl {
         return shaded;
@@ -337,7 +343,7 @@ fn shade_vertices(
     let mut oi = Vec::with_capacity(p0.len());
     let uses_st = g.attrs.surface.uses_st();
     for (v, &p) in p0.iter().enumerate() {
-        let n = diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n));
+        let n = n_at(v);
         let i = if cam.perspective {
             p.normalize_or_zero()
         } else {

@@ -406,6 +406,87 @@ fn spaces(cam: &Camera, xform: &Chain) -> Vec<(String, [f32; 16])> {
     ]
 }
 
+/// Runs the displacement shader, if any: moves the grid's positions at every time key by
+/// the camera-space offset the shader gives at shutter open, and returns the normals it
+/// leaves (normalised). A point moved further than `Attribute "displacementbound"` allows
+/// is counted and warned about once per primitive.
+pub fn displace(
+    cam: &Camera,
+    attrs: &Attributes,
+    xform: &Chain,
+    diced: &Diced,
+    pos: &mut [Vec<Vec3>],
+    n_at: &dyn Fn(usize) -> Vec3,
+) -> Option<Vec<Vec3>> {
+    let b = attrs.displacement_shader.as_ref()?;
+    let p0 = pos.first()?.clone();
+    let inst = bound_instance(b, diced);
+    let grid = shading_grid(cam, attrs, xform, diced, &p0, n_at, &inst);
+    let per_point = per_point_params(&inst, diced);
+    let refs: Vec<(&str, &[f32])> = per_point
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    let r = sl::run(&inst, &grid, &mut sl::NoLights, &refs);
+    report(r.warnings.iter(), &r.printed, &[]);
+    let n = p0.len();
+    let p = r.global("P").filter(|v| v.len() >= 3 * n);
+    let nn = r.global("N").filter(|v| v.len() >= 3 * n);
+    let to_object = cam.object_to_camera(xform, cam.shutter.0).inverse();
+    let bound = attrs.displacement_bound.max(0.0);
+    let mut worst = 0.0f64;
+    if let Some(p) = p {
+        for i in 0..n {
+            let off = Vec3::new(p[i], p[n + i], p[2 * n + i]) - p0[i];
+            if off == Vec3::ZERO {
+                continue;
+            }
+            let len = to_object.transform_vector3(off.as_dvec3()).length();
+            worst = worst.max(len - bound);
+            for key in pos.iter_mut() {
+                key[i] += off;
+            }
+        }
+    }
+    if worst > 1e-4 * bound.max(1e-3) {
+        exceeded(attrs, worst, bound);
+    }
+    let normals = match nn {
+        Some(v) => (0..n)
+            .map(|i| Vec3::new(v[i], v[n + i], v[2 * n + i]).normalize_or_zero())
+            .collect(),
+        None => (0..n).map(n_at).collect(),
+    };
+    Some(normals)
+}
+
+/// Displacements beyond their bound: how many grids had one (for tests and reports),
+/// and a warning once per primitive (by its attributes' identity).
+pub static DISPLACEMENT_EXCEEDED: std::sync::atomic::AtomicUsize =
+    std::sync::atomic::AtomicUsize::new(0);
+
+fn exceeded(attrs: &Attributes, by: f64, bound: f64) {
+    use std::sync::Mutex;
+    DISPLACEMENT_EXCEEDED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    static WARNED: Mutex<Vec<usize>> = Mutex::new(Vec::new());
+    // A primitive's grids share its attributes' shared block.
+    let id = &*attrs.surface as *const SurfaceShader as usize ^ (&**attrs as *const _ as usize);
+    let mut w = WARNED.lock().unwrap_or_else(|e| e.into_inner());
+    if w.contains(&id) {
+        return;
+    }
+    w.push(id);
+    let what = attrs
+        .name
+        .as_deref()
+        .map_or(String::new(), |n| format!(" of \"{n}\""));
+    eprintln!(
+        "streak: warning: displacement{what} moves points {by:.4} beyond its displacementbound \
+         {bound} (object space); geometry may be lost at bucket edges: raise Attribute \
+         \"displacementbound\" \"sphere\""
+    );
+}
+
 /// A built-in light as a shader light loop sees it, at each of `p`.
 fn builtin_light(l: &Light, p: &[Vec3]) -> sl::LightResult {
     let n = p.len();

@@ -196,6 +196,8 @@ pub struct SharedAttributes {
     /// Displacement, atmosphere, interior and exterior shader names: held and scoped, not
     /// run (only built-in surfaces and lights are executed).
     pub displacement: Option<Arc<str>>,
+    /// The Shading Language displacement shader, when `displacement` names one found.
+    pub displacement_shader: Option<Arc<crate::sl::bind::Bound>>,
     pub volumes: [Option<Arc<str>>; 3],
     /// u and v bases (RIB matrix order) with their steps, for bicubic patches. Shared:
     /// 272 bytes that nearly every attribute block would otherwise copy.
@@ -316,6 +318,7 @@ impl Default for SharedAttributes {
             bound: None,
             smooth_shading: false,
             displacement: None,
+            displacement_shader: None,
             volumes: [None, None, None],
             basis: Arc::new((
                 Basis::named("bezier").expect("built in"),

@@ -1592,6 +1592,16 @@ impl<'a> Context<'a> {
             }
             Kind::Displacement | Kind::Atmosphere | Kind::Interior | Kind::Exterior => {
                 let name: Arc<str> = Arc::from(req.str(0));
+                if req.kind == Kind::Displacement {
+                    let want = [crate::sl::ast::ShaderKind::Displacement];
+                    let b = self.sl_shader(&req, &want, diags).map(Arc::new);
+                    let found = b.is_some();
+                    self.attrs_mut().displacement_shader = b;
+                    if found {
+                        self.attrs_mut().displacement = Some(name);
+                        return;
+                    }
+                }
                 diags.warning_once(
                     &format!("notrun:{}", req.kind.name()),
                     loc,

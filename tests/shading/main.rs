@@ -4,6 +4,7 @@
 
 mod cache;
 mod control;
+mod displacement;
 mod errors;
 mod fuzz;
 mod helpers;
