@@ -98,25 +98,29 @@ fn a_sine_displaced_plane_has_the_exact_silhouette() {
     assert!(checked > 20, "{checked}");
 }
 
+/// Wide enough for many buckets across the sphere.
+const W: usize = 160;
+
 #[test]
 fn displacement_within_its_bound_loses_nothing_at_bucket_edges() {
-    // A sphere pushed out by 0.3 is a sphere of radius 1.3: with the bound given, its
-    // coverage is that sphere's, bucket by bucket.
+    // A sphere pushed out by 1 is a sphere of radius 2: with the bound given, its
+    // coverage is that sphere's, bucket by bucket. (Without it, the buckets that only the
+    // displaced surface reaches never see the sphere.)
     let dir = shader_dir();
     let body = |disp: &str, r: f64| {
-        format!("{disp}Surface \"constant\"\nTranslate 0 0 5\nSphere {r} -{r} {r} 360")
+        format!("{disp}Surface \"constant\"\nTranslate 0 0 8\nSphere {r} -{r} {r} 360")
     };
     let grown = render(
         dir.path(),
-        &body("Attribute \"displacementbound\" \"sphere\" [0.3]\nDisplacement \"lift\" \"amount\" [0.3]\n", 1.0),
-        64,
+        &body("Attribute \"displacementbound\" \"sphere\" [1]\nDisplacement \"lift\" \"amount\" [1]\n", 1.0),
+        W as u32,
     );
-    let big = render(dir.path(), &body("", 1.3), 64);
+    let big = render(dir.path(), &body("", 2.0), W as u32);
     let (a, b) = (&grown.result.image.rgba, &big.result.image.rgba);
     let cov = |img: &[[f32; 4]]| img.iter().map(|p| p[3] as f64).sum::<f64>();
     assert!((cov(a) - cov(b)).abs() < 0.01 * cov(b), "{} vs {}", cov(a), cov(b));
     // Every pixel well inside the big sphere is covered: no grid lost at a bucket edge.
-    let w = 64usize;
+    let w = W;
     let mut inside = 0;
     for y in 1..w - 1 {
         for x in 1..w - 1 {
@@ -127,7 +131,7 @@ fn displacement_within_its_bound_loses_nothing_at_bucket_edges() {
             }
         }
     }
-    assert!(inside > 1000, "{inside}");
+    assert!(inside > 5000, "{inside}");
 }
 
 #[test]
