@@ -819,6 +819,7 @@ mod tests {
             &diced,
             &pos[0],
             &NormalMap::new(m, attrs.orientation),
+            None,
         );
         assert_eq!(ci.len(), 4);
         for (c, o) in ci.iter().zip(&oi) {

@@ -171,7 +171,11 @@ pub fn shade_grid_sl(
         .map(|(n, v)| (n.as_str(), v.as_slice()))
         .collect();
     let r = sl::run(&surface, &grid, &mut set, &refs);
-    report(r.warnings.iter().chain(&set.warnings), &r.printed, &set.printed);
+    report(
+        r.warnings.iter().chain(&set.warnings),
+        &r.printed,
+        &set.printed,
+    );
     let n = p0.len();
     let read = |name: &str, default: Vec3| -> Vec<Vec3> {
         match r.global(name) {
@@ -201,7 +205,8 @@ fn bound_instance(b: &sl::bind::Bound, diced: &Diced) -> sl::Instance {
     if names.is_empty() {
         return b.instance.clone();
     }
-    b.with_varying(&names).unwrap_or_else(|_| b.instance.clone())
+    b.with_varying(&names)
+        .unwrap_or_else(|_| b.instance.clone())
 }
 
 /// A built-in surface as its standard shader, for grids lit by shader lights.
@@ -228,7 +233,11 @@ fn builtin_instance(s: &SurfaceShader) -> Option<sl::Instance> {
         ),
         SurfaceShader::Metal { ka, ks, roughness } => (
             "metal",
-            vec![("Ka", vec![ka]), ("Ks", vec![ks]), ("roughness", vec![roughness])],
+            vec![
+                ("Ka", vec![ka]),
+                ("Ks", vec![ks]),
+                ("roughness", vec![roughness]),
+            ],
         ),
         SurfaceShader::Default => ("defaultsurface", vec![]),
         _ => return None,

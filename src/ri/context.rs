@@ -1557,7 +1557,8 @@ impl<'a> Context<'a> {
             Kind::Illuminate => self.illuminate(&req, diags),
             Kind::Surface => {
                 let name = req.str(0);
-                if let Some(b) = self.sl_shader(&req, &[crate::sl::ast::ShaderKind::Surface], diags) {
+                if let Some(b) = self.sl_shader(&req, &[crate::sl::ast::ShaderKind::Surface], diags)
+                {
                     self.attrs_mut().surface = Arc::new(SurfaceShader::Program(Arc::new(b)));
                     return;
                 }

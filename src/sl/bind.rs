@@ -188,7 +188,10 @@ pub fn embedded(name: &str) -> Option<Arc<super::Program>> {
         ("matte", include_str!("../../shaders/matte.sl")),
         ("metal", include_str!("../../shaders/metal.sl")),
         ("plastic", include_str!("../../shaders/plastic.sl")),
-        ("defaultsurface", include_str!("../../shaders/defaultsurface.sl")),
+        (
+            "defaultsurface",
+            include_str!("../../shaders/defaultsurface.sl"),
+        ),
     ];
     static COMPILED: OnceLock<Vec<(&'static str, Arc<super::Program>)>> = OnceLock::new();
     let all = COMPILED.get_or_init(|| {

@@ -106,7 +106,12 @@ pub static BUILTINS: &[Sig] = &[
         "f",
         unary!(|x: f32| if x > 0.0 { 1.0 / x.sqrt() } else { 0.0 })
     ),
-    sig!("log", 'f', "f", unary!(|x: f32| if x > 0.0 { x.ln() } else { f32::MIN })),
+    sig!(
+        "log",
+        'f',
+        "f",
+        unary!(|x: f32| if x > 0.0 { x.ln() } else { f32::MIN })
+    ),
     sig!(
         "log",
         'f',
@@ -121,13 +126,18 @@ pub static BUILTINS: &[Sig] = &[
     sig!("mod", '0', "tf", binary!(fmod)),
     sig!("abs", 'f', "f", unary!(f32::abs)),
     sig!("abs", '0', "t", unary!(f32::abs)),
-    sig!("sign", 'f', "f", unary!(|x: f32| if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    })),
+    sig!(
+        "sign",
+        'f',
+        "f",
+        unary!(|x: f32| if x > 0.0 {
+            1.0
+        } else if x < 0.0 {
+            -1.0
+        } else {
+            0.0
+        })
+    ),
     sig!("floor", 'f', "f", unary!(f32::floor)),
     sig!("floor", '0', "t", unary!(f32::floor)),
     sig!("ceil", 'f', "f", unary!(f32::ceil)),
@@ -140,10 +150,17 @@ pub static BUILTINS: &[Sig] = &[
     sig!("max", 'M', "ttt*", minmax::<true>),
     sig!("clamp", 'f', "fff", clamp),
     sig!("clamp", 'M', "ttt", clamp),
-    sig!("step", 'f', "ff", binary!(|e: f32, x: f32| if x < e { 0.0 } else { 1.0 })),
+    sig!(
+        "step",
+        'f',
+        "ff",
+        binary!(|e: f32, x: f32| if x < e { 0.0 } else { 1.0 })
+    ),
     sig!("smoothstep", 'f', "fff", |e, d, a| {
         let (p, q, x) = (a[0], a[1], a[2]);
-        e.map(d, |e, _, i| smoothstep(e.get(p, 0, i), e.get(q, 0, i), e.get(x, 0, i)))
+        e.map(d, |e, _, i| {
+            smoothstep(e.get(p, 0, i), e.get(q, 0, i), e.get(x, 0, i))
+        })
     }),
     sig!("filterstep", 'f', "ff?f*", filterstep, varying),
     sig!("mix", 'M', "ttf", mix),
@@ -214,16 +231,71 @@ pub static BUILTINS: &[Sig] = &[
     sig!("refract", '0', "ppf", refract_fn),
     sig!("fresnel", 'x', "ppfFF", fresnel_fn),
     sig!("fresnel", 'x', "ppfFFPP", fresnel_fn),
-    sig!("transform", 'p', "sp", |e, d, a| transform(e, d, None, Some(a[0]), a[1], 0)),
-    sig!("transform", 'p', "ssp", |e, d, a| transform(e, d, Some(a[0]), Some(a[1]), a[2], 0)),
-    sig!("transform", 'p', "mp", |e, d, a| transform_m(e, d, None, a[0], a[1], 0)),
-    sig!("transform", 'p', "smp", |e, d, a| transform_m(e, d, Some(a[0]), a[1], a[2], 0)),
-    sig!("vtransform", 'v', "sp", |e, d, a| transform(e, d, None, Some(a[0]), a[1], 1)),
-    sig!("vtransform", 'v', "ssp", |e, d, a| transform(e, d, Some(a[0]), Some(a[1]), a[2], 1)),
-    sig!("vtransform", 'v', "mp", |e, d, a| transform_m(e, d, None, a[0], a[1], 1)),
-    sig!("ntransform", 'n', "sp", |e, d, a| transform(e, d, None, Some(a[0]), a[1], 2)),
-    sig!("ntransform", 'n', "ssp", |e, d, a| transform(e, d, Some(a[0]), Some(a[1]), a[2], 2)),
-    sig!("ntransform", 'n', "mp", |e, d, a| transform_m(e, d, None, a[0], a[1], 2)),
+    sig!("transform", 'p', "sp", |e, d, a| transform(
+        e,
+        d,
+        None,
+        Some(a[0]),
+        a[1],
+        0
+    )),
+    sig!("transform", 'p', "ssp", |e, d, a| transform(
+        e,
+        d,
+        Some(a[0]),
+        Some(a[1]),
+        a[2],
+        0
+    )),
+    sig!("transform", 'p', "mp", |e, d, a| transform_m(
+        e, d, None, a[0], a[1], 0
+    )),
+    sig!("transform", 'p', "smp", |e, d, a| transform_m(
+        e,
+        d,
+        Some(a[0]),
+        a[1],
+        a[2],
+        0
+    )),
+    sig!("vtransform", 'v', "sp", |e, d, a| transform(
+        e,
+        d,
+        None,
+        Some(a[0]),
+        a[1],
+        1
+    )),
+    sig!("vtransform", 'v', "ssp", |e, d, a| transform(
+        e,
+        d,
+        Some(a[0]),
+        Some(a[1]),
+        a[2],
+        1
+    )),
+    sig!("vtransform", 'v', "mp", |e, d, a| transform_m(
+        e, d, None, a[0], a[1], 1
+    )),
+    sig!("ntransform", 'n', "sp", |e, d, a| transform(
+        e,
+        d,
+        None,
+        Some(a[0]),
+        a[1],
+        2
+    )),
+    sig!("ntransform", 'n', "ssp", |e, d, a| transform(
+        e,
+        d,
+        Some(a[0]),
+        Some(a[1]),
+        a[2],
+        2
+    )),
+    sig!("ntransform", 'n', "mp", |e, d, a| transform_m(
+        e, d, None, a[0], a[1], 2
+    )),
     sig!("depth", 'f', "p", depth),
     sig!("calculatenormal", 'n', "p", calculatenormal, varying),
     // Matrices.
@@ -260,8 +332,16 @@ pub static BUILTINS: &[Sig] = &[
         })
     }),
     // Colour.
-    sig!("ctransform", 'c', "sc", |e, d, a| ctransform(e, d, None, a[0], a[1])),
-    sig!("ctransform", 'c', "ssc", |e, d, a| ctransform(e, d, Some(a[0]), a[1], a[2])),
+    sig!("ctransform", 'c', "sc", |e, d, a| ctransform(
+        e, d, None, a[0], a[1]
+    )),
+    sig!("ctransform", 'c', "ssc", |e, d, a| ctransform(
+        e,
+        d,
+        Some(a[0]),
+        a[1],
+        a[2]
+    )),
     // Shading and lighting.
     sig!("ambient", 'c', "", ambient, varying),
     sig!("diffuse", 'c', "p", diffuse, varying),
@@ -278,9 +358,19 @@ pub static BUILTINS: &[Sig] = &[
         e.warn("trace(): Streak does not trace rays; black is returned".into());
         e.map(d, |_, _, _| 0.0)
     }),
-    sig!("texture", 'w', "s?a*", |e, d, a| lookup(e, d, a, "texture", 1.0)),
-    sig!("environment", 'w', "s?a*", |e, d, a| lookup(e, d, a, "environment", 0.0)),
-    sig!("shadow", 'f', "s?a*", |e, d, a| lookup(e, d, a, "shadow", 0.0)),
+    sig!("texture", 'w', "s?a*", |e, d, a| lookup(
+        e, d, a, "texture", 1.0
+    )),
+    sig!("environment", 'w', "s?a*", |e, d, a| lookup(
+        e,
+        d,
+        a,
+        "environment",
+        0.0
+    )),
+    sig!("shadow", 'f', "s?a*", |e, d, a| lookup(
+        e, d, a, "shadow", 0.0
+    )),
     sig!("bump", 'p', "s?a*", |e, d, a| {
         lookup(e, d, a, "bump", 0.0);
     }),
@@ -328,7 +418,9 @@ fn minmax<const MAX: bool>(e: &mut Exec, d: R, a: &[R]) {
 
 fn clamp(e: &mut Exec, d: R, a: &[R]) {
     let (x, lo, hi) = (a[0], a[1], a[2]);
-    e.map(d, |e, c, i| e.get(x, c, i).max(e.get(lo, c, i)).min(e.get(hi, c, i)))
+    e.map(d, |e, c, i| {
+        e.get(x, c, i).max(e.get(lo, c, i)).min(e.get(hi, c, i))
+    })
 }
 
 fn mix(e: &mut Exec, d: R, a: &[R]) {
@@ -358,12 +450,17 @@ fn filterstep(e: &mut Exec, d: R, a: &[R]) {
 fn filter_width(e: &Exec, x: R) -> Vec<f32> {
     let (du, dv) = (uniform_global(e, "du"), uniform_global(e, "dv"));
     (0..e.n)
-        .map(|i| (dir_deriv(e, x, 0, i, true) * du).abs() + (dir_deriv(e, x, 0, i, false) * dv).abs())
+        .map(|i| {
+            (dir_deriv(e, x, 0, i, true) * du).abs() + (dir_deriv(e, x, 0, i, false) * dv).abs()
+        })
         .collect()
 }
 
 fn uniform_global(e: &Exec, name: &str) -> f32 {
-    e.grid.get(name).and_then(|v| v.first().copied()).unwrap_or(0.0)
+    e.grid
+        .get(name)
+        .and_then(|v| v.first().copied())
+        .unwrap_or(0.0)
 }
 
 /// A cubic spline through the values (RISpec: Catmull-Rom unless a basis is named;
@@ -377,14 +474,37 @@ fn spline(e: &mut Exec, d: R, a: &[R]) {
     let x = rest[0];
     let knots: Vec<R> = rest[1..].to_vec();
     let m = match basis.as_str() {
-        "bezier" => [-1.0, 3.0, -3.0, 1.0, 3.0, -6.0, 3.0, 0.0, -3.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        "bezier" => [
+            -1.0, 3.0, -3.0, 1.0, 3.0, -6.0, 3.0, 0.0, -3.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+        ],
         "bspline" | "b-spline" => {
             let s = 1.0 / 6.0;
-            [-s, 3.0 * s, -3.0 * s, s, 3.0 * s, -6.0 * s, 3.0 * s, 0.0, -3.0 * s, 0.0, 3.0 * s, 0.0, s, 4.0 * s, s, 0.0]
+            [
+                -s,
+                3.0 * s,
+                -3.0 * s,
+                s,
+                3.0 * s,
+                -6.0 * s,
+                3.0 * s,
+                0.0,
+                -3.0 * s,
+                0.0,
+                3.0 * s,
+                0.0,
+                s,
+                4.0 * s,
+                s,
+                0.0,
+            ]
         }
-        "hermite" => [2.0, 1.0, -2.0, 1.0, -3.0, -2.0, 3.0, -1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        "hermite" => [
+            2.0, 1.0, -2.0, 1.0, -3.0, -2.0, 3.0, -1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+        ],
         "power" => IDENTITY,
-        _ => [-0.5, 1.5, -1.5, 0.5, 1.0, -2.5, 2.0, -0.5, -0.5, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0],
+        _ => [
+            -0.5, 1.5, -1.5, 0.5, 1.0, -2.5, 2.0, -0.5, -0.5, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0,
+        ],
     };
     let step = match basis.as_str() {
         "bezier" => 3,
@@ -480,7 +600,9 @@ fn deriv(e: &mut Exec, d: R, a: &[R]) {
 fn random(e: &mut Exec, d: R, _: &[R]) {
     e.random_calls = e.random_calls.wrapping_add(1);
     let counter = e.random_calls.wrapping_mul(0x9e37_79b9);
-    e.map(d, |_, c, i| noise::random(counter.wrapping_add(c as u32 * 7919), i as u32))
+    e.map(d, |_, c, i| {
+        noise::random(counter.wrapping_add(c as u32 * 7919), i as u32)
+    })
 }
 
 /// noise (KIND 0), pnoise (1), cellnoise (2), each in the argument forms of the table.
@@ -579,7 +701,11 @@ fn ptlined(e: &mut Exec, d: R, a: &[R]) {
         let (p0, p1, q) = (e.get3(p0, i), e.get3(p1, i), e.get3(q, i));
         let seg = sub(p1, p0);
         let l2 = dot(seg, seg);
-        let t = if l2 > 0.0 { (dot(sub(q, p0), seg) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if l2 > 0.0 {
+            (dot(sub(q, p0), seg) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let v = sub(q, add(p0, scale3(seg, t)));
         dot(v, v).sqrt()
     })
@@ -656,7 +782,11 @@ fn faceforward(e: &mut Exec, d: R, a: &[R]) {
                 None => nv,
             },
         };
-        if dot(e.get3(iv, i), r) > 0.0 { scale3(nv, -1.0) } else { nv }
+        if dot(e.get3(iv, i), r) > 0.0 {
+            scale3(nv, -1.0)
+        } else {
+            nv
+        }
     })
 }
 
@@ -676,7 +806,9 @@ fn refract(i: [f32; 3], n: [f32; 3], eta: f32) -> [f32; 3] {
 
 fn refract_fn(e: &mut Exec, d: R, a: &[R]) {
     let (iv, n, eta) = (a[0], a[1], a[2]);
-    e.map3(d, |e, i| refract(e.get3(iv, i), e.get3(n, i), e.get(eta, 0, i)))
+    e.map3(d, |e, i| {
+        refract(e.get3(iv, i), e.get3(n, i), e.get(eta, 0, i))
+    })
 }
 
 /// Kr and Kt by Fresnel's equations for unpolarised light (dielectric), and optionally
@@ -765,7 +897,9 @@ pub fn space_matrix(e: &mut Exec, name: &str) -> [f32; 16] {
     match e.grid.space(name) {
         Some(m) => m,
         None => {
-            e.warn(format!("unknown coordinate system \"{name}\"; \"current\" used"));
+            e.warn(format!(
+                "unknown coordinate system \"{name}\"; \"current\" used"
+            ));
             IDENTITY
         }
     }
@@ -838,7 +972,11 @@ pub fn to_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
             if s <= 0.0 {
                 return Some([l; 3]);
             }
-            let q = if l < 0.5 { l * (1.0 + s) } else { l + s - l * s };
+            let q = if l < 0.5 {
+                l * (1.0 + s)
+            } else {
+                l + s - l * s
+            };
             let p = 2.0 * l - q;
             let f = |t: f32| {
                 let t = t - t.floor();
@@ -855,7 +993,9 @@ pub fn to_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
             [f(h + 1.0 / 3.0), f(h), f(h - 1.0 / 3.0)]
         }
         "XYZ" | "xyz" => {
-            let m = glam::Mat3::from_cols_array(&XYZ_FROM_RGB).transpose().inverse();
+            let m = glam::Mat3::from_cols_array(&XYZ_FROM_RGB)
+                .transpose()
+                .inverse();
             (m * glam::Vec3::from(c)).to_array()
         }
         "xyY" => {
@@ -867,7 +1007,9 @@ pub fn to_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
         }
         "YIQ" | "yiq" => {
             // The exact inverse of from_rgb's matrix, so that round trips return.
-            let m = glam::Mat3::from_cols_array(&YIQ_FROM_RGB).transpose().inverse();
+            let m = glam::Mat3::from_cols_array(&YIQ_FROM_RGB)
+                .transpose()
+                .inverse();
             (m * glam::Vec3::from(c)).to_array()
         }
         _ => return None,
@@ -906,7 +1048,11 @@ pub fn from_rgb(space: &str, c: [f32; 3]) -> Option<[f32; 3]> {
         "xyY" => {
             let [x, y, z] = from_rgb("XYZ", c)?;
             let s = x + y + z;
-            if s == 0.0 { [0.0; 3] } else { [x / s, y / s, y] }
+            if s == 0.0 {
+                [0.0; 3]
+            } else {
+                [x / s, y / s, y]
+            }
         }
         "YIQ" | "yiq" => {
             let m = glam::Mat3::from_cols_array(&YIQ_FROM_RGB).transpose();
@@ -922,7 +1068,9 @@ const XYZ_FROM_RGB: [f32; 9] = [
 ];
 
 /// RGB to YIQ, rows of the matrix (NTSC).
-const YIQ_FROM_RGB: [f32; 9] = [0.299, 0.587, 0.114, 0.596, -0.274, -0.322, 0.211, -0.523, 0.312];
+const YIQ_FROM_RGB: [f32; 9] = [
+    0.299, 0.587, 0.114, 0.596, -0.274, -0.322, 0.211, -0.523, 0.312,
+];
 
 fn hue(r: f32, g: f32, b: f32, max: f32, min: f32) -> f32 {
     let d = max - min;
@@ -944,7 +1092,9 @@ fn ctransform(e: &mut Exec, d: R, from: Option<R>, to: R, c: R) {
     let to = e.str(to).to_string();
     for s in [&from, &to] {
         if to_rgb(s, [0.0; 3]).is_none() {
-            e.warn(format!("ctransform: unknown colour space \"{s}\"; \"rgb\" used"));
+            e.warn(format!(
+                "ctransform: unknown colour space \"{s}\"; \"rgb\" used"
+            ));
         }
     }
     e.map3(d, |e, i| {
@@ -1014,7 +1164,10 @@ fn specular(e: &mut Exec, d: R, a: &[R]) {
 fn phong(e: &mut Exec, d: R, a: &[R]) {
     let (nr, vr, sr) = (a[0], a[1], a[2]);
     light_sum(e, d, nr, |e, i, l| {
-        let r = reflect(scale3(normalize(e.get3(vr, i)), -1.0), normalize(e.get3(nr, i)));
+        let r = reflect(
+            scale3(normalize(e.get3(vr, i)), -1.0),
+            normalize(e.get3(nr, i)),
+        );
         dot(r, l).max(0.0).powf(e.get(sr, 0, i))
     })
 }

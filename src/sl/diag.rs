@@ -24,7 +24,9 @@ impl Sources {
         (self.files.len() - 1) as u32
     }
     pub fn name(&self, file: u32) -> &str {
-        self.files.get(file as usize).map_or("<unknown>", |f| f.0.as_str())
+        self.files
+            .get(file as usize)
+            .map_or("<unknown>", |f| f.0.as_str())
     }
     fn line(&self, span: Span) -> Option<&str> {
         let text = &self.files.get(span.file as usize)?.1;

@@ -43,29 +43,89 @@ pub type BuiltinFn = fn(&mut super::vm::Exec, R, &[R]);
 #[derive(Clone)]
 pub enum Op {
     /// dst = src, a uniform source spread over a varying destination.
-    Copy { dst: R, src: R },
+    Copy {
+        dst: R,
+        src: R,
+    },
     /// Componentwise; a float operand is spread over a triple's components.
-    Arith { op: Arith, dst: R, a: R, b: R },
+    Arith {
+        op: Arith,
+        dst: R,
+        a: R,
+        b: R,
+    },
     /// Point or colour times or divided by nothing: -a.
-    Neg { dst: R, a: R },
-    Dot { dst: R, a: R, b: R },
-    Cross { dst: R, a: R, b: R },
+    Neg {
+        dst: R,
+        a: R,
+    },
+    Dot {
+        dst: R,
+        a: R,
+        b: R,
+    },
+    Cross {
+        dst: R,
+        a: R,
+        b: R,
+    },
     /// 1 or 0; triples and strings compare for (in)equality only.
-    Cmp { op: Cmp, dst: R, a: R, b: R },
-    And { dst: R, a: R, b: R },
-    Or { dst: R, a: R, b: R },
-    Not { dst: R, a: R },
+    Cmp {
+        op: Cmp,
+        dst: R,
+        a: R,
+        b: R,
+    },
+    And {
+        dst: R,
+        a: R,
+        b: R,
+    },
+    Or {
+        dst: R,
+        a: R,
+        b: R,
+    },
+    Not {
+        dst: R,
+        a: R,
+    },
     /// dst = c ? a : b, per point.
-    Select { dst: R, c: R, a: R, b: R },
+    Select {
+        dst: R,
+        c: R,
+        a: R,
+        b: R,
+    },
     /// A triple from three floats.
-    Make3 { dst: R, a: [R; 3] },
+    Make3 {
+        dst: R,
+        a: [R; 3],
+    },
     /// A matrix from sixteen floats, or from one float (that times the identity).
-    Make16 { dst: R, a: Vec<R> },
+    Make16 {
+        dst: R,
+        a: Vec<R>,
+    },
     /// dst = array[idx] for an array held in registers base..base+len.
-    IndexGet { dst: R, base: R, len: u32, idx: R },
-    IndexSet { base: R, len: u32, idx: R, src: R },
+    IndexGet {
+        dst: R,
+        base: R,
+        len: u32,
+        idx: R,
+    },
+    IndexSet {
+        base: R,
+        len: u32,
+        idx: R,
+        src: R,
+    },
     /// Matrix product (row vectors, as RenderMan writes them).
-    MatMul { dst: R, a: R, b: R },
+    MatMul {
+        dst: R,
+        a: R,
+        b: R,
+    },
     /// A built-in function call.
     Call {
         name: &'static str,
@@ -73,7 +133,11 @@ pub enum Op {
         dst: R,
         args: Vec<R>,
     },
-    If { c: R, then: Vec<Op>, other: Vec<Op> },
+    If {
+        c: R,
+        then: Vec<Op>,
+        other: Vec<Op>,
+    },
     /// `cond` computes `c`; then body, then step, while it holds.
     Loop {
         cond: Vec<Op>,

@@ -36,8 +36,8 @@ impl Tok {
 }
 
 const PUNCTS: &[&str] = &[
-    "+=", "-=", "*=", "/=", "==", "!=", "<=", ">=", "&&", "||", "(", ")", "{", "}", "[", "]",
-    ";", ",", "?", ":", "=", "<", ">", "!", "+", "-", "*", "/", "^", ".", "#",
+    "+=", "-=", "*=", "/=", "==", "!=", "<=", ">=", "&&", "||", "(", ")", "{", "}", "[", "]", ";",
+    ",", "?", ":", "=", "<", ">", "!", "+", "-", "*", "/", "^", ".", "#",
 ];
 
 /// Where included files are read from: the including file's folder, then `dirs`. Tests
@@ -470,7 +470,10 @@ impl<'a> Preprocessor<'a> {
                     }
                 };
                 if self.depth > 32 {
-                    sink.error(first.span, "#include nested too deeply (a file includes itself?)");
+                    sink.error(
+                        first.span,
+                        "#include nested too deeply (a file includes itself?)",
+                    );
                     return;
                 }
                 match self.loader.load(&name, dir) {
@@ -486,7 +489,10 @@ impl<'a> Preprocessor<'a> {
             "pragma" | "line" | "ident" => {}
             "error" => sink.error(span, "#error in the shader source"),
             "warning" => sink.warning(span, "#warning in the shader source"),
-            other => sink.error(first.span, format!("unknown preprocessor directive #{other}")),
+            other => sink.error(
+                first.span,
+                format!("unknown preprocessor directive #{other}"),
+            ),
         }
     }
 
@@ -645,9 +651,12 @@ impl<'a> Preprocessor<'a> {
         while i < args.len() {
             if args[i].tok == Tok::Ident("defined".into()) {
                 let (name, next) = match (args.get(i + 1).map(|t| &t.tok), args.get(i + 2)) {
-                    (Some(Tok::Punct("(")), Some(Token { tok: Tok::Ident(n), .. })) => {
-                        (n.clone(), i + 4)
-                    }
+                    (
+                        Some(Tok::Punct("(")),
+                        Some(Token {
+                            tok: Tok::Ident(n), ..
+                        }),
+                    ) => (n.clone(), i + 4),
                     (Some(Tok::Ident(n)), _) => (n.clone(), i + 2),
                     _ => {
                         sink.error(args[i].span, "`defined` needs a macro name");
@@ -655,7 +664,11 @@ impl<'a> Preprocessor<'a> {
                     }
                 };
                 pre.push(Token {
-                    tok: Tok::Num(if self.macros.contains_key(&name) { 1.0 } else { 0.0 }),
+                    tok: Tok::Num(if self.macros.contains_key(&name) {
+                        1.0
+                    } else {
+                        0.0
+                    }),
                     span: args[i].span,
                 });
                 i = next;

@@ -183,7 +183,10 @@ impl<'a> Lower<'a> {
     fn release_to(&mut self, mark: usize) {
         for r in self.live.drain(mark..).collect::<Vec<_>>() {
             let info = &self.regs[r as usize];
-            self.free.entry((info.comps, info.varying)).or_default().push(r);
+            self.free
+                .entry((info.comps, info.varying))
+                .or_default()
+                .push(r);
         }
     }
 
@@ -301,7 +304,8 @@ impl<'a> Lower<'a> {
                 (self.promoted.contains(&id), Some(id))
             }
         };
-        let varying = (varying || self.opts.force_varying.iter().any(|f| f == name) && cand.is_none())
+        let varying = (varying
+            || self.opts.force_varying.iter().any(|f| f == name) && cand.is_none())
             && base != Base::String;
         let reg = self.alloc(base, varying, true);
         for _ in 1..array.unwrap_or(1) {
@@ -346,7 +350,10 @@ impl<'a> Lower<'a> {
                         l.init_var(&var, &v.name, init);
                         l.release_to(mark);
                     } else {
-                        l.sink.error(v.span, format!("shader parameter `{}` needs a default value", v.name));
+                        l.sink.error(
+                            v.span,
+                            format!("shader parameter `{}` needs a default value", v.name),
+                        );
                     }
                     params.push(Param {
                         name: v.name.clone(),
@@ -399,22 +406,40 @@ impl<'a> Lower<'a> {
                 if let Some(v) = self.expr(init, Some(var.ty.base)) {
                     if v.ty.array == var.ty.array {
                         for k in 0..var.ty.array.unwrap_or(0) {
-                            self.store(var, name, init.span, Val { ty: v.ty.element(), reg: v.reg + k });
+                            self.store(
+                                var,
+                                name,
+                                init.span,
+                                Val {
+                                    ty: v.ty.element(),
+                                    reg: v.reg + k,
+                                },
+                            );
                         }
                         return;
                     }
-                    self.sink.error(init.span, format!("cannot initialise array `{name}` with a {}", v.ty));
+                    self.sink.error(
+                        init.span,
+                        format!("cannot initialise array `{name}` with a {}", v.ty),
+                    );
                 }
                 return;
             };
             let len = var.ty.array.unwrap_or(0) as usize;
             if items.len() != len {
-                self.sink.error(init.span, format!("`{name}` has {len} elements; {} values given", items.len()));
+                self.sink.error(
+                    init.span,
+                    format!("`{name}` has {len} elements; {} values given", items.len()),
+                );
                 return;
             }
             for (k, it) in items.iter().enumerate() {
                 if let Some(v) = self.expr(it, Some(var.ty.base)) {
-                    let elem = Var { ty: var.ty.element(), reg: var.reg + k as u32, ..var.clone() };
+                    let elem = Var {
+                        ty: var.ty.element(),
+                        reg: var.reg + k as u32,
+                        ..var.clone()
+                    };
                     self.store(&elem, name, it.span, v);
                 }
             }
@@ -434,7 +459,9 @@ impl<'a> Lower<'a> {
         if var.readonly {
             self.sink.error(
                 span,
-                format!("`{name}` is a function parameter not declared `output`; it cannot be assigned"),
+                format!(
+                    "`{name}` is a function parameter not declared `output`; it cannot be assigned"
+                ),
             );
             return;
         }
@@ -499,7 +526,10 @@ impl<'a> Lower<'a> {
                 reg: r,
             });
         }
-        self.err(span, format!("cannot convert {} to {}", from.name(), to.name()))
+        self.err(
+            span,
+            format!("cannot convert {} to {}", from.name(), to.name()),
+        )
     }
 
     // ----- statements -----
@@ -605,12 +635,21 @@ impl<'a> Lower<'a> {
     fn cond_value(&mut self, c: &Expr) -> Option<Val> {
         let v = self.expr(c, Some(Base::Float))?;
         if v.ty.base != Base::Float || v.ty.array.is_some() {
-            return self.err(c.span, format!("a condition must be a float or a relation, not {}", v.ty));
+            return self.err(
+                c.span,
+                format!("a condition must be a float or a relation, not {}", v.ty),
+            );
         }
         Some(v)
     }
 
-    fn lower_loop(&mut self, _for: Option<()>, c: &'a Expr, step: Option<&'a Expr>, body: &'a Stmt) {
+    fn lower_loop(
+        &mut self,
+        _for: Option<()>,
+        c: &'a Expr,
+        step: Option<&'a Expr>,
+        body: &'a Stmt,
+    ) {
         let id = self.next_loop;
         self.next_loop += 1;
         let mut cv_reg = 0;
@@ -671,13 +710,19 @@ impl<'a> Lower<'a> {
                     Some(var) => self.declare(&v.name, v.span, var),
                     None => self.sink.error(
                         v.span,
-                        format!("extern `{}` names no variable of an enclosing scope", v.name),
+                        format!(
+                            "extern `{}` names no variable of an enclosing scope",
+                            v.name
+                        ),
                     ),
                 }
                 continue;
             }
             if d.ty.base == Base::String && d.ty.detail == Detail::Varying {
-                self.sink.error(d.ty.span, "varying strings are not supported; strings are uniform");
+                self.sink.error(
+                    d.ty.span,
+                    "varying strings are not supported; strings are uniform",
+                );
             }
             let var = self.new_var(d.ty.base, v.array, d.ty.detail, &v.name);
             if let Some(init) = &v.init {
@@ -703,13 +748,16 @@ impl<'a> Lower<'a> {
             (None, None) => {}
             (Some(e), None) => {
                 if self.fns.len() == 1 {
-                    self.sink.error(e.span, "a shader's `return` takes no value");
+                    self.sink
+                        .error(e.span, "a shader's `return` takes no value");
                 } else {
-                    self.sink.error(e.span, format!("void function `{name}` returns a value"));
+                    self.sink
+                        .error(e.span, format!("void function `{name}` returns a value"));
                 }
             }
             (None, Some(_)) => {
-                self.sink.error(span, format!("`{name}` must return a value"));
+                self.sink
+                    .error(span, format!("`{name}` must return a value"));
             }
         }
         self.emit(Op::Return);
@@ -724,20 +772,38 @@ impl<'a> Lower<'a> {
             }
         }
         let wrong = |l: &mut Self, what: &str| {
-            l.sink.error(span, format!("{} takes {what}", match kind {
-                LoopKind::Illuminance => "illuminance",
-                LoopKind::Illuminate => "illuminate",
-                LoopKind::Solar => "solar",
-            }));
+            l.sink.error(
+                span,
+                format!(
+                    "{} takes {what}",
+                    match kind {
+                        LoopKind::Illuminance => "illuminance",
+                        LoopKind::Illuminate => "illuminate",
+                        LoopKind::Solar => "solar",
+                    }
+                ),
+            );
         };
         let want_kind = match kind {
             LoopKind::Illuminance => ShaderKind::Surface,
             _ => ShaderKind::Light,
         };
-        if self.kind != want_kind && !(kind == LoopKind::Illuminance && self.kind == ShaderKind::Volume) {
-            self.sink.error(span, format!("{} belongs in a {} shader, not a {} shader",
-                match kind { LoopKind::Illuminance => "illuminance", LoopKind::Illuminate => "illuminate", LoopKind::Solar => "solar" },
-                want_kind.name(), self.kind.name()));
+        if self.kind != want_kind
+            && !(kind == LoopKind::Illuminance && self.kind == ShaderKind::Volume)
+        {
+            self.sink.error(
+                span,
+                format!(
+                    "{} belongs in a {} shader, not a {} shader",
+                    match kind {
+                        LoopKind::Illuminance => "illuminance",
+                        LoopKind::Illuminate => "illuminate",
+                        LoopKind::Solar => "solar",
+                    },
+                    want_kind.name(),
+                    self.kind.name()
+                ),
+            );
             return;
         }
         let category = match vals.first() {
@@ -751,7 +817,8 @@ impl<'a> Lower<'a> {
         let spatial = |l: &mut Self, k: usize| -> Option<R> {
             let (v, sp) = vals[k];
             if !v.ty.base.is_spatial() || v.ty.array.is_some() {
-                l.sink.error(sp, format!("expected a point or vector, found {}", v.ty));
+                l.sink
+                    .error(sp, format!("expected a point or vector, found {}", v.ty));
                 return None;
             }
             Some(v.reg)
@@ -759,7 +826,8 @@ impl<'a> Lower<'a> {
         let float_at = |l: &mut Self, k: usize, vals: &[(Val, Span)]| -> Option<R> {
             let (v, sp) = vals[k];
             if v.ty.base != Base::Float || v.ty.array.is_some() {
-                l.sink.error(sp, format!("expected an angle (float), found {}", v.ty));
+                l.sink
+                    .error(sp, format!("expected an angle (float), found {}", v.ty));
                 return None;
             }
             Some(v.reg)
@@ -867,14 +935,20 @@ impl<'a> Lower<'a> {
                 let len = var.ty.array.unwrap_or(1);
                 if let Some(k) = self.const_value(iv.reg) {
                     if k < 0.0 || k as u32 >= len {
-                        return self.err(i.span, format!("index {k} is outside `{name}` (length {len})"));
+                        return self.err(
+                            i.span,
+                            format!("index {k} is outside `{name}` (length {len})"),
+                        );
                     }
                     return Some(Val {
                         ty: var.ty.element(),
                         reg: var.reg + k as u32,
                     });
                 }
-                let ty = var.ty.element().with_varying(var.ty.varying || iv.ty.varying);
+                let ty = var
+                    .ty
+                    .element()
+                    .with_varying(var.ty.varying || iv.ty.varying);
                 let dst = self.temp(ty.base, ty.varying);
                 self.emit(Op::IndexGet {
                     dst,
@@ -938,7 +1012,10 @@ impl<'a> Lower<'a> {
             ExprKind::Not(a) => {
                 let v = self.expr(a, Some(Base::Float))?;
                 if v.ty.base != Base::Float {
-                    return self.err(a.span, format!("`!` applies to relations and floats, not {}", v.ty));
+                    return self.err(
+                        a.span,
+                        format!("`!` applies to relations and floats, not {}", v.ty),
+                    );
                 }
                 let dst = self.temp(Base::Float, v.ty.varying);
                 self.emit(Op::Not { dst, a: v.reg });
@@ -975,7 +1052,10 @@ impl<'a> Lower<'a> {
             ExprKind::Cast(base, space, a) => self.cast(*base, space.as_deref(), a, e.span),
             ExprKind::Assign(op, lhs, rhs) => self.assign(*op, lhs, rhs, e.span),
             ExprKind::Call(name, args) => self.call(name, args, e.span, want),
-            ExprKind::ArrayLit(_) => self.err(e.span, "`{...}` gives an array its values only where it is declared"),
+            ExprKind::ArrayLit(_) => self.err(
+                e.span,
+                "`{...}` gives an array its values only where it is declared",
+            ),
         }
     }
 
@@ -1007,7 +1087,14 @@ impl<'a> Lower<'a> {
         Some((var, name.clone()))
     }
 
-    fn binary(&mut self, op: BinOp, a: &Expr, b: &Expr, span: Span, want: Option<Base>) -> Option<Val> {
+    fn binary(
+        &mut self,
+        op: BinOp,
+        a: &Expr,
+        b: &Expr,
+        span: Span,
+        want: Option<Base>,
+    ) -> Option<Val> {
         let sub_want = match op {
             BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div => want,
             _ => None,
@@ -1021,10 +1108,16 @@ impl<'a> Lower<'a> {
         let bad = |l: &mut Self| {
             l.err::<Val>(
                 span,
-                format!("`{}` cannot combine {} and {}", op.symbol(), x.name(), y.name()),
+                format!(
+                    "`{}` cannot combine {} and {}",
+                    op.symbol(),
+                    x.name(),
+                    y.name()
+                ),
             )
         };
-        let mixed_triples = x.is_triple() && y.is_triple() && (x == Base::Color) != (y == Base::Color);
+        let mixed_triples =
+            x.is_triple() && y.is_triple() && (x == Base::Color) != (y == Base::Color);
         let res = |base: Base| Ty::new(base, varying);
         match op {
             BinOp::Add | BinOp::Sub | BinOp::Mul | BinOp::Div => {
@@ -1032,7 +1125,10 @@ impl<'a> Lower<'a> {
                     return bad(self);
                 }
                 if x == Base::Matrix || y == Base::Matrix {
-                    if x == Base::Matrix && y == Base::Matrix && matches!(op, BinOp::Mul | BinOp::Div) {
+                    if x == Base::Matrix
+                        && y == Base::Matrix
+                        && matches!(op, BinOp::Mul | BinOp::Div)
+                    {
                         let bm = if op == BinOp::Div {
                             let inv = self.temp(Base::Matrix, bv.ty.varying);
                             self.emit(Op::Call {
@@ -1046,56 +1142,110 @@ impl<'a> Lower<'a> {
                             bv.reg
                         };
                         let dst = self.temp(Base::Matrix, varying);
-                        self.emit(Op::MatMul { dst, a: av.reg, b: bm });
-                        return Some(Val { ty: res(Base::Matrix), reg: dst });
+                        self.emit(Op::MatMul {
+                            dst,
+                            a: av.reg,
+                            b: bm,
+                        });
+                        return Some(Val {
+                            ty: res(Base::Matrix),
+                            reg: dst,
+                        });
                     }
                     let ok = (x == Base::Matrix && y == Base::Matrix)
-                        || (matches!(op, BinOp::Mul | BinOp::Div) && (x == Base::Float || y == Base::Float));
+                        || (matches!(op, BinOp::Mul | BinOp::Div)
+                            && (x == Base::Float || y == Base::Float));
                     if !ok {
                         return bad(self);
                     }
                     let dst = self.temp(Base::Matrix, varying);
-                    self.emit(Op::Arith { op: arith(op), dst, a: av.reg, b: bv.reg });
-                    return Some(Val { ty: res(Base::Matrix), reg: dst });
+                    self.emit(Op::Arith {
+                        op: arith(op),
+                        dst,
+                        a: av.reg,
+                        b: bv.reg,
+                    });
+                    return Some(Val {
+                        ty: res(Base::Matrix),
+                        reg: dst,
+                    });
                 }
                 let base = if x == Base::Float {
                     y
                 } else if y == Base::Float {
                     x
                 } else if x == y {
-                    if x == Base::Point && op == BinOp::Sub { Base::Vector } else { x }
+                    if x == Base::Point && op == BinOp::Sub {
+                        Base::Vector
+                    } else {
+                        x
+                    }
                 } else if x == Base::Point || y == Base::Point {
-                    if op == BinOp::Sub && x == Base::Point && y == Base::Point { Base::Vector } else { Base::Point }
+                    if op == BinOp::Sub && x == Base::Point && y == Base::Point {
+                        Base::Vector
+                    } else {
+                        Base::Point
+                    }
                 } else {
                     Base::Vector
                 };
                 let dst = self.temp(base, varying);
-                self.emit(Op::Arith { op: arith(op), dst, a: av.reg, b: bv.reg });
-                Some(Val { ty: res(base), reg: dst })
+                self.emit(Op::Arith {
+                    op: arith(op),
+                    dst,
+                    a: av.reg,
+                    b: bv.reg,
+                });
+                Some(Val {
+                    ty: res(base),
+                    reg: dst,
+                })
             }
             BinOp::Dot => {
                 if !(x.is_triple() && y.is_triple()) || mixed_triples {
                     return bad(self);
                 }
                 let dst = self.temp(Base::Float, varying);
-                self.emit(Op::Dot { dst, a: av.reg, b: bv.reg });
-                Some(Val { ty: res(Base::Float), reg: dst })
+                self.emit(Op::Dot {
+                    dst,
+                    a: av.reg,
+                    b: bv.reg,
+                });
+                Some(Val {
+                    ty: res(Base::Float),
+                    reg: dst,
+                })
             }
             BinOp::Cross => {
                 if !(x.is_spatial() && y.is_spatial()) {
                     return bad(self);
                 }
                 let dst = self.temp(Base::Vector, varying);
-                self.emit(Op::Cross { dst, a: av.reg, b: bv.reg });
-                Some(Val { ty: res(Base::Vector), reg: dst })
+                self.emit(Op::Cross {
+                    dst,
+                    a: av.reg,
+                    b: bv.reg,
+                });
+                Some(Val {
+                    ty: res(Base::Vector),
+                    reg: dst,
+                })
             }
             BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
                 if x != Base::Float || y != Base::Float {
                     return bad(self);
                 }
                 let dst = self.temp(Base::Float, varying);
-                self.emit(Op::Cmp { op: cmp(op), dst, a: av.reg, b: bv.reg });
-                Some(Val { ty: res(Base::Float), reg: dst })
+                self.emit(Op::Cmp {
+                    op: cmp(op),
+                    dst,
+                    a: av.reg,
+                    b: bv.reg,
+                });
+                Some(Val {
+                    ty: res(Base::Float),
+                    reg: dst,
+                })
             }
             BinOp::Eq | BinOp::Ne => {
                 let ok = x == y
@@ -1106,8 +1256,16 @@ impl<'a> Lower<'a> {
                     return bad(self);
                 }
                 let dst = self.temp(Base::Float, varying);
-                self.emit(Op::Cmp { op: cmp(op), dst, a: av.reg, b: bv.reg });
-                Some(Val { ty: res(Base::Float), reg: dst })
+                self.emit(Op::Cmp {
+                    op: cmp(op),
+                    dst,
+                    a: av.reg,
+                    b: bv.reg,
+                });
+                Some(Val {
+                    ty: res(Base::Float),
+                    reg: dst,
+                })
             }
             BinOp::And | BinOp::Or => {
                 if x != Base::Float || y != Base::Float {
@@ -1115,11 +1273,22 @@ impl<'a> Lower<'a> {
                 }
                 let dst = self.temp(Base::Float, varying);
                 self.emit(if op == BinOp::And {
-                    Op::And { dst, a: av.reg, b: bv.reg }
+                    Op::And {
+                        dst,
+                        a: av.reg,
+                        b: bv.reg,
+                    }
                 } else {
-                    Op::Or { dst, a: av.reg, b: bv.reg }
+                    Op::Or {
+                        dst,
+                        a: av.reg,
+                        b: bv.reg,
+                    }
                 });
-                Some(Val { ty: res(Base::Float), reg: dst })
+                Some(Val {
+                    ty: res(Base::Float),
+                    reg: dst,
+                })
             }
         }
     }
@@ -1131,11 +1300,17 @@ impl<'a> Lower<'a> {
             if base == v.ty.base {
                 return Some(v);
             }
-            return self.err(span, format!("cannot cast {} to {}", v.ty.base.name(), base.name()));
+            return self.err(
+                span,
+                format!("cannot cast {} to {}", v.ty.base.name(), base.name()),
+            );
         }
         let v = if v.ty.base.is_triple() && base.is_triple() {
             // A cast between triples changes only the type's name (RISpec allows it).
-            Val { ty: Ty::new(base, v.ty.varying), reg: v.reg }
+            Val {
+                ty: Ty::new(base, v.ty.varying),
+                reg: v.reg,
+            }
         } else {
             self.convert(v, base, span)?
         };
@@ -1159,7 +1334,12 @@ impl<'a> Lower<'a> {
             Base::Normal => ("normal space", |e, d, a| point_from_space(e, d, a, 2)),
             _ => ("matrix space", matrix_from_space),
         };
-        self.emit(Op::Call { name, f, dst, args: vec![s, v.reg] });
+        self.emit(Op::Call {
+            name,
+            f,
+            dst,
+            args: vec![s, v.reg],
+        });
         Some(Val { ty: v.ty, reg: dst })
     }
 
@@ -1170,7 +1350,10 @@ impl<'a> Lower<'a> {
                     return self.err(lhs.span, format!("unknown variable `{name}`"));
                 };
                 if var.ty.array.is_some() {
-                    return self.err(lhs.span, format!("array `{name}` can be assigned only element by element"));
+                    return self.err(
+                        lhs.span,
+                        format!("array `{name}` can be assigned only element by element"),
+                    );
                 }
                 let v = match op {
                     None => self.expr(rhs, Some(var.ty.base))?,
@@ -1183,7 +1366,10 @@ impl<'a> Lower<'a> {
                     }
                 };
                 self.store(&var, name, span, v);
-                Some(Val { ty: var.ty, reg: var.reg })
+                Some(Val {
+                    ty: var.ty,
+                    reg: var.reg,
+                })
             }
             ExprKind::Index(a, i) => {
                 let (var, name) = self.array_var(a)?;
@@ -1201,17 +1387,30 @@ impl<'a> Lower<'a> {
                 let len = var.ty.array.unwrap_or(1);
                 if let Some(k) = self.const_value(iv.reg) {
                     if k < 0.0 || k as u32 >= len {
-                        return self.err(i.span, format!("index {k} is outside `{name}` (length {len})"));
+                        return self.err(
+                            i.span,
+                            format!("index {k} is outside `{name}` (length {len})"),
+                        );
                     }
-                    let elem = Var { ty: var.ty.element(), reg: var.reg + k as u32, ..var.clone() };
+                    let elem = Var {
+                        ty: var.ty.element(),
+                        reg: var.reg + k as u32,
+                        ..var.clone()
+                    };
                     self.store(&elem, &name, span, value);
-                    return Some(Val { ty: elem.ty, reg: elem.reg });
+                    return Some(Val {
+                        ty: elem.ty,
+                        reg: elem.reg,
+                    });
                 }
                 if iv.ty.varying && !var.ty.varying {
                     if let Some(id) = var.cand {
                         self.new_promoted.insert(id);
                     } else {
-                        return self.err(span, format!("uniform array `{name}` is written at a varying index"));
+                        return self.err(
+                            span,
+                            format!("uniform array `{name}` is written at a varying index"),
+                        );
                     }
                 }
                 let value = self.convert(value, var.ty.base, span)?;
@@ -1219,20 +1418,34 @@ impl<'a> Lower<'a> {
                     if let Some(id) = var.cand {
                         self.new_promoted.insert(id);
                     } else {
-                        return self.err(span, format!("cannot assign a varying value to uniform `{name}`"));
+                        return self.err(
+                            span,
+                            format!("cannot assign a varying value to uniform `{name}`"),
+                        );
                     }
                 }
                 if self.varying_depth > 0 && !var.ty.varying {
                     if let Some(id) = var.cand {
                         self.new_promoted.insert(id);
                     } else {
-                        return self.err(span, format!("uniform `{name}` is assigned under a varying condition"));
+                        return self.err(
+                            span,
+                            format!("uniform `{name}` is assigned under a varying condition"),
+                        );
                     }
                 }
-                self.emit(Op::IndexSet { base: var.reg, len, idx: iv.reg, src: value.reg });
+                self.emit(Op::IndexSet {
+                    base: var.reg,
+                    len,
+                    idx: iv.reg,
+                    src: value.reg,
+                });
                 Some(value)
             }
-            _ => self.err(lhs.span, "only a variable or an array element can be assigned to"),
+            _ => self.err(
+                lhs.span,
+                "only a variable or an array element can be assigned to",
+            ),
         }
     }
 
@@ -1243,7 +1456,10 @@ impl<'a> Lower<'a> {
             return self.inline(f, args, span);
         }
         if name == "PI" && args.is_empty() {
-            return Some(Val { ty: Ty::uniform(Base::Float), reg: self.konst(vec![std::f32::consts::PI]) });
+            return Some(Val {
+                ty: Ty::uniform(Base::Float),
+                reg: self.konst(vec![std::f32::consts::PI]),
+            });
         }
         if !builtins::exists(name) {
             return self.err(span, format!("unknown function `{name}`"));
@@ -1253,17 +1469,27 @@ impl<'a> Lower<'a> {
         let mut vals = Vec::new();
         let mut outs: Vec<Option<(Var, String)>> = Vec::new();
         for (k, a) in args.iter().enumerate() {
-            let output = builtins::named(name).any(|s| arg_letter(s.args, k).is_some_and(|c| c.is_ascii_uppercase()));
+            let output = builtins::named(name)
+                .any(|s| arg_letter(s.args, k).is_some_and(|c| c.is_ascii_uppercase()));
             if output {
                 let ExprKind::Var(vn) = &a.kind else {
-                    return self.err(a.span, format!("argument {} of `{name}` is an output: give a variable", k + 1));
+                    return self.err(
+                        a.span,
+                        format!(
+                            "argument {} of `{name}` is an output: give a variable",
+                            k + 1
+                        ),
+                    );
                 };
                 let Some(var) = self.lookup(vn) else {
                     return self.err(a.span, format!("unknown variable `{vn}`"));
                 };
                 // The call writes a copy that is stored back under the mask.
                 let t = self.temp(var.ty.base, var.ty.varying);
-                self.emit(Op::Copy { dst: t, src: var.reg });
+                self.emit(Op::Copy {
+                    dst: t,
+                    src: var.reg,
+                });
                 vals.push(Val { ty: var.ty, reg: t });
                 outs.push(Some((var, vn.clone())));
                 continue;
@@ -1271,7 +1497,10 @@ impl<'a> Lower<'a> {
             // A texture's channel, "name"[k], is read past.
             let a = match (&a.kind, name) {
                 (ExprKind::Index(inner, _), "texture" | "environment" | "shadow")
-                    if matches!(inner.kind, ExprKind::Str(_)) => &**inner,
+                    if matches!(inner.kind, ExprKind::Str(_)) =>
+                {
+                    &**inner
+                }
                 _ => a,
             };
             let v = self.expr(a, None)?;
@@ -1281,7 +1510,10 @@ impl<'a> Lower<'a> {
             // An array argument to spline gives its elements as the knots.
             if let Some(len) = v.ty.array {
                 for k in 0..len {
-                    vals.push(Val { ty: v.ty.element(), reg: v.reg + k });
+                    vals.push(Val {
+                        ty: v.ty.element(),
+                        reg: v.reg + k,
+                    });
                     outs.push(None);
                 }
                 continue;
@@ -1291,7 +1523,10 @@ impl<'a> Lower<'a> {
         }
         let Some((sig, ret)) = resolve(name, &vals, want) else {
             let types: Vec<String> = vals.iter().map(|v| v.ty.base.name().to_string()).collect();
-            return self.err(span, format!("no form of `{name}` takes ({})", types.join(", ")));
+            return self.err(
+                span,
+                format!("no form of `{name}` takes ({})", types.join(", ")),
+            );
         };
         // Float arguments where the signature wants a triple are spread.
         let mut regs = Vec::new();
@@ -1306,20 +1541,34 @@ impl<'a> Lower<'a> {
         }
         let rb = if ret == Base::Void { Base::Float } else { ret };
         let dst = self.temp(rb, varying);
-        self.emit(Op::Call { name: sig.name, f: sig.f, dst, args: regs });
+        self.emit(Op::Call {
+            name: sig.name,
+            f: sig.f,
+            dst,
+            args: regs,
+        });
         for (k, o) in outs.into_iter().enumerate() {
             if let Some((var, vn)) = o {
                 let v = vals[k];
                 // The copy was made with the variable's own type and uniformity; a varying
                 // call writing a uniform variable is caught here.
-                let wrote = Val { ty: v.ty.with_varying(v.ty.varying || (varying && sig.varying)), reg: v.reg };
+                let wrote = Val {
+                    ty: v.ty.with_varying(v.ty.varying || (varying && sig.varying)),
+                    reg: v.reg,
+                };
                 self.store(&var, &vn, span, wrote);
             }
         }
         if ret == Base::Void {
-            return Some(Val { ty: Ty::uniform(Base::Void), reg: dst });
+            return Some(Val {
+                ty: Ty::uniform(Base::Void),
+                reg: dst,
+            });
         }
-        Some(Val { ty: Ty::new(ret, varying), reg: dst })
+        Some(Val {
+            ty: Ty::new(ret, varying),
+            reg: dst,
+        })
     }
 
     fn find_function(&self, name: &str, arity: usize) -> Option<&'a Function> {
@@ -1338,52 +1587,109 @@ impl<'a> Lower<'a> {
 
     fn inline(&mut self, f: &'a Function, args: &[Expr], span: Span) -> Option<Val> {
         if self.inline_stack.contains(&(f as *const Function)) {
-            return self.err(span, format!("`{}` calls itself; Shading Language functions cannot recurse", f.name));
+            return self.err(
+                span,
+                format!(
+                    "`{}` calls itself; Shading Language functions cannot recurse",
+                    f.name
+                ),
+            );
         }
         if self.inline_stack.len() > 64 {
             return self.err(span, "functions nested too deeply");
         }
         // Arguments first, in the caller's scope.
-        let formals: Vec<(&Decl, &VarDef)> = f.params.iter().flat_map(|d| d.vars.iter().map(move |v| (d, v))).collect();
+        let formals: Vec<(&Decl, &VarDef)> = f
+            .params
+            .iter()
+            .flat_map(|d| d.vars.iter().map(move |v| (d, v)))
+            .collect();
         let mut bound = Vec::new();
         for ((d, v), a) in formals.iter().zip(args) {
             if d.output {
                 let ExprKind::Var(vn) = &a.kind else {
-                    return self.err(a.span, format!("parameter `{}` of `{}` is an output: give a variable", v.name, f.name));
+                    return self.err(
+                        a.span,
+                        format!(
+                            "parameter `{}` of `{}` is an output: give a variable",
+                            v.name, f.name
+                        ),
+                    );
                 };
                 let Some(var) = self.lookup(vn) else {
                     return self.err(a.span, format!("unknown variable `{vn}`"));
                 };
-                let same = var.ty.base == d.ty.base || (var.ty.base.is_spatial() && d.ty.base.is_spatial());
+                let same = var.ty.base == d.ty.base
+                    || (var.ty.base.is_spatial() && d.ty.base.is_spatial());
                 if !same || var.ty.array != v.array {
-                    return self.err(a.span, format!("`{vn}` is {}, but output parameter `{}` of `{}` is {}", var.ty, v.name, f.name, d.ty.base.name()));
+                    return self.err(
+                        a.span,
+                        format!(
+                            "`{vn}` is {}, but output parameter `{}` of `{}` is {}",
+                            var.ty,
+                            v.name,
+                            f.name,
+                            d.ty.base.name()
+                        ),
+                    );
                 }
                 if d.ty.detail == Detail::Varying && !var.ty.varying {
-                    return self.err(a.span, format!("`{vn}` is uniform, but output parameter `{}` is varying", v.name));
+                    return self.err(
+                        a.span,
+                        format!(
+                            "`{vn}` is uniform, but output parameter `{}` is varying",
+                            v.name
+                        ),
+                    );
                 }
                 bound.push((v.name.clone(), v.span, var));
                 continue;
             }
             let val = self.expr(a, Some(d.ty.base))?;
             if val.ty.array != v.array {
-                return self.err(a.span, format!("parameter `{}` of `{}` is {}{}, given {}", v.name, f.name, d.ty.base.name(),
-                    v.array.map_or(String::new(), |n| format!("[{n}]")), val.ty));
+                return self.err(
+                    a.span,
+                    format!(
+                        "parameter `{}` of `{}` is {}{}, given {}",
+                        v.name,
+                        f.name,
+                        d.ty.base.name(),
+                        v.array.map_or(String::new(), |n| format!("[{n}]")),
+                        val.ty
+                    ),
+                );
             }
             let val = if v.array.is_some() {
                 if val.ty.base != d.ty.base {
-                    return self.err(a.span, format!("array types differ: {} and {}", val.ty.base.name(), d.ty.base.name()));
+                    return self.err(
+                        a.span,
+                        format!(
+                            "array types differ: {} and {}",
+                            val.ty.base.name(),
+                            d.ty.base.name()
+                        ),
+                    );
                 }
                 val
             } else {
                 self.convert(val, d.ty.base, a.span)?
             };
             if d.ty.detail == Detail::Uniform && val.ty.varying {
-                return self.err(a.span, format!("parameter `{}` of `{}` is uniform, given a varying value", v.name, f.name));
+                return self.err(
+                    a.span,
+                    format!(
+                        "parameter `{}` of `{}` is uniform, given a varying value",
+                        v.name, f.name
+                    ),
+                );
             }
             let varying = val.ty.varying || d.ty.detail == Detail::Varying;
             let reg = if varying && !val.ty.varying {
                 let r = self.temp(d.ty.base, true);
-                self.emit(Op::Copy { dst: r, src: val.reg });
+                self.emit(Op::Copy {
+                    dst: r,
+                    src: val.reg,
+                });
                 r
             } else {
                 val.reg
@@ -1391,11 +1697,28 @@ impl<'a> Lower<'a> {
             bound.push((
                 v.name.clone(),
                 v.span,
-                Var { ty: Ty { base: d.ty.base, array: v.array, varying }, reg, cand: None, readonly: true },
+                Var {
+                    ty: Ty {
+                        base: d.ty.base,
+                        array: v.array,
+                        varying,
+                    },
+                    reg,
+                    cand: None,
+                    readonly: true,
+                },
             ));
         }
         if formals.len() != args.len() {
-            return self.err(span, format!("`{}` takes {} arguments, given {}", f.name, formals.len(), args.len()));
+            return self.err(
+                span,
+                format!(
+                    "`{}` takes {} arguments, given {}",
+                    f.name,
+                    formals.len(),
+                    args.len()
+                ),
+            );
         }
         let ret = if f.ret.base == Base::Void {
             None
@@ -1430,8 +1753,14 @@ impl<'a> Lower<'a> {
         self.inline_stack.pop();
         self.emit(Op::Scope(body));
         match ret {
-            Some(r) => Some(Val { ty: r.ty, reg: r.reg }),
-            None => Some(Val { ty: Ty::uniform(Base::Void), reg: 0 }),
+            Some(r) => Some(Val {
+                ty: r.ty,
+                reg: r.reg,
+            }),
+            None => Some(Val {
+                ty: Ty::uniform(Base::Void),
+                reg: 0,
+            }),
         }
     }
 }
@@ -1439,21 +1768,11 @@ impl<'a> Lower<'a> {
 /// The letter of argument `k` in a signature, with `?` skipped and `*` repeating.
 fn arg_letter(args: &str, k: usize) -> Option<char> {
     let letters: Vec<char> = args.chars().filter(|&c| c != '?').collect();
-    let mut last = None;
-    let mut i = 0;
-    for (j, &c) in letters.iter().enumerate() {
-        if c == '*' {
-            return last;
-        }
-        if i == k {
-            // A letter followed by `*` repeats for every later argument too.
-            return Some(c);
-        }
-        last = Some(c);
-        i += 1;
-        let _ = j;
+    // A letter followed by `*` repeats for every later argument.
+    match letters.iter().position(|&c| c == '*') {
+        Some(star) if k + 1 >= star => star.checked_sub(1).map(|p| letters[p]),
+        _ => letters.get(k).copied(),
     }
-    None
 }
 
 /// Arity bounds of a signature: (least, most; None for any).
@@ -1615,7 +1934,9 @@ fn invert_call(e: &mut super::vm::Exec, d: R, a: &[R]) {
 fn color_from_space(e: &mut super::vm::Exec, d: R, a: &[R]) {
     let space = e.str(a[0]).to_string();
     let c = a[1];
-    e.map3(d, |e, i| builtins::to_rgb(&space, e.get3(c, i)).unwrap_or(e.get3(c, i)))
+    e.map3(d, |e, i| {
+        builtins::to_rgb(&space, e.get3(c, i)).unwrap_or(e.get3(c, i))
+    })
 }
 
 /// `point "space" (x, y, z)`: the values are in `space`; the result is in "current".
@@ -1623,7 +1944,9 @@ fn point_from_space(e: &mut super::vm::Exec, d: R, a: &[R], kind: u8) {
     let space = e.str(a[0]).to_string();
     let to_current = builtins::invert(&builtins::space_matrix(e, &space));
     let p = a[1];
-    e.map3(d, |e, i| builtins::xform_point(&to_current, e.get3(p, i), kind))
+    e.map3(d, |e, i| {
+        builtins::xform_point(&to_current, e.get3(p, i), kind)
+    })
 }
 
 fn matrix_from_space(e: &mut super::vm::Exec, d: R, a: &[R]) {

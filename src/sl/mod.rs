@@ -5,6 +5,10 @@
 //! Layering: this module uses nothing of the renderer; `reyes::shade` feeds it grids and
 //! lights.
 
+// Registers are structure-of-arrays: loops over point indices that read several arrays
+// at once are clearer indexed than zipped.
+#![allow(clippy::needless_range_loop)]
+
 pub mod ast;
 pub mod bind;
 pub mod builtins;

@@ -412,7 +412,9 @@ impl<'t> Parser<'t> {
             if matches!(self.peek_at(0), Tok::Ident(w) if w == "uniform" || w == "varying") {
                 k = 1;
             }
-            if matches!(self.peek_at(k + 1), Tok::Ident(_)) && self.peek_at(k + 2) == &Tok::Punct("(") {
+            if matches!(self.peek_at(k + 1), Tok::Ident(_))
+                && self.peek_at(k + 2) == &Tok::Punct("(")
+            {
                 return Ok(Stmt::Func(self.function(sink)?));
             }
             let d = self.decl(sink)?;
@@ -466,7 +468,7 @@ impl<'t> Parser<'t> {
         }
     }
 
-    pub fn expr(&mut self, sink: &mut Sink) -> P<Expr> {
+    fn expr(&mut self, sink: &mut Sink) -> P<Expr> {
         self.assign(sink)
     }
 
@@ -492,7 +494,10 @@ impl<'t> Parser<'t> {
         };
         let span = self.span();
         if !matches!(lhs.kind, ExprKind::Var(_) | ExprKind::Index(..)) {
-            sink.error(lhs.span, "only a variable or an array element can be assigned to");
+            sink.error(
+                lhs.span,
+                "only a variable or an array element can be assigned to",
+            );
             return Err(());
         }
         self.bump();

@@ -83,10 +83,13 @@ impl Instance {
     /// The string value of a parameter, set or default (for a light's category).
     pub fn string_param(&self, name: &str) -> Option<String> {
         let k = self.program.params.iter().position(|p| p.name == name)?;
-        self.values.iter().find(|v| v.0 == k).and_then(|v| match &v.1 {
-            Value::Str(s) => Some(s.clone()),
-            _ => None,
-        })
+        self.values
+            .iter()
+            .find(|v| v.0 == k)
+            .and_then(|v| match &v.1 {
+                Value::Str(s) => Some(s.clone()),
+                _ => None,
+            })
     }
 }
 
@@ -217,7 +220,13 @@ pub fn light_result(inst: &Instance, grid: &ShadingGrid) -> (LightResult, RunRes
         .params
         .iter()
         .filter(|p| p.ty.base != Base::String)
-        .map(|p| (p.name.clone(), p.ty.base.comps(), r.param(&p.name).unwrap_or_default()))
+        .map(|p| {
+            (
+                p.name.clone(),
+                p.ty.base.comps(),
+                r.param(&p.name).unwrap_or_default(),
+            )
+        })
         .collect();
     let res = LightResult {
         ambient: !inst.program.directional,

@@ -87,7 +87,10 @@ impl Ty {
         Ty { varying: v, ..self }
     }
     pub fn element(self) -> Ty {
-        Ty { array: None, ..self }
+        Ty {
+            array: None,
+            ..self
+        }
     }
 }
 

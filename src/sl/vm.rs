@@ -87,11 +87,19 @@ pub struct LightResult {
 impl LightResult {
     #[inline]
     pub fn l_at(&self, c: usize, i: usize, n: usize) -> f32 {
-        if self.l.len() == 3 { self.l[c] } else { self.l[c * n + i] }
+        if self.l.len() == 3 {
+            self.l[c]
+        } else {
+            self.l[c * n + i]
+        }
     }
     #[inline]
     pub fn cl_at(&self, c: usize, i: usize, n: usize) -> f32 {
-        if self.cl.len() == 3 { self.cl[c] } else { self.cl[c * n + i] }
+        if self.cl.len() == 3 {
+            self.cl[c]
+        } else {
+            self.cl[c * n + i]
+        }
     }
     #[inline]
     pub fn reaches(&self, i: usize) -> bool {
@@ -147,11 +155,7 @@ fn any(m: &[bool]) -> bool {
 }
 
 impl<'a> Exec<'a> {
-    pub fn new(
-        prog: &'a Program,
-        grid: &'a ShadingGrid,
-        lights: &'a mut dyn LightSet,
-    ) -> Exec<'a> {
+    pub fn new(prog: &'a Program, grid: &'a ShadingGrid, lights: &'a mut dyn LightSet) -> Exec<'a> {
         let n = grid.n.max(1);
         let regs: Vec<Vec<f32>> = prog
             .regs
@@ -236,8 +240,16 @@ impl<'a> Exec<'a> {
     #[inline]
     pub fn get(&self, r: R, c: usize, i: usize) -> f32 {
         let v = &self.regs[r as usize];
-        let lanes = if self.info[r as usize].varying { self.n } else { 1 };
-        let c = if self.info[r as usize].comps == 1 { 0 } else { c };
+        let lanes = if self.info[r as usize].varying {
+            self.n
+        } else {
+            1
+        };
+        let c = if self.info[r as usize].comps == 1 {
+            0
+        } else {
+            c
+        };
         let i = if lanes == 1 { 0 } else { i };
         v[c * lanes + i]
     }
@@ -330,7 +342,8 @@ impl<'a> Exec<'a> {
         }
         let lanes = self.lanes(dst);
         let comps = self.comps(dst);
-        let masked = self.info[dst as usize].var && self.varying(dst) && !self.mask.iter().all(|&b| b);
+        let masked =
+            self.info[dst as usize].var && self.varying(dst) && !self.mask.iter().all(|&b| b);
         let mut d = self.take(dst);
         let s_var = self.varying(src);
         let s_comps = self.comps(src);
@@ -506,7 +519,10 @@ impl<'a> Exec<'a> {
             Op::Make16 { dst, a } => {
                 if a.len() == 1 {
                     let x = a[0];
-                    self.map(*dst, |e, c, i| if c % 5 == 0 { e.get(x, 0, i) } else { 0.0 })
+                    self.map(
+                        *dst,
+                        |e, c, i| if c % 5 == 0 { e.get(x, 0, i) } else { 0.0 },
+                    )
                 } else {
                     let a = a.clone();
                     self.map(*dst, |e, c, i| e.get(a[c], 0, i))
@@ -547,8 +563,8 @@ impl<'a> Exec<'a> {
                     let saved = self.mask.clone();
                     for k in 0..len {
                         for i in 0..self.n {
-                            self.mask[i] = saved[i]
-                                && (self.get(idx, 0, i).max(0.0) as u32).min(len - 1) == k;
+                            self.mask[i] =
+                                saved[i] && (self.get(idx, 0, i).max(0.0) as u32).min(len - 1) == k;
                         }
                         if any(&self.mask) {
                             self.copy(base + k, src);
@@ -574,8 +590,10 @@ impl<'a> Exec<'a> {
                 }
                 let saved = std::mem::take(&mut self.mask);
                 let cv = &self.regs[c as usize];
-                let m_then: Vec<bool> = saved.iter().zip(cv).map(|(&m, &x)| m && x != 0.0).collect();
-                let m_else: Vec<bool> = saved.iter().zip(cv).map(|(&m, &x)| m && x == 0.0).collect();
+                let m_then: Vec<bool> =
+                    saved.iter().zip(cv).map(|(&m, &x)| m && x != 0.0).collect();
+                let m_else: Vec<bool> =
+                    saved.iter().zip(cv).map(|(&m, &x)| m && x == 0.0).collect();
                 let mut after = vec![false; self.n];
                 if any(&m_then) {
                     self.mask = m_then;

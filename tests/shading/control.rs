@@ -8,7 +8,10 @@ fn s5() -> streak::sl::ShadingGrid {
 
 #[test]
 fn varying_if_else_writes_each_side_its_points() {
-    let r = eval_float("0; if (s < .3) r = 1; else if (s < .6) r = 2; else r = 3", &s5());
+    let r = eval_float(
+        "0; if (s < .3) r = 1; else if (s < .6) r = 2; else r = 3",
+        &s5(),
+    );
     assert_eq!(r, vec![1.0, 1.0, 2.0, 3.0, 3.0]);
 }
 
@@ -31,7 +34,11 @@ fn break_and_continue_under_varying_conditions() {
     let r = eval_float(src, &s5());
     let want: Vec<f32> = [0.0f32, 0.25, 0.5, 0.75, 1.0]
         .iter()
-        .map(|s| (0..10).filter(|&i| i as f32 <= s * 10.0 && i % 2 == 0).count() as f32)
+        .map(|s| {
+            (0..10)
+                .filter(|&i| i as f32 <= s * 10.0 && i % 2 == 0)
+                .count() as f32
+        })
         .collect();
     assert_eq!(r, want);
 }
@@ -117,7 +124,11 @@ fn preprocessor_macros_and_conditionals() {
 #[test]
 fn include_reads_a_file_beside_the_shader() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("lib.h"), "float half(float x) { return x / 2; }\n").unwrap();
+    std::fs::write(
+        dir.path().join("lib.h"),
+        "float half(float x) { return x / 2; }\n",
+    )
+    .unwrap();
     std::fs::write(
         dir.path().join("t.sl"),
         "#include \"lib.h\"\nsurface t(output varying float r = 0;) { r = half(s); }\n",

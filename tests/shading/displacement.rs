@@ -51,7 +51,10 @@ fn a_lifted_plane_covers_the_area_of_the_nearer_plane() {
         let side = 2.0 * px(5.0 - d);
         let want = side * side;
         let got = coverage(&f);
-        assert!((got - want).abs() < 0.01 * want, "lift {d}: {got} px, want {want}");
+        assert!(
+            (got - want).abs() < 0.01 * want,
+            "lift {d}: {got} px, want {want}"
+        );
     }
 }
 
@@ -79,7 +82,11 @@ fn a_sine_displaced_plane_has_the_exact_silhouette() {
         let (mut lo, mut hi) = (0.0, 1.0);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
-            if proj(mid) < x_img { lo = mid } else { hi = mid }
+            if proj(mid) < x_img {
+                lo = mid
+            } else {
+                hi = mid
+            }
         }
         let s = 0.5 * (lo + hi);
         // Near its left and right edges a column is only partly covered.
@@ -93,7 +100,10 @@ fn a_sine_displaced_plane_has_the_exact_silhouette() {
         let got: f64 = (0..res as usize)
             .map(|row| img.rgba[row * res as usize + col][3] as f64)
             .sum();
-        assert!((got - want).abs() < 0.3, "column {col}: {got} px, want {want}");
+        assert!(
+            (got - want).abs() < 0.3,
+            "column {col}: {got} px, want {want}"
+        );
     }
     assert!(checked > 20, "{checked}");
 }
@@ -112,13 +122,21 @@ fn displacement_within_its_bound_loses_nothing_at_bucket_edges() {
     };
     let grown = render(
         dir.path(),
-        &body("Attribute \"displacementbound\" \"sphere\" [1]\nDisplacement \"lift\" \"amount\" [1]\n", 1.0),
+        &body(
+            "Attribute \"displacementbound\" \"sphere\" [1]\nDisplacement \"lift\" \"amount\" [1]\n",
+            1.0,
+        ),
         W as u32,
     );
     let big = render(dir.path(), &body("", 2.0), W as u32);
     let (a, b) = (&grown.result.image.rgba, &big.result.image.rgba);
     let cov = |img: &[[f32; 4]]| img.iter().map(|p| p[3] as f64).sum::<f64>();
-    assert!((cov(a) - cov(b)).abs() < 0.01 * cov(b), "{} vs {}", cov(a), cov(b));
+    assert!(
+        (cov(a) - cov(b)).abs() < 0.01 * cov(b),
+        "{} vs {}",
+        cov(a),
+        cov(b)
+    );
     // Every pixel well inside the big sphere is covered: no grid lost at a bucket edge.
     let w = W;
     let mut inside = 0;
@@ -127,7 +145,11 @@ fn displacement_within_its_bound_loses_nothing_at_bucket_edges() {
             let all = (0..9).all(|k| b[(y + k / 3 - 1) * w + x + k % 3 - 1][3] >= 0.999);
             if all {
                 inside += 1;
-                assert!(a[y * w + x][3] > 0.999, "pixel {x},{y}: {}", a[y * w + x][3]);
+                assert!(
+                    a[y * w + x][3] > 0.999,
+                    "pixel {x},{y}: {}",
+                    a[y * w + x][3]
+                );
             }
         }
     }
@@ -155,5 +177,9 @@ fn displacement_beyond_its_bound_is_warned_about() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
-    assert_eq!(err.matches("beyond its displacementbound").count(), 1, "{err}");
+    assert_eq!(
+        err.matches("beyond its displacementbound").count(),
+        1,
+        "{err}"
+    );
 }

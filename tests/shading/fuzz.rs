@@ -29,15 +29,68 @@ fn every_truncation_compiles_or_fails_with_a_located_error() {
 #[test]
 fn random_token_soups_do_not_panic() {
     const WORDS: &[&str] = &[
-        "surface", "light", "float", "color", "point", "uniform", "varying", "output", "if",
-        "else", "for", "while", "break", "continue", "return", "illuminance", "solar",
-        "illuminate", "(", ")", "{", "}", "[", "]", ";", ",", "=", "+=", "+", "-", "*", "/",
-        ".", "^", "?", ":", "<", "==", "&&", "!", "1", "2.5", "\"str\"", "P", "N", "Ci", "Cs",
-        "x", "f", "normalize", "diffuse", "mix", "#define", "#if", "#endif", "\n",
+        "surface",
+        "light",
+        "float",
+        "color",
+        "point",
+        "uniform",
+        "varying",
+        "output",
+        "if",
+        "else",
+        "for",
+        "while",
+        "break",
+        "continue",
+        "return",
+        "illuminance",
+        "solar",
+        "illuminate",
+        "(",
+        ")",
+        "{",
+        "}",
+        "[",
+        "]",
+        ";",
+        ",",
+        "=",
+        "+=",
+        "+",
+        "-",
+        "*",
+        "/",
+        ".",
+        "^",
+        "?",
+        ":",
+        "<",
+        "==",
+        "&&",
+        "!",
+        "1",
+        "2.5",
+        "\"str\"",
+        "P",
+        "N",
+        "Ci",
+        "Cs",
+        "x",
+        "f",
+        "normalize",
+        "diffuse",
+        "mix",
+        "#define",
+        "#if",
+        "#endif",
+        "\n",
     ];
     let mut seed: u64 = 0x1234_5678;
     let mut next = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (seed >> 33) as usize
     };
     for _ in 0..3000 {
@@ -60,10 +113,18 @@ fn random_token_soups_do_not_panic() {
 
 #[test]
 fn deep_nesting_is_refused_not_overflowed() {
-    let deep = format!("surface t() {{ Ci = {}1{}; }}", "(".repeat(5000), ")".repeat(5000));
+    let deep = format!(
+        "surface t() {{ Ci = {}1{}; }}",
+        "(".repeat(5000),
+        ")".repeat(5000)
+    );
     let e = compile_error(&deep).unwrap();
     assert!(e.contains("nesting too deep"), "{e}");
-    let blocks = format!("surface t() {{ {} {} }}", "{".repeat(5000), "}".repeat(5000));
+    let blocks = format!(
+        "surface t() {{ {} {} }}",
+        "{".repeat(5000),
+        "}".repeat(5000)
+    );
     let e = compile_error(&blocks).unwrap();
     assert!(e.contains("nesting too deep"), "{e}");
     let neg = format!("surface t() {{ Ci = {}1; }}", "-".repeat(5000));

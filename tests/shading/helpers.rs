@@ -44,8 +44,16 @@ pub fn plane(w: usize, h: usize, z: f32, half: f32) -> ShadingGrid {
     let mut v = Vec::new();
     for j in 0..h {
         for i in 0..w {
-            let fu = if w > 1 { i as f32 / (w - 1) as f32 } else { 0.0 };
-            let fv = if h > 1 { j as f32 / (h - 1) as f32 } else { 0.0 };
+            let fu = if w > 1 {
+                i as f32 / (w - 1) as f32
+            } else {
+                0.0
+            };
+            let fv = if h > 1 {
+                j as f32 / (h - 1) as f32
+            } else {
+                0.0
+            };
             u.push(fu);
             v.push(fv);
             p.push([(fu * 2.0 - 1.0) * half, (fv * 2.0 - 1.0) * half, z]);
@@ -85,7 +93,11 @@ pub fn sphere_cap(w: usize, h: usize, r: f32, cz: f32, max_theta: f32) -> Shadin
             let theta = fv * max_theta;
             let phi = fu * std::f32::consts::TAU;
             // Towards the eye is -z.
-            let d = [theta.sin() * phi.cos(), theta.sin() * phi.sin(), -theta.cos()];
+            let d = [
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                -theta.cos(),
+            ];
             p.push([d[0] * r, d[1] * r, cz + d[2] * r]);
             nn.push(d);
             u.push(fu);

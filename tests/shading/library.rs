@@ -90,7 +90,8 @@ fn noise_is_deterministic_in_range_and_cellnoise_is_flat_on_cells() {
     let b = eval_float("noise(s * 17.3)", &g);
     assert_eq!(a, b);
     assert!(a.iter().all(|&x| (0.0..=1.0).contains(&x)));
-    let spread = a.iter().cloned().fold(0.0f32, f32::max) - a.iter().cloned().fold(1.0f32, f32::min);
+    let spread =
+        a.iter().cloned().fold(0.0f32, f32::max) - a.iter().cloned().fold(1.0f32, f32::min);
     assert!(spread > 0.2, "noise varies: {spread}");
     let mean: f32 = a.iter().sum::<f32>() / a.len() as f32;
     assert!((mean - 0.5).abs() < 0.12, "mean {mean}");
@@ -125,7 +126,9 @@ fn colour_spaces() {
     for space in ["hsv", "hsl", "XYZ", "xyY", "YIQ"] {
         let c = eval_triple(
             "color",
-            &format!("ctransform(\"{space}\", \"rgb\", ctransform(\"{space}\", color(.2, .5, .7)))"),
+            &format!(
+                "ctransform(\"{space}\", \"rgb\", ctransform(\"{space}\", color(.2, .5, .7)))"
+            ),
             &g,
         );
         for (k, want) in [0.2, 0.5, 0.7].iter().enumerate() {
@@ -142,15 +145,28 @@ fn geometry() {
     let g = line(N);
     let s = svals();
     check("length(vector(s, 2, 2))", |s| (s * s + 8.0).sqrt());
-    check("distance(point(s, 0, 0), point(0, 1, 0))", |s| (s * s + 1.0).sqrt());
-    check("xcomp(normalize(vector(s + 1, 1, 0)))", |s| (s + 1.0) / ((s + 1.0).powi(2) + 1.0).sqrt());
+    check("distance(point(s, 0, 0), point(0, 1, 0))", |s| {
+        (s * s + 1.0).sqrt()
+    });
+    check("xcomp(normalize(vector(s + 1, 1, 0)))", |s| {
+        (s + 1.0) / ((s + 1.0).powi(2) + 1.0).sqrt()
+    });
     check("vector(1, 2, 3) . vector(s, 1, 0)", |s| s + 2.0);
     check("zcomp(vector(1, 0, 0) ^ vector(0, s, 0))", |s| s);
-    check("ptlined(point(0, 0, 0), point(1, 0, 0), point(s * 3 - 1, 1, 0))", |s| {
-        let x = s * 3.0 - 1.0;
-        let dx = if x < 0.0 { x } else if x > 1.0 { x - 1.0 } else { 0.0 };
-        (dx * dx + 1.0).sqrt()
-    });
+    check(
+        "ptlined(point(0, 0, 0), point(1, 0, 0), point(s * 3 - 1, 1, 0))",
+        |s| {
+            let x = s * 3.0 - 1.0;
+            let dx = if x < 0.0 {
+                x
+            } else if x > 1.0 {
+                x - 1.0
+            } else {
+                0.0
+            };
+            (dx * dx + 1.0).sqrt()
+        },
+    );
     // Reflection against I - 2 (I.N) N.
     let r = eval_triple("vector", "reflect(vector(s, -1, 0), normal(0, 1, 0))", &g);
     for (i, v) in r.iter().enumerate() {
@@ -168,10 +184,18 @@ fn geometry() {
         assert!(close(v[0] / len, 0.8 * sin_i, 1e-5), "{i}");
     }
     // faceforward turns N against I.
-    let ff = eval_triple("normal", "faceforward(normal(0, 0, 1), vector(0, 0, 1), normal(0, 0, 1))", &g);
+    let ff = eval_triple(
+        "normal",
+        "faceforward(normal(0, 0, 1), vector(0, 0, 1), normal(0, 0, 1))",
+        &g,
+    );
     assert_eq!(ff[0], [0.0, 0.0, -1.0]);
     // A quarter turn about z.
-    let rot = eval_triple("point", "rotate(point(1, 0, 0), PI / 2, point(0, 0, 0), point(0, 0, 1))", &g);
+    let rot = eval_triple(
+        "point",
+        "rotate(point(1, 0, 0), PI / 2, point(0, 0, 0), point(0, 0, 1))",
+        &g,
+    );
     assert!(close(rot[0][1], 1.0, 1e-6) && rot[0][0].abs() < 1e-6);
 }
 
@@ -211,7 +235,11 @@ fn space_transforms() {
     assert_eq!(p[0], [4.0, 6.0, 8.0]);
     let v = eval_triple("vector", "vtransform(\"world\", vector(1, 1, 1))", &g);
     assert_eq!(v[0], [2.0, 2.0, 2.0]);
-    let back = eval_triple("point", "transform(\"world\", \"current\", point(4, 6, 8))", &g);
+    let back = eval_triple(
+        "point",
+        "transform(\"world\", \"current\", point(4, 6, 8))",
+        &g,
+    );
     assert!((0..3).all(|k| close(back[0][k], 1.0, 1e-6)));
     // A point written in world space comes back to current space.
     let w = eval_triple("point", "point \"world\" (4, 6, 8)", &g);
@@ -219,7 +247,9 @@ fn space_transforms() {
     // Normals stay perpendicular to transformed tangents under a non-uniform scale.
     g.spaces.push((
         "object".into(),
-        [3.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        [
+            3.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+        ],
     ));
     let d = eval_float(
         "ntransform(\"object\", normal(1, 1, 0)) . vtransform(\"object\", vector(1, -1, 0))",
@@ -227,23 +257,39 @@ fn space_transforms() {
     );
     assert!(d[0].abs() < 1e-6);
     // An unknown space warns and stays put.
-    let p = compile("surface t(output varying point r = 0;) { r = transform(\"nowhere\", point(1, 2, 3)); }");
+    let p = compile(
+        "surface t(output varying point r = 0;) { r = transform(\"nowhere\", point(1, 2, 3)); }",
+    );
     let res = shade(&streak::sl::Instance::new(p), &g, &[]);
-    assert!(res.warnings.iter().any(|w| w.contains("nowhere")), "{:?}", res.warnings);
+    assert!(
+        res.warnings.iter().any(|w| w.contains("nowhere")),
+        "{:?}",
+        res.warnings
+    );
 }
 
 #[test]
 fn matrices() {
     let g = line(2);
-    check("determinant(matrix(2,0,0,0, 0,3,0,0, 0,0,4,0, 0,0,0,1))", |_| 24.0);
-    check("comp(matrix(2) * matrix(1,0,0,0, 0,1,0,0, 0,0,1,0, 5,6,7,1), 3, 1)", |_| 12.0);
+    check(
+        "determinant(matrix(2,0,0,0, 0,3,0,0, 0,0,4,0, 0,0,0,1))",
+        |_| 24.0,
+    );
+    check(
+        "comp(matrix(2) * matrix(1,0,0,0, 0,1,0,0, 0,0,1,0, 5,6,7,1), 3, 1)",
+        |_| 12.0,
+    );
     let t = eval_triple(
         "point",
         "transform(translate(matrix(1), vector(1, 2, 3)), point(1, 1, 1))",
         &g,
     );
     assert_eq!(t[0], [2.0, 3.0, 4.0]);
-    let s = eval_triple("point", "transform(scale(matrix(1), point(2, 3, 4)), point(1, 1, 1))", &g);
+    let s = eval_triple(
+        "point",
+        "transform(scale(matrix(1), point(2, 3, 4)), point(1, 1, 1))",
+        &g,
+    );
     assert_eq!(s[0], [2.0, 3.0, 4.0]);
     check("comp(matrix(2) / matrix(2), 0, 0)", |_| 1.0);
 }
@@ -255,7 +301,11 @@ fn derivatives_on_a_grid() {
     let du = eval_triple("vector", "Du(P)", &g);
     let dv = eval_triple("vector", "Dv(P)", &g);
     for i in 0..45 {
-        assert!(close(du[i][0], 2.0, 1e-5) && du[i][1].abs() < 1e-5, "{:?}", du[i]);
+        assert!(
+            close(du[i][0], 2.0, 1e-5) && du[i][1].abs() < 1e-5,
+            "{:?}",
+            du[i]
+        );
         assert!(close(dv[i][1], 2.0, 1e-5) && dv[i][0].abs() < 1e-5);
     }
     // Central differences of a quadratic are exact inside the grid.
@@ -263,7 +313,12 @@ fn derivatives_on_a_grid() {
     for j in 0..5 {
         for i in 1..8 {
             let u = i as f32 / 8.0;
-            assert!(close(d[j * 9 + i], 2.0 * u, 1e-4), "{} {}", d[j * 9 + i], 2.0 * u);
+            assert!(
+                close(d[j * 9 + i], 2.0 * u, 1e-4),
+                "{} {}",
+                d[j * 9 + i],
+                2.0 * u
+            );
         }
     }
     // area: |Du(P) du x Dv(P) dv| = (2/8)(2/4).

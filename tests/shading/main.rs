@@ -2,6 +2,9 @@
 //! rules, masks in varying control flow, located errors, the standard shaders against
 //! analytic answers on synthetic grids, and the compile cache.
 
+// Points are indexed across several parallel arrays at once.
+#![allow(clippy::needless_range_loop)]
+
 mod cache;
 mod control;
 mod displacement;

@@ -17,7 +17,9 @@ fn render(src: &str) -> (Frame, Vec<String>) {
 }
 
 fn scene(search: Option<&str>, lights: &str, body: &str) -> String {
-    let sp = search.map_or(String::new(), |s| format!("Option \"searchpath\" \"shader\" [\"{s}\"]\n"));
+    let sp = search.map_or(String::new(), |s| {
+        format!("Option \"searchpath\" \"shader\" [\"{s}\"]\n")
+    });
     format!(
         "{sp}Format 48 48 1\nPixelSamples 2 2\nProjection \"perspective\" \"fov\" [40]\nWorldBegin\n{lights}\n{body}\nWorldEnd\n"
     )
@@ -38,7 +40,8 @@ fn lit_pixels(f: &Frame) -> usize {
 #[test]
 fn sl_matte_renders_as_the_built_in_matte() {
     let lights = "LightSource \"ambientlight\" 1 \"intensity\" [0.1]\nLightSource \"distantlight\" 2 \"to\" [0.4 -0.5 1]";
-    let body = "Color [0.9 0.6 0.3]\nSurface \"matte\" \"Kd\" [0.8]\nTranslate 0 0 5\nSphere 1 -1 1 360";
+    let body =
+        "Color [0.9 0.6 0.3]\nSurface \"matte\" \"Kd\" [0.8]\nTranslate 0 0 5\nSphere 1 -1 1 360";
     let (builtin, _) = render(&scene(None, lights, body));
     let (sl, _) = render(&scene(Some(&shaders_dir()), lights, body));
     assert!(lit_pixels(&builtin) > 200);
@@ -117,11 +120,16 @@ fn a_shader_reads_world_space_and_its_parameters() {
 fn another_renderers_compiled_shader_is_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("wood.slo"), [1u8, 2, 3]).unwrap();
-    let src = scene(Some(&dir.path().display().to_string()), "", "Surface \"wood\"\nSphere 1 -1 1 360");
+    let src = scene(
+        Some(&dir.path().display().to_string()),
+        "",
+        "Surface \"wood\"\nSphere 1 -1 1 360",
+    );
     let (_, d) = render_rib(src.as_bytes(), "test.rib", 1);
     let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
     assert!(
-        msgs.iter().any(|m| m.contains("wood.slo` is compiled for another renderer, give the .sl")),
+        msgs.iter()
+            .any(|m| m.contains("wood.slo` is compiled for another renderer, give the .sl")),
         "{msgs:?}"
     );
 }
@@ -129,12 +137,21 @@ fn another_renderers_compiled_shader_is_refused_by_name() {
 #[test]
 fn a_shader_that_does_not_compile_is_reported_with_its_place() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("broken.sl"), "surface broken() {\n  Ci = Cs +;\n}\n").unwrap();
-    let src = scene(Some(&dir.path().display().to_string()), "", "Surface \"broken\"\nSphere 1 -1 1 360");
+    std::fs::write(
+        dir.path().join("broken.sl"),
+        "surface broken() {\n  Ci = Cs +;\n}\n",
+    )
+    .unwrap();
+    let src = scene(
+        Some(&dir.path().display().to_string()),
+        "",
+        "Surface \"broken\"\nSphere 1 -1 1 360",
+    );
     let (frames, d) = render_rib(src.as_bytes(), "test.rib", 1);
     let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
     assert!(
-        msgs.iter().any(|m| m.contains("broken.sl:2:12: error: expected an expression")),
+        msgs.iter()
+            .any(|m| m.contains("broken.sl:2:12: error: expected an expression")),
         "{msgs:?}"
     );
     // The render goes on with the default surface.

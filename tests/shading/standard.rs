@@ -18,8 +18,20 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 #[test]
 fn every_standard_shader_compiles() {
     for name in [
-        "constant", "matte", "metal", "shinymetal", "plastic", "paintedplastic", "ambientlight",
-        "distantlight", "pointlight", "spotlight", "depthcue", "fog", "bumpy", "defaultsurface",
+        "constant",
+        "matte",
+        "metal",
+        "shinymetal",
+        "plastic",
+        "paintedplastic",
+        "ambientlight",
+        "distantlight",
+        "pointlight",
+        "spotlight",
+        "depthcue",
+        "fog",
+        "bumpy",
+        "defaultsurface",
     ] {
         standard(name);
     }
@@ -30,7 +42,10 @@ fn matte_under_a_distant_light_follows_lamberts_cosine_law() {
     let g = sphere_cap(24, 16, 1.0, 5.0, 1.5);
     let matte = instance(&standard("matte"), &[("Kd", f(&[0.8]))]);
     for to in [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.3, -0.5, 1.0]] {
-        let light = instance(&standard("distantlight"), &[("to", f(&to)), ("intensity", f(&[1.5]))]);
+        let light = instance(
+            &standard("distantlight"),
+            &[("to", f(&to)), ("intensity", f(&[1.5]))],
+        );
         let r = shade(&matte, &g, &[&light]);
         let c = ci(&r);
         let l = norm([-to[0] as f64, -to[1] as f64, -to[2] as f64]);
@@ -46,7 +61,11 @@ fn matte_under_a_distant_light_follows_lamberts_cosine_law() {
             };
             let want = 0.8 * 1.5 * dot(n, l).max(0.0);
             for k in 0..3 {
-                assert!((got[k] as f64 - want).abs() < 1e-5, "to {to:?} point {i}: {} vs {want}", got[k]);
+                assert!(
+                    (got[k] as f64 - want).abs() < 1e-5,
+                    "to {to:?} point {i}: {} vs {want}",
+                    got[k]
+                );
             }
         }
     }
@@ -56,7 +75,13 @@ fn matte_under_a_distant_light_follows_lamberts_cosine_law() {
 fn ambient_and_point_lights() {
     let g = plane(11, 11, 5.0, 2.0);
     let matte = instance(&standard("matte"), &[]);
-    let amb = instance(&standard("ambientlight"), &[("intensity", f(&[0.3])), ("lightcolor", f(&[1.0, 0.5, 0.0]))]);
+    let amb = instance(
+        &standard("ambientlight"),
+        &[
+            ("intensity", f(&[0.3])),
+            ("lightcolor", f(&[1.0, 0.5, 0.0])),
+        ],
+    );
     let r = shade(&matte, &g, &[&amb]);
     for c in ci(&r) {
         assert!(close(c[0], 0.3, 1e-6) && close(c[1], 0.15, 1e-6) && c[2] == 0.0);
@@ -68,7 +93,11 @@ fn ambient_and_point_lights() {
         let p = g.at3("P", i);
         let d2 = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) as f64;
         let want = 10.0 * (5.0 / d2.sqrt()) / d2;
-        assert!((c[0] as f64 - want).abs() < 1e-5 * want, "{i}: {} {want}", c[0]);
+        assert!(
+            (c[0] as f64 - want).abs() < 1e-5 * want,
+            "{i}: {} {want}",
+            c[0]
+        );
     }
 }
 
@@ -80,9 +109,17 @@ fn plastics_highlight_is_where_the_normal_meets_the_half_vector() {
     let a = 0.2f64;
     let plastic = instance(
         &standard("plastic"),
-        &[("Ka", f(&[0.0])), ("Kd", f(&[0.0])), ("Ks", f(&[1.0])), ("roughness", f(&[0.05]))],
+        &[
+            ("Ka", f(&[0.0])),
+            ("Kd", f(&[0.0])),
+            ("Ks", f(&[1.0])),
+            ("roughness", f(&[0.05])),
+        ],
     );
-    let light = instance(&standard("distantlight"), &[("to", f(&[-a as f32, 0.0, 1.0]))]);
+    let light = instance(
+        &standard("distantlight"),
+        &[("to", f(&[-a as f32, 0.0, 1.0]))],
+    );
     let r = shade(&plastic, &g, &[&light]);
     let c = ci(&r);
     let row = 501..1002;
@@ -91,7 +128,11 @@ fn plastics_highlight_is_where_the_normal_meets_the_half_vector() {
         .map(|i| (i, c[i][0]))
         .fold((0, -1.0), |b, x| if x.1 > b.1 { x } else { b });
     let x = g.at3("P", best)[0] as f64;
-    assert!((x - 5.0 * a).abs() <= 0.0101, "highlight at {x}, want {}", 5.0 * a);
+    assert!(
+        (x - 5.0 * a).abs() <= 0.0101,
+        "highlight at {x}, want {}",
+        5.0 * a
+    );
     assert!(c[best][0] > 0.99);
     // And everywhere, the Blinn lobe of RISpec's specularbrdf.
     let l = norm([a, 0.0, -1.0]);
@@ -100,7 +141,11 @@ fn plastics_highlight_is_where_the_normal_meets_the_half_vector() {
         let v = norm([-p[0] as f64, -p[1] as f64, -p[2] as f64]);
         let h = norm([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
         let want = dot([0.0, 0.0, -1.0], h).max(0.0).powf(1.0 / 0.05);
-        assert!((c[i][0] as f64 - want).abs() < 2e-5, "{i}: {} {want}", c[i][0]);
+        assert!(
+            (c[i][0] as f64 - want).abs() < 2e-5,
+            "{i}: {} {want}",
+            c[i][0]
+        );
     }
 }
 
@@ -141,9 +186,17 @@ fn spotlight_cone_edges() {
             // cos^beam / d^2, times the surface's cosine (also 5 / d).
             25.0 * cosang.powi(2) / (d * d) * smooth * cosang
         };
-        assert!((c[i][0] as f64 - want).abs() < 1e-5, "x {}: {} vs {want}", p[0], c[i][0]);
+        assert!(
+            (c[i][0] as f64 - want).abs() < 1e-5,
+            "x {}: {} vs {want}",
+            p[0],
+            c[i][0]
+        );
     }
-    assert!(inside > 100 && edge > 50 && outside > 100, "{inside} {edge} {outside}");
+    assert!(
+        inside > 100 && edge > 50 && outside > 100,
+        "{inside} {edge} {outside}"
+    );
 }
 
 #[test]
@@ -166,7 +219,11 @@ fn constant_metal_and_defaultsurface() {
     }
     // metal under a light along the view axis: Ks * Cs * (N.H)^(1/r), H from L and V.
     let light = instance(&standard("distantlight"), &[]);
-    let r = shade(&instance(&standard("metal"), &[("Ka", f(&[0.0]))]), &g, &[&light]);
+    let r = shade(
+        &instance(&standard("metal"), &[("Ka", f(&[0.0]))]),
+        &g,
+        &[&light],
+    );
     for i in 0..25 {
         let p = g.at3("P", i);
         let v = norm([-p[0] as f64, -p[1] as f64, -p[2] as f64]);
@@ -179,7 +236,10 @@ fn constant_metal_and_defaultsurface() {
 #[test]
 fn without_textures_painted_plastic_is_plastic_and_shinymetal_is_metal() {
     let g = sphere_cap(12, 8, 1.0, 4.0, 1.2);
-    let light = instance(&standard("pointlight"), &[("from", f(&[1.0, 1.0, 0.0])), ("intensity", f(&[9.0]))]);
+    let light = instance(
+        &standard("pointlight"),
+        &[("from", f(&[1.0, 1.0, 0.0])), ("intensity", f(&[9.0]))],
+    );
     let pairs = [("paintedplastic", "plastic"), ("shinymetal", "metal")];
     for (a, b) in pairs {
         let ra = shade(&instance(&standard(a), &[]), &g, &[&light]);
@@ -191,9 +251,12 @@ fn without_textures_painted_plastic_is_plastic_and_shinymetal_is_metal() {
 #[test]
 fn fog_and_depthcue() {
     let mut g = plane(5, 1, 2.0, 1.0);
-    g.set3("Ci", &vec![[1.0, 1.0, 1.0]; 5]);
-    g.set3("Oi", &vec![[1.0, 1.0, 1.0]; 5]);
-    let fog = instance(&standard("fog"), &[("distance", f(&[4.0])), ("background", f(&[0.0, 0.0, 1.0]))]);
+    g.set3("Ci", &[[1.0, 1.0, 1.0]; 5]);
+    g.set3("Oi", &[[1.0, 1.0, 1.0]; 5]);
+    let fog = instance(
+        &standard("fog"),
+        &[("distance", f(&[4.0])), ("background", f(&[0.0, 0.0, 1.0]))],
+    );
     let r = shade(&fog, &g, &[]);
     for i in 0..5 {
         let p = g.at3("P", i);
@@ -223,7 +286,18 @@ fn bumpy_without_a_texture_leaves_the_surface() {
 fn instance_parameters_are_checked() {
     let m = standard("matte");
     let mut i = Instance::new(m);
-    assert!(i.set("Kd", f(&[1.0, 2.0])).unwrap_err().contains("2 values given, 1 needed"));
-    assert!(i.set("Kx", f(&[1.0])).unwrap_err().contains("no parameter \"Kx\""));
-    assert!(i.set("Kd", streak::sl::run::Value::Str("a".into())).is_err());
+    assert!(
+        i.set("Kd", f(&[1.0, 2.0]))
+            .unwrap_err()
+            .contains("2 values given, 1 needed")
+    );
+    assert!(
+        i.set("Kx", f(&[1.0]))
+            .unwrap_err()
+            .contains("no parameter \"Kx\"")
+    );
+    assert!(
+        i.set("Kd", streak::sl::run::Value::Str("a".into()))
+            .is_err()
+    );
 }

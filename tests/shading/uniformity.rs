@@ -46,17 +46,24 @@ fn inferred_values_are_right_per_point() {
 #[test]
 fn declared_uniform_refuses_varying_values() {
     let e = compile_error("surface t() { uniform float x = s; }").unwrap();
-    assert!(e.contains("cannot assign a varying value to uniform `x`"), "{e}");
+    assert!(
+        e.contains("cannot assign a varying value to uniform `x`"),
+        "{e}"
+    );
     let e = compile_error("surface t() { uniform float x = 0; if (s > .5) x = 1; }").unwrap();
-    assert!(e.contains("uniform `x` is assigned under a varying condition"), "{e}");
+    assert!(
+        e.contains("uniform `x` is assigned under a varying condition"),
+        "{e}"
+    );
     let e = compile_error("surface t(float Kd = 1;) { Kd = s; }").unwrap();
     assert!(e.contains("varying value to uniform `Kd`"), "{e}");
     // A uniform loop counter under a varying loop.
-    let e = compile_error(
-        "surface t() { uniform float i = 0; while (i < s) { i += 1; } }",
-    )
-    .unwrap();
-    assert!(e.contains("uniform `i` is assigned under a varying condition"), "{e}");
+    let e =
+        compile_error("surface t() { uniform float i = 0; while (i < s) { i += 1; } }").unwrap();
+    assert!(
+        e.contains("uniform `i` is assigned under a varying condition"),
+        "{e}"
+    );
     // A varying parameter takes varying values.
     assert!(compile_error("surface t(varying float Kd = 1;) { Kd = s; }").is_none());
 }
@@ -73,10 +80,8 @@ fn function_parameters_take_the_arguments_uniformity() {
     let res = shade(&streak::sl::Instance::new(p), &g, &[]);
     assert_eq!(res.param("q").unwrap(), vec![6.0; 3]);
     assert_eq!(res.param("r").unwrap(), vec![0.0, 1.0, 2.0]);
-    let e = compile_error(
-        "float f(uniform float x) { return x; } surface t() { Ci = f(s); }",
-    )
-    .unwrap();
+    let e =
+        compile_error("float f(uniform float x) { return x; } surface t() { Ci = f(s); }").unwrap();
     assert!(e.contains("is uniform, given a varying value"), "{e}");
 }
 
