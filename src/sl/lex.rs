@@ -312,6 +312,7 @@ impl<'a> Preprocessor<'a> {
             sink.error(Span { file, line, col }, "unterminated comment");
         }
         let mut conds: Vec<Cond> = Vec::new();
+        let mut pending: Vec<Token> = Vec::new();
         let lines: Vec<&str> = stripped.split('\n').collect();
         let mut k = 0;
         while k < lines.len() {
@@ -328,6 +329,10 @@ impl<'a> Preprocessor<'a> {
             let trimmed = line.trim_start();
             let col0 = (line.len() - trimmed.len()) as u32 + 1;
             if let Some(directive) = trimmed.strip_prefix('#') {
+                // The lines so far are expanded under the macros they were read with; a
+                // macro's arguments may run over several of them.
+                let lines_so_far = std::mem::take(&mut pending);
+                self.expand_into(lines_so_far, &mut HashSet::new(), out, sink);
                 let span = Span {
                     file,
                     line: lineno,
@@ -344,13 +349,12 @@ impl<'a> Preprocessor<'a> {
             if !active {
                 continue;
             }
-            let mut toks = Vec::new();
-            lex_line(&line, file, lineno, 1, sink, &mut toks);
-            self.expand_into(toks, &mut HashSet::new(), out, sink);
+            lex_line(&line, file, lineno, 1, sink, &mut pending);
             if sink.full() {
                 return;
             }
         }
+        self.expand_into(pending, &mut HashSet::new(), out, sink);
         if let Some(c) = conds.last() {
             sink.error(c.span, "#if without #endif");
         }
@@ -441,26 +445,16 @@ impl<'a> Preprocessor<'a> {
                 let name = match args.first().map(|t| &t.tok) {
                     Some(Tok::Str(s)) => s.clone(),
                     Some(Tok::Punct("<")) => {
+                        // The tokens of a <path> are joined back together.
                         let mut s = String::new();
-                        let mut last = None;
                         for t in &args[1..] {
-                            if t.tok == Tok::Punct(">") {
-                                break;
-                            }
-                            // Tokens of a <path> are rejoined: only letters, digits and
-                            // punctuation make up the names includes use.
-                            if let Some(l) = last
-                                && t.span.col > l
-                            {
-                                // nothing: tokens abut in file names
-                            }
                             match &t.tok {
+                                Tok::Punct(">") => break,
                                 Tok::Ident(x) => s.push_str(x),
                                 Tok::Punct(p) => s.push_str(p),
                                 Tok::Num(n) => s.push_str(&n.to_string()),
                                 _ => {}
                             }
-                            last = Some(t.span.col);
                         }
                         s
                     }
@@ -585,7 +579,7 @@ impl<'a> Preprocessor<'a> {
                     let mut args: Vec<Vec<Token>> = vec![Vec::new()];
                     loop {
                         let Some(a) = toks.get(j) else {
-                            sink.error(use_span, format!("unterminated call of macro `{name}` (macro arguments must be on one line)"));
+                            sink.error(use_span, format!("unterminated call of macro `{name}`"));
                             return;
                         };
                         j += 1;

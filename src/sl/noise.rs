@@ -70,9 +70,10 @@ fn gradient(p: &[f32], period: Option<&[f32]>, seed: u32) -> f32 {
         let _ = h;
         total += weight * g_dot;
     }
-    // Gradient components are uniform in [-1, 1]: the largest value of the sum is about
-    // half the dimension's square root; scale so that noise spans most of [0, 1].
-    total * [2.2, 1.9, 1.7, 1.5][d - 1]
+    // Scaled so that noise(p) in [0, 1] has a standard deviation of about 0.1 and
+    // rarely reaches the ends, as RenderMan shaders written for other renderers expect
+    // (thresholds like noise > 0.6 pick out a small share of points).
+    total * [1.3, 1.15, 1.0, 0.9][d - 1]
 }
 
 /// noise(p): in [0, 1], mean 0.5. `seed` picks independent noises (for colour and point
