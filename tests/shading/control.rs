@@ -153,3 +153,36 @@ fn light_loop_break_ends_the_loop_per_point() {
     let res = shade(&streak::sl::Instance::new(p), &s5(), &[&l1, &l2]);
     assert_eq!(res.param("r").unwrap(), vec![3.0, 3.0, 3.0, 1.0, 1.0]);
 }
+
+#[test]
+fn light_categories_choose_the_lights_a_loop_runs_over() {
+    let src = "light cat(string __category = \"\"; float intensity = 1;) {
+        solar(vector(0, 0, 1), 0) Cl = intensity;
+    }";
+    let p = compile(src);
+    let key = instance(
+        &p,
+        &[
+            ("__category", streak::sl::run::Value::Str("key,warm".into())),
+            ("intensity", f(&[1.0])),
+        ],
+    );
+    let fill = instance(
+        &p,
+        &[
+            ("__category", streak::sl::run::Value::Str("fill".into())),
+            ("intensity", f(&[10.0])),
+        ],
+    );
+    let sum = |cat: &str| {
+        let s = compile(&format!(
+            "surface t(output varying float r = 0;) {{ illuminance(\"{cat}\", P) r += comp(Cl, 0); }}"
+        ));
+        let res = shade(&streak::sl::Instance::new(s), &s5(), &[&key, &fill]);
+        res.param("r").unwrap()[0]
+    };
+    assert_eq!(sum("warm"), 1.0);
+    assert_eq!(sum("fill"), 10.0);
+    assert_eq!(sum("-key"), 10.0);
+    assert_eq!(sum(""), 11.0);
+}
