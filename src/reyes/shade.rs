@@ -148,7 +148,7 @@ pub fn shade_grid_sl(
         .any(|l| matches!(l.kind, LightKind::Program(_)));
     let surface = match &*attrs.surface {
         SurfaceShader::Program(b) => bound_instance(b, diced),
-        other if sl_lights => builtin_instance(other)?,
+        other if sl_lights || attrs.atmosphere_shader.is_some() => builtin_instance(other)?,
         _ => return None,
     };
     let grid = shading_grid(cam, attrs, xform, diced, p0, n_at, &surface);
@@ -177,15 +177,30 @@ pub fn shade_grid_sl(
         &set.printed,
     );
     let n = p0.len();
-    let read = |name: &str, default: Vec3| -> Vec<Vec3> {
-        match r.global(name) {
+    let (mut ci, mut oi) = (r.global("Ci"), r.global("Oi"));
+    // The atmosphere sees the surface's Ci and Oi and changes them.
+    if let Some(atmo) = &attrs.atmosphere_shader {
+        let mut g = grid;
+        for (name, v) in [("Ci", &ci), ("Oi", &oi)] {
+            if let Some(v) = v {
+                g.set(name, v.clone());
+            }
+        }
+        let inst = bound_instance(atmo, diced);
+        let a = sl::run(&inst, &g, &mut sl::NoLights, &[]);
+        report(a.warnings.iter(), &a.printed, &[]);
+        ci = a.global("Ci").or(ci);
+        oi = a.global("Oi").or(oi);
+    }
+    let read = |v: Option<Vec<f32>>, default: Vec3| -> Vec<Vec3> {
+        match v {
             Some(v) if v.len() >= 3 * n => (0..n)
                 .map(|i| Vec3::new(v[i], v[n + i], v[2 * n + i]))
                 .collect(),
             _ => vec![default; n],
         }
     };
-    Some((read("Ci", Vec3::ZERO), read("Oi", Vec3::ONE)))
+    Some((read(ci, Vec3::ZERO), read(oi, Vec3::ONE)))
 }
 
 /// The surface's instance, compiled again with the parameters that primitive variables

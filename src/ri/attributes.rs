@@ -198,6 +198,8 @@ pub struct SharedAttributes {
     pub displacement: Option<Arc<str>>,
     /// The Shading Language displacement shader, when `displacement` names one found.
     pub displacement_shader: Option<Arc<crate::sl::bind::Bound>>,
+    /// The Shading Language volume shader of `Atmosphere`, run on the surface's colour.
+    pub atmosphere_shader: Option<Arc<crate::sl::bind::Bound>>,
     pub volumes: [Option<Arc<str>>; 3],
     /// u and v bases (RIB matrix order) with their steps, for bicubic patches. Shared:
     /// 272 bytes that nearly every attribute block would otherwise copy.
@@ -319,6 +321,7 @@ impl Default for SharedAttributes {
             smooth_shading: false,
             displacement: None,
             displacement_shader: None,
+            atmosphere_shader: None,
             volumes: [None, None, None],
             basis: Arc::new((
                 Basis::named("bezier").expect("built in"),

@@ -1593,13 +1593,22 @@ impl<'a> Context<'a> {
             }
             Kind::Displacement | Kind::Atmosphere | Kind::Interior | Kind::Exterior => {
                 let name: Arc<str> = Arc::from(req.str(0));
-                if req.kind == Kind::Displacement {
-                    let want = [crate::sl::ast::ShaderKind::Displacement];
-                    let b = self.sl_shader(&req, &want, diags).map(Arc::new);
+                if matches!(req.kind, Kind::Displacement | Kind::Atmosphere) {
+                    let want = match req.kind {
+                        Kind::Displacement => crate::sl::ast::ShaderKind::Displacement,
+                        _ => crate::sl::ast::ShaderKind::Volume,
+                    };
+                    let b = self.sl_shader(&req, &[want], diags).map(Arc::new);
                     let found = b.is_some();
-                    self.attrs_mut().displacement_shader = b;
+                    let a = self.attrs_mut();
+                    if req.kind == Kind::Displacement {
+                        a.displacement_shader = b;
+                        a.displacement = found.then(|| name.clone());
+                    } else {
+                        a.atmosphere_shader = b;
+                        a.volumes[0] = found.then(|| name.clone());
+                    }
                     if found {
-                        self.attrs_mut().displacement = Some(name);
                         return;
                     }
                 }

@@ -183,3 +183,61 @@ fn displacement_beyond_its_bound_is_warned_about() {
         "{err}"
     );
 }
+
+#[test]
+fn a_displaced_moving_plane_blurs_as_the_nearer_moving_plane() {
+    // Lifting a plane by 1 towards the eye gives the plane one unit nearer; both move
+    // the same way during the shutter, so their blurred images agree.
+    let dir = shader_dir();
+    let body = |disp: &str, z: f64| {
+        format!(
+            "{disp}Surface \"constant\"\nTranslate 0 0 {z}\n\
+             MotionBegin [0 1]\nTranslate -0.3 0 0\nTranslate 0.3 0 0\nMotionEnd\n{PLANE}"
+        )
+    };
+    let src = |b: String| {
+        format!(
+            "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat 64 64 1\nPixelSamples 6 6\n\
+             Shutter 0 1\nProjection \"perspective\" \"fov\" [40]\nWorldBegin\n{b}\nWorldEnd\n",
+            dir.path().display()
+        )
+    };
+    let lifted = src(body(
+        "Attribute \"displacementbound\" \"sphere\" [1]\nDisplacement \"lift\" \"amount\" [1]\n",
+        5.0,
+    ));
+    let near = src(body("", 4.0));
+    let r = |s: String| {
+        let (mut f, d) = render_rib(s.as_bytes(), "test.rib", 1);
+        let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
+        assert_eq!(d.errors, 0, "{msgs:?}");
+        f.remove(0)
+    };
+    let (a, b) = (r(lifted), r(near));
+    let cov = |f: &Frame| coverage(f);
+    assert!(
+        (cov(&a) - cov(&b)).abs() < 0.01 * cov(&b),
+        "{} vs {}",
+        cov(&a),
+        cov(&b)
+    );
+    // Blurred: some pixels are partly covered, and the two agree pixel by pixel up to
+    // the sampling noise of the shutter.
+    let partial = a
+        .result
+        .image
+        .rgba
+        .iter()
+        .filter(|p| p[3] > 0.05 && p[3] < 0.95)
+        .count();
+    assert!(partial > 100, "{partial}");
+    let worst = a
+        .result
+        .image
+        .rgba
+        .iter()
+        .zip(&b.result.image.rgba)
+        .map(|(p, q)| (p[3] - q[3]).abs())
+        .fold(0.0, f32::max);
+    assert!(worst < 0.15, "largest alpha difference {worst}");
+}

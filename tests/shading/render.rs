@@ -157,3 +157,21 @@ fn a_shader_that_does_not_compile_is_reported_with_its_place() {
     // The render goes on with the default surface.
     assert_eq!(frames.len(), 1);
 }
+
+#[test]
+fn an_atmosphere_shader_fogs_the_surface() {
+    let lights = "";
+    let body = "Atmosphere \"fog\" \"distance\" [4] \"background\" [0 0 1]\nSurface \"constant\"\n\
+        Translate 0 0 4\nPatch \"bilinear\" \"P\" [-3 -3 0  3 -3 0  -3 3 0  3 3 0]";
+    let (f, msgs) = render(&scene(Some(&shaders_dir()), lights, body));
+    assert!(msgs.is_empty(), "{msgs:?}");
+    let img = &f.result.image;
+    let centre = img.rgba[(img.height / 2 * img.width + img.width / 2) as usize];
+    // At the centre the eye is 4 away: a share 1 - e^-1 of the background.
+    let d = 1.0 - (-1.0f32).exp();
+    assert!((centre[0] - (1.0 - d)).abs() < 0.01, "{centre:?}");
+    assert!((centre[2] - 1.0).abs() < 0.01, "{centre:?}");
+    // Further out the fog is thicker.
+    let corner = img.rgba[(2 * img.width + 2) as usize];
+    assert!(corner[0] < centre[0] - 0.01, "{corner:?} {centre:?}");
+}
