@@ -1189,6 +1189,8 @@ fn lightsource(e: &mut Exec, d: R, a: &[R]) {
         .current_light
         .and_then(|k| e.light_results.as_ref()?.get(k))
         .and_then(|l| l.outputs.iter().find(|o| o.0 == name))
+        // A value of another size than the variable's is not the one asked for.
+        .filter(|o| o.1 == e.comps(out))
         .map(|o| o.2.clone());
     let ok = match found {
         Some(v) if !v.is_empty() => {

@@ -186,3 +186,26 @@ fn light_categories_choose_the_lights_a_loop_runs_over() {
     assert_eq!(sum("-key"), 10.0);
     assert_eq!(sum(""), 11.0);
 }
+
+#[test]
+fn a_surface_reads_a_lights_output_parameter() {
+    let light = compile(
+        "light l(output varying float val = 0; output varying color tint = 0;) {
+            solar(vector(0, 0, 1), 0) { Cl = 1; val = 0.25 + s; tint = color(1, 2, 3); }
+        }",
+    );
+    let li = instance(&light, &[]);
+    let src = "surface t(output varying float r = 0; output varying float q = 0;) {
+        illuminance(P) {
+            float v = 0;
+            color c = 0;
+            if (lightsource(\"val\", v) == 1) r += v;
+            // A name the light lacks, or a value of another type, is not found.
+            q = lightsource(\"nothing\", v) + lightsource(\"tint\", v) + 10 * lightsource(\"tint\", c);
+        }
+    }";
+    let p = compile(src);
+    let res = shade(&streak::sl::Instance::new(p), &s5(), &[&li]);
+    assert_eq!(res.param("r").unwrap(), vec![0.25, 0.5, 0.75, 1.0, 1.25]);
+    assert_eq!(res.param("q").unwrap(), vec![10.0; 5]);
+}
