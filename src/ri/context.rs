@@ -903,9 +903,11 @@ impl<'a> Context<'a> {
     ) -> Option<crate::sl::bind::Bound> {
         let (paths, base) = (&self.options.search.shader, self.base_dir.as_deref());
         let resolve = |n: &str| searchpath::resolve(n, paths, base);
+        let place = format!("{paths:?} {base:?}");
         let (what, name) = (req.kind.name(), req.str(0));
         let m = self.to_camera_open();
-        crate::sl::bind::for_request(what, name, want, &req.params, &m, resolve, &req.loc, diags)
+        let find = (place.as_str(), resolve);
+        crate::sl::bind::for_request(what, name, want, &req.params, &m, find, &req.loc, diags)
     }
 
     fn illuminate(&mut self, req: &Request, diags: &mut Diagnostics) {

@@ -49,11 +49,31 @@ pub fn cache() -> &'static ShaderCache {
 pub const FOREIGN: &[&str] = &["slo", "sdl", "slx", "sdr", "oso", "slb"];
 
 /// What the searchpath holds for shader `name`.
+#[derive(Clone, Debug)]
 pub enum Found {
     Source(PathBuf),
     /// A compiled shader of another renderer, and no `.sl` beside it.
     Foreign(PathBuf),
     Nothing,
+}
+
+/// `find`, remembered per (name, searchpath) for the life of the process: a crowd names
+/// the same few shaders in thousands of requests, and each look is several file tests.
+/// `place` identifies the searchpath and the folder it is read from.
+pub fn find_cached(name: &str, place: &str, resolve: impl Fn(&str) -> Option<PathBuf>) -> Found {
+    use std::collections::HashMap;
+    use std::sync::Mutex;
+    static SEEN: OnceLock<Mutex<HashMap<(String, String), Found>>> = OnceLock::new();
+    let map = SEEN.get_or_init(Default::default);
+    let key = (name.to_string(), place.to_string());
+    if let Some(f) = map.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return f.clone();
+    }
+    let f = find(name, resolve);
+    map.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, f.clone());
+    f
 }
 
 /// Looks for `name.sl` (or `name` itself when it ends in `.sl`), then for other
@@ -218,11 +238,11 @@ pub fn for_request(
     want: &[ShaderKind],
     params: &ParamList,
     to_camera: &DMat4,
-    resolve: impl Fn(&str) -> Option<PathBuf>,
+    (place, resolve): (&str, impl Fn(&str) -> Option<PathBuf>),
     loc: &crate::rib::Loc,
     diags: &mut crate::rib::Diagnostics,
 ) -> Option<Bound> {
-    let path = match find(name, resolve) {
+    let path = match find_cached(name, place, resolve) {
         Found::Nothing => return None,
         Found::Foreign(p) => {
             diags.error(

@@ -138,3 +138,75 @@ fn a_macro_that_names_itself_stops() {
     // is not a name to declare), not a hang.
     assert!(compile_error(src).is_some());
 }
+
+#[test]
+fn mutated_shaders_that_compile_also_run() {
+    // One word or symbol of a shader swapped for another: what still compiles must run
+    // over a grid, lights and all, without panicking.
+    const SWAPS: &[&str] = &[
+        "s",
+        "t",
+        "u",
+        "P",
+        "N",
+        "I",
+        "Cs",
+        "0",
+        "1",
+        "-1",
+        "2.5",
+        "+",
+        "-",
+        "*",
+        "/",
+        ".",
+        "^",
+        "<",
+        ">",
+        "==",
+        "float",
+        "color",
+        "point",
+        "vector",
+        "normal",
+        "varying",
+        "uniform",
+        "break",
+        "(",
+        ")",
+        ",",
+        "length(P)",
+        "noise(P)",
+        "Du(s)",
+        "\"world\"",
+        "\"\"",
+    ];
+    let g = sphere_cap(6, 5, 1.0, 5.0, 1.2);
+    let sun = instance(&standard("distantlight"), &[]);
+    let spot = instance(&standard("spotlight"), &[]);
+    let mut seed: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 33) as usize
+    };
+    let mut ran = 0;
+    for src in standard_sources() {
+        let words: Vec<&str> = src.split_whitespace().collect();
+        for _ in 0..150 {
+            let mut w = words.clone();
+            let k = next() % w.len();
+            w[k] = SWAPS[next() % SWAPS.len()];
+            let text = w.join(" ");
+            if let Ok(c) =
+                streak::sl::compile_source("m.sl", &text, &Default::default(), &Default::default())
+            {
+                let inst = streak::sl::Instance::new(c.program);
+                let _ = shade(&inst, &g, &[&sun, &spot]);
+                ran += 1;
+            }
+        }
+    }
+    assert!(ran > 200, "{ran} mutants compiled");
+}
