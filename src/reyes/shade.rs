@@ -354,6 +354,26 @@ fn shading_grid(
         g.set("s", st.iter().map(|v| v.x).collect());
         g.set("t", st.iter().map(|v| v.y).collect());
     }
+    if (uses("dPdu") || uses("dPdv")) && w * h == n {
+        // Differences between grid neighbours (central inside, one-sided at the edges),
+        // per unit of u and v.
+        let diff = |i: usize, along_u: bool| -> Vec3 {
+            let (len, pos, stride, step) = if along_u {
+                (w, i % w, 1, 1.0 / nu)
+            } else {
+                (h, i / w, w, 1.0 / nv)
+            };
+            if len < 2 {
+                return Vec3::ZERO;
+            }
+            let lo = if pos > 0 { i - stride } else { i };
+            let hi = if pos + 1 < len { i + stride } else { i };
+            let span = ((hi - lo) / stride) as f32 * step;
+            (p0[hi] - p0[lo]) / span
+        };
+        g.set("dPdu", triples(&|i| diff(i, true)));
+        g.set("dPdv", triples(&|i| diff(i, false)));
+    }
     g.set("time", vec![cam.shutter.0 as f32]);
     g.spaces = spaces(cam, xform);
     g.clipping = [cam.near as f32, cam.far as f32];

@@ -175,3 +175,34 @@ fn an_atmosphere_shader_fogs_the_surface() {
     let corner = img.rgba[(2 * img.width + 2) as usize];
     assert!(corner[0] < centre[0] - 0.01, "{corner:?} {centre:?}");
 }
+
+#[test]
+fn dpdu_and_dpdv_follow_the_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    // On the patch P = (4u - 2, 2v - 1, 0) + (0, 0, 5), dPdu runs along x and dPdv along
+    // y, and a step of du and dv spans one micropolygon, whatever the dicing (u and v run
+    // across each diced piece).
+    std::fs::write(
+        dir.path().join("tangents.sl"),
+        "surface tangents() {
+            Ci = color(xcomp(normalize(dPdu)), ycomp(normalize(dPdv)),
+                       abs(ycomp(dPdu)) + abs(xcomp(dPdv)));
+            Oi = color(length(dPdu * du - Du(P) * du) + length(dPdv * dv - Dv(P) * dv));
+        }",
+    )
+    .unwrap();
+    let src = scene(
+        Some(&dir.path().display().to_string()),
+        "",
+        "Surface \"tangents\"\nTranslate 0 0 5\nPatch \"bilinear\" \"P\" [-2 -1 0  2 -1 0  -2 1 0  2 1 0]",
+    );
+    let (f, _) = render(&src);
+    let img = &f.result.image;
+    let p = img.rgba[(img.height / 2 * img.width + img.width / 2) as usize];
+    assert!(
+        (p[0] - 1.0).abs() < 1e-4 && (p[1] - 1.0).abs() < 1e-4 && p[2].abs() < 1e-4,
+        "{p:?}"
+    );
+    // dPdu and dPdv are the derivatives Du(P) and Dv(P) take: Oi = 0 (alpha 0 here).
+    assert!(p[3].abs() < 1e-4, "{p:?}");
+}
