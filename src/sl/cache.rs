@@ -3,8 +3,8 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex};
 
 use super::{Compiled, Options, compile_file};
 
@@ -43,9 +43,4 @@ impl std::fmt::Debug for ShaderCache {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         write!(f, "ShaderCache({} compiles)", self.compiles())
     }
-}
-
-/// For tests: the program of a cached compile.
-pub fn program(c: &Compiled) -> Arc<super::Program> {
-    c.program.clone()
 }

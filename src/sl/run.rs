@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::ast::ShaderKind;
-use super::ir::{GLOBALS, Program, global_index};
+use super::ir::Program;
 use super::types::Base;
 use super::vm::{Exec, IDENTITY, LightResult, LightSet, ShadingGrid};
 
@@ -264,14 +264,4 @@ impl LightSet for ProgramLights<'_> {
         out.extend(self.fixed.iter().cloned());
         out
     }
-}
-
-/// The names of the globals, for messages.
-pub fn global_names() -> impl Iterator<Item = &'static str> {
-    GLOBALS.iter().map(|g| g.0)
-}
-
-/// Whether `name` is a global.
-pub fn is_global(name: &str) -> bool {
-    global_index(name).is_some()
 }
