@@ -206,3 +206,14 @@ fn dpdu_and_dpdv_follow_the_surface() {
     // dPdu and dPdv are the derivatives Du(P) and Dv(P) take: Oi = 0 (alpha 0 here).
     assert!(p[3].abs() < 1e-4, "{p:?}");
 }
+
+#[test]
+fn shader_images_are_the_same_for_any_thread_count() {
+    let lights = "LightSource \"pointlight\" 1 \"from\" [2 2 0] \"intensity\" [20]";
+    let body = "Surface \"plastic\"\nTranslate 0 0 5\nSphere 1 -1 1 360\n\
+        Translate 0.5 0.5 -1\nSurface \"matte\"\nSphere 0.3 -0.3 0.3 360";
+    let src = scene(Some(&shaders_dir()), lights, body);
+    let one = render_rib(src.as_bytes(), "test.rib", 1).0.remove(0);
+    let two = render_rib(src.as_bytes(), "test.rib", 2).0.remove(0);
+    assert_eq!(one.result.image.rgba, two.result.image.rgba);
+}
