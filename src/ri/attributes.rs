@@ -43,12 +43,14 @@ pub enum SurfaceShader {
     Default,
     ShowN,
     ShowSt,
+    /// A Shading Language surface (`reyes::shade::shade_grid_sl` runs it).
+    Program(Arc<crate::sl::bind::Bound>),
 }
 
 impl SurfaceShader {
     /// Whether the shader reads texture coordinates (grids make them only then).
     pub fn uses_st(&self) -> bool {
-        matches!(self, SurfaceShader::ShowSt)
+        matches!(self, SurfaceShader::ShowSt | SurfaceShader::Program(_))
     }
 
     /// This shader with parameter `name` set to `v` (see BINDABLE_PARAMS); parameters
@@ -194,6 +196,10 @@ pub struct SharedAttributes {
     /// Displacement, atmosphere, interior and exterior shader names: held and scoped, not
     /// run (only built-in surfaces and lights are executed).
     pub displacement: Option<Arc<str>>,
+    /// The Shading Language displacement shader, when `displacement` names one found.
+    pub displacement_shader: Option<Arc<crate::sl::bind::Bound>>,
+    /// The Shading Language volume shader of `Atmosphere`, run on the surface's colour.
+    pub atmosphere_shader: Option<Arc<crate::sl::bind::Bound>>,
     pub volumes: [Option<Arc<str>>; 3],
     /// u and v bases (RIB matrix order) with their steps, for bicubic patches. Shared:
     /// 272 bytes that nearly every attribute block would otherwise copy.
@@ -314,6 +320,8 @@ impl Default for SharedAttributes {
             bound: None,
             smooth_shading: false,
             displacement: None,
+            displacement_shader: None,
+            atmosphere_shader: None,
             volumes: [None, None, None],
             basis: Arc::new((
                 Basis::named("bezier").expect("built in"),
@@ -345,6 +353,8 @@ pub enum LightKind {
         cos_inner: f32,
         beam: f32,
     },
+    /// A Shading Language light, declared in the space its shader-space matrix gives.
+    Program(Arc<crate::sl::bind::Bound>),
 }
 
 #[derive(Clone, Debug, PartialEq)]
