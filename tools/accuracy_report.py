@@ -103,16 +103,16 @@ def grid100_targets(rows):
             )
     out.append("")
     out.append(
-        "What stands in the way: grid100's spheres follow three-key paths, so every moving "
-        "grid takes the general path (`docs/motion.md`), which boxes each micropolygon per "
-        "time stratum and edge-tests one sample at a time; under `perf` it is most of the "
-        "render, with no single hot spot. Two-key grids take the lean path and the sheared "
-        "index, which on `spheres400-moving.rib` make 9.7e6 sample tests where the general "
-        "path makes 5.5e7 for the same image (`Hider \"hidden\" \"motionpaths\"`, "
-        "`docs/motion.md`). Taking each key segment of a multi-key grid through those paths "
-        "is the open step. The error per sample is already the path tracer's (the table "
-        "above against `../shared/reference/README.md`), so the route to the targets is "
-        "samples that cost less.\n"
+        "What stands in the way: the error per sample is the path tracer's (the table above "
+        "against `../shared/reference/README.md`), so the targets need samples that cost "
+        "less or that each say more. grid100's spheres follow three-key paths with motion in "
+        "depth; each key segment takes the lean path and the sheared index "
+        "(`docs/motion.md`, \"The paths agree\"), and the micropolygons whose bow is too "
+        "large for that take the general path. What is left of the time is the per-sample "
+        "work of those paths. The levers not yet built are sample times stratified jointly "
+        "with position (tried: about 13% less error at 16x16, held back by a coverage test "
+        "it exposed) and an analytic time mode that solves each spatial sample's covered "
+        "intervals from the edge functions.\n"
     )
     return out
 
