@@ -102,31 +102,52 @@ fn with_paths(src: &str, paths: &str) -> String {
     )
 }
 
+/// What rendering one scene with each choice of paths showed.
+struct PathsSeen {
+    /// Pixels the scene covers.
+    covered: usize,
+    /// The lean path made other sample tests than the general one: it served some grid.
+    lean_differs: bool,
+    /// The sheared index served some micropolygon.
+    index_used: bool,
+}
+
+/// Renders `src` with every choice of moving paths and requires byte-identical images,
+/// and that only the default choice uses the sheared index.
+fn paths_agree(src: &str, case: usize) -> PathsSeen {
+    let all = render_ok(&with_paths(src, "all"), 2);
+    let lean = render_ok(&with_paths(src, "lean"), 2);
+    let general = render_ok(&with_paths(src, "general"), 2);
+    for (name, other) in [("lean", &lean), ("general", &general)] {
+        assert!(
+            all.result.image == other.result.image,
+            "case {case}: \"{name}\" draws a different image from \"all\":\n{src}"
+        );
+    }
+    let (ca, cl, cg) = (
+        &all.result.counts,
+        &lean.result.counts,
+        &general.result.counts,
+    );
+    assert_eq!(cl.moving_frame_micropolygons, 0, "case {case}");
+    assert_eq!(cg.moving_frame_micropolygons, 0, "case {case}");
+    PathsSeen {
+        covered: alpha(&all).iter().filter(|&&a| a > 0.0).count(),
+        lean_differs: cl.sample_tests != cg.sample_tests,
+        index_used: ca.moving_frame_micropolygons > 0,
+    }
+}
+
 #[test]
 fn every_moving_path_records_the_same_hits_on_random_scenes() {
     let mut rng = Rng::new(2024);
     let (mut covered, mut lean_differs, mut index_used) = (0usize, 0usize, 0usize);
     for case in 0..24 {
         let src = random_scene(&mut rng);
-        let all = render_ok(&with_paths(&src, "all"), 2);
-        let lean = render_ok(&with_paths(&src, "lean"), 2);
-        let general = render_ok(&with_paths(&src, "general"), 2);
-        for (name, other) in [("lean", &lean), ("general", &general)] {
-            assert!(
-                all.result.image == other.result.image,
-                "case {case}: \"{name}\" draws a different image from \"all\":\n{src}"
-            );
-        }
-        covered += alpha(&all).iter().filter(|&&a| a > 0.0).count();
-        let (ca, cl, cg) = (
-            &all.result.counts,
-            &lean.result.counts,
-            &general.result.counts,
-        );
-        lean_differs += usize::from(cl.sample_tests != cg.sample_tests);
-        index_used += usize::from(ca.moving_frame_micropolygons > 0);
-        assert_eq!(cl.moving_frame_micropolygons, 0, "case {case}");
-        assert_eq!(cg.moving_frame_micropolygons, 0, "case {case}");
+        let seen = paths_agree(&src, case);
+        covered += seen.covered;
+        lean_differs += usize::from(seen.lean_differs);
+        index_used += usize::from(seen.index_used);
     }
     // The comparison means something only if the scenes are drawn and the paths differ:
     // the lean path served some grids the general one took, and the index served some.
@@ -217,23 +238,10 @@ fn every_moving_path_records_the_same_hits_on_multi_key_scenes() {
     let (mut covered, mut lean_differs, mut index_used) = (0usize, 0usize, 0usize);
     for case in 0..16 {
         let src = multi_key_scene(&mut rng);
-        let all = render_ok(&with_paths(&src, "all"), 2);
-        let lean = render_ok(&with_paths(&src, "lean"), 2);
-        let general = render_ok(&with_paths(&src, "general"), 2);
-        for (name, other) in [("lean", &lean), ("general", &general)] {
-            assert!(
-                all.result.image == other.result.image,
-                "case {case}: \"{name}\" draws a different image from \"all\":\n{src}"
-            );
-        }
-        covered += alpha(&all).iter().filter(|&&a| a > 0.0).count();
-        let (ca, cl, cg) = (
-            &all.result.counts,
-            &lean.result.counts,
-            &general.result.counts,
-        );
-        lean_differs += usize::from(cl.sample_tests != cg.sample_tests);
-        index_used += usize::from(ca.moving_frame_micropolygons > 0);
+        let seen = paths_agree(&src, case);
+        covered += seen.covered;
+        lean_differs += usize::from(seen.lean_differs);
+        index_used += usize::from(seen.index_used);
     }
     assert!(covered > 8_000, "{covered} pixels covered in all");
     assert!(

@@ -579,22 +579,6 @@ impl Samples {
         (tests, hits)
     }
 
-    /// `sample_linear_sheared` for a segment of a grid with more keys, out of line: with a
-    /// second call site the two-key grids' loop no longer inlines it, and spheres400-moving
-    /// took 1% more instructions.
-    #[inline(never)]
-    pub(super) fn sample_segment_sheared(
-        &mut self,
-        g: &Grid,
-        cam: &Camera,
-        mp: &LinearMp<'_>,
-        verts: &TwoKeyVertices,
-        f: &MovingFrame,
-        frame: &SweepFrame<'_>,
-    ) -> (u64, u64) {
-        self.sample_linear_sheared(g, cam, mp, verts, f, frame)
-    }
-
     /// Edge-tests micropolygon `mp` at the stratum samples `candidates`, recording its
     /// hits, and returns how many there were. Under perspective four samples are tested at
     /// once, a sample a lane (`SegmentEdges::depths4`). Inlined into both paths: out of

@@ -189,7 +189,7 @@ impl Samples {
                     };
                     lean += 1;
                     let (t, h) = match &sweep_frame {
-                        Some(sf) => self.sample_segment_sheared(g, cam, &mp, &work.verts, fr, sf),
+                        Some(sf) => self.sample_linear_sheared(g, cam, &mp, &work.verts, fr, sf),
                         None => self.sample_linear(g, cam, &mp, &work.verts, fr),
                     };
                     tests += t;
