@@ -47,6 +47,7 @@ pub fn to_json(c: &Counts, t: &Times, frames: usize, threads: usize) -> String {
         ("frustum_culled", c.frustum_culled),
         ("grids", c.grids),
         ("grids_released", c.grids_released),
+        ("grids_rediced", c.grids_rediced),
         ("micropolygons", c.micropolygons),
         ("shaded_points", c.shaded_points),
         ("sample_tests", c.sample_tests),

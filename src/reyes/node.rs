@@ -47,6 +47,11 @@ pub enum Slot {
     Empty,
     Grid(Arc<Grid>),
     Expansion(Arc<[Arc<Node>]>),
+    /// The grid was let go while buckets that need it are still to come, to keep the
+    /// grids held within Option "limits" "gridmemory" (`Frame::hold_grid`): the next
+    /// bucket to reach it dices it again. Dicing and shading are deterministic, so the
+    /// new grid is the old one, bit for bit.
+    Shed,
     Released,
 }
 
@@ -196,22 +201,16 @@ impl Node {
         Children::Expanded(c)
     }
 
-    /// Whether the grid has yet to be made.
-    pub fn not_diced(&self) -> bool {
-        matches!(
-            *self.slot.lock().unwrap_or_else(|e| e.into_inner()),
-            Slot::Empty
-        )
-    }
-
-    /// The grid, diced and shaded on first use. None once it has been released.
-    pub fn grid(&self, frame: &Frame, nu: u32, nv: u32) -> Option<Arc<Grid>> {
+    /// The grid, diced and shaded on first use (and again after it was shed), and whether
+    /// this call made it. None once it has been released.
+    pub fn grid(&self, frame: &Frame, nu: u32, nv: u32) -> Option<(Arc<Grid>, bool)> {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         match &*slot {
-            Slot::Grid(g) => return Some(g.clone()),
+            Slot::Grid(g) => return Some((g.clone(), false)),
             Slot::Released | Slot::Expansion(_) => return None,
-            Slot::Empty => {}
+            Slot::Empty | Slot::Shed => {}
         }
+        let again = matches!(*slot, Slot::Shed);
         let Item::Surface(s) = &self.item else {
             return None;
         };
@@ -231,6 +230,13 @@ impl Node {
         let g = Arc::new(g);
         bump(&frame.stats.geometry_ns, geo_ns);
         bump(&frame.stats.shading_ns, shade_ns);
+        if again {
+            // The counts describe the frame's grids, whatever memory made them diced twice
+            // (which depends on the order buckets finish in, so on the thread count).
+            bump(&frame.stats.grids_rediced, 1);
+            *slot = Slot::Grid(g.clone());
+            return Some((g, true));
+        }
         bump(&frame.stats.grids, 1);
         bump(&frame.stats.grid_bytes, g.bytes() as u64);
         if g.is_moving() {
@@ -246,19 +252,29 @@ impl Node {
         bump(&frame.stats.micropolygons, g.micropolygons() as u64);
         bump(&frame.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);
         *slot = Slot::Grid(g.clone());
-        Some(g)
+        Some((g, true))
     }
 
-    /// Drops the grid or the expansion; returns what was dropped.
+    /// Drops the grid or the expansion for good; returns what was dropped.
     pub fn release(&self) -> Released {
+        self.let_go(Slot::Released)
+    }
+
+    /// Drops the grid while later buckets still need it (they dice it again); returns
+    /// what was dropped.
+    pub fn shed(&self) -> Released {
+        self.let_go(Slot::Shed)
+    }
+
+    fn let_go(&self, then: Slot) -> Released {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         let what = match *slot {
             Slot::Grid(_) => Released::Grid,
             Slot::Expansion(_) => Released::Expansion,
-            Slot::Empty | Slot::Released => Released::Nothing,
+            Slot::Empty | Slot::Shed | Slot::Released => Released::Nothing,
         };
         if what != Released::Nothing {
-            *slot = Slot::Released;
+            *slot = then;
         }
         what
     }

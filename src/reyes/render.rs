@@ -6,7 +6,7 @@
 
 use std::cmp::Ordering as CmpOrdering;
 use std::collections::BinaryHeap;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -16,6 +16,7 @@ use crate::rib::{Diagnostic, Diagnostics};
 use crate::sample::Patterns;
 
 use super::camera::Camera;
+use super::grid::Grid;
 use super::handover::{Handover, Tile};
 use super::hider::{SampleTile, Samples, SpreadTable};
 use super::id::Id;
@@ -97,10 +98,17 @@ pub struct Frame<'a> {
     nby: usize,
     diags: Mutex<Diagnostics>,
     expansions: Mutex<Vec<Expansion>>,
-    retire: Vec<Mutex<Vec<Arc<Node>>>>,
+    /// What each bucket lets go of once it and every bucket before it in dispatch order
+    /// are done.
+    retire: Vec<Mutex<Vec<Retiring>>>,
     done: Vec<AtomicBool>,
-    /// Buckets in dispatch order (`BucketOrder`); the watermark counts places in it.
+    /// Buckets in dispatch order (`by`); the watermark counts places in it.
     order: Vec<usize>,
+    by: BucketOrder,
+    /// Bytes of the grids held for later columns (rows) than the one being walked, and
+    /// their limit (Option "limits" "gridmemory", 0 for none): `hold_grid`.
+    grids_held: AtomicU64,
+    grid_memory: u64,
     watermark: Mutex<usize>,
     check_bounds: bool,
     /// With `check_bounds`, the children outside their bounds, per procedural request.
@@ -178,6 +186,9 @@ impl<'a> Frame<'a> {
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             order: (0..n).collect(),
+            by: BucketOrder::Rows,
+            grids_held: AtomicU64::new(0),
+            grid_memory: o.grid_memory,
             watermark: Mutex::new(0),
             check_bounds: false,
             bound_sites: Mutex::default(),
@@ -342,16 +353,53 @@ impl<'a> Frame<'a> {
     /// order the rectangle's bottom right bucket is its last).
     fn retire_after_last_bucket(&self, node: &Arc<Node>) {
         match self.bucket_range(&node.rect) {
-            Some((_, bx1, _, by1)) => {
-                let last = by1 * self.nbx + bx1;
-                self.retire[last]
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .push(node.clone());
-            }
+            Some((_, bx1, _, by1)) => self.retire_after(by1 * self.nbx + bx1, node, Then::Release),
             None => {
                 node.release();
             }
+        }
+    }
+
+    fn retire_after(&self, bucket: usize, node: &Arc<Node>, then: Then) {
+        self.retire[bucket]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(Retiring {
+                node: node.clone(),
+                then,
+            });
+    }
+
+    /// Called when bucket `b` has just diced `node`'s grid, which other buckets share:
+    /// decides how long it is held. Buckets are walked column by column (row by row), so a
+    /// grid that later columns need too would be held across the cut between the
+    /// columns done and those to come, with every other grid that straddles it; a crowd
+    /// in frame holds a hundred megabytes of them so. Such a grid is kept to its last
+    /// bucket while the grids so held fit in `grid_memory`; beyond it, it is kept only to
+    /// its last bucket in this column and shed then, to be diced again by the next
+    /// column that reaches it. Which grids are shed depends on the order buckets finish
+    /// in, but a grid diced again is the same grid, so the image does not.
+    fn hold_grid(&self, node: &Arc<Node>, g: &Grid, b: usize) {
+        let Some((_, bx1, _, by1)) = self.bucket_range(&node.rect) else {
+            node.release();
+            return;
+        };
+        let last = by1 * self.nbx + bx1;
+        let (col, row) = (b % self.nbx, b / self.nbx);
+        let last_here = match self.by {
+            BucketOrder::Columns => by1 * self.nbx + col,
+            BucketOrder::Rows => row * self.nbx + bx1,
+        };
+        if last_here == last {
+            return self.retire_after(last, node, Then::Release);
+        }
+        let bytes = g.bytes() as u64;
+        let held = self.grids_held.fetch_add(bytes, Ordering::Relaxed) + bytes;
+        if self.grid_memory == 0 || held <= self.grid_memory {
+            self.retire_after(last, node, Then::ReleaseHeld(bytes));
+        } else {
+            self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
+            self.retire_after(last_here, node, Then::Shed);
         }
     }
 
@@ -384,14 +432,37 @@ impl<'a> Frame<'a> {
             let at = self.order[*wm];
             let list =
                 std::mem::take(&mut *self.retire[at].lock().unwrap_or_else(|e| e.into_inner()));
-            for n in list {
-                if n.release() == Released::Grid {
+            for Retiring { node, then } in list {
+                let let_go = match then {
+                    Then::Release => node.release(),
+                    Then::ReleaseHeld(bytes) => {
+                        self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
+                        node.release()
+                    }
+                    Then::Shed => node.shed(),
+                };
+                if let_go == Released::Grid {
                     bump(&self.stats.grids_released, 1);
                 }
             }
             *wm += 1;
         }
     }
+}
+
+/// A node a bucket lets go of when it is done, and how.
+struct Retiring {
+    node: Arc<Node>,
+    then: Then,
+}
+
+enum Then {
+    /// For good: no bucket after this one needs it.
+    Release,
+    /// For good, a grid counted in `Frame::grids_held` with these bytes.
+    ReleaseHeld(u64),
+    /// A grid that buckets of later columns (rows) still need, let go for memory.
+    Shed,
 }
 
 /// The order buckets are handed out in. What a node holds for several buckets (a grid, an
@@ -614,8 +685,7 @@ fn run_bucket(
                 }
             }
             Action::Dice(nu, nv) => {
-                let fresh = node.not_diced();
-                if let Some(g) = node.grid(frame, nu, nv) {
+                if let Some((g, made)) = node.grid(frame, nu, nv) {
                     grid_units += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                     // A grid only this bucket samples goes now; one that others share is
@@ -626,8 +696,8 @@ fn run_bucket(
                         if node.release() == Released::Grid {
                             bump(&frame.stats.grids_released, 1);
                         }
-                    } else if fresh {
-                        frame.retire_after_last_bucket(&node);
+                    } else if made {
+                        frame.hold_grid(&node, &g, b);
                     }
                 }
             }
@@ -692,7 +762,8 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         }
     }
 
-    frame.order = BucketOrder::choose(&frame, &roots).buckets(frame.nbx, frame.nby);
+    frame.by = BucketOrder::choose(&frame, &roots);
+    frame.order = frame.by.buckets(frame.nbx, frame.nby);
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     // Filtered tiles go straight into the image, so the copy happens while other

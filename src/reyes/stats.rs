@@ -45,6 +45,7 @@ counters!(
     sample_tests,
     sample_hits,
     grids_released,
+    grids_rediced,
     procs_created,
     procs_expanded,
     procs_freed,

@@ -86,6 +86,11 @@ pub struct Options {
     /// Option "limits" "expansions": the most procedural expansions held at once (0, the
     /// default, for no limit). Older ones are dropped, and regenerated if needed again.
     pub max_expansions: u32,
+    /// Option "limits" "gridmemory", in bytes (given in kilobytes; 0 for no limit): how
+    /// much grid memory may be held for buckets of later columns (rows, walking by rows)
+    /// than the one being walked. A grid beyond it is let go at the end of the column
+    /// and diced again in the next, which costs time and changes no pixel.
+    pub grid_memory: u64,
     /// Option "limits" "helpertimeout": seconds a RunProgram helper may stay silent in the
     /// middle of a reply before it is killed.
     pub helper_timeout: f64,
@@ -101,6 +106,8 @@ pub struct Options {
 /// Largest values accepted for the image, so hostile input cannot ask for terabytes.
 pub const MAX_RES: u32 = 16384;
 pub const MAX_SAMPLES: u32 = 64;
+/// Option "limits" "gridmemory" unless set, in kilobytes (32 MB).
+pub const DEFAULT_GRID_MEMORY_KB: u64 = 32 << 10;
 
 impl Default for Options {
     fn default() -> Self {
@@ -134,6 +141,7 @@ impl Default for Options {
             eye_splits: 10,
             node_budget: 64,
             max_expansions: 0,
+            grid_memory: DEFAULT_GRID_MEMORY_KB << 10,
             helper_timeout: crate::exec::helpers::DEFAULT_TIMEOUT_S,
             relative_detail: 1.0,
             search: SearchPaths::default(),

@@ -256,6 +256,7 @@ fn standard_table() -> Arc<Table> {
             ("eyesplits", Uniform, Int, None),
             ("nodebudget", Uniform, Int, None),
             ("expansions", Uniform, Int, None),
+            ("gridmemory", Uniform, Int, None),
             ("helpertimeout", Uniform, Float, None),
             ("reentrant", Uniform, Int, None),
             ("texturememory", Uniform, Int, None),

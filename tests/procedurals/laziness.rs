@@ -98,6 +98,60 @@ fn grids_are_diced_and_shaded_once_whatever_the_thread_count() {
     }
 }
 
+/// Under a grid-memory limit too small for any grid, every grid that a later column of
+/// buckets shares is let go at the end of its column and diced again: the image is the
+/// one rendered holding every grid, on any thread count, and the frame's counts of grids
+/// are unchanged.
+#[test]
+fn grids_shed_for_memory_are_diced_again_to_the_same_image() {
+    for scene in ["scenes/tests/core/mixed.rib", "scenes/motion-arcs.rib"] {
+        let src = std::fs::read_to_string(format!("{}/{scene}", env!("CARGO_MANIFEST_DIR")))
+            .unwrap()
+            .replace("PixelSamples 6 6", "PixelSamples 3 3");
+        // Tiny buckets, so that most grids span several columns.
+        let with = |limit: &str| {
+            src.replace(
+                "WorldBegin",
+                &format!(
+                    "Option \"limits\" \"bucketsize\" [4 4] \"gridmemory\" [{limit}]\nWorldBegin"
+                ),
+            )
+        };
+        let held = render_ok(&with("0"), 1);
+        let h = &held.result.counts;
+        assert_eq!(
+            h.grids_rediced, 0,
+            "{scene}: nothing is shed without a limit"
+        );
+        for threads in [1, 3] {
+            let shed = render_ok(&with("1"), threads);
+            let c = &shed.result.counts;
+            assert!(c.grids_rediced > 0, "{scene}: a 1 KB limit sheds grids");
+            assert!(
+                held.result.image == shed.result.image,
+                "{scene}: shedding grids on {threads} threads changes the image"
+            );
+            assert_eq!(
+                (c.grids, c.micropolygons, c.shaded_points),
+                (h.grids, h.micropolygons, h.shaded_points),
+                "{scene}"
+            );
+            assert_eq!(c.grids + c.grids_rediced, c.grids_released, "{scene}");
+        }
+    }
+}
+
+#[test]
+fn a_negative_grid_memory_limit_is_an_error() {
+    let src = "Option \"limits\" \"gridmemory\" [-1]\nWorldBegin\nWorldEnd\n";
+    let (_, d) = streak::session::render_rib(src.as_bytes(), "test.rib", 1);
+    let e = errors(&d);
+    assert!(
+        e.len() == 1 && e[0].contains("test.rib:1") && e[0].contains("gridmemory"),
+        "{e:?}"
+    );
+}
+
 /// Peak RSS of a CLI render (from the stats JSON).
 fn peak_rss(rib: &str, dir: &std::path::Path) -> u64 {
     let scene = dir.join("big.rib");
