@@ -3,6 +3,10 @@
 //! children against their parent with the same functions, so it is exactly as tight as
 //! the renderer.
 
+use std::cell::RefCell;
+use std::sync::Arc;
+
+use glam::DMat4;
 use smallvec::SmallVec;
 
 use crate::geom::{Aabb, Surface};
@@ -78,12 +82,24 @@ fn bound_at_keys(
         boxes[0]
     };
     let m = cam.object_to_camera(xform, t);
-    let b = ob.grown(grow).transformed(&m);
+    bound_under_matrix(tight, grow, keys.is_empty(), ob, &m)
+}
+
+/// `bound_at_keys` once the object-space box `ob` and the object-to-camera matrix `m` at
+/// its time are known.
+fn bound_under_matrix(
+    tight: Option<&dyn Surface>,
+    grow: f64,
+    rigid: bool,
+    ob: Aabb,
+    m: &DMat4,
+) -> Aabb {
+    let b = ob.grown(grow).transformed(m);
     // A rigid, undisplaced shape may know a tighter bound of itself under `m`; both bound
     // it at `t`, so their intersection does. A deforming shape is bounded by lerping its
     // key boxes, which an intersection would not survive.
-    if let (Some(s), true) = (tight, grow == 0.0 && keys.is_empty())
-        && let Some(tight) = s.bound_under(0, &m)
+    if let (Some(s), true) = (tight, grow == 0.0 && rigid)
+        && let Some(tight) = s.bound_under(0, m)
     {
         let both = b.intersection(&tight);
         if !both.is_empty() {
@@ -91,6 +107,32 @@ fn bound_at_keys(
         }
     }
     b
+}
+
+thread_local! {
+    /// The camera chain, object chain and matrix of the last static bound on this thread.
+    /// The camera chain is held, so its address cannot be reused while it is compared by
+    /// address; the object chain is compared by value.
+    static STATIC_MATRIX: RefCell<Option<(Arc<Chain>, Chain, DMat4)>> =
+        const { RefCell::new(None) };
+}
+
+/// `cam.object_to_camera(xform, cam.shutter.0)` for a static camera and object, from
+/// `STATIC_MATRIX` when the chains are those of the last call on this thread: a static
+/// chain's matrix does not depend on the time, so the same matrix, bit for bit.
+fn static_object_to_camera(cam: &Camera, xform: &Chain) -> DMat4 {
+    STATIC_MATRIX.with(|cell| {
+        let mut cached = cell.borrow_mut();
+        if let Some((camera, object, m)) = &*cached
+            && Arc::ptr_eq(camera, &cam.world_to_camera)
+            && object == xform
+        {
+            return *m;
+        }
+        let m = cam.object_to_camera(xform, cam.shutter.0);
+        *cached = Some((cam.world_to_camera.clone(), xform.clone(), m));
+        m
+    })
 }
 
 /// The camera-space bound of an item over the whole shutter.
@@ -122,10 +164,22 @@ pub fn camera_bounds_of(
     attrs: &Attributes,
     xform: &Chain,
 ) -> (Aabb, SmallVec<[Aabb; 8]>) {
-    let mut at: SmallVec<[Aabb; 8]> = bound_times(cam, xform, keys)
-        .into_iter()
-        .map(|t| bound_at_keys(cam, tight, attrs, xform, t, (boxes, keys)))
-        .collect();
+    let mut at: SmallVec<[Aabb; 8]> =
+        if keys.is_empty() && xform.is_static() && cam.world_to_camera.is_static() {
+            // Nothing moves: one bound, at shutter open (what `bound_times` gives then),
+            // under the matrix the last such bound on this thread used if the chains are
+            // the same. The scene builder asks this of every polygon as it arrives, most
+            // often under one transform, and the arrival cull's whole cost was once
+            // mostly the matrix.
+            let grow = attrs.displacement_bound.max(0.0);
+            let m = static_object_to_camera(cam, xform);
+            smallvec::smallvec![bound_under_matrix(tight, grow, true, boxes[0], &m)]
+        } else {
+            bound_times(cam, xform, keys)
+                .into_iter()
+                .map(|t| bound_at_keys(cam, tight, attrs, xform, t, (boxes, keys)))
+                .collect()
+        };
     let mut out = at.iter().fold(Aabb::EMPTY, |a, b| a.union(b));
     let straight =
         xform.moves_only_by_translation() && cam.world_to_camera.moves_only_by_translation();

@@ -2,6 +2,7 @@
 //! blocks, instances and archives. It implements [`RiHandler`], so the RIB parser, the C
 //! API and procedural expansion all drive it the same way.
 
+use smallvec::SmallVec;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -46,10 +47,13 @@ enum Scope {
     World,
 }
 
+/// An open motion block: its times and the requests given so far, inline for the two keys
+/// most blocks have (a crowd's RIB has one a character, and would otherwise allocate for
+/// both lists each time).
 struct MotionBlock {
-    times: Vec<f64>,
+    times: SmallVec<[f64; 2]>,
     loc: Loc,
-    reqs: Vec<Request>,
+    reqs: SmallVec<[Request; 2]>,
 }
 
 struct Recording {
@@ -623,7 +627,7 @@ impl<'a> Context<'a> {
             diags.error(&req.loc, "MotionBegin: motion blocks cannot nest");
             return;
         }
-        let times = req.floats(0).to_vec();
+        let times: SmallVec<[f64; 2]> = req.floats(0).iter().copied().collect();
         if times.is_empty() || times.windows(2).any(|w| w[1] < w[0]) {
             diags.error(
                 &req.loc,
@@ -634,7 +638,7 @@ impl<'a> Context<'a> {
         self.motion = Some(MotionBlock {
             times,
             loc: req.loc.clone(),
-            reqs: Vec::new(),
+            reqs: SmallVec::new(),
         });
     }
 
@@ -701,6 +705,13 @@ impl<'a> Context<'a> {
                 ("limits", "expansions") => match int(0) {
                     Some(g) if g >= 0 => self.options.max_expansions = g as u32,
                     _ => diags.error(&req.loc, "Option: limits expansions must be 0 or more"),
+                },
+                ("limits", "gridmemory") => match int(0) {
+                    Some(g) if g >= 0 => self.options.grid_memory = (g as u64) << 10,
+                    _ => diags.error(
+                        &req.loc,
+                        "Option: limits gridmemory must be 0 (no limit) or more kilobytes",
+                    ),
                 },
                 ("limits", "helpertimeout") => match p.floats().and_then(|f| f.first().copied()) {
                     Some(s) if s > 0.0 && s <= 1e6 => self.options.helper_timeout = s,
@@ -918,9 +929,10 @@ impl<'a> Context<'a> {
 
     fn procedural(&mut self, req: &Request, diags: &mut Diagnostics) {
         let name = req.kind.name();
-        let generator = req.str(0).to_string();
+        // Borrowed from the request, not copied: a crowd's RIB is mostly procedurals.
+        let generator = req.str(0);
         let proc2 = req.kind == Kind::Procedural2;
-        if self.shared.no_exec && matches!(generator.as_str(), "RunProgram" | "DynamicLoad") {
+        if self.shared.no_exec && matches!(generator, "RunProgram" | "DynamicLoad") {
             let what = if generator == "RunProgram" {
                 "running programs"
             } else {
@@ -935,27 +947,22 @@ impl<'a> Context<'a> {
         let bad =
             |diags: &mut Diagnostics, msg: &str| diags.error(&req.loc, format!("{name}: {msg}"));
         // Procedural: [data...] [bound]. Procedural2: named parameters, meta ones included.
-        let data: Vec<String> = if proc2 {
-            Vec::new()
-        } else {
-            req.strs(1).to_vec()
-        };
+        let data: &[String] = if proc2 { &[] } else { req.strs(1) };
         let simple_bound = if proc2 {
             ["__bound", "___bound", "bound"]
                 .iter()
                 .find_map(|n| req.params.floats(n))
-                .map(<[f64]>::to_vec)
         } else {
-            Some(req.floats(2).to_vec())
+            Some(req.floats(2))
         };
         let bound_kind = if proc2 { req.str(1) } else { "SimpleBound" };
-        let kind = match generator.as_str() {
+        let kind = match generator {
             // RenderMan for Maya writes the Procedural2 form as DelayedReadArchive2.
             "DelayedReadArchive" | "DelayedReadArchive2" => {
                 let file = if proc2 {
-                    req.params.string("filename").map(str::to_string)
+                    req.params.string("filename")
                 } else {
-                    data.first().cloned()
+                    data.first().map(String::as_str)
                 };
                 let Some(filename) = file else {
                     return bad(diags, "DelayedReadArchive needs a file name");
@@ -1007,7 +1014,7 @@ impl<'a> Context<'a> {
         };
         let bound = match bound_kind {
             "SimpleBound" => match simple_bound.filter(|b| b.len() == 6) {
-                Some(b) => BoundPair::single(Aabb::from_rib(&b)),
+                Some(b) => BoundPair::single(Aabb::from_rib(b)),
                 None => return bad(diags, "needs a bound of 6 numbers"),
             },
             "DSOBound" => match &kind {

@@ -43,16 +43,30 @@ pub enum ProcKind {
 /// The archive file names procedurals have named, each held once: a crowd's figures name
 /// a few files thousands of times.
 #[derive(Debug, Default)]
-pub struct ArchiveNames(std::collections::HashSet<Arc<str>>);
+pub struct ArchiveNames {
+    held: std::collections::HashSet<Arc<str>>,
+    /// The name shared last: a crowd names the same few files over and over, mostly
+    /// the same one several times running, and comparing it is cheaper than hashing.
+    last: Option<Arc<str>>,
+}
 
 impl ArchiveNames {
-    pub fn share(&mut self, name: String) -> Arc<str> {
-        if let Some(held) = self.0.get(name.as_str()) {
-            return held.clone();
+    pub fn share(&mut self, name: &str) -> Arc<str> {
+        if let Some(last) = &self.last
+            && **last == *name
+        {
+            return last.clone();
         }
-        let held: Arc<str> = name.into();
-        self.0.insert(held.clone());
-        held
+        let shared = match self.held.get(name) {
+            Some(held) => held.clone(),
+            None => {
+                let held: Arc<str> = name.into();
+                self.held.insert(held.clone());
+                held
+            }
+        };
+        self.last = Some(shared.clone());
+        shared
     }
 }
 
@@ -249,9 +263,9 @@ mod tests {
     #[test]
     fn an_archive_name_is_held_once() {
         let mut names = ArchiveNames::default();
-        let a = names.share("walk-1.rib".to_string());
-        let b = names.share("walk-1.rib".to_string());
-        let c = names.share("walk-2.rib".to_string());
+        let a = names.share("walk-1.rib");
+        let b = names.share("walk-1.rib");
+        let c = names.share("walk-2.rib");
         assert!(Arc::ptr_eq(&a, &b));
         assert!(!Arc::ptr_eq(&a, &c));
         assert_eq!((&*a, &*c), ("walk-1.rib", "walk-2.rib"));

@@ -378,7 +378,7 @@ impl<'a> Parser<'a> {
         handler: &mut dyn RiHandler,
         diags: &mut Diagnostics,
     ) -> PResult<Request> {
-        let mut args = Vec::with_capacity(kind.signature().len());
+        let mut args = super::requests::Args::new();
         for (i, spec) in kind.signature().iter().enumerate() {
             let arg = self.arg(*spec, diags).map_err(|mut b| {
                 if b.message.is_empty() {

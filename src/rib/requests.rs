@@ -2,8 +2,15 @@
 //! parameter list, and whether Streak implements it. The parser, `streak cat` and the scene
 //! builder all read this table.
 
+use smallvec::SmallVec;
+
 use super::diag::Loc;
 use super::params::ParamList;
+
+/// A request's positional arguments, inline up to three (all but a few requests'): every
+/// request the parser makes would otherwise allocate for them, and a crowd's RIB is
+/// mostly requests of one to three short arguments.
+pub type Args = SmallVec<[Arg; 3]>;
 
 /// How one positional argument is written.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -227,7 +234,7 @@ request_table! {
 pub struct Request {
     pub kind: Kind,
     pub loc: Loc,
-    pub args: Vec<Arg>,
+    pub args: Args,
     pub params: ParamList,
 }
 
@@ -239,11 +246,11 @@ impl PartialEq for Request {
 }
 
 impl Request {
-    pub fn new(kind: Kind, loc: Loc, args: Vec<Arg>, params: ParamList) -> Self {
+    pub fn new(kind: Kind, loc: Loc, args: impl Into<Args>, params: ParamList) -> Self {
         Request {
             kind,
             loc,
-            args,
+            args: args.into(),
             params,
         }
     }
