@@ -23,6 +23,7 @@ pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<Frame>, Diagno
             threads,
             progress: None,
             check_bounds: false,
+            record_expansions: true,
         };
         let mut ctx = Context::new(Box::new(|scene, _d| {
             let options = (*scene.options).clone();

@@ -207,6 +207,8 @@ impl State<'_> {
             threads: self.threads,
             progress: Some(&progress),
             check_bounds: self.args.check_bounds,
+            // Nothing the command line writes reads them.
+            record_expansions: false,
         };
         let frame_no = scene.frame;
         let r = render(scene, &cfg);

@@ -49,7 +49,7 @@ pub enum Slot {
     Expansion(Arc<[Arc<Node>]>),
     /// The grid was let go while buckets that need it are still to come, to keep the
     /// grids held within Option "limits" "gridmemory" (`Frame::hold_grid`): the next
-    /// bucket to reach it dices it again. Dicing and shading are deterministic, so the
+    /// bucket that needs it dices it again. Dicing and shading are deterministic, so the
     /// new grid is the old one, bit for bit.
     Shed,
     Released,

@@ -33,6 +33,11 @@ pub struct RenderConfig<'a> {
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     /// Check each expansion's children against its bound, as warnings.
     pub check_bounds: bool,
+    /// Keep every procedural expansion with its detail in `RenderResult::expansions`,
+    /// for tests and tools that read them. The list grows with the crowd (a million
+    /// expansions hold 32 MB, and twice that while it grows), so a render that does not
+    /// read it should not keep it.
+    pub record_expansions: bool,
 }
 
 impl Default for RenderConfig<'_> {
@@ -41,6 +46,7 @@ impl Default for RenderConfig<'_> {
             threads: 1,
             progress: None,
             check_bounds: false,
+            record_expansions: true,
         }
     }
 }
@@ -56,7 +62,8 @@ pub struct RenderResult {
     pub sampling_s: f64,
     pub filter_s: f64,
     /// Every procedural expansion of the frame with the detail it was given, sorted by
-    /// the procedural's location (so the list is the same for any thread count).
+    /// the procedural's location (so the list is the same for any thread count); empty
+    /// unless `RenderConfig::record_expansions`.
     pub expansions: Vec<Expansion>,
 }
 
@@ -98,15 +105,15 @@ pub struct Frame<'a> {
     nby: usize,
     diags: Mutex<Diagnostics>,
     expansions: Mutex<Vec<Expansion>>,
+    record_expansions: bool,
     /// What each bucket lets go of once it and every bucket before it in dispatch order
     /// are done.
     retire: Vec<Mutex<Vec<Retiring>>>,
     done: Vec<AtomicBool>,
-    /// Buckets in dispatch order (`by`); the watermark counts places in it.
+    /// Buckets in dispatch order (`BucketOrder`); the watermark counts places in it.
     order: Vec<usize>,
-    by: BucketOrder,
-    /// Bytes of the grids held for later columns (rows) than the one being walked, and
-    /// their limit (Option "limits" "gridmemory", 0 for none): `hold_grid`.
+    /// Bytes of the grids held for buckets still to come, and their limit (Option
+    /// "limits" "gridmemory", 0 for none): `hold_grid`.
     grids_held: AtomicU64,
     grid_memory: u64,
     watermark: Mutex<usize>,
@@ -183,10 +190,10 @@ impl<'a> Frame<'a> {
             nby,
             diags: Mutex::new(Diagnostics::new()),
             expansions: Mutex::new(Vec::new()),
+            record_expansions: true,
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             order: (0..n).collect(),
-            by: BucketOrder::Rows,
             grids_held: AtomicU64::new(0),
             grid_memory: o.grid_memory,
             watermark: Mutex::new(0),
@@ -249,13 +256,15 @@ impl<'a> Frame<'a> {
             &mut d,
         );
         bump(&self.stats.procs_expanded, 1);
-        self.expansions
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(Expansion {
-                loc: p.loc.clone(),
-                detail,
-            });
+        if self.record_expansions {
+            self.expansions
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(Expansion {
+                    loc: p.loc.clone(),
+                    detail,
+                });
+        }
         bump(&self.stats.primitives, prims.len() as u64);
         if self.check_bounds {
             let checked = super::check::check_children(&self.camera, p, &prims);
@@ -370,36 +379,27 @@ impl<'a> Frame<'a> {
             });
     }
 
-    /// Called when bucket `b` has just diced `node`'s grid, which other buckets share:
-    /// decides how long it is held. Buckets are walked column by column (row by row), so a
-    /// grid that later columns need too would be held across the cut between the
-    /// columns done and those to come, with every other grid that straddles it; a crowd
-    /// in frame holds a hundred megabytes of them so. Such a grid is kept to its last
-    /// bucket while the grids so held fit in `grid_memory`; beyond it, it is kept only to
-    /// its last bucket in this column and shed then, to be diced again by the next
-    /// column that reaches it. Which grids are shed depends on the order buckets finish
+    /// Called when a bucket has just diced and sampled `node`'s grid, which other buckets
+    /// share: decides whether it is held for them. What is held waits for its last bucket,
+    /// so what straddles the cut between the buckets done and those to come is held at
+    /// once (a crowd in frame held 100 MB of grids so). A grid is held while the grids
+    /// held fit in `grid_memory`; beyond it, it is shed now, and the next bucket that
+    /// needs it dices it again. Which grids are shed depends on the order buckets finish
     /// in, but a grid diced again is the same grid, so the image does not.
-    fn hold_grid(&self, node: &Arc<Node>, g: &Grid, b: usize) {
+    fn hold_grid(&self, node: &Arc<Node>, g: &Grid) {
         let Some((_, bx1, _, by1)) = self.bucket_range(&node.rect) else {
             node.release();
             return;
         };
-        let last = by1 * self.nbx + bx1;
-        let (col, row) = (b % self.nbx, b / self.nbx);
-        let last_here = match self.by {
-            BucketOrder::Columns => by1 * self.nbx + col,
-            BucketOrder::Rows => row * self.nbx + bx1,
-        };
-        if last_here == last {
-            return self.retire_after(last, node, Then::Release);
-        }
         let bytes = g.bytes() as u64;
         let held = self.grids_held.fetch_add(bytes, Ordering::Relaxed) + bytes;
         if self.grid_memory == 0 || held <= self.grid_memory {
-            self.retire_after(last, node, Then::ReleaseHeld(bytes));
+            self.retire_after(by1 * self.nbx + bx1, node, Then::ReleaseHeld(bytes));
         } else {
             self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
-            self.retire_after(last_here, node, Then::Shed);
+            if node.shed() == Released::Grid {
+                bump(&self.stats.grids_released, 1);
+            }
         }
     }
 
@@ -439,7 +439,6 @@ impl<'a> Frame<'a> {
                         self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
                         node.release()
                     }
-                    Then::Shed => node.shed(),
                 };
                 if let_go == Released::Grid {
                     bump(&self.stats.grids_released, 1);
@@ -461,8 +460,6 @@ enum Then {
     Release,
     /// For good, a grid counted in `Frame::grids_held` with these bytes.
     ReleaseHeld(u64),
-    /// A grid that buckets of later columns (rows) still need, let go for memory.
-    Shed,
 }
 
 /// The order buckets are handed out in. What a node holds for several buckets (a grid, an
@@ -697,7 +694,7 @@ fn run_bucket(
                             bump(&frame.stats.grids_released, 1);
                         }
                     } else if made {
-                        frame.hold_grid(&node, &g, b);
+                        frame.hold_grid(&node, &g);
                     }
                 }
             }
@@ -732,6 +729,7 @@ pub fn render(scene: Scene, cfg: &RenderConfig) -> RenderResult {
 fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     let mut frame = Frame::new(scene);
     frame.check_bounds = cfg.check_bounds;
+    frame.record_expansions = cfg.record_expansions;
     let o = &scene.options;
     let image = Image::new(o.xres, o.yres, BACKGROUND_Z);
     let t0 = Instant::now();
@@ -762,8 +760,7 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         }
     }
 
-    frame.by = BucketOrder::choose(&frame, &roots);
-    frame.order = frame.by.buckets(frame.nbx, frame.nby);
+    frame.order = BucketOrder::choose(&frame, &roots).buckets(frame.nbx, frame.nby);
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     // Filtered tiles go straight into the image, so the copy happens while other

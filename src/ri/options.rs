@@ -87,9 +87,9 @@ pub struct Options {
     /// default, for no limit). Older ones are dropped, and regenerated if needed again.
     pub max_expansions: u32,
     /// Option "limits" "gridmemory", in bytes (given in kilobytes; 0 for no limit): how
-    /// much grid memory may be held for buckets of later columns (rows, walking by rows)
-    /// than the one being walked. A grid beyond it is let go at the end of the column
-    /// and diced again in the next, which costs time and changes no pixel.
+    /// much grid memory may be held for buckets still to come. A grid beyond it is let go
+    /// as soon as the bucket that made it has sampled it, and diced again by the next
+    /// bucket that needs it, which costs time and changes no pixel.
     pub grid_memory: u64,
     /// Option "limits" "helpertimeout": seconds a RunProgram helper may stay silent in the
     /// middle of a reply before it is killed.

@@ -98,17 +98,17 @@ fn grids_are_diced_and_shaded_once_whatever_the_thread_count() {
     }
 }
 
-/// Under a grid-memory limit too small for any grid, every grid that a later column of
-/// buckets shares is let go at the end of its column and diced again: the image is the
-/// one rendered holding every grid, on any thread count, and the frame's counts of grids
-/// are unchanged.
+/// Under a grid-memory limit too small for any grid, every grid that buckets share is let
+/// go once the bucket that made it has sampled it, and diced again by the next one: the
+/// image is the one rendered holding every grid, on any thread count, and the frame's
+/// counts of grids are unchanged.
 #[test]
 fn grids_shed_for_memory_are_diced_again_to_the_same_image() {
     for scene in ["scenes/tests/core/mixed.rib", "scenes/motion-arcs.rib"] {
         let src = std::fs::read_to_string(format!("{}/{scene}", env!("CARGO_MANIFEST_DIR")))
             .unwrap()
             .replace("PixelSamples 6 6", "PixelSamples 3 3");
-        // Tiny buckets, so that most grids span several columns.
+        // Tiny buckets, so that most grids span several.
         let with = |limit: &str| {
             src.replace(
                 "WorldBegin",
