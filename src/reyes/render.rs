@@ -686,9 +686,10 @@ fn run_bucket(
                     grid_units += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                     // A grid only this bucket samples goes now; one that others share is
-                    // kept until the last of them is done. Only the shared ones are
-                    // listed for that, so the list does not keep every diced node of a
-                    // crowd inside one bucket alive to the bucket's end.
+                    // kept until the last of them is done, within the grid-memory limit
+                    // (`Frame::hold_grid`). Only the shared ones are listed for that, so
+                    // the list does not keep every diced node of a crowd inside one
+                    // bucket alive to the bucket's end.
                     if frame.only_bucket(&node.rect) == Some(b) {
                         if node.release() == Released::Grid {
                             bump(&frame.stats.grids_released, 1);
