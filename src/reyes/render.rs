@@ -6,7 +6,7 @@
 
 use std::cmp::Ordering as CmpOrdering;
 use std::collections::BinaryHeap;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -16,6 +16,7 @@ use crate::rib::{Diagnostic, Diagnostics};
 use crate::sample::Patterns;
 
 use super::camera::Camera;
+use super::grid::Grid;
 use super::handover::{Handover, Tile};
 use super::hider::{SampleTile, Samples, SpreadTable};
 use super::id::Id;
@@ -32,6 +33,11 @@ pub struct RenderConfig<'a> {
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
     /// Check each expansion's children against its bound, as warnings.
     pub check_bounds: bool,
+    /// Keep every procedural expansion with its detail in `RenderResult::expansions`,
+    /// for tests and tools that read them. The list grows with the crowd (a million
+    /// expansions hold 32 MB, and twice that while it grows), so a render that does not
+    /// read it should not keep it.
+    pub record_expansions: bool,
 }
 
 impl Default for RenderConfig<'_> {
@@ -40,6 +46,7 @@ impl Default for RenderConfig<'_> {
             threads: 1,
             progress: None,
             check_bounds: false,
+            record_expansions: true,
         }
     }
 }
@@ -55,7 +62,8 @@ pub struct RenderResult {
     pub sampling_s: f64,
     pub filter_s: f64,
     /// Every procedural expansion of the frame with the detail it was given, sorted by
-    /// the procedural's location (so the list is the same for any thread count).
+    /// the procedural's location (so the list is the same for any thread count); empty
+    /// unless `RenderConfig::record_expansions`.
     pub expansions: Vec<Expansion>,
 }
 
@@ -97,10 +105,17 @@ pub struct Frame<'a> {
     nby: usize,
     diags: Mutex<Diagnostics>,
     expansions: Mutex<Vec<Expansion>>,
-    retire: Vec<Mutex<Vec<Arc<Node>>>>,
+    record_expansions: bool,
+    /// What each bucket lets go of once it and every bucket before it in dispatch order
+    /// are done.
+    retire: Vec<Mutex<Vec<Retiring>>>,
     done: Vec<AtomicBool>,
     /// Buckets in dispatch order (`BucketOrder`); the watermark counts places in it.
     order: Vec<usize>,
+    /// Bytes of the grids held for buckets still to come, and their limit (Option
+    /// "limits" "gridmemory", 0 for none): `hold_grid`.
+    grids_held: AtomicU64,
+    grid_memory: u64,
     watermark: Mutex<usize>,
     check_bounds: bool,
     /// With `check_bounds`, the children outside their bounds, per procedural request.
@@ -175,9 +190,12 @@ impl<'a> Frame<'a> {
             nby,
             diags: Mutex::new(Diagnostics::new()),
             expansions: Mutex::new(Vec::new()),
+            record_expansions: true,
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             order: (0..n).collect(),
+            grids_held: AtomicU64::new(0),
+            grid_memory: o.grid_memory,
             watermark: Mutex::new(0),
             check_bounds: false,
             bound_sites: Mutex::default(),
@@ -238,13 +256,15 @@ impl<'a> Frame<'a> {
             &mut d,
         );
         bump(&self.stats.procs_expanded, 1);
-        self.expansions
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .push(Expansion {
-                loc: p.loc.clone(),
-                detail,
-            });
+        if self.record_expansions {
+            self.expansions
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(Expansion {
+                    loc: p.loc.clone(),
+                    detail,
+                });
+        }
         bump(&self.stats.primitives, prims.len() as u64);
         if self.check_bounds {
             let checked = super::check::check_children(&self.camera, p, &prims);
@@ -342,15 +362,43 @@ impl<'a> Frame<'a> {
     /// order the rectangle's bottom right bucket is its last).
     fn retire_after_last_bucket(&self, node: &Arc<Node>) {
         match self.bucket_range(&node.rect) {
-            Some((_, bx1, _, by1)) => {
-                let last = by1 * self.nbx + bx1;
-                self.retire[last]
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .push(node.clone());
-            }
+            Some((_, bx1, _, by1)) => self.retire_after(by1 * self.nbx + bx1, node, Then::Release),
             None => {
                 node.release();
+            }
+        }
+    }
+
+    fn retire_after(&self, bucket: usize, node: &Arc<Node>, then: Then) {
+        self.retire[bucket]
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(Retiring {
+                node: node.clone(),
+                then,
+            });
+    }
+
+    /// Called when a bucket has just diced and sampled `node`'s grid, which other buckets
+    /// share: decides whether it is held for them. What is held waits for its last bucket,
+    /// so what straddles the cut between the buckets done and those to come is held at
+    /// once (a crowd in frame held 100 MB of grids so). A grid is held while the grids
+    /// held fit in `grid_memory`; beyond it, it is shed now, and the next bucket that
+    /// needs it dices it again. Which grids are shed depends on the order buckets finish
+    /// in, but a grid diced again is the same grid, so the image does not.
+    fn hold_grid(&self, node: &Arc<Node>, g: &Grid) {
+        let Some((_, bx1, _, by1)) = self.bucket_range(&node.rect) else {
+            node.release();
+            return;
+        };
+        let bytes = g.bytes() as u64;
+        let held = self.grids_held.fetch_add(bytes, Ordering::Relaxed) + bytes;
+        if self.grid_memory == 0 || held <= self.grid_memory {
+            self.retire_after(by1 * self.nbx + bx1, node, Then::ReleaseHeld(bytes));
+        } else {
+            self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
+            if node.shed() == Released::Grid {
+                bump(&self.stats.grids_released, 1);
             }
         }
     }
@@ -384,14 +432,34 @@ impl<'a> Frame<'a> {
             let at = self.order[*wm];
             let list =
                 std::mem::take(&mut *self.retire[at].lock().unwrap_or_else(|e| e.into_inner()));
-            for n in list {
-                if n.release() == Released::Grid {
+            for Retiring { node, then } in list {
+                let let_go = match then {
+                    Then::Release => node.release(),
+                    Then::ReleaseHeld(bytes) => {
+                        self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
+                        node.release()
+                    }
+                };
+                if let_go == Released::Grid {
                     bump(&self.stats.grids_released, 1);
                 }
             }
             *wm += 1;
         }
     }
+}
+
+/// A node a bucket lets go of when it is done, and how.
+struct Retiring {
+    node: Arc<Node>,
+    then: Then,
+}
+
+enum Then {
+    /// For good: no bucket after this one needs it.
+    Release,
+    /// For good, a grid counted in `Frame::grids_held` with these bytes.
+    ReleaseHeld(u64),
 }
 
 /// The order buckets are handed out in. What a node holds for several buckets (a grid, an
@@ -614,20 +682,20 @@ fn run_bucket(
                 }
             }
             Action::Dice(nu, nv) => {
-                let fresh = node.not_diced();
-                if let Some(g) = node.grid(frame, nu, nv) {
+                if let Some((g, made)) = node.grid(frame, nu, nv) {
                     grid_units += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
                     samples.sample_grid(&g, &frame.camera);
                     // A grid only this bucket samples goes now; one that others share is
-                    // kept until the last of them is done. Only the shared ones are
-                    // listed for that, so the list does not keep every diced node of a
-                    // crowd inside one bucket alive to the bucket's end.
+                    // kept until the last of them is done, within the grid-memory limit
+                    // (`Frame::hold_grid`). Only the shared ones are listed for that, so
+                    // the list does not keep every diced node of a crowd inside one
+                    // bucket alive to the bucket's end.
                     if frame.only_bucket(&node.rect) == Some(b) {
                         if node.release() == Released::Grid {
                             bump(&frame.stats.grids_released, 1);
                         }
-                    } else if fresh {
-                        frame.retire_after_last_bucket(&node);
+                    } else if made {
+                        frame.hold_grid(&node, &g);
                     }
                 }
             }
@@ -662,6 +730,7 @@ pub fn render(scene: Scene, cfg: &RenderConfig) -> RenderResult {
 fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     let mut frame = Frame::new(scene);
     frame.check_bounds = cfg.check_bounds;
+    frame.record_expansions = cfg.record_expansions;
     let o = &scene.options;
     let image = Image::new(o.xres, o.yres, BACKGROUND_Z);
     let t0 = Instant::now();
