@@ -164,9 +164,12 @@ impl Samples {
             work.verts.fill_segment(g, cam, (j0, j1), seg.s);
             // The segment's part of the shutter, over which its vertices should keep up
             // with a moving frame for the index to pay.
+            // A segment wholly outside the shutter owns no sample and follows no frame.
             let (lo, hi) = seg.strata.window;
             let span = hi.min(shutter.1) - lo.max(shutter.0);
-            let frame = self.frame_for(shear, &work.verts, (g.nu, (j0, j1)), span);
+            let frame = (span > 0.0)
+                .then(|| self.frame_for(shear, &work.verts, (g.nu, (j0, j1)), span))
+                .flatten();
             let (slot, indexed) = match frame {
                 Some(f) => (Some(f.slot), f.index),
                 None => (None, None),
