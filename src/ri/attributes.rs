@@ -237,58 +237,11 @@ pub struct Basis {
 }
 
 impl Basis {
-    pub const BEZIER: [f64; 16] = [
-        -1.0, 3.0, -3.0, 1.0, 3.0, -6.0, 3.0, 0.0, -3.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
-    ];
+    pub const BEZIER: [f64; 16] = crate::rib::bases::BEZIER;
 
-    /// A standard basis by name, with its conventional step.
+    /// A standard basis by name, with its conventional step (`rib::bases`).
     pub fn named(name: &str) -> Option<Basis> {
-        let s = 1.0 / 6.0;
-        let (matrix, step) = match name {
-            "bezier" => (Self::BEZIER, 3),
-            "b-spline" | "bspline" => (
-                [
-                    -s,
-                    3.0 * s,
-                    -3.0 * s,
-                    s,
-                    3.0 * s,
-                    -6.0 * s,
-                    3.0 * s,
-                    0.0,
-                    -3.0 * s,
-                    0.0,
-                    3.0 * s,
-                    0.0,
-                    s,
-                    4.0 * s,
-                    s,
-                    0.0,
-                ],
-                1,
-            ),
-            "catmull-rom" | "catmullrom" => (
-                [
-                    -0.5, 1.5, -1.5, 0.5, 1.0, -2.5, 2.0, -0.5, -0.5, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0,
-                    0.0,
-                ],
-                1,
-            ),
-            "hermite" => (
-                [
-                    2.0, 1.0, -2.0, 1.0, -3.0, -2.0, 3.0, -1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0,
-                    0.0,
-                ],
-                2,
-            ),
-            "power" => (
-                [
-                    1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
-                ],
-                4,
-            ),
-            _ => return None,
-        };
+        let (matrix, step) = crate::rib::bases::standard_basis(name)?;
         Some(Basis { matrix, step })
     }
 }

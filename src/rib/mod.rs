@@ -2,6 +2,7 @@
 //! declarations, diagnostics, the [`RiHandler`] trait, and a writer for normalised RIB.
 
 pub mod archive_zip;
+pub mod bases;
 pub mod binary;
 pub mod client;
 pub mod diag;

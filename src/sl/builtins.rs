@@ -473,45 +473,10 @@ fn spline(e: &mut Exec, d: R, a: &[R]) {
     };
     let x = rest[0];
     let knots: Vec<R> = rest[1..].to_vec();
-    let m = match basis.as_str() {
-        "bezier" => [
-            -1.0, 3.0, -3.0, 1.0, 3.0, -6.0, 3.0, 0.0, -3.0, 3.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
-        ],
-        "bspline" | "b-spline" => {
-            let s = 1.0 / 6.0;
-            [
-                -s,
-                3.0 * s,
-                -3.0 * s,
-                s,
-                3.0 * s,
-                -6.0 * s,
-                3.0 * s,
-                0.0,
-                -3.0 * s,
-                0.0,
-                3.0 * s,
-                0.0,
-                s,
-                4.0 * s,
-                s,
-                0.0,
-            ]
-        }
-        "hermite" => [
-            2.0, 1.0, -2.0, 1.0, -3.0, -2.0, 3.0, -1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
-        ],
-        "power" => IDENTITY,
-        _ => [
-            -0.5, 1.5, -1.5, 0.5, 1.0, -2.5, 2.0, -0.5, -0.5, 0.0, 0.5, 0.0, 0.0, 1.0, 0.0, 0.0,
-        ],
-    };
-    let step = match basis.as_str() {
-        "bezier" => 3,
-        "hermite" => 2,
-        "power" => 4,
-        _ => 1,
-    };
+    // The RIB bases by name; any other (and "linear", handled below) is Catmull-Rom's.
+    let (m, step) =
+        crate::rib::bases::standard_basis(&basis).unwrap_or((crate::rib::bases::CATMULL_ROM, 1));
+    let (m, step) = (m.map(|v| v as f32), step as usize);
     let linear = basis == "linear";
     e.map(d, |e, c, i| {
         let k = knots.len();

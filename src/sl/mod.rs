@@ -2,8 +2,8 @@
 //! parsed, type-checked and lowered to instructions that run across a grid's points at
 //! once (`vm`). docs/shading.md describes the language as Streak has it.
 //!
-//! Layering: this module uses nothing of the renderer; `reyes::shade` feeds it grids and
-//! lights.
+//! Layering: this module uses nothing of the renderer but the front end's parameter lists
+//! and standard bases (`rib`); `reyes::shade` feeds it grids and lights.
 
 // Registers are structure-of-arrays: loops over point indices that read several arrays
 // at once are clearer indexed than zipped.
