@@ -105,22 +105,13 @@ pub const MAX_ERRORS: usize = 20;
 
 impl Sink {
     pub fn error(&mut self, span: Span, message: impl Into<String>) {
-        let message = message.into();
-        // One error per place and message: a fixpoint pass may meet it twice.
-        if !self
-            .items
-            .iter()
-            .any(|d| d.span == span && d.message == message)
-        {
-            self.items.push(Located {
-                span,
-                warning: false,
-                message,
-            });
-        }
+        self.push(span, false, message.into());
     }
     pub fn warning(&mut self, span: Span, message: impl Into<String>) {
-        let message = message.into();
+        self.push(span, true, message.into());
+    }
+    /// One diagnostic per place and message: a fixpoint pass may meet it twice.
+    fn push(&mut self, span: Span, warning: bool, message: String) {
         if !self
             .items
             .iter()
@@ -128,7 +119,7 @@ impl Sink {
         {
             self.items.push(Located {
                 span,
-                warning: true,
+                warning,
                 message,
             });
         }

@@ -1231,28 +1231,19 @@ impl<'a> Lower<'a> {
                     reg: dst,
                 })
             }
-            BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge => {
-                if x != Base::Float || y != Base::Float {
-                    return bad(self);
-                }
-                let dst = self.temp(Base::Float, varying);
-                self.emit(Op::Cmp {
-                    op: cmp(op),
-                    dst,
-                    a: av.reg,
-                    b: bv.reg,
-                });
-                Some(Val {
-                    ty: res(Base::Float),
-                    reg: dst,
-                })
-            }
-            BinOp::Eq | BinOp::Ne => {
-                let ok = x == y
-                    || (x.is_spatial() && y.is_spatial())
-                    || (x == Base::Float && y != Base::String)
-                    || (y == Base::Float && x != Base::String);
-                if !ok || mixed_triples {
+            BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne => {
+                // Orderings compare floats; equality any two values of one kind, or a
+                // float against a non-string.
+                let ok = if matches!(op, BinOp::Eq | BinOp::Ne) {
+                    (x == y
+                        || (x.is_spatial() && y.is_spatial())
+                        || (x == Base::Float && y != Base::String)
+                        || (y == Base::Float && x != Base::String))
+                        && !mixed_triples
+                } else {
+                    x == Base::Float && y == Base::Float
+                };
+                if !ok {
                     return bad(self);
                 }
                 let dst = self.temp(Base::Float, varying);
