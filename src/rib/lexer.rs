@@ -592,7 +592,7 @@ impl<'a> Lexer<'a> {
                 }
                 tok(Tok::Num(v, is_int))
             }
-            Encoded::Str(bytes) => tok(Tok::Str(String::from_utf8_lossy(bytes))),
+            Encoded::Str(bytes) => tok(Tok::Str(text(bytes))),
             Encoded::Floats(n) => {
                 self.held = Held::Floats(n);
                 tok(Tok::Open)
@@ -735,7 +735,7 @@ impl<'a> Lexer<'a> {
                     binary::decode(src, at).map_err(|m| self.malformed(m, c, at, sline, scol))?;
                 self.pos = end;
                 match enc {
-                    Encoded::Str(bytes) => Ok(String::from_utf8_lossy(bytes)),
+                    Encoded::Str(bytes) => Ok(text(bytes)),
                     Encoded::UseString(t) => self
                         .defined_string(t)
                         .ok_or_else(|| self.undefined_string(t, c, at, sline, scol)),
@@ -761,7 +761,7 @@ impl<'a> Lexer<'a> {
             match src[i] {
                 b'"' => {
                     self.pos = i + 1;
-                    let s = String::from_utf8_lossy(&src[body_start..i]);
+                    let s = text(&src[body_start..i]);
                     return Ok(Token {
                         tok: Tok::Str(s),
                         line,
@@ -850,6 +850,16 @@ fn request_name<'a>(name: Cow<'a, str>) -> Result<&'a str, String> {
 
 fn memchr(needle: u8, hay: &[u8]) -> Option<usize> {
     hay.iter().position(|&b| b == needle)
+}
+
+/// A string's bytes as text, borrowed when they are UTF-8 (as RIB's names and paths are);
+/// any other bytes are replaced. `from_utf8` checks ASCII a word at a time, where the
+/// lossy decoder goes a chunk at a time even through valid text.
+fn text(bytes: &[u8]) -> Cow<'_, str> {
+    match std::str::from_utf8(bytes) {
+        Ok(t) => Cow::Borrowed(t),
+        Err(_) => String::from_utf8_lossy(bytes),
+    }
 }
 
 #[cfg(test)]

@@ -345,18 +345,16 @@ impl<'a> Parser<'a> {
                 }
             },
             Kind::ErrorHandler => {
-                diags.mode = match req.str(0) {
-                    "abort" => ErrorMode::Abort,
-                    "ignore" => ErrorMode::Ignore,
-                    "print" => ErrorMode::Print,
-                    other => {
-                        diags.warning(
-                            &req.loc,
-                            format!("ErrorHandler: unknown handler `{other}`, using \"print\""),
-                        );
-                        ErrorMode::Print
-                    }
-                }
+                diags.mode = ErrorMode::named(req.str(0)).unwrap_or_else(|| {
+                    diags.warning(
+                        &req.loc,
+                        format!(
+                            "ErrorHandler: unknown handler `{}`, using \"print\"",
+                            req.str(0)
+                        ),
+                    );
+                    ErrorMode::Print
+                })
             }
             _ => {}
         }

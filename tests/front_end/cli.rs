@@ -214,6 +214,88 @@ fn images_are_identical_for_any_thread_count() {
     );
 }
 
+/// A stream over several pieces with errors, warnings, declarations (made in the stream
+/// and in an archive it reads) and frames, some left out by `--frames`.
+fn stream_of_every_kind() -> String {
+    let mut s = String::from("Declare \"k\" \"uniform float\"\n");
+    for frame in 1..=3 {
+        s.push_str(&format!(
+            "FrameBegin {frame}\nFormat 24 16 1\nDisplay \"f{frame}.exr\" \"file\" \"rgba\"\n\
+             Projection \"perspective\" \"fov\" [40]\nWorldBegin\n\
+             Sphere 1 -1 1 360 \"arc\" [1 2 3]\nReadArchive \"decl.rib\"\n\
+             Sphere 1 -1 1 360 \"arc\" [1 2 3]\n"
+        ));
+        for i in 0..12_000 {
+            s.push_str(&format!(
+                "AttributeBegin\nColor [{} 0.5 0.25]\nTranslate {} 0 8\n",
+                (i % 10) as f32 / 10.0,
+                (i % 7) as f32 - 3.0
+            ));
+            match i % 2500 {
+                7 => s.push_str("Frobnicate 1 2\n"),
+                8 => s.push_str("Sphere 1 -1\n"),
+                9 => s.push_str("Sphere 0.1 -0.1 0.1 360 \"k\" [1] \"bogus\" [2]\n"),
+                _ if i % 400 == 0 => s.push_str("Sphere 0.1 -0.1 0.1 360\n"),
+                _ => {}
+            }
+            s.push_str("AttributeEnd\n");
+        }
+        s.push_str("WorldEnd\nFrameEnd\n");
+    }
+    s
+}
+
+/// The stream is parsed ahead of the scene build on a second thread: what is reported,
+/// where, and what renders must not depend on it.
+#[test]
+fn diagnostics_and_frames_are_the_same_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = stream_of_every_kind();
+    assert!(text.len() > 2 << 20, "the stream spans several pieces");
+    std::fs::write(dir.path().join("s.rib"), text).unwrap();
+    std::fs::write(
+        dir.path().join("decl.rib"),
+        "Declare \"arc\" \"uniform float[3]\"\n",
+    )
+    .unwrap();
+    for frames in [None, Some("2")] {
+        let mut outs = Vec::new();
+        for t in ["1", "2"] {
+            let mut args = vec!["render", "s.rib", "--threads", t];
+            if let Some(f) = frames {
+                args.extend(["--frames", f]);
+            }
+            let o = streak(&args, dir.path());
+            let images: Vec<Option<Vec<u8>>> = (1..=3)
+                .map(|f| {
+                    let p = dir.path().join(format!("f{f}.exr"));
+                    let bytes = std::fs::read(&p).ok();
+                    let _ = std::fs::remove_file(&p);
+                    bytes
+                })
+                .collect();
+            outs.push((o.status.code(), stderr(&o), images));
+        }
+        let err = &outs[0].1;
+        // Each kind of report is there: an unknown request, a short one, an unknown
+        // parameter; and the archive's declaration is in force after the first archive
+        // read and not before (declarations outlive frames; a left-out frame's archive is
+        // not read).
+        for want in ["`Frobnicate`", "Sphere: expected a number", "`bogus`"] {
+            assert!(err.contains(want), "no report of {want}: {err}");
+        }
+        assert_eq!(
+            err.matches("undeclared parameter `arc`").count(),
+            1,
+            "{err}"
+        );
+        assert_eq!(
+            outs[0], outs[1],
+            "1 and 2 threads differ (frames {frames:?})"
+        );
+    }
+}
+
 #[test]
 fn config_prints_the_architecture() {
     let dir = tempfile::tempdir().unwrap();
