@@ -13,8 +13,8 @@ use crate::geom::{Aabb, Surface};
 use crate::ri::{Attributes, Chain};
 
 use super::camera::Camera;
-use super::grid::motion_times;
-use super::node::Item;
+use super::item::Item;
+use super::times::motion_times;
 
 /// Turning this far between bound samples lets a chord stray about 1e-3 of the radius
 /// from the arc; the box is grown by that much (see `camera_bound`).

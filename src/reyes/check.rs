@@ -16,7 +16,7 @@ use std::sync::Arc;
 use super::bound::bound_at;
 use super::camera::Camera;
 use super::id::Id;
-use super::node::Item;
+use super::item::Item;
 use crate::procedural::describe;
 use crate::ri::{Prim, PrimKind, Procedural, Scene};
 use crate::rib::{Diagnostics, Loc, Severity};
@@ -99,20 +99,13 @@ fn sample_times(cam: &Camera, parent: &Procedural, prim: &Prim) -> Vec<f64> {
     t
 }
 
-fn item_of(prim: &Prim) -> Item {
-    match &prim.kind {
-        PrimKind::Surface(s) => Item::Surface(s.clone()),
-        PrimKind::Procedural(p) => Item::Procedural(p.clone()),
-    }
-}
-
 /// Checks `children`, just made by `parent`, against the parent's bound.
 pub fn check_children(cam: &Camera, parent: &Arc<Procedural>, children: &[Prim]) -> Checked {
     let pitem = Item::Procedural(parent.clone());
     let (pattrs, pxform) = (&parent.state.attrs, &parent.state.xform);
     let mut out = Checked::default();
     for child in children {
-        let citem = item_of(child);
+        let citem = Item::of(child);
         let mut worst: Option<Violation> = None;
         let mut escaped = Vec::new();
         let times = sample_times(cam, parent, child);

@@ -8,7 +8,7 @@ use crate::geom::{Diced, Surface};
 use crate::ri::Chain;
 
 use super::camera::Camera;
-use super::grid::grid_times;
+use super::times::grid_times;
 
 /// Raster lengths are clamped here, so that no arithmetic on them overflows.
 pub const RASTER_SATURATION: f64 = 1e12;

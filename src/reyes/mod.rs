@@ -4,18 +4,22 @@
 pub mod bound;
 pub mod camera;
 pub mod check;
+pub mod context;
 pub mod crack;
 pub mod grid;
 pub mod handover;
 pub mod hider;
 pub mod id;
+pub mod item;
 pub mod layers;
 pub mod measure;
 pub mod node;
 pub mod render;
 pub mod shade;
 pub mod stats;
+pub mod times;
 pub mod view;
 
-pub use render::{Expansion, RenderConfig, RenderResult, render};
+pub use context::Expansion;
+pub use render::{RenderConfig, RenderResult, render};
 pub use stats::Counts;

@@ -5,21 +5,17 @@
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::geom::{Aabb, Dir, Surface};
-use crate::ri::{Attributes, Chain, Prim, PrimKind, Procedural};
+use crate::ri::{Attributes, Chain, Prim};
 use crate::rib::Loc;
 
-use super::grid::{Grid, GridInput, grid_times, make_grid, unfollowed_turn};
+use super::context::FrameContext;
+use super::grid::{Grid, GridInput, make_grid};
 use super::id::Id;
+use super::item::Item;
 use super::measure::{RASTER_SATURATION, camera_points, raster_lengths};
-use super::render::Frame;
 use super::stats::bump;
+use super::times::{grid_times, unfollowed_turn};
 use super::view::Placement;
-
-#[derive(Clone, Debug)]
-pub enum Item {
-    Surface(Arc<dyn Surface>),
-    Procedural(Arc<Procedural>),
-}
 
 /// What a node does when a bucket reaches it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,7 +44,7 @@ pub enum Slot {
     Grid(Arc<Grid>),
     Expansion(Arc<[Arc<Node>]>),
     /// The grid was let go while buckets that need it are still to come, to keep the
-    /// grids held within Option "limits" "gridmemory" (`Frame::hold_grid`): the next
+    /// grids held within Option "limits" "gridmemory" (`Buckets::hold_grid`): the next
     /// bucket that needs it dices it again. Dicing and shading are deterministic, so the
     /// new grid is the old one, bit for bit.
     Shed,
@@ -106,7 +102,7 @@ const MAX_SPLIT_DEPTH: u16 = 40;
 impl Node {
     /// Makes a node, or None when its bound shows it can never be seen.
     pub fn new(
-        frame: &Frame,
+        ctx: &FrameContext,
         id: Id,
         item: Item,
         attrs: Arc<Attributes>,
@@ -119,9 +115,9 @@ impl Node {
             eye,
             rect,
             spans,
-        }) = frame.view.place(&item, &attrs, &xform)
+        }) = ctx.view.place(&item, &attrs, &xform)
         else {
-            bump(&frame.stats.frustum_culled, 1);
+            bump(&ctx.stats.frustum_culled, 1);
             return None;
         };
         Some(Arc::new(Node {
@@ -150,60 +146,58 @@ impl Node {
         overlaps(&self.rect) && (self.spans.is_empty() || self.spans.iter().any(overlaps))
     }
 
-    pub fn from_prim(frame: &Frame, id: Id, p: &Prim) -> Option<Arc<Node>> {
-        let item = match &p.kind {
-            PrimKind::Surface(s) => Item::Surface(s.clone()),
-            PrimKind::Procedural(pr) => Item::Procedural(pr.clone()),
-        };
+    pub fn from_prim(ctx: &FrameContext, id: Id, p: &Prim) -> Option<Arc<Node>> {
+        let item = Item::of(p);
         let (attrs, xform) = (p.attrs.clone(), p.xform.clone());
-        Node::new(frame, id, item, attrs, xform, p.loc.clone(), (0, 0))
+        Node::new(ctx, id, item, attrs, xform, p.loc.clone(), (0, 0))
     }
 
-    pub fn action(&self, frame: &Frame) -> Action {
+    pub fn action(&self, ctx: &FrameContext) -> Action {
         *self.action.get_or_init(|| {
-            let a = decide(self, frame);
+            let a = decide(self, ctx);
             match a {
-                Action::Discard => bump(&frame.stats.eye_split_discards, 1),
-                Action::Unresolvable => bump(&frame.stats.split_limit_discards, 1),
+                Action::Discard => bump(&ctx.stats.eye_split_discards, 1),
+                Action::Unresolvable => bump(&ctx.stats.split_limit_discards, 1),
                 _ => {}
             }
             a
         })
     }
 
-    /// The node's children, made on first use. A procedural whose expansion was released
-    /// is expanded again (regenerated): expansion is deterministic, so the children, their
-    /// IDs and the image are the same.
-    pub fn children<'a>(self: &'a Arc<Self>, frame: &Frame) -> Children<'a> {
+    /// The node's children, made on first use, and whether this call expanded a
+    /// procedural (the caller then schedules the expansion's release:
+    /// `Buckets::hold_expansion`). A procedural whose expansion was released is expanded
+    /// again (regenerated): expansion is deterministic, so the children, their IDs and the
+    /// image are the same.
+    pub fn children<'a>(self: &'a Arc<Self>, ctx: &FrameContext) -> (Children<'a>, bool) {
         let timed = |f: &dyn Fn() -> Vec<Arc<Node>>| {
             let t = std::time::Instant::now();
             let c = f();
-            bump(&frame.stats.geometry_ns, t.elapsed().as_nanos() as u64);
+            bump(&ctx.stats.geometry_ns, t.elapsed().as_nanos() as u64);
             c
         };
         if !matches!(self.item, Item::Procedural(_)) {
-            return Children::Split(
-                self.children
-                    .get_or_init(|| timed(&|| make_children(self, frame))),
-            );
+            let split = self
+                .children
+                .get_or_init(|| timed(&|| make_children(self, ctx)));
+            return (Children::Split(split), false);
         }
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         if let Slot::Expansion(c) = &*slot {
-            return Children::Expanded(c.clone());
+            return (Children::Expanded(c.clone()), false);
         }
         if matches!(*slot, Slot::Released) {
-            bump(&frame.stats.procs_regenerated, 1);
+            bump(&ctx.stats.procs_regenerated, 1);
         }
-        let c: Arc<[Arc<Node>]> = timed(&|| make_children(self, frame)).into();
+        let c: Arc<[Arc<Node>]> = timed(&|| make_children(self, ctx)).into();
         *slot = Slot::Expansion(c.clone());
         drop(slot);
-        frame.hold_expansion(self);
-        Children::Expanded(c)
+        (Children::Expanded(c), true)
     }
 
     /// The grid, diced and shaded on first use (and again after it was shed), and whether
     /// this call made it. None once it has been released.
-    pub fn grid(&self, frame: &Frame, nu: u32, nv: u32) -> Option<(Arc<Grid>, bool)> {
+    pub fn grid(&self, ctx: &FrameContext, nu: u32, nv: u32) -> Option<(Arc<Grid>, bool)> {
         let mut slot = self.slot.lock().unwrap_or_else(|e| e.into_inner());
         match &*slot {
             Slot::Grid(g) => return Some((g.clone(), false)),
@@ -221,36 +215,36 @@ impl Node {
             surface: s.as_ref(),
             attrs: &self.attrs,
             xform: &self.xform,
-            lights: &frame.lights,
+            lights: &ctx.lights,
             key: self.id.key(),
             origin: self.id.ancestor_key(self.split_depth as usize),
             raster_radius,
         };
-        let (g, geo_ns, shade_ns) = make_grid(&frame.camera, &input, nu as usize, nv as usize);
+        let (g, geo_ns, shade_ns) = make_grid(&ctx.camera, &input, nu as usize, nv as usize);
         let g = Arc::new(g);
-        bump(&frame.stats.geometry_ns, geo_ns);
-        bump(&frame.stats.shading_ns, shade_ns);
+        bump(&ctx.stats.geometry_ns, geo_ns);
+        bump(&ctx.stats.shading_ns, shade_ns);
         if again {
             // The counts describe the frame's grids, whatever memory made them diced twice
             // (which depends on the order buckets finish in, so on the thread count).
-            bump(&frame.stats.grids_rediced, 1);
+            bump(&ctx.stats.grids_rediced, 1);
             *slot = Slot::Grid(g.clone());
             return Some((g, true));
         }
-        bump(&frame.stats.grids, 1);
-        bump(&frame.stats.grid_bytes, g.bytes() as u64);
+        bump(&ctx.stats.grids, 1);
+        bump(&ctx.stats.grid_bytes, g.bytes() as u64);
         if g.is_moving() {
-            bump(&frame.stats.moving_grids, 1);
-            bump(&frame.stats.motion_keys, g.times.len() as u64);
-            bump(&frame.stats.motion_subkeys, g.subkeys as u64);
+            bump(&ctx.stats.moving_grids, 1);
+            bump(&ctx.stats.motion_keys, g.times.len() as u64);
+            bump(&ctx.stats.motion_subkeys, g.subkeys as u64);
             if g.subkeys > 0
-                && let Some(turn) = unfollowed_turn(&frame.camera, &self.xform, s.key_times())
+                && let Some(turn) = unfollowed_turn(&ctx.camera, &self.xform, s.key_times())
             {
-                frame.warn_unfollowed_turn(&self.loc, turn);
+                ctx.warn_unfollowed_turn(&self.loc, turn);
             }
         }
-        bump(&frame.stats.micropolygons, g.micropolygons() as u64);
-        bump(&frame.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);
+        bump(&ctx.stats.micropolygons, g.micropolygons() as u64);
+        bump(&ctx.stats.shaded_points, ((g.nu + 1) * (g.nv + 1)) as u64);
         *slot = Slot::Grid(g.clone());
         Some((g, true))
     }
@@ -287,7 +281,7 @@ pub enum Released {
     Expansion,
 }
 
-fn decide(n: &Node, frame: &Frame) -> Action {
+fn decide(n: &Node, ctx: &FrameContext) -> Action {
     let s = match &n.item {
         Item::Procedural(_) => return Action::Expand,
         Item::Surface(s) => s,
@@ -299,9 +293,9 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     // reaches the eye by moving, not by its extent: cutting it in parameter space cannot
     // separate it. It is diced for its look in front, and the hider skips its micropolygons
     // per sample while they are at or behind the eye.
-    let temporal = n.eye && crosses_only_in_time(s.as_ref(), &n.xform, frame);
+    let temporal = n.eye && crosses_only_in_time(s.as_ref(), &n.xform, ctx);
     if n.eye && !temporal {
-        if n.eye_depth as u32 >= frame.options.eye_splits {
+        if n.eye_depth as u32 >= ctx.options.eye_splits {
             return Action::Discard;
         }
         // Alternate directions so both parameters shrink, unless only the other direction
@@ -312,9 +306,9 @@ fn decide(n: &Node, frame: &Frame) -> Action {
             Dir::V
         };
         let other = if dir == Dir::U { Dir::V } else { Dir::U };
-        let cuts = eye_cuts(s.as_ref(), &n.xform, frame, dir);
+        let cuts = eye_cuts(s.as_ref(), &n.xform, ctx, dir);
         if cuts == (0.5, 0.5) {
-            let alt = eye_cuts(s.as_ref(), &n.xform, frame, other);
+            let alt = eye_cuts(s.as_ref(), &n.xform, ctx, other);
             if alt != (0.5, 0.5) {
                 return Action::EyeSplit(other, alt.0, alt.1);
             }
@@ -324,8 +318,8 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     let m = raster_lengths(
         s.as_ref(),
         &n.xform,
-        &frame.camera,
-        frame.visible_window(),
+        &ctx.camera,
+        ctx.visible_window(),
         temporal,
     );
     let (lu, lv) = (m.u, m.v);
@@ -335,7 +329,7 @@ fn decide(n: &Node, frame: &Frame) -> Action {
     let cap = 1e7;
     let nu = (lu / side).ceil().clamp(1.0, cap);
     let nv = (lv / side).ceil().clamp(1.0, cap);
-    let grid_max = frame.options.grid_size as f64;
+    let grid_max = ctx.options.grid_size as f64;
     if nu * nv > grid_max && n.split_depth < MAX_SPLIT_DEPTH {
         // Saturated raster lengths cannot be compared (a piece reaching 1e30 units across
         // measures 1e12 both ways), and always picking one direction would keep every
@@ -376,8 +370,8 @@ fn decide(n: &Node, frame: &Frame) -> Action {
 /// sweeping round the eye under a panning camera), not by its extent, and cutting it in
 /// parameter space cannot separate it. (One that straddles in view at some key is near
 /// the eye, and is eye-split as usual.)
-fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
-    let cam = &frame.camera;
+fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, ctx: &FrameContext) -> bool {
+    let cam = &ctx.camera;
     let times = grid_times(cam, xform, s, 1.0);
     if times.len() < 2 {
         return false;
@@ -385,7 +379,7 @@ fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
     const N: usize = 8;
     let d = s.dice(N, N);
     let keys = s.key_times();
-    let win = frame.visible_window();
+    let win = ctx.visible_window();
     // 1 wholly in front, -1 wholly behind, 2 straddling but wholly beyond one of the planes
     // through the eye and the visible window's edges (unseen then, as beside the eye under
     // a panning camera), 0 straddling in view.
@@ -413,7 +407,7 @@ fn crosses_only_in_time(s: &dyn Surface, xform: &Chain, frame: &Frame) -> bool {
 /// behind it (and are culled) or wholly in front (and project). Cutting at the crossing
 /// rather than the midpoint is what lets a ground plane reach from behind the camera to
 /// the horizon within a few eye splits. Falls back to the midpoint.
-fn eye_cuts(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> (f64, f64) {
+fn eye_cuts(s: &dyn Surface, xform: &Chain, ctx: &FrameContext, dir: Dir) -> (f64, f64) {
     // Refine the crossing band a few times inside itself, so each eye split shrinks the
     // straddling piece by far more than half.
     let (mut a, mut b) = (0.0, 1.0);
@@ -424,7 +418,7 @@ fn eye_cuts(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> (f64, f6
             s.sub_range(dir, a, b)
         };
         let target = piece.as_deref().unwrap_or(s);
-        let Some((ca, cb)) = crossing_band(target, xform, frame, dir) else {
+        let Some((ca, cb)) = crossing_band(target, xform, ctx, dir) else {
             break;
         };
         let w = b - a;
@@ -442,10 +436,15 @@ fn eye_cuts(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> (f64, f6
 
 /// The parameter band (within 0..1 along `dir`) outside which a test grid of `s` lies
 /// wholly on one side of the near plane; None when every row crosses it.
-fn crossing_band(s: &dyn Surface, xform: &Chain, frame: &Frame, dir: Dir) -> Option<(f64, f64)> {
+fn crossing_band(
+    s: &dyn Surface,
+    xform: &Chain,
+    ctx: &FrameContext,
+    dir: Dir,
+) -> Option<(f64, f64)> {
     const N: usize = 8;
     let d = s.dice(N, N);
-    let cam = &frame.camera;
+    let cam = &ctx.camera;
     let w = N + 1;
     let mut zmin = [f64::INFINITY; N + 1];
     let mut zmax = [f64::NEG_INFINITY; N + 1];
@@ -496,14 +495,14 @@ pub fn effective_shading_rate(rate: f64, motion_factor: f64, motion_px: f64) -> 
     rate * (motion_factor * motion_px / 16.0).max(1.0)
 }
 
-fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
-    let action = n.action(frame);
+fn make_children(n: &Node, ctx: &FrameContext) -> Vec<Arc<Node>> {
+    let action = n.action(ctx);
     let mut out = Vec::new();
     match (&n.item, action) {
         (Item::Surface(s), Action::Split(_) | Action::EyeSplit(..)) => {
             let pieces = match action {
                 Action::EyeSplit(dir, a, b) => {
-                    bump(&frame.stats.eye_splits, 1);
+                    bump(&ctx.stats.eye_splits, 1);
                     let cuts = [0.0, a, b, 1.0];
                     let ranged: Option<Vec<_>> = cuts
                         .windows(2)
@@ -516,11 +515,11 @@ fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
                 _ => Vec::new(),
             };
             let eye_step = u16::from(matches!(action, Action::EyeSplit(..)));
-            bump(&frame.stats.splits, 1);
+            bump(&ctx.stats.splits, 1);
             for (i, c) in pieces.into_iter().enumerate() {
                 let id = n.id.child(i as u32);
                 if let Some(node) = Node::new(
-                    frame,
+                    ctx,
                     id,
                     Item::Surface(c),
                     n.attrs.clone(),
@@ -533,9 +532,9 @@ fn make_children(n: &Node, frame: &Frame) -> Vec<Arc<Node>> {
             }
         }
         (Item::Procedural(p), Action::Expand) => {
-            let prims = frame.expand(p, n);
+            let prims = ctx.expand(p, &n.id, n.attrs.relative_detail);
             for (i, prim) in prims.iter().enumerate() {
-                if let Some(node) = Node::from_prim(frame, n.id.child(i as u32), prim) {
+                if let Some(node) = Node::from_prim(ctx, n.id.child(i as u32), prim) {
                     out.push(node);
                 }
             }

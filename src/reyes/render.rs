@@ -11,18 +11,17 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use crate::film::{Filter, Image, IntFilter};
-use crate::ri::{Light, Options, Procedural, Scene};
-use crate::rib::{Diagnostic, Diagnostics};
+use crate::ri::Scene;
+use crate::rib::Diagnostic;
 use crate::sample::Patterns;
 
-use super::camera::Camera;
+use super::context::{Expansion, FrameContext};
 use super::grid::Grid;
 use super::handover::{Handover, Tile};
 use super::hider::{SampleTile, Samples, SpreadTable};
 use super::id::Id;
 use super::node::{Action, Node, Released};
-use super::stats::{Counts, Stats, bump};
-use super::view::View;
+use super::stats::{Counts, bump};
 
 /// Depth written where nothing was hit.
 pub const BACKGROUND_Z: f32 = f32::MAX;
@@ -67,28 +66,16 @@ pub struct RenderResult {
     pub expansions: Vec<Expansion>,
 }
 
-/// One procedural expansion: where the procedural was made and the detail it was given.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Expansion {
-    pub loc: crate::rib::Loc,
-    pub detail: f64,
-}
-
-/// Everything a bucket needs, shared by all workers of one frame.
-pub struct Frame<'a> {
-    pub options: Arc<Options>,
-    pub camera: Camera,
-    /// What can be seen: the same test the scene builder's arrival cull makes.
-    pub view: View,
-    pub lights: Arc<Vec<Light>>,
-    pub stats: Stats,
+/// The frame's buckets and what they hold for one another, shared by all workers of one
+/// frame, around the context every node reads (`FrameContext`).
+pub struct Buckets<'a> {
+    pub ctx: FrameContext<'a>,
     pub filter: Filter,
     pub filter_table: IntFilter,
     /// The frame's sample pattern tables, drawn once and shared by every bucket.
     patterns: Arc<Patterns>,
     /// The filter's weights per pattern entry, for filters narrow enough to spread.
     spread: Option<SpreadTable>,
-    scene: &'a Scene,
     /// The bucket grid's origin: buckets sit where they would in the full frame, so a crop
     /// samples each of its pixels in the same region (and the same arithmetic) as the full
     /// frame does. The grid covers the crop window and the ring of pixels around it that
@@ -97,15 +84,10 @@ pub struct Frame<'a> {
     /// Each bucket's samples, held in row pieces until every filter pass that reads them
     /// is done.
     handover: Handover,
-    /// Filter reach in pixels, as a float margin around the crop window.
-    margin: f64,
     bw: i32,
     bh: i32,
     nbx: usize,
     nby: usize,
-    diags: Mutex<Diagnostics>,
-    expansions: Mutex<Vec<Expansion>>,
-    record_expansions: bool,
     /// What each bucket lets go of once it and every bucket before it in dispatch order
     /// are done.
     retire: Vec<Mutex<Vec<Retiring>>>,
@@ -117,19 +99,14 @@ pub struct Frame<'a> {
     grids_held: AtomicU64,
     grid_memory: u64,
     watermark: Mutex<usize>,
-    check_bounds: bool,
-    /// With `check_bounds`, the children outside their bounds, per procedural request.
-    bound_sites: Mutex<super::check::BoundSites>,
     /// Expanded procedurals, oldest first, when their number is limited.
     held: Mutex<std::collections::VecDeque<Arc<Node>>>,
 }
 
-impl<'a> Frame<'a> {
-    fn new(scene: &'a Scene) -> Frame<'a> {
+impl<'a> Buckets<'a> {
+    fn new(scene: &'a Scene) -> Buckets<'a> {
         let o = &scene.options;
-        let view = View::new(o, scene.camera.clone());
-        let camera = view.camera.clone();
-        let margin = view.margin;
+        let ctx = FrameContext::new(scene);
         let filter = o.filter.filter();
         let (x0, x1, y0, y1) = o.crop_pixels();
         let (bw, bh) = (o.bucket_size.0 as i32, o.bucket_size.1 as i32);
@@ -170,47 +147,31 @@ impl<'a> Frame<'a> {
             o.jitter,
         ));
         let filter_table = IntFilter::new(&filter);
-        Frame {
-            options: o.clone(),
-            camera,
-            view,
-            lights: scene.lights.clone(),
-            stats: Stats::default(),
+        Buckets {
+            ctx,
             filter,
             spread: SpreadTable::new(&patterns, &filter_table),
             patterns,
             filter_table,
-            scene,
             origin,
             handover,
-            margin,
             bw,
             bh,
             nbx,
             nby,
-            diags: Mutex::new(Diagnostics::new()),
-            expansions: Mutex::new(Vec::new()),
-            record_expansions: true,
             retire: (0..n).map(|_| Mutex::new(Vec::new())).collect(),
             done: (0..n).map(|_| AtomicBool::new(false)).collect(),
             order: (0..n).collect(),
             grids_held: AtomicU64::new(0),
             grid_memory: o.grid_memory,
             watermark: Mutex::new(0),
-            check_bounds: false,
-            bound_sites: Mutex::default(),
             held: Mutex::new(Default::default()),
         }
     }
 
     /// Whether a raster rectangle can touch any rendered pixel's filter support.
     pub fn rect_visible(&self, r: &[f64; 4]) -> bool {
-        self.view.rect_visible(r)
-    }
-
-    /// The raster window whose pixels' filters reach the image, plus a pixel.
-    pub fn visible_window(&self) -> [f64; 4] {
-        self.view.visible_window()
+        self.ctx.view.rect_visible(r)
     }
 
     /// The buckets (inclusive ranges) a raster rectangle overlaps.
@@ -243,57 +204,6 @@ impl<'a> Frame<'a> {
         }
     }
 
-    /// Expands a procedural with its detail; diagnostics are collected for the frame.
-    pub fn expand(&self, p: &Arc<Procedural>, n: &Node) -> Vec<crate::ri::Prim> {
-        let detail = self.detail(p, n);
-        let mut d = Diagnostics::new();
-        let prims = crate::procedural::expand(
-            p,
-            detail,
-            &self.options,
-            self.camera.world_to_camera.clone(),
-            &self.scene.shared,
-            &mut d,
-        );
-        bump(&self.stats.procs_expanded, 1);
-        if self.record_expansions {
-            self.expansions
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .push(Expansion {
-                    loc: p.loc.clone(),
-                    detail,
-                });
-        }
-        bump(&self.stats.primitives, prims.len() as u64);
-        if self.check_bounds {
-            let checked = super::check::check_children(&self.camera, p, &prims);
-            self.bound_sites
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .add(Some(&n.id), p, prims.len(), &checked);
-        }
-        let mut all = self.diags.lock().unwrap_or_else(|e| e.into_inner());
-        all.errors += d.errors;
-        all.warnings += d.warnings;
-        all.items.extend(d.drain());
-        prims
-    }
-
-    /// Reports, once per frame, motion that turns faster than sub-keys can follow.
-    pub fn warn_unfollowed_turn(&self, loc: &crate::rib::Loc, turn: f64) {
-        let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
-        d.warning_once(
-            "motion-unfollowed-turn",
-            loc,
-            format!(
-                "motion turns {turn:.3e} degrees between two keys, more than {} sub-keys can \
-                 follow; its blur is only roughly that of the turn, and may be slow",
-                super::grid::MAX_SUBKEYS
-            ),
-        );
-    }
-
     /// Reports, once per frame, that a bucket spent its node budget, and on what: nodes
     /// visited, or the grids' micropolygon time keys (fast turns add many sub-keys).
     fn warn_budget(&self, loc: &crate::rib::Loc, bucket: usize, spent: &BudgetSpent) {
@@ -309,8 +219,7 @@ impl<'a> Frame<'a> {
         } else {
             "motion keys of fast turns?"
         };
-        let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
-        d.warning_once(
+        self.ctx.warn_once(
             "bucket-node-budget",
             loc,
             format!(
@@ -320,35 +229,6 @@ impl<'a> Frame<'a> {
                  keys); {skipped} pieces skipped, the first from this primitive ({hint})"
             ),
         );
-    }
-
-    /// Raster area of the shutter-open bound's screen rectangle, clipped to the image plus
-    /// the filter apron, times RelativeDetail. A bound through the eye plane gets the whole
-    /// (apron-grown) image: the largest finite value any bound can get. The whole image,
-    /// not the crop window: a crop must render the same pixels as the full frame, so what
-    /// a procedural is asked for cannot depend on it.
-    pub fn detail(&self, p: &Procedural, n: &Node) -> f64 {
-        let rd = n.attrs.relative_detail;
-        let c = &self.camera;
-        let m = c.object_to_camera(&p.state.xform, c.shutter.0);
-        let b = p.bound.open().transformed(&m);
-        let (x0, x1, y0, y1) = (0, c.xres as i32, 0, c.yres as i32);
-        let mg = self.margin;
-        let (ix0, ix1, iy0, iy1) = (
-            x0 as f64 - mg,
-            x1 as f64 + mg,
-            y0 as f64 - mg,
-            y1 as f64 + mg,
-        );
-        let full = (ix1 - ix0) * (iy1 - iy0);
-        if c.crosses_eye(&b) {
-            bump(&self.stats.detail_clamps, 1);
-            return full * rd;
-        }
-        let r = c.raster_rect(&b);
-        let w = (r[1].min(ix1) - r[0].max(ix0)).max(0.0);
-        let h = (r[3].min(iy1) - r[2].max(iy0)).max(0.0);
-        w * h * rd
     }
 
     /// The bucket's rectangle in the full frame's bucket grid, clipped to the image: the
@@ -398,7 +278,7 @@ impl<'a> Frame<'a> {
         } else {
             self.grids_held.fetch_sub(bytes, Ordering::Relaxed);
             if node.shed() == Released::Grid {
-                bump(&self.stats.grids_released, 1);
+                bump(&self.ctx.stats.grids_released, 1);
             }
         }
     }
@@ -406,13 +286,13 @@ impl<'a> Frame<'a> {
     /// Called when a procedural node has expanded: schedules its release after its last
     /// bucket, and, under Option "limits" "expansions", lets go of the oldest expansions
     /// held beyond the limit (a bucket that needs one again regenerates it).
-    pub fn hold_expansion(&self, node: &Arc<Node>) {
+    fn hold_expansion(&self, node: &Arc<Node>) {
         // An expansion only one bucket needs is let go by that bucket as soon as it has
         // queued the children (`run_bucket`); listing it would keep the node to the end.
         if self.only_bucket(&node.rect).is_none() {
             self.retire_after_last_bucket(node);
         }
-        let limit = self.options.max_expansions as usize;
+        let limit = self.ctx.options.max_expansions as usize;
         if limit == 0 {
             return;
         }
@@ -441,7 +321,7 @@ impl<'a> Frame<'a> {
                     }
                 };
                 if let_go == Released::Grid {
-                    bump(&self.stats.grids_released, 1);
+                    bump(&self.ctx.stats.grids_released, 1);
                 }
             }
             *wm += 1;
@@ -458,7 +338,7 @@ struct Retiring {
 enum Then {
     /// For good: no bucket after this one needs it.
     Release,
-    /// For good, a grid counted in `Frame::grids_held` with these bytes.
+    /// For good, a grid counted in `Buckets::grids_held` with these bytes.
     ReleaseHeld(u64),
 }
 
@@ -482,8 +362,8 @@ impl BucketOrder {
     /// most waiting at any cut is compared. Roots stand for what they expand to (a crowd's
     /// characters), which is not known before the walk. Ties go to the order with the
     /// shorter cut (columns in a wide image), which holds less of anything spread evenly.
-    fn choose(frame: &Frame, roots: &[Arc<Node>]) -> BucketOrder {
-        let (nbx, nby) = (frame.nbx, frame.nby);
+    fn choose(buckets: &Buckets, roots: &[Arc<Node>]) -> BucketOrder {
+        let (nbx, nby) = (buckets.nbx, buckets.nby);
         let n = nbx * nby;
         if n == 0 {
             return BucketOrder::Rows;
@@ -491,7 +371,7 @@ impl BucketOrder {
         let mut rows = vec![0i64; n + 1];
         let mut cols = vec![0i64; n + 1];
         for r in roots {
-            if let Some((bx0, bx1, by0, by1)) = frame.bucket_range(&r.rect) {
+            if let Some((bx0, bx1, by0, by1)) = buckets.bucket_range(&r.rect) {
                 // The first bucket a rectangle meets is its top left one in either order,
                 // the last its bottom right one.
                 rows[by0 * nbx + bx0] += 1;
@@ -519,7 +399,7 @@ impl BucketOrder {
 
     /// Bucket indices (row-major, `y * nbx + x`) in dispatch order. In both orders a
     /// rectangle's last bucket is its bottom right one, which is where
-    /// `Frame::retire_after_last_bucket` lists what it holds.
+    /// `Buckets::retire_after_last_bucket` lists what it holds.
     fn buckets(self, nbx: usize, nby: usize) -> Vec<usize> {
         match self {
             BucketOrder::Rows => (0..nbx * nby).collect(),
@@ -597,22 +477,25 @@ struct BudgetSpent {
 }
 
 /// Samples bucket `b`'s own pixels; filtering waits until its neighbours have sampled
-/// theirs (`Frame::hand_over`).
+/// theirs (`Handover::hand_over`).
 fn run_bucket(
-    frame: &Frame,
+    buckets: &Buckets,
     roots: &[Arc<Node>],
     bin: &[u32],
     b: usize,
     samples: &mut Samples,
 ) -> SampleTile {
-    let (bx0, bx1, by0, by1) = frame.bucket_rect(b);
-    let o = &frame.options;
+    let (bx0, bx1, by0, by1) = buckets.bucket_rect(b);
+    let o = &buckets.ctx.options;
     let (px0, py0) = (bx0, by0);
     let (pw, ph) = (bx1 - bx0, by1 - by0);
     let t_reset = Instant::now();
-    samples.reset(px0, py0, pw, ph, &frame.patterns, o.shutter);
+    samples.reset(px0, py0, pw, ph, &buckets.patterns, o.shutter);
     samples.paths = o.motion_paths;
-    bump(&frame.stats.reset_ns, t_reset.elapsed().as_nanos() as u64);
+    bump(
+        &buckets.ctx.stats.reset_ns,
+        t_reset.elapsed().as_nanos() as u64,
+    );
     // The region a node must touch to matter here: the bucket, as a raster rectangle.
     let region = [px0 as f64, (px0 + pw) as f64, py0 as f64, (py0 + ph) as f64];
     let mut heap = BinaryHeap::new();
@@ -635,14 +518,14 @@ fn run_bucket(
             // Counted per bucket, from the bucket's own deterministic walk, so the image
             // does not depend on which thread made a node first.
             let skipped = heap.len() as u64 + 1;
-            bump(&frame.stats.budget_skipped, skipped);
+            bump(&buckets.ctx.stats.budget_skipped, skipped);
             let spent = BudgetSpent {
                 budget,
                 nodes,
                 grid_units,
                 skipped,
             };
-            frame.warn_budget(&node.loc, b, &spent);
+            buckets.warn_budget(&node.loc, b, &spent);
             break;
         }
         // A grid reaches past its piece's bound (split siblings overlap by up to half a
@@ -650,16 +533,20 @@ fn run_bucket(
         // nearest point may lie up to half the bound's depth range in front of it.
         let nearest = node.cam.min.z - 0.5 * (node.cam.max.z - node.cam.min.z);
         if !node.eye && (nearest as f32) > samples.max_depth_in(node.rect) {
-            bump(&frame.stats.occlusion_culled, 1);
+            bump(&buckets.ctx.stats.occlusion_culled, 1);
             continue;
         }
-        match node.action(frame) {
+        match node.action(&buckets.ctx) {
             Action::Cull => {}
             Action::Discard | Action::Unresolvable => {}
             action @ (Action::Split(_) | Action::EyeSplit(..) | Action::Expand) => {
                 let before = heap.len();
                 let expand = matches!(action, Action::Expand);
-                for c in node.children(frame).iter() {
+                let (children, expanded_now) = node.children(&buckets.ctx);
+                if expanded_now {
+                    buckets.hold_expansion(&node);
+                }
+                for c in children.iter() {
                     if c.meets(&region) {
                         heap.push(if expand {
                             Queued {
@@ -676,40 +563,43 @@ fn run_bucket(
                     // The queue holds the children now; an expansion no other bucket
                     // needs is let go at once, so a crowd inside one bucket is held only
                     // as far as the queue has not yet reached it.
-                    if frame.only_bucket(&node.rect) == Some(b) {
+                    if buckets.only_bucket(&node.rect) == Some(b) {
                         node.release();
                     }
                 }
             }
             Action::Dice(nu, nv) => {
-                if let Some((g, made)) = node.grid(frame, nu, nv) {
+                if let Some((g, made)) = node.grid(&buckets.ctx, nu, nv) {
                     grid_units += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
-                    samples.sample_grid(&g, &frame.camera);
+                    samples.sample_grid(&g, &buckets.ctx.camera);
                     // A grid only this bucket samples goes now; one that others share is
                     // kept until the last of them is done, within the grid-memory limit
-                    // (`Frame::hold_grid`). Only the shared ones are listed for that, so
+                    // (`Buckets::hold_grid`). Only the shared ones are listed for that, so
                     // the list does not keep every diced node of a crowd inside one
                     // bucket alive to the bucket's end.
-                    if frame.only_bucket(&node.rect) == Some(b) {
+                    if buckets.only_bucket(&node.rect) == Some(b) {
                         if node.release() == Released::Grid {
-                            bump(&frame.stats.grids_released, 1);
+                            bump(&buckets.ctx.stats.grids_released, 1);
                         }
                     } else if made {
-                        frame.hold_grid(&node, &g);
+                        buckets.hold_grid(&node, &g);
                     }
                 }
             }
         }
     }
-    bump(&frame.stats.sample_tests, samples.tests);
-    bump(&frame.stats.sample_hits, samples.hits);
-    bump(&frame.stats.occluded_micropolygons, samples.occluded);
-    bump(&frame.stats.moving_frame_indices, samples.frame_indices);
+    bump(&buckets.ctx.stats.sample_tests, samples.tests);
+    bump(&buckets.ctx.stats.sample_hits, samples.hits);
+    bump(&buckets.ctx.stats.occluded_micropolygons, samples.occluded);
     bump(
-        &frame.stats.moving_frame_micropolygons,
+        &buckets.ctx.stats.moving_frame_indices,
+        samples.frame_indices,
+    );
+    bump(
+        &buckets.ctx.stats.moving_frame_micropolygons,
         samples.frame_micropolygons,
     );
-    samples.take_tile(frame.spread.as_ref())
+    samples.take_tile(buckets.spread.as_ref())
 }
 
 /// Renders one frame. The scene is consumed so that every procedural of the frame is
@@ -728,40 +618,40 @@ pub fn render(scene: Scene, cfg: &RenderConfig) -> RenderResult {
 }
 
 fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
-    let mut frame = Frame::new(scene);
-    frame.check_bounds = cfg.check_bounds;
-    frame.record_expansions = cfg.record_expansions;
+    let mut buckets = Buckets::new(scene);
+    buckets.ctx.check_bounds = cfg.check_bounds;
+    buckets.ctx.record_expansions = cfg.record_expansions;
     let o = &scene.options;
     let image = Image::new(o.xres, o.yres, BACKGROUND_Z);
     let t0 = Instant::now();
     // Surfaces the scene builder dropped on arrival were culled by the same test a root
     // node makes (`reyes::view`), so they count as primitives culled by the frustum.
     bump(
-        &frame.stats.primitives,
+        &buckets.ctx.stats.primitives,
         scene.prims.len() as u64 + scene.arrival_culled,
     );
-    bump(&frame.stats.frustum_culled, scene.arrival_culled);
+    bump(&buckets.ctx.stats.frustum_culled, scene.arrival_culled);
 
     // Each root keeps the index it arrived with, so the IDs (and the depth ties they
     // break) do not depend on what was dropped before it.
     let roots: Vec<Arc<Node>> = scene
         .prims
         .iter()
-        .filter_map(|p| Node::from_prim(&frame, Id::root(p.index), p))
+        .filter_map(|p| Node::from_prim(&buckets.ctx, Id::root(p.index), p))
         .collect();
-    let nb = frame.nbx * frame.nby;
+    let nb = buckets.nbx * buckets.nby;
     let mut bins: Vec<Vec<u32>> = vec![Vec::new(); nb];
     for (i, n) in roots.iter().enumerate() {
-        if let Some((bx0, bx1, by0, by1)) = frame.bucket_range(&n.rect) {
+        if let Some((bx0, bx1, by0, by1)) = buckets.bucket_range(&n.rect) {
             for by in by0..=by1 {
                 for bx in bx0..=bx1 {
-                    bins[by * frame.nbx + bx].push(i as u32);
+                    bins[by * buckets.nbx + bx].push(i as u32);
                 }
             }
         }
     }
 
-    frame.order = BucketOrder::choose(&frame, &roots).buckets(frame.nbx, frame.nby);
+    buckets.order = BucketOrder::choose(&buckets, &roots).buckets(buckets.nbx, buckets.nby);
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
     // Filtered tiles go straight into the image, so the copy happens while other
@@ -789,15 +679,20 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
             if k >= nb {
                 break;
             }
-            let b = frame.order[k];
+            let b = buckets.order[k];
             let t = Instant::now();
-            let sampled = run_bucket(&frame, &roots, &bins[b], b, &mut samples);
+            let sampled = run_bucket(&buckets, &roots, &bins[b], b, &mut samples);
             let t_filter = Instant::now();
-            let done_tiles = frame.handover.hand_over(b, sampled, &frame.filter_table);
-            bump(&frame.stats.filter_ns, t_filter.elapsed().as_nanos() as u64);
-            bump(&frame.stats.bucket_ns, t.elapsed().as_nanos() as u64);
+            let done_tiles = buckets
+                .handover
+                .hand_over(b, sampled, &buckets.filter_table);
+            bump(
+                &buckets.ctx.stats.filter_ns,
+                t_filter.elapsed().as_nanos() as u64,
+            );
+            bump(&buckets.ctx.stats.bucket_ns, t.elapsed().as_nanos() as u64);
             place(done_tiles);
-            frame.bucket_done(b);
+            buckets.bucket_done(b);
             let done = finished.fetch_add(1, Ordering::Relaxed) + 1;
             if let Some(p) = cfg.progress {
                 p(done, nb);
@@ -817,13 +712,14 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         }
     }
     let t1 = Instant::now();
-    place(frame.handover.finish(&frame.filter_table));
+    place(buckets.handover.finish(&buckets.filter_table));
     let image = image.into_inner().unwrap_or_else(|e| e.into_inner());
     let filter_s = t1.elapsed().as_secs_f64();
     let sampling_s = t1.duration_since(t0).as_secs_f64();
     drop(roots);
-    let counts = frame.stats.snapshot();
-    let mut expansions = frame
+    let counts = buckets.ctx.stats.snapshot();
+    let mut expansions = buckets
+        .ctx
         .expansions
         .into_inner()
         .unwrap_or_else(|e| e.into_inner());
@@ -832,8 +728,13 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
             .cmp(&(&b.loc.file, b.loc.line, b.loc.col))
             .then(a.detail.total_cmp(&b.detail))
     });
-    let mut d = frame.diags.into_inner().unwrap_or_else(|e| e.into_inner());
-    frame
+    let mut d = buckets
+        .ctx
+        .diags
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner());
+    buckets
+        .ctx
         .bound_sites
         .into_inner()
         .unwrap_or_else(|e| e.into_inner())

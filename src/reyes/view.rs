@@ -13,7 +13,7 @@ use smallvec::SmallVec;
 
 use super::bound::{camera_bounds, camera_bounds_of};
 use super::camera::Camera;
-use super::node::Item;
+use super::item::Item;
 
 #[derive(Clone, Debug)]
 pub struct View {

@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use streak::reyes::bound::camera_bound;
 use streak::reyes::camera::Camera;
 use streak::reyes::grid::{GridInput, corners, make_grid};
-use streak::reyes::node::Item;
+use streak::reyes::item::Item;
 use streak::ri::{Context, PrimKind, Scene};
 use streak::rib::Diagnostics;
 
