@@ -417,216 +417,260 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// One positional argument by its spec. The readers of the common specs are inlined
+    /// here: as calls they cost crowd RIB 1.4% more instructions.
     fn arg(&mut self, spec: ArgSpec, diags: &mut Diagnostics) -> PResult<Arg> {
         match spec {
-            ArgSpec::Int => {
-                let t = self.next(diags);
-                match t.tok {
-                    Tok::Num(v, _) => to_int(v)
-                        .map(Arg::Int)
-                        .ok_or_else(|| Self::bad_at(&t, format!("expected an integer, found {v}"))),
-                    Tok::Open => {
-                        // Some writers bracket single values.
-                        let v = self.number(diags)?;
-                        self.close(&t, diags)?;
-                        to_int(v).map(Arg::Int).ok_or_else(|| {
-                            Self::bad_at(&t, format!("expected an integer, found {v}"))
-                        })
-                    }
-                    ref other => Err(Self::bad_at(
-                        &t,
-                        format!("expected an integer, found {}", describe(other)),
-                    )),
-                }
+            ArgSpec::Int => self.int_arg(diags),
+            ArgSpec::OptInt => self.opt_int_arg(diags),
+            ArgSpec::Float => self.float_arg(diags),
+            ArgSpec::Str => self.string_arg(diags),
+            ArgSpec::Handle => self.handle_arg(diags),
+            ArgSpec::Floats(n) => self.floats_arg(n, diags),
+            ArgSpec::FloatArray => self.float_array_arg(diags),
+            ArgSpec::IntArray => self.int_array_arg(diags),
+            ArgSpec::StrArray => self.string_array_arg(diags),
+            ArgSpec::Basis => self.basis_arg(diags),
+            ArgSpec::Rest => self.rest_arg(diags),
+        }
+    }
+
+    /// An integer, bare or bracketed alone.
+    #[inline(always)]
+    fn int_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let t = self.next(diags);
+        match t.tok {
+            Tok::Num(v, _) => to_int(v)
+                .map(Arg::Int)
+                .ok_or_else(|| Self::bad_at(&t, format!("expected an integer, found {v}"))),
+            Tok::Open => {
+                // Some writers bracket single values.
+                let v = self.number(diags)?;
+                self.close(&t, diags)?;
+                to_int(v)
+                    .map(Arg::Int)
+                    .ok_or_else(|| Self::bad_at(&t, format!("expected an integer, found {v}")))
             }
-            ArgSpec::OptInt => match self.peek(diags).tok {
-                Tok::Num(..) => self.arg(ArgSpec::Int, diags),
-                _ => Ok(Arg::None),
-            },
-            ArgSpec::Float => {
-                if self.peeked.is_none()
-                    && let Some(v) = self.lexer.bare_number()
-                {
-                    return Ok(Arg::Float(v));
-                }
-                let t = self.next(diags);
-                match t.tok {
-                    Tok::Num(v, _) => Ok(Arg::Float(v)),
-                    Tok::Open => {
-                        let v = self.number(diags)?;
-                        self.close(&t, diags)?;
-                        Ok(Arg::Float(v))
-                    }
-                    ref other => Err(Self::bad_at(
-                        &t,
-                        format!("expected a number, found {}", describe(other)),
-                    )),
-                }
+            ref other => Err(Self::bad_at(
+                &t,
+                format!("expected an integer, found {}", describe(other)),
+            )),
+        }
+    }
+
+    /// An integer if one comes next (FrameBegin's), else `Arg::None`.
+    fn opt_int_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        match self.peek(diags).tok {
+            Tok::Num(..) => self.int_arg(diags),
+            _ => Ok(Arg::None),
+        }
+    }
+
+    /// A number, bare or bracketed alone; a bare one is read without a token.
+    #[inline(always)]
+    fn float_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        if self.peeked.is_none()
+            && let Some(v) = self.lexer.bare_number()
+        {
+            return Ok(Arg::Float(v));
+        }
+        let t = self.next(diags);
+        match t.tok {
+            Tok::Num(v, _) => Ok(Arg::Float(v)),
+            Tok::Open => {
+                let v = self.number(diags)?;
+                self.close(&t, diags)?;
+                Ok(Arg::Float(v))
             }
-            ArgSpec::Str => {
-                let t = self.next(diags);
-                match t.tok {
-                    Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
-                    Tok::Open => {
-                        let inner = self.next(diags);
-                        let Tok::Str(s) = inner.tok else {
-                            return Err(Self::bad_at(&inner, "expected a string".into()));
-                        };
-                        self.close(&t, diags)?;
-                        Ok(Arg::Str(s.into_owned()))
-                    }
-                    ref other => Err(Self::bad_at(
-                        &t,
-                        format!("expected a string, found {}", describe(other)),
-                    )),
-                }
-            }
-            ArgSpec::Handle => {
-                let t = self.next(diags);
-                match t.tok {
-                    Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
-                    Tok::Num(v, _) => to_int(v)
-                        .map(Arg::Int)
-                        .ok_or_else(|| Self::bad_at(&t, format!("expected a handle, found {v}"))),
-                    ref other => Err(Self::bad_at(
-                        &t,
-                        format!(
-                            "expected a handle (integer or string), found {}",
-                            describe(other)
-                        ),
-                    )),
-                }
-            }
-            ArgSpec::Floats(n) => {
-                let (first, open) = self.peek_open(diags);
-                let v = if open {
-                    self.next(diags);
-                    self.float_array_body(&first, diags)?;
-                    self.nums.to_vec()
-                } else {
-                    let mut v = Vec::with_capacity(n);
-                    for _ in 0..n {
-                        v.push(self.number(diags)?);
-                    }
-                    v
+            ref other => Err(Self::bad_at(
+                &t,
+                format!("expected a number, found {}", describe(other)),
+            )),
+        }
+    }
+
+    /// A string, bare or bracketed alone.
+    #[inline(always)]
+    fn string_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let t = self.next(diags);
+        match t.tok {
+            Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
+            Tok::Open => {
+                let inner = self.next(diags);
+                let Tok::Str(s) = inner.tok else {
+                    return Err(Self::bad_at(&inner, "expected a string".into()));
                 };
-                if v.len() != n {
-                    return Err(Self::bad_at(
-                        &first,
-                        format!("expected {n} numbers, found {}", v.len()),
-                    ));
-                }
-                Ok(Arg::Floats(v))
+                self.close(&t, diags)?;
+                Ok(Arg::Str(s.into_owned()))
             }
-            ArgSpec::FloatArray => {
-                let (first, open) = self.peek_open(diags);
-                if open {
-                    self.next(diags);
-                    self.float_array_body(&first, diags)?;
-                    Ok(Arg::Floats(self.nums.to_vec()))
-                } else {
-                    let mut v = Vec::new();
-                    while let Tok::Num(x, _) = self.peek(diags).tok {
-                        v.push(x);
-                        self.next(diags);
-                    }
-                    if v.is_empty() {
-                        // Not a number: the token is still the one peeked first.
-                        let found = describe(&self.peek(diags).tok);
-                        return Err(Self::bad_at(
-                            &first,
-                            format!("expected an array of numbers, found {found}"),
-                        ));
-                    }
-                    Ok(Arg::Floats(v))
-                }
+            ref other => Err(Self::bad_at(
+                &t,
+                format!("expected a string, found {}", describe(other)),
+            )),
+        }
+    }
+
+    /// A light or object handle: an integer or a string.
+    fn handle_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let t = self.next(diags);
+        match t.tok {
+            Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
+            Tok::Num(v, _) => to_int(v)
+                .map(Arg::Int)
+                .ok_or_else(|| Self::bad_at(&t, format!("expected a handle, found {v}"))),
+            ref other => Err(Self::bad_at(
+                &t,
+                format!(
+                    "expected a handle (integer or string), found {}",
+                    describe(other)
+                ),
+            )),
+        }
+    }
+
+    /// Exactly `n` numbers, bracketed or bare.
+    #[inline(always)]
+    fn floats_arg(&mut self, n: usize, diags: &mut Diagnostics) -> PResult<Arg> {
+        let (first, open) = self.peek_open(diags);
+        let v = if open {
+            self.next(diags);
+            self.float_array_body(&first, diags)?;
+            self.nums.to_vec()
+        } else {
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                v.push(self.number(diags)?);
             }
-            ArgSpec::IntArray => {
-                let (first, open) = self.peek_open(diags);
-                if open {
-                    self.next(diags);
-                    self.float_array_body(&first, diags)?;
-                } else if let Tok::Num(x, _) = self.peek(diags).tok {
-                    self.next(diags);
-                    self.nums.clear();
-                    self.nums.push(x);
-                } else {
-                    let found = describe(&self.peek(diags).tok);
-                    return Err(Self::bad_at(
-                        &first,
-                        format!("expected an array of integers, found {found}"),
-                    ));
-                }
-                ints_of(&self.nums)
-                    .map(Arg::Ints)
-                    .ok_or_else(|| Self::bad_at(&first, "expected integers in the array".into()))
+            v
+        };
+        if v.len() != n {
+            return Err(Self::bad_at(
+                &first,
+                format!("expected {n} numbers, found {}", v.len()),
+            ));
+        }
+        Ok(Arg::Floats(v))
+    }
+
+    /// A bracketed array of numbers, or a bare run of them.
+    #[inline(always)]
+    fn float_array_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let (first, open) = self.peek_open(diags);
+        if open {
+            self.next(diags);
+            self.float_array_body(&first, diags)?;
+            Ok(Arg::Floats(self.nums.to_vec()))
+        } else {
+            let mut v = Vec::new();
+            while let Tok::Num(x, _) = self.peek(diags).tok {
+                v.push(x);
+                self.next(diags);
             }
-            ArgSpec::StrArray => {
-                let first = self.next(diags);
-                match first.tok {
-                    Tok::Str(s) => Ok(Arg::Strs(vec![s.into_owned()])),
-                    Tok::Open => {
-                        let mut v = Vec::new();
-                        loop {
-                            let t = self.next(diags);
-                            match t.tok {
-                                Tok::Str(s) => v.push(s.into_owned()),
-                                Tok::Close => return Ok(Arg::Strs(v)),
-                                Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_) => {
-                                    self.peeked = Some(t);
-                                    return Err(Self::bad_at(&first, "unterminated array".into()));
-                                }
-                                ref other => {
-                                    return Err(Self::bad_at(
-                                        &t,
-                                        format!(
-                                            "expected a string in the array, found {}",
-                                            describe(other)
-                                        ),
-                                    ));
-                                }
-                            }
-                        }
-                    }
-                    ref other => Err(Self::bad_at(
-                        &first,
-                        format!("expected an array of strings, found {}", describe(other)),
-                    )),
-                }
+            if v.is_empty() {
+                // Not a number: the token is still the one peeked first.
+                let found = describe(&self.peek(diags).tok);
+                return Err(Self::bad_at(
+                    &first,
+                    format!("expected an array of numbers, found {found}"),
+                ));
             }
-            ArgSpec::Basis => {
-                let t = self.peek(diags).clone();
-                match t.tok {
-                    Tok::Str(_) => self.arg(ArgSpec::Str, diags),
-                    _ => self.arg(ArgSpec::Floats(16), diags),
-                }
-            }
-            ArgSpec::Rest => {
-                let mut rest = Vec::new();
+            Ok(Arg::Floats(v))
+        }
+    }
+
+    /// A bracketed array of integers, or one bare integer.
+    #[inline(always)]
+    fn int_array_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let (first, open) = self.peek_open(diags);
+        if open {
+            self.next(diags);
+            self.float_array_body(&first, diags)?;
+        } else if let Tok::Num(x, _) = self.peek(diags).tok {
+            self.next(diags);
+            self.nums.clear();
+            self.nums.push(x);
+        } else {
+            let found = describe(&self.peek(diags).tok);
+            return Err(Self::bad_at(
+                &first,
+                format!("expected an array of integers, found {found}"),
+            ));
+        }
+        ints_of(&self.nums)
+            .map(Arg::Ints)
+            .ok_or_else(|| Self::bad_at(&first, "expected integers in the array".into()))
+    }
+
+    /// A bracketed array of strings, or one bare string.
+    #[inline(always)]
+    fn string_array_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let first = self.next(diags);
+        match first.tok {
+            Tok::Str(s) => Ok(Arg::Strs(vec![s.into_owned()])),
+            Tok::Open => {
+                let mut v = Vec::new();
                 loop {
-                    let t = self.peek(diags).clone();
+                    let t = self.next(diags);
                     match t.tok {
-                        Tok::Num(v, _) => {
-                            self.next(diags);
-                            rest.push(Arg::Float(v));
+                        Tok::Str(s) => v.push(s.into_owned()),
+                        Tok::Close => return Ok(Arg::Strs(v)),
+                        Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_) => {
+                            self.peeked = Some(t);
+                            return Err(Self::bad_at(&first, "unterminated array".into()));
                         }
-                        Tok::Str(ref s) => {
-                            rest.push(Arg::Str(s.to_string()));
-                            self.next(diags);
+                        ref other => {
+                            return Err(Self::bad_at(
+                                &t,
+                                format!(
+                                    "expected a string in the array, found {}",
+                                    describe(other)
+                                ),
+                            ));
                         }
-                        Tok::Open => {
-                            self.next(diags);
-                            let strs = self.mixed_array_body(&t, diags)?;
-                            rest.push(if strs.is_empty() {
-                                Arg::Floats(self.nums.to_vec())
-                            } else {
-                                Arg::Strs(strs)
-                            });
-                        }
-                        Tok::Close => return Err(Self::bad_at(&t, "unexpected `]`".into())),
-                        _ => return Ok(Arg::List(rest)),
                     }
                 }
+            }
+            ref other => Err(Self::bad_at(
+                &first,
+                format!("expected an array of strings, found {}", describe(other)),
+            )),
+        }
+    }
+
+    /// A basis: a name, or 16 numbers.
+    fn basis_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let t = self.peek(diags).clone();
+        match t.tok {
+            Tok::Str(_) => self.string_arg(diags),
+            _ => self.floats_arg(16, diags),
+        }
+    }
+
+    /// Every value up to the next request, kept as generic values.
+    fn rest_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+        let mut rest = Vec::new();
+        loop {
+            let t = self.peek(diags).clone();
+            match t.tok {
+                Tok::Num(v, _) => {
+                    self.next(diags);
+                    rest.push(Arg::Float(v));
+                }
+                Tok::Str(ref s) => {
+                    rest.push(Arg::Str(s.to_string()));
+                    self.next(diags);
+                }
+                Tok::Open => {
+                    self.next(diags);
+                    let strs = self.mixed_array_body(&t, diags)?;
+                    rest.push(if strs.is_empty() {
+                        Arg::Floats(self.nums.to_vec())
+                    } else {
+                        Arg::Strs(strs)
+                    });
+                }
+                Tok::Close => return Err(Self::bad_at(&t, "unexpected `]`".into())),
+                _ => return Ok(Arg::List(rest)),
             }
         }
     }
