@@ -12,7 +12,7 @@ pub mod trim;
 pub mod vars;
 
 pub use aabb::Aabb;
-pub use vars::{CornerVars, UserCorners, UserGrid, UserLayout};
+pub use vars::{CornerVars, Moves, UserCorners, UserGrid, UserLayout, UserVar};
 
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;

@@ -6,19 +6,46 @@ use std::sync::Arc;
 
 use glam::{DVec3, Vec2, Vec3};
 
+/// How a user variable's values change with the space they are seen in: a point, a
+/// vector and a normal each move their own way; floats, colours and matrices are kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Moves {
+    Not,
+    Point,
+    Vector,
+    Normal,
+}
+
+/// One user variable among the values packed per point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UserVar {
+    pub name: String,
+    /// Offset and size (scalars) among the packed values.
+    pub at: usize,
+    pub size: usize,
+    /// Given in object space, moved to the shader's "current" space when shaded.
+    pub moves: Moves,
+    /// Whether it can differ across a grid (varying, vertex, facevarying); a constant or
+    /// uniform one is the same at every point of a grid, and a uniform shader parameter
+    /// can take it.
+    pub varies: bool,
+}
+
 /// User variables of one primitive that reach its grids (shader parameters given per
-/// primitive, such as a varying Kd): each name's offset and size among the `dim` values
-/// packed per point.
+/// primitive, such as a varying Kd), packed `dim` values per point.
 #[derive(Debug, PartialEq)]
 pub struct UserLayout {
-    pub vars: Vec<(String, usize, usize)>,
+    pub vars: Vec<UserVar>,
     pub dim: usize,
 }
 
 impl UserLayout {
     /// The offset and size of `name`'s values.
     pub fn find(&self, name: &str) -> Option<(usize, usize)> {
-        self.vars.iter().find(|v| v.0 == name).map(|v| (v.1, v.2))
+        self.vars
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| (v.at, v.size))
     }
 }
 

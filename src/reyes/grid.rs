@@ -365,8 +365,8 @@ fn shade_vertices(
             for group in &diced.user {
                 let d = group.layout.dim;
                 let vals = &group.vals[v * d..(v + 1) * d];
-                for (name, at, size) in &group.layout.vars {
-                    s.set_param(name, &vals[*at..*at + *size]);
+                for var in &group.layout.vars {
+                    s.set_param(&var.name, &vals[var.at..var.at + var.size]);
                 }
             }
             shade(&s, &lights, &input)

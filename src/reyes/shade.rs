@@ -4,7 +4,7 @@
 use glam::{DMat4, Vec2, Vec3};
 
 use super::camera::Camera;
-use crate::geom::Diced;
+use crate::geom::{Diced, Moves};
 use crate::ri::{Attributes, Chain, Light, LightKind, SurfaceShader};
 use crate::sl;
 
@@ -165,7 +165,8 @@ pub fn shade_grid_sl(
         .filter(|l| !matches!(l.kind, LightKind::Program(_)))
         .map(|l| builtin_light(l, p0))
         .collect();
-    let per_point = per_point_params(&surface, diced);
+    let to_camera = cam.object_to_camera(xform, cam.shutter.0);
+    let per_point = per_point_params(&surface, diced, &to_camera);
     let refs: Vec<(&str, &[f32])> = per_point
         .iter()
         .map(|(n, v)| (n.as_str(), v.as_slice()))
@@ -204,18 +205,20 @@ pub fn shade_grid_sl(
 }
 
 /// The surface's instance, compiled again with the parameters that primitive variables
-/// give per vertex made varying.
+/// give per vertex made varying (a constant or uniform variable is the same over the
+/// grid: the parameter stays uniform and takes it as it is).
 fn bound_instance(b: &sl::bind::Bound, diced: &Diced) -> sl::Instance {
     let names: Vec<String> = diced
         .user
         .iter()
-        .flat_map(|g| g.layout.vars.iter().map(|v| v.0.clone()))
-        .filter(|n| {
-            b.instance
-                .program
-                .param(n)
-                .is_some_and(|p| !p.ty.varying && p.ty.array.is_none())
+        .flat_map(|g| g.layout.vars.iter())
+        .filter(|v| {
+            v.varies
+                && b.instance.program.param(&v.name).is_some_and(|p| {
+                    !p.ty.varying && !p.declared_uniform && p.ty.base != sl::types::Base::String
+                })
         })
+        .map(|v| v.name.clone())
         .collect();
     if names.is_empty() {
         return b.instance.clone();
@@ -264,27 +267,56 @@ fn builtin_instance(s: &SurfaceShader) -> Option<sl::Instance> {
     Some(inst)
 }
 
-/// Per-vertex values of the surface's varying parameters, from primitive variables of
-/// their names (component-major).
-fn per_point_params(inst: &sl::Instance, diced: &Diced) -> Vec<(String, Vec<f32>)> {
+/// Values of the shader's parameters from primitive variables of their names: per point
+/// (component-major, array elements one after another) for a varying parameter, one
+/// value for a uniform one (which takes only variables that do not vary over a grid).
+/// Points, vectors and normals are moved from object space by `to_camera`.
+fn per_point_params(
+    inst: &sl::Instance,
+    diced: &Diced,
+    to_camera: &DMat4,
+) -> Vec<(String, Vec<f32>)> {
     let n = diced.verts();
+    let normal_m = glam::DMat3::from_mat4(*to_camera).inverse().transpose();
     let mut out = Vec::new();
     for group in &diced.user {
         let d = group.layout.dim;
-        for (name, at, size) in &group.layout.vars {
-            let Some(p) = inst.program.param(name) else {
+        for var in &group.layout.vars {
+            let Some(p) = inst.program.param(&var.name) else {
                 continue;
             };
-            if !p.ty.varying || p.ty.base.comps() != *size {
+            let (comps, len) = (p.ty.base.comps(), p.ty.array.unwrap_or(1) as usize);
+            if p.ty.base == sl::types::Base::String
+                || comps * len != var.size
+                || (!p.ty.varying && var.varies)
+            {
                 continue;
             }
-            let mut v = vec![0.0; size * n];
-            for i in 0..n {
-                for c in 0..*size {
-                    v[c * n + i] = group.vals.get(i * d + at + c).copied().unwrap_or(0.0);
+            let lanes = if p.ty.varying { n } else { 1 };
+            let mut v = vec![0.0; var.size * lanes];
+            for i in 0..lanes {
+                let Some(src) = group.vals.get(i * d + var.at..i * d + var.at + var.size) else {
+                    continue;
+                };
+                for (e, x) in src.chunks_exact(comps).enumerate() {
+                    let x = match (var.moves, x) {
+                        (Moves::Not, _) | (_, [_]) => x.to_vec(),
+                        (m, x) => {
+                            let q = glam::DVec3::new(x[0] as f64, x[1] as f64, x[2] as f64);
+                            let q = match m {
+                                Moves::Point => to_camera.project_point3(q),
+                                Moves::Vector => to_camera.transform_vector3(q),
+                                _ => normal_m * q,
+                            };
+                            vec![q.x as f32, q.y as f32, q.z as f32]
+                        }
+                    };
+                    for (c, &xc) in x.iter().enumerate() {
+                        v[(e * comps + c) * lanes + i] = xc;
+                    }
                 }
             }
-            out.push((name.clone(), v));
+            out.push((var.name.clone(), v));
         }
     }
     out
@@ -466,7 +498,8 @@ pub fn displace(
     let p0 = pos.first()?.clone();
     let inst = bound_instance(b, diced);
     let grid = shading_grid(cam, attrs, xform, diced, &p0, n_at, &inst);
-    let per_point = per_point_params(&inst, diced);
+    let to_camera = cam.object_to_camera(xform, cam.shutter.0);
+    let per_point = per_point_params(&inst, diced, &to_camera);
     let refs: Vec<(&str, &[f32])> = per_point
         .iter()
         .map(|(n, v)| (n.as_str(), v.as_slice()))
@@ -476,7 +509,7 @@ pub fn displace(
     let n = p0.len();
     let p = r.global("P").filter(|v| v.len() >= 3 * n);
     let nn = r.global("N").filter(|v| v.len() >= 3 * n);
-    let to_object = cam.object_to_camera(xform, cam.shutter.0).inverse();
+    let to_object = to_camera.inverse();
     let bound = attrs.displacement_bound.max(0.0);
     let mut worst = 0.0f64;
     if let Some(p) = p {

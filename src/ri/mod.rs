@@ -2,6 +2,7 @@
 //! scene builder ([`Context`]) that implements the RIB handler trait.
 
 pub mod attributes;
+mod binds;
 pub mod conditional;
 pub mod context;
 pub mod lights;

@@ -20,6 +20,7 @@ use crate::geom::{CornerVars, Surface};
 use crate::rib::{Class, Diagnostics, Param, Request, Type, Values};
 
 use super::attributes::{Attributes, Basis, TextureCoords};
+use super::binds::Binds;
 use super::prims::{Counts, Var, Vars, check_counts, finish_mesh, v3};
 
 /// Homogeneous control points (wx, wy, wz, w) of every key, `nu * nv` of them, from P,
@@ -367,6 +368,7 @@ fn mesh_pieces(
     shape: MeshShape,
     basis: &(Basis, Basis),
     tc: Option<TextureCoords>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
     same_arguments(keys)?;
@@ -381,12 +383,13 @@ fn mesh_pieces(
             vertex: shape.nu * shape.nv,
             facevarying: vary_u * vary_v,
         },
+        binds,
         diags,
     )?;
     let mut pts = control_points(keys, shape.nu, shape.nv)?;
     collapse_still(&mut pts, &mut times);
     let rational = keys[0].params.get("Pw").is_some() && keys[0].params.get("P").is_none();
-    let vars = Vars::new(&keys[0].params)?;
+    let vars = Vars::new(&keys[0].params, binds)?;
     let layout = if shape.cubic {
         VertexLayout::new(&vars)
     } else {
@@ -474,6 +477,7 @@ pub fn patch(
     keys: &[Request],
     times: SmallVec<[f64; 2]>,
     attrs: &Attributes,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
     let cubic = patch_type(keys[0].str(0))?;
@@ -493,6 +497,7 @@ pub fn patch(
         shape,
         &attrs.basis,
         attrs.texture_coords,
+        binds,
         diags,
     )
 }
@@ -501,6 +506,7 @@ pub fn patch_mesh(
     keys: &[Request],
     times: SmallVec<[f64; 2]>,
     attrs: &Attributes,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
     let basis = &attrs.basis;
@@ -519,7 +525,15 @@ pub fn patch_mesh(
         ustep: basis.0.step.max(1) as usize,
         vstep: basis.1.step.max(1) as usize,
     };
-    mesh_pieces(keys, times, shape, basis, attrs.texture_coords, diags)
+    mesh_pieces(
+        keys,
+        times,
+        shape,
+        basis,
+        attrs.texture_coords,
+        binds,
+        diags,
+    )
 }
 
 /// A NuPatch, its knot spans as Bezier patches; under trim curves (`attrs.trim`), spans
@@ -528,6 +542,7 @@ pub fn nu_patch(
     keys: &[Request],
     mut times: SmallVec<[f64; 2]>,
     attrs: &Attributes,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
     same_arguments(keys)?;
@@ -564,6 +579,7 @@ pub fn nu_patch(
             vertex: nu * nv,
             facevarying: (segs_u + 1) * (segs_v + 1),
         },
+        binds,
         diags,
     )?;
     let mut pts = control_points(keys, nu, nv)?;
@@ -572,7 +588,7 @@ pub fn nu_patch(
         .iter()
         .map(|k| k.iter().flatten().copied().collect())
         .collect();
-    let vars = Vars::new(&r.params)?;
+    let vars = Vars::new(&r.params, binds)?;
     let layout = VertexLayout::new(&vars);
     let vertex_flat: Option<Vec<f64>> = layout
         .as_ref()

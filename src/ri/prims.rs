@@ -7,16 +7,14 @@ use std::sync::Arc;
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
 
-use super::attributes::{Attributes, BINDABLE_PARAMS, TextureCoords};
+use super::attributes::{Attributes, TextureCoords};
+use super::binds::{Binds, GEOMETRY_VARS};
 use super::patches;
 use crate::geom::patch::Mesh;
 use crate::geom::polygon::{self, Corner};
 use crate::geom::quadric::{Quadric, Shape};
-use crate::geom::{Aabb, CornerVars, Surface, UserCorners, UserLayout};
+use crate::geom::{Aabb, CornerVars, Surface, UserCorners, UserLayout, UserVar};
 use crate::rib::{Class, Diagnostics, Kind, Param, ParamList, Request, Type, Values};
-
-/// Parameters the built-in pipeline reads on geometry.
-const GEOMETRY_VARS: &[&str] = &["P", "Pw", "Pz", "N", "Cs", "Os", "s", "t", "st"];
 
 /// Element counts a primitive offers each class.
 #[derive(Clone, Copy)]
@@ -37,10 +35,12 @@ fn expected(c: Counts, class: Class) -> usize {
     }
 }
 
-/// Checks every parameter's element count against its class; warns about unused ones.
+/// Checks every parameter's element count against its class; warns about unused ones
+/// (those neither the built-in pipeline nor `binds` takes).
 pub(super) fn check_counts(
     req: &Request,
     c: Counts,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<(), String> {
     for p in req.params.iter() {
@@ -54,9 +54,7 @@ pub(super) fn check_counts(
                 req.kind.name()
             ));
         }
-        if !GEOMETRY_VARS.contains(&p.name.as_str())
-            && !BINDABLE_PARAMS.iter().any(|b| b.0 == p.name)
-        {
+        if !GEOMETRY_VARS.contains(&p.name.as_str()) && !binds.mentions(&p.name) {
             diags.warning_once(
                 &format!("unused:{}:{}", req.kind.name(), p.name),
                 &req.loc,
@@ -137,13 +135,13 @@ pub(super) struct Vars<'a> {
     pub user_layout: Option<Arc<UserLayout>>,
 }
 
-/// The names `Vars::new` looks up, besides BINDABLE_PARAMS.
+/// The names `Vars::new` looks up, besides the bound ones.
 const VAR_NAMES: &[&str] = &["Cs", "Os", "s", "t", "st", "N"];
 
 impl<'a> Vars<'a> {
-    pub fn new(p: &'a ParamList) -> Result<Self, String> {
+    pub fn new(p: &'a ParamList, binds: &Binds) -> Result<Self, String> {
         // Most primitives carry only positions: one pass over their names settles it.
-        let named = |n: &str| VAR_NAMES.contains(&n) || BINDABLE_PARAMS.iter().any(|b| b.0 == n);
+        let named = |n: &str| VAR_NAMES.contains(&n) || binds.binds(n);
         if !p.iter().any(|q| named(&q.name)) {
             return Ok(Vars {
                 cs: None,
@@ -161,10 +159,16 @@ impl<'a> Vars<'a> {
             vars: Vec::new(),
             dim: 0,
         };
-        for &(name, size) in BINDABLE_PARAMS {
-            if let Some(var) = Var::get(p, name, &[], size)? {
-                layout.vars.push((name.to_string(), layout.dim, size));
-                layout.dim += size;
+        for b in &binds.list {
+            if let Some(var) = Var::get(p, &b.name, &[], b.size)? {
+                layout.vars.push(UserVar {
+                    name: b.name.clone(),
+                    at: layout.dim,
+                    size: b.size,
+                    moves: b.moves,
+                    varies: !matches!(var.class, Class::Constant | Class::Uniform),
+                });
+                layout.dim += b.size;
                 user.push(var);
             }
         }
@@ -350,17 +354,18 @@ pub fn build(
     } else {
         SmallVec::new()
     };
+    let b = &Binds::new(first, attrs, diags);
     let surface = match first.kind {
-        Kind::Polygon => return polygon(keys, times, cull, diags),
-        Kind::PointsPolygons => return points_polygons(keys, times, cull, diags),
-        Kind::GeneralPolygon => return general_polygon(keys, times, cull, diags),
+        Kind::Polygon => return polygon(keys, times, cull, b, diags),
+        Kind::PointsPolygons => return points_polygons(keys, times, cull, b, diags),
+        Kind::GeneralPolygon => return general_polygon(keys, times, cull, b, diags),
         Kind::PointsGeneralPolygons => {
-            return points_general_polygons(keys, times, cull, diags);
+            return points_general_polygons(keys, times, cull, b, diags);
         }
-        Kind::Patch => patches::patch(keys, times, attrs, diags),
-        Kind::PatchMesh => patches::patch_mesh(keys, times, attrs, diags),
-        Kind::NuPatch => patches::nu_patch(keys, times, attrs, diags),
-        _ => quadric(keys, times, attrs.texture_coords, diags),
+        Kind::Patch => patches::patch(keys, times, attrs, b, diags),
+        Kind::PatchMesh => patches::patch_mesh(keys, times, attrs, b, diags),
+        Kind::NuPatch => patches::nu_patch(keys, times, attrs, b, diags),
+        _ => quadric(keys, times, attrs.texture_coords, b, diags),
     };
     surface.map(Built::Surface)
 }
@@ -403,6 +408,7 @@ fn quadric(
     keys: &[Request],
     times: SmallVec<[f64; 2]>,
     tc: Option<TextureCoords>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
     let first = &keys[0];
@@ -412,9 +418,9 @@ fn quadric(
         vertex: 4,
         facevarying: 4,
     };
-    check_counts(first, c, diags)?;
+    check_counts(first, c, binds, diags)?;
     let shapes: SmallVec<[Shape; 1]> = keys.iter().map(shape_of).collect::<Result<_, _>>()?;
-    let vars = Vars::new(&first.params)?;
+    let vars = Vars::new(&first.params, binds)?;
     let corner = |i: usize| vars.corner(0, i, i);
     let cs = [corner(0), corner(1), corner(2), corner(3)];
     let cv = CornerVars {
@@ -486,6 +492,7 @@ fn static_if_same(pos: &mut Vec<Vec<DVec3>>, times: &mut SmallVec<[f64; 2]>) {
 fn polygon_positions<'a>(
     keys: &'a [Request],
     times: &mut SmallVec<[f64; 2]>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<(Vec<Vec<DVec3>>, Vars<'a>), String> {
     let mut pos = key_positions(keys)?;
@@ -498,10 +505,11 @@ fn polygon_positions<'a>(
             vertex: n,
             facevarying: n,
         },
+        binds,
         diags,
     )?;
     static_if_same(&mut pos, times);
-    let vars = Vars::new(&keys[0].params)?;
+    let vars = Vars::new(&keys[0].params, binds)?;
     Ok((pos, vars))
 }
 
@@ -520,9 +528,10 @@ fn polygon(
     keys: &[Request],
     mut times: SmallVec<[f64; 2]>,
     cull: Option<CullBoxes>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
-    let (pos, vars) = polygon_positions(keys, &mut times, diags)?;
+    let (pos, vars) = polygon_positions(keys, &mut times, binds, diags)?;
     if pos[0].len() < 3 {
         return Err(format!(
             "a polygon needs at least 3 vertices, not {}",
@@ -541,13 +550,14 @@ fn points_polygons(
     keys: &[Request],
     mut times: SmallVec<[f64; 2]>,
     cull: Option<CullBoxes>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
     same_topology(keys, 2)?;
     let first = &keys[0];
     let (nverts, verts) = (first.ints(0), first.ints(1));
-    let pos = indexed_positions(keys, nverts, verts, nverts.len(), &mut times, diags)?;
-    let vars = Vars::new(&first.params)?;
+    let pos = indexed_positions(keys, nverts, verts, nverts.len(), &mut times, binds, diags)?;
+    let vars = Vars::new(&first.params, binds)?;
     if nverts.is_empty() {
         return Ok(Built::Empty);
     }
@@ -580,6 +590,7 @@ fn indexed_positions(
     verts: &[i32],
     faces: usize,
     times: &mut SmallVec<[f64; 2]>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Vec<Vec<DVec3>>, String> {
     if nverts.iter().any(|&n| n < 3) {
@@ -610,7 +621,7 @@ fn indexed_positions(
         vertex: pos[0].len(),
         facevarying: total,
     };
-    check_counts(&keys[0], c, diags)?;
+    check_counts(&keys[0], c, binds, diags)?;
     static_if_same(&mut pos, times);
     Ok(pos)
 }
@@ -640,6 +651,7 @@ fn general_polygon(
     keys: &[Request],
     mut times: SmallVec<[f64; 2]>,
     cull: Option<CullBoxes>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
     same_topology(keys, 1)?;
@@ -647,7 +659,7 @@ fn general_polygon(
     if nloops.is_empty() || nloops.iter().any(|&n| n < 3) {
         return Err("every loop needs at least 3 vertices".into());
     }
-    let (pos, vars) = polygon_positions(keys, &mut times, diags)?;
+    let (pos, vars) = polygon_positions(keys, &mut times, binds, diags)?;
     let total: usize = nloops.iter().map(|&k| k as usize).sum();
     if total != pos[0].len() {
         return Err(format!(
@@ -673,6 +685,7 @@ fn points_general_polygons(
     keys: &[Request],
     mut times: SmallVec<[f64; 2]>,
     cull: Option<CullBoxes>,
+    binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
     same_topology(keys, 3)?;
@@ -685,8 +698,8 @@ fn points_general_polygons(
             nverts.len()
         ));
     }
-    let pos = indexed_positions(keys, nverts, verts, nloops.len(), &mut times, diags)?;
-    let vars = Vars::new(&first.params)?;
+    let pos = indexed_positions(keys, nverts, verts, nloops.len(), &mut times, binds, diags)?;
+    let vars = Vars::new(&first.params, binds)?;
     if nloops.is_empty() {
         return Ok(Built::Empty);
     }

@@ -215,6 +215,8 @@ pub struct Param {
     /// The first register (arrays take `len` consecutive ones).
     pub reg: R,
     pub output: bool,
+    /// Declared `uniform`: no primitive variable that varies over a surface binds to it.
+    pub declared_uniform: bool,
 }
 
 /// A compiled shader.

@@ -360,6 +360,7 @@ impl<'a> Lower<'a> {
                         ty: var.ty,
                         reg: var.reg,
                         output: d.output,
+                        declared_uniform: d.ty.detail == Detail::Uniform,
                     });
                     l.declare(&v.name, v.span, var);
                 }

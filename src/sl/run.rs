@@ -172,7 +172,12 @@ pub fn run(
     }
     for (name, vals) in per_point {
         if let Some(p) = prog.param(name) {
-            ex.load(p.reg, vals);
+            // An array's elements are consecutive registers, given one after another.
+            let len = p.ty.array.unwrap_or(1) as usize;
+            let per = vals.len() / len;
+            for e in 0..len {
+                ex.load(p.reg + e as u32, &vals[e * per..(e + 1) * per]);
+            }
         }
     }
     ex.mask.fill(true);
