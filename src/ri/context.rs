@@ -200,6 +200,7 @@ impl<'a> Context<'a> {
         c.shared.lifetimes = shared.lifetimes.clone();
         c.shared.helpers = shared.helpers.clone();
         c.shared.no_exec = shared.no_exec;
+        c.shared.shaders = shared.shaders.clone();
         c
     }
 
@@ -918,7 +919,18 @@ impl<'a> Context<'a> {
         let (what, name) = (req.kind.name(), req.str(0));
         let m = self.to_camera_open();
         let find = (place.as_str(), resolve);
-        crate::sl::bind::for_request(what, name, want, &req.params, &m, find, &req.loc, diags)
+        let cache = &self.shared.shaders;
+        crate::sl::bind::for_request(
+            cache,
+            what,
+            name,
+            want,
+            &req.params,
+            &m,
+            find,
+            &req.loc,
+            diags,
+        )
     }
 
     fn illuminate(&mut self, req: &Request, diags: &mut Diagnostics) {
@@ -1214,6 +1226,8 @@ impl<'a> Context<'a> {
             lifetimes: std::mem::take(&mut self.shared.lifetimes),
             helpers: std::mem::take(&mut self.shared.helpers),
             no_exec,
+            // The next frame compiles its shaders afresh.
+            shaders: std::mem::take(&mut self.shared.shaders),
         };
         // Doubling left up to half the list unused; the renderer holds it all frame.
         self.prims.shrink_to_fit();

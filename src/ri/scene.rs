@@ -197,6 +197,8 @@ pub struct FrameShared {
     pub helpers: Arc<crate::exec::helpers::HelperPool>,
     /// Refuse RunProgram and DynamicLoad (`--no-exec`).
     pub no_exec: bool,
+    /// The frame's compiled shaders: a new frame compiles its `.sl` files again.
+    pub shaders: Arc<crate::sl::ShaderCache>,
 }
 
 #[derive(Debug)]

@@ -1,5 +1,5 @@
 //! Shaders found for requests: `NAME.sl` along the shader searchpath compiled (once per
-//! process, `cache`), RIB parameters bound to the shader's by name and declared type,
+//! frame, `cache`), RIB parameters bound to the shader's by name and declared type,
 //! point-like values moved into "current" space as RISpec asks.
 
 use std::path::{Path, PathBuf};
@@ -13,13 +13,24 @@ use super::types::Base;
 use super::{Instance, Options, ShaderCache};
 use crate::rib::{ParamList, Values};
 
+pub use super::cache::Found;
+
 /// A shader instance made from a request, with what is needed to compile it again with
-/// other parameters varying (a primitive variable bound per vertex).
-#[derive(Clone, Debug, PartialEq)]
+/// other parameters varying (a primitive variable bound per vertex): its file, and the
+/// cache of the frame it was made in.
+#[derive(Clone, Debug)]
 pub struct Bound {
     pub instance: Instance,
     pub path: PathBuf,
     pub dirs: Vec<PathBuf>,
+    pub cache: Arc<ShaderCache>,
+}
+
+/// The same instance of the same file (the cache it came from is not compared).
+impl PartialEq for Bound {
+    fn eq(&self, o: &Bound) -> bool {
+        self.instance == o.instance && self.path == o.path && self.dirs == o.dirs
+    }
 }
 
 impl Bound {
@@ -27,10 +38,11 @@ impl Bound {
     pub fn with_varying(&self, names: &[String]) -> Result<Instance, String> {
         let mut force: Vec<String> = names.to_vec();
         force.sort();
+        force.dedup();
         let opts = Options {
             force_varying: force,
         };
-        let c = cache().get(&self.path, &self.dirs, &opts)?;
+        let c = self.cache.get(&self.path, &self.dirs, &opts)?;
         Ok(Instance {
             program: c.program,
             values: self.instance.values.clone(),
@@ -39,42 +51,8 @@ impl Bound {
     }
 }
 
-/// The process's compiled shaders.
-pub fn cache() -> &'static ShaderCache {
-    static CACHE: OnceLock<ShaderCache> = OnceLock::new();
-    CACHE.get_or_init(ShaderCache::new)
-}
-
 /// Extensions other renderers compile shaders to.
 pub const FOREIGN: &[&str] = &["slo", "sdl", "slx", "sdr", "oso", "slb"];
-
-/// What the searchpath holds for shader `name`.
-#[derive(Clone, Debug)]
-pub enum Found {
-    Source(PathBuf),
-    /// A compiled shader of another renderer, and no `.sl` beside it.
-    Foreign(PathBuf),
-    Nothing,
-}
-
-/// `find`, remembered per (name, searchpath) for the life of the process: a crowd names
-/// the same few shaders in thousands of requests, and each look is several file tests.
-/// `place` identifies the searchpath and the folder it is read from.
-pub fn find_cached(name: &str, place: &str, resolve: impl Fn(&str) -> Option<PathBuf>) -> Found {
-    use std::collections::HashMap;
-    use std::sync::Mutex;
-    static SEEN: OnceLock<Mutex<HashMap<(String, String), Found>>> = OnceLock::new();
-    let map = SEEN.get_or_init(Default::default);
-    let key = (name.to_string(), place.to_string());
-    if let Some(f) = map.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
-        return f.clone();
-    }
-    let f = find(name, resolve);
-    map.lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .insert(key, f.clone());
-    f
-}
 
 /// Looks for `name.sl` (or `name` itself when it ends in `.sl`), then for other
 /// renderers' compiled files, with `resolve` (the searchpath lookup).
@@ -104,13 +82,14 @@ pub fn shader_space(to_camera: &DMat4) -> [f32; 16] {
 /// Compiles `path` and binds `params`. `to_camera` maps the request's current space to
 /// camera space. Err is the message for the request; the strings returned are warnings.
 pub fn bind(
+    cache: &Arc<ShaderCache>,
     path: &Path,
     dirs: &[PathBuf],
     want: &[ShaderKind],
     params: &ParamList,
     to_camera: &DMat4,
 ) -> Result<(Bound, Vec<String>), String> {
-    let compiled = cache().get(path, dirs, &Options::default())?;
+    let compiled = cache.get(path, dirs, &Options::default())?;
     let prog = compiled.program.clone();
     if !want.contains(&prog.kind) {
         return Err(format!(
@@ -165,6 +144,7 @@ pub fn bind(
             instance: inst,
             path: path.to_path_buf(),
             dirs: dirs.to_vec(),
+            cache: cache.clone(),
         },
         warnings,
     ))
@@ -227,12 +207,13 @@ pub fn embedded(name: &str) -> Option<Arc<super::Program>> {
     all.iter().find(|(n, _)| *n == name).map(|(_, p)| p.clone())
 }
 
-/// The shader a request names, when the searchpath (`resolve`) finds its `.sl`: compiled,
-/// bound, its warnings given once. None, with an error reported, when it does not compile
+/// The shader a request names, when the searchpath (`resolve`) finds its `.sl`: compiled
+/// (through the frame's `cache`), bound, its warnings given once. None, with an error reported, when it does not compile
 /// or only another renderer's compiled file is there; None, silently, when nothing is
 /// found (the caller's built-in shaders apply). `what` is the request's name.
 #[allow(clippy::too_many_arguments)]
 pub fn for_request(
+    cache: &Arc<ShaderCache>,
     what: &str,
     name: &str,
     want: &[ShaderKind],
@@ -242,7 +223,7 @@ pub fn for_request(
     loc: &crate::rib::Loc,
     diags: &mut crate::rib::Diagnostics,
 ) -> Option<Bound> {
-    let path = match find_cached(name, place, resolve) {
+    let path = match cache.find(name, place, |n| find(n, resolve)) {
         Found::Nothing => return None,
         Found::Foreign(p) => {
             diags.error(
@@ -257,7 +238,7 @@ pub fn for_request(
         Found::Source(p) => p,
     };
     let dirs: Vec<PathBuf> = path.parent().map(Path::to_path_buf).into_iter().collect();
-    match bind(&path, &dirs, want, params, to_camera) {
+    match bind(cache, &path, &dirs, want, params, to_camera) {
         Ok((b, warnings)) => {
             for w in warnings {
                 diags.warning_once(

@@ -1,5 +1,7 @@
-//! Compiled shaders kept per (file, options), so that each `.sl` of a frame is compiled
-//! once however many requests name it.
+//! Compiled shaders kept for one frame, per (file, options), so that each `.sl` of a frame
+//! is compiled once however many requests name it, and what the searchpath holds for
+//! each shader name is looked for once. A new frame starts a new cache: a `.sl` edited
+//! (or added) between the frames of one stream is read again.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -8,9 +10,19 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::{Compiled, Options, compile_file};
 
+/// What the searchpath holds for a shader name.
+#[derive(Clone, Debug)]
+pub enum Found {
+    Source(PathBuf),
+    /// A compiled shader of another renderer, and no `.sl` beside it.
+    Foreign(PathBuf),
+    Nothing,
+}
+
 #[derive(Default)]
 pub struct ShaderCache {
     map: Mutex<HashMap<(PathBuf, Options), Result<Compiled, String>>>,
+    found: Mutex<HashMap<(String, String), Found>>,
     compiles: AtomicUsize,
 }
 
@@ -31,6 +43,27 @@ impl ShaderCache {
         let r = compile_file(path, dirs, opts).map_err(|e| e.to_string());
         map.insert(key, r.clone());
         r
+    }
+
+    /// `look(name)`, remembered per (name, place) for the life of this cache: a crowd
+    /// names the same few shaders in thousands of requests, and each look is several
+    /// file tests. `place` identifies the searchpath and the folder it is read from.
+    pub fn find(&self, name: &str, place: &str, look: impl FnOnce(&str) -> Found) -> Found {
+        let key = (name.to_string(), place.to_string());
+        if let Some(f) = self
+            .found
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(&key)
+        {
+            return f.clone();
+        }
+        let f = look(name);
+        self.found
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key, f.clone());
+        f
     }
 
     /// How many compiles this cache has run.
