@@ -12,7 +12,7 @@ pub mod trim;
 pub mod vars;
 
 pub use aabb::Aabb;
-pub use vars::{CornerVars, Moves, UserCorners, UserGrid, UserLayout, UserVar};
+pub use vars::{CornerVars, Moves, UserCorners, UserGrid, UserLayout, UserVar, UvRange};
 
 use glam::{DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
@@ -46,6 +46,8 @@ pub struct Diced {
     /// Per micropolygon (u fastest): whether trim curves keep it (`trim::Trimmed`); empty
     /// when nothing trims the grid.
     pub kept: Vec<bool>,
+    /// The grid's place in its primitive's parametric square (u and v for shaders).
+    pub uv: UvRange,
 }
 
 impl Diced {

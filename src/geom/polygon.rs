@@ -247,6 +247,8 @@ fn piece(c: [&Corner; 4], times: &SmallVec<[f64; 2]>, face_uv: [Vec2; 4]) -> Arc
                 }),
             })
         }),
+        // u and v run over each piece a polygon becomes.
+        uv: Default::default(),
     };
     Arc::new(Bilinear::new(keys, times.clone(), vars))
 }

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use glam::{DMat4, DVec3};
 use smallvec::{SmallVec, smallvec};
 
-use super::{Aabb, CornerVars, Diced, Dir, Surface, mix};
+use super::{Aabb, CornerVars, Diced, Dir, Surface, UvRange, mix};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Shape {
@@ -698,6 +698,13 @@ impl Quadric {
             d.p.push(p);
         }
         self.vars.dice_into(&mut d);
+        // The ranges diced, overlap included, are the shape's own u and v.
+        let (ur, vr) = if overlap {
+            self.overlapped_ranges(&self.keys[0], nu, nv)
+        } else {
+            (self.u, self.v)
+        };
+        d.uv = UvRange([ur.0, ur.1, vr.0, vr.1].map(|x| x as f32));
         d
     }
 }

@@ -63,6 +63,26 @@ pub struct UserGrid {
     pub vals: Vec<f32>,
 }
 
+/// Where a piece lies in its primitive's parametric square, as (u0, u1, v0, v1): the u
+/// and v a shader sees run over the whole primitive, not each piece diced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvRange(pub [f32; 4]);
+
+impl Default for UvRange {
+    fn default() -> Self {
+        UvRange([0.0, 1.0, 0.0, 1.0])
+    }
+}
+
+impl UvRange {
+    /// The sub-rectangle `[u0,u1] x [v0,v1]` of this range (in its own 0..1 terms).
+    pub fn sub(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> UvRange {
+        let [a, b, c, d] = self.0.map(f64::from);
+        let (u, v) = (|t: f64| a + (b - a) * t, |t: f64| c + (d - c) * t);
+        UvRange([u(u0), u(u1), v(v0), v(v1)].map(|x| x as f32))
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct CornerVars {
     pub cs: Option<[Vec3; 4]>,
@@ -71,6 +91,7 @@ pub struct CornerVars {
     /// User normals (N), in object space.
     pub n: Option<[DVec3; 4]>,
     pub user: Option<Arc<UserCorners>>,
+    pub uv: UvRange,
 }
 
 /// The bilinear blend of four corner value lists.
@@ -95,6 +116,7 @@ impl Default for CornerVars {
             ],
             n: None,
             user: None,
+            uv: UvRange::default(),
         }
     }
 }
@@ -137,6 +159,7 @@ impl CornerVars {
                     }),
                 })
             }),
+            uv: self.uv.sub(u0, u1, v0, v1),
         }
     }
 
@@ -173,6 +196,7 @@ impl CornerVars {
         }
         d.cs = cs;
         d.os = os;
+        d.uv = self.uv;
         if let (Some(c), Some(vals)) = (&self.user, user) {
             d.user.push(UserGrid {
                 layout: c.layout.clone(),

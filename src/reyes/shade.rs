@@ -376,11 +376,14 @@ fn shading_grid(
             None => attrs.opacity.to_array().to_vec(),
         },
     );
+    // u and v are the primitive's parameters: this grid spans `diced.uv` of them.
     let (nu, nv) = (diced.nu.max(1) as f32, diced.nv.max(1) as f32);
-    g.set("u", (0..n).map(|i| (i % w) as f32 / nu).collect());
-    g.set("v", (0..n).map(|i| (i / w) as f32 / nv).collect());
-    g.set("du", vec![1.0 / nu]);
-    g.set("dv", vec![1.0 / nv]);
+    let [u0, u1, v0, v1] = diced.uv.0;
+    let (du, dv) = ((u1 - u0) / nu, (v1 - v0) / nv);
+    g.set("u", (0..n).map(|i| u0 + (i % w) as f32 * du).collect());
+    g.set("v", (0..n).map(|i| v0 + (i / w) as f32 * dv).collect());
+    g.set("du", vec![du]);
+    g.set("dv", vec![dv]);
     if uses("s") || uses("t") {
         let st: Vec<Vec2> = (0..n).map(|i| diced.st_at(i)).collect();
         g.set("s", st.iter().map(|v| v.x).collect());
@@ -391,9 +394,9 @@ fn shading_grid(
         // per unit of u and v.
         let diff = |i: usize, along_u: bool| -> Vec3 {
             let (len, pos, stride, step) = if along_u {
-                (w, i % w, 1, 1.0 / nu)
+                (w, i % w, 1, du)
             } else {
-                (h, i / w, w, 1.0 / nv)
+                (h, i / w, w, dv)
             };
             if len < 2 {
                 return Vec3::ZERO;

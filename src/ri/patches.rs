@@ -306,6 +306,8 @@ fn corner_vars(
                 DVec3::new(e[0], e[1], e[2])
             })
         }),
+        // Each patch of a mesh has its own u and v, 0 to 1.
+        uv: Default::default(),
     }
 }
 

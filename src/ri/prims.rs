@@ -439,6 +439,7 @@ fn quadric(
         },
         n: None,
         user: vars.user_corners([(0, 0, 0), (0, 1, 1), (0, 2, 2), (0, 3, 3)], false),
+        uv: Default::default(),
     };
     // Collapse identical keys: a still motion block is a static primitive.
     if shapes.iter().all(|s| *s == shapes[0]) {

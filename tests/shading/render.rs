@@ -180,8 +180,8 @@ fn an_atmosphere_shader_fogs_the_surface() {
 fn dpdu_and_dpdv_follow_the_surface() {
     let dir = tempfile::tempdir().unwrap();
     // On the patch P = (4u - 2, 2v - 1, 0) + (0, 0, 5), dPdu runs along x and dPdv along
-    // y, and a step of du and dv spans one micropolygon, whatever the dicing (u and v run
-    // across each diced piece).
+    // y, and a step of du and dv spans one micropolygon, whatever the dicing (du and dv
+    // are each grid's share of the patch's u and v).
     std::fs::write(
         dir.path().join("tangents.sl"),
         "surface tangents() {
