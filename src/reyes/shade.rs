@@ -179,9 +179,11 @@ pub fn shade_grid_sl(
     );
     let n = p0.len();
     let (mut ci, mut oi) = (r.global("Ci"), r.global("Oi"));
-    // The atmosphere sees the surface's Ci and Oi and changes them.
+    // The atmosphere sees the surface's Ci and Oi and changes them, and reads the
+    // surface's parameters with surface().
     if let Some(atmo) = &attrs.atmosphere_shader {
         let mut g = grid;
+        g.messages = r.messages();
         for (name, v) in [("Ci", &ci), ("Oi", &oi)] {
             if let Some(v) = v {
                 g.set(name, v.clone());

@@ -8,6 +8,7 @@
 //! `M` the wider of the first two, `w` the type the context wants among float, colour,
 //! point and vector (noise, random, cellnoise).
 
+use super::ast::ShaderKind;
 use super::ir::{BuiltinFn, R};
 use super::noise;
 use super::vm::{Exec, IDENTITY, cross, dot, mat_mul, normalize};
@@ -380,7 +381,8 @@ pub static BUILTINS: &[Sig] = &[
     }),
     // Message passing: a value found is written and 1 returned, else 0.
     sig!("lightsource", 'f', "sA", lightsource),
-    sig!("surface", 'f', "sA", not_found),
+    // The surface's value can vary over the points: the variable written is varying.
+    sig!("surface", 'f', "sA", surface_message, varying),
     sig!("displacement", 'f', "sA", not_found),
     sig!("atmosphere", 'f', "sA", not_found),
     sig!("incident", 'f', "sA", not_found),
@@ -1159,6 +1161,28 @@ fn lightsource(e: &mut Exec, d: R, a: &[R]) {
         .map(|o| o.2.clone());
     let ok = match found {
         Some(v) if !v.is_empty() => {
+            e.load(out, &v);
+            true
+        }
+        _ => false,
+    };
+    e.map(d, |_, _, _| ok as i32 as f32)
+}
+
+/// `surface("name", v)`: the surface's parameter `name`, in a light (as the surface had it
+/// when it asked for its lights) or an atmosphere (as the surface left it).
+fn surface_message(e: &mut Exec, d: R, a: &[R]) {
+    let name = e.str(a[0]).to_string();
+    let out = a[1];
+    let comps = e.comps(out);
+    let found = e
+        .messages
+        .iter()
+        .chain(&e.grid.messages)
+        .find(|m| m.from == ShaderKind::Surface && m.name == name && m.comps == comps)
+        .map(|m| m.vals.clone());
+    let ok = match found {
+        Some(v) if !v.is_empty() && comps > 0 => {
             e.load(out, &v);
             true
         }

@@ -28,7 +28,7 @@ pub use diag::CompileErrors;
 pub use ir::Program;
 pub use lower::Options;
 pub use run::{Instance, ProgramLights, RunResult, run};
-pub use vm::{LightResult, LightSet, NoLights, ShadingGrid};
+pub use vm::{LightResult, LightSet, Message, NoLights, ShadingGrid};
 
 use std::sync::Arc;
 

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::ast::ShaderKind;
 use super::ir::Program;
 use super::types::Base;
-use super::vm::{Exec, IDENTITY, LightResult, LightSet, ShadingGrid};
+use super::vm::{Exec, IDENTITY, LightResult, LightSet, Message, ShadingGrid};
 
 /// A parameter's value from a request.
 #[derive(Clone, Debug, PartialEq)]
@@ -129,6 +129,21 @@ impl RunResult {
         let p = self.program.param(name)?;
         Some(self.spread(p.reg))
     }
+    /// The parameters after the run (not strings or arrays), as other shaders of the same
+    /// points read them.
+    pub fn messages(&self) -> Vec<Message> {
+        self.program
+            .params
+            .iter()
+            .filter(|p| p.ty.base != Base::String && p.ty.array.is_none())
+            .map(|p| Message {
+                from: self.program.kind,
+                name: p.name.clone(),
+                comps: p.ty.base.comps(),
+                vals: self.spread(p.reg),
+            })
+            .collect()
+    }
     /// A triple global at point `i`.
     pub fn at3(&self, name: &str, i: usize) -> Option<[f32; 3]> {
         let r = self.program.global(name)?;
@@ -148,9 +163,21 @@ pub fn run(
     lights: &mut dyn LightSet,
     per_point: &[(&str, &[f32])],
 ) -> RunResult {
+    run_with_messages(inst, grid, lights, per_point, Vec::new())
+}
+
+/// `run`, with `messages` readable besides the grid's (a light's, from its surface).
+pub fn run_with_messages(
+    inst: &Instance,
+    grid: &ShadingGrid,
+    lights: &mut dyn LightSet,
+    per_point: &[(&str, &[f32])],
+    messages: Vec<Message>,
+) -> RunResult {
     let prog = &inst.program;
     let mut ex = Exec::new(prog, grid, lights);
     ex.shader_space = inst.shader_space;
+    ex.messages = messages;
     // Ps, for lights, is the surface point.
     if grid.vals[20].is_none()
         && let Some(p) = &grid.vals[0]
@@ -215,9 +242,14 @@ impl<'a> ProgramLights<'a> {
     }
 }
 
-/// Runs one light instance over `grid` and gives what its light loop sees.
-pub fn light_result(inst: &Instance, grid: &ShadingGrid) -> (LightResult, RunResult) {
-    let r = run(inst, grid, &mut super::vm::NoLights, &[]);
+/// Runs one light instance over `grid` and gives what its light loop sees; `surface`
+/// holds the surface's parameters for `surface("name", v)`.
+pub fn light_result(
+    inst: &Instance,
+    grid: &ShadingGrid,
+    surface: &[Message],
+) -> (LightResult, RunResult) {
+    let r = run_with_messages(inst, grid, &mut super::vm::NoLights, &[], surface.to_vec());
     let n = r.n;
     let zero = vec![0.0; 3 * n];
     let outputs = inst
@@ -251,13 +283,13 @@ pub fn light_result(inst: &Instance, grid: &ShadingGrid) -> (LightResult, RunRes
 }
 
 impl LightSet for ProgramLights<'_> {
-    fn evaluate(&mut self, grid: &ShadingGrid) -> Vec<LightResult> {
+    fn evaluate(&mut self, grid: &ShadingGrid, surface: &[Message]) -> Vec<LightResult> {
         let mut out = Vec::new();
         for inst in &self.lights {
             if inst.program.kind != ShaderKind::Light {
                 continue;
             }
-            let (res, r) = light_result(inst, grid);
+            let (res, r) = light_result(inst, grid, surface);
             for w in r.warnings {
                 if !self.warnings.contains(&w) {
                     self.warnings.push(w);

@@ -1,7 +1,9 @@
 //! Runs a compiled program over a grid: every instruction across all points, with a mask
 //! of the points still running for varying control flow.
 
+use super::ast::ShaderKind;
 use super::ir::*;
+use super::types::Base;
 
 /// The points a run covers and the values of the globals there.
 #[derive(Clone, Debug)]
@@ -17,6 +19,19 @@ pub struct ShadingGrid {
     pub spaces: Vec<(String, [f32; 16])>,
     /// Camera-space depths of the near and far clipping planes, for depth().
     pub clipping: [f32; 2],
+    /// Values other shaders of these points hold, for message passing: the surface's
+    /// parameters as an atmosphere sees them (`surface("name", v)`).
+    pub messages: Vec<Message>,
+}
+
+/// One shader's parameter as another shader of the same points reads it.
+#[derive(Clone, Debug)]
+pub struct Message {
+    pub from: ShaderKind,
+    pub name: String,
+    pub comps: usize,
+    /// Component-major, one value per point or one for all.
+    pub vals: Vec<f32>,
 }
 
 impl ShadingGrid {
@@ -27,6 +42,7 @@ impl ShadingGrid {
             vals: vec![None; GLOBALS.len()],
             spaces: Vec::new(),
             clipping: [0.0, 1.0],
+            messages: Vec::new(),
         }
     }
     /// Sets global `name` from component-major values.
@@ -110,13 +126,15 @@ impl LightResult {
 /// The lights a surface's light loops run over; evaluated once per grid, when the surface
 /// first asks.
 pub trait LightSet {
-    fn evaluate(&mut self, grid: &ShadingGrid) -> Vec<LightResult>;
+    /// `surface` holds the surface's parameters as they stand when it asks, which the
+    /// lights read with `surface("name", v)`.
+    fn evaluate(&mut self, grid: &ShadingGrid, surface: &[Message]) -> Vec<LightResult>;
 }
 
 /// No lights.
 pub struct NoLights;
 impl LightSet for NoLights {
-    fn evaluate(&mut self, _: &ShadingGrid) -> Vec<LightResult> {
+    fn evaluate(&mut self, _: &ShadingGrid, _: &[Message]) -> Vec<LightResult> {
         Vec::new()
     }
 }
@@ -135,6 +153,11 @@ pub struct Exec<'a> {
     pub mask: Vec<bool>,
     pub grid: &'a ShadingGrid,
     pub lights: &'a mut dyn LightSet,
+    /// The program's kind and parameters (a surface hands its parameters to its lights).
+    pub kind: ShaderKind,
+    pub params: &'a [Param],
+    /// Messages given to this run besides the grid's (a light's, from its surface).
+    pub messages: Vec<Message>,
     pub light_results: Option<Vec<LightResult>>,
     pub current_light: Option<usize>,
     /// In a light: the points an illuminate or solar has reached.
@@ -170,6 +193,9 @@ impl<'a> Exec<'a> {
             mask: vec![true; n],
             grid,
             lights,
+            kind: prog.kind,
+            params: &prog.params,
+            messages: Vec::new(),
             light_results: None,
             current_light: None,
             reached: vec![false; n],
@@ -318,9 +344,28 @@ impl<'a> Exec<'a> {
     /// The lights, evaluated on first use.
     pub fn lights(&mut self) -> &[LightResult] {
         if self.light_results.is_none() {
-            self.light_results = Some(self.lights.evaluate(self.grid));
+            let own = if self.kind == ShaderKind::Surface {
+                self.param_messages()
+            } else {
+                Vec::new()
+            };
+            self.light_results = Some(self.lights.evaluate(self.grid, &own));
         }
         self.light_results.as_deref().unwrap_or(&[])
+    }
+
+    /// This run's parameters (not strings or arrays) as messages, as they stand now.
+    pub fn param_messages(&self) -> Vec<Message> {
+        self.params
+            .iter()
+            .filter(|p| p.ty.base != Base::String && p.ty.array.is_none())
+            .map(|p| Message {
+                from: self.kind,
+                name: p.name.clone(),
+                comps: p.ty.base.comps(),
+                vals: self.regs[p.reg as usize].clone(),
+            })
+            .collect()
     }
 
     pub fn run(&mut self, ops: &[Op]) {

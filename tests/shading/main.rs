@@ -12,6 +12,7 @@ mod errors;
 mod fuzz;
 mod helpers;
 mod library;
+mod messages;
 mod parametric;
 mod primvars;
 mod render;
