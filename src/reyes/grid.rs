@@ -218,7 +218,7 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let t1 = std::time::Instant::now();
     let n_at = |v: usize| diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n));
     let shaded_n = super::shade::displace(cam, g.attrs, g.xform, &diced, &mut pos, &n_at);
-    let (ci, oi) = shade_vertices(cam, g, &diced, &pos[0], &normals, shaded_n.as_deref());
+    let (ci, oi) = shade_vertices(cam, g, &diced, &pos[0], &normals, shaded_n.as_ref());
     let (color, opacity) = micropolygon_means(&ci, &oi, nu, nv);
     let moving = times.len() > 1;
     let (visible, away_sign) = visibility(cam, g.attrs, &pos, &diced.kept, (nu, nv));
@@ -323,7 +323,7 @@ fn shade_vertices(
     diced: &Diced,
     p0: &[Vec3],
     normals: &NormalMap,
-    displaced_n: Option<&[Vec3]>,
+    displaced: Option<&super::shade::Displaced>,
 ) -> (Vec<Vec3>, Vec<Vec3>) {
     let lights: Vec<&Light> = g
         .attrs
@@ -331,11 +331,12 @@ fn shade_vertices(
         .iter()
         .filter_map(|&i| g.lights.get(i as usize))
         .collect();
-    let n_at = |v: usize| match displaced_n {
-        Some(n) => n[v],
+    let n_at = |v: usize| match displaced {
+        Some(d) => d.normals[v],
         None => diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n)),
     };
-    let sl = super::shade::shade_grid_sl(cam, g.attrs, g.xform, &lights, diced, p0, &n_at);
+    let sl =
+        super::shade::shade_grid_sl(cam, g.attrs, g.xform, &lights, diced, p0, &n_at, displaced);
     if let Some(shaded) = sl {
         return shaded;
     }

@@ -133,7 +133,9 @@ pub fn shade(shader: &SurfaceShader, lights: &[&Light], s: &ShadeInput) -> (Vec3
 /// Shades a whole grid through the Shading Language: a shader surface, or a built-in
 /// surface lit by a shader light (its standard shader from shaders/ then runs in its
 /// place, with the same parameters). None when the built-in per-vertex path applies.
-/// `n_at` gives vertex normals (unit, oriented); `p0` the camera-space positions.
+/// `n_at` gives vertex normals (unit, oriented); `p0` the camera-space positions;
+/// `displaced` what the displacement shader left (its parameters are messages here).
+#[allow(clippy::too_many_arguments)]
 pub fn shade_grid_sl(
     cam: &Camera,
     attrs: &Attributes,
@@ -142,6 +144,7 @@ pub fn shade_grid_sl(
     diced: &Diced,
     p0: &[Vec3],
     n_at: &dyn Fn(usize) -> Vec3,
+    displaced: Option<&Displaced>,
 ) -> Option<(Vec<Vec3>, Vec<Vec3>)> {
     let sl_lights = lights
         .iter()
@@ -151,7 +154,10 @@ pub fn shade_grid_sl(
         other if sl_lights || attrs.atmosphere_shader.is_some() => builtin_instance(other)?,
         _ => return None,
     };
-    let grid = shading_grid(cam, attrs, xform, diced, p0, n_at, &surface);
+    let mut grid = shading_grid(cam, attrs, xform, diced, p0, n_at, &surface);
+    // The surface and its lights read the displacement's parameters.
+    let from_displacement = displaced.map_or(Vec::new(), |d| d.messages.clone());
+    grid.messages = from_displacement.clone();
     let instances: Vec<&sl::Instance> = lights
         .iter()
         .filter_map(|l| match &l.kind {
@@ -184,6 +190,7 @@ pub fn shade_grid_sl(
     if let Some(atmo) = &attrs.atmosphere_shader {
         let mut g = grid;
         g.messages = r.messages();
+        g.messages.extend(from_displacement);
         for (name, v) in [("Ci", &ci), ("Oi", &oi)] {
             if let Some(v) = v {
                 g.set(name, v.clone());
@@ -487,10 +494,17 @@ fn spaces(cam: &Camera, xform: &Chain) -> Vec<(String, [f32; 16])> {
     ]
 }
 
+/// What a displacement shader leaves for shading: its normals (normalised), and its
+/// parameters as the surface, lights and atmosphere read them (`displacement()`).
+pub struct Displaced {
+    pub normals: Vec<Vec3>,
+    pub messages: Vec<sl::Message>,
+}
+
 /// Runs the displacement shader, if any: moves the grid's positions at every time key by
-/// the camera-space offset the shader gives at shutter open, and returns the normals it
-/// leaves (normalised). A point moved further than `Attribute "displacementbound"` allows
-/// is counted and warned about once per primitive.
+/// the camera-space offset the shader gives at shutter open, and returns what it leaves.
+/// A point moved further than `Attribute "displacementbound"` allows is counted and
+/// warned about once per primitive.
 pub fn displace(
     cam: &Camera,
     attrs: &Attributes,
@@ -498,7 +512,7 @@ pub fn displace(
     diced: &Diced,
     pos: &mut [Vec<Vec3>],
     n_at: &dyn Fn(usize) -> Vec3,
-) -> Option<Vec<Vec3>> {
+) -> Option<Displaced> {
     let b = attrs.displacement_shader.as_ref()?;
     let p0 = pos.first()?.clone();
     let inst = bound_instance(b, diced);
@@ -539,7 +553,10 @@ pub fn displace(
             .collect(),
         None => (0..n).map(n_at).collect(),
     };
-    Some(normals)
+    Some(Displaced {
+        normals,
+        messages: r.messages(),
+    })
 }
 
 /// Displacements beyond their bound: how many grids had one (for tests and reports),

@@ -383,7 +383,7 @@ pub static BUILTINS: &[Sig] = &[
     sig!("lightsource", 'f', "sA", lightsource),
     // The surface's value can vary over the points: the variable written is varying.
     sig!("surface", 'f', "sA", surface_message, varying),
-    sig!("displacement", 'f', "sA", not_found),
+    sig!("displacement", 'f', "sA", displacement_message, varying),
     sig!("atmosphere", 'f', "sA", not_found),
     sig!("incident", 'f', "sA", not_found),
     sig!("opposite", 'f', "sA", not_found),
@@ -1172,6 +1172,17 @@ fn lightsource(e: &mut Exec, d: R, a: &[R]) {
 /// `surface("name", v)`: the surface's parameter `name`, in a light (as the surface had it
 /// when it asked for its lights) or an atmosphere (as the surface left it).
 fn surface_message(e: &mut Exec, d: R, a: &[R]) {
+    message(e, d, a, ShaderKind::Surface)
+}
+
+/// `displacement("name", v)`: the displacement's parameter `name` as it left it, in the
+/// surface, its lights and the atmosphere.
+fn displacement_message(e: &mut Exec, d: R, a: &[R]) {
+    message(e, d, a, ShaderKind::Displacement)
+}
+
+/// A parameter of the shader of kind `from` that ran (or runs) on these points.
+fn message(e: &mut Exec, d: R, a: &[R], from: ShaderKind) {
     let name = e.str(a[0]).to_string();
     let out = a[1];
     let comps = e.comps(out);
@@ -1179,7 +1190,7 @@ fn surface_message(e: &mut Exec, d: R, a: &[R]) {
         .messages
         .iter()
         .chain(&e.grid.messages)
-        .find(|m| m.from == ShaderKind::Surface && m.name == name && m.comps == comps)
+        .find(|m| m.from == from && m.name == name && m.comps == comps)
         .map(|m| m.vals.clone());
     let ok = match found {
         Some(v) if !v.is_empty() && comps > 0 => {

@@ -1,5 +1,6 @@
 //! Message passing: lights and atmospheres reading the surface's parameters with
-//! `surface("name", v)`.
+//! `surface("name", v)`, and the surface reading the displacement's with
+//! `displacement("name", v)`.
 
 use streak::session::render_rib;
 
@@ -75,5 +76,26 @@ fn an_atmosphere_reads_the_surface_parameters_per_point() {
                 "({x}, {y}): {p:?} against u {u}"
             );
         }
+    }
+}
+
+#[test]
+fn the_surface_reads_the_displacement_parameters() {
+    let disp = "displacement still(float amp = 0.2;) { P = P; }";
+    let surf = "surface readdisp() {
+        float k = -1;
+        float found = displacement(\"amp\", k);
+        Oi = 1; Ci = color(k, found, 0);
+    }";
+    let (img, msgs) = render(
+        &[("still.sl", disp), ("readdisp.sl", surf)],
+        &format!("Displacement \"still\" \"amp\" [0.3]\nSurface \"readdisp\"\n{SQUARE}"),
+    );
+    assert!(msgs.is_empty(), "{msgs:?}");
+    for p in &img {
+        assert!(
+            (p[0] - 0.3).abs() < 1e-6 && (p[1] - 1.0).abs() < 1e-6,
+            "{p:?}"
+        );
     }
 }
