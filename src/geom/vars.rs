@@ -6,19 +6,46 @@ use std::sync::Arc;
 
 use glam::{DVec3, Vec2, Vec3};
 
+/// How a user variable's values change with the space they are seen in: a point, a
+/// vector and a normal each move their own way; floats, colours and matrices are kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Moves {
+    Not,
+    Point,
+    Vector,
+    Normal,
+}
+
+/// One user variable among the values packed per point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UserVar {
+    pub name: String,
+    /// Offset and size (scalars) among the packed values.
+    pub at: usize,
+    pub size: usize,
+    /// Given in object space, moved to the shader's "current" space when shaded.
+    pub moves: Moves,
+    /// Whether it can differ across a grid (varying, vertex, facevarying); a constant or
+    /// uniform one is the same at every point of a grid, and a uniform shader parameter
+    /// can take it.
+    pub varies: bool,
+}
+
 /// User variables of one primitive that reach its grids (shader parameters given per
-/// primitive, such as a varying Kd): each name's offset and size among the `dim` values
-/// packed per point.
+/// primitive, such as a varying Kd), packed `dim` values per point.
 #[derive(Debug, PartialEq)]
 pub struct UserLayout {
-    pub vars: Vec<(String, usize, usize)>,
+    pub vars: Vec<UserVar>,
     pub dim: usize,
 }
 
 impl UserLayout {
     /// The offset and size of `name`'s values.
     pub fn find(&self, name: &str) -> Option<(usize, usize)> {
-        self.vars.iter().find(|v| v.0 == name).map(|v| (v.1, v.2))
+        self.vars
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| (v.at, v.size))
     }
 }
 
@@ -36,6 +63,26 @@ pub struct UserGrid {
     pub vals: Vec<f32>,
 }
 
+/// Where a piece lies in its primitive's parametric square, as (u0, u1, v0, v1): the u
+/// and v a shader sees run over the whole primitive, not each piece diced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvRange(pub [f32; 4]);
+
+impl Default for UvRange {
+    fn default() -> Self {
+        UvRange([0.0, 1.0, 0.0, 1.0])
+    }
+}
+
+impl UvRange {
+    /// The sub-rectangle `[u0,u1] x [v0,v1]` of this range (in its own 0..1 terms).
+    pub fn sub(&self, u0: f64, u1: f64, v0: f64, v1: f64) -> UvRange {
+        let [a, b, c, d] = self.0.map(f64::from);
+        let (u, v) = (|t: f64| a + (b - a) * t, |t: f64| c + (d - c) * t);
+        UvRange([u(u0), u(u1), v(v0), v(v1)].map(|x| x as f32))
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct CornerVars {
     pub cs: Option<[Vec3; 4]>,
@@ -44,6 +91,7 @@ pub struct CornerVars {
     /// User normals (N), in object space.
     pub n: Option<[DVec3; 4]>,
     pub user: Option<Arc<UserCorners>>,
+    pub uv: UvRange,
 }
 
 /// The bilinear blend of four corner value lists.
@@ -68,6 +116,7 @@ impl Default for CornerVars {
             ],
             n: None,
             user: None,
+            uv: UvRange::default(),
         }
     }
 }
@@ -110,6 +159,7 @@ impl CornerVars {
                     }),
                 })
             }),
+            uv: self.uv.sub(u0, u1, v0, v1),
         }
     }
 
@@ -146,6 +196,7 @@ impl CornerVars {
         }
         d.cs = cs;
         d.os = os;
+        d.uv = self.uv;
         if let (Some(c), Some(vals)) = (&self.user, user) {
             d.user.push(UserGrid {
                 layout: c.layout.clone(),

@@ -4,7 +4,7 @@
 use glam::{DMat4, Vec2, Vec3};
 
 use super::camera::Camera;
-use crate::geom::Diced;
+use crate::geom::{Diced, Moves};
 use crate::ri::{Attributes, Chain, Light, LightKind, SurfaceShader};
 use crate::sl;
 
@@ -133,7 +133,9 @@ pub fn shade(shader: &SurfaceShader, lights: &[&Light], s: &ShadeInput) -> (Vec3
 /// Shades a whole grid through the Shading Language: a shader surface, or a built-in
 /// surface lit by a shader light (its standard shader from shaders/ then runs in its
 /// place, with the same parameters). None when the built-in per-vertex path applies.
-/// `n_at` gives vertex normals (unit, oriented); `p0` the camera-space positions.
+/// `n_at` gives vertex normals (unit, oriented); `p0` the camera-space positions;
+/// `displaced` what the displacement shader left (its parameters are messages here).
+#[allow(clippy::too_many_arguments)]
 pub fn shade_grid_sl(
     cam: &Camera,
     attrs: &Attributes,
@@ -142,6 +144,7 @@ pub fn shade_grid_sl(
     diced: &Diced,
     p0: &[Vec3],
     n_at: &dyn Fn(usize) -> Vec3,
+    displaced: Option<&Displaced>,
 ) -> Option<(Vec<Vec3>, Vec<Vec3>)> {
     let sl_lights = lights
         .iter()
@@ -151,7 +154,10 @@ pub fn shade_grid_sl(
         other if sl_lights || attrs.atmosphere_shader.is_some() => builtin_instance(other)?,
         _ => return None,
     };
-    let grid = shading_grid(cam, attrs, xform, diced, p0, n_at, &surface);
+    let mut grid = shading_grid(cam, attrs, xform, diced, p0, n_at, &surface);
+    // The surface and its lights read the displacement's parameters.
+    let from_displacement = displaced.map_or(Vec::new(), |d| d.messages.clone());
+    grid.messages = from_displacement.clone();
     let instances: Vec<&sl::Instance> = lights
         .iter()
         .filter_map(|l| match &l.kind {
@@ -165,7 +171,8 @@ pub fn shade_grid_sl(
         .filter(|l| !matches!(l.kind, LightKind::Program(_)))
         .map(|l| builtin_light(l, p0))
         .collect();
-    let per_point = per_point_params(&surface, diced);
+    let to_camera = cam.object_to_camera(xform, cam.shutter.0);
+    let per_point = per_point_params(&surface, diced, &to_camera);
     let refs: Vec<(&str, &[f32])> = per_point
         .iter()
         .map(|(n, v)| (n.as_str(), v.as_slice()))
@@ -178,9 +185,12 @@ pub fn shade_grid_sl(
     );
     let n = p0.len();
     let (mut ci, mut oi) = (r.global("Ci"), r.global("Oi"));
-    // The atmosphere sees the surface's Ci and Oi and changes them.
+    // The atmosphere sees the surface's Ci and Oi and changes them, and reads the
+    // surface's parameters with surface().
     if let Some(atmo) = &attrs.atmosphere_shader {
         let mut g = grid;
+        g.messages = r.messages();
+        g.messages.extend(from_displacement);
         for (name, v) in [("Ci", &ci), ("Oi", &oi)] {
             if let Some(v) = v {
                 g.set(name, v.clone());
@@ -204,18 +214,20 @@ pub fn shade_grid_sl(
 }
 
 /// The surface's instance, compiled again with the parameters that primitive variables
-/// give per vertex made varying.
+/// give per vertex made varying (a constant or uniform variable is the same over the
+/// grid: the parameter stays uniform and takes it as it is).
 fn bound_instance(b: &sl::bind::Bound, diced: &Diced) -> sl::Instance {
     let names: Vec<String> = diced
         .user
         .iter()
-        .flat_map(|g| g.layout.vars.iter().map(|v| v.0.clone()))
-        .filter(|n| {
-            b.instance
-                .program
-                .param(n)
-                .is_some_and(|p| !p.ty.varying && p.ty.array.is_none())
+        .flat_map(|g| g.layout.vars.iter())
+        .filter(|v| {
+            v.varies
+                && b.instance.program.param(&v.name).is_some_and(|p| {
+                    !p.ty.varying && !p.declared_uniform && p.ty.base != sl::types::Base::String
+                })
         })
+        .map(|v| v.name.clone())
         .collect();
     if names.is_empty() {
         return b.instance.clone();
@@ -264,27 +276,56 @@ fn builtin_instance(s: &SurfaceShader) -> Option<sl::Instance> {
     Some(inst)
 }
 
-/// Per-vertex values of the surface's varying parameters, from primitive variables of
-/// their names (component-major).
-fn per_point_params(inst: &sl::Instance, diced: &Diced) -> Vec<(String, Vec<f32>)> {
+/// Values of the shader's parameters from primitive variables of their names: per point
+/// (component-major, array elements one after another) for a varying parameter, one
+/// value for a uniform one (which takes only variables that do not vary over a grid).
+/// Points, vectors and normals are moved from object space by `to_camera`.
+fn per_point_params(
+    inst: &sl::Instance,
+    diced: &Diced,
+    to_camera: &DMat4,
+) -> Vec<(String, Vec<f32>)> {
     let n = diced.verts();
+    let normal_m = glam::DMat3::from_mat4(*to_camera).inverse().transpose();
     let mut out = Vec::new();
     for group in &diced.user {
         let d = group.layout.dim;
-        for (name, at, size) in &group.layout.vars {
-            let Some(p) = inst.program.param(name) else {
+        for var in &group.layout.vars {
+            let Some(p) = inst.program.param(&var.name) else {
                 continue;
             };
-            if !p.ty.varying || p.ty.base.comps() != *size {
+            let (comps, len) = (p.ty.base.comps(), p.ty.array.unwrap_or(1) as usize);
+            if p.ty.base == sl::types::Base::String
+                || comps * len != var.size
+                || (!p.ty.varying && var.varies)
+            {
                 continue;
             }
-            let mut v = vec![0.0; size * n];
-            for i in 0..n {
-                for c in 0..*size {
-                    v[c * n + i] = group.vals.get(i * d + at + c).copied().unwrap_or(0.0);
+            let lanes = if p.ty.varying { n } else { 1 };
+            let mut v = vec![0.0; var.size * lanes];
+            for i in 0..lanes {
+                let Some(src) = group.vals.get(i * d + var.at..i * d + var.at + var.size) else {
+                    continue;
+                };
+                for (e, x) in src.chunks_exact(comps).enumerate() {
+                    let x = match (var.moves, x) {
+                        (Moves::Not, _) | (_, [_]) => x.to_vec(),
+                        (m, x) => {
+                            let q = glam::DVec3::new(x[0] as f64, x[1] as f64, x[2] as f64);
+                            let q = match m {
+                                Moves::Point => to_camera.project_point3(q),
+                                Moves::Vector => to_camera.transform_vector3(q),
+                                _ => normal_m * q,
+                            };
+                            vec![q.x as f32, q.y as f32, q.z as f32]
+                        }
+                    };
+                    for (c, &xc) in x.iter().enumerate() {
+                        v[(e * comps + c) * lanes + i] = xc;
+                    }
                 }
             }
-            out.push((name.clone(), v));
+            out.push((var.name.clone(), v));
         }
     }
     out
@@ -344,11 +385,14 @@ fn shading_grid(
             None => attrs.opacity.to_array().to_vec(),
         },
     );
+    // u and v are the primitive's parameters: this grid spans `diced.uv` of them.
     let (nu, nv) = (diced.nu.max(1) as f32, diced.nv.max(1) as f32);
-    g.set("u", (0..n).map(|i| (i % w) as f32 / nu).collect());
-    g.set("v", (0..n).map(|i| (i / w) as f32 / nv).collect());
-    g.set("du", vec![1.0 / nu]);
-    g.set("dv", vec![1.0 / nv]);
+    let [u0, u1, v0, v1] = diced.uv.0;
+    let (du, dv) = ((u1 - u0) / nu, (v1 - v0) / nv);
+    g.set("u", (0..n).map(|i| u0 + (i % w) as f32 * du).collect());
+    g.set("v", (0..n).map(|i| v0 + (i / w) as f32 * dv).collect());
+    g.set("du", vec![du]);
+    g.set("dv", vec![dv]);
     if uses("s") || uses("t") {
         let st: Vec<Vec2> = (0..n).map(|i| diced.st_at(i)).collect();
         g.set("s", st.iter().map(|v| v.x).collect());
@@ -359,9 +403,9 @@ fn shading_grid(
         // per unit of u and v.
         let diff = |i: usize, along_u: bool| -> Vec3 {
             let (len, pos, stride, step) = if along_u {
-                (w, i % w, 1, 1.0 / nu)
+                (w, i % w, 1, du)
             } else {
-                (h, i / w, w, 1.0 / nv)
+                (h, i / w, w, dv)
             };
             if len < 2 {
                 return Vec3::ZERO;
@@ -450,10 +494,17 @@ fn spaces(cam: &Camera, xform: &Chain) -> Vec<(String, [f32; 16])> {
     ]
 }
 
+/// What a displacement shader leaves for shading: its normals (normalised), and its
+/// parameters as the surface, lights and atmosphere read them (`displacement()`).
+pub struct Displaced {
+    pub normals: Vec<Vec3>,
+    pub messages: Vec<sl::Message>,
+}
+
 /// Runs the displacement shader, if any: moves the grid's positions at every time key by
-/// the camera-space offset the shader gives at shutter open, and returns the normals it
-/// leaves (normalised). A point moved further than `Attribute "displacementbound"` allows
-/// is counted and warned about once per primitive.
+/// the camera-space offset the shader gives at shutter open, and returns what it leaves.
+/// A point moved further than `Attribute "displacementbound"` allows is counted and
+/// warned about once per primitive.
 pub fn displace(
     cam: &Camera,
     attrs: &Attributes,
@@ -461,12 +512,13 @@ pub fn displace(
     diced: &Diced,
     pos: &mut [Vec<Vec3>],
     n_at: &dyn Fn(usize) -> Vec3,
-) -> Option<Vec<Vec3>> {
+) -> Option<Displaced> {
     let b = attrs.displacement_shader.as_ref()?;
     let p0 = pos.first()?.clone();
     let inst = bound_instance(b, diced);
     let grid = shading_grid(cam, attrs, xform, diced, &p0, n_at, &inst);
-    let per_point = per_point_params(&inst, diced);
+    let to_camera = cam.object_to_camera(xform, cam.shutter.0);
+    let per_point = per_point_params(&inst, diced, &to_camera);
     let refs: Vec<(&str, &[f32])> = per_point
         .iter()
         .map(|(n, v)| (n.as_str(), v.as_slice()))
@@ -476,7 +528,7 @@ pub fn displace(
     let n = p0.len();
     let p = r.global("P").filter(|v| v.len() >= 3 * n);
     let nn = r.global("N").filter(|v| v.len() >= 3 * n);
-    let to_object = cam.object_to_camera(xform, cam.shutter.0).inverse();
+    let to_object = to_camera.inverse();
     let bound = attrs.displacement_bound.max(0.0);
     let mut worst = 0.0f64;
     if let Some(p) = p {
@@ -501,7 +553,10 @@ pub fn displace(
             .collect(),
         None => (0..n).map(n_at).collect(),
     };
-    Some(normals)
+    Some(Displaced {
+        normals,
+        messages: r.messages(),
+    })
 }
 
 /// Displacements beyond their bound: how many grids had one (for tests and reports),
