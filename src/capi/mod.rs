@@ -46,7 +46,7 @@ use crate::exec::plugin::{Blind, CParams, FreeFn, Plugin, Subdiv2Fn, SubdivFn};
 use crate::geom::Aabb;
 use crate::ri::{BoundPair, Context, ProcKind};
 use crate::rib::params::parse_decl;
-use crate::rib::{Arg, Diagnostics, Kind, Loc, ParamList, Request, RiHandler};
+use crate::rib::{Arg, Diagnostics, Handle, Kind, Loc, ParamList, Request, RiHandler, Typed};
 
 pub use control::CONTEXT_HANDLE;
 pub use params::{ClassSizes, c_str};
@@ -159,6 +159,24 @@ fn send(kind: Kind, args: Vec<Arg>, params: ParamList) {
     });
 }
 
+/// Feeds one request made from typed arguments (`rib::Typed`, the request table's own
+/// shape, so it always conforms) to the bound context.
+fn send_typed(t: Typed<'_>, params: ParamList) {
+    with(|ctx, diags, loc, _| ctx.request(Request::from_typed(t, loc, params), diags));
+}
+
+/// `N` floats widened for a typed argument; None, reported as a malformed call of `kind`,
+/// when the caller gave another number (a null pointer gives none).
+fn array<const N: usize>(kind: Kind, v: &[f32]) -> Option<[f64; N]> {
+    match <[f32; N]>::try_from(v) {
+        Ok(a) => Some(a.map(f64::from)),
+        Err(_) => {
+            with(|_, diags, loc, _| diags.error(&loc, format!("{}: malformed call", kind.name())));
+            None
+        }
+    }
+}
+
 /// Reads a C parameter list for `kind` and feeds the request.
 ///
 /// # Safety
@@ -240,11 +258,9 @@ simple! {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiColor(color: *const f32) {
     // SAFETY: RtColor is 3 floats.
-    send(
-        Kind::Color,
-        vec![floats(unsafe { slice(color, 3) })],
-        ParamList::default(),
-    );
+    if let Some(rgb) = array(Kind::Color, unsafe { slice(color, 3) }) {
+        send_typed(Typed::Color { rgb: &rgb }, ParamList::default());
+    }
 }
 
 /// # Safety
@@ -252,43 +268,32 @@ pub unsafe extern "C" fn RiColor(color: *const f32) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiOpacity(color: *const f32) {
     // SAFETY: RtColor is 3 floats.
-    send(
-        Kind::Opacity,
-        vec![floats(unsafe { slice(color, 3) })],
-        ParamList::default(),
-    );
+    if let Some(rgb) = array(Kind::Opacity, unsafe { slice(color, 3) }) {
+        send_typed(Typed::Opacity { rgb: &rgb }, ParamList::default());
+    }
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiShadingRate(size: f32) {
-    send(
-        Kind::ShadingRate,
-        vec![Arg::Float(size as f64)],
-        ParamList::default(),
-    );
+    let rate = f64::from(size);
+    send_typed(Typed::ShadingRate { rate }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiSides(sides: i32) {
-    send(Kind::Sides, vec![Arg::Int(sides)], ParamList::default());
+    send_typed(Typed::Sides { sides }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiMatte(onoff: i16) {
-    send(
-        Kind::Matte,
-        vec![Arg::Int(onoff as i32)],
-        ParamList::default(),
-    );
+    let on = i32::from(onoff);
+    send_typed(Typed::Matte { on }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiRelativeDetail(rd: f32) {
-    send(
-        Kind::RelativeDetail,
-        vec![Arg::Float(rd as f64)],
-        ParamList::default(),
-    );
+    let detail = f64::from(rd);
+    send_typed(Typed::RelativeDetail { detail }, ParamList::default());
 }
 
 /// Sends a request whose one argument is a string.
@@ -340,9 +345,10 @@ pub unsafe extern "C" fn RiCoordSysTransform(space: *const c_char) {
 pub unsafe extern "C" fn RiObjectInstance(handle: *const c_char) {
     // SAFETY: the handle is a name (see above).
     match unsafe { c_str(handle) } {
-        Some(h) => send(
-            Kind::ObjectInstance,
-            vec![Arg::Str(h.to_string())],
+        Some(h) => send_typed(
+            Typed::ObjectInstance {
+                handle: Handle::Name(h),
+            },
             ParamList::default(),
         ),
         None => {
@@ -357,11 +363,8 @@ pub unsafe extern "C" fn RiObjectInstance(handle: *const c_char) {
 pub unsafe extern "C" fn RiIlluminate(light: *const c_char, onoff: i16) {
     // SAFETY: the handle is a name.
     if let Some(h) = unsafe { c_str(light) } {
-        send(
-            Kind::Illuminate,
-            vec![Arg::Str(h.to_string()), Arg::Int(onoff as i32)],
-            ParamList::default(),
-        );
+        let (light, on) = (Handle::Name(h), i32::from(onoff));
+        send_typed(Typed::Illuminate { light, on }, ParamList::default());
     }
 }
 
@@ -370,11 +373,9 @@ pub unsafe extern "C" fn RiIlluminate(light: *const c_char, onoff: i16) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiTransform(m: *const f32) {
     // SAFETY: RtMatrix is 16 floats.
-    send(
-        Kind::Transform,
-        vec![floats(unsafe { slice(m, 16) })],
-        ParamList::default(),
-    );
+    if let Some(matrix) = array(Kind::Transform, unsafe { slice(m, 16) }) {
+        send_typed(Typed::Transform { matrix: &matrix }, ParamList::default());
+    }
 }
 
 /// # Safety
@@ -382,45 +383,44 @@ pub unsafe extern "C" fn RiTransform(m: *const f32) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiConcatTransform(m: *const f32) {
     // SAFETY: RtMatrix is 16 floats.
-    send(
-        Kind::ConcatTransform,
-        vec![floats(unsafe { slice(m, 16) })],
-        ParamList::default(),
-    );
+    if let Some(matrix) = array(Kind::ConcatTransform, unsafe { slice(m, 16) }) {
+        send_typed(
+            Typed::ConcatTransform { matrix: &matrix },
+            ParamList::default(),
+        );
+    }
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiTranslate(dx: f32, dy: f32, dz: f32) {
-    send(
-        Kind::Translate,
-        vec![floats(&[dx, dy, dz])],
-        ParamList::default(),
-    );
+    let xyz = [dx, dy, dz].map(f64::from);
+    send_typed(Typed::Translate { xyz: &xyz }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiRotate(angle: f32, dx: f32, dy: f32, dz: f32) {
-    send(
-        Kind::Rotate,
-        vec![floats(&[angle, dx, dy, dz])],
+    let angle_axis = [angle, dx, dy, dz].map(f64::from);
+    send_typed(
+        Typed::Rotate {
+            angle_axis: &angle_axis,
+        },
         ParamList::default(),
     );
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiScale(sx: f32, sy: f32, sz: f32) {
-    send(
-        Kind::Scale,
-        vec![floats(&[sx, sy, sz])],
-        ParamList::default(),
-    );
+    let xyz = [sx, sy, sz].map(f64::from);
+    send_typed(Typed::Scale { xyz: &xyz }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiSkew(angle: f32, dx1: f32, dy1: f32, dz1: f32, dx2: f32, dy2: f32, dz2: f32) {
-    send(
-        Kind::Skew,
-        vec![floats(&[angle, dx1, dy1, dz1, dx2, dy2, dz2])],
+    let angle_axes = [angle, dx1, dy1, dz1, dx2, dy2, dz2].map(f64::from);
+    send_typed(
+        Typed::Skew {
+            angle_axes: &angle_axes,
+        },
         ParamList::default(),
     );
 }
@@ -430,11 +430,11 @@ pub extern "C" fn RiSkew(angle: f32, dx1: f32, dy1: f32, dz1: f32, dx2: f32, dy2
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiMotionBeginV(n: i32, times: *const f32) {
     // SAFETY: the caller's promise.
-    send(
-        Kind::MotionBegin,
-        vec![floats(unsafe { slice(times, n) })],
-        ParamList::default(),
-    );
+    let times: Vec<f64> = unsafe { slice(times, n) }
+        .iter()
+        .map(|&t| f64::from(t))
+        .collect();
+    send_typed(Typed::MotionBegin { times: &times }, ParamList::default());
 }
 
 /// Declares a parameter; returns the name (RenderMan returns a token for it). The

@@ -5,95 +5,83 @@
 use std::ffi::{c_char, c_void};
 
 use super::filters::{FilterFn, name_of};
-use super::{c_str, floats, send, send_named, with};
-use crate::rib::{Arg, Kind, ParamList};
+use super::{c_str, floats, send, send_named, send_typed, with};
+use crate::rib::{Arg, Kind, ParamList, Typed};
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiFormat(xres: i32, yres: i32, aspect: f32) {
-    let args = vec![Arg::Int(xres), Arg::Int(yres), Arg::Float(aspect as f64)];
-    send(Kind::Format, args, ParamList::default());
+    let pixel_aspect = f64::from(aspect);
+    let t = Typed::Format {
+        xres,
+        yres,
+        pixel_aspect,
+    };
+    send_typed(t, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiFrameAspectRatio(aspect: f32) {
-    send(
-        Kind::FrameAspectRatio,
-        vec![Arg::Float(aspect as f64)],
-        ParamList::default(),
-    );
+    let aspect = f64::from(aspect);
+    send_typed(Typed::FrameAspectRatio { aspect }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiScreenWindow(left: f32, right: f32, bottom: f32, top: f32) {
-    send(
-        Kind::ScreenWindow,
-        vec![floats(&[left, right, bottom, top])],
+    let window = [left, right, bottom, top].map(f64::from);
+    send_typed(
+        Typed::ScreenWindow { window: &window },
         ParamList::default(),
     );
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiCropWindow(xmin: f32, xmax: f32, ymin: f32, ymax: f32) {
-    send(
-        Kind::CropWindow,
-        vec![floats(&[xmin, xmax, ymin, ymax])],
-        ParamList::default(),
-    );
-}
-
-/// Two floats as the request's two float arguments.
-fn two(kind: Kind, a: f32, b: f32) {
-    send(
-        kind,
-        vec![Arg::Float(a as f64), Arg::Float(b as f64)],
-        ParamList::default(),
-    );
+    let window = [xmin, xmax, ymin, ymax].map(f64::from);
+    send_typed(Typed::CropWindow { window: &window }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiClipping(hither: f32, yon: f32) {
-    two(Kind::Clipping, hither, yon);
+    let (near, far) = (f64::from(hither), f64::from(yon));
+    send_typed(Typed::Clipping { near, far }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiShutter(open: f32, close: f32) {
-    two(Kind::Shutter, open, close);
+    let (open, close) = (f64::from(open), f64::from(close));
+    send_typed(Typed::Shutter { open, close }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiPixelSamples(xs: f32, ys: f32) {
-    two(Kind::PixelSamples, xs, ys);
+    let (xsamples, ysamples) = (f64::from(xs), f64::from(ys));
+    let t = Typed::PixelSamples { xsamples, ysamples };
+    send_typed(t, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiExposure(gain: f32, gamma: f32) {
-    two(Kind::Exposure, gain, gamma);
+    let (gain, gamma) = (f64::from(gain), f64::from(gamma));
+    send_typed(Typed::Exposure { gain, gamma }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiPixelVariance(variation: f32) {
-    send(
-        Kind::PixelVariance,
-        vec![Arg::Float(variation as f64)],
-        ParamList::default(),
-    );
+    let variation = f64::from(variation);
+    send_typed(Typed::PixelVariance { variation }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiClippingPlane(x: f32, y: f32, z: f32, nx: f32, ny: f32, nz: f32) {
-    send(
-        Kind::ClippingPlane,
-        vec![floats(&[x, y, z, nx, ny, nz])],
-        ParamList::default(),
-    );
+    let plane = [x, y, z, nx, ny, nz].map(f64::from);
+    send_typed(Typed::ClippingPlane { plane: &plane }, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiDepthOfField(fstop: f32, focallength: f32, focaldistance: f32) {
-    let rest = [fstop, focallength, focaldistance].map(|v| Arg::Float(v as f64));
-    send(
-        Kind::DepthOfField,
-        vec![Arg::List(rest.to_vec())],
+    let values = [fstop, focallength, focaldistance].map(|v| Arg::Float(f64::from(v)));
+    send_typed(
+        Typed::DepthOfField { values: &values },
         ParamList::default(),
     );
 }
@@ -110,12 +98,13 @@ pub extern "C" fn RiPixelFilter(f: Option<FilterFn>, xwidth: f32, ywidth: f32) {
         });
         return;
     };
-    let args = vec![
-        Arg::Str(name.to_string()),
-        Arg::Float(xwidth as f64),
-        Arg::Float(ywidth as f64),
-    ];
-    send(Kind::PixelFilter, args, ParamList::default());
+    let (xwidth, ywidth) = (f64::from(xwidth), f64::from(ywidth));
+    let t = Typed::PixelFilter {
+        name,
+        xwidth,
+        ywidth,
+    };
+    send_typed(t, ParamList::default());
 }
 
 /// # Safety
@@ -127,10 +116,15 @@ pub unsafe extern "C" fn RiQuantize(ty: *const c_char, one: i32, min: i32, max: 
         with(|_, diags, loc, _| diags.error(&loc, "RiQuantize: a null or non-UTF-8 type"));
         return;
     };
-    let mut args = vec![Arg::Str(t.to_string())];
-    args.extend([one, min, max].map(|v| Arg::Float(v as f64)));
-    args.push(Arg::Float(dither as f64));
-    send(Kind::Quantize, args, ParamList::default());
+    let [one, min, max] = [one, min, max].map(f64::from);
+    let t = Typed::Quantize {
+        ty: t,
+        one,
+        min,
+        max,
+        dither: f64::from(dither),
+    };
+    send_typed(t, ParamList::default());
 }
 
 /// # Safety

@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{DMat4, DVec3};
 
-use super::{c_str, floats, send, send_named, send_str, slice, stray, with};
-use crate::rib::{Arg, Kind, ParamList};
+use super::{c_str, floats, send, send_named, send_str, send_typed, slice, stray, with};
+use crate::rib::{Arg, Kind, ParamList, Typed};
 
 /// Makes a new handle name (`capi-light-3`) and the C string standing for it. The
 /// string is never freed: C code may hold a handle for the rest of the run, and there is
@@ -139,11 +139,8 @@ pub unsafe extern "C" fn RiDetail(bound: *const f32) {
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiDetailRange(minvis: f32, lowtran: f32, uptran: f32, maxvis: f32) {
-    send(
-        Kind::DetailRange,
-        vec![floats(&[minvis, lowtran, uptran, maxvis])],
-        ParamList::default(),
-    );
+    let range = [minvis, lowtran, uptran, maxvis].map(f64::from);
+    send_typed(Typed::DetailRange { range: &range }, ParamList::default());
 }
 
 /// # Safety
@@ -152,11 +149,11 @@ pub extern "C" fn RiDetailRange(minvis: f32, lowtran: f32, uptran: f32, maxvis: 
 pub unsafe extern "C" fn RiGeometricApproximation(ty: *const c_char, value: f32) {
     // SAFETY: the caller's promise.
     match unsafe { c_str(ty) } {
-        Some(t) => send(
-            Kind::GeometricApproximation,
-            vec![Arg::Str(t.to_string()), Arg::Float(value as f64)],
-            ParamList::default(),
-        ),
+        Some(ty) => {
+            let value = f64::from(value);
+            let t = Typed::GeometricApproximation { ty, value };
+            send_typed(t, ParamList::default())
+        }
         None => {
             with(|_, diags, loc, _| {
                 diags.error(&loc, "RiGeometricApproximation: a null or non-UTF-8 type")
@@ -209,11 +206,8 @@ pub unsafe extern "C" fn RiBasis(u: *const f32, ustep: i32, v: *const f32, vstep
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiPerspective(fov: f32) {
-    send(
-        Kind::Perspective,
-        vec![Arg::Float(fov as f64)],
-        ParamList::default(),
-    );
+    let fov = f64::from(fov);
+    send_typed(Typed::Perspective { fov }, ParamList::default());
 }
 
 /// # Safety

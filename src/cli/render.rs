@@ -334,8 +334,9 @@ impl State<'_> {
             let format = output::format_for(&driver, &path);
             let Some(channels) = Channels::parse(&d.mode) else {
                 eprintln!(
-                    "{here}: error: Display \"{name}\": unknown mode \"{}\"",
-                    d.mode
+                    "{here}: error: Display \"{name}\": unknown mode \"{}\" (Streak has {})",
+                    d.mode,
+                    Channels::names().collect::<Vec<_>>().join(", ")
                 );
                 self.failed = true;
                 continue;

@@ -29,46 +29,30 @@ pub struct Channels {
     pub z: bool,
 }
 
+/// The `Display` modes: the one list a mode is checked against and messages list.
+const MODES: &[(&str, Channels)] = &[
+    ("rgb", Channels::new(true, false, false)),
+    ("rgba", Channels::new(true, true, false)),
+    ("rgbz", Channels::new(true, false, true)),
+    ("rgbaz", Channels::new(true, true, true)),
+    ("a", Channels::new(false, true, false)),
+    ("z", Channels::new(false, false, true)),
+    ("az", Channels::new(false, true, true)),
+];
+
 impl Channels {
+    const fn new(rgb: bool, a: bool, z: bool) -> Channels {
+        Channels { rgb, a, z }
+    }
+
+    /// The channels a `Display` mode names, if it is one of [`Channels::names`].
     pub fn parse(mode: &str) -> Option<Channels> {
-        Some(match mode {
-            "rgb" => Channels {
-                rgb: true,
-                a: false,
-                z: false,
-            },
-            "rgba" => Channels {
-                rgb: true,
-                a: true,
-                z: false,
-            },
-            "rgbz" => Channels {
-                rgb: true,
-                a: false,
-                z: true,
-            },
-            "rgbaz" => Channels {
-                rgb: true,
-                a: true,
-                z: true,
-            },
-            "a" => Channels {
-                rgb: false,
-                a: true,
-                z: false,
-            },
-            "z" => Channels {
-                rgb: false,
-                a: false,
-                z: true,
-            },
-            "az" => Channels {
-                rgb: false,
-                a: true,
-                z: true,
-            },
-            _ => return None,
-        })
+        MODES.iter().find(|(n, _)| *n == mode).map(|&(_, c)| c)
+    }
+
+    /// The accepted modes, in the order messages list them.
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        MODES.iter().map(|&(n, _)| n)
     }
 }
 

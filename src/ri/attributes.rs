@@ -3,12 +3,12 @@
 
 use std::sync::Arc;
 
-use glam::{Vec2, Vec3};
+use glam::{DMat4, Vec2, Vec3};
 use smallvec::SmallVec;
 
 use crate::geom::Aabb;
 use crate::geom::trim::{TrimLoops, TrimSense};
-use crate::rib::ParamList;
+use crate::rib::{BasisArg, Diagnostics, Kind, ParamList, Request, Typed, Values};
 
 /// Parameters of the built-in surfaces that a primitive variable of the same name
 /// overrides per vertex (RenderMan binds shader parameters to primitive variables by
@@ -315,6 +315,264 @@ pub struct Light {
     pub kind: LightKind,
     /// intensity times lightcolor.
     pub color: Vec3,
+}
+
+/// Whether `kind` is a request [`apply`] carries out: one that sets an attribute from its
+/// own arguments alone. (Shaders, lights and `Illuminate` are the scene builder's, which
+/// finds shaders along the searchpath and keeps the light handles.)
+pub fn applies_to(kind: Kind) -> bool {
+    matches!(
+        kind,
+        Kind::Attribute
+            | Kind::Color
+            | Kind::Opacity
+            | Kind::ShadingRate
+            | Kind::ShadingInterpolation
+            | Kind::Matte
+            | Kind::Bound
+            | Kind::GeometricApproximation
+            | Kind::Orientation
+            | Kind::ReverseOrientation
+            | Kind::Sides
+            | Kind::Basis
+            | Kind::TrimCurve
+            | Kind::TextureCoordinates
+    )
+}
+
+/// The `ShadingInterpolation` types, and whether each is smooth.
+const SHADING_INTERPOLATIONS: &[(&str, bool)] = &[("constant", false), ("smooth", true)];
+
+/// The `GeometricApproximation` types Streak knows; only `motionfactor` changes anything.
+const APPROXIMATIONS: &[&str] = &["motionfactor", "flatness", "tesselation", "tessellation"];
+
+/// The `Orientation` names.
+const ORIENTATIONS: &[&str] = &["outside", "inside", "lh", "rh"];
+
+/// Carries out an attribute request (one `applies_to` accepts) on the attributes in
+/// force. The attributes are copied on write only where a value is set, as every
+/// request sets its own. `to_camera` is the current space to camera at shutter open,
+/// which `Orientation` needs to know which hand "outside" is.
+pub fn apply(
+    attrs: &mut Arc<Attributes>,
+    req: &Request,
+    to_camera: impl FnOnce() -> DMat4,
+    diags: &mut Diagnostics,
+) {
+    let loc = &req.loc;
+    match req.typed() {
+        Typed::Attribute { name } => set_attribute(attrs, name, req, diags),
+        Typed::Color { rgb } => Arc::make_mut(attrs).color = vec3(rgb),
+        Typed::Opacity { rgb } => Arc::make_mut(attrs).opacity = vec3(rgb),
+        Typed::ShadingRate { rate } => {
+            if rate.is_nan() || rate <= 0.0 {
+                diags.error(loc, "ShadingRate: must be positive");
+                return;
+            }
+            Arc::make_mut(attrs).shading_rate = rate;
+        }
+        Typed::ShadingInterpolation { ty } => {
+            let smooth = match SHADING_INTERPOLATIONS.iter().find(|(n, _)| *n == ty) {
+                Some(&(_, smooth)) => smooth,
+                None => {
+                    diags.warning_once(
+                        &format!("shadinginterpolation:{ty}"),
+                        loc,
+                        format!(
+                            "ShadingInterpolation: unknown type \"{ty}\"; using \"constant\" \
+                             (Streak has {})",
+                            names(SHADING_INTERPOLATIONS.iter().map(|(n, _)| *n))
+                        ),
+                    );
+                    false
+                }
+            };
+            Arc::make_mut(attrs).smooth_shading = smooth;
+        }
+        Typed::Matte { on } => Arc::make_mut(attrs).matte = on != 0,
+        Typed::Bound { bound } => Arc::make_mut(attrs).bound = Some(Aabb::from_rib(bound)),
+        Typed::GeometricApproximation { ty, value } => match ty {
+            "motionfactor" => Arc::make_mut(attrs).motion_factor = value.max(0.0),
+            other if APPROXIMATIONS.contains(&other) => {}
+            other => diags.warning_once(
+                &format!("geoapprox:{other}"),
+                loc,
+                format!(
+                    "GeometricApproximation: unknown type \"{other}\"; ignored (Streak has {})",
+                    names(APPROXIMATIONS.iter().copied())
+                ),
+            ),
+        },
+        Typed::Orientation { orientation } => {
+            if !ORIENTATIONS.contains(&orientation) {
+                diags.error(
+                    loc,
+                    format!(
+                        "Orientation: unknown orientation \"{orientation}\" (Streak has {})",
+                        names(ORIENTATIONS.iter().copied())
+                    ),
+                );
+                return;
+            }
+            let current = if to_camera().determinant() < 0.0 {
+                Handedness::Right
+            } else {
+                Handedness::Left
+            };
+            Arc::make_mut(attrs).orientation = match orientation {
+                "outside" => current,
+                "inside" => current.flipped(),
+                "lh" => Handedness::Left,
+                _ => Handedness::Right,
+            };
+        }
+        Typed::ReverseOrientation {} => {
+            let o = attrs.orientation.flipped();
+            Arc::make_mut(attrs).orientation = o;
+        }
+        Typed::Sides { sides } => match sides {
+            s @ (1 | 2) => Arc::make_mut(attrs).sides = s as u8,
+            s => diags.error(loc, format!("Sides: must be 1 or 2, not {s}")),
+        },
+        Typed::Basis {
+            ubasis,
+            ustep,
+            vbasis,
+            vstep,
+        } => {
+            let mut pick = |basis: BasisArg, step: i32| -> Option<Basis> {
+                let b = match basis {
+                    BasisArg::Name(name) => match Basis::named(name) {
+                        Some(b) => b,
+                        None => {
+                            diags.error(
+                                loc,
+                                format!(
+                                    "Basis: unknown basis \"{name}\" (Streak has {}, or 16 numbers)",
+                                    names(crate::rib::bases::names())
+                                ),
+                            );
+                            return None;
+                        }
+                    },
+                    BasisArg::Matrix(m) => Basis { matrix: *m, step },
+                };
+                if step < 1 {
+                    diags.error(loc, "Basis: steps must be positive");
+                    return None;
+                }
+                Some(Basis { step, ..b })
+            };
+            if let (Some(u), Some(v)) = (pick(ubasis, ustep), pick(vbasis, vstep)) {
+                Arc::make_mut(attrs).basis = Arc::new((u, v));
+            }
+        }
+        Typed::TrimCurve {
+            ncurves,
+            order,
+            knot,
+            min,
+            max,
+            n,
+            u,
+            v,
+            w,
+        } => {
+            let args = crate::geom::trim::TrimArgs {
+                ncurves,
+                order,
+                knot,
+                min,
+                max,
+                n,
+                u,
+                v,
+                w,
+            };
+            match TrimLoops::new(&args) {
+                Ok(loops) => Arc::make_mut(attrs).trim = loops.map(Arc::new),
+                Err(e) => diags.error(loc, format!("TrimCurve: {e}")),
+            }
+        }
+        Typed::TextureCoordinates { st } => {
+            let c = |i: usize| Vec2::new(st[2 * i] as f32, st[2 * i + 1] as f32);
+            let tc = TextureCoords([c(0), c(1), c(2), c(3)]);
+            // The default square is kept as None, which costs nothing.
+            let unit = TextureCoords([
+                Vec2::new(0.0, 0.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(0.0, 1.0),
+                Vec2::new(1.0, 1.0),
+            ]);
+            if st.iter().any(|x| !x.is_finite()) {
+                diags.error(loc, "TextureCoordinates: a value is not finite");
+            } else {
+                Arc::make_mut(attrs).texture_coords = (tc != unit).then_some(tc);
+            }
+        }
+        // Only the requests `applies_to` accepts come here.
+        _ => {}
+    }
+}
+
+fn vec3(c: &[f64; 3]) -> Vec3 {
+    Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32)
+}
+
+/// A list of accepted names for a message: `a, b, c`.
+pub(crate) fn names<'a>(list: impl Iterator<Item = &'a str>) -> String {
+    list.collect::<Vec<_>>().join(", ")
+}
+
+/// `Attribute name ...`: each parameter in turn.
+fn set_attribute(attrs: &mut Arc<Attributes>, name: &str, req: &Request, diags: &mut Diagnostics) {
+    for p in req.params.iter() {
+        match (name, p.name.as_str()) {
+            ("procedural", "reentrant") => {
+                let on = matches!(&p.values, Values::Int(v) if v.first().is_some_and(|&x| x != 0))
+                    || matches!(&p.values, Values::Float(v) if v.first().is_some_and(|&x| x != 0.0));
+                Arc::make_mut(attrs).reentrant_procedurals = on;
+            }
+            ("identifier", "name") => {
+                let n = p
+                    .strings()
+                    .and_then(|s| s.first())
+                    .cloned()
+                    .unwrap_or_default();
+                Arc::make_mut(attrs).name = Some(Arc::from(n));
+            }
+            ("displacementbound", "sphere") => {
+                Arc::make_mut(attrs).displacement_bound =
+                    p.floats().and_then(|f| f.first()).copied().unwrap_or(0.0);
+            }
+            ("displacementbound", "coordinatesystem") => {}
+            ("trimcurve", "sense") => {
+                let s = p.strings().and_then(|s| s.first()).cloned();
+                match s.as_deref().and_then(TrimSense::named) {
+                    Some(sense) => Arc::make_mut(attrs).trim_sense = sense,
+                    None => diags.error(
+                        &req.loc,
+                        format!(
+                            "Attribute: \"trimcurve\" \"sense\" must be \"inside\" or \"outside\", not {}",
+                            s.map_or("a non-string".to_string(), |s| format!("\"{s}\""))
+                        ),
+                    ),
+                }
+            }
+            ("dice", _) | ("cull", _) | ("visibility", _) | ("shade", _) | ("sides", _) => {}
+            _ => {
+                if name != "user" {
+                    diags.warning_once(
+                        &format!("attribute:{name}:{}", p.name),
+                        &req.loc,
+                        format!("Attribute: unknown attribute \"{name}\" \"{}\"", p.name),
+                    );
+                }
+                Arc::make_mut(&mut Arc::make_mut(attrs).user)
+                    .insert(format!("{name}:{}", p.name), p.values.clone());
+            }
+        }
+    }
 }
 
 #[cfg(test)]

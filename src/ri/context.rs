@@ -7,26 +7,36 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glam::{DMat4, DVec3, Vec3};
+use glam::{DMat4, Vec3};
 
-use crate::film;
 use crate::geom::Aabb;
-use crate::motion::Motion;
 use crate::rib::{
-    self, Arg, Declarations, Diagnostics, Kind, Loc, ParamList, Request, RiHandler, Values,
+    self, Arg, Declarations, Diagnostics, Kind, Loc, ParamList, Request, RiHandler, Typed, Values,
 };
 
-use super::attributes::{Attributes, Handedness, Light, SurfaceShader};
+use super::attributes::{Attributes, Light, SurfaceShader};
 use super::conditional::{CondLookup, CondValue, Conditionals};
-use super::options::{
-    Display, FilterDesc, MAX_RES, MAX_SAMPLES, MotionPaths, Options, Projection, Quantize,
-};
+use super::options::{Options, Projection};
 use super::scene::{
     ArchiveNames, ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind,
     ProcKind, Procedural, SavedState, Scene,
 };
-use super::transform::{Chain, Op, RecentFactors, rib_matrix};
-use super::{lights, prims, searchpath};
+use super::transform::{Chain, RecentFactors};
+use super::{attributes, lights, options, prims, searchpath, transform};
+
+/// The current space to camera at shutter open, from the parts of the state it needs
+/// (so that a caller may hold the attributes mutably meanwhile).
+fn to_camera_open(options: &Options, camera: &Chain, xform: &Chain, in_world: bool) -> DMat4 {
+    let t = options.shutter.0;
+    if in_world {
+        camera.at(t) * xform.at(t)
+    } else {
+        xform.at(t)
+    }
+}
+
+/// The names `Geometry` takes.
+const GEOMETRIES: &[&str] = &["teapot"];
 
 /// ReadArchive and instance nesting deeper than this is refused.
 pub const MAX_NESTING: usize = 64;
@@ -366,12 +376,7 @@ impl<'a> Context<'a> {
 
     /// The current space to camera, at shutter open.
     fn to_camera_open(&self) -> DMat4 {
-        let t = self.options.shutter.0;
-        if self.in_world {
-            self.camera.at(t) * self.xform.at(t)
-        } else {
-            self.xform.at(t)
-        }
+        to_camera_open(&self.options, &self.camera, &self.xform, self.in_world)
     }
 
     fn push(&mut self, scope: Scope, loc: &Loc) {
@@ -428,20 +433,6 @@ impl<'a> Context<'a> {
         }
     }
 
-    fn option_allowed(&self, req: &Request, diags: &mut Diagnostics) -> bool {
-        if self.in_world {
-            diags.error(
-                &req.loc,
-                format!(
-                    "{}: options cannot change inside the world block",
-                    req.kind.name()
-                ),
-            );
-            return false;
-        }
-        true
-    }
-
     fn add_prim(&mut self, kind: PrimKind, loc: &Loc) {
         let prim = Prim {
             index: self.arrived,
@@ -458,103 +449,6 @@ impl<'a> Context<'a> {
             return;
         }
         self.prims.push(prim);
-    }
-
-    fn push_transform(&mut self, f: Motion<Op>) {
-        Arc::make_mut(&mut self.xform).push_shared(f, &mut self.recent_factors);
-    }
-
-    fn op_of(req: &Request) -> Result<Option<Op>, String> {
-        let a = req.floats(0);
-        let v3 = |i: usize| DVec3::new(a[i], a[i + 1], a[i + 2]);
-        Ok(Some(match req.kind {
-            Kind::Translate => Op::Translate(v3(0)),
-            Kind::Rotate => Op::Rotate(a[0], v3(1)),
-            Kind::Scale => Op::Scale(v3(0)),
-            Kind::Skew => {
-                if super::transform::skew_matrix(a[0], v3(1), v3(4)).is_none() {
-                    return Err(
-                        "the skew angle reaches the second vector, or a vector is zero".into(),
-                    );
-                }
-                Op::Skew(Box::new((a[0], v3(1), v3(4))))
-            }
-            Kind::ConcatTransform | Kind::Transform => Op::Matrix(Box::new(rib_matrix(a))),
-            Kind::Perspective => Op::Perspective(req.float(0)),
-            _ => return Ok(None),
-        }))
-    }
-
-    /// Warns of a singular matrix request (the first key's, in a motion block).
-    fn warn_singular(req: &Request, op: &Op, diags: &mut Diagnostics) {
-        if let Op::Matrix(m) = op
-            && (m.determinant().abs() < 1e-300 || !m.is_finite())
-        {
-            diags.warning(
-                &req.loc,
-                format!("{}: the matrix is singular", req.kind.name()),
-            );
-        }
-    }
-
-    fn transform(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
-        // One request outside a motion block, most of a scene's, needs no list of keys.
-        let [req] = reqs else {
-            return self.transform_keys(reqs, times, diags);
-        };
-        let op = match Self::op_of(req) {
-            Ok(Some(op)) => op,
-            // Only transform requests come here.
-            Ok(None) => return,
-            Err(e) => {
-                diags.error(&req.loc, format!("{}: {e}", req.kind.name()));
-                return;
-            }
-        };
-        Self::warn_singular(req, &op, diags);
-        if req.kind == Kind::Transform {
-            self.xform = Arc::new(Chain::identity());
-        }
-        self.push_transform(Motion::Static(op));
-    }
-
-    /// `transform` for a motion block's keys.
-    fn transform_keys(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
-        let ops: Result<Vec<Op>, String> = reqs
-            .iter()
-            .map(|r| Self::op_of(r).map(|o| o.expect("transform kind")))
-            .collect();
-        let mut ops = match ops {
-            Ok(o) => o,
-            Err(e) => {
-                diags.error(&reqs[0].loc, format!("{}: {e}", reqs[0].kind.name()));
-                return;
-            }
-        };
-        Self::warn_singular(&reqs[0], &ops[0], diags);
-        if let Some((k, turn)) = super::transform::cap_key_turns(&mut ops)
-            && let (Op::Rotate(a, _), Op::Rotate(b, _)) = (&ops[k - 1], &ops[k])
-        {
-            diags.warning(
-                &reqs[k].loc,
-                format!(
-                    "Rotate: {turn:.6e} degrees from the previous key is more than the {} that \
-                     motion blur follows; rendered as {:.1}, the same fraction of a turn",
-                    super::transform::MAX_KEY_TURN_DEG,
-                    b - a
-                ),
-            );
-        }
-        let f = if ops.len() == 1 {
-            Motion::Static(ops[0].clone())
-        } else {
-            Motion::from_keys(times, ops)
-        };
-        if reqs[0].kind == Kind::Transform {
-            // Transform replaces the current transform (object to world inside the world).
-            self.xform = Arc::new(Chain::identity());
-        }
-        self.push_transform(f);
     }
 
     fn geometry(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
@@ -603,8 +497,9 @@ impl<'a> Context<'a> {
             return;
         }
         let kind = block.reqs[0].kind;
-        if Self::op_of(&block.reqs[0]).ok().flatten().is_some() {
-            self.transform(&block.reqs, &block.times, diags);
+        if transform::op_of(&block.reqs[0]).ok().flatten().is_some() {
+            let (xform, recent) = (&mut self.xform, &mut self.recent_factors);
+            transform::apply(xform, recent, &block.reqs, &block.times, diags);
         } else if prims::is_geometry(kind) {
             self.geometry(&block.reqs, &block.times, diags);
         } else {
@@ -627,7 +522,10 @@ impl<'a> Context<'a> {
             diags.error(&req.loc, "MotionBegin: motion blocks cannot nest");
             return;
         }
-        let times: SmallVec<[f64; 2]> = req.floats(0).iter().copied().collect();
+        let Typed::MotionBegin { times } = req.typed() else {
+            return;
+        };
+        let times: SmallVec<[f64; 2]> = times.iter().copied().collect();
         if times.is_empty() || times.windows(2).any(|w| w[1] < w[0]) {
             diags.error(
                 &req.loc,
@@ -640,206 +538,6 @@ impl<'a> Context<'a> {
             loc: req.loc.clone(),
             reqs: SmallVec::new(),
         });
-    }
-
-    fn set_option(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let name = req.str(0);
-        for p in req.params.iter() {
-            let key = format!("{name}:{}", p.name);
-            let int = |i: usize| match &p.values {
-                Values::Int(v) => v.get(i).copied(),
-                Values::Float(v) => v.get(i).map(|&f| f as i32),
-                _ => None,
-            };
-            match (name, p.name.as_str()) {
-                (
-                    "searchpath",
-                    which @ ("archive" | "procedural" | "shader" | "texture" | "display"
-                    | "resource"),
-                ) => {
-                    let Some(v) = p.strings().and_then(|s| s.first()) else {
-                        diags.error(
-                            &req.loc,
-                            format!("Option: searchpath \"{which}\" needs a string"),
-                        );
-                        continue;
-                    };
-                    let sp = &mut self.options.search;
-                    match which {
-                        "archive" => sp.archive = searchpath::expand(v, &sp.archive),
-                        "procedural" => sp.procedural = searchpath::expand(v, &sp.procedural),
-                        "shader" => sp.shader = searchpath::expand(v, &sp.shader),
-                        _ => {}
-                    }
-                }
-                ("limits", "bucketsize") => {
-                    if let (Some(x), Some(y)) = (int(0), int(1).or(int(0))) {
-                        if x >= 1 && y >= 1 && x <= 1024 && y <= 1024 {
-                            self.options.bucket_size = (x as u32, y as u32);
-                        } else {
-                            diags.error(
-                                &req.loc,
-                                "Option: limits bucketsize must be between 1 and 1024",
-                            );
-                        }
-                    }
-                }
-                ("limits", "gridsize") => match int(0) {
-                    Some(g) if (1..=1 << 20).contains(&g) => self.options.grid_size = g as u32,
-                    _ => diags.error(&req.loc, "Option: limits gridsize must be positive"),
-                },
-                ("limits", "eyesplits") => match int(0) {
-                    Some(g) if (0..=64).contains(&g) => self.options.eye_splits = g as u32,
-                    _ => diags.error(
-                        &req.loc,
-                        "Option: limits eyesplits must be between 0 and 64",
-                    ),
-                },
-                ("limits", "nodebudget") => match int(0) {
-                    Some(g) if (1..=1 << 20).contains(&g) => self.options.node_budget = g as u32,
-                    _ => diags.error(
-                        &req.loc,
-                        "Option: limits nodebudget must be between 1 and 1048576 nodes per pixel",
-                    ),
-                },
-                ("limits", "expansions") => match int(0) {
-                    Some(g) if g >= 0 => self.options.max_expansions = g as u32,
-                    _ => diags.error(&req.loc, "Option: limits expansions must be 0 or more"),
-                },
-                ("limits", "gridmemory") => match int(0) {
-                    Some(g) if g >= 0 => self.options.grid_memory = (g as u64) << 10,
-                    _ => diags.error(
-                        &req.loc,
-                        "Option: limits gridmemory must be 0 (no limit) or more kilobytes",
-                    ),
-                },
-                ("limits", "helpertimeout") => match p.floats().and_then(|f| f.first().copied()) {
-                    Some(s) if s > 0.0 && s <= 1e6 => self.options.helper_timeout = s,
-                    _ => diags.error(
-                        &req.loc,
-                        "Option: limits helpertimeout must be a number of seconds above 0",
-                    ),
-                },
-                ("limits", "texturememory" | "geocachememory" | "threads") => {}
-                ("statistics", "endofframe") => self.options.statistics = int(0).unwrap_or(0),
-                // RenderMan 21 and later write the classic options in the "Ri" namespace.
-                ("Ri", "FormatResolution") => match (int(0), int(1)) {
-                    (Some(x), Some(y))
-                        if x >= 1 && y >= 1 && x as u32 <= MAX_RES && y as u32 <= MAX_RES =>
-                    {
-                        (self.options.xres, self.options.yres) = (x as u32, y as u32)
-                    }
-                    _ => diags.error(
-                        &req.loc,
-                        format!(
-                            "Option: Ri FormatResolution must be two sizes from 1 to {MAX_RES}"
-                        ),
-                    ),
-                },
-                ("Ri", "FormatPixelAspectRatio" | "FrameAspectRatio" | "PixelVariance") => {
-                    let v = p.floats().and_then(|f| f.first().copied());
-                    match (p.name.as_str(), v) {
-                        ("FormatPixelAspectRatio", Some(a)) if a > 0.0 => {
-                            self.options.pixel_aspect = a
-                        }
-                        ("FrameAspectRatio", Some(a)) if a > 0.0 => {
-                            self.options.frame_aspect = Some(a)
-                        }
-                        ("PixelVariance", Some(_)) => {}
-                        _ => diags.error(
-                            &req.loc,
-                            format!("Option: Ri {} must be a positive number", p.name),
-                        ),
-                    }
-                }
-                ("Ri", "ScreenWindow" | "CropWindow" | "Shutter" | "Clipping") => {
-                    // The same checks as the request of that name: replayed as one.
-                    let n = if matches!(p.name.as_str(), "Shutter" | "Clipping") {
-                        2
-                    } else {
-                        4
-                    };
-                    match p.floats().filter(|f| f.len() == n) {
-                        Some(f) => {
-                            let kind = Kind::lookup(&p.name).expect("a request name");
-                            let args = if n == 2 {
-                                vec![Arg::Float(f[0]), Arg::Float(f[1])]
-                            } else {
-                                vec![Arg::Floats(f.to_vec())]
-                            };
-                            let as_request =
-                                Request::new(kind, req.loc.clone(), args, ParamList::default());
-                            self.execute(as_request, diags);
-                        }
-                        None => diags
-                            .error(&req.loc, format!("Option: Ri {} needs {n} numbers", p.name)),
-                    }
-                }
-                ("statistics", "filelog" | "xmlfilename") => {}
-                _ => {
-                    // User options are data for conditionals, not requests to the renderer.
-                    if name != "user" {
-                        diags.warning_once(
-                            &format!("option:{key}"),
-                            &req.loc,
-                            format!("Option: unknown option \"{name}\" \"{}\"", p.name),
-                        );
-                    }
-                    self.options.user.insert(key, p.values.clone());
-                }
-            }
-        }
-    }
-
-    fn set_attribute(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let name = req.str(0);
-        for p in req.params.iter() {
-            match (name, p.name.as_str()) {
-                ("procedural", "reentrant") => {
-                    let on = matches!(&p.values, Values::Int(v) if v.first().is_some_and(|&x| x != 0))
-                        || matches!(&p.values, Values::Float(v) if v.first().is_some_and(|&x| x != 0.0));
-                    Arc::make_mut(&mut self.attrs).reentrant_procedurals = on;
-                }
-                ("identifier", "name") => {
-                    let n = p
-                        .strings()
-                        .and_then(|s| s.first())
-                        .cloned()
-                        .unwrap_or_default();
-                    self.attrs_mut().name = Some(Arc::from(n));
-                }
-                ("displacementbound", "sphere") => {
-                    self.attrs_mut().displacement_bound =
-                        p.floats().and_then(|f| f.first()).copied().unwrap_or(0.0);
-                }
-                ("displacementbound", "coordinatesystem") => {}
-                ("trimcurve", "sense") => {
-                    let s = p.strings().and_then(|s| s.first()).cloned();
-                    match s.as_deref().and_then(crate::geom::trim::TrimSense::named) {
-                        Some(sense) => self.attrs_mut().trim_sense = sense,
-                        None => diags.error(
-                            &req.loc,
-                            format!(
-                                "Attribute: \"trimcurve\" \"sense\" must be \"inside\" or \"outside\", not {}",
-                                s.map_or("a non-string".to_string(), |s| format!("\"{s}\""))
-                            ),
-                        ),
-                    }
-                }
-                ("dice", _) | ("cull", _) | ("visibility", _) | ("shade", _) | ("sides", _) => {}
-                _ => {
-                    if name != "user" {
-                        diags.warning_once(
-                            &format!("attribute:{name}:{}", p.name),
-                            &req.loc,
-                            format!("Attribute: unknown attribute \"{name}\" \"{}\"", p.name),
-                        );
-                    }
-                    Arc::make_mut(&mut self.attrs_mut().user)
-                        .insert(format!("{name}:{}", p.name), p.values.clone());
-                }
-            }
-        }
     }
 
     fn light_source(&mut self, req: &Request, diags: &mut Diagnostics) {
@@ -922,7 +620,10 @@ impl<'a> Context<'a> {
     }
 
     fn illuminate(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let handle = req.handle(0);
+        let Typed::Illuminate { light, on } = req.typed() else {
+            return;
+        };
+        let handle = light.key();
         let Some(&idx) = self.shared.light_handles.get(&handle) else {
             diags.error(
                 &req.loc,
@@ -930,7 +631,7 @@ impl<'a> Context<'a> {
             );
             return;
         };
-        let on = req.int(1) != 0;
+        let on = on != 0;
         let lights = &mut self.attrs_mut().lights;
         lights.retain(|&mut l| l != idx);
         if on {
@@ -939,25 +640,27 @@ impl<'a> Context<'a> {
         }
     }
 
-    fn display(&mut self, req: &Request) {
-        let name = req.str(0);
-        let d = Display {
-            name: name.trim_start_matches('+').to_string(),
-            driver: req.str(1).to_string(),
-            mode: req.str(2).to_string(),
-            params: req.params.clone(),
-            loc: Some(req.loc.clone()),
-        };
-        if !name.starts_with('+') {
-            self.options.displays.clear();
-        }
-        self.options.displays.push(d);
-    }
-
     fn procedural(&mut self, req: &Request, diags: &mut Diagnostics) {
         let name = req.kind.name();
         // Borrowed from the request, not copied: a crowd's RIB is mostly procedurals.
-        let generator = req.str(0);
+        // Procedural: [data...] [bound]. Procedural2: named parameters, meta ones included.
+        let (generator, data, simple_bound, bound_kind) = match req.typed() {
+            Typed::Procedural {
+                generator,
+                data,
+                bound,
+            } => (generator, data, Some(&bound[..]), "SimpleBound"),
+            Typed::Procedural2 {
+                generator,
+                bound_routine,
+            } => {
+                let bound = ["__bound", "___bound", "bound"]
+                    .iter()
+                    .find_map(|n| req.params.floats(n));
+                (generator, &[][..], bound, bound_routine)
+            }
+            _ => return,
+        };
         let proc2 = req.kind == Kind::Procedural2;
         if self.shared.no_exec && matches!(generator, "RunProgram" | "DynamicLoad") {
             let what = if generator == "RunProgram" {
@@ -973,16 +676,6 @@ impl<'a> Context<'a> {
         }
         let bad =
             |diags: &mut Diagnostics, msg: &str| diags.error(&req.loc, format!("{name}: {msg}"));
-        // Procedural: [data...] [bound]. Procedural2: named parameters, meta ones included.
-        let data: &[String] = if proc2 { &[] } else { req.strs(1) };
-        let simple_bound = if proc2 {
-            ["__bound", "___bound", "bound"]
-                .iter()
-                .find_map(|n| req.params.floats(n))
-        } else {
-            Some(req.floats(2))
-        };
-        let bound_kind = if proc2 { req.str(1) } else { "SimpleBound" };
         let kind = match generator {
             // RenderMan for Maya writes the Procedural2 form as DelayedReadArchive2.
             "DelayedReadArchive" | "DelayedReadArchive2" => {
@@ -1037,7 +730,17 @@ impl<'a> Context<'a> {
                     params,
                 }
             }
-            other => return bad(diags, &format!("unknown procedural \"{other}\"")),
+            other => {
+                let has = if proc2 {
+                    "DelayedReadArchive, DelayedReadArchive2, DynamicLoad"
+                } else {
+                    "DelayedReadArchive, RunProgram, DynamicLoad"
+                };
+                return bad(
+                    diags,
+                    &format!("unknown procedural \"{other}\" (Streak has {has})"),
+                );
+            }
         };
         let bound = match bound_kind {
             "SimpleBound" => match simple_bound.filter(|b| b.len() == 6) {
@@ -1051,7 +754,14 @@ impl<'a> Context<'a> {
                 },
                 _ => return bad(diags, "DSOBound needs a DynamicLoad procedural"),
             },
-            other => return bad(diags, &format!("unknown bound routine \"{other}\"")),
+            other => {
+                return bad(
+                    diags,
+                    &format!(
+                        "unknown bound routine \"{other}\" (Streak has SimpleBound, DSOBound)"
+                    ),
+                );
+            }
         };
         self.make_procedural(kind, bound, None, &req.loc, diags);
     }
@@ -1164,7 +874,9 @@ impl<'a> Context<'a> {
     }
 
     fn read_archive(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let name = req.str(0);
+        let Typed::ReadArchive { name } = req.typed() else {
+            return;
+        };
         if let Some(reqs) = self.shared.inline_archives.get(name).cloned() {
             self.replay(&reqs, &req.loc, diags);
             return;
@@ -1237,7 +949,9 @@ impl<'a> Context<'a> {
         }
     }
 
-    /// Applies one request that is not being recorded or gathered into a motion block.
+    /// Applies one request that is not being recorded or gathered into a motion block:
+    /// options, attributes and transforms in the modules of the state they change, the
+    /// rest (blocks, lights, shaders, definitions, archives, geometry) here.
     fn execute(&mut self, req: Request, diags: &mut Diagnostics) {
         if !req.kind.supported() {
             diags.warning_once(
@@ -1249,40 +963,26 @@ impl<'a> Context<'a> {
         }
         let loc = &req.loc;
         match req.kind {
+            k if options::applies_to(k) => {
+                options::apply(&mut self.options, &req, self.in_world, diags)
+            }
+            k if attributes::applies_to(k) => {
+                let (o, c, x, w) = (&self.options, &self.camera, &self.xform, self.in_world);
+                let to_camera = || to_camera_open(o, c, x, w);
+                attributes::apply(&mut self.attrs, &req, to_camera, diags)
+            }
+            k if transform::applies_to(k) => transform::apply(
+                &mut self.xform,
+                &mut self.recent_factors,
+                std::slice::from_ref(&req),
+                &[],
+                diags,
+            ),
+            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(&req), &[], diags),
             Kind::Version | Kind::Declare | Kind::ErrorHandler | Kind::ArchiveRecord => {}
-            Kind::FrameBegin => {
-                if self.in_world {
-                    diags.error(loc, "FrameBegin inside the world block");
-                    return;
-                }
-                self.push(Scope::Frame, loc);
-                if let Arg::Int(n) = req.args[0] {
-                    self.options.frame = Some(n);
-                }
-            }
+            Kind::FrameBegin => self.frame_begin(&req, diags),
             Kind::FrameEnd => self.pop(Scope::Frame, &req, diags),
-            Kind::WorldBegin => {
-                if self.in_world {
-                    diags.error(loc, "WorldBegin inside the world block");
-                    return;
-                }
-                self.push(Scope::World, loc);
-                self.in_world = true;
-                let frame = self.options.frame.unwrap_or(self.frame_count + 1);
-                if self.frame_selection.as_ref().is_some_and(|s| !s(frame)) {
-                    self.skipping_world = true;
-                    return;
-                }
-                if let Some(c) = self.crop_override {
-                    self.options.crop = c;
-                }
-                self.camera = self.xform.clone();
-                self.xform = Arc::new(Chain::identity());
-                self.attrs_mut().relative_detail = self.options.relative_detail;
-                self.cull = self
-                    .cull_maker
-                    .map(|make| make(&self.options, &self.camera));
-            }
+            Kind::WorldBegin => self.world_begin(&req, diags),
             Kind::WorldEnd => {
                 if !self.in_world || self.expanding {
                     diags.error(loc, "WorldEnd without WorldBegin");
@@ -1294,606 +994,306 @@ impl<'a> Context<'a> {
             Kind::AttributeEnd => self.pop(Scope::Attribute, &req, diags),
             Kind::TransformBegin => self.push(Scope::Transform, loc),
             Kind::TransformEnd => self.pop(Scope::Transform, &req, diags),
-            Kind::Format => {
-                if self.option_allowed(&req, diags) {
-                    let (x, y) = (req.int(0), req.int(1));
-                    if x < 1 || y < 1 || x as u32 > MAX_RES || y as u32 > MAX_RES {
-                        diags.error(
-                            loc,
-                            format!("Format: resolution {x}x{y} is out of range (1 to {MAX_RES})"),
-                        );
-                        return;
-                    }
-                    self.options.xres = x as u32;
-                    self.options.yres = y as u32;
-                    let pa = req.float(2);
-                    self.options.pixel_aspect = if pa > 0.0 { pa } else { 1.0 };
-                }
-            }
-            Kind::FrameAspectRatio => {
-                if self.option_allowed(&req, diags) {
-                    let a = req.float(0);
-                    if a > 0.0 {
-                        self.options.frame_aspect = Some(a);
-                    } else {
-                        diags.error(loc, "FrameAspectRatio: must be positive");
-                    }
-                }
-            }
-            Kind::ScreenWindow => {
-                if self.option_allowed(&req, diags) {
-                    let w = req.floats(0);
-                    if w[0] == w[1] || w[2] == w[3] {
-                        diags.error(loc, "ScreenWindow: the window is empty");
-                        return;
-                    }
-                    self.options.screen_window = Some([w[0], w[1], w[2], w[3]]);
-                }
-            }
-            Kind::CropWindow => {
-                if self.option_allowed(&req, diags) {
-                    let w = req.floats(0);
-                    let c = [
-                        w[0].clamp(0.0, 1.0),
-                        w[1].clamp(0.0, 1.0),
-                        w[2].clamp(0.0, 1.0),
-                        w[3].clamp(0.0, 1.0),
-                    ];
-                    if c[0] >= c[1] || c[2] >= c[3] {
-                        diags.error(loc, "CropWindow: the window is empty");
-                        return;
-                    }
-                    self.options.crop = c;
-                }
-            }
-            Kind::Projection => {
-                if self.option_allowed(&req, diags) {
-                    match req.str(0) {
-                        "perspective" => {
-                            let fov = req.params.float("fov").unwrap_or(90.0);
-                            if !(fov > 0.0 && fov < 180.0) {
-                                diags.error(
-                                    loc,
-                                    format!("Projection: fov {fov} must be between 0 and 180"),
-                                );
-                                return;
-                            }
-                            self.options.projection = Projection::Perspective { fov };
-                        }
-                        "orthographic" => self.options.projection = Projection::Orthographic,
-                        ris @ ("PxrCamera" | "PxrPerspective") => {
-                            let fov = req.params.float("fov").unwrap_or(90.0);
-                            diags.warning_once(
-                                &format!("projection:{ris}"),
-                                loc,
-                                format!(
-                                    "Projection: \"{ris}\" is rendered as \"perspective\" with fov {fov}; its lens effects are not"
-                                ),
-                            );
-                            if fov > 0.0 && fov < 180.0 {
-                                self.options.projection = Projection::Perspective { fov };
-                            }
-                        }
-                        "PxrOrthographic" => {
-                            diags.warning_once(
-                                "projection:PxrOrthographic",
-                                loc,
-                                "Projection: \"PxrOrthographic\" is rendered as \"orthographic\"",
-                            );
-                            self.options.projection = Projection::Orthographic;
-                        }
-                        other => {
-                            diags.error(loc, format!("Projection: unknown projection \"{other}\""))
-                        }
-                    }
-                }
-            }
-            Kind::Clipping => {
-                if self.option_allowed(&req, diags) {
-                    let (n, f) = (req.float(0), req.float(1));
-                    if !(n > 0.0 && f > n) {
-                        diags.error(loc, format!("Clipping: need 0 < near < far, got {n} {f}"));
-                        return;
-                    }
-                    self.options.near = n;
-                    self.options.far = f;
-                }
-            }
-            Kind::Shutter => {
-                if self.option_allowed(&req, diags) {
-                    let (a, b) = (req.float(0), req.float(1));
-                    self.options.shutter = (a.min(b), a.max(b));
-                }
-            }
-            Kind::PixelSamples => {
-                if self.option_allowed(&req, diags) {
-                    let (x, y) = (req.float(0), req.float(1));
-                    let c = |v: f64| (v.round().max(1.0) as u32).min(MAX_SAMPLES);
-                    if x > MAX_SAMPLES as f64 || y > MAX_SAMPLES as f64 {
-                        diags.warning(loc, format!("PixelSamples: clamped to {MAX_SAMPLES}"));
-                    }
-                    self.options.samples = (c(x), c(y));
-                }
-            }
-            Kind::PixelVariance => {}
-            Kind::PixelFilter => {
-                if self.option_allowed(&req, diags) {
-                    let name = req.str(0);
-                    let (mut xw, mut yw) = (req.float(1), req.float(2));
-                    let kind = film::FilterKind::from_name(name).unwrap_or_else(|| {
-                        // Newer renderers have filters of their own (PxrGaussian and the
-                        // like); the default filter is the nearest honest choice.
-                        let accepted: Vec<&str> = film::FilterKind::names().collect();
-                        diags.warning_once(
-                            &format!("filter:{name}"),
-                            loc,
-                            format!(
-                                "PixelFilter: unknown filter \"{name}\"; using \"gaussian\" 2 2 \
-                                 (Streak has {})",
-                                accepted.join(", ")
-                            ),
-                        );
-                        (xw, yw) = (2.0, 2.0);
-                        film::FilterKind::Gaussian
-                    });
-                    if !(xw > 0.0 && yw > 0.0 && xw <= 16.0 && yw <= 16.0) {
-                        diags.error(loc, "PixelFilter: widths must be between 0 and 16");
-                        return;
-                    }
-                    self.options.filter = FilterDesc {
-                        kind,
-                        xwidth: xw,
-                        ywidth: yw,
-                    };
-                }
-            }
-            Kind::Exposure => {
-                if self.option_allowed(&req, diags) {
-                    let g = req.float(1);
-                    self.options.exposure = (req.float(0), if g > 0.0 { g } else { 1.0 });
-                }
-            }
-            Kind::Quantize => {
-                if self.option_allowed(&req, diags) {
-                    let q = Quantize {
-                        one: req.float(1),
-                        min: req.float(2),
-                        max: req.float(3),
-                        dither: req.float(4),
-                    };
-                    match req.str(0) {
-                        "rgba" => self.options.quantize = Some(q),
-                        "z" => self.options.quantize_z = Some(q),
-                        other => diags.warning(loc, format!("Quantize: unknown type \"{other}\"")),
-                    }
-                }
-            }
-            Kind::Display => {
-                if self.option_allowed(&req, diags) {
-                    self.display(&req);
-                }
-            }
-            Kind::Hider => {
-                if self.option_allowed(&req, diags) {
-                    match req.str(0) {
-                        "hidden" | "stochastic" => {
-                            self.options.hider = "hidden".into();
-                            if let Some(j) = req.params.int("jitter") {
-                                self.options.jitter = j != 0;
-                            }
-                            if let Some(name) = req.params.string("motionpaths") {
-                                match MotionPaths::from_name(name) {
-                                    Some(p) => self.options.motion_paths = p,
-                                    None => diags.error(
-                                        loc,
-                                        format!(
-                                            "Hider: unknown \"motionpaths\" \"{name}\" \
-                                             (expected one of {})",
-                                            MotionPaths::NAMES.join(", ")
-                                        ),
-                                    ),
-                                }
-                            }
-                        }
-                        other => diags.warning(
-                            loc,
-                            format!("Hider: unknown hider \"{other}\"; using \"hidden\""),
-                        ),
-                    }
-                }
-            }
-            Kind::DepthOfField => {
-                if self.option_allowed(&req, diags) {
-                    let nums: Vec<f64> = match req.args.first() {
-                        Some(Arg::List(items)) => items
-                            .iter()
-                            .filter_map(|a| {
-                                if let Arg::Float(v) = a {
-                                    Some(*v)
-                                } else {
-                                    None
-                                }
-                            })
-                            .collect(),
-                        _ => Vec::new(),
-                    };
-                    self.options.depth_of_field = match nums.as_slice() {
-                        [] => None,
-                        [f, l, d] if *f > 0.0 && f.is_finite() && *l > 0.0 && *d > 0.0 => {
-                            Some((*f, *l, *d))
-                        }
-                        [f, ..] if f.is_infinite() => None,
-                        _ => {
-                            diags.error(loc, "DepthOfField: needs fstop, focallength and focaldistance (all positive)");
-                            None
-                        }
-                    };
-                    if self.options.depth_of_field.is_some() {
-                        diags.warning_once(
-                            "dof",
-                            loc,
-                            "DepthOfField is not rendered yet; the image is pin-hole",
-                        );
-                    }
-                }
-            }
-            Kind::RelativeDetail => {
-                let d = req.float(0);
-                if d < 0.0 {
-                    diags.error(loc, "RelativeDetail: must not be negative");
-                    return;
-                }
-                if self.in_world {
-                    self.attrs_mut().relative_detail = d;
-                } else {
-                    self.options.relative_detail = d;
-                    self.attrs_mut().relative_detail = d;
-                }
-            }
-            Kind::Option => self.set_option(&req, diags),
-            Kind::Attribute => self.set_attribute(&req, diags),
-            Kind::Color => {
-                let c = req.floats(0);
-                self.attrs_mut().color = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
-            }
-            Kind::Opacity => {
-                let c = req.floats(0);
-                self.attrs_mut().opacity = Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32);
-            }
+            Kind::RelativeDetail => self.relative_detail(&req, diags),
             Kind::LightSource | Kind::AreaLightSource | Kind::Light => {
                 self.light_source(&req, diags)
             }
             Kind::Illuminate => self.illuminate(&req, diags),
-            Kind::Surface => {
-                let name = req.str(0);
-                if let Some(b) = self.sl_shader(&req, &[crate::sl::ast::ShaderKind::Surface], diags)
-                {
-                    self.attrs_mut().surface = Arc::new(SurfaceShader::Program(Arc::new(b)));
-                    return;
-                }
-                let shader = SurfaceShader::from_request(name, &req.params).unwrap_or_else(|| {
-                    diags.warning_once(
-                        &format!("surface:{name}"),
-                        loc,
-                        format!("Surface: unknown shader \"{name}\"; using defaultsurface"),
-                    );
-                    SurfaceShader::Default
-                });
-                if let Some(ok) = SurfaceShader::accepted(name) {
-                    // A misspelt parameter would otherwise be dropped without a word.
-                    for p in req.params.iter() {
-                        let n = p.name.as_str();
-                        if ok.contains(&n) || n.starts_with("__") {
-                            continue;
-                        }
-                        let takes = if ok.is_empty() {
-                            "it takes none".to_string()
-                        } else {
-                            format!("it takes {}", ok.join(", "))
-                        };
-                        diags.warning_once(
-                            &format!("surfaceparam:{name}:{n}"),
-                            loc,
-                            format!("Surface: \"{name}\" has no parameter \"{n}\"; {takes}"),
-                        );
-                    }
-                }
-                self.attrs_mut().surface = Arc::new(shader);
-            }
+            Kind::Surface => self.surface(&req, diags),
             Kind::Displacement | Kind::Atmosphere | Kind::Interior | Kind::Exterior => {
-                let name: Arc<str> = Arc::from(req.str(0));
-                if matches!(req.kind, Kind::Displacement | Kind::Atmosphere) {
-                    let want = match req.kind {
-                        Kind::Displacement => crate::sl::ast::ShaderKind::Displacement,
-                        _ => crate::sl::ast::ShaderKind::Volume,
-                    };
-                    let b = self.sl_shader(&req, &[want], diags).map(Arc::new);
-                    let found = b.is_some();
-                    let a = self.attrs_mut();
-                    if req.kind == Kind::Displacement {
-                        a.displacement_shader = b;
-                        a.displacement = found.then(|| name.clone());
-                    } else {
-                        a.atmosphere_shader = b;
-                        a.volumes[0] = found.then(|| name.clone());
-                    }
-                    if found {
-                        return;
-                    }
-                }
-                diags.warning_once(
-                    &format!("notrun:{}", req.kind.name()),
-                    loc,
-                    format!("{}: \"{name}\" is kept as an attribute but not run; only built-in surfaces and lights are", req.kind.name()),
-                );
-                let a = self.attrs_mut();
-                match req.kind {
-                    Kind::Displacement => a.displacement = Some(name),
-                    Kind::Atmosphere => a.volumes[0] = Some(name),
-                    Kind::Interior => a.volumes[1] = Some(name),
-                    _ => a.volumes[2] = Some(name),
-                }
+                self.volume_or_displacement(&req, diags)
             }
-            Kind::Imager => {
-                if self.option_allowed(&req, diags) {
-                    diags.warning_once(
-                        "imager",
-                        loc,
-                        format!("Imager: \"{}\" is not run", req.str(0)),
-                    );
-                }
-            }
-            Kind::ShadingRate => {
-                let r = req.float(0);
-                if r.is_nan() || r <= 0.0 {
-                    diags.error(loc, "ShadingRate: must be positive");
-                    return;
-                }
-                self.attrs_mut().shading_rate = r;
-            }
-            Kind::ShadingInterpolation => {
-                let smooth = req.str(0) == "smooth";
-                self.attrs_mut().smooth_shading = smooth;
-            }
-            Kind::Matte => self.attrs_mut().matte = req.int(0) != 0,
-            Kind::Bound => self.attrs_mut().bound = Some(Aabb::from_rib(req.floats(0))),
-            Kind::GeometricApproximation => {
-                let v = req.float(1);
-                match req.str(0) {
-                    "motionfactor" => self.attrs_mut().motion_factor = v.max(0.0),
-                    "flatness" | "tesselation" | "tessellation" => {}
-                    other => diags.warning_once(
-                        &format!("geoapprox:{other}"),
-                        loc,
-                        format!("GeometricApproximation: unknown type \"{other}\""),
-                    ),
-                }
-            }
-            Kind::Orientation => {
-                let det_neg = self.to_camera_open().determinant() < 0.0;
-                let current = if det_neg {
-                    Handedness::Right
-                } else {
-                    Handedness::Left
-                };
-                let o = match req.str(0) {
-                    "outside" => current,
-                    "inside" => current.flipped(),
-                    "lh" => Handedness::Left,
-                    "rh" => Handedness::Right,
-                    other => {
-                        diags.error(loc, format!("Orientation: unknown orientation \"{other}\""));
-                        return;
-                    }
-                };
-                self.attrs_mut().orientation = o;
-            }
-            Kind::ReverseOrientation => {
-                let o = self.attrs.orientation.flipped();
-                self.attrs_mut().orientation = o;
-            }
-            Kind::Sides => match req.int(0) {
-                s @ (1 | 2) => self.attrs_mut().sides = s as u8,
-                s => diags.error(loc, format!("Sides: must be 1 or 2, not {s}")),
-            },
-            Kind::Basis => {
-                let mut pick = |i: usize| -> Option<super::attributes::Basis> {
-                    let step = req.int(i + 1);
-                    let b = match &req.args[i] {
-                        Arg::Str(name) => match super::attributes::Basis::named(name) {
-                            Some(b) => b,
-                            None => {
-                                diags.error(loc, format!("Basis: unknown basis \"{name}\""));
-                                return None;
-                            }
-                        },
-                        Arg::Floats(m) => {
-                            let mut matrix = [0.0; 16];
-                            matrix.copy_from_slice(&m[..16]);
-                            super::attributes::Basis { matrix, step }
-                        }
-                        _ => return None,
-                    };
-                    if step < 1 {
-                        diags.error(loc, "Basis: steps must be positive");
-                        return None;
-                    }
-                    Some(super::attributes::Basis { step, ..b })
-                };
-                if let (Some(u), Some(v)) = (pick(0), pick(2)) {
-                    self.attrs_mut().basis = Arc::new((u, v));
-                }
-            }
-            Kind::Identity => self.xform = Arc::new(Chain::identity()),
-            Kind::Transform
-            | Kind::ConcatTransform
-            | Kind::Translate
-            | Kind::Rotate
-            | Kind::Scale
-            | Kind::Skew
-            | Kind::Perspective => self.transform(std::slice::from_ref(&req), &[], diags),
-            Kind::CoordinateSystem | Kind::ScopedCoordinateSystem => {
-                self.coordsys
-                    .insert(req.str(0).to_string(), (self.xform.clone(), !self.in_world));
-            }
-            Kind::CoordSysTransform => self.coord_sys_transform(&req, diags),
-            Kind::MotionBegin => self.motion_begin(&req, diags),
-            Kind::MotionEnd => self.motion_end(&req, diags),
-            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(&req), &[], diags),
-            Kind::ObjectBegin => {
-                self.recording = Some(Recording {
-                    is_object: true,
-                    loc: loc.clone(),
-                    name: req.handle(0),
-                    reqs: Vec::new(),
-                    depth: 0,
-                });
-            }
-            Kind::ObjectEnd => diags.error(loc, "ObjectEnd without ObjectBegin"),
-            Kind::ObjectInstance => {
-                let h = req.handle(0);
-                match self.shared.objects.get(&h).cloned() {
-                    Some(reqs) => {
-                        self.push(Scope::Attribute, loc);
-                        self.replay(&reqs, loc, diags);
-                        let end = Request::new(
-                            Kind::AttributeEnd,
-                            loc.clone(),
-                            vec![],
-                            Default::default(),
-                        );
-                        self.pop(Scope::Attribute, &end, diags);
-                    }
-                    None => diags.error(loc, format!("ObjectInstance: no object with handle {h}")),
-                }
-            }
-            Kind::ArchiveBegin => {
-                self.recording = Some(Recording {
-                    is_object: false,
-                    loc: loc.clone(),
-                    name: req.str(0).to_string(),
-                    reqs: Vec::new(),
-                    depth: 0,
-                });
-            }
-            Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
-            Kind::ReadArchive => self.read_archive(&req, diags),
-            Kind::Procedural | Kind::Procedural2 => self.procedural(&req, diags),
-            Kind::Bxdf => {
-                let name = req.str(0);
-                match super::ris::bxdf(name, &req.params) {
-                    Some(stand_in) => {
-                        diags.warning_once(
-                            &format!("bxdf:{name}"),
-                            loc,
-                            format!(
-                                "Bxdf: \"{name}\" is not run; the built-in \"{}\" stands in for it, with its colour",
-                                stand_in.like
-                            ),
-                        );
-                        let a = self.attrs_mut();
-                        a.surface = Arc::new(stand_in.shader);
-                        if let Some(c) = stand_in.color {
-                            a.color = c;
-                        }
-                    }
-                    None => diags.warning_once(
-                        &format!("bxdf:{name}"),
-                        loc,
-                        format!("Bxdf: \"{name}\" is not run and has no stand-in; the surface is left as it was"),
-                    ),
-                }
-            }
+            Kind::Bxdf => self.bxdf(&req, diags),
             Kind::Pattern
             | Kind::Integrator
             | Kind::LightFilter
             | Kind::DisplayFilter
-            | Kind::SampleFilter => {
-                let why = match req.kind {
-                    Kind::Pattern => "parameters connected to it keep their own values",
-                    Kind::Integrator => "surfaces are shaded by their built-in shaders and lights",
-                    _ => "the image is as if it were absent",
-                };
-                diags.warning_once(
-                    &format!("ris:{}", req.kind.name()),
-                    loc,
-                    format!(
-                        "{}: \"{}\" is not run (Streak runs no RIS nodes); {why}",
-                        req.kind.name(),
-                        req.str(0)
-                    ),
-                );
-            }
-            Kind::Camera => {
-                // A named camera is a coordinate system at the current (camera) transform;
-                // its projection parameters, where given, are those of a perspective camera.
-                self.coordsys
-                    .insert(req.str(0).to_string(), (self.xform.clone(), !self.in_world));
-                if let Some(fov) = req.params.float("fov")
-                    && !self.in_world
-                    && fov > 0.0
-                    && fov < 180.0
-                {
-                    self.options.projection = Projection::Perspective { fov };
-                }
-            }
+            | Kind::SampleFilter => self.ris_not_run(&req, diags),
+            Kind::Camera => self.camera(&req),
+            Kind::CoordinateSystem | Kind::ScopedCoordinateSystem => self.coordinate_system(&req),
+            Kind::CoordSysTransform => self.coord_sys_transform(&req, diags),
+            Kind::MotionBegin => self.motion_begin(&req, diags),
+            Kind::MotionEnd => self.motion_end(&req, diags),
+            Kind::ObjectBegin | Kind::ArchiveBegin => self.record(&req),
+            Kind::ObjectEnd => diags.error(loc, "ObjectEnd without ObjectBegin"),
+            Kind::ObjectInstance => self.object_instance(&req, diags),
+            Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
+            Kind::ReadArchive => self.read_archive(&req, diags),
+            Kind::Procedural | Kind::Procedural2 => self.procedural(&req, diags),
             Kind::Resource => self.resource(&req, diags),
             Kind::ResourceBegin => self.resources.push(self.resource_handles.clone()),
             Kind::ResourceEnd => match self.resources.pop() {
                 Some(saved) => self.resource_handles = saved,
                 None => diags.error(loc, "ResourceEnd without ResourceBegin"),
             },
-            Kind::Geometry => match req.str(0) {
-                "teapot" => {
-                    let mesh =
-                        crate::geom::patch::Mesh::new(super::teapot::teapot(), Default::default());
-                    self.add_prim(PrimKind::Surface(Arc::new(mesh)), loc);
-                }
-                other => diags.warning_once(
-                    &format!("Geometry:{other}"),
-                    loc,
-                    format!("Geometry: unknown geometry \"{other}\"; skipped"),
-                ),
-            },
-            Kind::TrimCurve => {
-                let args = crate::geom::trim::TrimArgs {
-                    ncurves: req.ints(0),
-                    order: req.ints(1),
-                    knot: req.floats(2),
-                    min: req.floats(3),
-                    max: req.floats(4),
-                    n: req.ints(5),
-                    u: req.floats(6),
-                    v: req.floats(7),
-                    w: req.floats(8),
-                };
-                match crate::geom::trim::TrimLoops::new(&args) {
-                    Ok(loops) => self.attrs_mut().trim = loops.map(Arc::new),
-                    Err(e) => diags.error(loc, format!("TrimCurve: {e}")),
-                }
-            }
-            Kind::TextureCoordinates => {
-                let f = req.floats(0);
-                let c = |i: usize| glam::Vec2::new(f[2 * i] as f32, f[2 * i + 1] as f32);
-                let tc = super::attributes::TextureCoords([c(0), c(1), c(2), c(3)]);
-                // The default square is kept as None, which costs nothing.
-                let unit = super::attributes::TextureCoords([
-                    glam::Vec2::new(0.0, 0.0),
-                    glam::Vec2::new(1.0, 0.0),
-                    glam::Vec2::new(0.0, 1.0),
-                    glam::Vec2::new(1.0, 1.0),
-                ]);
-                if f.iter().any(|x| !x.is_finite()) {
-                    diags.error(loc, "TextureCoordinates: a value is not finite");
-                } else {
-                    self.attrs_mut().texture_coords = (tc != unit).then_some(tc);
-                }
-            }
+            Kind::Geometry => self.named_geometry(&req, diags),
             k => diags.warning_once(
                 k.name(),
                 loc,
                 format!("{} is not supported yet; skipped", k.name()),
             ),
+        }
+    }
+
+    /// ObjectBegin and ArchiveBegin: the requests up to the matching end are kept, not
+    /// carried out.
+    fn record(&mut self, req: &Request) {
+        let (is_object, name) = match req.typed() {
+            Typed::ObjectBegin { handle } => (true, handle.key()),
+            Typed::ArchiveBegin { name } => (false, name.to_string()),
+            _ => return,
+        };
+        self.recording = Some(Recording {
+            is_object,
+            loc: req.loc.clone(),
+            name,
+            reqs: Vec::new(),
+            depth: 0,
+        });
+    }
+
+    /// `Geometry`: the named geometry Streak has.
+    fn named_geometry(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        match req.typed() {
+            Typed::Geometry { ty: "teapot" } => {
+                let mesh =
+                    crate::geom::patch::Mesh::new(super::teapot::teapot(), Default::default());
+                self.add_prim(PrimKind::Surface(Arc::new(mesh)), loc);
+            }
+            Typed::Geometry { ty } => diags.warning_once(
+                &format!("Geometry:{ty}"),
+                loc,
+                format!(
+                    "Geometry: unknown geometry \"{ty}\"; skipped (Streak has {})",
+                    GEOMETRIES.join(", ")
+                ),
+            ),
+            _ => {}
+        }
+    }
+
+    /// FrameBegin: a frame block, which also saves the options.
+    fn frame_begin(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        if self.in_world {
+            diags.error(loc, "FrameBegin inside the world block");
+            return;
+        }
+        self.push(Scope::Frame, loc);
+        if let Typed::FrameBegin { frame: Some(n) } = req.typed() {
+            self.options.frame = Some(n);
+        }
+    }
+
+    /// WorldBegin: the camera is the current transform; options are frozen from here.
+    fn world_begin(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        if self.in_world {
+            diags.error(loc, "WorldBegin inside the world block");
+            return;
+        }
+        self.push(Scope::World, loc);
+        self.in_world = true;
+        let frame = self.options.frame.unwrap_or(self.frame_count + 1);
+        if self.frame_selection.as_ref().is_some_and(|s| !s(frame)) {
+            self.skipping_world = true;
+            return;
+        }
+        if let Some(c) = self.crop_override {
+            self.options.crop = c;
+        }
+        self.camera = self.xform.clone();
+        self.xform = Arc::new(Chain::identity());
+        self.attrs_mut().relative_detail = self.options.relative_detail;
+        self.cull = self
+            .cull_maker
+            .map(|make| make(&self.options, &self.camera));
+    }
+
+    /// Surface: a Shading Language shader along the searchpath, else a built-in one.
+    fn surface(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        let name = req.str(0);
+        if let Some(b) = self.sl_shader(req, &[crate::sl::ast::ShaderKind::Surface], diags) {
+            self.attrs_mut().surface = Arc::new(SurfaceShader::Program(Arc::new(b)));
+            return;
+        }
+        let shader = SurfaceShader::from_request(name, &req.params).unwrap_or_else(|| {
+            diags.warning_once(
+                &format!("surface:{name}"),
+                loc,
+                format!("Surface: unknown shader \"{name}\"; using defaultsurface"),
+            );
+            SurfaceShader::Default
+        });
+        if let Some(ok) = SurfaceShader::accepted(name) {
+            // A misspelt parameter would otherwise be dropped without a word.
+            for p in req.params.iter() {
+                let n = p.name.as_str();
+                if ok.contains(&n) || n.starts_with("__") {
+                    continue;
+                }
+                let takes = if ok.is_empty() {
+                    "it takes none".to_string()
+                } else {
+                    format!("it takes {}", ok.join(", "))
+                };
+                diags.warning_once(
+                    &format!("surfaceparam:{name}:{n}"),
+                    loc,
+                    format!("Surface: \"{name}\" has no parameter \"{n}\"; {takes}"),
+                );
+            }
+        }
+        self.attrs_mut().surface = Arc::new(shader);
+    }
+
+    /// Displacement, Atmosphere, Interior and Exterior.
+    fn volume_or_displacement(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        let name: Arc<str> = Arc::from(req.str(0));
+        if matches!(req.kind, Kind::Displacement | Kind::Atmosphere) {
+            let want = match req.kind {
+                Kind::Displacement => crate::sl::ast::ShaderKind::Displacement,
+                _ => crate::sl::ast::ShaderKind::Volume,
+            };
+            let b = self.sl_shader(req, &[want], diags).map(Arc::new);
+            let found = b.is_some();
+            let a = self.attrs_mut();
+            if req.kind == Kind::Displacement {
+                a.displacement_shader = b;
+                a.displacement = found.then(|| name.clone());
+            } else {
+                a.atmosphere_shader = b;
+                a.volumes[0] = found.then(|| name.clone());
+            }
+            if found {
+                return;
+            }
+        }
+        diags.warning_once(
+            &format!("notrun:{}", req.kind.name()),
+            loc,
+            format!("{}: \"{name}\" is kept as an attribute but not run; only built-in surfaces and lights are", req.kind.name()),
+        );
+        let a = self.attrs_mut();
+        match req.kind {
+            Kind::Displacement => a.displacement = Some(name),
+            Kind::Atmosphere => a.volumes[0] = Some(name),
+            Kind::Interior => a.volumes[1] = Some(name),
+            _ => a.volumes[2] = Some(name),
+        }
+    }
+
+    /// RelativeDetail: an option before the world block, an attribute in it.
+    fn relative_detail(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        let Typed::RelativeDetail { detail: d } = req.typed() else {
+            return;
+        };
+        if d < 0.0 {
+            diags.error(loc, "RelativeDetail: must not be negative");
+            return;
+        }
+        if self.in_world {
+            self.attrs_mut().relative_detail = d;
+        } else {
+            self.options.relative_detail = d;
+            self.attrs_mut().relative_detail = d;
+        }
+    }
+
+    /// ObjectInstance: the object's requests, replayed in an attribute block.
+    fn object_instance(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        let Typed::ObjectInstance { handle } = req.typed() else {
+            return;
+        };
+        let h = handle.key();
+        match self.shared.objects.get(&h).cloned() {
+            Some(reqs) => {
+                self.push(Scope::Attribute, loc);
+                self.replay(&reqs, loc, diags);
+                let end = Request::new(Kind::AttributeEnd, loc.clone(), vec![], Default::default());
+                self.pop(Scope::Attribute, &end, diags);
+            }
+            None => diags.error(loc, format!("ObjectInstance: no object with handle {h}")),
+        }
+    }
+
+    /// Bxdf: a RIS surface, stood in for by a built-in one where there is one.
+    fn bxdf(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        let name = req.str(0);
+        match super::ris::bxdf(name, &req.params) {
+            Some(stand_in) => {
+                diags.warning_once(
+                    &format!("bxdf:{name}"),
+                    loc,
+                    format!(
+                        "Bxdf: \"{name}\" is not run; the built-in \"{}\" stands in for it, with its colour",
+                        stand_in.like
+                    ),
+                );
+                let a = self.attrs_mut();
+                a.surface = Arc::new(stand_in.shader);
+                if let Some(c) = stand_in.color {
+                    a.color = c;
+                }
+            }
+            None => diags.warning_once(
+                &format!("bxdf:{name}"),
+                loc,
+                format!(
+                    "Bxdf: \"{name}\" is not run and has no stand-in; the surface is left as it was"
+                ),
+            ),
+        }
+    }
+
+    /// Pattern, Integrator, LightFilter, DisplayFilter, SampleFilter: not run.
+    fn ris_not_run(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let why = match req.kind {
+            Kind::Pattern => "parameters connected to it keep their own values",
+            Kind::Integrator => "surfaces are shaded by their built-in shaders and lights",
+            _ => "the image is as if it were absent",
+        };
+        diags.warning_once(
+            &format!("ris:{}", req.kind.name()),
+            &req.loc,
+            format!(
+                "{}: \"{}\" is not run (Streak runs no RIS nodes); {why}",
+                req.kind.name(),
+                req.str(0)
+            ),
+        );
+    }
+
+    /// CoordinateSystem and ScopedCoordinateSystem (and Camera): the current transform
+    /// under a name, kept past the world block if named outside it.
+    fn coordinate_system(&mut self, req: &Request) {
+        let name = match req.typed() {
+            Typed::CoordinateSystem { name }
+            | Typed::ScopedCoordinateSystem { name }
+            | Typed::Camera { name } => name,
+            _ => return,
+        };
+        self.coordsys
+            .insert(name.to_string(), (self.xform.clone(), !self.in_world));
+    }
+
+    /// Camera: a named coordinate system at the camera transform.
+    fn camera(&mut self, req: &Request) {
+        // A named camera is a coordinate system at the current (camera) transform;
+        // its projection parameters, where given, are those of a perspective camera.
+        self.coordinate_system(req);
+        if let Some(fov) = req.params.float("fov")
+            && !self.in_world
+            && fov > 0.0
+            && fov < 180.0
+        {
+            self.options.projection = Projection::Perspective { fov };
         }
     }
 
@@ -1943,12 +1343,16 @@ impl<'a> Context<'a> {
     /// `Resource handle "attributes" "string operation" "save"|"restore"` (RISpec 3.3): saves
     /// the attributes and transform under a name, or brings them back.
     fn resource(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let (handle, ty) = (req.str(0), req.str(1));
+        let Typed::Resource { handle, ty } = req.typed() else {
+            return;
+        };
         if ty != "attributes" {
             diags.warning_once(
                 &format!("resource:{ty}"),
                 &req.loc,
-                format!("Resource: type \"{ty}\" is not supported; skipped"),
+                format!(
+                    "Resource: type \"{ty}\" is not supported; skipped (Streak has \"attributes\")"
+                ),
             );
             return;
         }
@@ -1972,7 +1376,9 @@ impl<'a> Context<'a> {
     }
 
     fn coord_sys_transform(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let name = req.str(0);
+        let Typed::CoordSysTransform { name } = req.typed() else {
+            return;
+        };
         let cam_inv = || Chain::from_matrix(self.camera.at(self.options.shutter.0).inverse());
         let chain = match name {
             "world" => Chain::identity(),

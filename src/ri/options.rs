@@ -1,8 +1,9 @@
 //! Frame options: camera, image, sampling, output. They are set before WorldBegin and
 //! frozen there.
 
+use super::searchpath;
 use crate::film::{Filter, FilterKind};
-use crate::rib::{Loc, ParamList};
+use crate::rib::{Arg, Diagnostics, Kind, Loc, ParamList, Request, Typed, Values};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
@@ -256,6 +257,468 @@ impl MotionPaths {
             "lean" => Some(MotionPaths::Lean),
             "general" => Some(MotionPaths::General),
             _ => None,
+        }
+    }
+}
+
+/// Whether `kind` is a request [`apply`] carries out: one that sets a frame option.
+pub fn applies_to(kind: Kind) -> bool {
+    matches!(
+        kind,
+        Kind::Format
+            | Kind::FrameAspectRatio
+            | Kind::ScreenWindow
+            | Kind::CropWindow
+            | Kind::Projection
+            | Kind::Clipping
+            | Kind::Shutter
+            | Kind::PixelSamples
+            | Kind::PixelVariance
+            | Kind::PixelFilter
+            | Kind::Exposure
+            | Kind::Quantize
+            | Kind::Display
+            | Kind::Hider
+            | Kind::DepthOfField
+            | Kind::Imager
+            | Kind::Option
+    )
+}
+
+/// The `Projection` names Streak takes: RISpec's two, and RenderMan's RIS cameras, which
+/// are rendered as the nearest of those (with a warning).
+const PROJECTIONS: &[&str] = &[
+    "perspective",
+    "orthographic",
+    "PxrCamera",
+    "PxrPerspective",
+    "PxrOrthographic",
+];
+
+/// The `Hider` names Streak takes; both are its one hider.
+const HIDERS: &[&str] = &["hidden", "stochastic"];
+
+/// The `Quantize` types.
+const QUANTIZE_TYPES: &[&str] = &["rgba", "z"];
+
+/// `a, b, c`, for a message listing what is accepted.
+fn accepted(list: &[&str]) -> String {
+    list.join(", ")
+}
+
+/// Carries out an option request (one `applies_to` accepts) on `o`. Options are frozen
+/// at WorldBegin: `in_world` refuses all but `Option` (whose user options conditionals
+/// read) and `PixelVariance` (which Streak ignores).
+pub fn apply(o: &mut Options, req: &Request, in_world: bool, diags: &mut Diagnostics) {
+    let loc = &req.loc;
+    match req.typed() {
+        Typed::PixelVariance { .. } => {}
+        Typed::Option { name } => set_option(o, name, req, in_world, diags),
+        _ if in_world => diags.error(
+            loc,
+            format!(
+                "{}: options cannot change inside the world block",
+                req.kind.name()
+            ),
+        ),
+        Typed::Format {
+            xres: x,
+            yres: y,
+            pixel_aspect,
+        } => {
+            if x < 1 || y < 1 || x as u32 > MAX_RES || y as u32 > MAX_RES {
+                diags.error(
+                    loc,
+                    format!("Format: resolution {x}x{y} is out of range (1 to {MAX_RES})"),
+                );
+                return;
+            }
+            o.xres = x as u32;
+            o.yres = y as u32;
+            o.pixel_aspect = if pixel_aspect > 0.0 {
+                pixel_aspect
+            } else {
+                1.0
+            };
+        }
+        Typed::FrameAspectRatio { aspect } => {
+            if aspect > 0.0 {
+                o.frame_aspect = Some(aspect);
+            } else {
+                diags.error(loc, "FrameAspectRatio: must be positive");
+            }
+        }
+        Typed::ScreenWindow { window: w } => {
+            if w[0] == w[1] || w[2] == w[3] {
+                diags.error(loc, "ScreenWindow: the window is empty");
+                return;
+            }
+            o.screen_window = Some(*w);
+        }
+        Typed::CropWindow { window } => {
+            let c = window.map(|v| v.clamp(0.0, 1.0));
+            if c[0] >= c[1] || c[2] >= c[3] {
+                diags.error(loc, "CropWindow: the window is empty");
+                return;
+            }
+            o.crop = c;
+        }
+        Typed::Projection { name } => projection(o, name, req, diags),
+        Typed::Clipping { near: n, far: f } => {
+            if !(n > 0.0 && f > n) {
+                diags.error(loc, format!("Clipping: need 0 < near < far, got {n} {f}"));
+                return;
+            }
+            o.near = n;
+            o.far = f;
+        }
+        Typed::Shutter { open: a, close: b } => o.shutter = (a.min(b), a.max(b)),
+        Typed::PixelSamples {
+            xsamples: x,
+            ysamples: y,
+        } => {
+            let c = |v: f64| (v.round().max(1.0) as u32).min(MAX_SAMPLES);
+            if x > MAX_SAMPLES as f64 || y > MAX_SAMPLES as f64 {
+                diags.warning(loc, format!("PixelSamples: clamped to {MAX_SAMPLES}"));
+            }
+            o.samples = (c(x), c(y));
+        }
+        Typed::PixelFilter {
+            name,
+            xwidth,
+            ywidth,
+        } => {
+            let (mut xw, mut yw) = (xwidth, ywidth);
+            let kind = FilterKind::from_name(name).unwrap_or_else(|| {
+                // Newer renderers have filters of their own (PxrGaussian and the like);
+                // the default filter is the nearest honest choice, and the warning says so.
+                let names: Vec<&str> = FilterKind::names().collect();
+                diags.warning_once(
+                    &format!("filter:{name}"),
+                    loc,
+                    format!(
+                        "PixelFilter: unknown filter \"{name}\"; using \"gaussian\" 2 2 \
+                         (Streak has {})",
+                        names.join(", ")
+                    ),
+                );
+                (xw, yw) = (2.0, 2.0);
+                FilterKind::Gaussian
+            });
+            if !(xw > 0.0 && yw > 0.0 && xw <= 16.0 && yw <= 16.0) {
+                diags.error(loc, "PixelFilter: widths must be between 0 and 16");
+                return;
+            }
+            o.filter = FilterDesc {
+                kind,
+                xwidth: xw,
+                ywidth: yw,
+            };
+        }
+        Typed::Exposure { gain, gamma } => {
+            o.exposure = (gain, if gamma > 0.0 { gamma } else { 1.0 });
+        }
+        Typed::Quantize {
+            ty,
+            one,
+            min,
+            max,
+            dither,
+        } => {
+            let q = Quantize {
+                one,
+                min,
+                max,
+                dither,
+            };
+            match ty {
+                "rgba" => o.quantize = Some(q),
+                "z" => o.quantize_z = Some(q),
+                other => diags.warning(
+                    loc,
+                    format!(
+                        "Quantize: unknown type \"{other}\"; ignored (Streak has {})",
+                        accepted(QUANTIZE_TYPES)
+                    ),
+                ),
+            }
+        }
+        Typed::Display { name, driver, mode } => {
+            let d = Display {
+                name: name.trim_start_matches('+').to_string(),
+                driver: driver.to_string(),
+                mode: mode.to_string(),
+                params: req.params.clone(),
+                loc: Some(req.loc.clone()),
+            };
+            if !name.starts_with('+') {
+                o.displays.clear();
+            }
+            o.displays.push(d);
+        }
+        Typed::Hider { name } => hider(o, name, req, diags),
+        Typed::DepthOfField { values } => depth_of_field(o, values, loc, diags),
+        Typed::Imager { name } => {
+            diags.warning_once("imager", loc, format!("Imager: \"{name}\" is not run"))
+        }
+        // Only the requests `applies_to` accepts come here.
+        _ => {}
+    }
+}
+
+fn projection(o: &mut Options, name: &str, req: &Request, diags: &mut Diagnostics) {
+    let loc = &req.loc;
+    match name {
+        "perspective" => {
+            let fov = req.params.float("fov").unwrap_or(90.0);
+            if !(fov > 0.0 && fov < 180.0) {
+                diags.error(
+                    loc,
+                    format!("Projection: fov {fov} must be between 0 and 180"),
+                );
+                return;
+            }
+            o.projection = Projection::Perspective { fov };
+        }
+        "orthographic" => o.projection = Projection::Orthographic,
+        ris @ ("PxrCamera" | "PxrPerspective") => {
+            let fov = req.params.float("fov").unwrap_or(90.0);
+            diags.warning_once(
+                &format!("projection:{ris}"),
+                loc,
+                format!(
+                    "Projection: \"{ris}\" is rendered as \"perspective\" with fov {fov}; its lens effects are not"
+                ),
+            );
+            if fov > 0.0 && fov < 180.0 {
+                o.projection = Projection::Perspective { fov };
+            }
+        }
+        "PxrOrthographic" => {
+            diags.warning_once(
+                "projection:PxrOrthographic",
+                loc,
+                "Projection: \"PxrOrthographic\" is rendered as \"orthographic\"",
+            );
+            o.projection = Projection::Orthographic;
+        }
+        other => diags.error(
+            loc,
+            format!(
+                "Projection: unknown projection \"{other}\" (Streak has {})",
+                accepted(PROJECTIONS)
+            ),
+        ),
+    }
+}
+
+fn hider(o: &mut Options, name: &str, req: &Request, diags: &mut Diagnostics) {
+    let loc = &req.loc;
+    if !HIDERS.contains(&name) {
+        diags.warning(
+            loc,
+            format!(
+                "Hider: unknown hider \"{name}\"; using \"hidden\" (Streak has {})",
+                accepted(HIDERS)
+            ),
+        );
+        return;
+    }
+    o.hider = "hidden".into();
+    if let Some(j) = req.params.int("jitter") {
+        o.jitter = j != 0;
+    }
+    if let Some(name) = req.params.string("motionpaths") {
+        match MotionPaths::from_name(name) {
+            Some(p) => o.motion_paths = p,
+            None => diags.error(
+                loc,
+                format!(
+                    "Hider: unknown \"motionpaths\" \"{name}\" (expected one of {})",
+                    MotionPaths::NAMES.join(", ")
+                ),
+            ),
+        }
+    }
+}
+
+fn depth_of_field(o: &mut Options, values: &[Arg], loc: &Loc, diags: &mut Diagnostics) {
+    let nums: Vec<f64> = values
+        .iter()
+        .filter_map(|a| {
+            if let Arg::Float(v) = a {
+                Some(*v)
+            } else {
+                None
+            }
+        })
+        .collect();
+    o.depth_of_field = match nums.as_slice() {
+        [] => None,
+        [f, l, d] if *f > 0.0 && f.is_finite() && *l > 0.0 && *d > 0.0 => Some((*f, *l, *d)),
+        [f, ..] if f.is_infinite() => None,
+        _ => {
+            diags.error(
+                loc,
+                "DepthOfField: needs fstop, focallength and focaldistance (all positive)",
+            );
+            None
+        }
+    };
+    if o.depth_of_field.is_some() {
+        diags.warning_once(
+            "dof",
+            loc,
+            "DepthOfField is not rendered yet; the image is pin-hole",
+        );
+    }
+}
+
+/// `Option name ...`: each parameter in turn. The classic options RenderMan 21 and later
+/// write in the "Ri" namespace are carried out as the request of that name.
+fn set_option(o: &mut Options, name: &str, req: &Request, in_world: bool, diags: &mut Diagnostics) {
+    for p in req.params.iter() {
+        let key = format!("{name}:{}", p.name);
+        let int = |i: usize| match &p.values {
+            Values::Int(v) => v.get(i).copied(),
+            Values::Float(v) => v.get(i).map(|&f| f as i32),
+            _ => None,
+        };
+        match (name, p.name.as_str()) {
+            (
+                "searchpath",
+                which @ ("archive" | "procedural" | "shader" | "texture" | "display" | "resource"),
+            ) => {
+                let Some(v) = p.strings().and_then(|s| s.first()) else {
+                    diags.error(
+                        &req.loc,
+                        format!("Option: searchpath \"{which}\" needs a string"),
+                    );
+                    continue;
+                };
+                let sp = &mut o.search;
+                match which {
+                    "archive" => sp.archive = searchpath::expand(v, &sp.archive),
+                    "procedural" => sp.procedural = searchpath::expand(v, &sp.procedural),
+                    "shader" => sp.shader = searchpath::expand(v, &sp.shader),
+                    _ => {}
+                }
+            }
+            ("limits", "bucketsize") => {
+                if let (Some(x), Some(y)) = (int(0), int(1).or(int(0))) {
+                    if x >= 1 && y >= 1 && x <= 1024 && y <= 1024 {
+                        o.bucket_size = (x as u32, y as u32);
+                    } else {
+                        diags.error(
+                            &req.loc,
+                            "Option: limits bucketsize must be between 1 and 1024",
+                        );
+                    }
+                }
+            }
+            ("limits", "gridsize") => match int(0) {
+                Some(g) if (1..=1 << 20).contains(&g) => o.grid_size = g as u32,
+                _ => diags.error(&req.loc, "Option: limits gridsize must be positive"),
+            },
+            ("limits", "eyesplits") => match int(0) {
+                Some(g) if (0..=64).contains(&g) => o.eye_splits = g as u32,
+                _ => diags.error(
+                    &req.loc,
+                    "Option: limits eyesplits must be between 0 and 64",
+                ),
+            },
+            ("limits", "nodebudget") => match int(0) {
+                Some(g) if (1..=1 << 20).contains(&g) => o.node_budget = g as u32,
+                _ => diags.error(
+                    &req.loc,
+                    "Option: limits nodebudget must be between 1 and 1048576 nodes per pixel",
+                ),
+            },
+            ("limits", "expansions") => match int(0) {
+                Some(g) if g >= 0 => o.max_expansions = g as u32,
+                _ => diags.error(&req.loc, "Option: limits expansions must be 0 or more"),
+            },
+            ("limits", "gridmemory") => match int(0) {
+                Some(g) if g >= 0 => o.grid_memory = (g as u64) << 10,
+                _ => diags.error(
+                    &req.loc,
+                    "Option: limits gridmemory must be 0 (no limit) or more kilobytes",
+                ),
+            },
+            ("limits", "helpertimeout") => match p.floats().and_then(|f| f.first().copied()) {
+                Some(s) if s > 0.0 && s <= 1e6 => o.helper_timeout = s,
+                _ => diags.error(
+                    &req.loc,
+                    "Option: limits helpertimeout must be a number of seconds above 0",
+                ),
+            },
+            ("limits", "texturememory" | "geocachememory" | "threads") => {}
+            ("statistics", "endofframe") => o.statistics = int(0).unwrap_or(0),
+            ("Ri", "FormatResolution") => match (int(0), int(1)) {
+                (Some(x), Some(y))
+                    if x >= 1 && y >= 1 && x as u32 <= MAX_RES && y as u32 <= MAX_RES =>
+                {
+                    (o.xres, o.yres) = (x as u32, y as u32)
+                }
+                _ => diags.error(
+                    &req.loc,
+                    format!("Option: Ri FormatResolution must be two sizes from 1 to {MAX_RES}"),
+                ),
+            },
+            ("Ri", "FormatPixelAspectRatio" | "FrameAspectRatio" | "PixelVariance") => {
+                let v = p.floats().and_then(|f| f.first().copied());
+                match (p.name.as_str(), v) {
+                    ("FormatPixelAspectRatio", Some(a)) if a > 0.0 => o.pixel_aspect = a,
+                    ("FrameAspectRatio", Some(a)) if a > 0.0 => o.frame_aspect = Some(a),
+                    ("PixelVariance", Some(_)) => {}
+                    _ => diags.error(
+                        &req.loc,
+                        format!("Option: Ri {} must be a positive number", p.name),
+                    ),
+                }
+            }
+            ("Ri", "ScreenWindow" | "CropWindow" | "Shutter" | "Clipping") => {
+                // The same checks as the request of that name: carried out as one.
+                let f = p.floats().unwrap_or_default();
+                let typed = match (p.name.as_str(), f) {
+                    ("Shutter", &[open, close]) => Some(Typed::Shutter { open, close }),
+                    ("Clipping", &[near, far]) => Some(Typed::Clipping { near, far }),
+                    ("ScreenWindow", f) => <&[f64; 4]>::try_from(f)
+                        .ok()
+                        .map(|window| Typed::ScreenWindow { window }),
+                    ("CropWindow", f) => <&[f64; 4]>::try_from(f)
+                        .ok()
+                        .map(|window| Typed::CropWindow { window }),
+                    _ => None,
+                };
+                match typed {
+                    Some(t) => {
+                        let as_request =
+                            Request::from_typed(t, req.loc.clone(), ParamList::default());
+                        apply(o, &as_request, in_world, diags);
+                    }
+                    None => {
+                        let n = if matches!(p.name.as_str(), "Shutter" | "Clipping") {
+                            2
+                        } else {
+                            4
+                        };
+                        diags.error(&req.loc, format!("Option: Ri {} needs {n} numbers", p.name))
+                    }
+                }
+            }
+            ("statistics", "filelog" | "xmlfilename") => {}
+            _ => {
+                // User options are data for conditionals, not requests to the renderer.
+                if name != "user" {
+                    diags.warning_once(
+                        &format!("option:{key}"),
+                        &req.loc,
+                        format!("Option: unknown option \"{name}\" \"{}\"", p.name),
+                    );
+                }
+                o.user.insert(key, p.values.clone());
+            }
         }
     }
 }

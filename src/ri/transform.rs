@@ -7,7 +7,10 @@
 use glam::{DMat3, DMat4, DQuat, DVec3, DVec4};
 use smallvec::{SmallVec, smallvec};
 
+use std::sync::Arc;
+
 use crate::motion::{Lerp, Motion};
+use crate::rib::{Diagnostics, Kind, Request, Typed};
 
 /// One transform request's value at one key.
 #[derive(Clone, Debug, PartialEq)]
@@ -517,6 +520,136 @@ impl Chain {
     pub fn factor_count(&self) -> usize {
         self.factors.len()
     }
+}
+
+/// Whether `kind` is a request [`apply`] carries out: one that changes the current
+/// transform by a factor, or Identity.
+pub fn applies_to(kind: Kind) -> bool {
+    matches!(
+        kind,
+        Kind::Identity
+            | Kind::Transform
+            | Kind::ConcatTransform
+            | Kind::Translate
+            | Kind::Rotate
+            | Kind::Scale
+            | Kind::Skew
+            | Kind::Perspective
+    )
+}
+
+/// The factor a transform request adds: None for any other request (Identity included),
+/// an error for a skew that cannot be made.
+pub fn op_of(req: &Request) -> Result<Option<Op>, String> {
+    let v3 = |v: &[f64]| DVec3::new(v[0], v[1], v[2]);
+    Ok(Some(match req.typed() {
+        Typed::Translate { xyz } => Op::Translate(v3(xyz)),
+        Typed::Rotate { angle_axis } => Op::Rotate(angle_axis[0], v3(&angle_axis[1..])),
+        Typed::Scale { xyz } => Op::Scale(v3(xyz)),
+        Typed::Skew { angle_axes: a } => {
+            let (angle, d1, d2) = (a[0], v3(&a[1..4]), v3(&a[4..7]));
+            if skew_matrix(angle, d1, d2).is_none() {
+                return Err("the skew angle reaches the second vector, or a vector is zero".into());
+            }
+            Op::Skew(Box::new((angle, d1, d2)))
+        }
+        Typed::ConcatTransform { matrix } | Typed::Transform { matrix } => {
+            Op::Matrix(Box::new(rib_matrix(matrix)))
+        }
+        Typed::Perspective { fov } => Op::Perspective(fov),
+        _ => return Ok(None),
+    }))
+}
+
+/// Warns of a singular matrix request (the first key's, in a motion block).
+fn warn_singular(req: &Request, op: &Op, diags: &mut Diagnostics) {
+    if let Op::Matrix(m) = op
+        && (m.determinant().abs() < 1e-300 || !m.is_finite())
+    {
+        diags.warning(
+            &req.loc,
+            format!("{}: the matrix is singular", req.kind.name()),
+        );
+    }
+}
+
+/// Carries out transform requests on the current transform `chain`: one request, or a
+/// motion block's keys (`reqs`, all of one kind, at `times`). Moving factors go through
+/// `recent`, so that one repeated bit for bit is held once.
+pub fn apply(
+    chain: &mut Arc<Chain>,
+    recent: &mut RecentFactors,
+    reqs: &[Request],
+    times: &[f64],
+    diags: &mut Diagnostics,
+) {
+    // One request outside a motion block, most of a scene's, needs no list of keys.
+    let [req] = reqs else {
+        return apply_keys(chain, recent, reqs, times, diags);
+    };
+    if req.kind == Kind::Identity {
+        *chain = Arc::new(Chain::identity());
+        return;
+    }
+    let op = match op_of(req) {
+        Ok(Some(op)) => op,
+        // Only transform requests come here.
+        Ok(None) => return,
+        Err(e) => {
+            diags.error(&req.loc, format!("{}: {e}", req.kind.name()));
+            return;
+        }
+    };
+    warn_singular(req, &op, diags);
+    if req.kind == Kind::Transform {
+        *chain = Arc::new(Chain::identity());
+    }
+    Arc::make_mut(chain).push_shared(Motion::Static(op), recent);
+}
+
+/// `apply` for a motion block's keys.
+fn apply_keys(
+    chain: &mut Arc<Chain>,
+    recent: &mut RecentFactors,
+    reqs: &[Request],
+    times: &[f64],
+    diags: &mut Diagnostics,
+) {
+    let ops: Result<Vec<Op>, String> = reqs
+        .iter()
+        .map(|r| op_of(r).map(|o| o.expect("transform kind")))
+        .collect();
+    let mut ops = match ops {
+        Ok(o) => o,
+        Err(e) => {
+            diags.error(&reqs[0].loc, format!("{}: {e}", reqs[0].kind.name()));
+            return;
+        }
+    };
+    warn_singular(&reqs[0], &ops[0], diags);
+    if let Some((k, turn)) = cap_key_turns(&mut ops)
+        && let (Op::Rotate(a, _), Op::Rotate(b, _)) = (&ops[k - 1], &ops[k])
+    {
+        diags.warning(
+            &reqs[k].loc,
+            format!(
+                "Rotate: {turn:.6e} degrees from the previous key is more than the \
+                 {MAX_KEY_TURN_DEG} that motion blur follows; rendered as {:.1}, the same \
+                 fraction of a turn",
+                b - a
+            ),
+        );
+    }
+    let f = if ops.len() == 1 {
+        Motion::Static(ops[0].clone())
+    } else {
+        Motion::from_keys(times, ops)
+    };
+    if reqs[0].kind == Kind::Transform {
+        // Transform replaces the current transform (object to world inside the world).
+        *chain = Arc::new(Chain::identity());
+    }
+    Arc::make_mut(chain).push_shared(f, recent);
 }
 
 #[cfg(test)]

@@ -20,5 +20,5 @@ pub use diag::{Diagnostic, Diagnostics, ErrorMode, Loc, Severity, end_loc};
 pub use params::{Class, Decl, Declarations, Param, ParamList, Type, Values};
 pub use parser::{ParseEnd, RiHandler, parse, parse_framed};
 pub use recorder::{Recorder, record};
-pub use requests::{Arg, ArgSpec, Kind, Request};
+pub use requests::{Arg, ArgSpec, BasisArg, Handle, Kind, Request, Typed};
 pub use stream::{StreamEnd, parse_stream};

@@ -51,8 +51,205 @@ pub enum Arg {
     None,
 }
 
+/// What a typed field reads where a request has no argument at its place (never, for a
+/// request that conforms).
+static NO_ARG: Arg = Arg::None;
+
+/// A light or object handle as written: a number or a name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Handle<'a> {
+    Int(i32),
+    Name(&'a str),
+}
+
+impl<'a> Handle<'a> {
+    fn of(a: &'a Arg) -> Self {
+        match a {
+            Arg::Int(v) => Handle::Int(*v),
+            Arg::Str(s) => Handle::Name(s),
+            _ => Handle::Name(""),
+        }
+    }
+
+    /// The handle as text ("1" for integer handles), so both kinds share one table.
+    pub fn key(&self) -> String {
+        match self {
+            Handle::Int(v) => v.to_string(),
+            Handle::Name(s) => s.to_string(),
+        }
+    }
+
+    fn to_arg(self) -> Arg {
+        match self {
+            Handle::Int(v) => Arg::Int(v),
+            Handle::Name(s) => Arg::Str(s.to_string()),
+        }
+    }
+}
+
+/// A `Basis` argument: a standard basis by name, or a matrix of 16 numbers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BasisArg<'a> {
+    Name(&'a str),
+    Matrix(&'a [f64; 16]),
+}
+
+impl<'a> BasisArg<'a> {
+    fn of(a: &'a Arg) -> Self {
+        match a {
+            Arg::Str(s) => BasisArg::Name(s),
+            Arg::Floats(v) => BasisArg::Matrix(v.as_slice().try_into().unwrap_or(&[0.0; 16])),
+            _ => BasisArg::Name(""),
+        }
+    }
+
+    fn to_arg(self) -> Arg {
+        match self {
+            BasisArg::Name(s) => Arg::Str(s.to_string()),
+            BasisArg::Matrix(m) => Arg::Floats(m.to_vec()),
+        }
+    }
+}
+
+/// The Rust type a typed request's field has for each [`ArgSpec`]: borrowed from the
+/// request, so that reading a request typed copies nothing but numbers.
+macro_rules! arg_type {
+    ($l:lifetime, Int) => { i32 };
+    ($l:lifetime, Float) => { f64 };
+    ($l:lifetime, Str) => { &$l str };
+    ($l:lifetime, Floats($n:literal)) => { &$l [f64; $n] };
+    ($l:lifetime, FloatArray) => { &$l [f64] };
+    ($l:lifetime, IntArray) => { &$l [i32] };
+    ($l:lifetime, StrArray) => { &$l [String] };
+    ($l:lifetime, Handle) => { Handle<$l> };
+    ($l:lifetime, Basis) => { BasisArg<$l> };
+    ($l:lifetime, OptInt) => { ::core::option::Option<i32> };
+    ($l:lifetime, Rest) => { &$l [Arg] };
+}
+
+/// A field's value read from its `&Arg`. The arms that do not match the spec give the
+/// same defaults the positional accessors (`Request::float` and the rest) give; they are
+/// reached only by a request that does not conform, which `Context::request` refuses
+/// before anything reads it.
+macro_rules! arg_value {
+    ($a:expr, Int) => {
+        match $a {
+            Arg::Int(v) => *v,
+            Arg::Float(v) => *v as i32,
+            _ => 0,
+        }
+    };
+    ($a:expr, Float) => {
+        match $a {
+            Arg::Float(v) => *v,
+            Arg::Int(v) => *v as f64,
+            _ => 0.0,
+        }
+    };
+    ($a:expr, Str) => {
+        match $a {
+            Arg::Str(s) => s.as_str(),
+            _ => "",
+        }
+    };
+    ($a:expr, Floats($n:literal)) => {
+        match $a {
+            Arg::Floats(v) => <&[f64; $n]>::try_from(v.as_slice()).unwrap_or(&[0.0; $n]),
+            _ => &[0.0; $n],
+        }
+    };
+    ($a:expr, FloatArray) => {
+        match $a {
+            Arg::Floats(v) => v.as_slice(),
+            _ => &[],
+        }
+    };
+    ($a:expr, IntArray) => {
+        match $a {
+            Arg::Ints(v) => v.as_slice(),
+            _ => &[],
+        }
+    };
+    ($a:expr, StrArray) => {
+        match $a {
+            Arg::Strs(v) => v.as_slice(),
+            _ => &[],
+        }
+    };
+    ($a:expr, Handle) => {
+        Handle::of($a)
+    };
+    ($a:expr, Basis) => {
+        BasisArg::of($a)
+    };
+    ($a:expr, OptInt) => {
+        match $a {
+            Arg::Int(v) => Some(*v),
+            _ => None,
+        }
+    };
+    ($a:expr, Rest) => {
+        match $a {
+            Arg::List(v) => v.as_slice(),
+            _ => &[],
+        }
+    };
+}
+
+/// A field's value as the owned [`Arg`] a [`Request`] holds (`Typed::to_args`).
+macro_rules! arg_owned {
+    ($v:expr, Int) => {
+        Arg::Int(*$v)
+    };
+    ($v:expr, Float) => {
+        Arg::Float(*$v)
+    };
+    ($v:expr, Str) => {
+        Arg::Str($v.to_string())
+    };
+    ($v:expr, Floats($n:literal)) => {
+        Arg::Floats($v.to_vec())
+    };
+    ($v:expr, FloatArray) => {
+        Arg::Floats($v.to_vec())
+    };
+    ($v:expr, IntArray) => {
+        Arg::Ints($v.to_vec())
+    };
+    ($v:expr, StrArray) => {
+        Arg::Strs($v.to_vec())
+    };
+    ($v:expr, Handle) => {
+        $v.to_arg()
+    };
+    ($v:expr, Basis) => {
+        $v.to_arg()
+    };
+    ($v:expr, OptInt) => {
+        $v.map_or(Arg::None, Arg::Int)
+    };
+    ($v:expr, Rest) => {
+        Arg::List($v.to_vec())
+    };
+}
+
+/// The table below is the one place a request's arguments are described. Each line is
+/// `Kind "RIB name" [field: Spec, ...] takes_params supported`, and from it this macro
+/// makes both halves of the request's shape:
+///
+/// - for the parser and `conforms`, the positional [`ArgSpec`] list (`Kind::signature`);
+/// - for the code that applies or builds a request, one variant of [`Typed`] with a
+///   named, typed field per argument (`Typed::PixelFilter { name, xwidth, ywidth }`).
+///
+/// A handler matches on `req.typed()` and reads fields by name, so a wrong field name, a
+/// wrong type or a field of another request is a compile error rather than a default at
+/// run time; the C API makes its requests as `Typed` values and `Typed::into_request`,
+/// so it cannot build an argument list the table does not describe. Both halves come
+/// from the same line, so they cannot drift apart. A variant rather than a struct per
+/// request keeps one lifetime-carrying type and lets a match be exhaustive.
 macro_rules! request_table {
-    ($( $kind:ident $name:literal [$($spec:expr),*] $params:literal $supported:literal ;)*) => {
+    ($( $kind:ident $name:literal
+        [$($field:ident : $spec:ident $(($n:literal))?),*] $params:literal $supported:literal ;)*) => {
         /// Every request Streak knows by name.
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         pub enum Kind { $($kind),* }
@@ -64,7 +261,11 @@ macro_rules! request_table {
             }
             pub fn signature(self) -> &'static [ArgSpec] {
                 use ArgSpec::*;
-                match self { $(Kind::$kind => &[$($spec),*]),* }
+                match self { $(Kind::$kind => &[$($spec $(($n))?),*]),* }
+            }
+            /// The names of the positional arguments, in order (for messages and docs).
+            pub fn arg_names(self) -> &'static [&'static str] {
+                match self { $(Kind::$kind => &[$(stringify!($field)),*]),* }
             }
             /// Whether a parameter list follows the positional arguments.
             pub fn takes_params(self) -> bool {
@@ -78,13 +279,52 @@ macro_rules! request_table {
                 match name { $($name => Some(Kind::$kind),)* _ => None }
             }
         }
+
+        /// A request's positional arguments by name and type: one variant per request,
+        /// one field per argument, as the request table gives them (see
+        /// `request_table!`). Borrowed from the [`Request`] it was read from.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Typed<'a> {
+            $($kind { $($field: arg_type!('a, $spec $(($n))?)),* }),*
+        }
+
+        impl Typed<'_> {
+            /// The request this is.
+            pub fn kind(&self) -> Kind {
+                match self { $(Typed::$kind { .. } => Kind::$kind),* }
+            }
+
+            /// The positional arguments a [`Request`] holds for these values.
+            pub fn to_args(&self) -> Args {
+                match self {
+                    $(Typed::$kind { $($field),* } => {
+                        smallvec::smallvec![$(arg_owned!($field, $spec $(($n))?)),*]
+                    })*
+                }
+            }
+        }
+
+        impl Request {
+            /// The arguments by name and type (see [`Typed`]).
+            pub fn typed(&self) -> Typed<'_> {
+                match self.kind {
+                    $(Kind::$kind => match self.args.as_slice() {
+                        [$($field),*] => Typed::$kind { $($field: arg_value!($field, $spec $(($n))?)),* },
+                        _ => {
+                            $(let $field = &NO_ARG;)*
+                            Typed::$kind { $($field: arg_value!($field, $spec $(($n))?)),* }
+                        }
+                    },)*
+                }
+            }
+        }
     };
 }
 
 request_table! {
-    Version "version" [Float] false true;
-    Declare "Declare" [Str, Str] false true;
-    FrameBegin "FrameBegin" [OptInt] false true;
+    Version "version" [version: Float] false true;
+    Declare "Declare" [name: Str, declaration: Str] false true;
+    FrameBegin "FrameBegin" [frame: OptInt] false true;
     FrameEnd "FrameEnd" [] false true;
     WorldBegin "WorldBegin" [] false true;
     WorldEnd "WorldEnd" [] false true;
@@ -92,140 +332,140 @@ request_table! {
     AttributeEnd "AttributeEnd" [] false true;
     TransformBegin "TransformBegin" [] false true;
     TransformEnd "TransformEnd" [] false true;
-    Format "Format" [Int, Int, Float] false true;
-    FrameAspectRatio "FrameAspectRatio" [Float] false true;
-    ScreenWindow "ScreenWindow" [Floats(4)] false true;
-    CropWindow "CropWindow" [Floats(4)] false true;
-    Projection "Projection" [Str] true true;
-    Clipping "Clipping" [Float, Float] false true;
-    ClippingPlane "ClippingPlane" [Floats(6)] false false;
-    Shutter "Shutter" [Float, Float] false true;
-    PixelSamples "PixelSamples" [Float, Float] false true;
-    PixelVariance "PixelVariance" [Float] false true;
-    PixelFilter "PixelFilter" [Str, Float, Float] false true;
-    Exposure "Exposure" [Float, Float] false true;
-    Quantize "Quantize" [Str, Float, Float, Float, Float] false true;
-    Display "Display" [Str, Str, Str] true true;
-    DisplayChannel "DisplayChannel" [Str] true false;
-    Hider "Hider" [Str] true true;
-    ColorSamples "ColorSamples" [FloatArray, FloatArray] false false;
-    RelativeDetail "RelativeDetail" [Float] false true;
-    DepthOfField "DepthOfField" [Rest] false true;
-    Option "Option" [Str] true true;
-    Attribute "Attribute" [Str] true true;
-    Color "Color" [Floats(3)] false true;
-    Opacity "Opacity" [Floats(3)] false true;
-    TextureCoordinates "TextureCoordinates" [Floats(8)] false true;
-    LightSource "LightSource" [Str, Handle] true true;
-    AreaLightSource "AreaLightSource" [Str, Handle] true true;
-    Illuminate "Illuminate" [Handle, Int] false true;
-    Surface "Surface" [Str] true true;
-    Displacement "Displacement" [Str] true true;
-    Atmosphere "Atmosphere" [Str] true true;
-    Interior "Interior" [Str] true true;
-    Exterior "Exterior" [Str] true true;
-    Imager "Imager" [Str] true true;
-    Shader "Shader" [Str, Str] true false;
-    ShadingRate "ShadingRate" [Float] false true;
-    ShadingInterpolation "ShadingInterpolation" [Str] false true;
-    Matte "Matte" [Int] false true;
-    Bound "Bound" [Floats(6)] false true;
-    Detail "Detail" [Floats(6)] false false;
-    DetailRange "DetailRange" [Floats(4)] false false;
-    GeometricApproximation "GeometricApproximation" [Str, Float] false true;
-    GeometricRepresentation "GeometricRepresentation" [Str] false false;
-    MakeOcclusion "MakeOcclusion" [Rest] false false;
-    EditBegin "EditBegin" [Str] true false;
+    Format "Format" [xres: Int, yres: Int, pixel_aspect: Float] false true;
+    FrameAspectRatio "FrameAspectRatio" [aspect: Float] false true;
+    ScreenWindow "ScreenWindow" [window: Floats(4)] false true;
+    CropWindow "CropWindow" [window: Floats(4)] false true;
+    Projection "Projection" [name: Str] true true;
+    Clipping "Clipping" [near: Float, far: Float] false true;
+    ClippingPlane "ClippingPlane" [plane: Floats(6)] false false;
+    Shutter "Shutter" [open: Float, close: Float] false true;
+    PixelSamples "PixelSamples" [xsamples: Float, ysamples: Float] false true;
+    PixelVariance "PixelVariance" [variation: Float] false true;
+    PixelFilter "PixelFilter" [name: Str, xwidth: Float, ywidth: Float] false true;
+    Exposure "Exposure" [gain: Float, gamma: Float] false true;
+    Quantize "Quantize" [ty: Str, one: Float, min: Float, max: Float, dither: Float] false true;
+    Display "Display" [name: Str, driver: Str, mode: Str] true true;
+    DisplayChannel "DisplayChannel" [channel: Str] true false;
+    Hider "Hider" [name: Str] true true;
+    ColorSamples "ColorSamples" [nrgb: FloatArray, rgbn: FloatArray] false false;
+    RelativeDetail "RelativeDetail" [detail: Float] false true;
+    DepthOfField "DepthOfField" [values: Rest] false true;
+    Option "Option" [name: Str] true true;
+    Attribute "Attribute" [name: Str] true true;
+    Color "Color" [rgb: Floats(3)] false true;
+    Opacity "Opacity" [rgb: Floats(3)] false true;
+    TextureCoordinates "TextureCoordinates" [st: Floats(8)] false true;
+    LightSource "LightSource" [name: Str, handle: Handle] true true;
+    AreaLightSource "AreaLightSource" [name: Str, handle: Handle] true true;
+    Illuminate "Illuminate" [light: Handle, on: Int] false true;
+    Surface "Surface" [name: Str] true true;
+    Displacement "Displacement" [name: Str] true true;
+    Atmosphere "Atmosphere" [name: Str] true true;
+    Interior "Interior" [name: Str] true true;
+    Exterior "Exterior" [name: Str] true true;
+    Imager "Imager" [name: Str] true true;
+    Shader "Shader" [name: Str, handle: Str] true false;
+    ShadingRate "ShadingRate" [rate: Float] false true;
+    ShadingInterpolation "ShadingInterpolation" [ty: Str] false true;
+    Matte "Matte" [on: Int] false true;
+    Bound "Bound" [bound: Floats(6)] false true;
+    Detail "Detail" [bound: Floats(6)] false false;
+    DetailRange "DetailRange" [range: Floats(4)] false false;
+    GeometricApproximation "GeometricApproximation" [ty: Str, value: Float] false true;
+    GeometricRepresentation "GeometricRepresentation" [ty: Str] false false;
+    MakeOcclusion "MakeOcclusion" [values: Rest] false false;
+    EditBegin "EditBegin" [name: Str] true false;
     EditEnd "EditEnd" [] false false;
-    Orientation "Orientation" [Str] false true;
+    Orientation "Orientation" [orientation: Str] false true;
     ReverseOrientation "ReverseOrientation" [] false true;
-    Sides "Sides" [Int] false true;
+    Sides "Sides" [sides: Int] false true;
     Identity "Identity" [] false true;
-    Transform "Transform" [Floats(16)] false true;
-    ConcatTransform "ConcatTransform" [Floats(16)] false true;
-    Perspective "Perspective" [Float] false true;
-    Translate "Translate" [Floats(3)] false true;
-    Rotate "Rotate" [Floats(4)] false true;
-    Scale "Scale" [Floats(3)] false true;
-    Skew "Skew" [Floats(7)] false true;
-    Deformation "Deformation" [Str] true false;
-    CoordinateSystem "CoordinateSystem" [Str] false true;
-    ScopedCoordinateSystem "ScopedCoordinateSystem" [Str] false true;
-    CoordSysTransform "CoordSysTransform" [Str] false true;
-    MotionBegin "MotionBegin" [FloatArray] false true;
+    Transform "Transform" [matrix: Floats(16)] false true;
+    ConcatTransform "ConcatTransform" [matrix: Floats(16)] false true;
+    Perspective "Perspective" [fov: Float] false true;
+    Translate "Translate" [xyz: Floats(3)] false true;
+    Rotate "Rotate" [angle_axis: Floats(4)] false true;
+    Scale "Scale" [xyz: Floats(3)] false true;
+    Skew "Skew" [angle_axes: Floats(7)] false true;
+    Deformation "Deformation" [name: Str] true false;
+    CoordinateSystem "CoordinateSystem" [name: Str] false true;
+    ScopedCoordinateSystem "ScopedCoordinateSystem" [name: Str] false true;
+    CoordSysTransform "CoordSysTransform" [name: Str] false true;
+    MotionBegin "MotionBegin" [times: FloatArray] false true;
     MotionEnd "MotionEnd" [] false true;
-    Sphere "Sphere" [Floats(4)] true true;
-    Cone "Cone" [Floats(3)] true true;
-    Cylinder "Cylinder" [Floats(4)] true true;
-    Hyperboloid "Hyperboloid" [Floats(7)] true true;
-    Paraboloid "Paraboloid" [Floats(4)] true true;
-    Disk "Disk" [Floats(3)] true true;
-    Torus "Torus" [Floats(5)] true true;
+    Sphere "Sphere" [dims: Floats(4)] true true;
+    Cone "Cone" [dims: Floats(3)] true true;
+    Cylinder "Cylinder" [dims: Floats(4)] true true;
+    Hyperboloid "Hyperboloid" [dims: Floats(7)] true true;
+    Paraboloid "Paraboloid" [dims: Floats(4)] true true;
+    Disk "Disk" [dims: Floats(3)] true true;
+    Torus "Torus" [dims: Floats(5)] true true;
     Polygon "Polygon" [] true true;
-    GeneralPolygon "GeneralPolygon" [IntArray] true true;
-    PointsPolygons "PointsPolygons" [IntArray, IntArray] true true;
-    PointsGeneralPolygons "PointsGeneralPolygons" [IntArray, IntArray, IntArray] true true;
-    Basis "Basis" [Basis, Int, Basis, Int] false true;
-    Patch "Patch" [Str] true true;
-    PatchMesh "PatchMesh" [Str, Int, Str, Int, Str] true true;
-    NuPatch "NuPatch" [Int, Int, FloatArray, Float, Float, Int, Int, FloatArray, Float, Float] true true;
-    TrimCurve "TrimCurve" [IntArray, IntArray, FloatArray, FloatArray, FloatArray, IntArray, FloatArray, FloatArray, FloatArray] false true;
-    SubdivisionMesh "SubdivisionMesh" [Rest] false false;
-    HierarchicalSubdivisionMesh "HierarchicalSubdivisionMesh" [Rest] false false;
+    GeneralPolygon "GeneralPolygon" [nverts: IntArray] true true;
+    PointsPolygons "PointsPolygons" [nverts: IntArray, verts: IntArray] true true;
+    PointsGeneralPolygons "PointsGeneralPolygons" [nloops: IntArray, nverts: IntArray, verts: IntArray] true true;
+    Basis "Basis" [ubasis: Basis, ustep: Int, vbasis: Basis, vstep: Int] false true;
+    Patch "Patch" [ty: Str] true true;
+    PatchMesh "PatchMesh" [ty: Str, nu: Int, uwrap: Str, nv: Int, vwrap: Str] true true;
+    NuPatch "NuPatch" [nu: Int, uorder: Int, uknot: FloatArray, umin: Float, umax: Float, nv: Int, vorder: Int, vknot: FloatArray, vmin: Float, vmax: Float] true true;
+    TrimCurve "TrimCurve" [ncurves: IntArray, order: IntArray, knot: FloatArray, min: FloatArray, max: FloatArray, n: IntArray, u: FloatArray, v: FloatArray, w: FloatArray] false true;
+    SubdivisionMesh "SubdivisionMesh" [values: Rest] false false;
+    HierarchicalSubdivisionMesh "HierarchicalSubdivisionMesh" [values: Rest] false false;
     Points "Points" [] true false;
-    Curves "Curves" [Str, IntArray, Str] true false;
-    Blobby "Blobby" [Rest] false false;
-    Geometry "Geometry" [Str] true true;
-    SolidBegin "SolidBegin" [Str] false false;
+    Curves "Curves" [ty: Str, nvertices: IntArray, wrap: Str] true false;
+    Blobby "Blobby" [values: Rest] false false;
+    Geometry "Geometry" [ty: Str] true true;
+    SolidBegin "SolidBegin" [operation: Str] false false;
     SolidEnd "SolidEnd" [] false false;
-    ObjectBegin "ObjectBegin" [Handle] false true;
+    ObjectBegin "ObjectBegin" [handle: Handle] false true;
     ObjectEnd "ObjectEnd" [] false true;
-    ObjectInstance "ObjectInstance" [Handle] false true;
-    MakeTexture "MakeTexture" [Rest] false false;
-    MakeBump "MakeBump" [Rest] false false;
-    MakeLatLongEnvironment "MakeLatLongEnvironment" [Rest] false false;
-    MakeCubeFaceEnvironment "MakeCubeFaceEnvironment" [Rest] false false;
-    MakeShadow "MakeShadow" [Rest] false false;
-    MakeBrickMap "MakeBrickMap" [Rest] false false;
-    ErrorHandler "ErrorHandler" [Str] false true;
-    ArchiveRecord "ArchiveRecord" [Str, Rest] false true;
-    ReadArchive "ReadArchive" [Str] true true;
-    ArchiveBegin "ArchiveBegin" [Str] true true;
+    ObjectInstance "ObjectInstance" [handle: Handle] false true;
+    MakeTexture "MakeTexture" [values: Rest] false false;
+    MakeBump "MakeBump" [values: Rest] false false;
+    MakeLatLongEnvironment "MakeLatLongEnvironment" [values: Rest] false false;
+    MakeCubeFaceEnvironment "MakeCubeFaceEnvironment" [values: Rest] false false;
+    MakeShadow "MakeShadow" [values: Rest] false false;
+    MakeBrickMap "MakeBrickMap" [values: Rest] false false;
+    ErrorHandler "ErrorHandler" [name: Str] false true;
+    ArchiveRecord "ArchiveRecord" [ty: Str, text: Rest] false true;
+    ReadArchive "ReadArchive" [name: Str] true true;
+    ArchiveBegin "ArchiveBegin" [name: Str] true true;
     ArchiveEnd "ArchiveEnd" [] false true;
-    Procedural "Procedural" [Str, StrArray, Floats(6)] false true;
-    Procedural2 "Procedural2" [Str, Str] true true;
-    IfBegin "IfBegin" [Str] true true;
-    ElseIf "ElseIf" [Str] true true;
+    Procedural "Procedural" [generator: Str, data: StrArray, bound: Floats(6)] false true;
+    Procedural2 "Procedural2" [generator: Str, bound_routine: Str] true true;
+    IfBegin "IfBegin" [condition: Str] true true;
+    ElseIf "ElseIf" [condition: Str] true true;
     Else "Else" [] false true;
     IfEnd "IfEnd" [] false true;
-    System "System" [Str] false false;
-    Resource "Resource" [Str, Str] true true;
+    System "System" [command: Str] false false;
+    Resource "Resource" [handle: Str, ty: Str] true true;
     ResourceBegin "ResourceBegin" [] false true;
     ResourceEnd "ResourceEnd" [] false true;
-    Camera "Camera" [Str] true true;
+    Camera "Camera" [name: Str] true true;
     // RenderMan's RIS-era requests: accepted with a warning, stood in for where a built-in
     // does the job (see ri::ris).
-    Light "Light" [Str, Handle] true true;
-    Bxdf "Bxdf" [Str, Str] true true;
-    Pattern "Pattern" [Str, Str] true true;
-    Integrator "Integrator" [Str, Str] true true;
-    LightFilter "LightFilter" [Str, Str] true true;
-    DisplayFilter "DisplayFilter" [Str, Str] true true;
-    SampleFilter "SampleFilter" [Str, Str] true true;
+    Light "Light" [name: Str, handle: Handle] true true;
+    Bxdf "Bxdf" [name: Str, handle: Str] true true;
+    Pattern "Pattern" [name: Str, handle: Str] true true;
+    Integrator "Integrator" [name: Str, handle: Str] true true;
+    LightFilter "LightFilter" [name: Str, handle: Str] true true;
+    DisplayFilter "DisplayFilter" [name: Str, handle: Str] true true;
+    SampleFilter "SampleFilter" [name: Str, handle: Str] true true;
     // Later PRMan requests Streak knows by name only: one warning each, then skipped, so
     // files that use them still render.
-    Volume "Volume" [Rest] false false;
-    VolumePixelSamples "VolumePixelSamples" [Rest] false false;
-    VPAtmosphere "VPAtmosphere" [Rest] false false;
-    VPInterior "VPInterior" [Rest] false false;
-    VPSurface "VPSurface" [Rest] false false;
-    ShaderLayer "ShaderLayer" [Rest] false false;
-    ConnectShaderLayers "ConnectShaderLayers" [Rest] false false;
-    EditAttributeBegin "EditAttributeBegin" [Rest] false false;
+    Volume "Volume" [values: Rest] false false;
+    VolumePixelSamples "VolumePixelSamples" [values: Rest] false false;
+    VPAtmosphere "VPAtmosphere" [values: Rest] false false;
+    VPInterior "VPInterior" [values: Rest] false false;
+    VPSurface "VPSurface" [values: Rest] false false;
+    ShaderLayer "ShaderLayer" [values: Rest] false false;
+    ConnectShaderLayers "ConnectShaderLayers" [values: Rest] false false;
+    EditAttributeBegin "EditAttributeBegin" [values: Rest] false false;
     EditAttributeEnd "EditAttributeEnd" [] false false;
-    EditWorldBegin "EditWorldBegin" [Rest] false false;
+    EditWorldBegin "EditWorldBegin" [values: Rest] false false;
     EditWorldEnd "EditWorldEnd" [] false false;
-    PixelSampleImager "PixelSampleImager" [Rest] false false;
+    PixelSampleImager "PixelSampleImager" [values: Rest] false false;
 }
 
 /// One parsed request: its kind, positional arguments (matching the signature) and
@@ -253,6 +493,11 @@ impl Request {
             args: args.into(),
             params,
         }
+    }
+
+    /// A request made from typed values, as the C API makes them.
+    pub fn from_typed(t: Typed<'_>, loc: Loc, params: ParamList) -> Self {
+        Request::new(t.kind(), loc, t.to_args(), params)
     }
 
     /// Whether the arguments have the shapes the request table gives. The parser only builds

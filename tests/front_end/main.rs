@@ -7,6 +7,7 @@
 mod common;
 
 mod cli;
+mod closed_lists;
 mod exporter_rib;
 mod rib_arrays;
 mod rib_binary;

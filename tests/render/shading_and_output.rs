@@ -293,6 +293,20 @@ fn an_unknown_display_mode_is_a_located_error() {
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("unknown mode \"rgbq\""), "{err}");
+    // It lists the modes there are, each of which renders.
+    let list = err.split("(Streak has ").nth(1).expect("a list of modes");
+    let modes: Vec<&str> = list[..list.find(')').unwrap()].split(", ").collect();
+    assert_eq!(modes, ["rgb", "rgba", "rgbz", "rgbaz", "a", "z", "az"]);
+    for mode in modes {
+        let display = format!("Display \"x.exr\" \"file\" \"{mode}\"");
+        std::fs::write(dir.path().join("s.rib"), grey(&display, "", 0.5)).unwrap();
+        let o = streak(&["render", "s.rib"], dir.path());
+        assert!(
+            o.status.success(),
+            "{mode}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
 }
 
 /// J1 by its integral form, (1/π) ∫₀^π cos(τ − x sin τ) dτ, with Simpson's rule.
