@@ -497,7 +497,14 @@ impl<'a> Context<'a> {
             return;
         }
         let kind = block.reqs[0].kind;
-        if transform::op_of(&block.reqs[0]).ok().flatten().is_some() {
+        // A transform's keys, unless its first key cannot be made (a degenerate Skew),
+        // which is carried out alone below so that its error is given.
+        let first_is_transform = match kind {
+            Kind::Identity => false,
+            Kind::Skew => transform::op_of(&block.reqs[0]).is_ok(),
+            k => transform::applies_to(k),
+        };
+        if first_is_transform {
             let (xform, recent) = (&mut self.xform, &mut self.recent_factors);
             transform::apply(xform, recent, &block.reqs, &block.times, diags);
         } else if prims::is_geometry(kind) {
@@ -963,14 +970,9 @@ impl<'a> Context<'a> {
         }
         let loc = &req.loc;
         match req.kind {
-            k if options::applies_to(k) => {
-                options::apply(&mut self.options, &req, self.in_world, diags)
-            }
-            k if attributes::applies_to(k) => {
-                let (o, c, x, w) = (&self.options, &self.camera, &self.xform, self.in_world);
-                let to_camera = || to_camera_open(o, c, x, w);
-                attributes::apply(&mut self.attrs, &req, to_camera, diags)
-            }
+            // The groups most requests of a large scene belong to come first: geometry,
+            // then transforms and attributes (a crowd's), then options.
+            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(&req), &[], diags),
             k if transform::applies_to(k) => transform::apply(
                 &mut self.xform,
                 &mut self.recent_factors,
@@ -978,7 +980,14 @@ impl<'a> Context<'a> {
                 &[],
                 diags,
             ),
-            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(&req), &[], diags),
+            k if attributes::applies_to(k) => {
+                let (o, c, x, w) = (&self.options, &self.camera, &self.xform, self.in_world);
+                let to_camera = || to_camera_open(o, c, x, w);
+                attributes::apply(&mut self.attrs, &req, to_camera, diags)
+            }
+            k if options::applies_to(k) => {
+                options::apply(&mut self.options, &req, self.in_world, diags)
+            }
             Kind::Version | Kind::Declare | Kind::ErrorHandler | Kind::ArchiveRecord => {}
             Kind::FrameBegin => self.frame_begin(&req, diags),
             Kind::FrameEnd => self.pop(Scope::Frame, &req, diags),

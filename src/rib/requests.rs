@@ -263,10 +263,6 @@ macro_rules! request_table {
                 use ArgSpec::*;
                 match self { $(Kind::$kind => &[$($spec $(($n))?),*]),* }
             }
-            /// The names of the positional arguments, in order (for messages and docs).
-            pub fn arg_names(self) -> &'static [&'static str] {
-                match self { $(Kind::$kind => &[$(stringify!($field)),*]),* }
-            }
             /// Whether a parameter list follows the positional arguments.
             pub fn takes_params(self) -> bool {
                 match self { $(Kind::$kind => $params),* }
@@ -305,7 +301,9 @@ macro_rules! request_table {
         }
 
         impl Request {
-            /// The arguments by name and type (see [`Typed`]).
+            /// The arguments by name and type (see [`Typed`]). Inlined, so that where a
+            /// caller matches one variant the two matches fold into one.
+            #[inline]
             pub fn typed(&self) -> Typed<'_> {
                 match self.kind {
                     $(Kind::$kind => match self.args.as_slice() {
@@ -497,7 +495,12 @@ impl Request {
 
     /// A request made from typed values, as the C API makes them.
     pub fn from_typed(t: Typed<'_>, loc: Loc, params: ParamList) -> Self {
-        Request::new(t.kind(), loc, t.to_args(), params)
+        Request {
+            kind: t.kind(),
+            loc,
+            args: t.to_args(),
+            params,
+        }
     }
 
     /// Whether the arguments have the shapes the request table gives. The parser only builds
@@ -601,6 +604,84 @@ mod tests {
         assert!(!short.conforms());
         let missing = Request::new(Kind::Translate, loc, vec![], ParamList::default());
         assert!(!missing.conforms());
+    }
+
+    #[test]
+    fn typed_fields_are_the_positional_arguments_by_name() {
+        let loc = Loc::internal("t");
+        let args = vec![Arg::Str("box".into()), Arg::Float(2.0), Arg::Int(3)];
+        let req = Request::new(Kind::PixelFilter, loc.clone(), args, ParamList::default());
+        assert_eq!(
+            req.typed(),
+            Typed::PixelFilter {
+                name: "box",
+                xwidth: 2.0,
+                ywidth: 3.0
+            }
+        );
+        let req = Request::new(
+            Kind::Rotate,
+            loc.clone(),
+            vec![Arg::Floats(vec![90.0, 0.0, 1.0, 0.0])],
+            ParamList::default(),
+        );
+        assert_eq!(
+            req.typed(),
+            Typed::Rotate {
+                angle_axis: &[90.0, 0.0, 1.0, 0.0]
+            }
+        );
+        // A request that does not conform (never carried out) reads as defaults, not a panic.
+        let short = Request::new(Kind::Rotate, loc, vec![], ParamList::default());
+        assert_eq!(
+            short.typed(),
+            Typed::Rotate {
+                angle_axis: &[0.0; 4]
+            }
+        );
+    }
+
+    #[test]
+    fn typed_values_make_requests_that_conform_and_read_back() {
+        let loc = Loc::internal("t");
+        let matrix = [2.0; 16];
+        let samples: Vec<Typed> = vec![
+            Typed::FrameBegin { frame: Some(3) },
+            Typed::FrameBegin { frame: None },
+            Typed::Format {
+                xres: 64,
+                yres: 48,
+                pixel_aspect: 1.0,
+            },
+            Typed::Quantize {
+                ty: "rgba",
+                one: 255.0,
+                min: 0.0,
+                max: 255.0,
+                dither: 0.5,
+            },
+            Typed::Illuminate {
+                light: Handle::Name("key"),
+                on: 1,
+            },
+            Typed::ObjectInstance {
+                handle: Handle::Int(4),
+            },
+            Typed::Basis {
+                ubasis: BasisArg::Name("bezier"),
+                ustep: 3,
+                vbasis: BasisArg::Matrix(&matrix),
+                vstep: 1,
+            },
+            Typed::MotionBegin { times: &[0.0, 1.0] },
+            Typed::WorldBegin {},
+        ];
+        for t in samples {
+            let req = Request::from_typed(t, loc.clone(), ParamList::default());
+            assert_eq!(req.kind, t.kind());
+            assert!(req.conforms(), "{t:?}");
+            assert_eq!(req.typed(), t);
+        }
     }
 
     #[test]
