@@ -1,6 +1,7 @@
-//! The one request table: every RIB request's name, argument signature, whether it takes a
-//! parameter list, and whether Streak implements it. The parser, `streak cat` and the scene
-//! builder all read this table.
+//! The one request table: every RIB request's name, its arguments by name and type,
+//! whether it takes a parameter list, and whether Streak implements it. The parser reads
+//! the positional signature it gives; the scene builder and the C API read and make
+//! requests through the typed view it gives ([`Typed`]).
 
 use smallvec::SmallVec;
 
@@ -243,7 +244,7 @@ macro_rules! arg_owned {
 ///
 /// A handler matches on `req.typed()` and reads fields by name, so a wrong field name, a
 /// wrong type or a field of another request is a compile error rather than a default at
-/// run time; the C API makes its requests as `Typed` values and `Typed::into_request`,
+/// run time; the C API makes its requests as `Typed` values and `Request::from_typed`,
 /// so it cannot build an argument list the table does not describe. Both halves come
 /// from the same line, so they cannot drift apart. A variant rather than a struct per
 /// request keeps one lifetime-carrying type and lets a match be exhaustive.
@@ -301,9 +302,10 @@ macro_rules! request_table {
         }
 
         impl Request {
-            /// The arguments by name and type (see [`Typed`]). Inlined, so that where a
-            /// caller matches one variant the two matches fold into one.
-            #[inline]
+            /// The arguments by name and type (see [`Typed`]). Always inlined: at each
+            /// caller the match that makes the variant and the caller's match on it fold
+            /// into one, so reading a request typed costs what reading it by position did.
+            #[inline(always)]
             pub fn typed(&self) -> Typed<'_> {
                 match self.kind {
                     $(Kind::$kind => match self.args.as_slice() {
