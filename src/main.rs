@@ -5,23 +5,6 @@ mod cli;
 
 use std::process::ExitCode;
 
-/// mimalloc rather than the system allocator: a front end's requests are made on the
-/// thread that parses ahead and freed on the one that builds the scene
-/// (`rib::parse_stream_ahead`), which glibc's per-thread arenas make cost more than the
-/// parse saves, and the renderer's small allocations are cheaper in it too.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
-/// Freed memory goes back to the system at once, so that peak RSS stays what the
-/// renderer holds; with the pages kept a while (mimalloc's default) and transparent huge
-/// pages (off in the build, `no_thp`), a 10,000-character crowd peaked at a third more.
-fn tune_allocator() {
-    use mimalloc::sys::{mi_option_purge_delay, mi_option_set};
-    // SAFETY: `mi_option_set` only stores an option's value, which mimalloc reads each
-    // time it decides to purge; it is called once, before any other thread exists.
-    unsafe { mi_option_set(mi_option_purge_delay, 0) };
-}
-
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
@@ -81,7 +64,6 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    tune_allocator();
     let cli = Cli::parse();
     let ok = match cli.command {
         Command::Render(args) => cli::render::run(args),

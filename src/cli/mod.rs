@@ -67,19 +67,19 @@ fn open_input<'a>(
     name: &str,
     held: &'a Held,
     diags: &mut Diagnostics,
-) -> (Option<Box<dyn std::io::Read + Send + 'a>>, String) {
+) -> (Option<Box<dyn std::io::Read + 'a>>, String) {
     let label = if name == "-" {
         "<stdin>".to_string()
     } else {
         name.to_string()
     };
-    let reader: std::io::Result<Box<dyn std::io::Read + Send + 'a>> = match held.get(name) {
+    let reader: std::io::Result<Box<dyn std::io::Read + 'a>> = match held.get(name) {
         Some(bytes) => Ok(Box::new(bytes)),
         None if name == "-" => {
-            streak::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read + Send>)
+            streak::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read>)
         }
         None => streak::rib::source::open_rib(std::path::Path::new(name))
-            .map(|r| r as Box<dyn std::io::Read + Send>),
+            .map(|r| r as Box<dyn std::io::Read>),
     };
     match reader {
         Ok(r) => (Some(r), label),
@@ -98,7 +98,7 @@ pub fn for_each_input(
     files: &[String],
     held: &Held,
     diags: &mut Diagnostics,
-    mut f: impl FnMut(&mut (dyn std::io::Read + Send), &str, &mut Diagnostics),
+    mut f: impl FnMut(&mut dyn std::io::Read, &str, &mut Diagnostics),
 ) {
     for name in files {
         if let (Some(mut r), label) = open_input(name, held, diags) {

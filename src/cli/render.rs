@@ -458,12 +458,7 @@ pub fn run(args: RenderArgs) -> bool {
         let mut end = Loc::new("<stdin>".into(), 0, 0);
         super::for_each_input(&args.files, &held, &mut diags, |input, label, d| {
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            // With a second core, the stream is parsed on it ahead of the scene build.
-            end = if threads > 1 {
-                streak::rib::parse_stream_ahead(input, label, &mut ctx, d).last
-            } else {
-                streak::rib::parse_stream(input, label, &mut ctx, d).last
-            };
+            end = streak::rib::parse_stream(input, label, &mut ctx, d).last;
         });
         ctx.finish(&end, &mut diags);
     }

@@ -42,6 +42,15 @@ impl Binds {
     /// The bindings of `req` under `attrs`. With only built-in shaders, the parameters of
     /// the built-in surfaces (BINDABLE_PARAMS) are the ones bound, at their sizes.
     pub fn new(req: &Request, attrs: &Attributes, diags: &mut Diagnostics) -> Binds {
+        // Most geometry carries only what the pipeline reads (a crowd's or an exporter's
+        // "P", "N", "st"): nothing to bind, and nothing to look up in the shaders.
+        if req
+            .params
+            .iter()
+            .all(|p| GEOMETRY_VARS.contains(&p.name.as_str()))
+        {
+            return Binds::default();
+        }
         let surface = match &*attrs.surface {
             SurfaceShader::Program(b) => Some(&b.instance.program),
             _ => None,

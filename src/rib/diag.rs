@@ -124,15 +124,6 @@ pub(crate) struct Checkpoint {
     aborted: bool,
 }
 
-/// What one `Diagnostics` reported since it was last taken from (`take_pending`).
-#[derive(Debug, Default)]
-pub(crate) struct Pending {
-    items: Vec<Diagnostic>,
-    errors: usize,
-    warnings: usize,
-    aborted: bool,
-}
-
 impl Diagnostics {
     pub fn new() -> Self {
         Diagnostics {
@@ -194,33 +185,6 @@ impl Diagnostics {
         self.errors = at.errors;
         self.warnings = at.warnings;
         self.aborted = at.aborted;
-    }
-
-    /// Takes what has been reported since the last call, to be carried to the
-    /// `Diagnostics` the stream's requests are carried out against (`rib::ahead`), and
-    /// leaves this one empty but for its mode, its abort and `warning_once`'s keys.
-    /// `None` when nothing has been (most requests), which costs a request nothing more.
-    pub(crate) fn take_pending(&mut self) -> Option<Box<Pending>> {
-        if self.items.is_empty() && self.errors == 0 && self.warnings == 0 && !self.aborted {
-            return None;
-        }
-        Some(Box::new(Pending {
-            items: std::mem::take(&mut self.items),
-            errors: std::mem::take(&mut self.errors),
-            warnings: std::mem::take(&mut self.warnings),
-            aborted: self.aborted,
-        }))
-    }
-
-    /// Adds what another `Diagnostics` reported under the same mode (`take_pending`), as
-    /// if it had been reported here: counted, kept up to `max_items`, aborting if it did.
-    pub(crate) fn absorb(&mut self, p: Option<Box<Pending>>) {
-        let Some(p) = p else { return };
-        self.errors += p.errors;
-        self.warnings += p.warnings;
-        self.aborted |= p.aborted;
-        let room = self.max_items.max(1).saturating_sub(self.items.len());
-        self.items.extend(p.items.into_iter().take(room));
     }
 
     pub fn has_errors(&self) -> bool {

@@ -1,7 +1,6 @@
 //! The RIB front end: lexer (ASCII and binary), parser, request table, parameter lists,
 //! declarations, diagnostics, the [`RiHandler`] trait, and a writer for normalised RIB.
 
-pub mod ahead;
 pub mod archive_zip;
 pub mod bases;
 pub mod binary;
@@ -17,7 +16,6 @@ pub mod source;
 pub mod stream;
 pub mod writer;
 
-pub use ahead::parse_stream_ahead;
 pub use diag::{Diagnostic, Diagnostics, ErrorMode, Loc, Severity, end_loc};
 pub use params::{Class, Decl, Declarations, Param, ParamList, Type, Values};
 pub use parser::{ParseEnd, RiHandler, parse, parse_framed};

@@ -22,20 +22,18 @@ pub fn read_stdin() -> std::io::Result<Vec<u8>> {
 
 /// Opens a RIB file to be read as a stream (`stream::parse_stream`), inflating it as it is
 /// read if it starts with the gzip magic bytes.
-pub fn open_rib(path: &Path) -> std::io::Result<Box<dyn Read + Send>> {
+pub fn open_rib(path: &Path) -> std::io::Result<Box<dyn Read>> {
     gunzip_stream(std::fs::File::open(path)?)
 }
 
 /// Standard input as a stream (with the same gzip detection): frames render as their text
 /// arrives.
-pub fn open_stdin() -> std::io::Result<Box<dyn Read + Send>> {
-    // Not locked for the whole stream: a lock cannot move to the thread that parses
-    // ahead (`rib::ahead`), and the stream is read a large piece at a time.
-    gunzip_stream(std::io::stdin())
+pub fn open_stdin() -> std::io::Result<Box<dyn Read>> {
+    gunzip_stream(std::io::stdin().lock())
 }
 
 /// `raw` as it is, or inflated when its first two bytes are the gzip magic.
-pub fn gunzip_stream(mut raw: impl Read + Send + 'static) -> std::io::Result<Box<dyn Read + Send>> {
+pub fn gunzip_stream(mut raw: impl Read + 'static) -> std::io::Result<Box<dyn Read>> {
     let mut head = Vec::with_capacity(2);
     (&mut raw).take(2).read_to_end(&mut head)?;
     let whole = std::io::Cursor::new(head).chain(raw);

@@ -245,8 +245,8 @@ fn stream_of_every_kind() -> String {
     s
 }
 
-/// The stream is parsed ahead of the scene build on a second thread: what is reported,
-/// where, and what renders must not depend on it.
+/// What is reported, where, and what renders do not depend on the thread count, over a
+/// stream of several pieces with frames left out by `--frames`.
 #[test]
 fn diagnostics_and_frames_are_the_same_for_any_thread_count() {
     let dir = tempfile::tempdir().unwrap();
