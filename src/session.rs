@@ -8,14 +8,14 @@ use crate::ri::{Context, Options};
 use crate::rib::Diagnostics;
 
 /// A rendered frame with the options it was rendered under.
-pub struct Frame {
+pub struct RenderedFrame {
     pub options: Options,
     pub result: RenderResult,
 }
 
 /// Renders every frame of `src` (named `file` in diagnostics; relative archive names
 /// resolve against `file`'s folder) with `threads` workers.
-pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<Frame>, Diagnostics) {
+pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<RenderedFrame>, Diagnostics) {
     let mut frames = Vec::new();
     let mut diags = Diagnostics::new();
     {
@@ -28,7 +28,7 @@ pub fn render_rib(src: &[u8], file: &str, threads: usize) -> (Vec<Frame>, Diagno
         let mut ctx = Context::new(Box::new(|scene, _d| {
             let options = (*scene.options).clone();
             let result = render(scene, &cfg);
-            frames.push(Frame { options, result });
+            frames.push(RenderedFrame { options, result });
         }));
         ctx.set_base_dir(Path::new(file).parent().map(Path::to_path_buf));
         ctx.set_arrival_cull(crate::reyes::view::arrival_cull);

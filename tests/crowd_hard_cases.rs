@@ -8,7 +8,7 @@ mod common;
 use std::fmt::Write;
 use std::path::Path;
 
-use streak::session::{Frame, render_rib};
+use streak::session::{RenderedFrame, render_rib};
 
 /// A character about 1.45 units tall standing on y = 0: head, body and two legs that
 /// swing back and forth about the hip through five keys.
@@ -41,7 +41,7 @@ fn frame(w: u32, h: u32, world: &str) -> String {
     )
 }
 
-fn render(src: &str, dir: &Path) -> Frame {
+fn render(src: &str, dir: &Path) -> RenderedFrame {
     let (mut frames, d) = render_rib(src.as_bytes(), &dir.join("crowd.rib").to_string_lossy(), 2);
     assert_eq!(d.errors, 0, "{:?}", common::errors(&d));
     let f = frames.remove(0);
@@ -53,7 +53,7 @@ fn render(src: &str, dir: &Path) -> Frame {
     f
 }
 
-fn covered(f: &Frame) -> f64 {
+fn covered(f: &RenderedFrame) -> f64 {
     common::alpha(f).iter().map(|&a| a as f64).sum()
 }
 

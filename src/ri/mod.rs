@@ -9,6 +9,7 @@ pub mod lights;
 pub mod options;
 mod patches;
 pub mod prims;
+mod primvars;
 pub mod ris;
 pub mod scene;
 pub mod searchpath;

@@ -21,7 +21,7 @@ use crate::rib::{Class, Diagnostics, Param, Request, Type, Values};
 
 use super::attributes::{Attributes, Basis, TextureCoords};
 use super::binds::Binds;
-use super::prims::{Counts, Var, Vars, check_counts, finish_mesh, v3};
+use super::primvars::{Counts, Var, Vars, check_counts, finish_mesh, v3};
 
 /// Homogeneous control points (wx, wy, wz, w) of every key, `nu * nv` of them, from P,
 /// Pw, or Pz (whose x and y run evenly over [0, 1] across the control grid).

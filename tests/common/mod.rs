@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use streak::session::{Frame, render_rib};
+use streak::session::{RenderedFrame, render_rib};
 
 /// Renders RIB text; panics with the diagnostics if any error was reported.
-pub fn render_ok(src: &str, threads: usize) -> Frame {
+pub fn render_ok(src: &str, threads: usize) -> RenderedFrame {
     let (mut frames, d) = render_rib(src.as_bytes(), "test.rib", threads);
     assert_eq!(
         d.errors,
@@ -19,12 +19,12 @@ pub fn render_ok(src: &str, threads: usize) -> Frame {
     frames.remove(0)
 }
 
-pub fn alpha(f: &Frame) -> Vec<f32> {
+pub fn alpha(f: &RenderedFrame) -> Vec<f32> {
     f.result.image.rgba.iter().map(|p| p[3]).collect()
 }
 
 /// Asserts that every channel of every pixel is finite.
-pub fn assert_finite(f: &Frame) {
+pub fn assert_finite(f: &RenderedFrame) {
     for (i, p) in f.result.image.rgba.iter().enumerate() {
         assert!(p.iter().all(|v| v.is_finite()), "pixel {i} is {p:?}");
     }
@@ -159,7 +159,7 @@ pub fn column_means(a: &[f32]) -> Vec<f64> {
 
 /// The largest and the mean per-pixel difference (the largest over the four channels)
 /// between two frames' images of the same size.
-pub fn image_difference(a: &Frame, b: &Frame) -> (f32, f32) {
+pub fn image_difference(a: &RenderedFrame, b: &RenderedFrame) -> (f32, f32) {
     let (pa, pb) = (&a.result.image.rgba, &b.result.image.rgba);
     assert_eq!(pa.len(), pb.len(), "image sizes differ");
     let (mut worst, mut sum) = (0.0f32, 0.0f32);

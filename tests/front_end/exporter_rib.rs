@@ -3,16 +3,16 @@
 //! saved), lights keep their handles whatever their shader, newer renderers' requests are
 //! warnings with stand-ins, and misspelt shader parameters are named.
 
-use streak::session::{Frame, render_rib};
+use streak::session::{RenderedFrame, render_rib};
 
-fn render(src: &str) -> (Vec<Frame>, Vec<String>, usize) {
+fn render(src: &str) -> (Vec<RenderedFrame>, Vec<String>, usize) {
     let (frames, d) = render_rib(src.as_bytes(), "test.rib", 2);
     let msgs = d.items.iter().map(|x| x.to_string()).collect();
     (frames, msgs, d.errors)
 }
 
 /// The red channel at the image centre.
-fn centre_red(f: &Frame) -> f32 {
+fn centre_red(f: &RenderedFrame) -> f32 {
     let img = &f.result.image;
     let (w, h) = (f.options.xres as usize, f.options.yres as usize);
     img.rgba[(h / 2) * w + w / 2][0]
@@ -309,7 +309,7 @@ fn coloured(options: &str, body: &str) -> String {
     )
 }
 
-fn centre_rgb(f: &Frame) -> [f32; 3] {
+fn centre_rgb(f: &RenderedFrame) -> [f32; 3] {
     let c = f.result.image.rgba[8 * 16 + 8];
     [c[0], c[1], c[2]]
 }

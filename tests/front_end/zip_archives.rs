@@ -57,7 +57,7 @@ fn cache_dir() -> tempfile::TempDir {
     dir
 }
 
-fn render(dir: &Path, body: &str) -> (Vec<streak::session::Frame>, Vec<String>) {
+fn render(dir: &Path, body: &str) -> (Vec<streak::session::RenderedFrame>, Vec<String>) {
     let src = format!(
         "{ORTHO}Option \"searchpath\" \"archive\" [\"{}\"]\nWorldBegin\nSurface \"constant\"\n{body}\nWorldEnd\n",
         dir.join("caches").display()
@@ -69,7 +69,7 @@ fn render(dir: &Path, body: &str) -> (Vec<streak::session::Frame>, Vec<String>) 
 
 /// Every pixel wholly inside the disc is covered, every pixel wholly outside it is empty,
 /// and the total is the disc's area to within the sampling of its edge pixels.
-fn assert_ball(f: &streak::session::Frame) {
+fn assert_ball(f: &streak::session::RenderedFrame) {
     let alpha = crate::common::alpha(f);
     let (w, h) = (40, 30);
     let mut total = 0.0;
@@ -98,7 +98,7 @@ fn assert_ball(f: &streak::session::Frame) {
     );
 }
 
-fn render_ok(dir: &Path, body: &str) -> streak::session::Frame {
+fn render_ok(dir: &Path, body: &str) -> streak::session::RenderedFrame {
     let (mut frames, msgs) = render(dir, body);
     assert!(msgs.is_empty(), "{body}: {msgs:?}");
     assert_eq!(frames.len(), 1);

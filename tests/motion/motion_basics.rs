@@ -2,7 +2,7 @@
 //! capability is its own issue; this guards the per-key camera-space grids it builds on.)
 
 use crate::common::*;
-use streak::session::Frame;
+use streak::session::RenderedFrame;
 
 #[test]
 fn a_square_moving_at_constant_speed_has_the_exact_time_averaged_coverage() {
@@ -225,7 +225,7 @@ fn motionfactor_coarsens_fast_movers_only() {
         still.result.counts.micropolygons,
         render_ok(&scene(0.0, false), 2).result.counts.micropolygons
     );
-    let sum = |f: &streak::session::Frame| alpha(f).iter().map(|&a| a as f64).sum::<f64>();
+    let sum = |f: &streak::session::RenderedFrame| alpha(f).iter().map(|&a| a as f64).sum::<f64>();
     assert!(
         (sum(&m0) - sum(&m1)).abs() < 1.0,
         "{} vs {}",
@@ -444,7 +444,7 @@ fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
 /// That the two-sided sphere `two` passed over some micropolygons as hidden, made under
 /// `bound` times the sample tests of the one-sided `one` (without the skip its back half's
 /// tests match the front's, about 2x), and drew the same picture.
-fn assert_hidden_half_is_cheap(two: &Frame, one: &Frame, bound: f64, what: &str) {
+fn assert_hidden_half_is_cheap(two: &RenderedFrame, one: &RenderedFrame, bound: f64, what: &str) {
     let (c2, c1) = (&two.result.counts, &one.result.counts);
     assert!(c2.occluded_micropolygons > 0, "{what}");
     assert!(

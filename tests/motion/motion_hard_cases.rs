@@ -406,7 +406,7 @@ fn a_panning_camera_matches_the_average_of_still_frames() {
 }
 
 /// Pixels of `f` short of full coverage, as (x, y, alpha).
-fn uncovered(f: &streak::session::Frame) -> Vec<(usize, usize, f32)> {
+fn uncovered(f: &streak::session::RenderedFrame) -> Vec<(usize, usize, f32)> {
     let w = f.result.image.width as usize;
     alpha(f)
         .iter()

@@ -15,7 +15,7 @@ fn write_archive(dir: &Path) -> String {
     p.to_string_lossy().into_owned()
 }
 
-fn run(src: &str) -> streak::session::Frame {
+fn run(src: &str) -> streak::session::RenderedFrame {
     let (mut frames, d) = render_rib(src.as_bytes(), "p.rib", 2);
     assert_eq!(
         d.errors,

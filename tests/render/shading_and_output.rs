@@ -14,7 +14,7 @@ fn plane_scene(lights: &str, surface: &str) -> String {
     )
 }
 
-fn pixel(f: &streak::session::Frame, x: u32, y: u32) -> [f32; 4] {
+fn pixel(f: &streak::session::RenderedFrame, x: u32, y: u32) -> [f32; 4] {
     f.result.image.rgba[(y * N + x) as usize]
 }
 

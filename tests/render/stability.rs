@@ -11,7 +11,7 @@ fn persp(w: u32, h: u32) -> String {
 
 /// A 64 x 48 level view of a ground plane: every pixel below the horizon (the middle row,
 /// y = 24) is covered and every pixel above it empty, but for the rows beside it.
-fn assert_covered_below_the_horizon(f: &streak::session::Frame) {
+fn assert_covered_below_the_horizon(f: &streak::session::RenderedFrame) {
     let a = alpha(f);
     for y in 0..48 {
         for x in 0..64 {
@@ -199,7 +199,7 @@ fn sweeps_beyond_a_turn_are_a_full_turn() {
     let huge = full.replace("Disk 0 1 360", "Disk 0 1 -1e30");
     let (a, b) = (render_ok(&full, 2), render_ok(&huge, 2));
     assert_finite(&b);
-    let sum = |f: &streak::session::Frame| alpha(f).iter().map(|&x| x as f64).sum::<f64>();
+    let sum = |f: &streak::session::RenderedFrame| alpha(f).iter().map(|&x| x as f64).sum::<f64>();
     assert!(
         (sum(&a) - sum(&b)).abs() < 0.5,
         "{} vs {}",
@@ -429,7 +429,7 @@ fn a_sphere_rushing_in_from_1e10_units_leaves_the_rest_intact() {
     assert_finite(&both);
     let c = &both.result.counts;
     assert_eq!(c.eye_splits, 0, "the bound reached the eye");
-    let sum = |f: &streak::session::Frame| alpha(f).iter().map(|&a| a as f64).sum::<f64>();
+    let sum = |f: &streak::session::RenderedFrame| alpha(f).iter().map(|&a| a as f64).sum::<f64>();
     assert!(sum(&alone) > 10.0);
     assert!(
         (sum(&both) - sum(&alone)).abs() < 1e-3,

@@ -1,6 +1,6 @@
 //! Displacement shaders move P and recompute N; `displacementbound` grows the bounds.
 
-use streak::session::{Frame, render_rib};
+use streak::session::{RenderedFrame, render_rib};
 
 const LIFT: &str = "displacement lift(float amount = 0; float wave = 0;) {
     normal Nf = normalize(faceforward(N, I));
@@ -8,7 +8,7 @@ const LIFT: &str = "displacement lift(float amount = 0; float wave = 0;) {
     N = calculatenormal(P);
 }";
 
-fn render(dir: &std::path::Path, body: &str, res: u32) -> Frame {
+fn render(dir: &std::path::Path, body: &str, res: u32) -> RenderedFrame {
     let src = format!(
         "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat {res} {res} 1\nPixelSamples 4 4\n\
          Projection \"perspective\" \"fov\" [40]\nWorldBegin\n{body}\nWorldEnd\n",
@@ -29,7 +29,7 @@ fn shader_dir() -> tempfile::TempDir {
 const PLANE: &str = "Patch \"bilinear\" \"P\" [-1 -1 0  1 -1 0  -1 1 0  1 1 0]";
 
 /// Pixels covered (the sum of alpha).
-fn coverage(f: &Frame) -> f64 {
+fn coverage(f: &RenderedFrame) -> f64 {
     f.result.image.rgba.iter().map(|p| p[3] as f64).sum()
 }
 
@@ -214,7 +214,7 @@ fn a_displaced_moving_plane_blurs_as_the_nearer_moving_plane() {
         f.remove(0)
     };
     let (a, b) = (r(lifted), r(near));
-    let cov = |f: &Frame| coverage(f);
+    let cov = |f: &RenderedFrame| coverage(f);
     assert!(
         (cov(&a) - cov(&b)).abs() < 0.01 * cov(&b),
         "{} vs {}",

@@ -1,11 +1,11 @@
 //! Primitive variables reaching the shader parameters of their names, of every class and
 //! declared type, against the values they take analytically over the surface.
 
-use streak::session::{Frame, render_rib};
+use streak::session::{RenderedFrame, render_rib};
 
 /// Renders `body` in a `w` x `h` orthographic view of [-1, 1]^2 (one sample per pixel at
 /// its centre, box filter) with the shader `src` written as `name.sl`.
-fn render(name: &str, src: &str, w: u32, h: u32, body: &str) -> (Frame, Vec<String>) {
+fn render(name: &str, src: &str, w: u32, h: u32, body: &str) -> (RenderedFrame, Vec<String>) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join(format!("{name}.sl")), src).unwrap();
     let rib = format!(
@@ -33,7 +33,7 @@ const SQUARE: &str = "Translate 0 0 5\nPatch \"bilinear\" \"P\" [-1 -1 0  1 -1 0
 /// Every pixel (x, y) not on the image's border against `want(u, v)` at its centre; the
 /// largest difference. Flat-shaded micropolygons of a quarter pixel and 16 samples a
 /// pixel leave about 1/(4 w) of u between a sample and its micropolygon's centre.
-fn worst(f: &Frame, want: impl Fn(f32, f32) -> [f32; 3]) -> f32 {
+fn worst(f: &RenderedFrame, want: impl Fn(f32, f32) -> [f32; 3]) -> f32 {
     let img = &f.result.image;
     let (w, h) = (img.width as usize, img.height as usize);
     let mut worst = 0.0f32;

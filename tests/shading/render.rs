@@ -2,13 +2,13 @@
 //! against the built-in shaders (a different implementation of the same formulas) and
 //! against analytic images.
 
-use streak::session::{Frame, render_rib};
+use streak::session::{RenderedFrame, render_rib};
 
 fn shaders_dir() -> String {
     format!("{}/shaders", env!("CARGO_MANIFEST_DIR"))
 }
 
-fn render(src: &str) -> (Frame, Vec<String>) {
+fn render(src: &str) -> (RenderedFrame, Vec<String>) {
     let (mut frames, d) = render_rib(src.as_bytes(), "test.rib", 1);
     let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
     assert_eq!(d.errors, 0, "{msgs:?}");
@@ -25,7 +25,7 @@ fn scene(search: Option<&str>, lights: &str, body: &str) -> String {
     )
 }
 
-fn max_diff(a: &Frame, b: &Frame) -> f32 {
+fn max_diff(a: &RenderedFrame, b: &RenderedFrame) -> f32 {
     let (pa, pb) = (&a.result.image.rgba, &b.result.image.rgba);
     pa.iter()
         .zip(pb)
@@ -33,7 +33,7 @@ fn max_diff(a: &Frame, b: &Frame) -> f32 {
         .fold(0.0, f32::max)
 }
 
-fn lit_pixels(f: &Frame) -> usize {
+fn lit_pixels(f: &RenderedFrame) -> usize {
     f.result.image.rgba.iter().filter(|p| p[0] > 0.05).count()
 }
 

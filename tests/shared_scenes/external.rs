@@ -55,7 +55,7 @@ pub fn bike_patches_render_in_full(shared: &Path) {
     );
     // Coverage is a property of the model, not of how it was diced: two shading rates
     // agree to within the chord error.
-    let coverage = |f: &streak::session::Frame| -> f64 {
+    let coverage = |f: &streak::session::RenderedFrame| -> f64 {
         crate::common::alpha(f).iter().map(|&a| a as f64).sum()
     };
     let src = String::from_utf8_lossy(&bytes).replace("WorldBegin", "ShadingRate 4\nWorldBegin");

@@ -271,7 +271,7 @@ impl Samples {
         verts: &TwoKeyVertices,
         (nu, rows): (usize, (usize, usize)),
         span: f32,
-    ) -> Option<sheared::Frame<'s>> {
+    ) -> Option<sheared::FollowedFrame<'s>> {
         if self.paths != MotionPaths::All {
             return None;
         }

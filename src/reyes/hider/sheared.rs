@@ -362,7 +362,7 @@ pub(super) struct ShearCache {
 
 /// How a grid's micropolygons find their samples in this bucket. Either way they are
 /// counted towards frame `slot` (`ShearCache::count`).
-pub(super) struct Frame<'a> {
+pub(super) struct FollowedFrame<'a> {
     pub(super) slot: usize,
     /// The index of a frame that follows the grid; None while the frame has too few
     /// followers to pay for one, and its micropolygons are sampled by time strata.
@@ -399,7 +399,7 @@ impl ShearCache {
         samples: (&[f32], &[f32], &[f32]),
         n: usize,
         times: (f32, f32),
-    ) -> Frame<'_> {
+    ) -> FollowedFrame<'_> {
         self.clock += 1;
         let near = |v: [f32; 2]| {
             (v[0] - vel[0]).abs() * span <= SHARE_TOLERANCE
@@ -435,7 +435,7 @@ impl ShearCache {
             f.built = true;
             self.built += 1;
         }
-        Frame {
+        FollowedFrame {
             slot: at,
             index: f.built.then_some(&*f),
         }
