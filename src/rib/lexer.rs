@@ -879,6 +879,18 @@ mod tests {
     }
 
     #[test]
+    fn strings_that_are_not_utf8_have_their_bad_bytes_replaced() {
+        let mut lx = Lexer::new(b"\"a\xffb\" \"ok\"");
+        let first = lx.next_token().unwrap().tok;
+        assert_eq!(first, Tok::Str(Cow::Owned("a\u{fffd}b".into())));
+        // Valid text is borrowed from the input, not copied.
+        assert!(matches!(
+            lx.next_token().unwrap().tok,
+            Tok::Str(Cow::Borrowed("ok"))
+        ));
+    }
+
+    #[test]
     fn reply_ends_are_found_by_the_lexer_not_by_a_byte_scan() {
         assert_eq!(reply_end(b"Sphere 1 -1 1 360\n\xff"), Ok(Some(19)));
         assert_eq!(
