@@ -60,6 +60,28 @@ impl<'a> Lower<'a> {
         Some(Val { ty: v.ty, reg: dst })
     }
 
+    /// The value an assignment stores: `rhs`, or for `lhs op= rhs` the value of
+    /// `lhs op rhs`, lowered as that binary expression.
+    fn assigned(
+        &mut self,
+        lhs: &Expr,
+        op: Option<BinOp>,
+        rhs: &Expr,
+        span: Span,
+        want: Base,
+    ) -> Option<Val> {
+        match op {
+            None => self.expr(rhs, Some(want)),
+            Some(op) => {
+                let r = Expr {
+                    kind: ExprKind::Bin(op, Box::new(lhs.clone()), Box::new(rhs.clone())),
+                    span,
+                };
+                self.expr(&r, Some(want))
+            }
+        }
+    }
+
     pub(super) fn assign(
         &mut self,
         op: Option<BinOp>,
@@ -78,16 +100,7 @@ impl<'a> Lower<'a> {
                         format!("array `{name}` can be assigned only element by element"),
                     );
                 }
-                let v = match op {
-                    None => self.expr(rhs, Some(var.ty.base))?,
-                    Some(op) => {
-                        let r = Expr {
-                            kind: ExprKind::Bin(op, Box::new(lhs.clone()), Box::new(rhs.clone())),
-                            span,
-                        };
-                        self.expr(&r, Some(var.ty.base))?
-                    }
-                };
+                let v = self.assigned(lhs, op, rhs, span, var.ty.base)?;
                 self.store(&var, name, span, v);
                 Some(Val {
                     ty: var.ty,
@@ -97,16 +110,7 @@ impl<'a> Lower<'a> {
             ExprKind::Index(a, i) => {
                 let (var, name) = self.array_var(a)?;
                 let iv = self.expr(i, Some(Base::Float))?;
-                let value = match op {
-                    None => self.expr(rhs, Some(var.ty.base))?,
-                    Some(op) => {
-                        let r = Expr {
-                            kind: ExprKind::Bin(op, Box::new(lhs.clone()), Box::new(rhs.clone())),
-                            span,
-                        };
-                        self.expr(&r, Some(var.ty.base))?
-                    }
-                };
+                let value = self.assigned(lhs, op, rhs, span, var.ty.base)?;
                 let len = var.ty.array.unwrap_or(1);
                 if let Some(k) = self.const_value(iv.reg) {
                     if k < 0.0 || k as u32 >= len {

@@ -104,9 +104,7 @@ impl<'a> Lower<'a> {
                 if v.ty.base == Base::String {
                     return self.err(e.span, "a string cannot be negated");
                 }
-                let dst = self.temp(v.ty.base, v.ty.varying);
-                self.emit(Op::Neg { dst, a: v.reg });
-                Some(Val { ty: v.ty, reg: dst })
+                Some(self.emit_to(v.ty, |dst| Op::Neg { dst, a: v.reg }))
             }
             ExprKind::Not(a) => {
                 let v = self.expr(a, Some(Base::Float))?;
@@ -116,9 +114,7 @@ impl<'a> Lower<'a> {
                         format!("`!` applies to relations and floats, not {}", v.ty),
                     );
                 }
-                let dst = self.temp(Base::Float, v.ty.varying);
-                self.emit(Op::Not { dst, a: v.reg });
-                Some(Val { ty: v.ty, reg: dst })
+                Some(self.emit_to(v.ty, |dst| Op::Not { dst, a: v.reg }))
             }
             ExprKind::Bin(op, a, b) => self.binary(*op, a, b, e.span, want),
             ExprKind::Cond(c, a, b) => {
@@ -136,17 +132,12 @@ impl<'a> Lower<'a> {
                 if base == Base::String && varying {
                     return self.err(e.span, "a varying choice between strings is not supported");
                 }
-                let dst = self.temp(base, varying);
-                self.emit(Op::Select {
+                Some(self.emit_to(Ty::new(base, varying), |dst| Op::Select {
                     dst,
                     c: cv.reg,
                     a: av.reg,
                     b: bv.reg,
-                });
-                Some(Val {
-                    ty: Ty::new(base, varying),
-                    reg: dst,
-                })
+                }))
             }
             ExprKind::Cast(base, space, a) => self.cast(*base, space.as_deref(), a, e.span),
             ExprKind::Assign(op, lhs, rhs) => self.assign(*op, lhs, rhs, e.span),
@@ -240,16 +231,11 @@ impl<'a> Lower<'a> {
                         } else {
                             bv.reg
                         };
-                        let dst = self.temp(Base::Matrix, varying);
-                        self.emit(Op::MatMul {
+                        return Some(self.emit_to(res(Base::Matrix), |dst| Op::MatMul {
                             dst,
                             a: av.reg,
                             b: bm,
-                        });
-                        return Some(Val {
-                            ty: res(Base::Matrix),
-                            reg: dst,
-                        });
+                        }));
                     }
                     let ok = (x == Base::Matrix && y == Base::Matrix)
                         || (matches!(op, BinOp::Mul | BinOp::Div)
@@ -257,17 +243,12 @@ impl<'a> Lower<'a> {
                     if !ok {
                         return bad(self);
                     }
-                    let dst = self.temp(Base::Matrix, varying);
-                    self.emit(Op::Arith {
+                    return Some(self.emit_to(res(Base::Matrix), |dst| Op::Arith {
                         op: arith(op),
                         dst,
                         a: av.reg,
                         b: bv.reg,
-                    });
-                    return Some(Val {
-                        ty: res(Base::Matrix),
-                        reg: dst,
-                    });
+                    }));
                 }
                 let base = if x == Base::Float {
                     y
@@ -288,47 +269,32 @@ impl<'a> Lower<'a> {
                 } else {
                     Base::Vector
                 };
-                let dst = self.temp(base, varying);
-                self.emit(Op::Arith {
+                Some(self.emit_to(res(base), |dst| Op::Arith {
                     op: arith(op),
                     dst,
                     a: av.reg,
                     b: bv.reg,
-                });
-                Some(Val {
-                    ty: res(base),
-                    reg: dst,
-                })
+                }))
             }
             BinOp::Dot => {
                 if !(x.is_triple() && y.is_triple()) || mixed_triples {
                     return bad(self);
                 }
-                let dst = self.temp(Base::Float, varying);
-                self.emit(Op::Dot {
+                Some(self.emit_to(res(Base::Float), |dst| Op::Dot {
                     dst,
                     a: av.reg,
                     b: bv.reg,
-                });
-                Some(Val {
-                    ty: res(Base::Float),
-                    reg: dst,
-                })
+                }))
             }
             BinOp::Cross => {
                 if !(x.is_spatial() && y.is_spatial()) {
                     return bad(self);
                 }
-                let dst = self.temp(Base::Vector, varying);
-                self.emit(Op::Cross {
+                Some(self.emit_to(res(Base::Vector), |dst| Op::Cross {
                     dst,
                     a: av.reg,
                     b: bv.reg,
-                });
-                Some(Val {
-                    ty: res(Base::Vector),
-                    reg: dst,
-                })
+                }))
             }
             BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne => {
                 // Orderings compare floats; equality any two values of one kind, or a
@@ -345,40 +311,25 @@ impl<'a> Lower<'a> {
                 if !ok {
                     return bad(self);
                 }
-                let dst = self.temp(Base::Float, varying);
-                self.emit(Op::Cmp {
+                Some(self.emit_to(res(Base::Float), |dst| Op::Cmp {
                     op: cmp(op),
                     dst,
                     a: av.reg,
                     b: bv.reg,
-                });
-                Some(Val {
-                    ty: res(Base::Float),
-                    reg: dst,
-                })
+                }))
             }
             BinOp::And | BinOp::Or => {
                 if x != Base::Float || y != Base::Float {
                     return bad(self);
                 }
-                let dst = self.temp(Base::Float, varying);
-                self.emit(if op == BinOp::And {
-                    Op::And {
-                        dst,
-                        a: av.reg,
-                        b: bv.reg,
+                let (a, b) = (av.reg, bv.reg);
+                Some(self.emit_to(res(Base::Float), |dst| {
+                    if op == BinOp::And {
+                        Op::And { dst, a, b }
+                    } else {
+                        Op::Or { dst, a, b }
                     }
-                } else {
-                    Op::Or {
-                        dst,
-                        a: av.reg,
-                        b: bv.reg,
-                    }
-                });
-                Some(Val {
-                    ty: res(Base::Float),
-                    reg: dst,
-                })
+                }))
             }
         }
     }

@@ -203,6 +203,13 @@ impl<'a> Lower<'a> {
         self.code.last_mut().expect("code stack").push(op);
     }
 
+    /// A new temporary of type `ty`, written by the one instruction `op` makes for it.
+    fn emit_to(&mut self, ty: Ty, op: impl FnOnce(R) -> Op) -> Val {
+        let dst = self.temp(ty.base, ty.varying);
+        self.emit(op(dst));
+        Val { ty, reg: dst }
+    }
+
     fn block(&mut self, f: impl FnOnce(&mut Self)) -> Vec<Op> {
         self.code.push(Vec::new());
         f(self);
