@@ -12,19 +12,9 @@ old=$(realpath "$1")
 new=$(realpath "$2")
 out=$(realpath -m "${3:-target/compare-images}")
 root=$(cd "$(dirname "$0")/.." && pwd)
-shared="$root/../shared"
 mkdir -p "$out"
-scenes=("$root"/scenes/*.rib "$root"/scenes/bench/*.rib "$root"/scenes/crowd/crowd-dra.rib
-        "$root"/scenes/crowd/crowd-runprogram.rib)
-if [ -d "$shared" ]; then
-    scenes+=("$shared"/bench/*.rib "$shared"/reference/*/scene.rib)
-    # Real exporters' files; those that fail (child archives, a missing plugin) fail alike
-    # with both binaries and compare as two missing images.
-    while IFS= read -r f; do scenes+=("$f"); done \
-        < <(find "$shared/scenes-external" -name '*.rib' | sort)
-else
-    echo "SKIPPED: ../shared is not present; comparing the bundled scenes only"
-fi
+# shellcheck source=tools/comparison_scenes.sh
+. "$root/tools/comparison_scenes.sh"
 export PATH="$root/target/release:$PATH"
 status=0
 for s in "${scenes[@]}"; do

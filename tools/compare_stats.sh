@@ -15,16 +15,9 @@ old=$(realpath "$1")
 new=$(realpath "$2")
 out=$(realpath -m "${3:-target/compare-stats}")
 root=$(cd "$(dirname "$0")/.." && pwd)
-shared="$root/../shared"
 mkdir -p "$out"
-scenes=("$root"/scenes/*.rib "$root"/scenes/bench/*.rib "$root"/scenes/crowd/crowd-dra.rib)
-if [ -d "$shared" ]; then
-    scenes+=("$shared"/bench/*.rib "$shared"/reference/*/scene.rib)
-    while IFS= read -r f; do scenes+=("$f"); done \
-        < <(find "$shared/scenes-external" -name '*.rib' | sort)
-else
-    echo "SKIPPED: ../shared is not present; comparing the bundled scenes and the crowd only"
-fi
+# shellcheck source=tools/comparison_scenes.sh
+. "$root/tools/comparison_scenes.sh"
 crowd="$out/crowd"
 rm -rf "$crowd"
 "$new" crowd --characters 300 --width 320 --height 180 --out "$crowd" \
