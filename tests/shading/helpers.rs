@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use streak::session::{RenderedFrame, render_rib};
 use streak::sl::lex::Loader;
 use streak::sl::run::Value;
 use streak::sl::{Instance, Options, Program, ProgramLights, RunResult, ShadingGrid};
@@ -191,4 +192,30 @@ pub fn assert_close(got: &[f32], want: impl Fn(usize) -> f32, tol: f32, what: &s
         let w = want(i);
         assert!(close(g, w, tol), "{what}: point {i}: got {g}, want {w}");
     }
+}
+
+/// Renders `body` with the shaders `files` (file name, source) on the shader searchpath,
+/// in a `w` x `h` orthographic view of [-1, 1]^2 at 4 x 4 samples a pixel, box filter,
+/// ShadingRate 0.25. Panics on an error; the frame and every message reported.
+pub fn render_with_shaders(
+    files: &[(&str, &str)],
+    w: u32,
+    h: u32,
+    body: &str,
+) -> (RenderedFrame, Vec<String>) {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, src) in files {
+        std::fs::write(dir.path().join(name), src).unwrap();
+    }
+    let rib = format!(
+        "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat {w} {h} 1\nPixelSamples 4 4\n\
+         PixelFilter \"box\" 1 1\nShadingRate 0.25\nProjection \"orthographic\"\n\
+         ScreenWindow -1 1 -1 1\nWorldBegin\n{body}\nWorldEnd\n",
+        dir.path().display()
+    );
+    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", 1);
+    let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
+    assert_eq!(d.errors, 0, "{msgs:?}");
+    assert_eq!(frames.len(), 1);
+    (frames.remove(0), msgs)
 }

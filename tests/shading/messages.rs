@@ -2,23 +2,12 @@
 //! `surface("name", v)`, and the surface reading the displacement's with
 //! `displacement("name", v)`.
 
-use streak::session::render_rib;
+use crate::helpers::render_with_shaders;
 
+/// `body` rendered at 16 x 16 with the shaders `files`: its pixels and messages.
 fn render(files: &[(&str, &str)], body: &str) -> (Vec<[f32; 4]>, Vec<String>) {
-    let dir = tempfile::tempdir().unwrap();
-    for (name, src) in files {
-        std::fs::write(dir.path().join(name), src).unwrap();
-    }
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat 16 16 1\nPixelSamples 4 4\n\
-         PixelFilter \"box\" 1 1\nShadingRate 0.25\nProjection \"orthographic\"\n\
-         ScreenWindow -1 1 -1 1\nWorldBegin\n{body}\nWorldEnd\n",
-        dir.path().display()
-    );
-    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", 1);
-    let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
-    assert_eq!(d.errors, 0, "{msgs:?}");
-    (frames.remove(0).result.image.rgba, msgs)
+    let (f, msgs) = render_with_shaders(files, 16, 16, body);
+    (f.result.image.rgba, msgs)
 }
 
 const SQUARE: &str = "Translate 0 0 5\nPatch \"bilinear\" \"P\" [-1 -1 0  1 -1 0  -1 1 0  1 1 0]";

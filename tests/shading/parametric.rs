@@ -1,7 +1,7 @@
 //! The u and v a shader sees are the primitive's parameters, whatever pieces it is split
 //! into before dicing.
 
-use streak::session::render_rib;
+use crate::helpers::render_with_shaders;
 
 /// A sphere filling a 64 x 64 orthographic view, split into many grids: at each pixel of
 /// an annulus around the pole that faces the eye, u = phi / 2 pi and v = (asin z + pi/2)
@@ -9,22 +9,12 @@ use streak::session::render_rib;
 /// phimin)), with phimin = -pi/2 and phimax = pi/2 for zmin = -r and zmax = r).
 #[test]
 fn u_and_v_run_over_the_whole_sphere() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("uv.sl"),
-        "surface uv() { Oi = 1; Ci = color(u, v, 0); }",
-    )
-    .unwrap();
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat 64 64 1\nPixelSamples 4 4\n\
-         PixelFilter \"box\" 1 1\nShadingRate 0.25\nProjection \"orthographic\"\n\
-         ScreenWindow -1 1 -1 1\nWorldBegin\nSurface \"uv\"\nTranslate 0 0 5\n\
-         Sphere 1 -1 1 360\nWorldEnd\n",
-        dir.path().display()
+    let (f, _) = render_with_shaders(
+        &[("uv.sl", "surface uv() { Oi = 1; Ci = color(u, v, 0); }")],
+        64,
+        64,
+        "Surface \"uv\"\nTranslate 0 0 5\nSphere 1 -1 1 360",
     );
-    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", 1);
-    assert_eq!(d.errors, 0, "{:?}", d.items);
-    let f = frames.remove(0);
     let img = &f.result.image;
     assert!(
         f.result.counts.grids > 8,

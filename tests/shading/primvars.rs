@@ -1,24 +1,13 @@
 //! Primitive variables reaching the shader parameters of their names, of every class and
 //! declared type, against the values they take analytically over the surface.
 
-use streak::session::{RenderedFrame, render_rib};
+use streak::session::RenderedFrame;
 
-/// Renders `body` in a `w` x `h` orthographic view of [-1, 1]^2 (one sample per pixel at
-/// its centre, box filter) with the shader `src` written as `name.sl`.
+use crate::helpers::render_with_shaders;
+
+/// `body` rendered with the shader `src` written as `name.sl` (`render_with_shaders`).
 fn render(name: &str, src: &str, w: u32, h: u32, body: &str) -> (RenderedFrame, Vec<String>) {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join(format!("{name}.sl")), src).unwrap();
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat {w} {h} 1\nPixelSamples 4 4\n\
-         PixelFilter \"box\" 1 1\nShadingRate 0.25\nProjection \"orthographic\"\n\
-         ScreenWindow -1 1 -1 1\nWorldBegin\n{body}\nWorldEnd\n",
-        dir.path().display()
-    );
-    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", 1);
-    let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
-    assert_eq!(d.errors, 0, "{msgs:?}");
-    assert_eq!(frames.len(), 1);
-    (frames.remove(0), msgs)
+    render_with_shaders(&[(&format!("{name}.sl"), src)], w, h, body)
 }
 
 const SHOW: &str = "surface show(float f = 0.3; color c = 0; float w[2] = {0, 0};
@@ -135,26 +124,22 @@ fn a_displacement_shader_takes_its_variables_too() {
     let disp = "displacement lift(float lift = 0;) {
         P += point(0, 0, -lift); N = calculatenormal(P);
     }";
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("lift.sl"), disp).unwrap();
-    std::fs::write(
-        dir.path().join("depth.sl"),
-        "surface depth() { Oi = 1; Ci = color(zcomp(P) / 5); }",
-    )
-    .unwrap();
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat 32 32 1\nPixelSamples 4 4\n\
-         PixelFilter \"box\" 1 1\nShadingRate 0.25\nProjection \"orthographic\"\n\
-         ScreenWindow -1 1 -1 1\nWorldBegin\nAttribute \"displacementbound\" \"sphere\" [1]\n\
-         Displacement \"lift\"\nSurface \"depth\"\n{SQUARE} \"varying float lift\" [0 1 0 1]\n\
-         WorldEnd\n",
-        dir.path().display()
+    let (f, msgs) = render_with_shaders(
+        &[
+            ("lift.sl", disp),
+            (
+                "depth.sl",
+                "surface depth() { Oi = 1; Ci = color(zcomp(P) / 5); }",
+            ),
+        ],
+        32,
+        32,
+        &format!(
+            "Attribute \"displacementbound\" \"sphere\" [1]\nDisplacement \"lift\"\n\
+             Surface \"depth\"\n{SQUARE} \"varying float lift\" [0 1 0 1]"
+        ),
     );
-    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", 1);
-    let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
-    assert_eq!(d.errors, 0, "{msgs:?}");
     assert!(msgs.is_empty(), "{msgs:?}");
-    let f = frames.remove(0);
     let dd = worst(&f, |u, _| [(5.0 - u) / 5.0; 3]);
     assert!(dd < 1.0 / 32.0, "largest difference {dd}");
 }
