@@ -9,15 +9,15 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{DVec3, Vec3};
 use smallvec::smallvec;
-use streak::geom::CornerVars;
-use streak::geom::patch::Bilinear;
-use streak::motion::Motion;
-use streak::reyes::camera::Camera;
-use streak::reyes::grid::{Grid, GridInput, make_grid};
-use streak::reyes::hider::Samples;
-use streak::ri::transform::Op;
-use streak::ri::{Attributes, Chain, Options, Projection};
-use streak::sample::Patterns;
+use streak::internals::geom::CornerVars;
+use streak::internals::geom::patch::Bilinear;
+use streak::internals::motion::Motion;
+use streak::internals::reyes::camera::Camera;
+use streak::internals::reyes::grid::{Grid, GridInput, make_grid};
+use streak::internals::reyes::hider::Samples;
+use streak::internals::ri::transform::Op;
+use streak::internals::ri::{Attributes, Chain, Options, Projection};
+use streak::internals::sample::Patterns;
 
 /// How the benchmark grid moves.
 #[derive(Clone, Copy, PartialEq)]

@@ -3,7 +3,7 @@
 //! all behind the camera.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use streak::ri::Context;
+use streak::internals::ri::Context;
 use streak::rib::{Declarations, Diagnostics, Request, RiHandler, parse};
 
 /// Drops every request: measures the lexer and parser alone.
@@ -78,7 +78,7 @@ fn build_culled(src: &str) -> (usize, u64) {
         let mut ctx = Context::new(Box::new(|scene, _| {
             got = (scene.prims.len(), scene.arrival_culled)
         }));
-        ctx.set_arrival_cull(streak::reyes::view::arrival_cull);
+        ctx.set_arrival_cull(streak::internals::reyes::view::arrival_cull);
         parse(src.as_bytes(), "culled.rib", &mut ctx, &mut d);
     }
     assert_eq!(d.errors, 0);

@@ -12,9 +12,9 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glam::DVec3;
 use smallvec::smallvec;
-use streak::geom::patch::{Bilinear, Mesh};
-use streak::geom::{CornerVars, Dir, Surface};
-use streak::ri::{Context, PrimKind, Scene};
+use streak::internals::geom::patch::{Bilinear, Mesh};
+use streak::internals::geom::{CornerVars, Dir, Surface};
+use streak::internals::ri::{Context, PrimKind, Scene};
 use streak::rib::Diagnostics;
 use streak::session::render_rib;
 
@@ -449,7 +449,7 @@ fn bench_expansion(c: &mut Criterion) {
             panic!("{name}: expected a procedural");
         };
         let expand = |d: &mut Diagnostics| {
-            streak::procedural::expand(
+            streak::internals::procedural::expand(
                 p,
                 1.0e6,
                 &scene.options,

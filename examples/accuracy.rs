@@ -19,7 +19,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use streak::film::Image;
+use streak::internals::film::Image;
 
 /// One way of rendering a scene.
 #[derive(Clone, Copy)]
@@ -283,7 +283,7 @@ fn main() {
         for s in settings(quick) {
             let (img, secs) = render(&s.apply(&scene.rib), &scene.file);
             let e = match &scene.answer {
-                Answer::Exr(p) => streak::output::rgb_rmse(&img, p).expect("reference"),
+                Answer::Exr(p) => streak::internals::output::rgb_rmse(&img, p).expect("reference"),
                 Answer::Coverage(c) => {
                     let se: f64 = img
                         .rgba

@@ -16,7 +16,8 @@ fn main() {
     let rows = (files.len() as u32).div_ceil(cols);
     let mut sheet = RgbImage::from_pixel(cols * cell_w, rows * cell_h, Rgb([40, 40, 40]));
     for (k, path) in files.iter().enumerate() {
-        let src = streak::rib::source::read_rib(std::path::Path::new(path)).expect("readable");
+        let src =
+            streak::internals::rib::source::read_rib(std::path::Path::new(path)).expect("readable");
         let (frames, _) = streak::session::render_rib(&src, path, 2);
         let Some(f) = frames.first() else { continue };
         let img = &f.result.image;

@@ -1,8 +1,8 @@
 //! Times filtering alone (a profiling aid): one 16 x 16 pixel tile filtered from the
 //! samples of its bucket and its eight neighbours.
-use streak::film::{Filter, IntFilter};
-use streak::reyes::hider::{SampleTile, Samples, SpreadTable, filter_tiles};
-use streak::sample::Patterns;
+use streak::internals::film::{Filter, IntFilter};
+use streak::internals::reyes::hider::{SampleTile, Samples, SpreadTable, filter_tiles};
+use streak::internals::sample::Patterns;
 fn main() {
     for name in ["box", "gaussian", "catmull-rom"] {
         let w = match name {

@@ -25,7 +25,7 @@ fn main() {
     let (frames, d) = streak::session::render_rib(src.as_bytes(), &scene, 2);
     let secs = t.elapsed().as_secs_f64();
     assert_eq!(d.errors, 0);
-    let e = streak::output::rgb_rmse(&frames[0].result.image, reference.as_ref())
+    let e = streak::internals::output::rgb_rmse(&frames[0].result.image, reference.as_ref())
         .unwrap_or_else(|e| panic!("{e}"));
     println!("{scene}: RMSE {e:.4} in {secs:.2} s");
 }

@@ -130,7 +130,7 @@ fn main() {
         let mut rib = RibOut::new(&mut out);
         let sent = if data.starts_with("crowd") {
             // The walking crowd of `streak crowd` (src/crowd): a character or a part.
-            match streak::crowd::rib::helper_reply(data, &me) {
+            match streak::crowd::helper_reply(data, &me) {
                 Ok(bytes) => out
                     .write_all(&bytes)
                     .and_then(|_| RibOut::new(&mut out).end_reply()),

@@ -5,6 +5,19 @@
 //!
 //! A binding exists only while the renderer is inside a plugin's Subdivide or
 //! Subdivide2, on that thread; a call made at any other time is counted and ignored.
+//!
+//! # Parameter lists
+//!
+//! A V call's parameter list is `n` tokens and `n` values: `tokens` and `values` point to
+//! `n` entries each, and each value points to at least as many elements of its token's
+//! type as the token's class and the call's class sizes ask for (strings as an array of
+//! NUL-terminated `char *`). Tokens are declared names or inline declarations.
+//!
+//! # Query results
+//!
+//! `RxAttribute` and `RxOption` copy the answer into `result`, which points to
+//! `resultlen` writable bytes; `ty` and `count`, when not null, receive its type and its
+//! number of elements.
 
 /// Exports, for each `RiNameV => Kind`, the C call `RiNameV(name, n, tokens, values)` that
 /// sends request `Kind` with the name and the parameter list: the shape that options and
@@ -48,8 +61,8 @@ use crate::ri::{BoundPair, Context, ProcKind};
 use crate::rib::params::parse_decl;
 use crate::rib::{Arg, Diagnostics, Handle, Kind, Loc, ParamList, Request, RiHandler, Typed};
 
-pub use control::CONTEXT_HANDLE;
-pub use params::{ClassSizes, c_str};
+pub(crate) use control::CONTEXT_HANDLE;
+pub(crate) use params::{ClassSizes, c_str};
 
 /// What a plugin call writes into.
 struct Binding {
@@ -80,7 +93,7 @@ const RIE_NOTSTARTED: i32 = 23;
 const RIE_ILLSTATE: i32 = 28;
 
 /// Runs `f` (a call into a plugin) with Ri calls on this thread going to `ctx`.
-pub fn bind<R>(
+pub(crate) fn bind<R>(
     ctx: &mut Context<'static>,
     diags: &mut Diagnostics,
     label: &str,
@@ -481,7 +494,7 @@ pub unsafe extern "C" fn RiDeclare(name: *mut c_char, decl: *const c_char) -> *m
 /// Sends a request whose one argument is a name, with a parameter list.
 ///
 /// # Safety
-/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+/// `name` is a NUL-terminated string; the list is a [parameter list](crate::capi#parameter-lists).
 unsafe fn send_named(
     kind: Kind,
     name: *const c_char,
@@ -498,7 +511,7 @@ unsafe fn send_named(
 }
 
 /// # Safety
-/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+/// `name` is a NUL-terminated string; the list is a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiAttributeV(
     name: *const c_char,
@@ -511,7 +524,7 @@ pub unsafe extern "C" fn RiAttributeV(
 }
 
 /// # Safety
-/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+/// `name` is a NUL-terminated string; the list is a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiSurfaceV(
     name: *const c_char,
@@ -526,7 +539,7 @@ pub unsafe extern "C" fn RiSurfaceV(
 macro_rules! quadric {
     ($name:ident, $kind:ident, $($a:ident),*) => {
         /// # Safety
-        /// The list is as for [`params::read`], with a quadric's class sizes.
+        /// The list is a [parameter list](crate::capi#parameter-lists), with a quadric's class sizes.
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(
             $($a: f32,)*
@@ -549,7 +562,7 @@ quadric!(RiParaboloidV, Paraboloid, rmax, zmin, zmax, thetamax);
 quadric!(RiTorusV, Torus, rmaj, rmin, phimin, phimax, thetamax);
 
 /// # Safety
-/// `p1` and `p2` point to 3 floats; the list is as for [`params::read`].
+/// `p1` and `p2` point to 3 floats; the list is a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiHyperboloidV(
     p1: *const f32,
@@ -579,7 +592,7 @@ pub unsafe extern "C" fn RiHyperboloidV(
 }
 
 /// # Safety
-/// The list is as for [`params::read`], with `nverts` vertices.
+/// The list is a [parameter list](crate::capi#parameter-lists), with `nverts` vertices.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiPolygonV(
     nverts: i32,
@@ -599,7 +612,7 @@ pub unsafe extern "C" fn RiPolygonV(
 }
 
 /// # Safety
-/// `nverts` points to `nloops` ints; the list is as for [`params::read`].
+/// `nverts` points to `nloops` ints; the list is a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiGeneralPolygonV(
     nloops: i32,
@@ -660,7 +673,7 @@ fn mesh_sizes(faces: usize, verts: &[i32]) -> ClassSizes {
 
 /// # Safety
 /// `nverts` points to `npolys` ints and `verts` to their sum; the list is as for
-/// [`params::read`].
+/// a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiPointsPolygonsV(
     npolys: i32,
@@ -682,7 +695,7 @@ pub unsafe extern "C" fn RiPointsPolygonsV(
 
 /// # Safety
 /// `nloops` points to `npolys` ints, `nverts` to their sum, `verts` to the sum of those;
-/// the list is as for [`params::read`].
+/// the list is a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiPointsGeneralPolygonsV(
     npolys: i32,
@@ -706,7 +719,7 @@ pub unsafe extern "C" fn RiPointsGeneralPolygonsV(
 }
 
 /// # Safety
-/// `name` is a NUL-terminated string; the list is as for [`params::read`].
+/// `name` is a NUL-terminated string; the list is a [parameter list](crate::capi#parameter-lists).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiReadArchiveV(
     name: *const c_char,
@@ -796,7 +809,7 @@ pub extern "C" fn RiProc2DynamicLoad(
 /// Reads `__bound` (or `bound`, `___bound`) from the list into both results.
 ///
 /// # Safety
-/// The list is as for [`params::read`] with one element per class; `result` points to two
+/// The list is a [parameter list](crate::capi#parameter-lists) with one element per class; `result` points to two
 /// RtBounds.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiSimpleBound(
@@ -923,7 +936,7 @@ pub unsafe extern "C" fn RiProcedural(
 /// RIB forms; a plugin's own Subdivide2 keeps the list, and its Bound gives the box pair.
 ///
 /// # Safety
-/// The list is as for [`params::read`] with one element per class; `bound` is a Bound
+/// The list is a [parameter list](crate::capi#parameter-lists) with one element per class; `bound` is a Bound
 /// routine of the C signature, or one of the built-ins.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiProcedural2V(
@@ -1046,7 +1059,7 @@ unsafe fn answer(
 /// Answers a query named `name` from the bound context with `look`.
 ///
 /// # Safety
-/// `name` is a NUL-terminated string; see [`answer`] for the rest.
+/// `name` is a NUL-terminated string; the result is as in [query results](crate::capi#query-results).
 unsafe fn query(
     name: *const c_char,
     (result, resultlen, ty, count): (*mut c_void, i32, *mut i32, *mut i32),
@@ -1062,7 +1075,7 @@ unsafe fn query(
 }
 
 /// # Safety
-/// `name` is a NUL-terminated string; see [`answer`] for the rest.
+/// `name` is a NUL-terminated string; the result is as in [query results](crate::capi#query-results).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RxAttribute(
     name: *const c_char,

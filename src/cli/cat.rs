@@ -3,8 +3,8 @@
 
 use std::io::Write;
 
-use streak::rib::writer::RibWriter;
-use streak::rib::{Declarations, Diagnostics, Request, RiHandler};
+use crate::rib::writer::RibWriter;
+use crate::rib::{Declarations, Diagnostics, Request, RiHandler};
 
 struct Catter {
     writer: RibWriter,
@@ -41,7 +41,7 @@ pub fn run(files: &[String]) -> bool {
         &super::Held::default(),
         &mut diags,
         |input, label, d| {
-            streak::rib::parse_stream(input, label, &mut cat, d);
+            crate::rib::parse_stream(input, label, &mut cat, d);
         },
     );
     flush(&mut cat.out);

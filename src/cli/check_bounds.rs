@@ -1,12 +1,12 @@
 //! `streak check-bounds`: expands every procedural of every frame and reports children
-//! outside their parent's bound (see `streak::reyes::check`): one line per procedural
+//! outside their parent's bound (see `crate::reyes::check`): one line per procedural
 //! request, or with `--verbose` one per child.
 
 use std::path::Path;
 
-use streak::reyes::check::{Summary, check_scene};
-use streak::ri::Context;
-use streak::rib::{Diagnostics, Loc};
+use crate::reyes::check::{Summary, check_scene};
+use crate::ri::Context;
+use crate::rib::{Diagnostics, Loc};
 
 /// Returns true when every child lies inside its parent and the stream had no errors.
 pub fn run(files: &[String], no_exec: bool, verbose: bool) -> bool {
@@ -31,7 +31,7 @@ pub fn run(files: &[String], no_exec: bool, verbose: bool) -> bool {
             &mut diags,
             |input, label, d| {
                 ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-                streak::rib::parse_stream(input, label, &mut ctx, d);
+                crate::rib::parse_stream(input, label, &mut ctx, d);
                 last = label.to_string();
             },
         );

@@ -1,10 +1,10 @@
-//! `streak crowd`: writes the walking crowd (`streak::crowd`) as DelayedReadArchive files,
+//! `streak crowd`: writes the walking crowd (`crate::crowd`) as DelayedReadArchive files,
 //! with the same crowd's RunProgram and DynamicLoad top-level scenes beside them.
 
 use std::path::PathBuf;
 
+use crate::crowd::layout::CrowdSpec;
 use clap::Args;
-use streak::crowd::layout::CrowdSpec;
 
 #[derive(Args)]
 pub struct CrowdArgs {
@@ -112,5 +112,5 @@ fn write(a: CrowdArgs) -> Result<usize, String> {
         camera_distance: a.camera_distance,
         wrong_bound: a.wrong_bound,
     };
-    streak::crowd::rib::write_crowd(&a.out, &spec, &a.helper, &plugin_dir).map(|n| n.len())
+    crate::crowd::rib::write_crowd(&a.out, &spec, &a.helper, &plugin_dir).map(|n| n.len())
 }

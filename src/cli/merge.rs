@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use streak::output::merge::merge;
+use crate::output::merge::merge;
 
 #[derive(Args)]
 pub struct MergeArgs {

@@ -1,19 +1,26 @@
-//! Subcommand implementations for the binary.
+//! The `streak` command line: argument parsing and the subcommands. All rendering lives in
+//! the rest of the library; this module only parses arguments, prints diagnostics and sets
+//! the exit status. It is a library module (not part of `src/main.rs`) so that it can use
+//! the crate's internal modules, which are not public.
 
-pub mod cat;
-pub mod check_bounds;
-pub mod crowd;
-pub mod frames;
-pub mod merge;
-pub mod render;
-pub mod shader;
-pub mod stats_json;
-pub mod tiles;
+mod cat;
+mod check_bounds;
+mod crowd;
+mod frames;
+mod merge;
+mod render;
+mod shader;
+mod stats_json;
+mod tiles;
 
-use streak::rib::{Diagnostic, Diagnostics};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use crate::rib::{Diagnostic, Diagnostics};
 
 /// Prints diagnostics as `path:line:col: severity: message` on standard error.
-pub fn print_diagnostics(items: &[Diagnostic]) {
+pub(crate) fn print_diagnostics(items: &[Diagnostic]) {
     for d in items {
         eprintln!("{d}");
     }
@@ -23,12 +30,12 @@ pub fn print_diagnostics(items: &[Diagnostic]) {
 /// input, a pipe) and the digest reads every input apart from the parse: each one's name
 /// on the command line and its bytes.
 #[derive(Default)]
-pub struct Held(Vec<(String, Vec<u8>)>);
+pub(crate) struct Held(Vec<(String, Vec<u8>)>);
 
 impl Held {
     /// Reads whole every input of `files` that is standard input (`-`) or not a regular
     /// file; Err names the first that cannot be read.
-    pub fn once_only(files: &[String]) -> Result<Held, String> {
+    pub(crate) fn once_only(files: &[String]) -> Result<Held, String> {
         let mut held = Vec::new();
         for name in files {
             let once =
@@ -37,9 +44,9 @@ impl Held {
                 continue;
             }
             let bytes = if name == "-" {
-                streak::rib::source::read_stdin()
+                crate::rib::source::read_stdin()
             } else {
-                streak::rib::source::read_rib(std::path::Path::new(name))
+                crate::rib::source::read_rib(std::path::Path::new(name))
             };
             let label = if name == "-" {
                 "<stdin>"
@@ -76,15 +83,15 @@ fn open_input<'a>(
     let reader: std::io::Result<Box<dyn std::io::Read + 'a>> = match held.get(name) {
         Some(bytes) => Ok(Box::new(bytes)),
         None if name == "-" => {
-            streak::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read>)
+            crate::rib::source::open_stdin().map(|r| r as Box<dyn std::io::Read>)
         }
-        None => streak::rib::source::open_rib(std::path::Path::new(name))
+        None => crate::rib::source::open_rib(std::path::Path::new(name))
             .map(|r| r as Box<dyn std::io::Read>),
     };
     match reader {
         Ok(r) => (Some(r), label),
         Err(e) => {
-            let loc = streak::rib::Loc::new(label.as_str().into(), 0, 0);
+            let loc = crate::rib::Loc::new(label.as_str().into(), 0, 0);
             diags.error(&loc, format!("cannot read `{label}`: {e}"));
             (None, label)
         }
@@ -92,9 +99,9 @@ fn open_input<'a>(
 }
 
 /// Opens each input (`-` is standard input, or its bytes when `held` has them) and hands
-/// it to `f` as a stream, to be parsed as it is read (`streak::rib::parse_stream`), one at a
+/// it to `f` as a stream, to be parsed as it is read (`crate::rib::parse_stream`), one at a
 /// time, until an error handler aborts.
-pub fn for_each_input(
+pub(crate) fn for_each_input(
     files: &[String],
     held: &Held,
     diags: &mut Diagnostics,
@@ -113,8 +120,8 @@ pub fn for_each_input(
 /// The digest of every input (`output::RibDigest`), each read through for it apart from
 /// the parse, which reads it as a stream and does not hold it (only the inputs in `held`
 /// are held). An input that cannot be opened is left out here; the parse reports it.
-pub fn digest_inputs(files: &[String], held: &Held) -> String {
-    let mut digest = streak::output::RibDigest::new();
+pub(crate) fn digest_inputs(files: &[String], held: &Held) -> String {
+    let mut digest = crate::output::RibDigest::new();
     for name in files {
         let mut quiet = Diagnostics::new();
         if let (Some(mut r), _) = open_input(name, held, &mut quiet) {
@@ -127,7 +134,7 @@ pub fn digest_inputs(files: &[String], held: &Held) -> String {
 
 /// The folder holding `ri.h`: the source tree's `include/` when it is still there, else a
 /// copy of the header (built into the binary) written under the user's cache folder.
-pub fn include_dir() -> Result<std::path::PathBuf, String> {
+pub(crate) fn include_dir() -> Result<std::path::PathBuf, String> {
     let tree = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("include");
     if tree.join("ri.h").is_file() {
         return Ok(tree);
@@ -144,4 +151,99 @@ pub fn include_dir() -> Result<std::path::PathBuf, String> {
     std::fs::write(dir.join("ri.h"), include_str!("../../include/ri.h"))
         .map_err(|e| format!("cannot write `{}`: {e}", dir.join("ri.h").display()))?;
     Ok(dir)
+}
+
+#[derive(Parser)]
+#[command(
+    name = "streak",
+    version,
+    about = "A REYES renderer for motion-blurred procedural scenes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render every frame of the RIB stream (several files are one stream; `-` is stdin).
+    Render(render::RenderArgs),
+    /// Assemble tiles of a frame (from `render --tile` or `--crop`) into the whole frame,
+    /// refusing tiles that overlap, leave holes, or come from other scenes or settings.
+    Merge(merge::MergeArgs),
+    /// Print the parsed requests as normalised ASCII RIB (whatever the input's encoding).
+    Cat {
+        /// RIB files (`-` for standard input).
+        #[arg(required = true)]
+        files: Vec<String>,
+    },
+    /// Expand every procedural, on screen or not, and report the children that lie outside
+    /// their parent's bound at one of their motion sample times, one line per Procedural
+    /// request. Exits 1 if any does.
+    CheckBounds {
+        /// RIB files, one stream (`-` for standard input).
+        #[arg(required = true)]
+        files: Vec<String>,
+        /// Refuse RunProgram and DynamicLoad procedurals.
+        #[arg(long)]
+        no_exec: bool,
+        /// Report each child outside its bound, at the child's request, instead of one
+        /// line of counts per Procedural request.
+        #[arg(long, short)]
+        verbose: bool,
+    },
+    /// Write a walking crowd: DelayedReadArchive files, and the same crowd as RunProgram
+    /// and DynamicLoad scenes (see docs/crowd.md).
+    Crowd(crowd::CrowdArgs),
+    /// Check and compile Shading Language (.sl) files, reporting errors with their place.
+    Shader(shader::ShaderArgs),
+    /// Print configuration values.
+    Config {
+        /// Print what $ARCH expands to.
+        #[arg(long)]
+        arch: bool,
+        /// Print the folder holding ri.h, for building plugins:
+        /// cc -shared -fPIC -I"$(streak config --include-dir)" plugin.c -o plugin.so
+        #[arg(long)]
+        include_dir: bool,
+    },
+}
+
+/// Runs the `streak` command line on the process's arguments and returns its exit
+/// status; `src/main.rs` calls only this.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let ok = match cli.command {
+        Command::Render(args) => render::run(args),
+        Command::Merge(args) => merge::run(args),
+        Command::Crowd(args) => crowd::run(args),
+        Command::Shader(args) => shader::run(args),
+        Command::Cat { files } => cat::run(&files),
+        Command::CheckBounds {
+            files,
+            no_exec,
+            verbose,
+        } => check_bounds::run(&files, no_exec, verbose),
+        Command::Config { arch, include_dir } => {
+            if arch {
+                println!("{}", crate::exec::plugin::arch());
+            }
+            match (include_dir, self::include_dir()) {
+                (false, _) => true,
+                (true, Ok(d)) => {
+                    println!("{}", d.display());
+                    true
+                }
+                (true, Err(e)) => {
+                    eprintln!("streak: error: {e}");
+                    false
+                }
+            }
+        }
+    };
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
 }

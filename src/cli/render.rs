@@ -7,10 +7,10 @@ use std::time::Instant;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use streak::output::{self, Channels, Encoding, Format, Provenance};
-use streak::reyes::{Counts, RenderConfig, render};
-use streak::ri::{Context, Options, Scene};
-use streak::rib::{Diagnostics, Loc};
+use crate::output::{self, Channels, Encoding, Format, Provenance};
+use crate::reyes::{Counts, RenderConfig, render};
+use crate::ri::{Context, Options, Scene};
+use crate::rib::{Diagnostics, Loc};
 
 use super::frames::{self, Frames};
 use super::stats_json::{Times, to_json};
@@ -276,7 +276,7 @@ impl State<'_> {
     fn targets(&mut self, o: &Options, frame_no: i32) -> Vec<Target> {
         let mut displays = o.displays.clone();
         if displays.is_empty() {
-            displays.push(streak::ri::Display {
+            displays.push(crate::ri::Display {
                 name: "ri.tif".into(),
                 driver: "file".into(),
                 mode: "rgba".into(),
@@ -356,7 +356,7 @@ impl State<'_> {
         &mut self,
         o: &Options,
         frame_no: i32,
-        img: &streak::film::Image,
+        img: &crate::film::Image,
         targets: Vec<Target>,
     ) {
         for t in targets {
@@ -450,7 +450,7 @@ pub fn run(args: RenderArgs) -> bool {
     {
         let mut ctx = Context::new(Box::new(|scene, d| state.frame(scene, d)));
         ctx.set_no_exec(args.no_exec);
-        ctx.set_arrival_cull(streak::reyes::view::arrival_cull);
+        ctx.set_arrival_cull(crate::reyes::view::arrival_cull);
         ctx.set_crop(window.map(Window::ndc));
         if let Some(f) = &frames {
             ctx.select_frames(Box::new(|n| f.contains(n)));
@@ -458,7 +458,7 @@ pub fn run(args: RenderArgs) -> bool {
         let mut end = Loc::new("<stdin>".into(), 0, 0);
         super::for_each_input(&args.files, &held, &mut diags, |input, label, d| {
             ctx.set_base_dir(Path::new(label).parent().map(Path::to_path_buf));
-            end = streak::rib::parse_stream(input, label, &mut ctx, d).last;
+            end = crate::rib::parse_stream(input, label, &mut ctx, d).last;
         });
         ctx.finish(&end, &mut diags);
     }

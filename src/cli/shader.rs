@@ -30,7 +30,7 @@ pub fn run(args: ShaderArgs) -> bool {
             ok = false;
             continue;
         }
-        match streak::sl::compile_file(f, &args.include, &Default::default()) {
+        match crate::sl::compile_file(f, &args.include, &Default::default()) {
             Ok(c) => {
                 if !c.warnings.items.is_empty() {
                     eprintln!("{}", c.warnings);

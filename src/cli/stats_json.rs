@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use streak::reyes::Counts;
+use crate::reyes::Counts;
 
 /// Wall-clock seconds per stage.
 #[derive(Clone, Copy, Debug, Default)]

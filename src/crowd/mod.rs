@@ -3,8 +3,13 @@
 //! DynamicLoad plugin (`plugins/crowd`). `walk` and `character` use only `std`, so the
 //! plugin compiles the same files; `layout` places characters and writes the world around
 //! them, `rib` writes characters and parts as RIB. `docs/crowd.md` is the user's guide.
+//! Only [`helper_reply`] is public.
 
-pub mod character;
-pub mod layout;
-pub mod rib;
-pub mod walk;
+pub(crate) mod character;
+pub(crate) mod layout;
+pub(crate) mod rib;
+pub(crate) mod walk;
+
+/// The public part: the `streak-figures` RunProgram helper (`src/bin`) answers a `crowd ...`
+/// datablock with this.
+pub use rib::helper_reply;

@@ -9,7 +9,7 @@ use super::character::{Part, Sink, character_body, part_body};
 use super::layout::{CrowdSpec, Variant, top_level, walk_archive};
 use super::walk;
 use crate::rib::client::RibOut;
-use crate::rib::writer::{fmt_num, quote};
+use crate::rib::writer::fmt_num;
 
 /// How a character refers to its parts.
 #[derive(Clone, Debug, PartialEq)]
@@ -253,11 +253,4 @@ pub fn helper_reply(datablock: &str, program: &str) -> Result<Vec<u8>, String> {
         }
         _ => Err(format!("bad crowd datablock `{datablock}`")),
     }
-}
-
-/// Quotes a string as RIB does (for comments naming a datablock).
-pub fn quoted(s: &str) -> String {
-    let mut o = String::new();
-    quote(s, &mut o);
-    o
 }

@@ -2,7 +2,7 @@
 //! plugin libraries. Only procedural expansion uses it, and `--no-exec` keeps a scene from
 //! reaching it.
 
-pub mod helper_failure;
-pub mod helpers;
-pub mod plugin;
-pub mod stderr_tail;
+pub(crate) mod helper_failure;
+pub(crate) mod helpers;
+pub(crate) mod plugin;
+pub(crate) mod stderr_tail;

@@ -250,7 +250,7 @@ impl Axis {
     }
 }
 
-/// A filter tabulated on the integer sub-pixel grid (see [`Axis`]). Separable filters keep
+/// A filter tabulated on the integer sub-pixel grid (see `Axis`). Separable filters keep
 /// two 1D tables, others one 2D table, so weights need no float-to-integer conversion.
 #[derive(Clone, Debug)]
 pub struct IntFilter {

@@ -2,14 +2,14 @@
 //! primitive's own object space and knows nothing of cameras or buckets; each primitive
 //! carries all of its deformation-motion keys with identical topology.
 
-pub mod aabb;
-pub mod bezier;
-pub mod nurbs;
-pub mod patch;
-pub mod polygon;
-pub mod quadric;
-pub mod trim;
-pub mod vars;
+pub(crate) mod aabb;
+pub(crate) mod bezier;
+pub(crate) mod nurbs;
+pub(crate) mod patch;
+pub(crate) mod polygon;
+pub(crate) mod quadric;
+pub(crate) mod trim;
+pub(crate) mod vars;
 
 pub use aabb::Aabb;
 pub use vars::{CornerVars, Moves, UserCorners, UserGrid, UserLayout, UserVar, UvRange};

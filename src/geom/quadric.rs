@@ -69,11 +69,6 @@ impl Shape {
         deg.to_radians()
     }
 
-    /// Whether two keys can be blended (same kind of quadric).
-    pub fn same_kind(&self, o: &Shape) -> bool {
-        std::mem::discriminant(self) == std::mem::discriminant(o)
-    }
-
     fn sphere_phi(r: f64, z: f64) -> f64 {
         if r == 0.0 {
             0.0

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use crate::film::{Image, expose, quantize};
 use crate::sample::{Rng, pixel_seed};
 
-pub mod exr;
-pub mod merge;
-pub mod provenance;
+pub(crate) mod exr;
+pub(crate) mod merge;
+pub(crate) mod provenance;
 mod reference;
 pub use provenance::{Provenance, RibDigest};
 pub use reference::rgb_rmse;

@@ -321,7 +321,8 @@ pub fn check_scene(scene: &Scene, each_child: bool, diags: &mut Diagnostics) -> 
 mod tests {
     use super::*;
     use crate::geom::Aabb;
-    use crate::ri::{BoundPair, Lifetime, ProcKind, ProcLifetimes, SavedState};
+    use crate::ri::scene::{Lifetime, ProcLifetimes, SavedState};
+    use crate::ri::{BoundPair, ProcKind};
     use glam::DVec3;
 
     /// The camera and primitives of a small world.

@@ -19,10 +19,6 @@ impl Id {
         Id(v)
     }
 
-    pub fn path(&self) -> &[u32] {
-        &self.0
-    }
-
     /// A 64-bit digest used to break depth ties between visible points. Any fixed
     /// function of the path works; this one is FNV-1a.
     pub fn key(&self) -> u64 {

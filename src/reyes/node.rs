@@ -20,8 +20,6 @@ use super::view::Placement;
 /// What a node does when a bucket reaches it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Action {
-    /// Behind the eye, beyond a clipping plane, or off screen.
-    Cull,
     /// Still straddling the eye plane after the eye-split limit.
     Discard,
     /// At the split-depth limit and still too large to measure in raster space: only

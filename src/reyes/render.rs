@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use crate::film::{Filter, Image, IntFilter};
+use crate::film::{Image, IntFilter};
 use crate::ri::Scene;
 use crate::rib::Diagnostic;
 use crate::sample::Patterns;
@@ -70,7 +70,6 @@ pub struct RenderResult {
 /// frame, around the context every node reads (`FrameContext`).
 pub struct Buckets<'a> {
     pub ctx: FrameContext<'a>,
-    pub filter: Filter,
     pub filter_table: IntFilter,
     /// The frame's sample pattern tables, drawn once and shared by every bucket.
     patterns: Arc<Patterns>,
@@ -149,7 +148,6 @@ impl<'a> Buckets<'a> {
         let filter_table = IntFilter::new(&filter);
         Buckets {
             ctx,
-            filter,
             spread: SpreadTable::new(&patterns, &filter_table),
             patterns,
             filter_table,
@@ -537,7 +535,6 @@ fn run_bucket(
             continue;
         }
         match node.action(&buckets.ctx) {
-            Action::Cull => {}
             Action::Discard | Action::Unresolvable => {}
             action @ (Action::Split(_) | Action::EyeSplit(..) | Action::Expand) => {
                 let before = heap.len();

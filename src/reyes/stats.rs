@@ -7,7 +7,7 @@ macro_rules! counters {
         #[derive(Debug, Default)]
         pub struct Stats { $(pub $name: AtomicU64,)* }
 
-        /// A snapshot of [`Stats`].
+        /// A snapshot of `Stats`.
         #[derive(Clone, Debug, Default, PartialEq)]
         pub struct Counts { $(pub $name: u64,)* }
 

@@ -1,26 +1,23 @@
 //! The graphics state: options, attributes, transforms under motion, instancing, and the
 //! scene builder ([`Context`]) that implements the RIB handler trait.
 
-pub mod attributes;
+pub(crate) mod attributes;
 mod binds;
-pub mod conditional;
-pub mod context;
-pub mod lights;
-pub mod options;
+pub(crate) mod conditional;
+pub(crate) mod context;
+pub(crate) mod lights;
+pub(crate) mod options;
 mod patches;
-pub mod prims;
+pub(crate) mod prims;
 mod primvars;
-pub mod ris;
-pub mod scene;
-pub mod searchpath;
-pub mod teapot;
-pub mod transform;
+pub(crate) mod ris;
+pub(crate) mod scene;
+pub(crate) mod searchpath;
+pub(crate) mod teapot;
+pub(crate) mod transform;
 
 pub use attributes::{Attributes, Handedness, Light, LightKind, SurfaceShader};
-pub use context::{Context, FrameSelection, FrameSink};
-pub use options::{Display, Options, Projection, Quantize};
-pub use scene::{
-    ArchiveNames, ArrivalCull, ArrivalCullMaker, BoundPair, FrameShared, Lifetime, Prim, PrimKind,
-    ProcKind, ProcLifetimes, Procedural, SavedState, Scene,
-};
+pub use context::Context;
+pub use options::{Display, Options, Projection};
+pub use scene::{ArrivalCull, BoundPair, FrameShared, Prim, PrimKind, ProcKind, Procedural, Scene};
 pub use transform::Chain;

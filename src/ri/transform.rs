@@ -70,10 +70,6 @@ pub fn rib_matrix(m: &[f64]) -> DMat4 {
     DMat4::from_cols_array(&a)
 }
 
-pub fn to_rib_matrix(m: &DMat4) -> [f64; 16] {
-    m.to_cols_array()
-}
-
 /// The shear that rotates `d1` by `angle` towards `d2` (RISpec Skew), or None when the
 /// angle reaches or passes `d2` (an infinite shear).
 pub fn skew_matrix(angle: f64, d1: DVec3, d2: DVec3) -> Option<DMat4> {

@@ -69,7 +69,6 @@ pub struct Decl {
 #[derive(Clone, Debug)]
 pub struct Function {
     pub name: String,
-    pub span: Span,
     pub ret: TypeSpec,
     pub params: Vec<Decl>,
     pub body: Vec<Stmt>,

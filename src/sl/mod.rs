@@ -9,26 +9,26 @@
 // at once are clearer indexed than zipped.
 #![allow(clippy::needless_range_loop)]
 
-pub mod ast;
-pub mod bind;
-pub mod builtins;
-pub mod cache;
-pub mod diag;
-pub mod ir;
-pub mod lex;
-pub mod lower;
-pub mod noise;
-pub mod parse;
-pub mod run;
-pub mod types;
-pub mod vm;
+pub(crate) mod ast;
+pub(crate) mod bind;
+pub(crate) mod builtins;
+pub(crate) mod cache;
+pub(crate) mod diag;
+pub(crate) mod ir;
+pub(crate) mod lex;
+pub(crate) mod lower;
+pub(crate) mod noise;
+pub(crate) mod parse;
+pub(crate) mod run;
+pub(crate) mod types;
+pub(crate) mod vm;
 
 pub use cache::ShaderCache;
 pub use diag::CompileErrors;
 pub use ir::Program;
 pub use lower::Options;
 pub use run::{Instance, ProgramLights, RunResult, run};
-pub use vm::{LightResult, LightSet, Message, NoLights, ShadingGrid};
+pub use vm::{LightResult, Message, NoLights, ShadingGrid};
 
 use std::sync::Arc;
 

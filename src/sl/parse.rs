@@ -143,13 +143,12 @@ impl<'t> Parser<'t> {
         } else {
             return self.fail(sink, "a shader or function definition");
         };
-        let (name, nspan) = self.ident(sink)?;
+        let (name, _) = self.ident(sink)?;
         self.expect("(", sink)?;
         let params = self.formals(false, sink)?;
         let body = self.block_body(sink)?;
         Ok(Function {
             name,
-            span: nspan,
             ret,
             params,
             body,

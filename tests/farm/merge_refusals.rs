@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use streak::output::exr::{Planes, read_planes, write_planes};
+use streak::internals::output::exr::{Planes, read_planes, write_planes};
 
 use super::support::{crop_edge, run_fails, run_ok, scene};
 

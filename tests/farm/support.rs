@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Output;
 
-use streak::output::exr::{Planes, read_planes};
+use streak::internals::output::exr::{Planes, read_planes};
 
 /// A moving sphere, a transparent curved patch and a backdrop at 72x54, with `{filter}`
 /// and `{extra}` (options before the world) to fill in.

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use streak::output::exr::read_planes;
+use streak::internals::output::exr::read_planes;
 
 use super::support::{assert_same_file, crop_edge, run_ok, scene};
 

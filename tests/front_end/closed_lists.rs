@@ -4,7 +4,7 @@
 
 use std::cell::RefCell;
 
-use streak::ri::Options;
+use streak::internals::ri::Options;
 use streak::rib::{Diagnostics, end_loc, parse};
 
 /// Builds `src` and returns each world's options and the messages as text.
@@ -12,7 +12,7 @@ fn build(src: &str) -> (Vec<Options>, Vec<String>) {
     let scenes = RefCell::new(Vec::new());
     let mut d = Diagnostics::new();
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| {
+        let mut ctx = streak::internals::ri::Context::new(Box::new(|scene, _| {
             scenes.borrow_mut().push((*scene.options).clone())
         }));
         parse(src.as_bytes(), "s.rib", &mut ctx, &mut d);
@@ -88,11 +88,14 @@ fn an_unknown_pixel_filter_warns_and_falls_back_to_gaussian_2_2() {
     let f = &opts[0].filter;
     assert_eq!(
         (f.kind, f.xwidth, f.ywidth),
-        (streak::film::FilterKind::Gaussian, 2.0, 2.0)
+        (streak::internals::film::FilterKind::Gaussian, 2.0, 2.0)
     );
     // A known filter is the one rendered: bessel is not gaussian.
     let (opts, _) = build(&scene("PixelFilter \"bessel\" 3 3", false));
-    assert_eq!(opts[0].filter.kind, streak::film::FilterKind::Bessel);
+    assert_eq!(
+        opts[0].filter.kind,
+        streak::internals::film::FilterKind::Bessel
+    );
 }
 
 #[test]

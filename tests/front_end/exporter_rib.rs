@@ -273,7 +273,7 @@ fn an_unknown_pixel_filter_falls_back_to_the_default_with_a_warning() {
         "{msgs:?}"
     );
     let f = &frames[0].options.filter;
-    assert_eq!(f.kind, streak::film::FilterKind::Gaussian);
+    assert_eq!(f.kind, streak::internals::film::FilterKind::Gaussian);
     assert_eq!((f.xwidth, f.ywidth), (2.0, 2.0));
 }
 

@@ -2,7 +2,7 @@
 //! unusual back to the tokenizer; these check that what it hands back is read, located
 //! and reported exactly as before.
 
-use streak::rib::recorder::record;
+use streak::rib::record;
 
 fn errors(src: &str) -> Vec<String> {
     let (_, d) = record(src.as_bytes(), "a.rib");

@@ -4,7 +4,7 @@
 //! requests of their ASCII twins and render.
 
 use proptest::prelude::*;
-use streak::rib::lexer::{Lexer, Tok, reply_end};
+use streak::internals::rib::lexer::{Lexer, Tok, reply_end};
 use streak::rib::{Kind, record};
 
 // ---------------------------------------------------------------------------------------

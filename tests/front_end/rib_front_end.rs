@@ -5,8 +5,8 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
-use streak::rib::params::parse_decl;
-use streak::rib::writer::RibWriter;
+use streak::internals::rib::params::parse_decl;
+use streak::internals::rib::writer::RibWriter;
 use streak::rib::{
     Arg, ArgSpec, Declarations, Diagnostics, Kind, Param, ParamList, Request, RiHandler, Values,
     parse,
@@ -180,7 +180,7 @@ fn check_robust(bytes: &[u8]) {
     let (_, _) = parse_all(bytes);
     let mut d = Diagnostics::new();
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|_scene, _| {}));
+        let mut ctx = streak::internals::ri::Context::new(Box::new(|_scene, _| {}));
         parse(bytes, "fuzz.rib", &mut ctx, &mut d);
     }
     assert!(
@@ -215,7 +215,7 @@ fn streak_cat_round_trips_the_bundled_scenes() {
 fn build_messages(src: &str, dir: Option<&Path>) -> (Vec<String>, usize) {
     let mut d = Diagnostics::new();
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|_scene, _| {}));
+        let mut ctx = streak::internals::ri::Context::new(Box::new(|_scene, _| {}));
         ctx.set_base_dir(dir.map(Path::to_path_buf));
         parse(src.as_bytes(), "s.rib", &mut ctx, &mut d);
         ctx.finish(&streak::rib::end_loc(src.as_bytes(), "s.rib"), &mut d);
@@ -352,7 +352,8 @@ fn archives_instances_and_inline_archives_replay() {
     let mut prims = 0;
     let mut d = Diagnostics::new();
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
+        let mut ctx =
+            streak::internals::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
         ctx.set_base_dir(Some(dir.path().to_path_buf()));
         parse(src.as_bytes(), "s.rib", &mut ctx, &mut d);
     }
@@ -391,7 +392,8 @@ fn nan_or_infinite_values_from_any_source_are_errors() {
     let mut d = Diagnostics::new();
     let mut prims = 0;
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
+        let mut ctx =
+            streak::internals::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
         let loc = Loc::new("api".into(), 3, 1);
         let req = |kind, args| Request::new(kind, loc.clone(), args, Default::default());
         ctx.request(req(Kind::WorldBegin, vec![]), &mut d);
@@ -424,7 +426,7 @@ fn requests_that_do_not_match_their_signature_are_errors() {
     use streak::rib::{Arg, Kind, Loc, Request};
     let mut d = Diagnostics::new();
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|_, _| {}));
+        let mut ctx = streak::internals::ri::Context::new(Box::new(|_, _| {}));
         let loc = Loc::new("api".into(), 1, 1);
         ctx.request(
             Request::new(Kind::WorldBegin, loc.clone(), vec![], Default::default()),

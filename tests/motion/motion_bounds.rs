@@ -6,11 +6,11 @@
 
 use proptest::prelude::*;
 
-use streak::reyes::bound::camera_bound;
-use streak::reyes::camera::Camera;
-use streak::reyes::grid::{GridInput, corners, make_grid};
-use streak::reyes::item::Item;
-use streak::ri::{Context, PrimKind, Scene};
+use streak::internals::reyes::bound::camera_bound;
+use streak::internals::reyes::camera::Camera;
+use streak::internals::reyes::grid::{GridInput, corners, make_grid};
+use streak::internals::reyes::item::Item;
+use streak::internals::ri::{Context, PrimKind, Scene};
 use streak::rib::Diagnostics;
 
 fn scene_of(src: &str) -> Scene {
@@ -113,7 +113,7 @@ proptest! {
             for q in d.positions_at(s.key_times(), t).iter() {
                 let c = m.transform_point3(*q);
                 prop_assert!(
-                    bound.grown(1e-9 * reach).contains_box(&streak::geom::Aabb::new(c, c), 0.0),
+                    bound.grown(1e-9 * reach).contains_box(&streak::internals::geom::Aabb::new(c, c), 0.0),
                     "point {c} at t {t} outside {bound:?}\n{src}"
                 );
             }

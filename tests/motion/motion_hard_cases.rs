@@ -134,7 +134,8 @@ fn nan_or_infinite_motion_keys_are_errors_at_their_request() {
     let mut d = Diagnostics::new();
     let mut prims = usize::MAX;
     {
-        let mut ctx = streak::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
+        let mut ctx =
+            streak::internals::ri::Context::new(Box::new(|scene, _| prims = scene.prims.len()));
         let at = |line| Loc::new("api".into(), line, 1);
         let req = |kind, line, args| Request::new(kind, at(line), args, Default::default());
         ctx.request(req(Kind::WorldBegin, 1, vec![]), &mut d);

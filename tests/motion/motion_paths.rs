@@ -3,7 +3,7 @@
 //! on random moving scenes every choice must record the same hits, so give byte-identical
 //! images.
 
-use streak::sample::Rng;
+use streak::internals::sample::Rng;
 
 use crate::common::{alpha, render_ok};
 

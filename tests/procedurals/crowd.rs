@@ -8,12 +8,12 @@ use std::process::Output;
 use std::sync::OnceLock;
 
 use proptest::prelude::*;
-use streak::crowd::character::{
+use streak::crowd::helper_reply;
+use streak::internals::crowd::character::{
     Coverage, Part, character_bound, part_box, part_surface_point, posed_parts,
 };
-use streak::crowd::layout::{CrowdSpec, placements};
-use streak::crowd::rib::helper_reply;
-use streak::crowd::walk::{self, PHASE_CLASSES, pose};
+use streak::internals::crowd::layout::{CrowdSpec, placements};
+use streak::internals::crowd::walk::{self, PHASE_CLASSES, pose};
 
 fn bin_dir() -> PathBuf {
     Path::new(env!("CARGO_BIN_EXE_streak"))

@@ -79,7 +79,7 @@ struct Run {
     errors: usize,
     messages: Vec<String>,
     alpha: Vec<f32>,
-    counts: Option<streak::reyes::Counts>,
+    counts: Option<streak::internals::reyes::Counts>,
 }
 
 fn render_in(dir: &Path, src: &str) -> Run {
@@ -303,7 +303,7 @@ fn check_bounds_catches_a_middle_key_escaping_a_plugins_bound_pair() {
 #[test]
 fn arch_names_the_platform_folder_and_rman_architecture_overrides_it() {
     let dir = tempfile::tempdir().unwrap();
-    let arch = streak::exec::plugin::arch();
+    let arch = streak::internals::exec::plugin::arch();
     for sub in [arch.as_str(), "my-site-arch"] {
         std::fs::create_dir_all(dir.path().join(sub)).unwrap();
         compile(&dir.path().join(sub), "a_sphere", SEED_SPHERE);

@@ -3,7 +3,7 @@
 //! object's and the camera's motion, the filter apron and the displacement bound counted.
 //! Dropped surfaces still count as primitives and as frustum-culled.
 
-use streak::ri::{Context, Prim};
+use streak::internals::ri::{Context, Prim};
 use streak::rib::{Diagnostics, parse};
 
 /// The primitives a world keeps, with the arrival cull on, and how many it dropped.
@@ -14,7 +14,7 @@ fn kept(body: &str) -> (Vec<Prim>, u64) {
     let mut d = Diagnostics::new();
     {
         let mut ctx = Context::new(Box::new(|s, _| got = Some((s.prims, s.arrival_culled))));
-        ctx.set_arrival_cull(streak::reyes::view::arrival_cull);
+        ctx.set_arrival_cull(streak::internals::reyes::view::arrival_cull);
         parse(src.as_bytes(), "t.rib", &mut ctx, &mut d);
     }
     assert_eq!(d.errors, 0, "{:?}", d.items);
@@ -136,7 +136,7 @@ fn messages(body: &str, cull: bool) -> (Vec<String>, u64) {
     {
         let mut ctx = Context::new(Box::new(|s, _| culled = s.arrival_culled));
         if cull {
-            ctx.set_arrival_cull(streak::reyes::view::arrival_cull);
+            ctx.set_arrival_cull(streak::internals::reyes::view::arrival_cull);
         }
         parse(src.as_bytes(), "t.rib", &mut ctx, &mut d);
     }

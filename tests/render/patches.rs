@@ -461,7 +461,7 @@ fn teapot_matches_its_bernstein_evaluation() {
         let mut cloud = vec![0u32; w * h];
         let n = 300;
         for i in 0..32 {
-            let cp = streak::ri::teapot::patch_points(i);
+            let cp = streak::internals::ri::teapot::patch_points(i);
             for b in 0..=n {
                 let bv = bern(b as f64 / n as f64);
                 for a in 0..=n {

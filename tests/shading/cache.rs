@@ -1,6 +1,6 @@
 //! A file is compiled once per cache, however often it is asked for.
 
-use streak::sl::{Options, ShaderCache};
+use streak::internals::sl::{Options, ShaderCache};
 
 #[test]
 fn each_file_and_options_compile_once() {
@@ -33,8 +33,8 @@ fn each_file_and_options_compile_once() {
 #[test]
 fn a_shader_edited_between_frames_is_compiled_again() {
     use std::cell::RefCell;
-    use streak::reyes::{RenderConfig, render};
-    use streak::ri::Context;
+    use streak::internals::reyes::{RenderConfig, render};
+    use streak::internals::ri::Context;
     use streak::rib::Diagnostics;
 
     let dir = tempfile::tempdir().unwrap();

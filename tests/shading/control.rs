@@ -2,7 +2,7 @@
 
 use crate::helpers::*;
 
-fn s5() -> streak::sl::ShadingGrid {
+fn s5() -> streak::internals::sl::ShadingGrid {
     line(5) // s = 0, .25, .5, .75, 1
 }
 
@@ -134,8 +134,9 @@ fn include_reads_a_file_beside_the_shader() {
         "#include \"lib.h\"\nsurface t(output varying float r = 0;) { r = half(s); }\n",
     )
     .unwrap();
-    let c = streak::sl::compile_file(&dir.path().join("t.sl"), &[], &Default::default()).unwrap();
-    let res = shade(&streak::sl::Instance::new(c.program), &s5(), &[]);
+    let c = streak::internals::sl::compile_file(&dir.path().join("t.sl"), &[], &Default::default())
+        .unwrap();
+    let res = shade(&streak::internals::sl::Instance::new(c.program), &s5(), &[]);
     assert_eq!(res.param("r").unwrap(), vec![0.0, 0.125, 0.25, 0.375, 0.5]);
 }
 
@@ -150,7 +151,7 @@ fn light_loop_break_ends_the_loop_per_point() {
         illuminance(P) { r += comp(Cl, 0); if (s > .5) break; }
     }";
     let p = compile(src);
-    let res = shade(&streak::sl::Instance::new(p), &s5(), &[&l1, &l2]);
+    let res = shade(&streak::internals::sl::Instance::new(p), &s5(), &[&l1, &l2]);
     assert_eq!(res.param("r").unwrap(), vec![3.0, 3.0, 3.0, 1.0, 1.0]);
 }
 
@@ -163,14 +164,20 @@ fn light_categories_choose_the_lights_a_loop_runs_over() {
     let key = instance(
         &p,
         &[
-            ("__category", streak::sl::run::Value::Str("key,warm".into())),
+            (
+                "__category",
+                streak::internals::sl::run::Value::Str("key,warm".into()),
+            ),
             ("intensity", f(&[1.0])),
         ],
     );
     let fill = instance(
         &p,
         &[
-            ("__category", streak::sl::run::Value::Str("fill".into())),
+            (
+                "__category",
+                streak::internals::sl::run::Value::Str("fill".into()),
+            ),
             ("intensity", f(&[10.0])),
         ],
     );
@@ -178,7 +185,11 @@ fn light_categories_choose_the_lights_a_loop_runs_over() {
         let s = compile(&format!(
             "surface t(output varying float r = 0;) {{ illuminance(\"{cat}\", P) r += comp(Cl, 0); }}"
         ));
-        let res = shade(&streak::sl::Instance::new(s), &s5(), &[&key, &fill]);
+        let res = shade(
+            &streak::internals::sl::Instance::new(s),
+            &s5(),
+            &[&key, &fill],
+        );
         res.param("r").unwrap()[0]
     };
     assert_eq!(sum("warm"), 1.0);
@@ -205,7 +216,7 @@ fn a_surface_reads_a_lights_output_parameter() {
         }
     }";
     let p = compile(src);
-    let res = shade(&streak::sl::Instance::new(p), &s5(), &[&li]);
+    let res = shade(&streak::internals::sl::Instance::new(p), &s5(), &[&li]);
     assert_eq!(res.param("r").unwrap(), vec![0.25, 0.5, 0.75, 1.0, 1.25]);
     assert_eq!(res.param("q").unwrap(), vec![10.0; 5]);
 }

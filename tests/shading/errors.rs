@@ -2,7 +2,7 @@
 //! caret under the column.
 
 use crate::helpers::*;
-use streak::sl::lex::Loader;
+use streak::internals::sl::lex::Loader;
 
 /// (source, line, column, part of the message).
 const CATALOGUE: &[(&str, u32, u32, &str)] = &[

@@ -199,10 +199,13 @@ fn mutated_shaders_that_compile_also_run() {
             let k = next() % w.len();
             w[k] = SWAPS[next() % SWAPS.len()];
             let text = w.join(" ");
-            if let Ok(c) =
-                streak::sl::compile_source("m.sl", &text, &Default::default(), &Default::default())
-            {
-                let inst = streak::sl::Instance::new(c.program);
+            if let Ok(c) = streak::internals::sl::compile_source(
+                "m.sl",
+                &text,
+                &Default::default(),
+                &Default::default(),
+            ) {
+                let inst = streak::internals::sl::Instance::new(c.program);
                 let _ = shade(&inst, &g, &[&sun, &spot]);
                 ran += 1;
             }

@@ -2,10 +2,10 @@
 
 use std::sync::Arc;
 
+use streak::internals::sl::lex::Loader;
+use streak::internals::sl::run::Value;
+use streak::internals::sl::{Instance, Options, Program, ProgramLights, RunResult, ShadingGrid};
 use streak::session::{RenderedFrame, render_rib};
-use streak::sl::lex::Loader;
-use streak::sl::run::Value;
-use streak::sl::{Instance, Options, Program, ProgramLights, RunResult, ShadingGrid};
 
 /// Compiles `src`; panics with the located errors on failure (a test's own shader).
 pub fn compile(src: &str) -> Arc<Program> {
@@ -13,7 +13,7 @@ pub fn compile(src: &str) -> Arc<Program> {
 }
 
 pub fn compile_with(src: &str, opts: &Options) -> Arc<Program> {
-    match streak::sl::compile_source("test.sl", src, &Loader::default(), opts) {
+    match streak::internals::sl::compile_source("test.sl", src, &Loader::default(), opts) {
         Ok(c) => c.program,
         Err(e) => panic!("{e}"),
     }
@@ -25,7 +25,7 @@ pub fn compile_error(src: &str) -> Option<String> {
 }
 
 pub fn compile_error_with(src: &str, loader: &Loader) -> Option<String> {
-    match streak::sl::compile_source("test.sl", src, loader, &Options::default()) {
+    match streak::internals::sl::compile_source("test.sl", src, loader, &Options::default()) {
         Ok(_) => None,
         Err(e) => {
             let first = e.first().expect("an error").clone();
@@ -133,7 +133,7 @@ pub fn standard(name: &str) -> Arc<Program> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("shaders")
         .join(format!("{name}.sl"));
-    match streak::sl::compile_file(&path, &[], &Options::default()) {
+    match streak::internals::sl::compile_file(&path, &[], &Options::default()) {
         Ok(c) => c.program,
         Err(e) => panic!("{e}"),
     }
@@ -154,7 +154,7 @@ pub fn f(v: &[f32]) -> Value {
 /// Runs surface `s` over `grid` under light instances `lights`.
 pub fn shade(s: &Instance, grid: &ShadingGrid, lights: &[&Instance]) -> RunResult {
     let mut ls = ProgramLights::new(lights.to_vec());
-    streak::sl::run(s, grid, &mut ls, &[])
+    streak::internals::sl::run(s, grid, &mut ls, &[])
 }
 
 /// Runs source `src` (a surface with an output parameter `r`) over `grid` and gives r.

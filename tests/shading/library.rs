@@ -208,7 +208,7 @@ fn fresnel_at_normal_incidence_and_total_reflection() {
         r = kr; q = kt;
     }";
     let p = compile(src);
-    let res = shade(&streak::sl::Instance::new(p), &g, &[]);
+    let res = shade(&streak::internals::sl::Instance::new(p), &g, &[]);
     let kr = res.param("r").unwrap()[0];
     let kt = res.param("q").unwrap()[0];
     let want = ((1.5f32 - 1.0) / (1.5 + 1.0)).powi(2);
@@ -260,7 +260,7 @@ fn space_transforms() {
     let p = compile(
         "surface t(output varying point r = 0;) { r = transform(\"nowhere\", point(1, 2, 3)); }",
     );
-    let res = shade(&streak::sl::Instance::new(p), &g, &[]);
+    let res = shade(&streak::internals::sl::Instance::new(p), &g, &[]);
     assert!(
         res.warnings.iter().any(|w| w.contains("nowhere")),
         "{:?}",
@@ -345,7 +345,7 @@ fn strings_printf_trace_and_textures() {
             r = trace(P, vector(0, 0, 1)) + color texture(\"brick.tx\", s, t);
         }",
     );
-    let res = shade(&streak::sl::Instance::new(p), &g, &[]);
+    let res = shade(&streak::internals::sl::Instance::new(p), &g, &[]);
     assert_eq!(res.printed[0], "value 1.5 ab\n");
     assert_eq!(&res.printed[1..], &["s=0.00\n", "s=0.50\n", "s=1.00\n"]);
     assert!(res.warnings.iter().any(|w| w.starts_with("trace()")));

@@ -1,9 +1,9 @@
 //! The standard shaders (shaders/*.sl) against analytic answers on synthetic grids.
 
 use crate::helpers::*;
-use streak::sl::Instance;
+use streak::internals::sl::Instance;
 
-fn ci(r: &streak::sl::RunResult) -> Vec<[f32; 3]> {
+fn ci(r: &streak::internals::sl::RunResult) -> Vec<[f32; 3]> {
     (0..r.n).map(|i| r.at3("Ci", i).unwrap()).collect()
 }
 
@@ -297,7 +297,7 @@ fn instance_parameters_are_checked() {
             .contains("no parameter \"Kx\"")
     );
     assert!(
-        i.set("Kd", streak::sl::run::Value::Str("a".into()))
+        i.set("Kd", streak::internals::sl::run::Value::Str("a".into()))
             .is_err()
     );
 }

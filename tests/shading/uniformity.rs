@@ -1,7 +1,7 @@
 //! Uniform and varying: what is inferred, what is refused.
 
 use crate::helpers::*;
-use streak::sl::Options;
+use streak::internals::sl::Options;
 
 /// Registers a program holds one value per point for, besides the four every program
 /// has (L, Cl, Ol, Ps) and its globals.
@@ -77,7 +77,7 @@ fn function_parameters_take_the_arguments_uniformity() {
         }";
     let g = line(3);
     let p = compile(src);
-    let res = shade(&streak::sl::Instance::new(p), &g, &[]);
+    let res = shade(&streak::internals::sl::Instance::new(p), &g, &[]);
     assert_eq!(res.param("q").unwrap(), vec![6.0; 3]);
     assert_eq!(res.param("r").unwrap(), vec![0.0, 1.0, 2.0]);
     let e =
@@ -94,9 +94,9 @@ fn a_parameter_bound_per_point_is_compiled_varying() {
     let p = compile_with(src, &opts);
     assert!(p.param("Kd").unwrap().ty.varying);
     let g = line(3);
-    let mut ls = streak::sl::NoLights;
-    let res = streak::sl::run(
-        &streak::sl::Instance::new(p),
+    let mut ls = streak::internals::sl::NoLights;
+    let res = streak::internals::sl::run(
+        &streak::internals::sl::Instance::new(p),
         &g,
         &mut ls,
         &[("Kd", &[1.0, 2.0, 3.0])],

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use streak::rib::writer::RibWriter;
+use streak::internals::rib::writer::RibWriter;
 use streak::rib::{Request, record};
 
 fn scene(shared: &Path, rel: &str) -> PathBuf {
@@ -11,7 +11,7 @@ fn scene(shared: &Path, rel: &str) -> PathBuf {
 
 /// The requests of a file as `streak cat` would print them, one a line.
 fn cat_lines(path: &Path) -> Vec<String> {
-    let bytes = streak::rib::source::read_rib(path).unwrap();
+    let bytes = streak::internals::rib::source::read_rib(path).unwrap();
     let (reqs, d) = record(&bytes, &path.to_string_lossy());
     assert_eq!(
         d.errors,
@@ -92,7 +92,7 @@ pub fn the_aqsis_binary_scenes_parse_to_their_ascii_twin(shared: &Path) {
     // binary_gzip.rib is gzip of a binary stream, not of ASCII.
     let raw = std::fs::read(scene(shared, &format!("{dir}/binary_gzip.rib"))).unwrap();
     assert_eq!(&raw[..2], &[0x1f, 0x8b]);
-    let inflated = streak::rib::source::maybe_gunzip(raw).unwrap();
+    let inflated = streak::internals::rib::source::maybe_gunzip(raw).unwrap();
     assert!(inflated.iter().any(|&b| b >= 0o200));
 }
 
@@ -136,7 +136,7 @@ pub fn the_binary_scenes_render(shared: &Path) {
         );
         assert!(dir.path().join("out.png").is_file(), "{rel}");
         // And the frame has the sphere in it.
-        let bytes = streak::rib::source::read_rib(&path).unwrap();
+        let bytes = streak::internals::rib::source::read_rib(&path).unwrap();
         let (frames, d) = streak::session::render_rib(&bytes, rel, 2);
         assert_eq!(d.errors, 0, "{rel}: {:?}", crate::common::errors(&d));
         let covered = crate::common::alpha(&frames[0])

@@ -28,7 +28,7 @@ const RENDERABLE: &[&str] = &[
 pub fn supported_external_scenes_render(shared: &Path) {
     for rel in RENDERABLE {
         let path = shared.join("scenes-external").join(rel);
-        let bytes = streak::rib::source::read_rib(&path).unwrap();
+        let bytes = streak::internals::rib::source::read_rib(&path).unwrap();
         let (frames, d) = streak::session::render_rib(&bytes, &path.to_string_lossy(), 2);
         let errors = crate::common::errors(&d);
         assert!(errors.is_empty(), "{rel}: {errors:?}");
@@ -45,7 +45,7 @@ pub fn supported_external_scenes_render(shared: &Path) {
 /// the renderer, with a coverage that does not depend on the dicing rate.
 pub fn bike_patches_render_in_full(shared: &Path) {
     let path = shared.join("scenes-external/aqsis/examples/features/archives/bike.rib");
-    let bytes = streak::rib::source::read_rib(&path).unwrap();
+    let bytes = streak::internals::rib::source::read_rib(&path).unwrap();
     let (frames, d) = streak::session::render_rib(&bytes, &path.to_string_lossy(), 2);
     assert_eq!(d.errors, 0);
     let f = &frames[0];

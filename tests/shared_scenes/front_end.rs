@@ -27,7 +27,7 @@ pub fn every_external_scene_parses(shared: &Path) {
     let files = external_files(&shared.join("scenes-external"));
     assert!(files.len() >= 30, "found {} files", files.len());
     for f in &files {
-        let bytes = streak::rib::source::read_rib(f).unwrap();
+        let bytes = streak::internals::rib::source::read_rib(f).unwrap();
         let (reqs, d) = streak::rib::record(&bytes, "t.rib");
         let errors = crate::common::errors(&d);
         assert!(errors.is_empty(), "{}: {errors:?}", f.display());
@@ -40,11 +40,11 @@ pub fn every_external_scene_parses(shared: &Path) {
 pub fn external_scenes_build_with_warnings_only(shared: &Path) {
     for f in external_files(&shared.join("scenes-external")) {
         let name = f.file_name().unwrap().to_string_lossy().into_owned();
-        let bytes = streak::rib::source::read_rib(&f).unwrap();
+        let bytes = streak::internals::rib::source::read_rib(&f).unwrap();
         let mut d = Diagnostics::new();
         let mut frames = 0;
         {
-            let mut ctx = streak::ri::Context::new(Box::new(|_scene, _| frames += 1));
+            let mut ctx = streak::internals::ri::Context::new(Box::new(|_scene, _| frames += 1));
             ctx.set_base_dir(f.parent().map(Path::to_path_buf));
             parse(&bytes, &f.to_string_lossy(), &mut ctx, &mut d);
         }

@@ -24,7 +24,8 @@ fn rmse(dir: &std::path::Path, n: u32) -> f64 {
         .collect();
     let f = render_ok(&src, 2);
     assert_finite(&f);
-    streak::output::rgb_rmse(&f.result.image, &dir.join("reference.exr")).expect("reference")
+    streak::internals::output::rgb_rmse(&f.result.image, &dir.join("reference.exr"))
+        .expect("reference")
 }
 
 pub fn moving_spheres_match_the_path_traced_references(shared: &Path) {

@@ -21,7 +21,7 @@ pub fn the_aqsis_runprogram_scene_quotes_pythons_complaint(shared: &Path) {
         first.starts_with(&format!("{}:12:1: error:", rib.display())),
         "{err}"
     );
-    if streak::exec::helpers::find_in_path("python").is_none() {
+    if streak::internals::exec::helpers::find_in_path("python").is_none() {
         assert!(first.contains("cannot find `python`"), "{err}");
         return;
     }
