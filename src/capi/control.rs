@@ -5,8 +5,8 @@
 
 use std::ffi::{c_char, c_void};
 
-use super::{c_str, send, with};
-use crate::rib::{Arg, ErrorMode, Kind, ParamList};
+use super::{c_str, send_typed, with};
+use crate::rib::{ErrorMode, ParamList, Typed};
 
 /// A call that has no RIB request and no meaning inside a plugin.
 fn refused(name: &str, why: &str) {
@@ -52,26 +52,25 @@ pub extern "C" fn RiContext(handle: *mut c_void) {
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiFrameBegin(frame: i32) {
-    send(
-        Kind::FrameBegin,
-        vec![Arg::Int(frame)],
+    send_typed(
+        Typed::FrameBegin { frame: Some(frame) },
         ParamList::default(),
     );
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiFrameEnd() {
-    send(Kind::FrameEnd, Vec::new(), ParamList::default());
+    send_typed(Typed::FrameEnd {}, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiWorldBegin() {
-    send(Kind::WorldBegin, Vec::new(), ParamList::default());
+    send_typed(Typed::WorldBegin {}, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiWorldEnd() {
-    send(Kind::WorldEnd, Vec::new(), ParamList::default());
+    send_typed(Typed::WorldEnd {}, ParamList::default());
 }
 
 /// The C type of an error handler.
@@ -102,11 +101,7 @@ pub extern "C" fn RiErrorHandler(handler: Option<ErrorFn>) {
         return;
     };
     with(|_, diags, _, _| diags.mode = mode);
-    send(
-        Kind::ErrorHandler,
-        vec![Arg::Str(name.to_string())],
-        ParamList::default(),
-    );
+    send_typed(Typed::ErrorHandler { name }, ParamList::default());
 }
 
 /// Records a message a plugin passes to a standard handler as a diagnostic of its

@@ -6,8 +6,8 @@
 
 use std::ffi::{c_char, c_void};
 
-use super::{ClassSizes, c_str, counts_of, floats, send, send_with_params, slice, with};
-use crate::rib::{Arg, Kind, ParamList};
+use super::{ClassSizes, c_str, counts_of, send_typed, send_with_params, slice, widen, with};
+use crate::rib::{Arg, ParamList, Typed};
 
 /// Reports a call whose own arguments make its class sizes undefined; its parameter list
 /// cannot be read, so the request is not made.
@@ -118,7 +118,7 @@ pub unsafe extern "C" fn RiPatchV(
     let vertex = if cubic { 16 } else { 4 };
     let s = sizes(1, 4, vertex, 4);
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::Patch, vec![Arg::Str(t)], s, n, tokens, values) }
+    unsafe { send_with_params(Typed::Patch { ty: &t }, s, n, tokens, values) }
 }
 
 /// # Safety
@@ -167,15 +167,15 @@ pub unsafe extern "C" fn RiPatchMeshV(
         (nu as usize) * (nv as usize),
         vary_u * vary_v,
     );
-    let args = vec![
-        Arg::Str(t),
-        Arg::Int(nu),
-        Arg::Str(uw),
-        Arg::Int(nv),
-        Arg::Str(vw),
-    ];
+    let t = Typed::PatchMesh {
+        ty: &t,
+        nu,
+        uwrap: &uw,
+        nv,
+        vwrap: &vw,
+    };
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::PatchMesh, args, s, n, tokens, values) }
+    unsafe { send_with_params(t, s, n, tokens, values) }
 }
 
 /// # Safety
@@ -217,20 +217,21 @@ pub unsafe extern "C" fn RiNuPatchV(
         (nu as usize) * (nv as usize),
         (su + 1) * (sv + 1),
     );
-    let args = vec![
-        Arg::Int(nu),
-        Arg::Int(uorder),
-        floats(uk),
-        Arg::Float(umin as f64),
-        Arg::Float(umax as f64),
-        Arg::Int(nv),
-        Arg::Int(vorder),
-        floats(vk),
-        Arg::Float(vmin as f64),
-        Arg::Float(vmax as f64),
-    ];
+    let (uknot, vknot) = (widen(uk), widen(vk));
+    let t = Typed::NuPatch {
+        nu,
+        uorder,
+        uknot: &uknot,
+        umin: f64::from(umin),
+        umax: f64::from(umax),
+        nv,
+        vorder,
+        vknot: &vknot,
+        vmin: f64::from(vmin),
+        vmax: f64::from(vmax),
+    };
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::NuPatch, args, s, n, tokens, values) }
+    unsafe { send_with_params(t, s, n, tokens, values) }
 }
 
 /// # Safety
@@ -260,18 +261,18 @@ pub unsafe extern "C" fn RiTrimCurve(
             .zip(&ns)
             .map(|(&o, &k)| o.max(0) + k.max(0))
             .sum();
-        let args = vec![
-            Arg::Ints(loops),
-            Arg::Ints(orders),
-            floats(slice(knot, knots)),
-            floats(slice(min, curves)),
-            floats(slice(max, curves)),
-            Arg::Ints(ns),
-            floats(slice(u, points)),
-            floats(slice(v, points)),
-            floats(slice(w, points)),
-        ];
-        send(Kind::TrimCurve, args, ParamList::default());
+        let t = Typed::TrimCurve {
+            ncurves: &loops,
+            order: &orders,
+            knot: &widen(slice(knot, knots)),
+            min: &widen(slice(min, curves)),
+            max: &widen(slice(max, curves)),
+            n: &ns,
+            u: &widen(slice(u, points)),
+            v: &widen(slice(v, points)),
+            w: &widen(slice(w, points)),
+        };
+        send_typed(t, ParamList::default());
     }
 }
 
@@ -286,16 +287,7 @@ pub unsafe extern "C" fn RiPointsV(
 ) {
     let p = npoints.max(0) as usize;
     // SAFETY: the caller's promise.
-    unsafe {
-        send_with_params(
-            Kind::Points,
-            Vec::new(),
-            sizes(1, p, p, p),
-            n,
-            tokens,
-            values,
-        )
-    }
+    unsafe { send_with_params(Typed::Points {}, sizes(1, p, p, p), n, tokens, values) }
 }
 
 /// # Safety
@@ -348,9 +340,13 @@ pub unsafe extern "C" fn RiCurvesV(
         }
     }
     let s = sizes(counts.len(), varying, vertex as usize, varying);
-    let args = vec![Arg::Str(t), Arg::Ints(counts), Arg::Str(wm)];
+    let t = Typed::Curves {
+        ty: &t,
+        nvertices: &counts,
+        wrap: &wm,
+    };
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::Curves, args, s, n, tokens, values) }
+    unsafe { send_with_params(t, s, n, tokens, values) }
 }
 
 /// C strings as RIB string values; a null entry is reported.
@@ -401,7 +397,7 @@ unsafe fn subdivision_args(
             Arg::Strs(tag_names),
             ints(na),
             ints(slice(intargs, ni).to_vec()),
-            floats(slice(floatargs, nf)),
+            Arg::Floats(widen(slice(floatargs, nf))),
         ];
         (args, ns)
     }
@@ -433,9 +429,8 @@ pub unsafe extern "C" fn RiSubdivisionMeshV(
             scheme, nfaces, nvertices, vertices, ntags, tags, nargs, intargs, floatargs,
         )
     };
-    send(
-        Kind::SubdivisionMesh,
-        vec![Arg::List(args)],
+    send_typed(
+        Typed::SubdivisionMesh { values: &args },
         ParamList::default(),
     );
 }
@@ -468,9 +463,8 @@ pub unsafe extern "C" fn RiHierarchicalSubdivisionMeshV(
     };
     // SAFETY: the caller's promise.
     args.push(Arg::Strs(unsafe { strings(stringargs, ns) }));
-    send(
-        Kind::HierarchicalSubdivisionMesh,
-        vec![Arg::List(args)],
+    send_typed(
+        Typed::HierarchicalSubdivisionMesh { values: &args },
         ParamList::default(),
     );
 }
@@ -498,11 +492,11 @@ pub unsafe extern "C" fn RiBlobbyV(
         vec![
             Arg::Float(nleaf as f64),
             ints(slice(code, ncode).to_vec()),
-            floats(slice(flt, nflt)),
+            Arg::Floats(widen(slice(flt, nflt))),
             Arg::Strs(strings(strs, nstr)),
         ]
     };
-    send(Kind::Blobby, vec![Arg::List(args)], ParamList::default());
+    send_typed(Typed::Blobby { values: &args }, ParamList::default());
 }
 
 /// # Safety
@@ -515,7 +509,7 @@ pub unsafe extern "C" fn RiGeometryV(
     values: *const *const c_void,
 ) {
     // SAFETY: forwarded.
-    unsafe { super::send_named(Kind::Geometry, ty, n, tokens, values) }
+    unsafe { super::send_named(|ty| Typed::Geometry { ty }, ty, n, tokens, values) }
 }
 
 /// # Safety
@@ -523,10 +517,10 @@ pub unsafe extern "C" fn RiGeometryV(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiSolidBegin(op: *const c_char) {
     // SAFETY: forwarded.
-    unsafe { super::send_str(Kind::SolidBegin, op) }
+    unsafe { super::send_str(|operation| Typed::SolidBegin { operation }, op) }
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiSolidEnd() {
-    send(Kind::SolidEnd, Vec::new(), ParamList::default());
+    send_typed(Typed::SolidEnd {}, ParamList::default());
 }

@@ -36,7 +36,7 @@ macro_rules! named_list_calls {
                 values: *const *const c_void,
             ) {
                 // SAFETY: forwarded.
-                unsafe { send_named(Kind::$kind, name, n, tokens, values) }
+                unsafe { send_named(|name| Typed::$kind { name }, name, n, tokens, values) }
             }
         )*
     };
@@ -59,7 +59,7 @@ use crate::exec::plugin::{Blind, CParams, FreeFn, Plugin, Subdiv2Fn, SubdivFn};
 use crate::geom::Aabb;
 use crate::ri::{BoundPair, Context, ProcKind};
 use crate::rib::params::parse_decl;
-use crate::rib::{Arg, Diagnostics, Handle, Kind, Loc, ParamList, Request, RiHandler, Typed};
+use crate::rib::{Diagnostics, Handle, Kind, Loc, ParamList, Request, RiHandler, Typed};
 
 pub(crate) use control::CONTEXT_HANDLE;
 pub(crate) use params::{ClassSizes, c_str};
@@ -160,18 +160,6 @@ fn with<R>(
     Some(r)
 }
 
-/// Feeds one request to the bound context.
-fn send(kind: Kind, args: Vec<Arg>, params: ParamList) {
-    with(|ctx, diags, loc, _| {
-        let req = Request::new(kind, loc, args, params);
-        if req.conforms() {
-            ctx.request(req, diags);
-        } else {
-            diags.error(&req.loc, format!("{}: malformed call", kind.name()));
-        }
-    });
-}
-
 /// Feeds one request made from typed arguments (`rib::Typed`, the request table's own
 /// shape, so it always conforms) to the bound context.
 fn send_typed(t: Typed<'_>, params: ParamList) {
@@ -184,19 +172,23 @@ fn array<const N: usize>(kind: Kind, v: &[f32]) -> Option<[f64; N]> {
     match <[f32; N]>::try_from(v) {
         Ok(a) => Some(a.map(f64::from)),
         Err(_) => {
-            with(|_, diags, loc, _| diags.error(&loc, format!("{}: malformed call", kind.name())));
+            malformed(kind);
             None
         }
     }
 }
 
-/// Reads a C parameter list for `kind` and feeds the request.
+/// Reports a call of `kind` whose arguments the request cannot be made of.
+fn malformed(kind: Kind) {
+    with(|_, diags, loc, _| diags.error(&loc, format!("{}: malformed call", kind.name())));
+}
+
+/// Reads a C parameter list for the request `t` and feeds the request.
 ///
 /// # Safety
 /// As for [`params::read`].
 unsafe fn send_with_params(
-    kind: Kind,
-    args: Vec<Arg>,
+    t: Typed<'_>,
     sizes: ClassSizes,
     n: i32,
     tokens: *const *const c_char,
@@ -205,16 +197,17 @@ unsafe fn send_with_params(
     let read = with(|ctx, diags, loc, _| {
         // SAFETY: the caller's promise.
         let r = unsafe { params::read(ctx.declarations(), sizes, n, tokens, values) };
-        r.map_err(|why| diags.error(&loc, format!("Ri{}: {why}", kind.name())))
+        r.map_err(|why| diags.error(&loc, format!("Ri{}: {why}", t.kind().name())))
             .ok()
     });
     if let Some(Some(p)) = read {
-        send(kind, args, p);
+        send_typed(t, p);
     }
 }
 
-fn floats(v: &[f32]) -> Arg {
-    Arg::Floats(v.iter().map(|&x| x as f64).collect())
+/// C floats widened to the request table's `f64`.
+fn widen(v: &[f32]) -> Vec<f64> {
+    v.iter().map(|&x| f64::from(x)).collect()
 }
 
 /// # Safety
@@ -250,7 +243,7 @@ macro_rules! simple {
         $(
             #[unsafe(no_mangle)]
             pub extern "C" fn $name() {
-                send(Kind::$kind, Vec::new(), ParamList::default());
+                send_typed(Typed::$kind {}, ParamList::default());
             }
         )*
     };
@@ -309,15 +302,16 @@ pub extern "C" fn RiRelativeDetail(rd: f32) {
     send_typed(Typed::RelativeDetail { detail }, ParamList::default());
 }
 
-/// Sends a request whose one argument is a string.
+/// Sends the request `make` makes of a string, its one argument.
 ///
 /// # Safety
 /// `s` is null or a NUL-terminated string.
-unsafe fn send_str(kind: Kind, s: *const c_char) {
+unsafe fn send_str(make: fn(&str) -> Typed<'_>, s: *const c_char) {
     // SAFETY: the caller's promise.
     match unsafe { c_str(s) } {
-        Some(s) => send(kind, vec![Arg::Str(s.to_string())], ParamList::default()),
+        Some(s) => send_typed(make(s), ParamList::default()),
         None => {
+            let kind = make("").kind();
             with(|_, diags, loc, _| {
                 diags.error(&loc, format!("Ri{}: a null or non-UTF-8 name", kind.name()))
             });
@@ -330,7 +324,7 @@ unsafe fn send_str(kind: Kind, s: *const c_char) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiOrientation(o: *const c_char) {
     // SAFETY: forwarded.
-    unsafe { send_str(Kind::Orientation, o) }
+    unsafe { send_str(|orientation| Typed::Orientation { orientation }, o) }
 }
 
 /// # Safety
@@ -338,7 +332,7 @@ pub unsafe extern "C" fn RiOrientation(o: *const c_char) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiCoordinateSystem(space: *const c_char) {
     // SAFETY: forwarded.
-    unsafe { send_str(Kind::CoordinateSystem, space) }
+    unsafe { send_str(|name| Typed::CoordinateSystem { name }, space) }
 }
 
 /// # Safety
@@ -346,7 +340,7 @@ pub unsafe extern "C" fn RiCoordinateSystem(space: *const c_char) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiCoordSysTransform(space: *const c_char) {
     // SAFETY: forwarded.
-    unsafe { send_str(Kind::CoordSysTransform, space) }
+    unsafe { send_str(|name| Typed::CoordSysTransform { name }, space) }
 }
 
 /// Object and light handles from C are names: `(RtObjectHandle)"name"`, as the handles of
@@ -483,20 +477,22 @@ pub unsafe extern "C" fn RiDeclare(name: *mut c_char, decl: *const c_char) -> *m
     if declared != Some(true) {
         return std::ptr::null_mut();
     }
-    send(
-        Kind::Declare,
-        vec![Arg::Str(n.to_string()), Arg::Str(d.to_string())],
+    send_typed(
+        Typed::Declare {
+            name: n,
+            declaration: d,
+        },
         ParamList::default(),
     );
     name
 }
 
-/// Sends a request whose one argument is a name, with a parameter list.
+/// Sends the request `make` makes of a name, its one argument, with a parameter list.
 ///
 /// # Safety
 /// `name` is a NUL-terminated string; the list is a [parameter list](crate::capi#parameter-lists).
 unsafe fn send_named(
-    kind: Kind,
+    make: fn(&str) -> Typed<'_>,
     name: *const c_char,
     n: i32,
     tokens: *const *const c_char,
@@ -504,9 +500,8 @@ unsafe fn send_named(
 ) {
     // SAFETY: the caller's promise.
     if let Some(s) = unsafe { c_str(name) } {
-        let args = vec![Arg::Str(s.to_string())];
         // SAFETY: the caller's promise.
-        unsafe { send_with_params(kind, args, ClassSizes::ONE, n, tokens, values) }
+        unsafe { send_with_params(make(s), ClassSizes::ONE, n, tokens, values) }
     }
 }
 
@@ -520,7 +515,7 @@ pub unsafe extern "C" fn RiAttributeV(
     values: *const *const c_void,
 ) {
     // SAFETY: forwarded.
-    unsafe { send_named(Kind::Attribute, name, n, tokens, values) }
+    unsafe { send_named(|name| Typed::Attribute { name }, name, n, tokens, values) }
 }
 
 /// # Safety
@@ -533,7 +528,7 @@ pub unsafe extern "C" fn RiSurfaceV(
     values: *const *const c_void,
 ) {
     // SAFETY: forwarded.
-    unsafe { send_named(Kind::Surface, name, n, tokens, values) }
+    unsafe { send_named(|name| Typed::Surface { name }, name, n, tokens, values) }
 }
 
 macro_rules! quadric {
@@ -547,9 +542,9 @@ macro_rules! quadric {
             tokens: *const *const c_char,
             values: *const *const c_void,
         ) {
-            let args = vec![floats(&[$($a),*])];
+            let t = Typed::$kind { dims: &[$(f64::from($a)),*] };
             // SAFETY: the caller's promise.
-            unsafe { send_with_params(Kind::$kind, args, ClassSizes::QUADRIC, n, tokens, values) }
+            unsafe { send_with_params(t, ClassSizes::QUADRIC, n, tokens, values) }
         }
     };
 }
@@ -577,18 +572,10 @@ pub unsafe extern "C" fn RiHyperboloidV(
     if a.len() != 3 || b.len() != 3 {
         return;
     }
-    let args = vec![floats(&[a[0], a[1], a[2], b[0], b[1], b[2], thetamax])];
+    let dims = [a[0], a[1], a[2], b[0], b[1], b[2], thetamax].map(f64::from);
+    let t = Typed::Hyperboloid { dims: &dims };
     // SAFETY: the caller's promise.
-    unsafe {
-        send_with_params(
-            Kind::Hyperboloid,
-            args,
-            ClassSizes::QUADRIC,
-            n,
-            tokens,
-            values,
-        )
-    }
+    unsafe { send_with_params(t, ClassSizes::QUADRIC, n, tokens, values) }
 }
 
 /// # Safety
@@ -608,7 +595,7 @@ pub unsafe extern "C" fn RiPolygonV(
         facevarying: v,
     };
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::Polygon, Vec::new(), sizes, n, tokens, values) }
+    unsafe { send_with_params(Typed::Polygon {}, sizes, n, tokens, values) }
 }
 
 /// # Safety
@@ -633,8 +620,7 @@ pub unsafe extern "C" fn RiGeneralPolygonV(
     // SAFETY: the caller's promise.
     unsafe {
         send_with_params(
-            Kind::GeneralPolygon,
-            vec![Arg::Ints(counts)],
+            Typed::GeneralPolygon { nverts: &counts },
             sizes,
             n,
             tokens,
@@ -688,9 +674,12 @@ pub unsafe extern "C" fn RiPointsPolygonsV(
     // SAFETY: the caller's promise.
     let idx = unsafe { slice(verts, total) }.to_vec();
     let sizes = mesh_sizes(counts.len(), &idx);
-    let args = vec![Arg::Ints(counts), Arg::Ints(idx)];
+    let t = Typed::PointsPolygons {
+        nverts: &counts,
+        verts: &idx,
+    };
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::PointsPolygons, args, sizes, n, tokens, values) }
+    unsafe { send_with_params(t, sizes, n, tokens, values) }
 }
 
 /// # Safety
@@ -713,9 +702,13 @@ pub unsafe extern "C" fn RiPointsGeneralPolygonsV(
     // SAFETY: the caller's promise.
     let idx = unsafe { slice(verts, total) }.to_vec();
     let sizes = mesh_sizes(loops.len(), &idx);
-    let args = vec![Arg::Ints(loops), Arg::Ints(counts), Arg::Ints(idx)];
+    let t = Typed::PointsGeneralPolygons {
+        nloops: &loops,
+        nverts: &counts,
+        verts: &idx,
+    };
     // SAFETY: the caller's promise.
-    unsafe { send_with_params(Kind::PointsGeneralPolygons, args, sizes, n, tokens, values) }
+    unsafe { send_with_params(t, sizes, n, tokens, values) }
 }
 
 /// # Safety
@@ -729,7 +722,7 @@ pub unsafe extern "C" fn RiReadArchiveV(
     values: *const *const c_void,
 ) {
     // SAFETY: forwarded.
-    unsafe { send_named(Kind::ReadArchive, name, n, tokens, values) }
+    unsafe { send_named(|name| Typed::ReadArchive { name }, name, n, tokens, values) }
 }
 
 /// A built-in routine called directly where it only makes sense passed to `to`.
@@ -753,11 +746,7 @@ pub unsafe extern "C" fn RiProcDelayedReadArchive(data: *mut c_void, _detail: f3
     // SAFETY: the caller's promise.
     let strs = unsafe { c_strings(data, 1) };
     if let Some(f) = strs.first() {
-        send(
-            Kind::ReadArchive,
-            vec![Arg::Str(f.clone())],
-            ParamList::default(),
-        );
+        send_typed(Typed::ReadArchive { name: f }, ParamList::default());
     }
 }
 
@@ -975,8 +964,11 @@ pub unsafe extern "C" fn RiProcedural2V(
         None
     };
     if let (Some(generator), Some(bn)) = (builtin, bound_name) {
-        let args = vec![Arg::Str(generator.into()), Arg::Str(bn.into())];
-        send(Kind::Procedural2, args, list);
+        let t = Typed::Procedural2 {
+            generator,
+            bound_routine: bn,
+        };
+        send_typed(t, list);
         return;
     }
     with(|ctx, diags, loc, binding| {

@@ -5,8 +5,8 @@
 use std::ffi::{c_char, c_void};
 
 use super::filters::{FilterFn, name_of};
-use super::{c_str, floats, send, send_named, send_typed, with};
-use crate::rib::{Arg, Kind, ParamList, Typed};
+use super::{c_str, send_named, send_typed, widen, with};
+use crate::rib::{Arg, ParamList, Typed};
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiFormat(xres: i32, yres: i32, aspect: f32) {
@@ -134,11 +134,11 @@ pub unsafe extern "C" fn RiColorSamples(n: i32, nrgb: *const f32, rgbn: *const f
     let k = n.max(0).saturating_mul(3);
     // SAFETY: the caller's promise.
     let (a, b) = unsafe { (super::slice(nrgb, k), super::slice(rgbn, k)) };
-    send(
-        Kind::ColorSamples,
-        vec![floats(a), floats(b)],
-        ParamList::default(),
-    );
+    let t = Typed::ColorSamples {
+        nrgb: &widen(a),
+        rgbn: &widen(b),
+    };
+    send_typed(t, ParamList::default());
 }
 
 named_list_calls! {
@@ -165,18 +165,13 @@ pub unsafe extern "C" fn RiDisplayV(
         with(|_, diags, loc, _| diags.error(&loc, "RiDisplay: a null or non-UTF-8 name"));
         return;
     };
-    let args = [a, b, c].map(|s| Arg::Str(s.to_string())).to_vec();
+    let t = Typed::Display {
+        name: a,
+        driver: b,
+        mode: c,
+    };
     // SAFETY: the caller's promise.
-    unsafe {
-        super::send_with_params(
-            Kind::Display,
-            args,
-            super::ClassSizes::ONE,
-            n,
-            tokens,
-            values,
-        )
-    }
+    unsafe { super::send_with_params(t, super::ClassSizes::ONE, n, tokens, values) }
 }
 
 /// The texture-making requests are not supported: each warns as in RIB. Their
@@ -185,7 +180,7 @@ pub unsafe extern "C" fn RiDisplayV(
 /// # Safety
 /// Each pointer is null or a NUL-terminated string.
 unsafe fn make(
-    kind: Kind,
+    request: fn(&[Arg]) -> Typed<'_>,
     names: &[*const c_char],
     filter: Option<Option<FilterFn>>,
     nums: &[f32],
@@ -199,7 +194,7 @@ unsafe fn make(
         rest.push(Arg::Str(name_of(f).unwrap_or("").to_string()));
     }
     rest.extend(nums.iter().map(|&v| Arg::Float(v as f64)));
-    send(kind, vec![Arg::List(rest)], ParamList::default());
+    send_typed(request(&rest), ParamList::default());
 }
 
 /// # Safety
@@ -219,7 +214,14 @@ pub unsafe extern "C" fn RiMakeTextureV(
 ) {
     let names = [pic, tex, swrap, twrap];
     // SAFETY: forwarded.
-    unsafe { make(Kind::MakeTexture, &names, Some(filter), &[swidth, twidth]) }
+    unsafe {
+        make(
+            |values| Typed::MakeTexture { values },
+            &names,
+            Some(filter),
+            &[swidth, twidth],
+        )
+    }
 }
 
 /// # Safety
@@ -239,7 +241,14 @@ pub unsafe extern "C" fn RiMakeBumpV(
 ) {
     let names = [pic, tex, swrap, twrap];
     // SAFETY: forwarded.
-    unsafe { make(Kind::MakeBump, &names, Some(filter), &[swidth, twidth]) }
+    unsafe {
+        make(
+            |values| Typed::MakeBump { values },
+            &names,
+            Some(filter),
+            &[swidth, twidth],
+        )
+    }
 }
 
 /// # Safety
@@ -258,7 +267,7 @@ pub unsafe extern "C" fn RiMakeLatLongEnvironmentV(
     // SAFETY: forwarded.
     unsafe {
         make(
-            Kind::MakeLatLongEnvironment,
+            |values| Typed::MakeLatLongEnvironment { values },
             &[pic, tex],
             Some(filter),
             &[swidth, twidth],
@@ -290,7 +299,7 @@ pub unsafe extern "C" fn RiMakeCubeFaceEnvironmentV(
     // SAFETY: forwarded.
     unsafe {
         make(
-            Kind::MakeCubeFaceEnvironment,
+            |values| Typed::MakeCubeFaceEnvironment { values },
             &names,
             Some(filter),
             &[fov, swidth, twidth],
@@ -309,5 +318,12 @@ pub unsafe extern "C" fn RiMakeShadowV(
     _values: *const *const c_void,
 ) {
     // SAFETY: forwarded.
-    unsafe { make(Kind::MakeShadow, &[pic, tex], None, &[]) }
+    unsafe {
+        make(
+            |values| Typed::MakeShadow { values },
+            &[pic, tex],
+            None,
+            &[],
+        )
+    }
 }

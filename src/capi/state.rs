@@ -7,8 +7,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::{DMat4, DVec3};
 
-use super::{c_str, floats, send, send_named, send_str, send_typed, slice, stray, with};
-use crate::rib::{Arg, Kind, ParamList, Typed};
+use super::{array, c_str, malformed, send_named, send_str, send_typed, slice, stray, with};
+use crate::rib::{Arg, BasisArg, Handle, Kind, ParamList, Typed};
 
 /// Makes a new handle name (`capi-light-3`) and the C string standing for it. The
 /// string is never freed: C code may hold a handle for the rest of the run, and there is
@@ -36,7 +36,7 @@ named_list_calls! {
 /// # Safety
 /// `name` is a NUL-terminated string; the list is as for [`super::params::read`].
 unsafe fn light(
-    kind: Kind,
+    request: for<'a> fn(&'a str, Handle<'a>) -> Typed<'a>,
     name: *const c_char,
     n: i32,
     tokens: *const *const c_char,
@@ -47,16 +47,17 @@ unsafe fn light(
     }
     // SAFETY: the caller's promise.
     let Some(shader) = (unsafe { c_str(name) }) else {
+        let kind = request("", Handle::Name("")).kind();
         with(|_, diags, loc, _| {
             diags.error(&loc, format!("Ri{}: a null or non-UTF-8 name", kind.name()))
         });
         return std::ptr::null_mut();
     };
     let (handle, c) = new_handle("light");
-    let args = vec![Arg::Str(shader.to_string()), Arg::Str(handle)];
+    let t = request(shader, Handle::Name(&handle));
     let sizes = super::ClassSizes::ONE;
     // SAFETY: the caller's promise.
-    unsafe { super::send_with_params(kind, args, sizes, n, tokens, values) };
+    unsafe { super::send_with_params(t, sizes, n, tokens, values) };
     c
 }
 
@@ -70,7 +71,15 @@ pub unsafe extern "C" fn RiLightSourceV(
     values: *const *const c_void,
 ) -> *mut c_void {
     // SAFETY: forwarded.
-    unsafe { light(Kind::LightSource, name, n, tokens, values) }
+    unsafe {
+        light(
+            |name, handle| Typed::LightSource { name, handle },
+            name,
+            n,
+            tokens,
+            values,
+        )
+    }
 }
 
 /// # Safety
@@ -83,7 +92,15 @@ pub unsafe extern "C" fn RiAreaLightSourceV(
     values: *const *const c_void,
 ) -> *mut c_void {
     // SAFETY: forwarded.
-    unsafe { light(Kind::AreaLightSource, name, n, tokens, values) }
+    unsafe {
+        light(
+            |name, handle| Typed::AreaLightSource { name, handle },
+            name,
+            n,
+            tokens,
+            values,
+        )
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -98,11 +115,8 @@ pub extern "C" fn RiTextureCoordinates(
     s4: f32,
     t4: f32,
 ) {
-    send(
-        Kind::TextureCoordinates,
-        vec![floats(&[s1, t1, s2, t2, s3, t3, s4, t4])],
-        ParamList::default(),
-    );
+    let st = [s1, t1, s2, t2, s3, t3, s4, t4].map(f64::from);
+    send_typed(Typed::TextureCoordinates { st: &st }, ParamList::default());
 }
 
 /// # Safety
@@ -110,7 +124,7 @@ pub extern "C" fn RiTextureCoordinates(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiShadingInterpolation(ty: *const c_char) {
     // SAFETY: forwarded.
-    unsafe { send_str(Kind::ShadingInterpolation, ty) }
+    unsafe { send_str(|ty| Typed::ShadingInterpolation { ty }, ty) }
 }
 
 /// # Safety
@@ -118,11 +132,9 @@ pub unsafe extern "C" fn RiShadingInterpolation(ty: *const c_char) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiBound(bound: *const f32) {
     // SAFETY: RtBound is 6 floats.
-    send(
-        Kind::Bound,
-        vec![floats(unsafe { slice(bound, 6) })],
-        ParamList::default(),
-    );
+    if let Some(bound) = array(Kind::Bound, unsafe { slice(bound, 6) }) {
+        send_typed(Typed::Bound { bound: &bound }, ParamList::default());
+    }
 }
 
 /// # Safety
@@ -130,11 +142,9 @@ pub unsafe extern "C" fn RiBound(bound: *const f32) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiDetail(bound: *const f32) {
     // SAFETY: RtBound is 6 floats.
-    send(
-        Kind::Detail,
-        vec![floats(unsafe { slice(bound, 6) })],
-        ParamList::default(),
-    );
+    if let Some(bound) = array(Kind::Detail, unsafe { slice(bound, 6) }) {
+        send_typed(Typed::Detail { bound: &bound }, ParamList::default());
+    }
 }
 
 #[unsafe(no_mangle)]
@@ -171,12 +181,28 @@ unsafe extern "C" {
     static RiPowerBasis: [f32; 16];
 }
 
+/// A basis as RiBasis is given it, owned until the request is made.
+enum CBasis {
+    Name(&'static str),
+    Matrix([f64; 16]),
+}
+
+impl CBasis {
+    fn arg(&self) -> BasisArg<'_> {
+        match self {
+            CBasis::Name(name) => BasisArg::Name(name),
+            CBasis::Matrix(m) => BasisArg::Matrix(m),
+        }
+    }
+}
+
 /// A basis argument: the name of a standard basis when `m` is one of the shim's tables
-/// (so its fractions keep full precision, as a RIB name does), else its 16 values.
+/// (so its fractions keep full precision, as a RIB name does), else its 16 values; None
+/// when there are not 16 (a null pointer).
 ///
 /// # Safety
-/// `m` points to 16 floats.
-unsafe fn basis_arg(m: *const f32) -> Arg {
+/// `m` is null or points to 16 floats.
+unsafe fn basis_arg(m: *const f32) -> Option<CBasis> {
     let standard = [
         (&raw const RiBezierBasis, "bezier"),
         (&raw const RiBSplineBasis, "b-spline"),
@@ -185,9 +211,11 @@ unsafe fn basis_arg(m: *const f32) -> Arg {
         (&raw const RiPowerBasis, "power"),
     ];
     match standard.iter().find(|(p, _)| p.cast::<f32>() == m) {
-        Some((_, name)) => Arg::Str(name.to_string()),
+        Some(&(_, name)) => Some(CBasis::Name(name)),
         // SAFETY: the caller's promise.
-        None => floats(unsafe { slice(m, 16) }),
+        None => <[f32; 16]>::try_from(unsafe { slice(m, 16) })
+            .ok()
+            .map(|a| CBasis::Matrix(a.map(f64::from))),
     }
 }
 
@@ -196,12 +224,16 @@ unsafe fn basis_arg(m: *const f32) -> Arg {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiBasis(u: *const f32, ustep: i32, v: *const f32, vstep: i32) {
     // SAFETY: the caller's promise.
-    let (ua, va) = unsafe { (basis_arg(u), basis_arg(v)) };
-    send(
-        Kind::Basis,
-        vec![ua, Arg::Int(ustep), va, Arg::Int(vstep)],
-        ParamList::default(),
-    );
+    let (Some(ua), Some(va)) = (unsafe { (basis_arg(u), basis_arg(v)) }) else {
+        return malformed(Kind::Basis);
+    };
+    let t = Typed::Basis {
+        ubasis: ua.arg(),
+        ustep,
+        vbasis: va.arg(),
+        vstep,
+    };
+    send_typed(t, ParamList::default());
 }
 
 #[unsafe(no_mangle)]
@@ -215,7 +247,7 @@ pub extern "C" fn RiPerspective(fov: f32) {
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn RiScopedCoordinateSystem(space: *const c_char) {
     // SAFETY: forwarded.
-    unsafe { send_str(Kind::ScopedCoordinateSystem, space) }
+    unsafe { send_str(|name| Typed::ScopedCoordinateSystem { name }, space) }
 }
 
 /// Converts `points` in place from one space to another, returning them, or null when
@@ -284,17 +316,16 @@ pub extern "C" fn RiObjectBegin() -> *mut c_void {
         return std::ptr::null_mut();
     }
     let (name, c) = new_handle("object");
-    send(
-        Kind::ObjectBegin,
-        vec![Arg::Str(name)],
-        ParamList::default(),
-    );
+    let t = Typed::ObjectBegin {
+        handle: Handle::Name(&name),
+    };
+    send_typed(t, ParamList::default());
     c
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiObjectEnd() {
-    send(Kind::ObjectEnd, Vec::new(), ParamList::default());
+    send_typed(Typed::ObjectEnd {}, ParamList::default());
 }
 
 /// Starts an inline archive; its handle is its name (the caller's string).
@@ -309,13 +340,13 @@ pub unsafe extern "C" fn RiArchiveBeginV(
     values: *const *const c_void,
 ) -> *mut c_void {
     // SAFETY: forwarded.
-    unsafe { send_named(Kind::ArchiveBegin, name, n, tokens, values) };
+    unsafe { send_named(|name| Typed::ArchiveBegin { name }, name, n, tokens, values) };
     name as *mut c_void
 }
 
 #[unsafe(no_mangle)]
 pub extern "C" fn RiArchiveEnd() {
-    send(Kind::ArchiveEnd, Vec::new(), ParamList::default());
+    send_typed(Typed::ArchiveEnd {}, ParamList::default());
 }
 
 /// RiArchiveRecord's text, formatted by the shim.
@@ -330,10 +361,9 @@ pub unsafe extern "C" fn streak_archive_record(ty: *const c_char, text: *const c
         with(|_, diags, loc, _| diags.error(&loc, "RiArchiveRecord: a null or non-UTF-8 type"));
         return;
     };
-    let rest = Arg::List(vec![Arg::Str(x.unwrap_or("").to_string())]);
-    send(
-        Kind::ArchiveRecord,
-        vec![Arg::Str(t.to_string()), rest],
+    let text = [Arg::Str(x.unwrap_or("").to_string())];
+    send_typed(
+        Typed::ArchiveRecord { ty: t, text: &text },
         ParamList::default(),
     );
 }

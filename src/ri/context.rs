@@ -549,8 +549,12 @@ impl<'a> Context<'a> {
     }
 
     fn light_source(&mut self, req: &Request, diags: &mut Diagnostics) {
-        let name = req.str(0);
-        let handle = req.handle(1);
+        let (name, handle) = match req.typed() {
+            Typed::LightSource { name, handle }
+            | Typed::AreaLightSource { name, handle }
+            | Typed::Light { name, handle } => (name, handle.key()),
+            _ => return,
+        };
         let what = req.kind.name();
         if self.expanding {
             diags.warning(
@@ -560,7 +564,9 @@ impl<'a> Context<'a> {
             return;
         }
         let sl = match req.kind {
-            Kind::LightSource => self.sl_shader(req, &[crate::sl::ast::ShaderKind::Light], diags),
+            Kind::LightSource => {
+                self.sl_shader(req, name, &[crate::sl::ast::ShaderKind::Light], diags)
+            }
             _ => None,
         };
         let built = match (req.kind, sl) {
@@ -610,18 +616,19 @@ impl<'a> Context<'a> {
         self.attrs_mut().lights.push(idx);
     }
 
-    /// The Shading Language shader a request names, found along the shader searchpath
-    /// (`sl::bind::for_request`); None when there is no `.sl` of that name.
+    /// The Shading Language shader `name` that `req` asks for, found along the shader
+    /// searchpath (`sl::bind::for_request`); None when there is no `.sl` of that name.
     fn sl_shader(
         &self,
         req: &Request,
+        name: &str,
         want: &[crate::sl::ast::ShaderKind],
         diags: &mut Diagnostics,
     ) -> Option<crate::sl::bind::Bound> {
         let (paths, base) = (&self.options.search.shader, self.base_dir.as_deref());
         let resolve = |n: &str| searchpath::resolve(n, paths, base);
         let place = format!("{paths:?} {base:?}");
-        let (what, name) = (req.kind.name(), req.str(0));
+        let what = req.kind.name();
         let m = self.to_camera_open();
         let find = (place.as_str(), resolve);
         let cache = &self.shared.shaders;
@@ -1137,8 +1144,10 @@ impl<'a> Context<'a> {
     /// Surface: a Shading Language shader along the searchpath, else a built-in one.
     fn surface(&mut self, req: &Request, diags: &mut Diagnostics) {
         let loc = &req.loc;
-        let name = req.str(0);
-        if let Some(b) = self.sl_shader(req, &[crate::sl::ast::ShaderKind::Surface], diags) {
+        let Typed::Surface { name } = req.typed() else {
+            return;
+        };
+        if let Some(b) = self.sl_shader(req, name, &[crate::sl::ast::ShaderKind::Surface], diags) {
             self.attrs_mut().surface = Arc::new(SurfaceShader::Program(Arc::new(b)));
             return;
         }
@@ -1175,21 +1184,28 @@ impl<'a> Context<'a> {
     /// Displacement, Atmosphere, Interior and Exterior.
     fn volume_or_displacement(&mut self, req: &Request, diags: &mut Diagnostics) {
         let loc = &req.loc;
-        let name: Arc<str> = Arc::from(req.str(0));
+        let name = match req.typed() {
+            Typed::Displacement { name }
+            | Typed::Atmosphere { name }
+            | Typed::Interior { name }
+            | Typed::Exterior { name } => name,
+            _ => return,
+        };
+        let shader: Arc<str> = Arc::from(name);
         if matches!(req.kind, Kind::Displacement | Kind::Atmosphere) {
             let want = match req.kind {
                 Kind::Displacement => crate::sl::ast::ShaderKind::Displacement,
                 _ => crate::sl::ast::ShaderKind::Volume,
             };
-            let b = self.sl_shader(req, &[want], diags).map(Arc::new);
+            let b = self.sl_shader(req, name, &[want], diags).map(Arc::new);
             let found = b.is_some();
             let a = self.attrs_mut();
             if req.kind == Kind::Displacement {
                 a.displacement_shader = b;
-                a.displacement = found.then(|| name.clone());
+                a.displacement = found.then(|| shader.clone());
             } else {
                 a.atmosphere_shader = b;
-                a.volumes[0] = found.then(|| name.clone());
+                a.volumes[0] = found.then(|| shader.clone());
             }
             if found {
                 return;
@@ -1202,10 +1218,10 @@ impl<'a> Context<'a> {
         );
         let a = self.attrs_mut();
         match req.kind {
-            Kind::Displacement => a.displacement = Some(name),
-            Kind::Atmosphere => a.volumes[0] = Some(name),
-            Kind::Interior => a.volumes[1] = Some(name),
-            _ => a.volumes[2] = Some(name),
+            Kind::Displacement => a.displacement = Some(shader),
+            Kind::Atmosphere => a.volumes[0] = Some(shader),
+            Kind::Interior => a.volumes[1] = Some(shader),
+            _ => a.volumes[2] = Some(shader),
         }
     }
 
@@ -1238,7 +1254,8 @@ impl<'a> Context<'a> {
             Some(reqs) => {
                 self.push(Scope::Attribute, loc);
                 self.replay(&reqs, loc, diags);
-                let end = Request::new(Kind::AttributeEnd, loc.clone(), vec![], Default::default());
+                let end =
+                    Request::from_typed(Typed::AttributeEnd {}, loc.clone(), Default::default());
                 self.pop(Scope::Attribute, &end, diags);
             }
             None => diags.error(loc, format!("ObjectInstance: no object with handle {h}")),
@@ -1248,7 +1265,9 @@ impl<'a> Context<'a> {
     /// Bxdf: a RIS surface, stood in for by a built-in one where there is one.
     fn bxdf(&mut self, req: &Request, diags: &mut Diagnostics) {
         let loc = &req.loc;
-        let name = req.str(0);
+        let Typed::Bxdf { name, .. } = req.typed() else {
+            return;
+        };
         match super::ris::bxdf(name, &req.params) {
             Some(stand_in) => {
                 diags.warning_once(
@@ -1277,6 +1296,14 @@ impl<'a> Context<'a> {
 
     /// Pattern, Integrator, LightFilter, DisplayFilter, SampleFilter: not run.
     fn ris_not_run(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let name = match req.typed() {
+            Typed::Pattern { name, .. }
+            | Typed::Integrator { name, .. }
+            | Typed::LightFilter { name, .. }
+            | Typed::DisplayFilter { name, .. }
+            | Typed::SampleFilter { name, .. } => name,
+            _ => return,
+        };
         let why = match req.kind {
             Kind::Pattern => "parameters connected to it keep their own values",
             Kind::Integrator => "surfaces are shaded by their built-in shaders and lights",
@@ -1286,9 +1313,8 @@ impl<'a> Context<'a> {
             &format!("ris:{}", req.kind.name()),
             &req.loc,
             format!(
-                "{}: \"{}\" is not run (Streak runs no RIS nodes); {why}",
+                "{}: \"{name}\" is not run (Streak runs no RIS nodes); {why}",
                 req.kind.name(),
-                req.str(0)
             ),
         );
     }
@@ -1324,37 +1350,37 @@ impl<'a> Context<'a> {
     /// counts as false, so none of what it guards is drawn by mistake.
     fn conditional(&mut self, req: &Request, diags: &mut Diagnostics) {
         let mut failure = None;
-        let mut eval = |ctx: &Context| match super::conditional::evaluate(req.str(0), ctx) {
-            Ok(v) => v,
-            Err(e) => {
-                failure = Some(e);
-                false
-            }
-        };
-        let result = match req.kind {
-            Kind::IfBegin => {
+        let mut eval =
+            |condition: &str, ctx: &Context| match super::conditional::evaluate(condition, ctx) {
+                Ok(v) => v,
+                Err(e) => {
+                    failure = Some(e);
+                    false
+                }
+            };
+        let (condition, result) = match req.typed() {
+            Typed::IfBegin { condition } => {
                 let outer = self.conditionals.active();
-                let cond = outer && eval(self);
+                let cond = outer && eval(condition, self);
                 self.conditionals.begin(cond);
-                Ok(())
+                (condition, Ok(()))
             }
-            Kind::ElseIf => {
+            Typed::ElseIf { condition } => {
                 let this = &*self;
                 let mut c = self.conditionals.clone();
-                let r = c.else_if(|| eval(this));
+                let r = c.else_if(|| eval(condition, this));
                 self.conditionals = c;
-                r
+                (condition, r)
             }
-            Kind::Else => self.conditionals.else_(),
-            _ => self.conditionals.end(),
+            Typed::Else {} => ("", self.conditionals.else_()),
+            _ => ("", self.conditionals.end()),
         };
         if let Some(e) = failure {
             diags.error(
                 &req.loc,
                 format!(
-                    "{}: cannot evaluate \"{}\": {e}; the branch is not taken",
+                    "{}: cannot evaluate \"{condition}\": {e}; the branch is not taken",
                     req.kind.name(),
-                    req.str(0)
                 ),
             );
         }

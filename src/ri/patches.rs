@@ -17,11 +17,11 @@ use crate::geom::nurbs::{Knots, Span, bezier_net};
 use crate::geom::patch::Bilinear;
 use crate::geom::trim::{Trim, Trimmed};
 use crate::geom::{CornerVars, Surface};
-use crate::rib::{Class, Diagnostics, Param, Request, Type, Values};
+use crate::rib::{Class, Diagnostics, Kind, Param, Request, Type, Typed, Values};
 
 use super::attributes::{Attributes, Basis, TextureCoords};
 use super::binds::Binds;
-use super::primvars::{Counts, Var, Vars, check_counts, finish_mesh, v3};
+use super::primvars::{Counts, Var, Vars, check_counts, finish_mesh, not_a, same_topology, v3};
 
 /// Homogeneous control points (wx, wy, wz, w) of every key, `nu * nv` of them, from P,
 /// Pw, or Pz (whose x and y run evenly over [0, 1] across the control grid).
@@ -81,13 +81,6 @@ fn control_points(keys: &[Request], nu: usize, nv: usize) -> Result<Vec<Vec<[f64
 }
 
 /// Checks that every motion key repeats the first key's positional arguments.
-fn same_arguments(keys: &[Request]) -> Result<(), String> {
-    if keys[1..].iter().any(|k| k.args != keys[0].args) {
-        return Err("motion keys have different topology".into());
-    }
-    Ok(())
-}
-
 /// Drops repeated keys: a still motion block is a static primitive.
 fn collapse_still(pts: &mut Vec<Vec<[f64; 4]>>, times: &mut SmallVec<[f64; 2]>) {
     if pts.iter().all(|p| *p == pts[0]) {
@@ -373,7 +366,7 @@ fn mesh_pieces(
     binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
-    same_arguments(keys)?;
+    same_topology(keys)?;
     let (nup, nvp) = shape.patches()?;
     let vary_u = if shape.uper { nup } else { nup + 1 };
     let vary_v = if shape.vper { nvp } else { nvp + 1 };
@@ -482,7 +475,10 @@ pub fn patch(
     binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
-    let cubic = patch_type(keys[0].str(0))?;
+    let Typed::Patch { ty } = keys[0].typed() else {
+        return Err(not_a(&keys[0], Kind::Patch));
+    };
+    let cubic = patch_type(ty)?;
     let n = if cubic { 4 } else { 2 };
     let shape = MeshShape {
         nu: n,
@@ -513,16 +509,25 @@ pub fn patch_mesh(
 ) -> Result<Arc<dyn Surface>, String> {
     let basis = &attrs.basis;
     let r = &keys[0];
-    let cubic = patch_type(r.str(0))?;
-    let (nu, nv) = (r.int(1), r.int(3));
+    let Typed::PatchMesh {
+        ty,
+        nu,
+        uwrap,
+        nv,
+        vwrap,
+    } = r.typed()
+    else {
+        return Err(not_a(r, Kind::PatchMesh));
+    };
+    let cubic = patch_type(ty)?;
     if nu < 1 || nv < 1 {
         return Err(format!("nu and nv must be positive, not {nu} and {nv}"));
     }
     let shape = MeshShape {
         nu: nu as usize,
         nv: nv as usize,
-        uper: wrap(r.str(2))?,
-        vper: wrap(r.str(4))?,
+        uper: wrap(uwrap)?,
+        vper: wrap(vwrap)?,
         cubic,
         ustep: basis.0.step.max(1) as usize,
         vstep: basis.1.step.max(1) as usize,
@@ -547,27 +552,41 @@ pub fn nu_patch(
     binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Arc<dyn Surface>, String> {
-    same_arguments(keys)?;
+    same_topology(keys)?;
     let r = &keys[0];
-    let count = |i: usize, what: &str| -> Result<usize, String> {
-        let n = r.int(i);
+    let Typed::NuPatch {
+        nu,
+        uorder,
+        uknot,
+        umin,
+        umax,
+        nv,
+        vorder,
+        vknot,
+        vmin,
+        vmax,
+    } = r.typed()
+    else {
+        return Err(not_a(r, Kind::NuPatch));
+    };
+    let count = |n: i32, what: &str| -> Result<usize, String> {
         if n < 1 {
             return Err(format!("{what} must be positive, not {n}"));
         }
         Ok(n as usize)
     };
-    let (nu, nv) = (count(0, "nu")?, count(5, "nv")?);
+    let (nu, nv) = (count(nu, "nu")?, count(nv, "nv")?);
     let u = Knots {
-        order: count(1, "uorder")?,
-        knots: r.floats(2),
-        min: r.float(3),
-        max: r.float(4),
+        order: count(uorder, "uorder")?,
+        knots: uknot,
+        min: umin,
+        max: umax,
     };
     let v = Knots {
-        order: count(6, "vorder")?,
-        knots: r.floats(7),
-        min: r.float(8),
-        max: r.float(9),
+        order: count(vorder, "vorder")?,
+        knots: vknot,
+        min: vmin,
+        max: vmax,
     };
     u.validate(nu, "u")?;
     v.validate(nv, "v")?;

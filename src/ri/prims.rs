@@ -10,68 +10,71 @@ use smallvec::SmallVec;
 use super::attributes::{Attributes, TextureCoords};
 use super::binds::Binds;
 use super::patches;
-use super::primvars::{Counts, Vars, check_counts, finish_mesh, floats};
+use super::primvars::{Counts, Vars, check_counts, finish_mesh, floats, not_a, same_topology};
 use crate::geom::polygon::{self, Corner};
 use crate::geom::quadric::{Quadric, Shape};
 use crate::geom::{Aabb, CornerVars, Surface};
-use crate::rib::{Diagnostics, Kind, Request, Type};
+use crate::rib::{Diagnostics, Kind, Request, Type, Typed};
 
 fn shape_of(req: &Request) -> Result<Shape, String> {
-    let a = req.floats(0);
     // A sweep beyond a full turn covers nothing more; clamping keeps split pieces shrinking.
     let sweep = |deg: f64| deg.clamp(-360.0, 360.0);
-    let a: Vec<f64> = match req.kind {
-        Kind::Sphere | Kind::Cylinder | Kind::Paraboloid => vec![a[0], a[1], a[2], sweep(a[3])],
-        Kind::Cone | Kind::Disk => vec![a[0], a[1], sweep(a[2])],
-        Kind::Hyperboloid => vec![a[0], a[1], a[2], a[3], a[4], a[5], sweep(a[6])],
-        Kind::Torus => {
-            let phimax = a[3].clamp(a[2] - 360.0, a[2] + 360.0);
-            vec![a[0], a[1], a[2], phimax, sweep(a[4])]
-        }
-        _ => a.to_vec(),
-    };
-    Ok(match req.kind {
-        Kind::Sphere => Shape::Sphere {
-            r: a[0],
-            zmin: a[1],
-            zmax: a[2],
-            thetamax: a[3],
+    Ok(match req.typed() {
+        Typed::Sphere {
+            dims: &[r, zmin, zmax, thetamax],
+        } => Shape::Sphere {
+            r,
+            zmin,
+            zmax,
+            thetamax: sweep(thetamax),
         },
-        Kind::Cylinder => Shape::Cylinder {
-            r: a[0],
-            zmin: a[1],
-            zmax: a[2],
-            thetamax: a[3],
+        Typed::Cylinder {
+            dims: &[r, zmin, zmax, thetamax],
+        } => Shape::Cylinder {
+            r,
+            zmin,
+            zmax,
+            thetamax: sweep(thetamax),
         },
-        Kind::Cone => Shape::Cone {
-            h: a[0],
-            r: a[1],
-            thetamax: a[2],
+        Typed::Cone {
+            dims: &[h, r, thetamax],
+        } => Shape::Cone {
+            h,
+            r,
+            thetamax: sweep(thetamax),
         },
-        Kind::Disk => Shape::Disk {
-            h: a[0],
-            r: a[1],
-            thetamax: a[2],
+        Typed::Disk {
+            dims: &[h, r, thetamax],
+        } => Shape::Disk {
+            h,
+            r,
+            thetamax: sweep(thetamax),
         },
-        Kind::Paraboloid => Shape::Paraboloid {
-            rmax: a[0],
-            zmin: a[1],
-            zmax: a[2],
-            thetamax: a[3],
+        Typed::Paraboloid {
+            dims: &[rmax, zmin, zmax, thetamax],
+        } => Shape::Paraboloid {
+            rmax,
+            zmin,
+            zmax,
+            thetamax: sweep(thetamax),
         },
-        Kind::Hyperboloid => Shape::Hyperboloid {
-            p1: DVec3::new(a[0], a[1], a[2]),
-            p2: DVec3::new(a[3], a[4], a[5]),
-            thetamax: a[6],
+        Typed::Hyperboloid {
+            dims: &[x1, y1, z1, x2, y2, z2, thetamax],
+        } => Shape::Hyperboloid {
+            p1: DVec3::new(x1, y1, z1),
+            p2: DVec3::new(x2, y2, z2),
+            thetamax: sweep(thetamax),
         },
-        Kind::Torus => Shape::Torus {
-            rmaj: a[0],
-            rmin: a[1],
-            phimin: a[2],
-            phimax: a[3],
-            thetamax: a[4],
+        Typed::Torus {
+            dims: &[rmaj, rmin, phimin, phimax, thetamax],
+        } => Shape::Torus {
+            rmaj,
+            rmin,
+            phimin,
+            phimax: phimax.clamp(phimin - 360.0, phimin + 360.0),
+            thetamax: sweep(thetamax),
         },
-        k => return Err(format!("{} is not a quadric", k.name())),
+        _ => return Err(format!("{} is not a quadric", req.kind.name())),
     })
 }
 
@@ -324,9 +327,11 @@ fn points_polygons(
     binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
-    same_topology(keys, 2)?;
+    same_topology(keys)?;
     let first = &keys[0];
-    let (nverts, verts) = (first.ints(0), first.ints(1));
+    let Typed::PointsPolygons { nverts, verts } = first.typed() else {
+        return Err(not_a(first, Kind::PointsPolygons));
+    };
     let pos = indexed_positions(keys, nverts, verts, nverts.len(), &mut times, binds, diags)?;
     let vars = Vars::new(&first.params, binds)?;
     if nverts.is_empty() {
@@ -397,16 +402,6 @@ fn indexed_positions(
     Ok(pos)
 }
 
-/// Checks that every motion key repeats the first key's integer arguments (topology).
-pub(super) fn same_topology(keys: &[Request], args: usize) -> Result<(), String> {
-    for k in &keys[1..] {
-        if (0..args).any(|i| k.ints(i) != keys[0].ints(i)) {
-            return Err("motion keys have different topology".into());
-        }
-    }
-    Ok(())
-}
-
 fn general_polygon(
     keys: &[Request],
     mut times: SmallVec<[f64; 2]>,
@@ -414,8 +409,10 @@ fn general_polygon(
     binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
-    same_topology(keys, 1)?;
-    let nloops = keys[0].ints(0);
+    same_topology(keys)?;
+    let Typed::GeneralPolygon { nverts: nloops } = keys[0].typed() else {
+        return Err(not_a(&keys[0], Kind::GeneralPolygon));
+    };
     if nloops.is_empty() || nloops.iter().any(|&n| n < 3) {
         return Err("every loop needs at least 3 vertices".into());
     }
@@ -448,9 +445,16 @@ fn points_general_polygons(
     binds: &Binds,
     diags: &mut Diagnostics,
 ) -> Result<Built, String> {
-    same_topology(keys, 3)?;
+    same_topology(keys)?;
     let first = &keys[0];
-    let (nloops, nverts, verts) = (first.ints(0), first.ints(1), first.ints(2));
+    let Typed::PointsGeneralPolygons {
+        nloops,
+        nverts,
+        verts,
+    } = first.typed()
+    else {
+        return Err(not_a(first, Kind::PointsGeneralPolygons));
+    };
     let loops_total: i64 = nloops.iter().map(|&n| n as i64).sum();
     if nloops.iter().any(|&n| n < 1) || loops_total != nverts.len() as i64 {
         return Err(format!(

@@ -12,7 +12,7 @@ use super::binds::{Binds, GEOMETRY_VARS};
 use crate::geom::patch::Mesh;
 use crate::geom::polygon::Corner;
 use crate::geom::{Surface, UserCorners, UserLayout, UserVar};
-use crate::rib::{Class, Diagnostics, Param, ParamList, Request, Type, Values};
+use crate::rib::{Class, Diagnostics, Kind, Param, ParamList, Request, Type, Values};
 
 /// What `finish_mesh` says of faces that leave no pieces.
 pub(super) const NO_AREA: &str = "the polygon has no area to render";
@@ -34,6 +34,22 @@ fn expected(c: Counts, class: Class) -> usize {
         Class::Vertex => c.vertex,
         Class::FaceVarying | Class::FaceVertex => c.facevarying,
     }
+}
+
+/// Checks that every motion key repeats the first key's positional arguments: for the
+/// meshes and patches these are all topology (counts, indices, sizes, knots), which only
+/// the parameter list may vary from key to key.
+pub(super) fn same_topology(keys: &[Request]) -> Result<(), String> {
+    if keys[1..].iter().any(|k| k.args != keys[0].args) {
+        return Err("motion keys have different topology".into());
+    }
+    Ok(())
+}
+
+/// The error a builder gives when handed a request of another kind (the dispatcher never
+/// does this; the typed read needs an answer for it).
+pub(super) fn not_a(req: &Request, want: Kind) -> String {
+    format!("{} is not {}", req.kind.name(), want.name())
 }
 
 /// Checks every parameter's element count against its class; warns about unused ones

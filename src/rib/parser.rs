@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::diag::{Diagnostics, ErrorMode, Loc};
 use super::lexer::{Carried, LexError, Lexer, Mark, Tok, Token};
 use super::params::{Class, Decl, Declarations, Param, ParamList, Type, Values, parse_decl};
-use super::requests::{Arg, ArgSpec, Kind, Request};
+use super::requests::{Arg, ArgSpec, Kind, Request, Typed};
 
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
 pub trait RiHandler {
@@ -329,9 +329,9 @@ impl<'a> Parser<'a> {
     /// Requests that change how the rest of the stream is read are applied here, before
     /// the handler sees them.
     fn dispatch(&mut self, req: Request, handler: &mut dyn RiHandler, diags: &mut Diagnostics) {
-        match req.kind {
-            Kind::Declare => match parse_decl(req.str(1)) {
-                Ok((decl, None)) => handler.declarations().declare(req.str(0), decl),
+        match req.typed() {
+            Typed::Declare { name, declaration } => match parse_decl(declaration) {
+                Ok((decl, None)) => handler.declarations().declare(name, decl),
                 Ok((_, Some(extra))) => {
                     diags.error(
                         &req.loc,
@@ -344,14 +344,11 @@ impl<'a> Parser<'a> {
                     return;
                 }
             },
-            Kind::ErrorHandler => {
-                diags.mode = ErrorMode::named(req.str(0)).unwrap_or_else(|| {
+            Typed::ErrorHandler { name } => {
+                diags.mode = ErrorMode::named(name).unwrap_or_else(|| {
                     diags.warning(
                         &req.loc,
-                        format!(
-                            "ErrorHandler: unknown handler `{}`, using \"print\"",
-                            req.str(0)
-                        ),
+                        format!("ErrorHandler: unknown handler `{name}`, using \"print\""),
                     );
                     ErrorMode::Print
                 })
@@ -992,10 +989,21 @@ mod tests {
         assert!(d.items.is_empty(), "{:?}", messages(&d));
         assert_eq!(r.len(), 3);
         assert_eq!(r[0].kind, Kind::Sphere);
-        assert_eq!(r[0].floats(0), &[1.0, -1.0, 1.0, 360.0]);
+        assert_eq!(
+            r[0].typed(),
+            Typed::Sphere {
+                dims: &[1.0, -1.0, 1.0, 360.0]
+            }
+        );
         assert_eq!(r[0].params.floats("Cs"), Some(&[1.0, 0.0, 0.0][..]));
         assert_eq!(r[1].loc.line, 2);
-        assert_eq!(r[2].handle(1), "1");
+        assert!(matches!(
+            r[2].typed(),
+            Typed::LightSource {
+                name: "pointlight",
+                handle: crate::rib::Handle::Int(1)
+            }
+        ));
         assert_eq!(r[2].params.float("intensity"), Some(0.4));
     }
 
@@ -1006,7 +1014,10 @@ mod tests {
         );
         assert!(d.items.is_empty(), "{:?}", messages(&d));
         assert_eq!(r[0], r[1]);
-        assert_eq!(r[3].strs(1), &["a.rib".to_string()]);
+        let Typed::Procedural { data, .. } = r[3].typed() else {
+            panic!("{:?} is not a Procedural", r[3].kind);
+        };
+        assert_eq!(data, &["a.rib".to_string()]);
     }
 
     #[test]

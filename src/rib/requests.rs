@@ -128,10 +128,9 @@ macro_rules! arg_type {
     ($l:lifetime, Rest) => { &$l [Arg] };
 }
 
-/// A field's value read from its `&Arg`. The arms that do not match the spec give the
-/// same defaults the positional accessors (`Request::float` and the rest) give; they are
-/// reached only by a request that does not conform, which `Context::request` refuses
-/// before anything reads it.
+/// A field's value read from its `&Arg`. The arms that do not match the spec give a
+/// default (0, an empty string or array); they are reached only by a request that does
+/// not conform, which `Context::request` refuses before anything reads it.
 macro_rules! arg_value {
     ($a:expr, Int) => {
         match $a {
@@ -530,56 +529,6 @@ impl Request {
                     (ArgSpec::Rest, Arg::List(_)) => true,
                     _ => false,
                 })
-    }
-
-    /// The i-th argument as a float (ints widen). The signature guarantees the shape, so a
-    /// mismatch here is a bug in the caller; it yields 0 rather than a panic.
-    pub fn float(&self, i: usize) -> f64 {
-        match self.args.get(i) {
-            Some(Arg::Float(v)) => *v,
-            Some(Arg::Int(v)) => *v as f64,
-            _ => 0.0,
-        }
-    }
-    pub fn int(&self, i: usize) -> i32 {
-        match self.args.get(i) {
-            Some(Arg::Int(v)) => *v,
-            Some(Arg::Float(v)) => *v as i32,
-            _ => 0,
-        }
-    }
-    pub fn str(&self, i: usize) -> &str {
-        match self.args.get(i) {
-            Some(Arg::Str(s)) => s,
-            _ => "",
-        }
-    }
-    pub fn floats(&self, i: usize) -> &[f64] {
-        match self.args.get(i) {
-            Some(Arg::Floats(v)) => v,
-            _ => &[],
-        }
-    }
-    pub fn ints(&self, i: usize) -> &[i32] {
-        match self.args.get(i) {
-            Some(Arg::Ints(v)) => v,
-            _ => &[],
-        }
-    }
-    pub fn strs(&self, i: usize) -> &[String] {
-        match self.args.get(i) {
-            Some(Arg::Strs(v)) => v,
-            _ => &[],
-        }
-    }
-    /// A handle argument as text ("1" for integer handles), so both kinds share one table.
-    pub fn handle(&self, i: usize) -> String {
-        match self.args.get(i) {
-            Some(Arg::Int(v)) => v.to_string(),
-            Some(Arg::Str(s)) => s.clone(),
-            Some(Arg::Float(v)) => v.to_string(),
-            _ => String::new(),
-        }
     }
 }
 

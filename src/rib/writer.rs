@@ -4,7 +4,7 @@
 use std::fmt::Write;
 
 use super::params::{Param, Values};
-use super::requests::{Arg, Kind, Request};
+use super::requests::{Arg, Kind, Request, Typed};
 
 /// A RIB writer that indents nested blocks.
 #[derive(Default)]
@@ -25,13 +25,15 @@ impl RibWriter {
         for _ in 0..self.depth.min(40) {
             out.push_str("  ");
         }
-        if req.kind == Kind::ArchiveRecord && req.str(0) == "structure" {
+        if let Typed::ArchiveRecord {
+            ty: "structure",
+            text,
+        } = req.typed()
+        {
             out.push_str("##");
-            if let Some(Arg::List(items)) = req.args.get(1) {
-                for item in items {
-                    if let Arg::Str(s) = item {
-                        out.push_str(&s.replace('\n', " "));
-                    }
+            for item in text {
+                if let Arg::Str(s) = item {
+                    out.push_str(&s.replace('\n', " "));
                 }
             }
             out.push('\n');
