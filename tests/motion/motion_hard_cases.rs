@@ -451,21 +451,33 @@ fn a_fast_camera_slide_before_a_wall_sees_it_everywhere() {
     // Two keys, the wall crossing the frame a hundred times over in the shutter (16,500
     // pixels at its depth): every sample is on the wall at its time. Boxes lerped from
     // coordinates that large are grown for their rounding, and edge functions are taken
-    // near the samples, not where each micropolygon started.
-    let src = "Format 160 120 1\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
-               Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
-               MotionBegin [0 1] Translate 0 0 0 Translate 1000 0 0 MotionEnd\n\
-               WorldBegin\nSurface \"constant\"\n\
-               Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
-               WorldEnd\n";
-    let f = render_ok(src, 2);
-    let short = uncovered(&f);
-    assert!(
-        short.is_empty(),
-        "{} pixels short: {:?}",
-        short.len(),
-        &short[..short.len().min(5)]
-    );
+    // near the samples, not where each micropolygon started. A micropolygon that ends the
+    // shutter near the samples is boxed between a key box thousands of pixels away and one
+    // near them, and the box at a sample's time is lerped in the far one's coordinates: its
+    // hair must be that key's, or samples a ten-thousandth of a pixel inside an edge late
+    // in the shutter are dropped before the edge test. Each dicing rate and sample count
+    // below lost one to eleven samples that way, on every path.
+    for (rate, samples) in [(1.0, 3), (0.5, 5), (1.0, 4), (1.1, 2), (2.0, 5)] {
+        for paths in ["all", "lean", "general"] {
+            let src = format!(
+                "Format 160 120 1\nPixelSamples {samples} {samples}\nPixelFilter \"box\" 1 1\n\
+                 ShadingRate {rate}\nHider \"hidden\" \"string motionpaths\" \"{paths}\"\n\
+                 Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
+                 MotionBegin [0 1] Translate 0 0 0 Translate 1000 0 0 MotionEnd\n\
+                 WorldBegin\nSurface \"constant\"\n\
+                 Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
+                 WorldEnd\n"
+            );
+            let f = render_ok(&src, 2);
+            let short = uncovered(&f);
+            assert!(
+                short.is_empty(),
+                "rate {rate}, {samples}x{samples}, paths {paths}: {} pixels short: {:?}",
+                short.len(),
+                &short[..short.len().min(5)]
+            );
+        }
+    }
 }
 
 #[test]

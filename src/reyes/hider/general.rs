@@ -8,8 +8,8 @@ use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
 use super::moving::{
-    FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
-    raster_box, ray_quad_depth, stratum_all_nearer, triangle_depth, verts_at,
+    FrontChecks, corner_bow_rate, hidden_behind, lerp_hair, live_interval, meets,
+    outside_region_view, raster_box, ray_quad_depth, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::segments::SegmentStrata;
 use super::time_sorted::live_window;
@@ -306,7 +306,7 @@ fn pieces_between(
                     .map_or(f32::INFINITY, |r| r * (tb - ta) * (tb - ta)),
                 Some(None) => 0.0,
             };
-            (a, b, bow)
+            (a, b, bow + lerp_hair(&a, &b))
         });
         if boxed.is_none() {
             let corners = [ha[0], ha[1], ha[2], ha[3], hb[0], hb[1], hb[2], hb[3]];
@@ -675,7 +675,9 @@ impl Samples {
                     let still_depth = keys >= 2 && kc.still_depth(sg);
                     ends[e] = match (still_depth, kc.boxes[sg], kc.boxes.get(sg + 1)) {
                         (true, Some(a), Some(Some(b))) => {
-                            Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k])))
+                            let e = lerp_hair(&a, &b);
+                            let out = [-e, e, -e, e];
+                            Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k]) + out[k]))
                         }
                         _ => raster_box(&kc.at((sg, u))),
                     };
@@ -847,6 +849,7 @@ impl Samples {
             // The time box as lanes: corner-box edges at the stratum's start and
             // their change over it, and the bow.
             let lanes = tb.filter(|_| exact.is_none()).map(|(a, b, bow)| {
+                let bow = bow + lerp_hair(&a, &b);
                 let start = [a[0] - bow, a[1] + bow, a[2] - bow, a[3] + bow];
                 let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
                 (start, change)

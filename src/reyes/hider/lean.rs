@@ -170,18 +170,30 @@ pub(super) fn segment_lean_boxes(
                 * span;
             // A NaN bow (a corner at or behind the eye, or not finite) refuses the lane.
             let bows_nan = bows.iter().fold(BVec4A::FALSE, |m, b| m | b.is_nan_mask());
-            let key_boxes = |x: [Vec4; 4], y: [Vec4; 4]| {
-                let bb = [
+            let corner_box = |x: [Vec4; 4], y: [Vec4; 4]| {
+                [
                     x[0].min(x[1]).min(x[2].min(x[3])),
                     x[0].max(x[1]).max(x[2].max(x[3])),
                     y[0].min(y[1]).min(y[2].min(y[3])),
                     y[0].max(y[1]).max(y[2].max(y[3])),
-                ];
-                // `raster_corner_box`'s hair, then the bow.
-                let reach = bb[0]
+                ]
+            };
+            let (bb0, bb1) = (
+                corner_box([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]),
+                corner_box(runs(&v.x[1]), runs(&v.y[1])),
+            );
+            // Both keys' boxes take the hair for the larger reach: the box at a sample's
+            // time is lerped between them, in the larger one's coordinates
+            // (`moving::lerp_hair`).
+            let reach_of = |bb: &[Vec4; 4]| {
+                bb[0]
                     .abs()
                     .max(bb[1].abs())
-                    .max(bb[2].abs().max(bb[3].abs()));
+                    .max(bb[2].abs().max(bb[3].abs()))
+            };
+            let reach = reach_of(&bb0).max(reach_of(&bb1));
+            let key_boxes = |bb: [Vec4; 4]| {
+                // `raster_corner_box`'s hair, then the bow.
                 let e = Vec4::splat(1e-4) * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(Vec4::ONE)
                     + Vec4::splat(ROUNDING_PER_PIXEL) * reach;
                 let cols = Mat4::from_cols(
@@ -192,8 +204,8 @@ pub(super) fn segment_lean_boxes(
                 );
                 (cols.transpose(), (bb[1] - bb[0]).min(bb[3] - bb[2]))
             };
-            let (k0, size0) = key_boxes([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]);
-            let (k1, size1) = key_boxes(runs(&v.x[1]), runs(&v.y[1]));
+            let (k0, size0) = key_boxes(bb0);
+            let (k1, size1) = key_boxes(bb1);
             let allowed = (Vec4::splat(LINEAR_BOW_PER_SIZE) * size0.min(size1))
                 .max(Vec4::splat(MAX_LINEAR_BOW));
             let refused = (bows_nan | grow.cmpgt(allowed)).bitmask();

@@ -87,6 +87,16 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
 /// from where it started is lerped from coordinates that large.
 pub(super) const ROUNDING_PER_PIXEL: f32 = 1e-6;
 
+/// The hair a box lerped between boxes `a` and `b` needs beyond theirs, for the lerp's
+/// own rounding: it works in the larger box's coordinates, so near the smaller one it
+/// can be out by units in the last place of the larger (a micropolygon that crosses
+/// thousands of pixels to end near the origin), more than that box's own hair allows.
+#[inline]
+pub(super) fn lerp_hair(a: &[f32; 4], b: &[f32; 4]) -> f32 {
+    let reach = |r: &[f32; 4]| r[0].abs().max(r[1].abs()).max(r[2].abs().max(r[3].abs()));
+    ROUNDING_PER_PIXEL * reach(a).max(reach(b))
+}
+
 /// `general::segment_bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
 /// a key segment `1 / inv` long; None when it reaches the eye plane.
 #[inline]
