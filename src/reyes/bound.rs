@@ -135,6 +135,23 @@ fn static_object_to_camera(cam: &Camera, xform: &Chain) -> DMat4 {
     })
 }
 
+/// The camera-space bounds of an item at its motion keys only (shutter open, close and the
+/// keys between; no sub-keys). For an item that moves only by translation and deformation
+/// every point moves straight between them, so at any time it lies in the lerp of the two
+/// around it (`Node::sweep`).
+pub fn key_bounds(
+    cam: &Camera,
+    item: &Item,
+    attrs: &Attributes,
+    xform: &Chain,
+) -> SmallVec<[Aabb; 2]> {
+    let (boxes, keys) = object_keys(cam, item);
+    motion_times(cam, xform, &keys, f64::INFINITY)
+        .into_iter()
+        .map(|t| bound_at_keys(cam, tight_of(item), attrs, xform, t, (&boxes, &keys)))
+        .collect()
+}
+
 /// The camera-space bound of an item over the whole shutter.
 pub fn camera_bound(cam: &Camera, item: &Item, attrs: &Attributes, xform: &Chain) -> Aabb {
     camera_bounds(cam, item, attrs, xform).0

@@ -172,6 +172,53 @@ impl Camera {
             || beyond(&|c| win[3] * c.z - hy(c))
     }
 
+    /// Whether the camera-space box lerped from `a` to `b` (each corner moving straight
+    /// from one box's to the other's) reaches the view of raster window `win` at some
+    /// point of the lerp; both boxes in front of the eye. A corner's homogeneous raster
+    /// coordinates are linear along the lerp, so each side plane of the window's view has
+    /// the whole box beyond it on an interval of the lerp (where all eight corners are),
+    /// and the box can be in view exactly where it is beyond none: at the start, or
+    /// where one of those intervals ends.
+    pub fn sweep_meets(&self, a: &Aabb, b: &Aabb, win: [f64; 4]) -> bool {
+        // Each corner's signed distances to the four side planes, at both boxes: raster x
+        // is hx / w, so x >= x0 is hx - x0 w >= 0.
+        let sides = |c: DVec3| {
+            let w = if self.perspective { c.z } else { 1.0 };
+            let (hx, hy) = (self.ax * c.x + self.bx * w, self.ay * c.y + self.by * w);
+            [
+                hx - win[0] * w,
+                win[1] * w - hx,
+                hy - win[2] * w,
+                win[3] * w - hy,
+            ]
+        };
+        let (ca, cb) = (a.corners(), b.corners());
+        // Each side's open interval of the lerp parameter with every corner beyond it.
+        let mut beyond = [(f64::NEG_INFINITY, f64::INFINITY); 4];
+        for (p, q) in ca.into_iter().zip(cb) {
+            let (fa, fb) = (sides(p), sides(q));
+            for k in 0..4 {
+                let d = fb[k] - fa[k];
+                let (lo, hi) = &mut beyond[k];
+                // Beyond where fa + u d < 0.
+                if d > 0.0 {
+                    *hi = hi.min(-fa[k] / d);
+                } else if d < 0.0 {
+                    *lo = lo.max(-fa[k] / d);
+                } else if fa[k] >= 0.0 {
+                    *hi = f64::NEG_INFINITY;
+                }
+            }
+        }
+        let seen = |u: f64| beyond.iter().all(|&(lo, hi)| !(lo < u && u < hi));
+        // The set seen is closed, so if it is not empty its least point is the start or
+        // the end of an interval beyond a side.
+        seen(0.0)
+            || beyond
+                .iter()
+                .any(|&(_, hi)| (0.0..=1.0).contains(&hi) && seen(hi))
+    }
+
     /// The raster rectangle `[x0, x1, y0, y1]` of a camera-space box entirely in front of
     /// the eye, clamped to +-RASTER_LIMIT.
     pub fn raster_rect(&self, b: &Aabb) -> [f64; 4] {
@@ -202,5 +249,79 @@ impl Camera {
             }
         }
         r.map(|v| v.clamp(-RASTER_LIMIT, RASTER_LIMIT))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample::Rng;
+
+    /// Against the lerped box at many points of the sweep, each projected whole: wherever
+    /// one of them overlaps the window the sweep is said to reach it, and a sweep said to
+    /// reach it has a point whose box overlaps the window grown by a hair (the dense steps
+    /// can pass between the exact touching point's neighbours). Boxes near and far, moving
+    /// across, into depth and past the window, under both projections.
+    #[test]
+    fn a_sweep_reaches_a_window_where_its_lerped_box_does() {
+        let mut rng = Rng::new(31);
+        let mut r = || rng.next_f32() as f64 * 2.0 - 1.0;
+        let (mut reached, mut missed) = (0, 0);
+        for case in 0..3000 {
+            let projection = if case % 3 == 0 {
+                Projection::Orthographic
+            } else {
+                Projection::Perspective { fov: 40.0 }
+            };
+            let opts = Options {
+                projection,
+                ..Options::default()
+            };
+            let cam = Camera::new(&opts, Arc::new(Chain::identity()));
+            let za = 2.0 + 8.0 * r().abs();
+            let zb = if case % 2 == 0 {
+                za
+            } else {
+                1.5 + 10.0 * r().abs()
+            };
+            let mut boxed = |z: f64, spread: f64| {
+                let c = DVec3::new(spread * r(), spread * r(), z);
+                let h = DVec3::new(0.05 + 0.3 * r().abs(), 0.05 + 0.3 * r().abs(), 0.1);
+                Aabb::new(c - h, c + h)
+            };
+            let (a, b) = (boxed(za, 2.5), boxed(zb, 2.5));
+            let (x0, y0) = (
+                cam.xres as f64 * (0.5 + 0.5 * r()),
+                cam.yres as f64 * (0.5 + 0.5 * r()),
+            );
+            let win = [x0, x0 + 80.0, y0, y0 + 60.0];
+            let overlaps = |rect: [f64; 4], g: f64| {
+                rect[1] >= win[0] - g
+                    && rect[0] <= win[1] + g
+                    && rect[3] >= win[2] - g
+                    && rect[2] <= win[3] + g
+            };
+            let steps = 4000;
+            let boxes = (0..=steps).map(|k| cam.raster_rect(&a.lerp(&b, k as f64 / steps as f64)));
+            let dense = boxes.clone().any(|rect| overlaps(rect, 0.0));
+            let near = boxes.clone().any(|rect| overlaps(rect, 0.5));
+            let said = cam.sweep_meets(&a, &b, win);
+            if dense {
+                assert!(said, "case {case}: a lerped box meets the window");
+            }
+            if said {
+                assert!(
+                    near,
+                    "case {case}: said to meet, but no lerped box comes near"
+                );
+                reached += 1;
+            } else {
+                missed += 1;
+            }
+        }
+        assert!(
+            reached > 300 && missed > 300,
+            "{reached} reached, {missed} missed"
+        );
     }
 }

@@ -8,6 +8,7 @@ use crate::geom::{Aabb, Dir, Surface};
 use crate::ri::{Attributes, Chain, Prim};
 use crate::rib::Loc;
 
+use super::camera::Camera;
 use super::context::FrameContext;
 use super::grid::{Grid, GridInput, make_grid};
 use super::id::Id;
@@ -87,6 +88,12 @@ pub struct Node {
     /// `rect` is all there is. A Vec, empty and unallocated for nearly every node: an
     /// inline array would add 128 bytes to each of a crowd's waiting procedurals.
     pub spans: Vec<[f64; 4]>,
+    /// For a surface in front of the eye moving straight and further than its own size,
+    /// its camera-space bounds at its bound times (`view::Placement::sweep`): between two
+    /// of them it lies in their lerp, so it reaches a bucket only if that sweep does. A
+    /// fast diagonal move's rectangle holds mostly buckets its path never crosses. Empty
+    /// for every other node.
+    pub sweep: Box<[Aabb]>,
     pub split_depth: u16,
     pub eye_depth: u16,
     action: OnceLock<Action>,
@@ -113,6 +120,7 @@ impl Node {
             eye,
             rect,
             spans,
+            sweep,
         }) = ctx.view.place(&item, &attrs, &xform)
         else {
             bump(&ctx.stats.frustum_culled, 1);
@@ -128,6 +136,7 @@ impl Node {
             eye,
             rect,
             spans,
+            sweep,
             split_depth,
             eye_depth,
             action: OnceLock::new(),
@@ -137,11 +146,23 @@ impl Node {
     }
 
     /// Whether the node can reach raster region `region` at some time in the shutter.
-    pub fn meets(&self, region: &[f64; 4]) -> bool {
+    pub fn meets(&self, region: &[f64; 4], cam: &Camera) -> bool {
         let overlaps = |r: &[f64; 4]| {
             r[1] >= region[0] && r[0] <= region[1] && r[3] >= region[2] && r[2] <= region[3]
         };
-        overlaps(&self.rect) && (self.spans.is_empty() || self.spans.iter().any(overlaps))
+        overlaps(&self.rect)
+            && (self.spans.is_empty() || self.spans.iter().any(overlaps))
+            && (self.sweep.is_empty() || self.swept_over(region, cam))
+    }
+
+    /// Whether the node's sweep reaches `region`, grown by what its rectangle is grown by
+    /// (`View::place`: a grid reaches past its piece's bound).
+    fn swept_over(&self, region: &[f64; 4], cam: &Camera) -> bool {
+        let g = self.attrs.shading_rate.max(1.0).sqrt();
+        let win = [region[0] - g, region[1] + g, region[2] - g, region[3] + g];
+        self.sweep
+            .windows(2)
+            .any(|w| cam.sweep_meets(&w[0], &w[1], win))
     }
 
     pub fn from_prim(ctx: &FrameContext, id: Id, p: &Prim) -> Option<Arc<Node>> {

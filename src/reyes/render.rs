@@ -499,7 +499,7 @@ fn run_bucket(
     let mut heap = BinaryHeap::new();
     for &i in bin {
         let n = &roots[i as usize];
-        if n.meets(&region) {
+        if n.meets(&region, &buckets.ctx.camera) {
             heap.push(Queued::at_own_depth(n.clone()));
         }
     }
@@ -544,7 +544,7 @@ fn run_bucket(
                     buckets.hold_expansion(&node);
                 }
                 for c in children.iter() {
-                    if c.meets(&region) {
+                    if c.meets(&region, &buckets.ctx.camera) {
                         heap.push(if expand {
                             Queued {
                                 depth,

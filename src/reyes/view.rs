@@ -11,7 +11,7 @@ use crate::ri::{ArrivalCull, Attributes, Chain, Options, Prim, PrimKind};
 
 use smallvec::SmallVec;
 
-use super::bound::{camera_bounds, camera_bounds_of};
+use super::bound::{camera_bounds, camera_bounds_of, key_bounds};
 use super::camera::Camera;
 use super::item::Item;
 
@@ -31,7 +31,16 @@ pub struct Placement {
     pub eye: bool,
     pub rect: [f64; 4],
     pub spans: Vec<[f64; 4]>,
+    /// For a fast surface in front of the eye moving straight between its motion keys, its
+    /// camera-space bounds at those keys (`Node::sweep`); empty otherwise.
+    pub sweep: Box<[Aabb]>,
 }
+
+/// A surface's bounds at its motion keys are kept for sweeping (`Node::sweep`) when its
+/// bound over the shutter is more than this many times the area (in camera-space x and y)
+/// of its largest bound at one time: it moves further than its own size, and most buckets
+/// in its rectangle never see it.
+const SWEEP_FROM: f64 = 4.0;
 
 impl View {
     pub fn new(o: &Options, camera: Arc<Chain>) -> View {
@@ -67,7 +76,28 @@ impl View {
     /// `reyes::bound`) is empty or not finite, beyond a clipping plane, wholly beside the
     /// view, or off the crop window and its filter apron.
     pub fn place(&self, item: &Item, attrs: &Attributes, xform: &Chain) -> Option<Placement> {
-        self.placed(camera_bounds(&self.camera, item, attrs, xform), attrs)
+        let (cam, bounds_at) = camera_bounds(&self.camera, item, attrs, xform);
+        // Between motion keys a surface moving only by translation (and deformation) has
+        // every point on a straight path, in the lerp of its bounds: what the sweep needs. A
+        // procedural's Bound pair only says its path holds the geometry at some time, and
+        // turning paths leave their chords.
+        let straight = matches!(item, Item::Surface(_))
+            && xform.moves_only_by_translation()
+            && self.camera.world_to_camera.moves_only_by_translation();
+        // Whether it moves further than its own size, judged in camera space's x and y,
+        // which is cheap: the projection is only worth making for what passes.
+        let fast = straight && bounds_at.len() > 1 && {
+            let area = |b: &Aabb| (b.max.x - b.min.x) * (b.max.y - b.min.y);
+            let largest = bounds_at.iter().map(area).fold(0.0, f64::max);
+            area(&cam) > SWEEP_FROM * largest
+        };
+        let mut placed = self.placed((cam, bounds_at), attrs)?;
+        if fast && !placed.eye {
+            placed.sweep = key_bounds(&self.camera, item, attrs, xform)
+                .into_iter()
+                .collect();
+        }
+        Some(placed)
     }
 
     /// `place` for a bound given as object-space boxes at deformation keys (see
@@ -141,6 +171,7 @@ impl View {
             eye,
             rect,
             spans,
+            sweep: Box::default(),
         })
     }
 }

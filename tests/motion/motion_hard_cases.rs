@@ -455,12 +455,20 @@ fn a_fast_camera_slide_before_a_wall_sees_it_everywhere() {
     // shutter near the samples is boxed between a key box thousands of pixels away and one
     // near them, and the box at a sample's time is lerped in the far one's coordinates: its
     // hair must be that key's, or samples a ten-thousandth of a pixel inside an edge late
-    // in the shutter are dropped before the edge test. Each dicing rate and sample count
-    // below lost one to eleven samples that way, on every path.
-    for (rate, samples) in [(1.0, 3), (0.5, 5), (1.0, 4), (1.1, 2), (2.0, 5)] {
-        for paths in ["all", "lean", "general"] {
+    // in the shutter are dropped before the edge test. Each case below but the first lost
+    // one to three samples that way, on every path.
+    let every = &["all", "lean", "general"][..];
+    let cases = [
+        ((160, 120), 1.0, 3, &["all"][..]),
+        ((80, 60), 1.0, 4, every),
+        ((80, 60), 1.0, 6, every),
+        ((160, 120), 4.0, 4, every),
+        ((160, 120), 4.0, 6, every),
+    ];
+    for ((w, h), rate, samples, paths) in cases {
+        for paths in paths {
             let src = format!(
-                "Format 160 120 1\nPixelSamples {samples} {samples}\nPixelFilter \"box\" 1 1\n\
+                "Format {w} {h} 1\nPixelSamples {samples} {samples}\nPixelFilter \"box\" 1 1\n\
                  ShadingRate {rate}\nHider \"hidden\" \"string motionpaths\" \"{paths}\"\n\
                  Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
                  MotionBegin [0 1] Translate 0 0 0 Translate 1000 0 0 MotionEnd\n\
@@ -472,10 +480,68 @@ fn a_fast_camera_slide_before_a_wall_sees_it_everywhere() {
             let short = uncovered(&f);
             assert!(
                 short.is_empty(),
-                "rate {rate}, {samples}x{samples}, paths {paths}: {} pixels short: {:?}",
+                "{w}x{h}, rate {rate}, {samples}x{samples}, paths {paths}: {} pixels short: {:?}",
                 short.len(),
                 &short[..short.len().min(5)]
             );
+        }
+    }
+}
+
+#[test]
+fn a_fast_diagonal_slide_before_a_wall_sees_it_everywhere() {
+    // The wall crosses 2,200 by 1,650 pixels in the shutter, diagonally. Each piece's
+    // rectangle over the shutter holds the whole frame, but its path crosses a band a few
+    // buckets wide: pieces reach only the buckets their sweep does. Bucketed by their
+    // rectangles, every bucket diced every piece and ran out of its node budget, and the
+    // frame came out nearly empty, with a warning.
+    let src = "Format 160 120 1\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
+               Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
+               MotionBegin [0 1] Translate 0 0 0 Translate 100 -75 0 MotionEnd\n\
+               WorldBegin\nSurface \"constant\"\n\
+               Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
+               WorldEnd\n";
+    let f = render_ok(src, 2);
+    assert_eq!(f.result.counts.budget_skipped, 0);
+    let short = uncovered(&f);
+    assert!(
+        short.is_empty(),
+        "{} pixels short: {:?}",
+        short.len(),
+        &short[..short.len().min(5)]
+    );
+}
+
+#[test]
+fn a_square_swept_diagonally_keeps_its_coverage() {
+    // A square 8 pixels wide moving 60 by 45 pixels in the shutter, in frame throughout:
+    // its swept rectangle is far larger than itself, so buckets are given it by its sweep.
+    // Whatever it covers at each time is in the image, so the frame's total coverage is
+    // its area (energy), spread along the diagonal only: nothing off the path.
+    let src = "Format 128 96 1\nPixelSamples 6 6\nPixelFilter \"box\" 1 1\n\
+               Projection \"orthographic\"\nScreenWindow 0 128 0 96\nShutter 0 1\n\
+               WorldBegin\nSurface \"constant\"\n\
+               MotionBegin [0 1] Translate 20 20 5 Translate 80 65 5 MotionEnd\n\
+               Polygon \"P\" [0 0 0  8 0 0  8 8 0  0 8 0]\nWorldEnd\n";
+    let f = render_ok(src, 2);
+    let a = alpha(&f);
+    let (w, h) = (128usize, 96usize);
+    let total: f64 = a.iter().map(|&v| v as f64).sum();
+    assert!((total / 64.0 - 1.0).abs() < 0.02, "coverage {total} vs 64");
+    // Raster y runs down: the square's corner goes from (20, 76) to (80, 31), and every
+    // covered pixel is within the square's reach of that path.
+    for y in 0..h {
+        for x in 0..w {
+            if a[y * w + x] == 0.0 {
+                continue;
+            }
+            let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
+            let on_path = (0..=200).any(|k| {
+                let t = k as f64 / 200.0;
+                let (cx, cy) = (20.0 + 60.0 * t, 76.0 - 45.0 * t);
+                px >= cx - 1.0 && px <= cx + 9.0 && py <= cy + 1.0 && py >= cy - 9.0
+            });
+            assert!(on_path, "pixel ({x}, {y}) covered off the square's path");
         }
     }
 }

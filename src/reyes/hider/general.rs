@@ -675,7 +675,7 @@ impl Samples {
                     let still_depth = keys >= 2 && kc.still_depth(sg);
                     ends[e] = match (still_depth, kc.boxes[sg], kc.boxes.get(sg + 1)) {
                         (true, Some(a), Some(Some(b))) => {
-                            let e = lerp_hair(&a, &b);
+                            let e = lerp_hair(&a, b);
                             let out = [-e, e, -e, e];
                             Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k]) + out[k]))
                         }
