@@ -10,6 +10,7 @@ pub(crate) mod grid;
 pub(crate) mod handover;
 pub(crate) mod hider;
 pub(crate) mod id;
+pub(crate) mod imager;
 pub(crate) mod item;
 pub(crate) mod layers;
 pub(crate) mod measure;

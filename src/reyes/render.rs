@@ -710,7 +710,7 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     }
     let t1 = Instant::now();
     place(buckets.handover.finish(&buckets.filter_table));
-    let image = image.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut image = image.into_inner().unwrap_or_else(|e| e.into_inner());
     let filter_s = t1.elapsed().as_secs_f64();
     let sampling_s = t1.duration_since(t0).as_secs_f64();
     drop(roots);
@@ -736,6 +736,10 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
         .into_inner()
         .unwrap_or_else(|e| e.into_inner())
         .report(crate::rib::Severity::Warning, &mut d);
+    // The imager sees the whole filtered image, before the drivers expose and quantize.
+    if let Some(imager) = &o.imager {
+        super::imager::run(imager, &mut image, o.crop_pixels(), &mut d);
+    }
     let mut diagnostics = d.drain();
     diagnostics.sort_by(|a, b| {
         (&a.loc.file, a.loc.line, a.loc.col, &a.message).cmp(&(

@@ -1006,6 +1006,7 @@ impl<'a> Context<'a> {
                 let to_camera = || to_camera_open(o, c, x, w);
                 attributes::apply(&mut self.attrs, &req, to_camera, diags)
             }
+            Kind::Imager => self.imager(&req, diags),
             k if options::applies_to(k) => {
                 options::apply(&mut self.options, &req, self.in_world, diags)
             }
@@ -1179,6 +1180,56 @@ impl<'a> Context<'a> {
             }
         }
         self.attrs_mut().surface = Arc::new(shader);
+    }
+
+    /// Imager: an imager shader along the searchpath, else the built-in `background`;
+    /// `"null"` turns the imager off. The shader replaces the frame's imager either way:
+    /// one that cannot be run leaves none, with a warning that it is not run.
+    fn imager(&mut self, req: &Request, diags: &mut Diagnostics) {
+        let loc = &req.loc;
+        let Typed::Imager { name } = req.typed() else {
+            return;
+        };
+        if self.in_world {
+            diags.error(loc, "Imager: options cannot change inside the world block");
+            return;
+        }
+        use crate::sl::ast::ShaderKind;
+        let instance = match self.sl_shader(req, name, &[ShaderKind::Imager], diags) {
+            Some(b) => Some(b.instance),
+            None => crate::sl::bind::embedded(name)
+                .filter(|p| p.kind == ShaderKind::Imager)
+                .map(|prog| {
+                    let m = self.to_camera_open();
+                    let (inst, warnings) =
+                        crate::sl::bind::bind_params(prog, Vec::new(), &req.params, &m);
+                    for w in warnings {
+                        diags.warning_once(
+                            &format!("imager:{name}:{w}"),
+                            loc,
+                            format!("Imager: {w}"),
+                        );
+                    }
+                    inst
+                }),
+        };
+        if instance.is_none() && name != "null" {
+            diags.warning_once(
+                &format!("imager:{name}"),
+                loc,
+                format!(
+                    "Imager: \"{name}\" is not run: no {name}.sl along the shader searchpath \
+                     that compiles to an imager, and no built-in imager of that name \
+                     (Streak has background)"
+                ),
+            );
+        }
+        self.options.imager = instance.map(|instance| {
+            Arc::new(options::Imager {
+                instance,
+                loc: loc.clone(),
+            })
+        });
     }
 
     /// Displacement, Atmosphere, Interior and Exterior.

@@ -102,6 +102,16 @@ pub struct Options {
     /// Options Streak does not act on, `Option "user"` among them, kept by
     /// "category:name" for conditional expressions (IfBegin) to read.
     pub user: std::collections::BTreeMap<String, crate::rib::Values>,
+    /// The `Imager` shader, run over the filtered image before exposure and quantization.
+    pub imager: Option<std::sync::Arc<Imager>>,
+}
+
+/// An imager shader as an `Imager` request bound it, and where the request was (the
+/// place its run-time warnings are reported at).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Imager {
+    pub instance: crate::sl::Instance,
+    pub loc: Loc,
 }
 
 /// Largest values accepted for the image, so hostile input cannot ask for terabytes.
@@ -149,6 +159,7 @@ impl Default for Options {
             statistics: 0,
             frame: None,
             user: Default::default(),
+            imager: None,
         }
     }
 }
@@ -280,7 +291,6 @@ pub fn applies_to(kind: Kind) -> bool {
             | Kind::Display
             | Kind::Hider
             | Kind::DepthOfField
-            | Kind::Imager
             | Kind::Option
     )
 }
@@ -458,9 +468,6 @@ pub fn apply(o: &mut Options, req: &Request, in_world: bool, diags: &mut Diagnos
         }
         Typed::Hider { name } => hider(o, name, req, diags),
         Typed::DepthOfField { values } => depth_of_field(o, values, loc, diags),
-        Typed::Imager { name } => {
-            diags.warning_once("imager", loc, format!("Imager: \"{name}\" is not run"))
-        }
         // Only the requests `applies_to` accepts come here.
         _ => {}
     }

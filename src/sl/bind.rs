@@ -92,19 +92,44 @@ pub fn bind(
     let compiled = cache.get(path, dirs, &Options::default())?;
     let prog = compiled.program.clone();
     if !want.contains(&prog.kind) {
+        let an = |k: ShaderKind| {
+            let n = k.name();
+            let vowel = n.starts_with(['a', 'e', 'i', 'o', 'u']);
+            format!("{} {n}", if vowel { "an" } else { "a" })
+        };
         return Err(format!(
-            "`{}` holds a {} shader, not a {} shader",
+            "`{}` holds {} shader, not {} shader",
             path.display(),
-            prog.kind.name(),
-            want[0].name()
+            an(prog.kind),
+            an(want[0])
         ));
     }
-    let mut warnings: Vec<String> = compiled
+    let warnings: Vec<String> = compiled
         .warnings
         .items
         .iter()
         .map(|d| compiled.warnings.format_one(d))
         .collect();
+    let (inst, warnings) = bind_params(prog, warnings, params, to_camera);
+    Ok((
+        Bound {
+            instance: inst,
+            path: path.to_path_buf(),
+            dirs: dirs.to_vec(),
+            cache: cache.clone(),
+        },
+        warnings,
+    ))
+}
+
+/// An instance of `prog` with `params` bound by name and declared type (point-like
+/// values moved by `to_camera`); the warnings are `warnings` and what binding adds.
+pub fn bind_params(
+    prog: Arc<super::Program>,
+    mut warnings: Vec<String>,
+    params: &ParamList,
+    to_camera: &DMat4,
+) -> (Instance, Vec<String>) {
     let mut inst = Instance::new(prog.clone());
     inst.shader_space = shader_space(to_camera);
     for p in params.iter() {
@@ -139,15 +164,7 @@ pub fn bind(
             warnings.push(format!("{e}; left at its default"));
         }
     }
-    Ok((
-        Bound {
-            instance: inst,
-            path: path.to_path_buf(),
-            dirs: dirs.to_vec(),
-            cache: cache.clone(),
-        },
-        warnings,
-    ))
+    (inst, warnings)
 }
 
 /// RIB values in the shader's component-major layout, point-like ones moved to camera.
@@ -180,8 +197,9 @@ fn moved(f: &[f64], base: Base, to_camera: &DMat4) -> Vec<f32> {
     out
 }
 
-/// A standard shader of shaders/ built into the binary, for built-in surfaces that must
-/// run with shader lights (see `reyes::shade`).
+/// A standard shader of shaders/ built into the binary: for built-in surfaces that must
+/// run with shader lights (see `reyes::shade`), and the `background` imager, which
+/// `Imager "background"` runs when the searchpath holds no `background.sl`.
 pub fn embedded(name: &str) -> Option<Arc<super::Program>> {
     static SOURCES: &[(&str, &str)] = &[
         ("constant", include_str!("../../shaders/constant.sl")),
@@ -192,6 +210,7 @@ pub fn embedded(name: &str) -> Option<Arc<super::Program>> {
             "defaultsurface",
             include_str!("../../shaders/defaultsurface.sl"),
         ),
+        ("background", include_str!("../../shaders/background.sl")),
     ];
     static COMPILED: OnceLock<Vec<(&'static str, Arc<super::Program>)>> = OnceLock::new();
     let all = COMPILED.get_or_init(|| {

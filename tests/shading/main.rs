@@ -11,6 +11,7 @@ mod displacement;
 mod errors;
 mod fuzz;
 mod helpers;
+mod imager;
 mod library;
 mod messages;
 mod parametric;
