@@ -49,20 +49,26 @@ pub fn run(
     while y < y1 {
         let ye = (y + rows).min(y1);
         let n = w * (ye - y) as usize;
-        let at = |k: usize| (y as usize + k / w) * stride + x0 as usize + k % w;
+        // Rows of the chunk, as (first point, first pixel of the image).
+        let rows_of = (y..ye).map(|yy| {
+            let k0 = (yy - y) as usize * w;
+            (k0, yy as usize * stride + x0 as usize, yy)
+        });
         let mut p = vec![0.0f32; 3 * n];
         let mut ci = vec![0.0f32; 3 * n];
         let mut oi = vec![0.0f32; 3 * n];
         let mut alpha = vec![0.0f32; n];
-        for k in 0..n {
-            let px = image.rgba[at(k)];
-            p[k] = (x0 as usize + k % w) as f32 + 0.5;
-            p[n + k] = (y as usize + k / w) as f32 + 0.5;
-            for c in 0..3 {
-                ci[c * n + k] = px[c];
-                oi[c * n + k] = px[3];
+        for (k0, at, yy) in rows_of.clone() {
+            for (i, px) in image.rgba[at..at + w].iter().enumerate() {
+                let k = k0 + i;
+                p[k] = (x0 as usize + i) as f32 + 0.5;
+                p[n + k] = yy as f32 + 0.5;
+                for c in 0..3 {
+                    ci[c * n + k] = px[c];
+                    oi[c * n + k] = px[3];
+                }
+                alpha[k] = px[3];
             }
-            alpha[k] = px[3];
         }
         let mut grid = sl::ShadingGrid::new(n);
         grid.set("P", p);
@@ -86,26 +92,28 @@ pub fn run(
             .and_then(|g| r.global(g))
             .filter(|v| v.len() >= n);
         let alpha_is_oi = alpha_from == Some("Oi");
-        for k in 0..n {
-            let px = &mut image.rgba[at(k)];
-            if let Some(ci) = &ci {
-                for c in 0..3 {
-                    px[c] = ci[c * n + k];
-                }
-            }
-            if let Some(a) = &alpha {
-                px[3] = if alpha_is_oi {
-                    let (r, g, b) = (a[k], a[n + k], a[2 * n + k]);
-                    // The mean, unless all three agree (the mean of three equal values
-                    // need not round back to the value).
-                    if r == g && g == b {
-                        r
-                    } else {
-                        (r + g + b) / 3.0
+        for (k0, at, _) in rows_of {
+            for (i, px) in image.rgba[at..at + w].iter_mut().enumerate() {
+                let k = k0 + i;
+                if let Some(ci) = &ci {
+                    for c in 0..3 {
+                        px[c] = ci[c * n + k];
                     }
-                } else {
-                    a[k]
-                };
+                }
+                if let Some(a) = &alpha {
+                    px[3] = if alpha_is_oi {
+                        let (r, g, b) = (a[k], a[n + k], a[2 * n + k]);
+                        // The mean, unless all three agree (the mean of three equal
+                        // values need not round back to the value).
+                        if r == g && g == b {
+                            r
+                        } else {
+                            (r + g + b) / 3.0
+                        }
+                    } else {
+                        a[k]
+                    };
+                }
             }
         }
         y = ye;
