@@ -17,7 +17,7 @@ use glam::Vec4;
 use crate::film::IntFilter;
 use crate::sample::Patterns;
 
-use super::Samples;
+use super::buffer::SampleBuffer;
 
 /// One pixel's samples weighted into the 3 x 3 pixels around it (row-major, from the
 /// pixel up and left of it), with the weight sums.
@@ -159,10 +159,10 @@ impl SampleTile {
     }
 }
 
-impl Samples {
+impl SampleBuffer {
     /// This bucket's samples, composited, for filtering once its neighbours are done:
     /// spread by `spread` when the filter is narrow, or else kept per sample.
-    pub fn take_tile(&mut self, spread: Option<&SpreadTable>) -> SampleTile {
+    pub(super) fn take_tile(&mut self, spread: Option<&SpreadTable>) -> SampleTile {
         let layered = !self.layers.is_empty();
         let (sx, sy) = (self.sx as usize, self.sy as usize);
         let (pw, ph) = (self.pw as usize, self.ph as usize);
@@ -219,7 +219,7 @@ impl Samples {
         table: &SpreadTable,
         spread: &mut [Spread],
         zpix: &mut [f32],
-        term: impl Fn(&Samples, usize) -> (Vec4, f32),
+        term: impl Fn(&SampleBuffer, usize) -> (Vec4, f32),
     ) {
         let (sx, sy) = (self.sx as usize, self.sy as usize);
         debug_assert_eq!((table.n, table.sx), (sx * sy, sx));
@@ -437,8 +437,8 @@ mod tests {
         let (mut spread_tiles, mut sample_tiles) = (Vec::new(), Vec::new());
         for by in 0..3 {
             for bx in 0..3 {
-                let mut s = Samples::new();
-                s.reset(bx * 8, by * 8, 8, 8, &patterns, (0.0, 0.0));
+                let mut s = SampleBuffer::new();
+                s.reset(bx * 8, by * 8, 8, 8, &patterns);
                 for (v, z) in s.vis.iter_mut().zip(s.depth.iter_mut()) {
                     v.rgba = [rng.next_f32(), rng.next_f32(), rng.next_f32(), 1.0];
                     *z = 1.0 + rng.next_f32();

@@ -658,7 +658,7 @@ impl Samples {
         let mut setups: [Option<SegmentSetup>; 2] = [None, None];
         let mut cur = 0;
         // Out of `self` while the strata are visited, which record hits through it.
-        let mut by_time = std::mem::take(&mut self.by_time);
+        let mut by_time = std::mem::take(&mut self.strata.by_time);
         // Stratum end boxes are made only for the live strata: most micropolygons
         // cross a bucket in a fraction of the shutter.
         for &(a, b) in &runs {
@@ -779,14 +779,14 @@ impl Samples {
                 _ => None,
             };
             let t_start = bounds[st] as f32;
-            let px0 = (floor_i32(bb[0].max(region[0])) - self.px0).max(0);
-            let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.px0).min(self.pw - 1);
-            let py0 = (floor_i32(bb[2].max(region[2])) - self.py0).max(0);
-            let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.py0).min(self.ph - 1);
+            let px0 = (floor_i32(bb[0].max(region[0])) - self.buf.px0).max(0);
+            let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.buf.px0).min(self.buf.pw - 1);
+            let py0 = (floor_i32(bb[2].max(region[2])) - self.buf.py0).max(0);
+            let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.buf.py0).min(self.buf.ph - 1);
             if let Some(behind) = behind
                 && stratum_all_nearer(
-                    &self.strat_z,
-                    (npix, self.pw as usize),
+                    &self.strata.z,
+                    (npix, self.buf.pw as usize),
                     st,
                     [px0, px1, py0, py1],
                     behind,
@@ -825,7 +825,7 @@ impl Samples {
                 }
             }
             if by_time_window.is_some() && !by_time.ready {
-                by_time.build(&self.strat_t[..nstrata * npix], nstrata, npix);
+                by_time.build(&self.strata.t[..nstrata * npix], nstrata, npix);
             }
             let by_time_samples = by_time_window
                 .map(|w| by_time.within(st, npix, w))
@@ -851,7 +851,7 @@ impl Samples {
                 let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
                 (start, change)
             });
-            let (rx0, ry0, pw) = (self.px0, self.py0, self.pw as usize);
+            let (rx0, ry0, pw) = (self.buf.px0, self.buf.py0, self.buf.pw as usize);
             let mut visit = |base: usize, n: usize| {
                 tests += n as u64;
                 // Which of the (up to) four samples the time box keeps.
@@ -859,9 +859,9 @@ impl Samples {
                     (Some((s0, ch)), _) => {
                         // Lanes past the run read the next pixels' samples
                         // (or the padding) and are masked off.
-                        let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                        let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                        let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                        let xs = Vec4::from_slice(&self.strata.x[base..base + 4]);
+                        let ys = Vec4::from_slice(&self.strata.y[base..base + 4]);
+                        let ts = Vec4::from_slice(&self.strata.t[base..base + 4]);
                         let f = ((ts - Vec4::splat(t_start)) * inv_dt).clamp(Vec4::ZERO, Vec4::ONE);
                         let edge = |k: usize| Vec4::splat(s0[k]) + f * ch[k];
                         let keep = xs.cmpge(edge(0))
@@ -871,9 +871,9 @@ impl Samples {
                         keep.bitmask() & ((1u32 << n) - 1)
                     }
                     (None, Some(ex)) => {
-                        let xs = Vec4::from_slice(&self.strat_x[base..base + 4]);
-                        let ys = Vec4::from_slice(&self.strat_y[base..base + 4]);
-                        let ts = Vec4::from_slice(&self.strat_t[base..base + 4]);
+                        let xs = Vec4::from_slice(&self.strata.x[base..base + 4]);
+                        let ys = Vec4::from_slice(&self.strata.y[base..base + 4]);
+                        let ts = Vec4::from_slice(&self.strata.t[base..base + 4]);
                         ex.inside(xs, ys, ts) & ((1u32 << n) - 1)
                     }
                     (None, None) => match &pieces {
@@ -881,7 +881,8 @@ impl Samples {
                             let mut m = 0u32;
                             for lane in 0..n {
                                 let k = base + lane;
-                                let (t, x, y) = (self.strat_t[k], self.strat_x[k], self.strat_y[k]);
+                                let (t, x, y) =
+                                    (self.strata.t[k], self.strata.x[k], self.strata.y[k]);
                                 // A sample a hair outside the stratum takes its first or
                                 // last piece, whose boxes are held past their ends.
                                 let i = pc[..pc.len() - 1].partition_point(|p| p.t.1 <= t);
@@ -899,7 +900,7 @@ impl Samples {
                     mask &= mask - 1;
                     let k = base + lane;
                     let (sample_x, sample_y, sample_t) =
-                        (self.strat_x[k], self.strat_y[k], self.strat_t[k]);
+                        (self.strata.x[k], self.strata.y[k], self.strata.t[k]);
                     let (s, u) = segment_of(sample_t);
                     if setups[cur].as_ref().is_none_or(|x| x.seg != s) {
                         cur = 1 - cur;
@@ -1003,7 +1004,7 @@ impl Samples {
             }
             for_each_stratum_run_in(looks, (npix, pw), st, visit);
         }
-        self.by_time = by_time;
+        self.strata.by_time = by_time;
         if front {
             fr.front.record(hidden);
         }

@@ -467,14 +467,14 @@ impl Samples {
         };
         // The time-box pass runs apart from the edge tests: its loop then keeps its
         // state in registers, and the candidates are packed without a branch per lane.
-        let mut candidates = std::mem::take(&mut self.candidates);
+        let mut candidates = std::mem::take(&mut self.scratch.candidates);
         let by_stratum = StratumSamples {
-            x: &self.strat_x,
-            y: &self.strat_y,
-            t: &self.strat_t,
-            z: &self.strat_z,
-            npix: (self.pw * self.ph) as usize,
-            pw: self.pw as usize,
+            x: &self.strata.x,
+            y: &self.strata.y,
+            t: &self.strata.t,
+            z: &self.strata.z,
+            npix: (self.buf.pw * self.buf.ph) as usize,
+            pw: self.buf.pw as usize,
         };
         let behind = hidden_behind(g, mp.m, mp.away, &f.front);
         let behind_z = behind.map(|b| b.0);
@@ -490,7 +490,7 @@ impl Samples {
             self.occluded += 1;
         }
         let hits = self.hits_among(g, cam, mp, verts, f, &candidates[..found]);
-        self.candidates = candidates;
+        self.scratch.candidates = candidates;
         (tests, hits)
     }
 
@@ -519,9 +519,9 @@ impl Samples {
         // one before the edge test.
         let behind = hidden_behind(g, mp.m, mp.away, &f.front);
         let behind_z = behind.map(|b| b.0);
-        let depths = &self.strat_z;
+        let depths = &self.strata.z;
         let (mut runs, mut hidden_runs) = (0u32, 0u32);
-        let mut candidates = std::mem::take(&mut self.candidates);
+        let mut candidates = std::mem::take(&mut self.scratch.candidates);
         let time_box = SweepLanes::new(&sweep.a, &sweep.d, (mp.t0, mp.inv), sweep.window);
         let (mut tests, mut found) = (0u64, 0usize);
         let len = ix.x.len().min(ix.y.len()).min(ix.t.len());
@@ -575,7 +575,7 @@ impl Samples {
             found = kept;
         }
         let hits = self.hits_among(g, cam, mp, verts, f, &candidates[..found]);
-        self.candidates = candidates;
+        self.scratch.candidates = candidates;
         (tests, hits)
     }
 
@@ -616,7 +616,7 @@ impl Samples {
         if !perspective {
             for &k in candidates {
                 let k = k as usize;
-                let Some(z) = depth_at(self.strat_x[k], self.strat_y[k], self.strat_t[k]) else {
+                let Some(z) = depth_at(self.strata.x[k], self.strata.y[k], self.strata.t[k]) else {
                     continue;
                 };
                 if !(z < f.near || z > f.far) {
@@ -634,9 +634,9 @@ impl Samples {
             let ks: [usize; 4] = std::array::from_fn(|l| group[l.min(last)] as usize);
             let lanes = |v: &[f32]| Vec4::new(v[ks[0]], v[ks[1]], v[ks[2]], v[ks[3]]);
             let (xs, ys, ts) = (
-                lanes(&self.strat_x),
-                lanes(&self.strat_y),
-                lanes(&self.strat_t),
+                lanes(&self.strata.x),
+                lanes(&self.strata.y),
+                lanes(&self.strata.t),
             );
             let us = ((ts - t0) * inv).clamp(Vec4::ZERO, Vec4::ONE);
             let (inside, fast, zs) = seg.depths4(xs - ox, ys - oy, us);
@@ -725,7 +725,7 @@ impl SweepLanes {
     }
 }
 
-/// A bucket's samples by time stratum (see `Samples::strat_x`).
+/// A bucket's samples by time stratum (see `TimeStrata::x`).
 struct StratumSamples<'a> {
     x: &'a [f32],
     y: &'a [f32],

@@ -1,20 +1,20 @@
 //! The hider: a bucket's samples on a sub-pixel stratum grid, micropolygon sampling in
 //! x, y and t, and filtering of samples into pixels.
 //!
-//! Samples sit one per stratum cell, so a micropolygon's raster box selects exactly the
-//! cells whose samples could fall inside it.
+//! `Samples` owns a worker's three parts: the bucket's sample buffer (`buffer`), its
+//! samples' time-stratum layout (`strata`) and the moving paths' scratch (`scratch`).
 
 use std::sync::Arc;
 
 use glam::Vec4;
 
 use crate::ri::options::MotionPaths;
-use crate::sample::{Patterns, PixelTimes};
+use crate::sample::Patterns;
 
 use super::camera::Camera;
 use super::grid::Grid;
-use super::layers::{Layer, Layers};
 
+mod buffer;
 mod edges;
 mod filter;
 mod general;
@@ -22,87 +22,23 @@ pub use filter::{SampleTile, SpreadTable, filter_tiles};
 pub use lean::{LeanBoxes, lean_boxes};
 mod lean;
 mod moving;
+mod scratch;
 mod segments;
 mod sheared;
+mod strata;
 mod time_sorted;
 
-/// The nearest opaque point a sample sees: colour and alpha (zero for a matte surface,
-/// which hides what is behind it and shows nothing itself) and the tie-break key. Its
-/// depth is kept apart, packed (`Samples::depth`): the depth test and the per-pixel
-/// farthest depth read only that.
-#[derive(Clone, Copy, Debug)]
-struct Visible {
-    rgba: [f32; 4],
-    key: u64,
-}
+use super::layers::Layer;
+use buffer::{Hit, SampleBuffer, Visible};
+use scratch::Scratch;
+use strata::TimeStrata;
 
-const EMPTY: Visible = Visible {
-    rgba: [0.0; 4],
-    key: u64::MAX,
-};
-
-/// The depth of a cell with no opaque point.
-const NO_DEPTH: f32 = f32::INFINITY;
-
-/// Per-bucket sample storage, reused across buckets by one worker.
+/// The hider's state for one worker: the bucket's sample buffer, its samples' time
+/// strata, the moving paths' scratch, and the counters the bucket reports.
 pub struct Samples {
-    /// Region origin and size in pixels (the bucket).
-    pub px0: i32,
-    pub py0: i32,
-    pub pw: i32,
-    pub ph: i32,
-    pub sx: u32,
-    pub sy: u32,
-    /// Cells per row (pw * sx).
-    cw: usize,
-    pos: Vec<[f32; 2]>,
-    vis: Vec<Visible>,
-    /// Each cell's opaque point's depth.
-    depth: Vec<f32>,
-    /// Points of surfaces that are not opaque, in front of each cell's opaque point.
-    layers: Layers,
-    /// Per region pixel: the farthest visible depth of its samples (infinite if any is
-    /// empty), recomputed when dirty. This is what occlusion culling tests against.
-    pix_maxz: Vec<f32>,
-    pix_dirty: Vec<bool>,
-    /// Per region pixel: its position pattern's table entry, which also gives its
-    /// samples' offsets for filtering (see `filter::SpreadTable`).
-    entry: Vec<u32>,
-    /// Region pixel column of each cell column, and row of each cell row.
-    cell_px: Vec<u32>,
-    cell_py: Vec<u32>,
-    patterns: Arc<Patterns>,
-    shutter: (f64, f64),
-    times_ready: bool,
-    /// For each time stratum and region pixel (stratum-major, then rows): that pixel's
-    /// sample in the stratum, as its cell and its x, y and t, laid out so a moving
-    /// micropolygon's tests read memory in order, four at a time.
-    strat_cell: Vec<u32>,
-    /// And its pixel in the region, row-major: a hit marks the pixel's farthest depth
-    /// stale, and finding it from the cell would take two integer divisions.
-    strat_pix: Vec<u32>,
-    strat_x: Vec<f32>,
-    strat_y: Vec<f32>,
-    strat_t: Vec<f32>,
-    /// The earliest and latest of `strat_t`.
-    strat_times: (f32, f32),
-    /// The depth of each stratum sample's opaque point (as `depth`, in stratum order), and
-    /// each cell's place in the stratum arrays: a moving micropolygon that faces away
-    /// passes over a stratum whose samples in its box all hold something nearer.
-    strat_z: Vec<f32>,
-    cell_strat: Vec<u32>,
-    /// Scratch for the lean path's time-box pass: room for every stratum sample, plus
-    /// four for its unconditional stores.
-    candidates: Vec<u32>,
-    /// Scratch for the lean path's per-vertex work on a two-key grid.
-    two_key: lean::TwoKeyVertices,
-    /// The bucket's samples indexed in frames moving with its grids (`hider::sheared`).
-    shear: sheared::ShearCache,
-    /// Scratch for the lean path's segments of grids with more than two keys.
-    segments: segments::SegmentScratch,
-    /// The samples of each time stratum sorted by time, made when the general path first
-    /// wants them in a bucket.
-    by_time: time_sorted::TimeSorted,
+    buf: SampleBuffer,
+    strata: TimeStrata,
+    scratch: Scratch,
     /// Which moving paths may serve a grid (`Options::motion_paths`).
     pub paths: MotionPaths,
     pub tests: u64,
@@ -119,38 +55,9 @@ pub struct Samples {
 impl Samples {
     pub fn new() -> Self {
         Samples {
-            px0: 0,
-            py0: 0,
-            pw: 0,
-            ph: 0,
-            sx: 1,
-            sy: 1,
-            cw: 0,
-            pos: Vec::new(),
-            vis: Vec::new(),
-            depth: Vec::new(),
-            layers: Layers::default(),
-            pix_maxz: Vec::new(),
-            pix_dirty: Vec::new(),
-            entry: Vec::new(),
-            cell_px: Vec::new(),
-            cell_py: Vec::new(),
-            patterns: Arc::new(Patterns::new(0, 1, 1, false)),
-            shutter: (0.0, 0.0),
-            times_ready: false,
-            strat_cell: Vec::new(),
-            strat_pix: Vec::new(),
-            strat_x: Vec::new(),
-            strat_y: Vec::new(),
-            strat_t: Vec::new(),
-            strat_times: (0.0, 0.0),
-            strat_z: Vec::new(),
-            cell_strat: Vec::new(),
-            candidates: Vec::new(),
-            two_key: Default::default(),
-            segments: Default::default(),
-            by_time: Default::default(),
-            shear: Default::default(),
+            buf: SampleBuffer::new(),
+            strata: TimeStrata::new(),
+            scratch: Scratch::default(),
             paths: MotionPaths::All,
             tests: 0,
             hits: 0,
@@ -170,272 +77,55 @@ impl Samples {
         patterns: &Arc<Patterns>,
         shutter: (f64, f64),
     ) {
-        let (sx, sy) = (patterns.sx, patterns.sy);
-        self.px0 = px0;
-        self.py0 = py0;
-        self.pw = pw;
-        self.ph = ph;
-        self.sx = sx;
-        self.sy = sy;
-        self.cw = pw as usize * sx as usize;
-        let n = self.cw * ph as usize * sy as usize;
-        self.pos.clear();
-        self.pos.resize(n, [0.0; 2]);
-        self.vis.clear();
-        self.vis.resize(n, EMPTY);
-        self.depth.clear();
-        self.depth.resize(n, NO_DEPTH);
-        self.layers.clear();
-        let npix = (pw * ph) as usize;
-        self.pix_maxz.clear();
-        self.pix_maxz.resize(npix, f32::INFINITY);
-        self.pix_dirty.clear();
-        self.pix_dirty.resize(npix, false);
-        self.entry.clear();
-        self.entry.resize(npix, 0);
-        self.cell_px.clear();
-        self.cell_px
-            .extend((0..self.cw).map(|c| (c / sx as usize) as u32));
-        self.cell_py.clear();
-        self.cell_py
-            .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
         self.tests = 0;
         self.hits = 0;
         self.occluded = 0;
         self.frame_indices = 0;
         self.frame_micropolygons = 0;
-        self.patterns = patterns.clone();
-        self.shutter = shutter;
-        self.times_ready = false;
-        self.by_time.ready = false;
-        self.shear.clear();
-        self.fill_positions();
-    }
-
-    /// Lays out the sample positions, copied from each pixel's pattern table entry; they
-    /// are the same whether or not the bucket draws times.
-    fn fill_positions(&mut self) {
-        let (sxu, syu) = (self.sx as usize, self.sy as usize);
-        let patterns = self.patterns.clone();
-        for py in 0..self.ph {
-            for px in 0..self.pw {
-                let (x, y) = (self.px0 + px, self.py0 + py);
-                let base = py as usize * syu * self.cw + px as usize * sxu;
-                let p = patterns.offsets(x as i64, y as i64);
-                self.entry[(py * self.pw + px) as usize] = p.entry;
-                let (fx, fy) = (x as f32, y as f32);
-                // The hiders find a sample's cell as the floor of its position times the
-                // cells a pixel. Far from the origin, rounding in the sum can put an
-                // offset near its cell's edge on a neighbour's, where a micropolygon
-                // covering it would not look at its cell: such pixels have their samples
-                // settled into their cells. The sum and the product each round by at most
-                // an ulp of the position, below 2^-23 of it.
-                let rounding = (fx.abs().max(fy.abs()) + 2.0) * (4.0 / (1u32 << 23) as f32);
-                let settled = p.margin <= rounding;
-                let (cx0, cy0) = (x as i64 * sxu as i64, y as i64 * syu as i64);
-                for (j, o) in p.offsets.chunks_exact(sxu).enumerate() {
-                    let row = base + j * self.cw;
-                    for (i, (at, o)) in self.pos[row..row + sxu].iter_mut().zip(o).enumerate() {
-                        *at = [fx + o[0], fy + o[1]];
-                        if settled {
-                            *at = [
-                                settle(at[0], cx0 + i as i64, self.sx as f32),
-                                settle(at[1], cy0 + j as i64, self.sy as f32),
-                            ];
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// Lays out the stratum arrays (`strat_x` and the rest) from the positions, the depths
-    /// so far and each pixel's time pattern.
-    fn fill_times(&mut self) {
-        let (sxu, syu) = (self.sx as usize, self.sy as usize);
-        let npix = (self.pw * self.ph) as usize;
-        let n = sxu * syu * npix;
-        // Every entry below n is written below; the padding (four lanes can be read from
-        // any sample on) only feeds lanes that are masked off, so nothing is cleared.
-        self.strat_cell.resize(n, 0);
-        self.strat_pix.resize(n, 0);
-        self.cell_strat.resize(n, 0);
-        for v in [&mut self.strat_x, &mut self.strat_y, &mut self.strat_t] {
-            v.resize(n + 3, 0.0);
-        }
-        self.strat_z.resize(n + 3, NO_DEPTH);
-        self.candidates.resize(n + 4, 0);
-        let span = (self.shutter.1 - self.shutter.0) as f32;
-        let open = self.shutter.0 as f32;
-        let patterns = self.patterns.clone();
-        // Slices rather than the fields: a store through one field's buffer could
-        // otherwise, as far as the compiler knows, move another's, and each store would
-        // reload them all.
-        let (strat_cell, cell_strat) = (&mut self.strat_cell[..n], &mut self.cell_strat[..n]);
-        let strat_pix = &mut self.strat_pix[..n];
-        let (strat_x, strat_y) = (&mut self.strat_x[..n], &mut self.strat_y[..n]);
-        let (strat_t, strat_z) = (&mut self.strat_t[..n], &mut self.strat_z[..n]);
-        let (pos, depth) = (&self.pos[..n], &self.depth[..n]);
-        let mut times = (f32::INFINITY, f32::NEG_INFINITY);
-        // Each sample's cell relative to its pixel's first.
-        let offsets: Vec<usize> = (0..sxu * syu)
-            .map(|k| (k / sxu) * self.cw + k % sxu)
-            .collect();
-        // Each pixel's time pattern and first cell, in pixel order.
-        let pixels: Vec<(PixelTimes, usize)> = (0..self.ph)
-            .flat_map(|py| (0..self.pw).map(move |px| (px, py)))
-            .map(|(px, py)| {
-                let (x, y) = (self.px0 + px, self.py0 + py);
-                let base = py as usize * syu * self.cw + px as usize * sxu;
-                (patterns.times(x as i64, y as i64), base)
-            })
-            .collect();
-        // Stratum by stratum, so that the stratum arrays are written in order: written a
-        // pixel at a time, their writes went to as many places as a pixel has samples.
-        let m = pixels.len();
-        for st in 0..sxu * syu {
-            // This stratum's rows of the arrays, sliced to the pixels' count so that the
-            // writes below need no bounds checks.
-            let row = st * npix;
-            let (s_cell, s_pix) = (&mut strat_cell[row..][..m], &mut strat_pix[row..][..m]);
-            let (s_x, s_y) = (&mut strat_x[row..][..m], &mut strat_y[row..][..m]);
-            let (s_t, s_z) = (&mut strat_t[row..][..m], &mut strat_z[row..][..m]);
-            for (pix, (t, base)) in pixels.iter().enumerate() {
-                let k = t.in_stratum[st] as usize;
-                let c = base + offsets[k];
-                s_cell[pix] = c as u32;
-                s_pix[pix] = pix as u32;
-                cell_strat[c] = (row + pix) as u32;
-                // Still grids sampled before the bucket's first moving one have already
-                // left depths.
-                s_z[pix] = depth[c];
-                (s_x[pix], s_y[pix]) = (pos[c][0], pos[c][1]);
-                let t = open + span * t.times[k];
-                s_t[pix] = t;
-                // Plain comparisons, single instructions where `f32::min` is several (the
-                // times are finite).
-                times.0 = if t < times.0 { t } else { times.0 };
-                times.1 = if t > times.1 { t } else { times.1 };
-            }
-        }
-        self.strat_times = times;
+        self.strata.reset(shutter);
+        self.scratch.shear.clear();
+        self.buf.reset(px0, py0, pw, ph, patterns);
     }
 
     /// Draws the sample times, the first time a moving grid is sampled in this bucket:
     /// a bucket that sees no motion pays nothing for time sampling.
     fn ensure_times(&mut self) {
-        if !self.times_ready {
-            self.times_ready = true;
-            self.fill_times();
+        if !self.strata.ready {
+            self.strata.fill(&self.buf);
+            self.scratch.fit(self.buf.pos.len());
         }
-    }
-
-    /// Cell range `[c0, c1]` covering raster span `[lo, hi]` on one axis, or None.
-    #[inline]
-    fn cell_range(
-        lo: f32,
-        hi: f32,
-        origin: i32,
-        per_pixel: u32,
-        cells: usize,
-    ) -> Option<(usize, usize)> {
-        // NaN fails this comparison and is rejected.
-        if lo.is_nan() || hi.is_nan() || lo > hi {
-            return None;
-        }
-        // Cells are found in absolute raster units and then shifted by the region's first
-        // cell, so the rounding is the same whichever bucket samples the micropolygon.
-        let s = per_pixel as f32;
-        let first = origin as i64 * per_pixel as i64;
-        let (a, b) = (
-            // Saturating: an infinite corner casts to the end of the i64 range.
-            floor_i64(lo * s).saturating_sub(first),
-            floor_i64(hi * s).saturating_sub(first),
-        );
-        if b < 0 || a >= cells as i64 {
-            return None;
-        }
-        Some((a.max(0) as usize, b.min(cells as i64 - 1) as usize))
     }
 
     /// The farthest depth over the region pixels in raster rect `r`.
     pub fn max_depth_in(&mut self, r: [f64; 4]) -> f32 {
-        let x0 = ((r[0].floor() as i64 - self.px0 as i64).max(0)) as usize;
-        let x1 = (r[1].floor() as i64 - self.px0 as i64).min(self.pw as i64 - 1);
-        let y0 = ((r[2].floor() as i64 - self.py0 as i64).max(0)) as usize;
-        let y1 = (r[3].floor() as i64 - self.py0 as i64).min(self.ph as i64 - 1);
-        if x1 < 0 || y1 < 0 {
-            return f32::NEG_INFINITY;
-        }
-        self.max_depth_px(x0, x1 as usize, y0, y1 as usize)
+        self.buf.max_depth_in(r)
     }
 
-    /// The farthest visible depth over region pixels `[x0, x1] x [y0, y1]` (infinite if
-    /// any of their samples is empty), from the per-pixel cache.
-    fn max_depth_px(&mut self, x0: usize, x1: usize, y0: usize, y1: usize) -> f32 {
-        let (sx, sy, pw) = (self.sx as usize, self.sy as usize, self.pw as usize);
-        let mut m: f32 = f32::NEG_INFINITY;
-        for py in y0..=y1 {
-            for px in x0..=x1 {
-                let pi = py * pw + px;
-                if self.pix_dirty[pi] {
-                    self.pix_dirty[pi] = false;
-                    let mut mz = f32::NEG_INFINITY;
-                    for j in 0..sy {
-                        let row = (py * sy + j) * self.cw + px * sx;
-                        // Depths are never NaN (those samples are not recorded), so a
-                        // plain comparison is a max.
-                        mz = self.depth[row..row + sx]
-                            .iter()
-                            .fold(mz, |m, &z| if z > m { z } else { m });
-                    }
-                    self.pix_maxz[pi] = mz;
-                }
-                m = m.max(self.pix_maxz[pi]);
-                if m == f32::INFINITY {
-                    return m;
-                }
-            }
-        }
-        m
+    /// This bucket's samples, composited, for filtering once its neighbours are done:
+    /// spread by `spread` when the filter is narrow, or else kept per sample.
+    pub fn take_tile(&mut self, spread: Option<&SpreadTable>) -> SampleTile {
+        self.buf.take_tile(spread)
     }
 
-    /// Records a hit on the sample in cell `(cx, cy)`. With `SOLID` the caller knows the
-    /// surface is opaque and not matte.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn record<const SOLID: bool>(
-        &mut self,
-        cx: usize,
-        cy: usize,
-        z: f32,
-        key: u64,
-        color: [f32; 3],
-        opacity: [f32; 3],
-        matte: bool,
-        surface: u64,
-    ) {
-        let pix = |s: &Self| s.cell_py[cy] as usize * s.pw as usize + s.cell_px[cx] as usize;
-        let hit = (z, key, color, opacity, matte, surface);
-        self.record_cell::<SOLID>(cy * self.cw + cx, pix, hit);
-    }
-
-    /// Records a hit `(z, key, color, opacity, matte, surface)` on the sample in cell `cell`,
-    /// whose region pixel (row-major) `pix` gives, asked only when the hit is nearer.
+    /// Records `hit` on the sample in cell `cell`, whose region pixel (row-major) `pix`
+    /// gives, asked only when the hit is nearer. With `SOLID` the caller knows the surface
+    /// is opaque and not matte. Here rather than in the buffer: a new opaque point's depth
+    /// is also kept in the time strata, once they are laid out.
     #[inline(always)]
     fn record_cell<const SOLID: bool>(
         &mut self,
         cell: usize,
         pix: impl FnOnce(&Self) -> usize,
-        (z, key, color, opacity, matte, surface): (f32, u64, [f32; 3], [f32; 3], bool, u64),
+        (z, key, color, opacity, matte, surface): Hit,
     ) {
-        let near = self.depth[cell];
-        if !(z < near || (z == near && key < self.vis[cell].key)) {
+        let buf = &mut self.buf;
+        let near = buf.depth[cell];
+        if !(z < near || (z == near && key < buf.vis[cell].key)) {
             return;
         }
         if !SOLID && opacity.iter().any(|&o| o < 1.0) {
-            let cells = self.vis.len();
-            self.layers.push(
+            let cells = buf.vis.len();
+            buf.layers.push(
                 cells,
                 cell,
                 Layer {
@@ -449,7 +139,7 @@ impl Samples {
             );
             return;
         }
-        self.vis[cell] = if !SOLID && matte {
+        buf.vis[cell] = if !SOLID && matte {
             Visible {
                 rgba: [0.0; 4],
                 key,
@@ -460,20 +150,10 @@ impl Samples {
                 key,
             }
         };
-        self.depth[cell] = z;
-        if self.times_ready {
-            self.strat_z[self.cell_strat[cell] as usize] = z;
-        }
+        buf.depth[cell] = z;
+        self.strata.note_depth(cell, z);
         let pix = pix(self);
-        self.pix_dirty[pix] = true;
-    }
-
-    /// A sample's premultiplied colour and alpha, its layers composited over its opaque
-    /// point, and the nearest depth.
-    fn resolve(&self, cell: usize) -> (Vec4, f32) {
-        let v = &self.vis[cell];
-        self.layers
-            .composite(cell, Vec4::from_array(v.rgba), self.depth[cell], v.key)
+        self.buf.mark_pixel(pix);
     }
 
     /// Samples every micropolygon of a grid that falls in this region.
@@ -492,11 +172,11 @@ impl Samples {
     fn sample_static<const SOLID: bool>(&mut self, g: &Grid, cam: &Camera) {
         let w = g.nu + 1;
         let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
-        let cells_x = self.cw;
-        let cells_y = self.ph as usize * self.sy as usize;
+        let cells_x = self.buf.cw;
+        let cells_y = self.buf.ph as usize * self.buf.sy as usize;
         // Region bounds in raster space, to skip micropolygons quickly.
-        let (rx0, rx1) = (self.px0 as f32, (self.px0 + self.pw) as f32);
-        let (ry0, ry1) = (self.py0 as f32, (self.py0 + self.ph) as f32);
+        let (rx0, rx1) = (self.buf.px0 as f32, (self.buf.px0 + self.buf.pw) as f32);
+        let (ry0, ry1) = (self.buf.py0 as f32, (self.buf.py0 + self.buf.ph) as f32);
         let (mut tests, mut hits) = (0u64, 0u64);
         for j in 0..g.nv {
             for i in 0..g.nu {
@@ -526,11 +206,13 @@ impl Samples {
                 if maxy < ry0 || miny >= ry1 {
                     continue;
                 }
-                let Some((cx0, cx1)) = Self::cell_range(minx, maxx, self.px0, self.sx, cells_x)
+                let Some((cx0, cx1)) =
+                    SampleBuffer::cell_range(minx, maxx, self.buf.px0, self.buf.sx, cells_x)
                 else {
                     continue;
                 };
-                let Some((cy0, cy1)) = Self::cell_range(miny, maxy, self.py0, self.sy, cells_y)
+                let Some((cy0, cy1)) =
+                    SampleBuffer::cell_range(miny, maxy, self.buf.py0, self.buf.sy, cells_y)
                 else {
                     continue;
                 };
@@ -540,9 +222,12 @@ impl Samples {
                 // Only micropolygons facing away are checked: most of them are hidden,
                 // where the check would seldom pay for itself on the others.
                 let nearest = lo(lo(a[2], b[2]), lo(c[2], d[2]));
-                let (sxu, syu) = (self.sx as usize, self.sy as usize);
+                let (sxu, syu) = (self.buf.sx as usize, self.buf.sy as usize);
                 if faces_away(g.away_sign, [a, b, c, d])
-                    && nearest > self.max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
+                    && nearest
+                        > self
+                            .buf
+                            .max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
                 {
                     self.occluded += 1;
                     continue;
@@ -552,18 +237,18 @@ impl Samples {
                 if let Some(q) = ConvexQuad::new(a, b, c, d) {
                     // The common case: one four-lane edge test per sample.
                     for cy in cy0..=cy1 {
-                        let row = cy * self.cw;
+                        let row = cy * cells_x;
                         for cx in cx0..=cx1 {
-                            let p = self.pos[row + cx];
+                            let p = self.buf.pos[row + cx];
                             tests += 1;
                             let Some(z) = q.depth_at(p) else { continue };
                             if z < near || z > far {
                                 continue;
                             }
                             hits += 1;
-                            self.record::<SOLID>(
-                                cx, cy, z, key, color, opacity, g.matte, g.surface,
-                            );
+                            let hit = (z, key, color, opacity, g.matte, g.surface);
+                            let pix = |s: &Self| s.buf.cell_pixel(cx, cy);
+                            self.record_cell::<SOLID>(row + cx, pix, hit);
                         }
                     }
                     continue;
@@ -574,9 +259,9 @@ impl Samples {
                     continue;
                 }
                 for cy in cy0..=cy1 {
-                    let row = cy * self.cw;
+                    let row = cy * cells_x;
                     for cx in cx0..=cx1 {
-                        let p = self.pos[row + cx];
+                        let p = self.buf.pos[row + cx];
                         tests += 1;
                         // The second triangle is only tried when the first misses.
                         let z = match t1.as_ref().and_then(|t| t.depth_at(p)) {
@@ -590,7 +275,9 @@ impl Samples {
                             continue;
                         }
                         hits += 1;
-                        self.record::<SOLID>(cx, cy, z, key, color, opacity, g.matte, g.surface);
+                        let hit = (z, key, color, opacity, g.matte, g.surface);
+                        let pix = |s: &Self| s.buf.cell_pixel(cx, cy);
+                        self.record_cell::<SOLID>(row + cx, pix, hit);
                     }
                 }
             }
@@ -650,23 +337,6 @@ fn for_each_stratum_run_in(
             }
         }
     }
-}
-
-/// `v` moved by the fewest ulps that put it in cell `cell` of an axis cut into `s` cells
-/// a unit, as `floor(v * s)` finds cells (`Samples::cell_range`).
-#[inline]
-fn settle(mut v: f32, cell: i64, s: f32) -> f32 {
-    // A region's cell numbers are integers far below 2^24, exact in f32.
-    if v * s >= cell as f32 && v * s < (cell + 1) as f32 {
-        return v;
-    }
-    while floor_i64(v * s) > cell {
-        v = v.next_down();
-    }
-    while floor_i64(v * s) < cell {
-        v = v.next_up();
-    }
-    v
 }
 
 /// `floor` as an integer without a libm call (baseline x86-64 has no rounding
@@ -916,49 +586,6 @@ mod tests {
             met > 10_000 && missed > 10_000,
             "{met} met, {missed} missed"
         );
-    }
-
-    #[test]
-    fn cell_ranges_clamp_infinite_and_reject_nan_bounds() {
-        // 4 cells per pixel, region from pixel 16, 64 cells across.
-        assert_eq!(
-            Samples::cell_range(f32::NEG_INFINITY, 18.0, 16, 4, 64),
-            Some((0, 8))
-        );
-        assert_eq!(
-            Samples::cell_range(17.3, f32::INFINITY, 16, 4, 64),
-            Some((5, 63))
-        );
-        assert_eq!(
-            Samples::cell_range(f32::NEG_INFINITY, 15.0, 16, 4, 64),
-            None
-        );
-        assert_eq!(Samples::cell_range(1e30, f32::INFINITY, 16, 4, 64), None);
-        assert_eq!(Samples::cell_range(f32::NAN, 18.0, 16, 4, 64), None);
-        assert_eq!(Samples::cell_range(18.0, 17.0, 16, 4, 64), None);
-    }
-
-    #[test]
-    fn every_sample_lies_in_its_own_cell() {
-        // Far from the origin a pixel offset's rounding can land a sample on the next
-        // cell's edge, where `cell_range` would not find it.
-        for (sx, sy) in [(4, 4), (3, 5), (7, 2)] {
-            let patterns = Arc::new(Patterns::new(5, sx, sy, true));
-            let mut stray = 0;
-            for (px0, py0) in [(0, 0), (4000, 3000), (65_536, 1_000_000)] {
-                let mut s = Samples::new();
-                s.reset(px0, py0, 16, 16, &patterns, (0.0, 0.0));
-                for (c, p) in s.pos.iter().enumerate() {
-                    let (cx, cy) = ((c % s.cw) as i64, (c / s.cw) as i64);
-                    let want = (px0 as i64 * sx as i64 + cx, py0 as i64 * sy as i64 + cy);
-                    let got = (floor_i64(p[0] * sx as f32), floor_i64(p[1] * sy as f32));
-                    stray += usize::from(got != want);
-                    // It stays inside its pixel.
-                    assert_eq!(p[0].floor() as i64, px0 as i64 + cx / sx as i64);
-                }
-            }
-            assert_eq!(stray, 0, "{sx}x{sy}: samples outside their cells");
-        }
     }
 
     #[test]

@@ -184,8 +184,8 @@ impl Samples {
     /// Records micropolygon `m`'s hit on the stratum sample at `k`, through the
     /// opaque-only path when its grid is solid.
     pub(super) fn record_stratum_hit(&mut self, g: &Grid, m: usize, key: u64, k: usize, z: f32) {
-        let cell = self.strat_cell[k] as usize;
-        let pix = |s: &Self| s.strat_pix[k] as usize;
+        let cell = self.strata.cell[k] as usize;
+        let pix = |s: &Self| s.strata.pix[k] as usize;
         let hit = (z, key, g.color[m], g.opacity[m], g.matte, g.surface);
         if g.solid {
             self.record_cell::<true>(cell, pix, hit);
@@ -208,14 +208,14 @@ impl Samples {
     pub(super) fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
         self.ensure_times();
         let region = [
-            self.px0 as f32,
-            (self.px0 + self.pw) as f32,
-            self.py0 as f32,
-            (self.py0 + self.ph) as f32,
+            self.buf.px0 as f32,
+            (self.buf.px0 + self.buf.pw) as f32,
+            self.buf.py0 as f32,
+            (self.buf.py0 + self.buf.ph) as f32,
         ];
-        let nstrata = (self.sx * self.sy) as usize;
-        let npix = (self.pw * self.ph) as usize;
-        let fr = MovingFrame::new(g, cam, self.shutter, nstrata, region, npix);
+        let nstrata = (self.buf.sx * self.buf.sy) as usize;
+        let npix = (self.buf.pw * self.buf.ph) as usize;
+        let fr = MovingFrame::new(g, cam, self.strata.shutter, nstrata, region, npix);
         let keys = fr.keys;
         if keys >= 2 && fr.live_segs.is_empty() {
             return;
@@ -227,26 +227,26 @@ impl Samples {
         let Some(rows) = rows_meeting(g, region) else {
             return;
         };
-        let mut shear = std::mem::take(&mut self.shear);
+        let mut shear = std::mem::take(&mut self.scratch.shear);
         if keys > 2 && self.paths != MotionPaths::General {
             let (t, h) = self.sample_segments(g, cam, (&fr, rows), &mut scratch, &mut shear);
             tests += t;
             hits += h;
         } else {
             // Two-key grids share the per-vertex work of the lean path's micropolygons.
-            let mut table = std::mem::take(&mut self.two_key);
+            let mut table = std::mem::take(&mut self.scratch.two_key);
             let two_key = table.fill(g, cam, rows).then_some(&table);
             // A grid whose vertices all move at about one raster velocity finds its
             // samples in an index that moves with it, when it has enough micropolygons to
             // share one.
-            let span = (self.shutter.1 - self.shutter.0) as f32;
+            let span = (self.strata.shutter.1 - self.strata.shutter.0) as f32;
             let frame = two_key.and_then(|v| self.frame_for(&mut shear, v, (g.nu, rows), span));
             let (slot, indexed) = match frame {
                 Some(f) => (Some(f.slot), f.index),
                 None => (None, None),
             };
             let (t, h, lean) = self.sample_mps(g, cam, (&fr, rows), &mut scratch, two_key, indexed);
-            self.two_key = table;
+            self.scratch.two_key = table;
             tests += t;
             hits += h;
             if indexed.is_some() {
@@ -257,7 +257,7 @@ impl Samples {
             }
         }
         self.frame_indices += std::mem::take(&mut shear.built);
-        self.shear = shear;
+        self.scratch.shear = shear;
         self.tests += tests;
         self.hits += hits;
     }
@@ -279,9 +279,9 @@ impl Samples {
         if stray > sheared::MAX_STRAY {
             return None;
         }
-        let nsamples = (self.sx * self.sy * (self.pw * self.ph) as u32) as usize;
-        let samples = (&self.strat_x[..], &self.strat_y[..], &self.strat_t[..]);
-        Some(shear.frame_for(vel, span, samples, nsamples, self.strat_times))
+        let nsamples = (self.buf.sx * self.buf.sy * (self.buf.pw * self.buf.ph) as u32) as usize;
+        let samples = (&self.strata.x[..], &self.strata.y[..], &self.strata.t[..]);
+        Some(shear.frame_for(vel, span, samples, nsamples, self.strata.times))
     }
 
     /// Samples each micropolygon of a moving grid that meets the region, in its rows `rows`

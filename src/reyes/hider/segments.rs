@@ -111,7 +111,7 @@ impl Samples {
         scratch: &mut Option<GeneralScratch>,
         shear: &mut ShearCache,
     ) -> (u64, u64) {
-        let mut work = std::mem::take(&mut self.segments);
+        let mut work = std::mem::take(&mut self.scratch.segments);
         let w = g.nu + 1;
         let first = j0 * g.nu;
         let count = (j1 - j0) * g.nu;
@@ -159,7 +159,7 @@ impl Samples {
                 && g.shutter_box(m).is_none_or(|b| meets(&b, region))
         };
         let (mut tests, mut hits) = (0u64, 0u64);
-        let shutter = (self.shutter.0 as f32, self.shutter.1 as f32);
+        let shutter = (self.strata.shutter.0 as f32, self.strata.shutter.1 as f32);
         for seg in &work.segments {
             work.verts.fill_segment(g, cam, (j0, j1), seg.s);
             // The segment's part of the shutter, over which its vertices should keep up
@@ -223,7 +223,7 @@ impl Samples {
                 hits += h;
             }
         }
-        self.segments = work;
+        self.scratch.segments = work;
         (tests, hits)
     }
 }

@@ -18,7 +18,7 @@ pub(super) struct TimeSorted {
 
 impl TimeSorted {
     /// Sorts the samples of each of `nstrata` strata of `npix` samples, whose times are
-    /// `times` in stratum order (`Samples::strat_t`).
+    /// `times` in stratum order (`TimeStrata::t`).
     pub(super) fn build(&mut self, times: &[f32], nstrata: usize, npix: usize) {
         let n = nstrata * npix;
         self.k.clear();
