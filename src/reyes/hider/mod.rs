@@ -107,55 +107,6 @@ impl Samples {
         self.buf.take_tile(spread)
     }
 
-    /// Records `hit` on the sample in cell `cell`, whose region pixel (row-major) `pix`
-    /// gives, asked only when the hit is nearer. With `SOLID` the caller knows the surface
-    /// is opaque and not matte. Here rather than in the buffer: a new opaque point's depth
-    /// is also kept in the time strata, once they are laid out.
-    #[inline(always)]
-    fn record_cell<const SOLID: bool>(
-        &mut self,
-        cell: usize,
-        pix: impl FnOnce(&Self) -> usize,
-        (z, key, color, opacity, matte, surface): Hit,
-    ) {
-        let buf = &mut self.buf;
-        let near = buf.depth[cell];
-        if !(z < near || (z == near && key < buf.vis[cell].key)) {
-            return;
-        }
-        if !SOLID && opacity.iter().any(|&o| o < 1.0) {
-            let cells = buf.vis.len();
-            buf.layers.push(
-                cells,
-                cell,
-                Layer {
-                    z,
-                    key,
-                    color,
-                    opacity,
-                    matte,
-                    surface,
-                },
-            );
-            return;
-        }
-        buf.vis[cell] = if !SOLID && matte {
-            Visible {
-                rgba: [0.0; 4],
-                key,
-            }
-        } else {
-            Visible {
-                rgba: [color[0], color[1], color[2], 1.0],
-                key,
-            }
-        };
-        buf.depth[cell] = z;
-        self.strata.note_depth(cell, z);
-        let pix = pix(self);
-        self.buf.mark_pixel(pix);
-    }
-
     /// Samples every micropolygon of a grid that falls in this region.
     pub fn sample_grid(&mut self, g: &Grid, cam: &Camera) {
         if g.is_moving() || g.raster.is_empty() {
@@ -169,14 +120,16 @@ impl Samples {
         }
     }
 
+    #[inline(never)]
     fn sample_static<const SOLID: bool>(&mut self, g: &Grid, cam: &Camera) {
         let w = g.nu + 1;
+        let (buf, strata) = (&mut self.buf, &mut self.strata);
         let (near, far) = (cam.near as f32, cam.far.min(f32::MAX as f64) as f32);
-        let cells_x = self.buf.cw;
-        let cells_y = self.buf.ph as usize * self.buf.sy as usize;
+        let cells_x = buf.cw;
+        let cells_y = buf.ph as usize * buf.sy as usize;
         // Region bounds in raster space, to skip micropolygons quickly.
-        let (rx0, rx1) = (self.buf.px0 as f32, (self.buf.px0 + self.buf.pw) as f32);
-        let (ry0, ry1) = (self.buf.py0 as f32, (self.buf.py0 + self.buf.ph) as f32);
+        let (rx0, rx1) = (buf.px0 as f32, (buf.px0 + buf.pw) as f32);
+        let (ry0, ry1) = (buf.py0 as f32, (buf.py0 + buf.ph) as f32);
         let (mut tests, mut hits) = (0u64, 0u64);
         for j in 0..g.nv {
             for i in 0..g.nu {
@@ -207,12 +160,12 @@ impl Samples {
                     continue;
                 }
                 let Some((cx0, cx1)) =
-                    SampleBuffer::cell_range(minx, maxx, self.buf.px0, self.buf.sx, cells_x)
+                    SampleBuffer::cell_range(minx, maxx, buf.px0, buf.sx, cells_x)
                 else {
                     continue;
                 };
                 let Some((cy0, cy1)) =
-                    SampleBuffer::cell_range(miny, maxy, self.buf.py0, self.buf.sy, cells_y)
+                    SampleBuffer::cell_range(miny, maxy, buf.py0, buf.sy, cells_y)
                 else {
                     continue;
                 };
@@ -222,12 +175,9 @@ impl Samples {
                 // Only micropolygons facing away are checked: most of them are hidden,
                 // where the check would seldom pay for itself on the others.
                 let nearest = lo(lo(a[2], b[2]), lo(c[2], d[2]));
-                let (sxu, syu) = (self.buf.sx as usize, self.buf.sy as usize);
+                let (sxu, syu) = (buf.sx as usize, buf.sy as usize);
                 if faces_away(g.away_sign, [a, b, c, d])
-                    && nearest
-                        > self
-                            .buf
-                            .max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
+                    && nearest > buf.max_depth_px(cx0 / sxu, cx1 / sxu, cy0 / syu, cy1 / syu)
                 {
                     self.occluded += 1;
                     continue;
@@ -239,7 +189,7 @@ impl Samples {
                     for cy in cy0..=cy1 {
                         let row = cy * cells_x;
                         for cx in cx0..=cx1 {
-                            let p = self.buf.pos[row + cx];
+                            let p = buf.pos[row + cx];
                             tests += 1;
                             let Some(z) = q.depth_at(p) else { continue };
                             if z < near || z > far {
@@ -247,8 +197,8 @@ impl Samples {
                             }
                             hits += 1;
                             let hit = (z, key, color, opacity, g.matte, g.surface);
-                            let pix = |s: &Self| s.buf.cell_pixel(cx, cy);
-                            self.record_cell::<SOLID>(row + cx, pix, hit);
+                            let pix = |b: &SampleBuffer, _: &TimeStrata| b.cell_pixel(cx, cy);
+                            record_cell::<SOLID>(buf, strata, row + cx, pix, hit);
                         }
                     }
                     continue;
@@ -261,7 +211,7 @@ impl Samples {
                 for cy in cy0..=cy1 {
                     let row = cy * cells_x;
                     for cx in cx0..=cx1 {
-                        let p = self.buf.pos[row + cx];
+                        let p = buf.pos[row + cx];
                         tests += 1;
                         // The second triangle is only tried when the first misses.
                         let z = match t1.as_ref().and_then(|t| t.depth_at(p)) {
@@ -276,8 +226,8 @@ impl Samples {
                         }
                         hits += 1;
                         let hit = (z, key, color, opacity, g.matte, g.surface);
-                        let pix = |s: &Self| s.buf.cell_pixel(cx, cy);
-                        self.record_cell::<SOLID>(row + cx, pix, hit);
+                        let pix = |b: &SampleBuffer, _: &TimeStrata| b.cell_pixel(cx, cy);
+                        record_cell::<SOLID>(buf, strata, row + cx, pix, hit);
                     }
                 }
             }
@@ -285,6 +235,56 @@ impl Samples {
         self.tests += tests;
         self.hits += hits;
     }
+}
+
+/// Records `hit` on the sample in cell `cell` of `buf`, whose region pixel (row-major)
+/// `pix` gives, asked only when the hit is nearer. With `SOLID` the caller knows the
+/// surface is opaque and not matte. A free function over the two parts rather than a
+/// method of either: a new opaque point's depth is kept in `buf` and, once they are laid
+/// out, in the time strata.
+#[inline(always)]
+fn record_cell<const SOLID: bool>(
+    buf: &mut SampleBuffer,
+    strata: &mut TimeStrata,
+    cell: usize,
+    pix: impl FnOnce(&SampleBuffer, &TimeStrata) -> usize,
+    (z, key, color, opacity, matte, surface): Hit,
+) {
+    let near = buf.depth[cell];
+    if !(z < near || (z == near && key < buf.vis[cell].key)) {
+        return;
+    }
+    if !SOLID && opacity.iter().any(|&o| o < 1.0) {
+        let cells = buf.vis.len();
+        buf.layers.push(
+            cells,
+            cell,
+            Layer {
+                z,
+                key,
+                color,
+                opacity,
+                matte,
+                surface,
+            },
+        );
+        return;
+    }
+    buf.vis[cell] = if !SOLID && matte {
+        Visible {
+            rgba: [0.0; 4],
+            key,
+        }
+    } else {
+        Visible {
+            rgba: [color[0], color[1], color[2], 1.0],
+            key,
+        }
+    };
+    buf.depth[cell] = z;
+    strata.note_depth(cell, z);
+    let pix = pix(buf, strata);
+    buf.mark_pixel(pix);
 }
 
 /// Whether a micropolygon with raster corners `a b c d` (grid order; x and y first, as

@@ -6,10 +6,12 @@ use glam::{Vec3, Vec4};
 
 use crate::motion::segment;
 
+use super::buffer::SampleBuffer;
 use super::general::{GeneralScratch, MovingFrame};
 use super::lean::TwoKeyVertices;
 use super::sheared::{self, ShearedIndex};
-use super::{Samples, Tri};
+use super::strata::TimeStrata;
+use super::{Samples, Tri, record_cell};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 use crate::ri::options::MotionPaths;
@@ -185,12 +187,13 @@ impl Samples {
     /// opaque-only path when its grid is solid.
     pub(super) fn record_stratum_hit(&mut self, g: &Grid, m: usize, key: u64, k: usize, z: f32) {
         let cell = self.strata.cell[k] as usize;
-        let pix = |s: &Self| s.strata.pix[k] as usize;
+        let pix = |_: &SampleBuffer, s: &TimeStrata| s.pix[k] as usize;
         let hit = (z, key, g.color[m], g.opacity[m], g.matte, g.surface);
+        let (buf, strata) = (&mut self.buf, &mut self.strata);
         if g.solid {
-            self.record_cell::<true>(cell, pix, hit);
+            record_cell::<true>(buf, strata, cell, pix, hit);
         } else {
-            self.record_cell::<false>(cell, pix, hit);
+            record_cell::<false>(buf, strata, cell, pix, hit);
         }
     }
 

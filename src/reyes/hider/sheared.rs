@@ -93,6 +93,7 @@ pub(super) struct CellRect {
 impl ShearedIndex {
     /// Sorts the `n` samples at `x`, `y`, `t` (each with at least `n` entries), whose times
     /// lie in `times`, by cell of the frame moving at `vel`, reusing this index's storage.
+    #[inline(always)]
     fn build(
         &mut self,
         (x, y, t): (&[f32], &[f32], &[f32]),
@@ -392,6 +393,7 @@ impl ShearCache {
     /// shutter's length). Its index is made from the bucket's `n` samples, whose times lie
     /// in `times`, once `BUILD_AFTER` micropolygons have followed it, here or in one of the
     /// worker's last `FOLLOWED_FOR` buckets.
+    #[inline(always)]
     pub(super) fn frame_for(
         &mut self,
         vel: [f32; 2],
