@@ -8,9 +8,12 @@ use crate::geom::{Diced, Surface};
 use crate::ri::{Attributes, Chain, Handedness, Light};
 
 use super::camera::Camera;
-use super::hider::{LeanBoxes, lean_boxes};
 use super::shade::{ShadeInput, shade};
 use super::times::{grid_times, motion_times};
+
+pub(super) mod lean_boxes;
+pub use lean_boxes::LeanBoxes;
+use lean_boxes::lean_boxes;
 
 /// A grid ready for the hider.
 #[derive(Debug)]
@@ -54,7 +57,7 @@ pub struct Grid {
     /// segments, and the hider does the per-key work of only those.
     pub segment_box: Vec<[f32; 4]>,
     /// Per micropolygon of a grid with two keys the lean moving path can take: its grown
-    /// raster boxes at the keys and its facing (`hider::lean_boxes`); empty for other grids.
+    /// raster boxes at the keys and its facing (`grid::lean_boxes`); empty for other grids.
     pub lean: LeanBoxes,
     /// Per micropolygon of a moving two-sided grid: a depth that every point of it stays
     /// beyond throughout the shutter (its nearest corner over the keys, less the slack of

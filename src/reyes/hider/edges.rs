@@ -83,7 +83,7 @@ impl SegmentEdges {
         }
         let reach = x0.abs().max(x1.abs()).max(y0.abs().max(y1.abs()));
         let g = Vec4::splat(1e-4) * (x1 - x0).max(y1 - y0).max(Vec4::ONE)
-            + Vec4::splat(super::moving::ROUNDING_PER_PIXEL) * reach;
+            + Vec4::splat(crate::reyes::grid::lean_boxes::ROUNDING_PER_PIXEL) * reach;
         let boxed = xs.cmpge(x0 - g) & xs.cmple(x1 + g) & ys.cmpge(y0 - g) & ys.cmple(y1 + g);
         (boxed | near.cmple(Vec4::splat(eye_eps))).bitmask()
     }

@@ -3,22 +3,22 @@
 //! `Samples::sample_linear`). `Samples::sample_moving` hands such micropolygons here, with
 //! their grid's per-vertex table (`TwoKeyVertices`), before its general path sees them.
 
-use glam::{BVec4A, Mat4, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
 use super::moving::{
-    ROUNDING_PER_PIXEL, hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth,
-    verts_at,
+    hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth, verts_at,
 };
 use super::segments::SegmentStrata;
 use super::sheared::SweepFrame;
 use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
-use crate::reyes::grid::{EMPTY, Grid, box_union};
+use crate::reyes::grid::Grid;
+use crate::reyes::grid::lean_boxes::LeanBoxes;
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
-/// projected corners stay near enough their chords (`MAX_LINEAR_BOW`).
+/// projected corners stay near enough their chords (`grid::lean_boxes::MAX_LINEAR_BOW`).
 pub(super) struct LinearMp<'g> {
     /// Its raster boxes `[x0, x1, y0, y1]` at the two keys, grown by how far its corners
     /// can stray from their chords (`LeanBoxes::boxes`). Read in place: a copy made
@@ -52,244 +52,6 @@ impl LinearMp<'_> {
             window: self.strata.window,
         };
         Some((sweep, b))
-    }
-}
-
-/// A two-key grid's per-micropolygon set-up for the lean path, made once with the grid
-/// (`Grid::lean`): every bucket the grid sweeps through used to redo it (the projections,
-/// the chord bows and the boxes), about a quarter of a lean micropolygon's instructions in
-/// each on spheres400-moving. It also stands for the grid's `Grid::motion_box`, which such a
-/// grid does not keep.
-#[derive(Debug, Default)]
-pub struct LeanBoxes {
-    /// Per micropolygon the lean path takes: its raster boxes `[x0, x1, y0, y1]` at the
-    /// two keys, each grown by how far its corners' projected paths can bow off their
-    /// chords over the segment (so the box at segment parameter u is the lerp of the two,
-    /// and their union holds it over the shutter). Per other micropolygon (a corner at or
-    /// behind the eye at a key, or a bow the lean path refuses): its motion box, twice.
-    /// Empty unless the grid has exactly two keys and the second is later (as
-    /// `MovingFrame` decides which grids have a segment the lean path can take).
-    pub boxes: Vec<[[f32; 4]; 2]>,
-    /// Per micropolygon: `LEAN` when the lean path takes it, and `AWAY` when its grid is
-    /// two-sided and it faces away from the eye at the first key (`hider::faces_away`),
-    /// for `hidden_behind`.
-    pub flags: Vec<u8>,
-}
-
-impl LeanBoxes {
-    pub const LEAN: u8 = 1;
-    pub const AWAY: u8 = 2;
-
-    /// Bytes held, for the memory report.
-    pub fn bytes(&self) -> usize {
-        self.boxes.len() * 32 + self.flags.len()
-    }
-
-    /// Micropolygon `m`'s box over the shutter, None past the table.
-    #[inline]
-    pub fn shutter_box(&self, m: usize) -> Option<[f32; 4]> {
-        let [a, b] = self.boxes.get(m)?;
-        Some(box_union(*a, *b))
-    }
-
-    /// The box of every micropolygon's boxes (`EMPTY` for none).
-    pub fn grid_box(&self) -> [f32; 4] {
-        self.boxes
-            .iter()
-            .fold(EMPTY, |acc, [a, b]| box_union(acc, box_union(*a, *b)))
-    }
-}
-
-/// `LeanBoxes` for a grid of `nu` by `nv` micropolygons with vertices `pos` at key times
-/// `times` and `Grid::away_sign` `away_sign`; `motion_box` gives a refused micropolygon's
-/// `Grid::motion_box` from its corners. A corner's bow is how far its projected path bows
-/// off its chord, per unit time squared (see `general::segment_bow_rate`), times the
-/// segment's length squared.
-pub fn lean_boxes(
-    cam: &Camera,
-    (pos, times): (&[Vec<Vec3>], &[f32]),
-    (nu, nv): (usize, usize),
-    motion_box: impl Fn([usize; 4]) -> [f32; 4],
-    away_sign: f32,
-) -> LeanBoxes {
-    let ([p0, p1], &[t0, t1]) = (pos, times) else {
-        return LeanBoxes::default();
-    };
-    segment_lean_boxes(cam, ([p0, p1], (t0, t1)), (nu, nv), motion_box, away_sign)
-}
-
-/// `lean_boxes` for one key segment from `t0` to `t1`, whose vertices are `p0` and `p1`
-/// at its ends: a two-key grid's only segment, or one segment of a grid with more keys
-/// (`hider::segments`), or a run of a grid's rows (then `p0` and `p1` hold just their
-/// vertices, and `nv` counts just those rows). Empty when the segment has no length.
-pub(super) fn segment_lean_boxes(
-    cam: &Camera,
-    ([p0, p1], (t0, t1)): ([&[Vec3]; 2], (f32, f32)),
-    (nu, nv): (usize, usize),
-    motion_box: impl Fn([usize; 4]) -> [f32; 4],
-    away_sign: f32,
-) -> LeanBoxes {
-    if t1 <= t0 {
-        return LeanBoxes::default();
-    }
-    let inv = 1.0 / (t1 - t0);
-    let v = ProjectedVertices::new(cam, [p0, p1], inv);
-    let span = 1.0 / inv;
-    let w = nu + 1;
-    let mut out = LeanBoxes {
-        boxes: Vec::with_capacity(nu * nv),
-        flags: Vec::with_capacity(nu * nv),
-    };
-    // Four micropolygons of a row at a time, a micropolygon a lane: its corners are four
-    // runs of the vertex arrays (this row's and the next one's, from its own column and
-    // from the next), which whole-vector loads read. Every lane's operations are the
-    // scalar ones in the same order, so lanes and scalars give the same boxes.
-    for j in 0..nv {
-        for i in (0..nu).step_by(4) {
-            let at = [
-                j * w + i,
-                j * w + i + 1,
-                (j + 1) * w + i,
-                (j + 1) * w + i + 1,
-            ];
-            let runs = |a: &[f32]| at.map(|k| Vec4::from_slice(&a[k..k + 4]));
-            let ([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]) = (runs(&v.x[0]), runs(&v.y[0]));
-            let away = if away_sign != 0.0 {
-                let du = [x0b - x0a + x0d - x0c, y0b - y0a + y0d - y0c];
-                let dv = [x0c - x0a + x0d - x0b, y0c - y0a + y0d - y0b];
-                (Vec4::splat(away_sign) * (du[0] * dv[1] - du[1] * dv[0])).cmpgt(Vec4::ZERO)
-            } else {
-                BVec4A::FALSE
-            };
-            let bows = runs(&v.bow);
-            let grow = bows[0]
-                .max(bows[1])
-                .max(bows[2].max(bows[3]))
-                .max(Vec4::ZERO)
-                * span
-                * span;
-            // A NaN bow (a corner at or behind the eye, or not finite) refuses the lane.
-            let bows_nan = bows.iter().fold(BVec4A::FALSE, |m, b| m | b.is_nan_mask());
-            let key_boxes = |x: [Vec4; 4], y: [Vec4; 4]| {
-                let bb = [
-                    x[0].min(x[1]).min(x[2].min(x[3])),
-                    x[0].max(x[1]).max(x[2].max(x[3])),
-                    y[0].min(y[1]).min(y[2].min(y[3])),
-                    y[0].max(y[1]).max(y[2].max(y[3])),
-                ];
-                // `raster_corner_box`'s hair, then the bow.
-                let reach = bb[0]
-                    .abs()
-                    .max(bb[1].abs())
-                    .max(bb[2].abs().max(bb[3].abs()));
-                let e = Vec4::splat(1e-4) * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(Vec4::ONE)
-                    + Vec4::splat(ROUNDING_PER_PIXEL) * reach;
-                let cols = Mat4::from_cols(
-                    bb[0] - e - grow,
-                    bb[1] + e + grow,
-                    bb[2] - e - grow,
-                    bb[3] + e + grow,
-                );
-                (cols.transpose(), (bb[1] - bb[0]).min(bb[3] - bb[2]))
-            };
-            let (k0, size0) = key_boxes([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]);
-            let (k1, size1) = key_boxes(runs(&v.x[1]), runs(&v.y[1]));
-            let allowed = (Vec4::splat(LINEAR_BOW_PER_SIZE) * size0.min(size1))
-                .max(Vec4::splat(MAX_LINEAR_BOW));
-            let refused = (bows_nan | grow.cmpgt(allowed)).bitmask();
-            let away = away.bitmask();
-            for l in 0..(nu - i).min(4) {
-                let flags = if away & (1 << l) != 0 {
-                    LeanBoxes::AWAY
-                } else {
-                    0
-                };
-                if refused & (1 << l) != 0 {
-                    let idx = crate::reyes::grid::corners(w, i + l, j);
-                    out.boxes.push([motion_box(idx); 2]);
-                    out.flags.push(flags);
-                } else {
-                    out.boxes.push([k0.col(l).to_array(), k1.col(l).to_array()]);
-                    out.flags.push(flags | LeanBoxes::LEAN);
-                }
-            }
-        }
-    }
-    out
-}
-
-/// A two-key grid's vertices projected at both keys (the reciprocal then a product, as
-/// the edge tests' corners are), with each one's bow rate (`corner_bow_rate`), NaN when it
-/// is at or behind the eye at a key or a coordinate is not finite: arrays of the vertices
-/// in order, each padded so that four lanes can be read from any vertex on.
-struct ProjectedVertices {
-    x: [Vec<f32>; 2],
-    y: [Vec<f32>; 2],
-    bow: Vec<f32>,
-}
-
-impl ProjectedVertices {
-    fn new(cam: &Camera, [p0, p1]: [&[Vec3]; 2], inv: f32) -> ProjectedVertices {
-        let raster = cam.raster_map();
-        let n = p0.len();
-        // Whole fours, and four more for the runs that start at the last vertices.
-        let len = n.div_ceil(4) * 4 + 4;
-        let mut v = ProjectedVertices {
-            x: [vec![0.0; len], vec![0.0; len]],
-            y: [vec![0.0; len], vec![0.0; len]],
-            bow: vec![0.0; len],
-        };
-        if n == 0 {
-            return v;
-        }
-        if !cam.perspective {
-            for (k, p) in [p0, p1].into_iter().enumerate() {
-                for (q, &a) in p.iter().enumerate() {
-                    let a = raster.homogeneous(a);
-                    (v.x[k][q], v.y[k][q]) = (a.x, a.y);
-                }
-            }
-            for q in 0..n {
-                let sum = v.x[0][q] + v.y[0][q] + v.x[1][q] + v.y[1][q];
-                v.bow[q] = if sum.is_finite() { 0.0 } else { f32::NAN };
-            }
-            return v;
-        }
-        // Four vertices at a time, lane by lane in the scalar operations' order: the three
-        // divisions a vertex were most of the time here. Past the last vertex the lanes
-        // repeat it.
-        let eps = Vec4::splat(cam.eye_eps as f32);
-        for q in (0..n).step_by(4) {
-            let at: [usize; 4] = std::array::from_fn(|l| (q + l).min(n - 1));
-            let lanes = |p: &[Vec3]| {
-                let (a, b, c, d) = (p[at[0]], p[at[1]], p[at[2]], p[at[3]]);
-                [
-                    Vec4::new(a.x, b.x, c.x, d.x),
-                    Vec4::new(a.y, b.y, c.y, d.y),
-                    Vec4::new(a.z, b.z, c.z, d.z),
-                ]
-            };
-            let [ax, ay, az] = raster.homogeneous4_perspective(lanes(p0));
-            let [bx, by, bz] = raster.homogeneous4_perspective(lanes(p1));
-            let (ia, ib) = (Vec4::ONE / az, Vec4::ONE / bz);
-            let zmin = az.min(bz);
-            let (dx, dy, dz) = ((bx - ax) * inv, (by - ay) * inv, (bz - az) * inv);
-            let k = (dz * ax - dx * az).abs().max((dz * ay - dy * az).abs());
-            let rate = Vec4::splat(0.25) * dz.abs() * k / (zmin * zmin * zmin);
-            let (xa, ya, xb, yb) = (ax * ia, ay * ia, bx * ib, by * ib);
-            // A sum is finite only when every term is.
-            let fine = zmin.cmpgt(Vec4::ZERO)
-                & az.cmpgt(eps)
-                & bz.cmpgt(eps)
-                & (xa + ya + xb + yb).is_finite_mask();
-            let store = |a: &mut [f32], x: Vec4| x.write_to_slice(&mut a[q..q + 4]);
-            store(&mut v.x[0], xa);
-            store(&mut v.y[0], ya);
-            store(&mut v.x[1], xb);
-            store(&mut v.y[1], yb);
-            store(&mut v.bow, Vec4::select(fine, rate, Vec4::NAN));
-        }
-        v
     }
 }
 
@@ -431,20 +193,6 @@ impl TwoKeyVertices {
         SegmentEdges::from_lanes(lanes(0), lanes(1))
     }
 }
-
-/// The bow (pixels) the lean path always takes. Beyond it, and beyond `LINEAR_BOW_PER_SIZE`
-/// of the micropolygon's size, the general path's per-stratum boxes, exact at the stratum
-/// ends, test so many fewer samples that they pay for their cost per test.
-pub(super) const MAX_LINEAR_BOW: f32 = 0.25;
-
-/// The bow the lean path takes as a share of the micropolygon's smaller side at either key
-/// (its raster box's width or height). Its box grows by the bow on every side, so it tests
-/// up to about (1 + 2 × this)² times the samples of an exact box, but a test of the general
-/// path costs many lean ones. On grid100 (the reference scene's 3-key paths in depth, at
-/// 320×240 and 4×4 samples) shares of 0.5, 2 and 4 took 3.02, 2.70 and 2.68 G
-/// instructions, against 3.23 G with none; a square rushing at the eye, whose bows far
-/// exceed either, took 3% more with any of them.
-pub(super) const LINEAR_BOW_PER_SIZE: f32 = 2.0;
 
 impl Samples {
     /// Samples one micropolygon of the lean path. Its box at segment parameter u is the
@@ -852,6 +600,7 @@ impl StratumSamples<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reyes::grid::lean_boxes::lean_boxes;
     use crate::ri::{Chain, Options, Projection};
     use crate::sample::Rng;
     use std::sync::Arc;

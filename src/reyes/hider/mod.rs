@@ -19,7 +19,6 @@ mod edges;
 mod filter;
 mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
-pub use lean::{LeanBoxes, lean_boxes};
 mod lean;
 mod moving;
 mod scratch;
@@ -120,6 +119,9 @@ impl Samples {
         }
     }
 
+    /// The still path. Kept out of `sample_grid`, where the whole moving visit is inlined
+    /// too: its loops are given registers better on their own (about 1% fewer instructions
+    /// on spheres400-static, callgrind at 1 thread).
     #[inline(never)]
     fn sample_static<const SOLID: bool>(&mut self, g: &Grid, cam: &Camera) {
         let w = g.nu + 1;

@@ -14,6 +14,7 @@ use super::strata::TimeStrata;
 use super::{Samples, Tri, record_cell};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
+use crate::reyes::grid::lean_boxes::ROUNDING_PER_PIXEL;
 use crate::ri::options::MotionPaths;
 
 /// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
@@ -82,12 +83,6 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
     let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0) + ROUNDING_PER_PIXEL * reach;
     [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
-
-/// How far, per pixel of distance from the raster origin, a box is grown beyond its hair
-/// for the rounding of the f32 lerps and subtractions that place it at a sample's time:
-/// about eight units in the last place. A fast micropolygon's box thousands of pixels
-/// from where it started is lerped from coordinates that large.
-pub(super) const ROUNDING_PER_PIXEL: f32 = 1e-6;
 
 /// `general::segment_bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
 /// a key segment `1 / inv` long; None when it reaches the eye plane.

@@ -7,11 +7,12 @@
 
 use super::Samples;
 use super::general::{GeneralScratch, MovingFrame};
-use super::lean::{LeanBoxes, TwoKeyVertices, segment_lean_boxes};
+use super::lean::TwoKeyVertices;
 use super::moving::meets;
 use super::sheared::ShearCache;
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
+use crate::reyes::grid::lean_boxes::{LeanBoxes, segment_lean_boxes};
 
 /// The time strata a key segment's samples lie in, and which sample times it owns.
 #[derive(Debug, Default)]

@@ -93,6 +93,8 @@ pub(super) struct CellRect {
 impl ShearedIndex {
     /// Sorts the `n` samples at `x`, `y`, `t` (each with at least `n` entries), whose times
     /// lie in `times`, by cell of the frame moving at `vel`, reusing this index's storage.
+    // Inlined, with `ShearCache::frame_for`, into `Samples::frame_for`: built out of line
+    // the index took 1.7% more of grid100's instructions, zeroing and copying its tables.
     #[inline(always)]
     fn build(
         &mut self,
