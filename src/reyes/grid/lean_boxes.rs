@@ -11,7 +11,7 @@ use super::{EMPTY, box_union, corners};
 use crate::reyes::camera::Camera;
 
 /// How far, per pixel of distance from the raster origin, a box is grown beyond its hair
-/// (`hider::moving::raster_corner_box`)
+/// (`hider::motion_math::raster_corner_box`)
 /// for the rounding of the f32 lerps and subtractions that place it at a sample's time:
 /// about eight units in the last place. A fast micropolygon's box thousands of pixels
 /// from where it started is lerped from coordinates that large.

@@ -7,10 +7,11 @@ use glam::{Vec3, Vec4};
 use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
-use super::moving::{
-    FrontChecks, corner_bow_rate, hidden_behind, live_interval, meets, outside_region_view,
-    raster_box, ray_quad_depth, stratum_all_nearer, triangle_depth, verts_at,
+use super::motion_math::{
+    corner_bow_rate, live_interval, meets, outside_region_view, raster_box, ray_quad_depth,
+    triangle_depth, verts_at,
 };
+use super::moving::{FrontChecks, hidden_behind, stratum_all_nearer};
 use super::segments::SegmentStrata;
 use super::time_sorted::live_window;
 use super::{Samples, faces_away, floor_i32, for_each_stratum_run_in};

@@ -7,9 +7,8 @@ use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
-use super::moving::{
-    hidden_behind, live_interval, meets, stratum_all_nearer, triangle_depth, verts_at,
-};
+use super::motion_math::{live_interval, meets, triangle_depth, verts_at};
+use super::moving::{hidden_behind, stratum_all_nearer};
 use super::segments::SegmentStrata;
 use super::sheared::SweepFrame;
 use super::{Samples, for_each_stratum_run, small_floor};

@@ -20,6 +20,7 @@ mod filter;
 mod general;
 pub use filter::{SampleTile, SpreadTable, filter_tiles};
 mod lean;
+mod motion_math;
 mod moving;
 mod scratch;
 mod segments;
@@ -511,84 +512,7 @@ impl Tri {
 
 #[cfg(test)]
 mod tests {
-    use super::moving::live_interval;
     use super::*;
-
-    #[test]
-    fn live_interval_is_where_a_moving_box_meets_the_region() {
-        // x from [0, 1] to [10, 11]; the region's x is [4, 6]: u from 0.3 to 0.6.
-        let (a, b) = ([0.0, 1.0, 0.0, 1.0], [10.0, 11.0, 0.0, 1.0]);
-        let (u0, u1) = live_interval(&a, &b, 0.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
-        assert!(
-            (u0 - 0.3).abs() < 1e-5 && (u1 - 0.6).abs() < 1e-5,
-            "{u0} {u1}"
-        );
-        // Growing the box by 1 widens it by 0.1 each side.
-        let (u0, u1) = live_interval(&a, &b, 1.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
-        assert!(
-            (u0 - 0.2).abs() < 1e-5 && (u1 - 0.7).abs() < 1e-5,
-            "{u0} {u1}"
-        );
-        // Never in y; never reached in x; a still box inside.
-        assert!(live_interval(&a, &b, 0.0, [4.0, 6.0, 3.0, 5.0]).is_none());
-        assert!(live_interval(&a, &b, 0.0, [20.0, 30.0, -5.0, 5.0]).is_none());
-        assert_eq!(
-            live_interval(&a, &a, 0.0, [0.5, 6.0, -5.0, 5.0]).map(|r| r.0 <= 0.0 && r.1 >= 1.0),
-            Some(true)
-        );
-    }
-
-    /// On random boxes, growths and regions, some with edges that do not move: every u at
-    /// which the lerped box meets the region lies in the interval, and every u well inside
-    /// the interval is one at which it does.
-    #[test]
-    fn live_interval_holds_every_meeting_and_no_more() {
-        let mut rng = crate::sample::Rng::new(41);
-        let mut r = || rng.next_f32() * 2.0 - 1.0;
-        let (mut met, mut missed) = (0, 0);
-        for case in 0..3000 {
-            let mut side = |still: bool, at: f32| {
-                let lo = at + 4.0 * r();
-                let w = 2.0 * r().abs();
-                let d = if still { 0.0 } else { 8.0 * r() };
-                ([lo, lo + w], [lo + d, lo + w + d])
-            };
-            let (ax, bx) = side(case % 7 == 0, 0.0);
-            let (ay, by) = side(case % 11 == 0, 0.0);
-            let (a, b) = ([ax[0], ax[1], ay[0], ay[1]], [bx[0], bx[1], by[0], by[1]]);
-            let grow = if case % 3 == 0 { 0.0 } else { r().abs() };
-            let (x0, y0) = (3.0 * r(), 3.0 * r());
-            let region = [x0, x0 + 1.0 + r().abs(), y0, y0 + 1.0 + r().abs()];
-            let live = live_interval(&a, &b, grow, region);
-            for k in 0..=64 {
-                let u = k as f32 / 64.0;
-                let at = |q: usize| a[q] + u * (b[q] - a[q]);
-                let meets = |e: f32| {
-                    at(1) + grow >= region[0] + e
-                        && at(0) - grow <= region[1] - e
-                        && at(3) + grow >= region[2] + e
-                        && at(2) - grow <= region[3] - e
-                };
-                if meets(0.0) {
-                    met += 1;
-                    let (lo, hi) = live.expect("meets somewhere, so an interval");
-                    assert!(u >= lo && u <= hi, "case {case}: u {u} outside {lo}..{hi}");
-                } else {
-                    missed += 1;
-                }
-                if let Some((lo, hi)) = live
-                    && u > lo + 1e-3
-                    && u < hi - 1e-3
-                {
-                    assert!(meets(-1e-3), "case {case}: u {u} inside {lo}..{hi} misses");
-                }
-            }
-        }
-        assert!(
-            met > 10_000 && missed > 10_000,
-            "{met} met, {missed} missed"
-        );
-    }
 
     #[test]
     fn small_floor_is_floor() {

@@ -8,7 +8,7 @@
 use super::Samples;
 use super::general::{GeneralScratch, MovingFrame};
 use super::lean::TwoKeyVertices;
-use super::moving::meets;
+use super::motion_math::meets;
 use super::sheared::ShearCache;
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
