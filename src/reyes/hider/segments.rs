@@ -7,11 +7,12 @@
 
 use super::Samples;
 use super::general::{GeneralScratch, MovingFrame};
-use super::lean::{LeanBoxes, TwoKeyVertices, segment_lean_boxes};
-use super::moving::meets;
+use super::lean::TwoKeyVertices;
+use super::motion_math::meets;
 use super::sheared::ShearCache;
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
+use crate::reyes::grid::lean_boxes::{LeanBoxes, segment_lean_boxes};
 
 /// The time strata a key segment's samples lie in, and which sample times it owns.
 #[derive(Debug, Default)]
@@ -111,7 +112,7 @@ impl Samples {
         scratch: &mut Option<GeneralScratch>,
         shear: &mut ShearCache,
     ) -> (u64, u64) {
-        let mut work = std::mem::take(&mut self.segments);
+        let mut work = std::mem::take(&mut self.scratch.segments);
         let w = g.nu + 1;
         let first = j0 * g.nu;
         let count = (j1 - j0) * g.nu;
@@ -159,7 +160,7 @@ impl Samples {
                 && g.shutter_box(m).is_none_or(|b| meets(&b, region))
         };
         let (mut tests, mut hits) = (0u64, 0u64);
-        let shutter = (self.shutter.0 as f32, self.shutter.1 as f32);
+        let shutter = (self.strata.shutter.0 as f32, self.strata.shutter.1 as f32);
         for seg in &work.segments {
             work.verts.fill_segment(g, cam, (j0, j1), seg.s);
             // The segment's part of the shutter, over which its vertices should keep up
@@ -223,7 +224,7 @@ impl Samples {
                 hits += h;
             }
         }
-        self.segments = work;
+        self.scratch.segments = work;
         (tests, hits)
     }
 }
