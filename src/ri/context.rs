@@ -1463,7 +1463,9 @@ impl<'a> Context<'a> {
         fn arg_ok(a: &Arg) -> bool {
             match a {
                 Arg::Float(v) => v.is_finite(),
-                Arg::Floats(v) => v.iter().all(|x| x.is_finite()),
+                Arg::Floats(_) | Arg::InlineFloats { .. } => {
+                    a.as_floats().unwrap_or(&[]).iter().all(|x| x.is_finite())
+                }
                 Arg::List(items) => items.iter().all(arg_ok),
                 _ => true,
             }

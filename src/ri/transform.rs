@@ -400,6 +400,12 @@ impl Chain {
         self.factors.iter().all(Factor::is_static)
     }
 
+    /// Whether the chain is the identity as `identity` makes it: the one factor `push`
+    /// replaces by the first static op pushed.
+    fn is_identity(&self) -> bool {
+        matches!(&self.factors[..], [Factor::Static(Op::Matrix(m))] if **m == DMat4::IDENTITY)
+    }
+
     /// An upper bound, in degrees, on how far the chain turns anything between `t0` and
     /// `t1`, when no key of it lies strictly between them: Rotate factors count their angle
     /// change (several turns stay several turns), raw matrix keys the angle between their
@@ -600,7 +606,24 @@ pub fn apply(
     if req.kind == Kind::Transform {
         *chain = Arc::new(Chain::identity());
     }
-    Arc::make_mut(chain).push_shared(Motion::Static(op), recent);
+    push_onto(chain, Motion::Static(op), recent);
+}
+
+/// `Arc::make_mut(chain).push_shared(f, recent)`, with a shortcut for the first transform
+/// of an attribute block at world level: there the chain is the identity, shared with the
+/// saved state, and a static op on it leaves a chain of that op alone (`Chain::push`).
+/// Made so directly, the identity's boxed matrix is not first cloned, compared and freed:
+/// one allocation and a 128-byte copy fewer for every figure of a crowd.
+fn push_onto(chain: &mut Arc<Chain>, f: Motion<Op>, recent: &mut RecentFactors) {
+    let shared_identity = Arc::strong_count(chain) > 1 && chain.is_identity();
+    match f {
+        Motion::Static(op) if shared_identity => {
+            *chain = Arc::new(Chain {
+                factors: smallvec![Factor::Static(op)],
+            })
+        }
+        f => Arc::make_mut(chain).push_shared(f, recent),
+    }
 }
 
 /// `apply` for a motion block's keys.
@@ -645,7 +668,7 @@ fn apply_keys(
         // Transform replaces the current transform (object to world inside the world).
         *chain = Arc::new(Chain::identity());
     }
-    Arc::make_mut(chain).push_shared(f, recent);
+    push_onto(chain, f, recent);
 }
 
 #[cfg(test)]

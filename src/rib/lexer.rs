@@ -49,6 +49,20 @@ pub struct LexError {
     pub cut_short: bool,
 }
 
+/// The bytes a string's fast path stops at: its end (`"`), an escape, a newline (which
+/// the line count must see) and any byte that is not ASCII (whose text must be checked
+/// as UTF-8). One test a byte instead of three, and a string that stops only at its `"`
+/// is ASCII and needs no check.
+const STRING_STOP: [bool; 256] = {
+    let mut t = [false; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = i as u8 == b'"' || i as u8 == b'\\' || i as u8 == b'\n' || i >= 0x80;
+        i += 1;
+    }
+    t
+};
+
 /// The bytes that continue an identifier: ASCII letters, digits and `_`.
 const IDENT: [bool; 256] = {
     let mut t = [false; 256];
@@ -755,8 +769,23 @@ impl<'a> Lexer<'a> {
     fn string(&mut self, line: u32, col: u32) -> Result<Token<'a>, LexError> {
         let src = self.src;
         let body_start = self.pos + 1;
-        // Fast path: no escapes and no newlines.
+        // Fastest path: ASCII with no escapes and no newlines, borrowed unchecked.
         let mut i = body_start;
+        while i < src.len() && !STRING_STOP[src[i] as usize] {
+            i += 1;
+        }
+        if src.get(i) == Some(&b'"') {
+            self.pos = i + 1;
+            // SAFETY: every byte before `i` is below 0x80 (`STRING_STOP` stops at the
+            // others), so the body is ASCII, which is valid UTF-8.
+            let s = unsafe { std::str::from_utf8_unchecked(&src[body_start..i]) };
+            return Ok(Token {
+                tok: Tok::Str(Cow::Borrowed(s)),
+                line,
+                col,
+            });
+        }
+        // Fast path: no escapes and no newlines, the text checked as UTF-8.
         while i < src.len() {
             match src[i] {
                 b'"' => {

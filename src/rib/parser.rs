@@ -525,28 +525,28 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// Exactly `n` numbers, bracketed or bare.
+    /// Exactly `n` numbers, bracketed or bare. Read into `nums` either way, so that the
+    /// argument is made once at its size (inline when short: `Arg::floats`).
     #[inline(always)]
     fn floats_arg(&mut self, n: usize, diags: &mut Diagnostics) -> PResult<Arg> {
         let (first, open) = self.peek_open(diags);
-        let v = if open {
+        if open {
             self.next(diags);
             self.float_array_body(&first, diags)?;
-            self.nums.to_vec()
         } else {
-            let mut v = Vec::with_capacity(n);
+            self.nums.clear();
             for _ in 0..n {
-                v.push(self.number(diags)?);
+                let v = self.number(diags)?;
+                self.nums.push(v);
             }
-            v
-        };
-        if v.len() != n {
+        }
+        if self.nums.len() != n {
             return Err(Self::bad_at(
                 &first,
-                format!("expected {n} numbers, found {}", v.len()),
+                format!("expected {n} numbers, found {}", self.nums.len()),
             ));
         }
-        Ok(Arg::Floats(v))
+        Ok(Arg::floats(&self.nums))
     }
 
     /// A bracketed array of numbers, or a bare run of them.
@@ -556,14 +556,14 @@ impl<'a> Parser<'a> {
         if open {
             self.next(diags);
             self.float_array_body(&first, diags)?;
-            Ok(Arg::Floats(self.nums.to_vec()))
+            Ok(Arg::floats(&self.nums))
         } else {
-            let mut v = Vec::new();
+            self.nums.clear();
             while let Tok::Num(x, _) = self.peek(diags).tok {
-                v.push(x);
+                self.nums.push(x);
                 self.next(diags);
             }
-            if v.is_empty() {
+            if self.nums.is_empty() {
                 // Not a number: the token is still the one peeked first.
                 let found = describe(&self.peek(diags).tok);
                 return Err(Self::bad_at(
@@ -571,7 +571,7 @@ impl<'a> Parser<'a> {
                     format!("expected an array of numbers, found {found}"),
                 ));
             }
-            Ok(Arg::Floats(v))
+            Ok(Arg::floats(&self.nums))
         }
     }
 

@@ -38,18 +38,72 @@ pub enum ArgSpec {
 }
 
 /// A parsed positional argument.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub enum Arg {
     Int(i32),
     Float(f64),
     Str(String),
     Floats(Vec<f64>),
+    /// An array of at most [`Arg::INLINE_FLOATS`] numbers held without an allocation, as
+    /// the parser makes them (`Arg::floats`): a crowd's figure has five such arrays (a
+    /// Color, three Translates, a MotionBegin), and allocating and freeing each was 5% of
+    /// its front end. The same value as `Floats` of the same numbers; read either through
+    /// `as_floats`.
+    InlineFloats { len: u8, v: [f64; Arg::INLINE_FLOATS] },
     Ints(Vec<i32>),
     Strs(Vec<String>),
     /// The generic values of a `Rest` argument, in order.
     List(Vec<Arg>),
     /// An absent optional argument.
     None,
+}
+
+impl Arg {
+    /// The most numbers `InlineFloats` holds: three keeps `Arg` at 32 bytes.
+    pub const INLINE_FLOATS: usize = 3;
+
+    /// A float array argument of these numbers, inline when they fit.
+    pub fn floats(nums: &[f64]) -> Arg {
+        if nums.len() <= Self::INLINE_FLOATS {
+            let mut v = [0.0; Self::INLINE_FLOATS];
+            v[..nums.len()].copy_from_slice(nums);
+            Arg::InlineFloats {
+                len: nums.len() as u8,
+                v,
+            }
+        } else {
+            Arg::Floats(nums.to_vec())
+        }
+    }
+
+    /// The numbers of a float array argument, however it is held; None for any other.
+    pub fn as_floats(&self) -> Option<&[f64]> {
+        match self {
+            Arg::Floats(v) => Some(v),
+            // `min`: a `len` past the array (made by hand, not by `floats`) reads as full.
+            Arg::InlineFloats { len, v } => Some(&v[..(*len as usize).min(v.len())]),
+            _ => None,
+        }
+    }
+}
+
+/// Arguments compare by value: a float array is the same argument inline or not.
+impl PartialEq for Arg {
+    fn eq(&self, other: &Arg) -> bool {
+        if let (Some(a), Some(b)) = (self.as_floats(), other.as_floats()) {
+            return a == b;
+        }
+        match (self, other) {
+            (Arg::Int(a), Arg::Int(b)) => a == b,
+            (Arg::Float(a), Arg::Float(b)) => a == b,
+            (Arg::Str(a), Arg::Str(b)) => a == b,
+            (Arg::Ints(a), Arg::Ints(b)) => a == b,
+            (Arg::Strs(a), Arg::Strs(b)) => a == b,
+            (Arg::List(a), Arg::List(b)) => a == b,
+            (Arg::None, Arg::None) => true,
+            _ => false,
+        }
+    }
 }
 
 /// What a typed field reads where a request has no argument at its place (never, for a
@@ -99,8 +153,10 @@ impl<'a> BasisArg<'a> {
     fn of(a: &'a Arg) -> Self {
         match a {
             Arg::Str(s) => BasisArg::Name(s),
-            Arg::Floats(v) => BasisArg::Matrix(v.as_slice().try_into().unwrap_or(&[0.0; 16])),
-            _ => BasisArg::Name(""),
+            _ => match a.as_floats() {
+                Some(v) => BasisArg::Matrix(v.try_into().unwrap_or(&[0.0; 16])),
+                None => BasisArg::Name(""),
+            },
         }
     }
 
@@ -153,16 +209,13 @@ macro_rules! arg_value {
         }
     };
     ($a:expr, Floats($n:literal)) => {
-        match $a {
-            Arg::Floats(v) => <&[f64; $n]>::try_from(v.as_slice()).unwrap_or(&[0.0; $n]),
-            _ => &[0.0; $n],
+        match $a.as_floats() {
+            Some(v) => <&[f64; $n]>::try_from(v).unwrap_or(&[0.0; $n]),
+            None => &[0.0; $n],
         }
     };
     ($a:expr, FloatArray) => {
-        match $a {
-            Arg::Floats(v) => v.as_slice(),
-            _ => &[],
-        }
+        $a.as_floats().unwrap_or(&[])
     };
     ($a:expr, IntArray) => {
         match $a {
@@ -208,10 +261,10 @@ macro_rules! arg_owned {
         Arg::Str($v.to_string())
     };
     ($v:expr, Floats($n:literal)) => {
-        Arg::Floats($v.to_vec())
+        Arg::floats(&$v[..])
     };
     ($v:expr, FloatArray) => {
-        Arg::Floats($v.to_vec())
+        Arg::floats($v)
     };
     ($v:expr, IntArray) => {
         Arg::Ints($v.to_vec())
@@ -518,13 +571,13 @@ impl Request {
                         true
                     }
                     (ArgSpec::Str, Arg::Str(_)) => true,
-                    (ArgSpec::Floats(n), Arg::Floats(v)) => v.len() == *n,
-                    (ArgSpec::FloatArray, Arg::Floats(_)) => true,
+                    (ArgSpec::Floats(n), a) => a.as_floats().is_some_and(|v| v.len() == *n),
+                    (ArgSpec::FloatArray, a) => a.as_floats().is_some(),
                     (ArgSpec::IntArray, Arg::Ints(_)) => true,
                     (ArgSpec::StrArray, Arg::Strs(_)) => true,
                     (ArgSpec::Handle, Arg::Int(_) | Arg::Str(_)) => true,
                     (ArgSpec::Basis, Arg::Str(_)) => true,
-                    (ArgSpec::Basis, Arg::Floats(v)) => v.len() == 16,
+                    (ArgSpec::Basis, a) => a.as_floats().is_some_and(|v| v.len() == 16),
                     (ArgSpec::OptInt, Arg::Int(_) | Arg::None) => true,
                     (ArgSpec::Rest, Arg::List(_)) => true,
                     _ => false,

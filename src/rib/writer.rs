@@ -126,7 +126,8 @@ fn write_arg(arg: &Arg, out: &mut String) {
             out.push(' ');
             quote(s, out);
         }
-        Arg::Floats(v) => {
+        Arg::Floats(_) | Arg::InlineFloats { .. } => {
+            let v = arg.as_floats().unwrap_or(&[]);
             out.push_str(" [");
             for (i, x) in v.iter().enumerate() {
                 if i > 0 {
