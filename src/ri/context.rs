@@ -1480,6 +1480,27 @@ impl<'a> Context<'a> {
 
 impl RiHandler for Context<'_> {
     fn request(&mut self, req: Request, diags: &mut Diagnostics) {
+        self.receive(req, false, diags);
+    }
+
+    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) {
+        self.receive(req, true, diags);
+    }
+
+    fn declarations(&mut self) -> &mut Declarations {
+        &mut self.decls
+    }
+
+    fn skips(&self, kind: Kind) -> bool {
+        self.skipping_world && !matches!(kind, Kind::WorldEnd | Kind::Declare | Kind::ErrorHandler)
+    }
+}
+
+impl Context<'_> {
+    /// One request, from the parser (`parsed`: it conforms to the request table by
+    /// construction, so its shapes are not checked again: 2% of a crowd's front end) or
+    /// from elsewhere (the C API), whose shapes are checked before anything reads them.
+    fn receive(&mut self, req: Request, parsed: bool, diags: &mut Diagnostics) {
         // A world not selected ends at its WorldEnd, whatever comes before it.
         if self.skipping_world {
             if req.kind == Kind::WorldEnd {
@@ -1532,7 +1553,8 @@ impl RiHandler for Context<'_> {
             map.insert(rec.name, Arc::new(rec.reqs));
             return;
         }
-        if !req.conforms() {
+        debug_assert!(!parsed || req.conforms(), "the parser built {req:?}");
+        if !parsed && !req.conforms() {
             diags.error(
                 &req.loc,
                 format!(
@@ -1570,14 +1592,6 @@ impl RiHandler for Context<'_> {
             return;
         }
         self.execute(req, diags);
-    }
-
-    fn declarations(&mut self) -> &mut Declarations {
-        &mut self.decls
-    }
-
-    fn skips(&self, kind: Kind) -> bool {
-        self.skipping_world && !matches!(kind, Kind::WorldEnd | Kind::Declare | Kind::ErrorHandler)
     }
 }
 

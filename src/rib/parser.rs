@@ -11,6 +11,12 @@ use super::requests::{Arg, ArgSpec, Kind, Request, Typed};
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
 pub trait RiHandler {
     fn request(&mut self, req: Request, diags: &mut Diagnostics);
+    /// `request` for one the parser built. That one conforms to the request table by
+    /// construction (each argument is read by its spec), so a handler that checks the
+    /// shapes of what it is given may skip the check here.
+    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) {
+        self.request(req, diags)
+    }
     /// The declaration table the parser types parameters with. It belongs to the handler so
     /// that archives read from inside a stream share the declarations of that stream.
     fn declarations(&mut self) -> &mut Declarations;
@@ -280,11 +286,13 @@ impl<'a> Parser<'a> {
                             self.skip_arguments(diags);
                             None
                         }
-                        Some(kind) => match self.request(kind, loc.clone(), handler, diags) {
+                        // The request takes `loc`; an error is located anew, so that
+                        // a good request costs no second count on the file name.
+                        Some(kind) => match self.request(kind, loc, handler, diags) {
                             Ok(req) => Some(req),
                             Err(bad) => {
                                 let at = if bad.line == 0 {
-                                    loc
+                                    self.loc(t.line, t.col)
                                 } else {
                                     self.loc(bad.line, bad.col)
                                 };
@@ -355,7 +363,7 @@ impl<'a> Parser<'a> {
             }
             _ => {}
         }
-        handler.request(req, diags);
+        handler.parsed_request(req, diags);
     }
 
     fn bad_at(t: &Token, message: String) -> Bad {
