@@ -634,7 +634,8 @@ fn apply_keys(
     times: &[f64],
     diags: &mut Diagnostics,
 ) {
-    let ops: Result<Vec<Op>, String> = reqs
+    // Inline up to two keys, a crowd's moving Translate's: no list on the heap to free.
+    let ops: Result<SmallVec<[Op; 2]>, String> = reqs
         .iter()
         .map(|r| op_of(r).map(|o| o.expect("transform kind")))
         .collect();
@@ -677,6 +678,40 @@ mod tests {
 
     fn close(a: DMat4, b: DMat4) -> bool {
         a.abs_diff_eq(b, 1e-9)
+    }
+
+    /// The shortcut for a static op on a shared identity chain gives the chain `push` gives,
+    /// and leaves the chain it was shared with the identity.
+    #[test]
+    fn a_shared_identity_takes_an_op_as_push_does() {
+        let mut recent = RecentFactors::default();
+        for op in [
+            Op::Translate(DVec3::new(-60.155, 0.0, -0.0)),
+            Op::Rotate(30.0, DVec3::Y),
+            Op::Matrix(Box::new(DMat4::from_cols_array(&[
+                2.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 2.0, 3.0, 1.0,
+            ]))),
+        ] {
+            let mut expected = Chain::identity();
+            expected.push(Motion::Static(op.clone()));
+            let mut chain = Arc::new(Chain::identity());
+            let saved = chain.clone();
+            push_onto(&mut chain, Motion::Static(op.clone()), &mut recent);
+            assert_eq!(*chain, expected, "{op:?}");
+            assert!(saved.is_identity());
+            // Not shared: the chain itself is pushed onto, to the same result.
+            let mut alone = Arc::new(Chain::identity());
+            push_onto(&mut alone, Motion::Static(op), &mut recent);
+            assert_eq!(*alone, expected);
+        }
+        // A chain that is not the identity is not replaced.
+        let mut chain = Arc::new(Chain::from_matrix(DMat4::from_scale(DVec3::splat(2.0))));
+        let _saved = chain.clone();
+        push_onto(&mut chain, Motion::Static(Op::Translate(DVec3::X)), &mut recent);
+        assert!(close(
+            chain.at(0.0),
+            DMat4::from_scale(DVec3::splat(2.0)) * DMat4::from_translation(DVec3::X)
+        ));
     }
 
     /// Every waiting procedural holds a chain: two-key factors must stay inline and small

@@ -979,6 +979,40 @@ line""#,
         );
     }
 
+    /// Each way out of the ASCII fast path: an escape, a newline (counted), text that is
+    /// not ASCII (checked, and kept when it is UTF-8), and a string cut short.
+    #[test]
+    fn strings_leave_the_ascii_path_where_they_must() {
+        let src = "\"plain\" \"caf\u{e9} \u{263a}\" \"a\\\"b\" \"two\nlines\" Name";
+        let mut lx = Lexer::new(src.as_bytes());
+        let mut got = Vec::new();
+        loop {
+            let t = lx.next_token().unwrap();
+            if t.tok == Tok::Eof {
+                break;
+            }
+            got.push((t.tok, t.line));
+        }
+        assert_eq!(
+            got,
+            vec![
+                (Tok::Str("plain".into()), 1),
+                (Tok::Str("caf\u{e9} \u{263a}".into()), 1),
+                (Tok::Str("a\"b".into()), 1),
+                (Tok::Str("two\nlines".into()), 1),
+                (Tok::Name("Name".into()), 2),
+            ]
+        );
+        assert!(matches!(
+            Lexer::new(b"\"plain").next_token(),
+            Err(LexError { .. })
+        ));
+        assert!(matches!(
+            Lexer::new(b"\"caf\xe9").next_token(),
+            Err(LexError { .. })
+        ));
+    }
+
     #[test]
     fn glued_tokens_and_comments() {
         let t = toks("Color[1 2 3]\"intensity\"# comment\n##RenderMan RIB\n]");

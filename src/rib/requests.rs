@@ -611,6 +611,52 @@ mod tests {
     }
 
     #[test]
+    fn short_float_arrays_are_inline_and_the_same_value() {
+        for n in 0..=8 {
+            let nums: Vec<f64> = (0..n).map(|i| i as f64 * 0.5 - 1.0).collect();
+            let a = Arg::floats(&nums);
+            assert_eq!(
+                matches!(a, Arg::InlineFloats { .. }),
+                n <= Arg::INLINE_FLOATS,
+                "{n} numbers"
+            );
+            assert_eq!(a.as_floats(), Some(&nums[..]));
+            // The same argument however it is held, and a different one when a number differs.
+            assert_eq!(a, Arg::Floats(nums.clone()));
+            assert_eq!(Arg::Floats(nums.clone()), a);
+            if n > 0 {
+                let mut other = nums.clone();
+                other[n - 1] += 1.0;
+                assert_ne!(a, Arg::floats(&other));
+            }
+        }
+        assert_ne!(Arg::floats(&[1.0]), Arg::Float(1.0));
+        assert_eq!(Arg::Str("a".into()).as_floats(), None);
+        // Inline arrays read, conform and check as heap ones do.
+        let loc = Loc::internal("t");
+        let inline = Request::new(
+            Kind::Translate,
+            loc.clone(),
+            vec![Arg::floats(&[1.0, 2.0, 3.0])],
+            ParamList::default(),
+        );
+        assert!(inline.conforms());
+        assert_eq!(
+            inline.typed(),
+            Typed::Translate {
+                xyz: &[1.0, 2.0, 3.0]
+            }
+        );
+        let two = Request::new(
+            Kind::Translate,
+            loc,
+            vec![Arg::floats(&[1.0, 2.0])],
+            ParamList::default(),
+        );
+        assert!(!two.conforms());
+    }
+
+    #[test]
     fn typed_fields_are_the_positional_arguments_by_name() {
         let loc = Loc::internal("t");
         let args = vec![Arg::Str("box".into()), Arg::Float(2.0), Arg::Int(3)];
