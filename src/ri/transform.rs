@@ -707,7 +707,11 @@ mod tests {
         // A chain that is not the identity is not replaced.
         let mut chain = Arc::new(Chain::from_matrix(DMat4::from_scale(DVec3::splat(2.0))));
         let _saved = chain.clone();
-        push_onto(&mut chain, Motion::Static(Op::Translate(DVec3::X)), &mut recent);
+        push_onto(
+            &mut chain,
+            Motion::Static(Op::Translate(DVec3::X)),
+            &mut recent,
+        );
         assert!(close(
             chain.at(0.0),
             DMat4::from_scale(DVec3::splat(2.0)) * DMat4::from_translation(DVec3::X)

@@ -49,7 +49,10 @@ pub enum Arg {
     /// Color, three Translates, a MotionBegin), and allocating and freeing each was 5% of
     /// its front end. The same value as `Floats` of the same numbers; read either through
     /// `as_floats`.
-    InlineFloats { len: u8, v: [f64; Arg::INLINE_FLOATS] },
+    InlineFloats {
+        len: u8,
+        v: [f64; Arg::INLINE_FLOATS],
+    },
     Ints(Vec<i32>),
     Strs(Vec<String>),
     /// The generic values of a `Rest` argument, in order.
