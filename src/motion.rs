@@ -39,16 +39,12 @@ pub enum Motion<T> {
 impl<T: Clone> Motion<T> {
     /// Keys from parallel lists. One key, or keys that are all the same time, collapse to
     /// the static form. Callers check that the lengths agree and the times increase.
-    /// `values` is any owned list (a Vec, or a SmallVec that keeps a transform's two keys
-    /// off the heap while they are gathered).
-    pub fn from_keys<V>(times: &[f64], values: V) -> Self
+    pub fn from_keys(times: &[f64], values: Vec<T>) -> Self
     where
         T: PartialEq,
-        V: AsRef<[T]> + IntoIterator<Item = T>,
     {
-        let keys = values.as_ref();
-        debug_assert_eq!(times.len(), keys.len());
-        if keys.len() == 1 || keys.windows(2).all(|w| w[0] == w[1]) {
+        debug_assert_eq!(times.len(), values.len());
+        if values.len() == 1 || values.windows(2).all(|w| w[0] == w[1]) {
             return Motion::Static(values.into_iter().next().expect("at least one key"));
         }
         Motion::Keyed {

@@ -634,8 +634,7 @@ fn apply_keys(
     times: &[f64],
     diags: &mut Diagnostics,
 ) {
-    // Inline up to two keys, a crowd's moving Translate's: no list on the heap to free.
-    let ops: Result<SmallVec<[Op; 2]>, String> = reqs
+    let ops: Result<Vec<Op>, String> = reqs
         .iter()
         .map(|r| op_of(r).map(|o| o.expect("transform kind")))
         .collect();
