@@ -400,6 +400,12 @@ impl Chain {
         self.factors.iter().all(Factor::is_static)
     }
 
+    /// Whether the chain is the identity as `identity` makes it: the one factor `push`
+    /// replaces by the first static op pushed.
+    fn is_identity(&self) -> bool {
+        matches!(&self.factors[..], [Factor::Static(Op::Matrix(m))] if **m == DMat4::IDENTITY)
+    }
+
     /// An upper bound, in degrees, on how far the chain turns anything between `t0` and
     /// `t1`, when no key of it lies strictly between them: Rotate factors count their angle
     /// change (several turns stay several turns), raw matrix keys the angle between their
@@ -600,7 +606,24 @@ pub fn apply(
     if req.kind == Kind::Transform {
         *chain = Arc::new(Chain::identity());
     }
-    Arc::make_mut(chain).push_shared(Motion::Static(op), recent);
+    push_onto(chain, Motion::Static(op), recent);
+}
+
+/// `Arc::make_mut(chain).push_shared(f, recent)`, with a shortcut for the first transform
+/// of an attribute block at world level: there the chain is the identity, shared with the
+/// saved state, and a static op on it leaves a chain of that op alone (`Chain::push`).
+/// Made so directly, the identity's boxed matrix is not first cloned, compared and freed:
+/// one allocation and a 128-byte copy fewer for every figure of a crowd.
+fn push_onto(chain: &mut Arc<Chain>, f: Motion<Op>, recent: &mut RecentFactors) {
+    let shared_identity = Arc::strong_count(chain) > 1 && chain.is_identity();
+    match f {
+        Motion::Static(op) if shared_identity => {
+            *chain = Arc::new(Chain {
+                factors: smallvec![Factor::Static(op)],
+            })
+        }
+        f => Arc::make_mut(chain).push_shared(f, recent),
+    }
 }
 
 /// `apply` for a motion block's keys.
@@ -645,7 +668,7 @@ fn apply_keys(
         // Transform replaces the current transform (object to world inside the world).
         *chain = Arc::new(Chain::identity());
     }
-    Arc::make_mut(chain).push_shared(f, recent);
+    push_onto(chain, f, recent);
 }
 
 #[cfg(test)]
@@ -654,6 +677,44 @@ mod tests {
 
     fn close(a: DMat4, b: DMat4) -> bool {
         a.abs_diff_eq(b, 1e-9)
+    }
+
+    /// The shortcut for a static op on a shared identity chain gives the chain `push` gives,
+    /// and leaves the chain it was shared with the identity.
+    #[test]
+    fn a_shared_identity_takes_an_op_as_push_does() {
+        let mut recent = RecentFactors::default();
+        for op in [
+            Op::Translate(DVec3::new(-60.155, 0.0, -0.0)),
+            Op::Rotate(30.0, DVec3::Y),
+            Op::Matrix(Box::new(DMat4::from_cols_array(&[
+                2.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 2.0, 3.0, 1.0,
+            ]))),
+        ] {
+            let mut expected = Chain::identity();
+            expected.push(Motion::Static(op.clone()));
+            let mut chain = Arc::new(Chain::identity());
+            let saved = chain.clone();
+            push_onto(&mut chain, Motion::Static(op.clone()), &mut recent);
+            assert_eq!(*chain, expected, "{op:?}");
+            assert!(saved.is_identity());
+            // Not shared: the chain itself is pushed onto, to the same result.
+            let mut alone = Arc::new(Chain::identity());
+            push_onto(&mut alone, Motion::Static(op), &mut recent);
+            assert_eq!(*alone, expected);
+        }
+        // A chain that is not the identity is not replaced.
+        let mut chain = Arc::new(Chain::from_matrix(DMat4::from_scale(DVec3::splat(2.0))));
+        let _saved = chain.clone();
+        push_onto(
+            &mut chain,
+            Motion::Static(Op::Translate(DVec3::X)),
+            &mut recent,
+        );
+        assert!(close(
+            chain.at(0.0),
+            DMat4::from_scale(DVec3::splat(2.0)) * DMat4::from_translation(DVec3::X)
+        ));
     }
 
     /// Every waiting procedural holds a chain: two-key factors must stay inline and small

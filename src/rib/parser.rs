@@ -11,6 +11,12 @@ use super::requests::{Arg, ArgSpec, Kind, Request, Typed};
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
 pub trait RiHandler {
     fn request(&mut self, req: Request, diags: &mut Diagnostics);
+    /// `request` for one the parser built. That one conforms to the request table by
+    /// construction (each argument is read by its spec), so a handler that checks the
+    /// shapes of what it is given may skip the check here.
+    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) {
+        self.request(req, diags)
+    }
     /// The declaration table the parser types parameters with. It belongs to the handler so
     /// that archives read from inside a stream share the declarations of that stream.
     fn declarations(&mut self) -> &mut Declarations;
@@ -280,11 +286,13 @@ impl<'a> Parser<'a> {
                             self.skip_arguments(diags);
                             None
                         }
-                        Some(kind) => match self.request(kind, loc.clone(), handler, diags) {
+                        // The request takes `loc`; an error is located anew, so that
+                        // a good request costs no second count on the file name.
+                        Some(kind) => match self.request(kind, loc, handler, diags) {
                             Ok(req) => Some(req),
                             Err(bad) => {
                                 let at = if bad.line == 0 {
-                                    loc
+                                    self.loc(t.line, t.col)
                                 } else {
                                     self.loc(bad.line, bad.col)
                                 };
@@ -355,7 +363,7 @@ impl<'a> Parser<'a> {
             }
             _ => {}
         }
-        handler.request(req, diags);
+        handler.parsed_request(req, diags);
     }
 
     fn bad_at(t: &Token, message: String) -> Bad {
@@ -525,28 +533,28 @@ impl<'a> Parser<'a> {
         }
     }
 
-    /// Exactly `n` numbers, bracketed or bare.
+    /// Exactly `n` numbers, bracketed or bare. Read into `nums` either way, so that the
+    /// argument is made once at its size (inline when short: `Arg::floats`).
     #[inline(always)]
     fn floats_arg(&mut self, n: usize, diags: &mut Diagnostics) -> PResult<Arg> {
         let (first, open) = self.peek_open(diags);
-        let v = if open {
+        if open {
             self.next(diags);
             self.float_array_body(&first, diags)?;
-            self.nums.to_vec()
         } else {
-            let mut v = Vec::with_capacity(n);
+            self.nums.clear();
             for _ in 0..n {
-                v.push(self.number(diags)?);
+                let v = self.number(diags)?;
+                self.nums.push(v);
             }
-            v
-        };
-        if v.len() != n {
+        }
+        if self.nums.len() != n {
             return Err(Self::bad_at(
                 &first,
-                format!("expected {n} numbers, found {}", v.len()),
+                format!("expected {n} numbers, found {}", self.nums.len()),
             ));
         }
-        Ok(Arg::Floats(v))
+        Ok(Arg::floats(&self.nums))
     }
 
     /// A bracketed array of numbers, or a bare run of them.
@@ -556,14 +564,14 @@ impl<'a> Parser<'a> {
         if open {
             self.next(diags);
             self.float_array_body(&first, diags)?;
-            Ok(Arg::Floats(self.nums.to_vec()))
+            Ok(Arg::floats(&self.nums))
         } else {
-            let mut v = Vec::new();
+            self.nums.clear();
             while let Tok::Num(x, _) = self.peek(diags).tok {
-                v.push(x);
+                self.nums.push(x);
                 self.next(diags);
             }
-            if v.is_empty() {
+            if self.nums.is_empty() {
                 // Not a number: the token is still the one peeked first.
                 let found = describe(&self.peek(diags).tok);
                 return Err(Self::bad_at(
@@ -571,7 +579,7 @@ impl<'a> Parser<'a> {
                     format!("expected an array of numbers, found {found}"),
                 ));
             }
-            Ok(Arg::Floats(v))
+            Ok(Arg::floats(&self.nums))
         }
     }
 
