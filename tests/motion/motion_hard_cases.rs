@@ -446,6 +446,22 @@ fn a_camera_panning_inside_a_sphere_sees_it_everywhere() {
     }
 }
 
+/// A wall at depth 10 far wider than the view, seen by a camera moving `to` (x, y) over
+/// the shutter, at `(w, h)` pixels, `samples` a side, ShadingRate `rate`, through the
+/// moving hider's `paths`.
+fn wall_slide((w, h): (u32, u32), samples: u32, rate: f64, paths: &str, to: (f64, f64)) -> String {
+    format!(
+        "Format {w} {h} 1\nPixelSamples {samples} {samples}\nPixelFilter \"box\" 1 1\n\
+         ShadingRate {rate}\nHider \"hidden\" \"string motionpaths\" \"{paths}\"\n\
+         Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
+         MotionBegin [0 1] Translate 0 0 0 Translate {} {} 0 MotionEnd\n\
+         WorldBegin\nSurface \"constant\"\n\
+         Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
+         WorldEnd\n",
+        to.0, to.1
+    )
+}
+
 #[test]
 fn a_fast_camera_slide_before_a_wall_sees_it_everywhere() {
     // Two keys, the wall crossing the frame a hundred times over in the shutter (16,500
@@ -467,15 +483,7 @@ fn a_fast_camera_slide_before_a_wall_sees_it_everywhere() {
     ];
     for ((w, h), rate, samples, paths) in cases {
         for paths in paths {
-            let src = format!(
-                "Format {w} {h} 1\nPixelSamples {samples} {samples}\nPixelFilter \"box\" 1 1\n\
-                 ShadingRate {rate}\nHider \"hidden\" \"string motionpaths\" \"{paths}\"\n\
-                 Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
-                 MotionBegin [0 1] Translate 0 0 0 Translate 1000 0 0 MotionEnd\n\
-                 WorldBegin\nSurface \"constant\"\n\
-                 Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
-                 WorldEnd\n"
-            );
+            let src = wall_slide((w, h), samples, rate, paths, (1000.0, 0.0));
             let f = render_ok(&src, 2);
             let short = uncovered(&f);
             assert!(
@@ -495,13 +503,8 @@ fn a_fast_diagonal_slide_before_a_wall_sees_it_everywhere() {
     // buckets wide: pieces reach only the buckets their sweep does. Bucketed by their
     // rectangles, every bucket diced every piece and ran out of its node budget, and the
     // frame came out nearly empty, with a warning.
-    let src = "Format 160 120 1\nPixelSamples 3 3\nPixelFilter \"box\" 1 1\n\
-               Projection \"perspective\" \"fov\" [40]\nShutter 0 1\n\
-               MotionBegin [0 1] Translate 0 0 0 Translate 100 -75 0 MotionEnd\n\
-               WorldBegin\nSurface \"constant\"\n\
-               Polygon \"P\" [-20000 -20000 10  20000 -20000 10  20000 20000 10  -20000 20000 10]\n\
-               WorldEnd\n";
-    let f = render_ok(src, 2);
+    let src = wall_slide((160, 120), 3, 1.0, "all", (100.0, -75.0));
+    let f = render_ok(&src, 2);
     assert_eq!(f.result.counts.budget_skipped, 0);
     let short = uncovered(&f);
     assert!(
