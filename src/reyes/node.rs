@@ -16,7 +16,7 @@ use super::item::Item;
 use super::measure::{RASTER_SATURATION, camera_points, raster_lengths};
 use super::stats::bump;
 use super::times::{grid_times, unfollowed_turn};
-use super::view::Placement;
+use super::view::{Placement, grid_reach};
 
 /// What a node does when a bucket reaches it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -155,10 +155,10 @@ impl Node {
             && (self.sweep.is_empty() || self.swept_over(region, cam))
     }
 
-    /// Whether the node's sweep reaches `region`, grown by what its rectangle is grown by
-    /// (`View::place`: a grid reaches past its piece's bound).
+    /// Whether the node's sweep reaches `region`, grown as its rectangle is
+    /// (`view::grid_reach`).
     fn swept_over(&self, region: &[f64; 4], cam: &Camera) -> bool {
-        let g = self.attrs.shading_rate.max(1.0).sqrt();
+        let g = grid_reach(&self.attrs);
         let win = [region[0] - g, region[1] + g, region[2] - g, region[3] + g];
         self.sweep
             .windows(2)

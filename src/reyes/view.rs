@@ -42,6 +42,13 @@ pub struct Placement {
 /// in its rectangle never see it.
 const SWEEP_FROM: f64 = 4.0;
 
+/// How far, in pixels, a grid can reach past its piece's raster rectangle: grids overlap
+/// their split siblings by half a micropolygon (see the quadrics), so a rectangle is grown
+/// by a micropolygon.
+pub fn grid_reach(attrs: &Attributes) -> f64 {
+    attrs.shading_rate.max(1.0).sqrt()
+}
+
 impl View {
     pub fn new(o: &Options, camera: Arc<Chain>) -> View {
         let filter = o.filter.filter();
@@ -136,10 +143,8 @@ impl View {
                 let m = 1.0;
                 [-m, c.xres as f64 + m, -m, c.yres as f64 + m]
             } else {
-                // Grids overlap their split siblings by half a micropolygon (see the
-                // quadrics), so the rectangle reaches a micropolygon further.
                 let r = c.raster_rect(b);
-                let g = attrs.shading_rate.max(1.0).sqrt();
+                let g = grid_reach(attrs);
                 [r[0] - g, r[1] + g, r[2] - g, r[3] + g]
             }
         };

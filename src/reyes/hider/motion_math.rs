@@ -74,8 +74,7 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
         ys.min_element(),
         ys.max_element(),
     ];
-    let reach = bb.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0) + ROUNDING_PER_PIXEL * reach;
+    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0) + ROUNDING_PER_PIXEL * reach(&bb);
     [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
 }
 
@@ -85,8 +84,14 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
 /// thousands of pixels to end near the origin), more than that box's own hair allows.
 #[inline]
 pub(super) fn lerp_hair(a: &[f32; 4], b: &[f32; 4]) -> f32 {
-    let reach = |r: &[f32; 4]| r[0].abs().max(r[1].abs()).max(r[2].abs().max(r[3].abs()));
     ROUNDING_PER_PIXEL * reach(a).max(reach(b))
+}
+
+/// How far a raster box reaches from the raster origin on either axis: what its rounding
+/// hair scales with.
+#[inline]
+fn reach(b: &[f32; 4]) -> f32 {
+    b.iter().fold(0.0f32, |m, v| m.max(v.abs()))
 }
 
 /// `general::segment_bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
