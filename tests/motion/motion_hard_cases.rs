@@ -578,20 +578,46 @@ fn turns_too_fast_for_sub_keys_blur_a_ring_with_a_warning() {
         "{}",
         said[0]
     );
+    // Each pixel's expected alpha under whole turns: the share of time a point at radius r
+    // from the axis spends inside the disk, acos((r^2 + 8) / 6r) / pi, averaged over the
+    // pixel. The pixels of the ring's centre band (centres within half a pixel of radius
+    // 3) are checked together: with 64 samples one pixel's alpha has a spread of about
+    // 0.03 (the sample times fall at random within each turn), so the band's mean is held
+    // to the fraction's weight plus three spreads of a mean of that many pixels, and each
+    // pixel only to a bound a gap or a doubled stretch would still break.
     let a = alpha(&f);
     let want = 2.0 * 2.0 * (1.0f64 / 6.0).asin() / (2.0 * std::f64::consts::PI);
-    for k in 0..16 {
-        let ang = k as f64 / 16.0 * std::f64::consts::TAU;
-        let (px, py) = (
-            ((3.0 * ang.cos() + 5.0) / 10.0 * 64.0) as usize,
-            ((5.0 - 3.0 * ang.sin()) / 10.0 * 64.0) as usize,
-        );
-        let got = a[py * 64 + px] as f64;
-        assert!(
-            (got - want).abs() < 0.04 + want / 20.0,
-            "ring at {ang:.2} rad: {got} vs {want}"
-        );
+    let share = |r: f64| ((r * r + 8.0) / (6.0 * r)).clamp(-1.0, 1.0).acos() / std::f64::consts::PI;
+    let px = 10.0 / 64.0;
+    let world = |p: f64| p * px - 5.0;
+    let (mut sum_got, mut sum_want, mut n) = (0.0, 0.0, 0usize);
+    for py in 0..64 {
+        for pxi in 0..64 {
+            let (cx, cy) = (world(pxi as f64 + 0.5), -world(py as f64 + 0.5));
+            if (cx.hypot(cy) - 3.0).abs() > 0.5 * px {
+                continue;
+            }
+            let expected: f64 = (0..16 * 16)
+                .map(|k| {
+                    let (i, j) = ((k % 16) as f64 + 0.5, (k / 16) as f64 + 0.5);
+                    share(world(pxi as f64 + i / 16.0).hypot(world(py as f64 + j / 16.0)))
+                })
+                .sum::<f64>()
+                / 256.0;
+            let got = a[py * 64 + pxi] as f64;
+            assert!(
+                (got - expected).abs() < 0.15,
+                "ring pixel ({pxi}, {py}): {got} vs {expected}"
+            );
+            (sum_got, sum_want, n) = (sum_got + got, sum_want + expected, n + 1);
+        }
     }
+    assert!(n > 100, "{n} pixels in the band");
+    let (mean_got, mean_want) = (sum_got / n as f64, sum_want / n as f64);
+    assert!(
+        (mean_got - mean_want).abs() < want / 20.0 + 3.0 * 0.035 / (n as f64).sqrt(),
+        "ring band of {n} pixels: mean {mean_got} vs {mean_want}"
+    );
     // Two Rotates, each within the cap, that together outrun the sub-keys: one warning a
     // frame, at the primitive. Three turns need neither warning.
     let (_, said) = render(
