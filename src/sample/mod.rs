@@ -86,6 +86,58 @@ struct TimeTable {
     in_stratum: Vec<u16>,
 }
 
+/// A random permutation of `0..n`.
+fn permutation(n: usize, rng: &mut Rng) -> Vec<usize> {
+    let mut p: Vec<usize> = (0..n).collect();
+    for k in (1..n).rev() {
+        p.swap(k, rng.below_or_at(k));
+    }
+    p
+}
+
+/// The time stratum of each of a pixel's `sx` by `sy` samples (row-major cell order): a
+/// permutation of the `sx * sy` strata, drawn so that time is stratified jointly with each
+/// position axis wherever the grid is square.
+///
+/// A moving edge's coverage of a pixel is a step across a line in (x, t) (or (y, t)); drawn
+/// independently of the columns, the strata leave that plane no better than randomly
+/// sampled, and the error falls as N^-1/2. On an `n` by `n` grid the strata are instead
+/// cut into `n` blocks of `n`, and the block of cell (i, j) is a Latin square L(i, j): each
+/// column and each row then meets every block once, so the samples are stratified on an
+/// n by n grid in (x, t) and in (y, t) as well as in (x, y) (an orthogonal array of
+/// strength two). Within a block its `n` cells take the `n` strata in random order.
+/// The square is cyclic, with its rows, columns and symbols shuffled.
+///
+/// Grids that are not square get strata in random order, with no such coupling.
+fn time_strata(sx: usize, sy: usize, rng: &mut Rng) -> Vec<u16> {
+    let total = sx * sy;
+    if sx != sy || sx < 2 {
+        return permutation(total, rng)
+            .into_iter()
+            .map(|s| s as u16)
+            .collect();
+    }
+    let n = sx;
+    let (rows, cols, symbols) = (
+        permutation(n, rng),
+        permutation(n, rng),
+        permutation(n, rng),
+    );
+    let block = |i: usize, j: usize| symbols[(cols[i] + rows[j]) % n];
+    // The cells of each block, in cell order; then each block's strata in random order.
+    let mut cells: Vec<Vec<usize>> = vec![Vec::with_capacity(n); n];
+    for k in 0..total {
+        cells[block(k % n, k / n)].push(k);
+    }
+    let mut strata = vec![0u16; total];
+    for (b, members) in cells.iter().enumerate() {
+        for (&k, f) in members.iter().zip(permutation(n, rng)) {
+            strata[k] = (b * n + f) as u16;
+        }
+    }
+    strata
+}
+
 /// A frame's sample pattern tables.
 pub struct Patterns {
     pub sx: u32,
@@ -209,11 +261,7 @@ impl Patterns {
         let mut times = Vec::with_capacity(entries * n);
         for _ in 0..entries {
             let first = strata.len();
-            strata.extend(0..n as u16);
-            let perm = &mut strata[first..];
-            for k in (1..n).rev() {
-                perm.swap(k, rng.below_or_at(k));
-            }
+            strata.extend(time_strata(self.sx as usize, self.sy as usize, &mut rng));
             for &st in &strata[first..] {
                 let j = if self.jitter { rng.next_f32() } else { 0.5 };
                 times.push(((st as f32 + j) / n as f32).min(1.0 - f32::EPSILON));
@@ -261,6 +309,60 @@ mod tests {
             Patterns::new(2, 4, 4, true).offsets(3, 7).offsets,
             pa.offsets
         );
+    }
+
+    /// On square grids every column and every row of a pixel's samples meets each block
+    /// of n consecutive time strata once (time is stratified with x and with y), and
+    /// within a block the strata are not always dealt out in cell order; other grids
+    /// still get a permutation.
+    #[test]
+    fn time_strata_are_stratified_with_each_position_axis() {
+        for n in [2usize, 3, 4, 8, 16] {
+            let p = Patterns::new(3, n as u32, n as u32, true);
+            let mut in_order = 0;
+            for (x, y) in [(0, 0), (5, 9), (-3, 40)] {
+                let t = p.times(x, y);
+                let mut all: Vec<u16> = t.strata.to_vec();
+                all.sort();
+                assert_eq!(all, (0..(n * n) as u16).collect::<Vec<_>>());
+                for line in 0..n {
+                    let column: Vec<usize> = (0..n)
+                        .map(|j| t.strata[j * n + line] as usize / n)
+                        .collect();
+                    let row: Vec<usize> = (0..n)
+                        .map(|i| t.strata[line * n + i] as usize / n)
+                        .collect();
+                    for blocks in [column, row] {
+                        let mut b = blocks.clone();
+                        b.sort();
+                        assert_eq!(b, (0..n).collect::<Vec<_>>(), "{n}x{n}: {blocks:?}");
+                    }
+                }
+                // Times stay inside their strata.
+                for (time, st) in t.times.iter().zip(t.strata) {
+                    assert_eq!((time * (n * n) as f32) as u16, *st);
+                }
+                // Each block's cells in cell order, and whether their fine strata are
+                // too.
+                for b in 0..n {
+                    let fine: Vec<u16> = t
+                        .strata
+                        .iter()
+                        .filter(|&&st| st as usize / n == b)
+                        .map(|&st| st % n as u16)
+                        .collect();
+                    in_order += usize::from(fine.windows(2).all(|w| w[0] < w[1]));
+                }
+            }
+            assert!(
+                n < 4 || in_order < 3,
+                "{n}: fine strata always in cell order"
+            );
+        }
+        let t = Patterns::new(3, 4, 2, true);
+        let mut all: Vec<u16> = t.times(1, 1).strata.to_vec();
+        all.sort();
+        assert_eq!(all, (0..8).collect::<Vec<_>>());
     }
 
     /// Neighbouring pixels share an entry only by chance (one in the table size), and
