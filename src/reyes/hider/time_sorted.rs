@@ -5,7 +5,7 @@
 //! samples from that part (`live_window`), found by time in this table, instead of at every
 //! pixel of the box.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// Per time stratum, its samples (stratum-array indices) in order of time, and their times.
 #[derive(Default)]
@@ -67,32 +67,37 @@ pub(super) fn live_window(
         region[2] - 1.0,
         region[3] + 1.0,
     ];
-    let w = |p: &Vec3| if perspective { p.z } else { 1.0 };
-    let sides: [&dyn Fn(&Vec3) -> f32; 4] = [
-        &|p| p.x - x0 * w(p),
-        &|p| x1 * w(p) - p.x,
-        &|p| p.y - y0 * w(p),
-        &|p| y1 * w(p) - p.y,
-    ];
+    // The corners' x, y and w (the depth under perspective, 1 without), a corner a lane.
+    let lanes = |h: &[Vec3; 4]| {
+        let f = |g: fn(&Vec3) -> f32| Vec4::new(g(&h[0]), g(&h[1]), g(&h[2]), g(&h[3]));
+        let w = if perspective { f(|p| p.z) } else { Vec4::ONE };
+        (f(|p| p.x), f(|p| p.y), w)
+    };
+    let ((ax, ay, aw), (bx, by, bw)) = (lanes(a), lanes(b));
     // Taken a little narrower, against rounding in the quotients.
     const SHRINK: f32 = 1e-4;
     let mut outside: [(f32, f32); 4] = [(1.0, 0.0); 4];
-    for (side, out) in sides.iter().zip(outside.iter_mut()) {
-        let (mut lo, mut hi) = (f32::NEG_INFINITY, f32::INFINITY);
-        for c in 0..4 {
-            let (fa, fb) = (side(&a[c]), side(&b[c]));
-            if !(fa.is_finite() && fb.is_finite()) {
-                return Some((0.0, 1.0));
-            }
-            let d = fb - fa;
-            // Outside where fa + u d < 0.
-            if d > 0.0 {
-                hi = hi.min(-fa / d);
-            } else if d < 0.0 {
-                lo = lo.max(-fa / d);
-            } else if fa >= 0.0 {
-                hi = f32::NEG_INFINITY;
-            }
+    for (k, out) in outside.iter_mut().enumerate() {
+        // Side k's value at the corners at both ends: inside where it is positive. Four
+        // corners a step (this runs once a stratum for a surface rushing at the eye).
+        let (fa, fb) = match k {
+            0 => (ax - x0 * aw, bx - x0 * bw),
+            1 => (x1 * aw - ax, x1 * bw - bx),
+            2 => (ay - y0 * aw, by - y0 * bw),
+            _ => (y1 * aw - ay, y1 * bw - by),
+        };
+        if !(fa.is_finite() && fb.is_finite()) {
+            return Some((0.0, 1.0));
+        }
+        let d = fb - fa;
+        // Outside where fa + u d < 0: before the crossing -fa / d where the side is being
+        // entered (d > 0), after it where it is being left, always or never where d is 0.
+        let r = -fa / d;
+        let zero = Vec4::ZERO;
+        let mut hi = Vec4::select(d.cmpgt(zero), r, Vec4::INFINITY).min_element();
+        let lo = Vec4::select(d.cmplt(zero), r, Vec4::NEG_INFINITY).max_element();
+        if (d.cmpeq(zero) & fa.cmpge(zero)).any() {
+            hi = f32::NEG_INFINITY;
         }
         if lo < hi {
             *out = (lo + SHRINK, hi - SHRINK);
