@@ -1,7 +1,8 @@
 //! The hider: static against moving micropolygons at equal samples; the same slide as 2
-//! and as 5 keys, made by a moving transform or by deforming the patch itself; and a grid
-//! spinning one and a half turns, whose sub-keys (dozens) take the general moving path.
-//! See docs/benchmarks.md.
+//! and as 5 keys, made by a moving transform or by deforming the patch itself; the 2-key
+//! slide through each moving path in turn (the sheared index, the time strata, the general
+//! path); a grid rushing at the eye; and a grid spinning one and a half turns, whose
+//! sub-keys (dozens) take the general moving path. See docs/benchmarks.md.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -16,6 +17,7 @@ use streak::internals::reyes::camera::Camera;
 use streak::internals::reyes::grid::{Grid, GridInput, make_grid};
 use streak::internals::reyes::hider::Samples;
 use streak::internals::ri::transform::Op;
+use streak::internals::ri::options::MotionPaths;
 use streak::internals::ri::{Attributes, Chain, Options, Projection};
 use streak::internals::sample::Patterns;
 
@@ -28,6 +30,8 @@ enum GridMotion {
     /// The same slide, by this many deformation keys of the patch's own vertices.
     Deforming(usize),
     Spinning,
+    /// A Translate from depth 5 to depth 0.5 over the shutter: ten times larger at the end.
+    Rushing,
 }
 
 /// The slide's offset along x at `keys` evenly spaced times, and those times. The path is
@@ -75,6 +79,15 @@ fn setup(motion: GridMotion) -> (Camera, Grid) {
         xform.push(Motion::from_keys(
             &[0.0, 1.0],
             vec![Op::Rotate(0.0, DVec3::Z), Op::Rotate(540.0, DVec3::Z)],
+        ));
+    }
+    if motion == GridMotion::Rushing {
+        xform.push(Motion::from_keys(
+            &[0.0, 1.0],
+            vec![
+                Op::Translate(DVec3::ZERO),
+                Op::Translate(DVec3::new(0.0, 0.0, -4.5)),
+            ],
         ));
     }
     if let GridMotion::Sliding(keys) = motion {
@@ -125,26 +138,52 @@ fn check_slide(name: &str, grid: &Grid, still: &Grid, keys: usize) {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("hider");
     let (_, still) = setup(GridMotion::Still);
-    for (name, motion) in [
-        ("static_grid", GridMotion::Still),
-        // The earlier name of the 2-key transform slide.
-        ("moving_grid", GridMotion::Sliding(2)),
-        ("transform_5key", GridMotion::Sliding(5)),
-        ("deform_2key", GridMotion::Deforming(2)),
-        ("deform_5key", GridMotion::Deforming(5)),
-        ("spinning_grid", GridMotion::Spinning),
+    let all = MotionPaths::All;
+    // Hits of the 2-key slide through the default paths, which the forced paths must match.
+    let mut slide_hits = None;
+    for (name, motion, paths) in [
+        ("static_grid", GridMotion::Still, all),
+        // The earlier name of the 2-key transform slide (through the sheared index).
+        ("moving_grid", GridMotion::Sliding(2), all),
+        ("moving_grid_strata", GridMotion::Sliding(2), MotionPaths::Lean),
+        ("moving_grid_general", GridMotion::Sliding(2), MotionPaths::General),
+        ("transform_5key", GridMotion::Sliding(5), all),
+        ("deform_2key", GridMotion::Deforming(2), all),
+        ("deform_5key", GridMotion::Deforming(5), all),
+        ("rushing_grid", GridMotion::Rushing, all),
+        ("spinning_grid", GridMotion::Spinning, all),
     ] {
         let (cam, grid) = setup(motion);
         let patterns = Arc::new(Patterns::new(1, 4, 4, true));
         let mut s = Samples::new();
-        s.reset(16, 16, 32, 32, &patterns, (0.0, 1.0));
-        s.sample_grid(&grid, &cam);
+        s.paths = paths;
+        // Twice, as every iteration below follows another: a sheared index is made at once
+        // for a frame the worker's last buckets followed (`hider::sheared`).
+        for _ in 0..2 {
+            s.reset(16, 16, 32, 32, &patterns, (0.0, 1.0));
+            s.sample_grid(&grid, &cam);
+        }
         eprintln!(
-            "hider/{name}: {} tests, {} hits, efficiency {:.1}%",
+            "hider/{name}: {} tests, {} hits, efficiency {:.1}%, {} micropolygons through \
+             a sheared index",
             s.tests,
             s.hits,
-            100.0 * s.hits as f64 / s.tests.max(1) as f64
+            100.0 * s.hits as f64 / s.tests.max(1) as f64,
+            s.frame_micropolygons
         );
+        // Each forced path must record the hits the default paths record, and only the
+        // default may use the sheared index: a bench of a path that is not taken, or that
+        // draws another image, means nothing.
+        if motion == GridMotion::Sliding(2) {
+            let want = *slide_hits.get_or_insert(s.hits);
+            assert_eq!(s.hits, want, "hider/{name}: hits differ from hider/moving_grid");
+            assert_eq!(
+                s.frame_micropolygons > 0,
+                paths == all,
+                "hider/{name}: the sheared index served {} micropolygons",
+                s.frame_micropolygons
+            );
+        }
         if let GridMotion::Sliding(keys) | GridMotion::Deforming(keys) = motion {
             check_slide(name, &grid, &still, keys);
         }

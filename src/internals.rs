@@ -102,6 +102,10 @@ pub mod reyes {
 /// `crate::ri`: the scene builder.
 pub mod ri {
     pub use crate::ri::{Attributes, Chain, Context, Options, Prim, PrimKind, Projection, Scene};
+    /// `crate::ri::options`.
+    pub mod options {
+        pub use crate::ri::options::MotionPaths;
+    }
     /// `crate::ri::teapot`.
     pub mod teapot {
         pub use crate::ri::teapot::patch_points;
