@@ -103,16 +103,24 @@ def grid100_targets(rows):
             )
     out.append("")
     out.append(
-        "What stands in the way: the error per sample is the path tracer's (the table above "
-        "against `../shared/reference/README.md`), so the targets need samples that cost "
-        "less or that each say more. grid100's spheres follow three-key paths with motion in "
-        "depth; each key segment takes the lean path and the sheared index "
-        "(`docs/motion.md`, \"The paths agree\"), and the micropolygons whose bow is too "
-        "large for that take the general path. What is left of the time is the per-sample "
-        "work of those paths. The levers not yet built are sample times stratified jointly "
-        "with position (tried: about 13% less error at 16x16, held back by a coverage test "
-        "it exposed) and an analytic time mode that solves each spatial sample's covered "
-        "intervals from the edge functions.\n"
+        "What stands in the way: the error per sample is still close to the path tracer's "
+        "(the table above against `../shared/reference/README.md`), so the targets need "
+        "samples that cost less or that each say more. Sample times are stratified jointly "
+        "with each position axis (`docs/motion.md`, \"Sampling\"), which takes 1-14% off "
+        "the error, most at high counts; the rest of the distance is the cost per sample. "
+        "At 16x16 grid100 makes about 17 sample tests a hit, against 2.3 for the same "
+        "spheres held still (`streak render scene.rib --stats-json s.json`: "
+        "`sample_tests` over `sample_hits`). Its micropolygons are about a third of a "
+        "pixel; one moving across a bucket is boxed in every time stratum it crosses, and "
+        "a stratum has one sample a pixel, so each box looks at the samples of every pixel "
+        "it touches. The sheared index, whose cells are a quarter of a pixel, takes only "
+        "5% of those tests away here: a micropolygon's box in the moving frame grows by its "
+        "grid's stray from the frame (up to a pixel, from the motion in depth) and by the "
+        "tolerance within which grids share a frame. The levers not yet built are an index "
+        "finer than a pixel for micropolygons sampled by strata, and an analytic time mode "
+        "that solves each spatial sample's covered intervals from the edge functions; for "
+        "the latter, the spatial error alone bounds what it can reach: grid100 held still "
+        "at its middle key, 4x4 against 32x32, is 0.0055 RMSE, and 8x8 is 0.0020.\n"
     )
     return out
 
