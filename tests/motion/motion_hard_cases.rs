@@ -1,7 +1,8 @@
 //! The motion issue's hard cases, each against an exact time-averaged coverage or a
 //! clear error: motion across the whole frame, 64 segments at uneven times, a shutter of
 //! 1e-6, a polygon that collapses to a line at one key, NaN or infinite keys, the arc a
-//! turning bar sweeps, and the noise of a streak, which must have no structure.
+//! turning bar sweeps, a square rushing at the eye, and the noise of a streak, which must
+//! have no structure.
 //! (Flying through the eye plane and three turns in one shutter are in `stability.rs`
 //! and `motion_basics.rs`.)
 
@@ -631,4 +632,61 @@ fn turns_too_fast_for_sub_keys_blur_a_ring_with_a_warning() {
     );
     let (_, said) = render("MotionBegin [0 1]\nRotate 0 0 0 1\nRotate 1080 0 0 1\nMotionEnd\n");
     assert!(said.is_empty(), "{said:?}");
+}
+
+#[test]
+fn a_square_rushing_at_the_eye_covers_each_pixel_for_its_exact_share() {
+    // A 2x2 square moving from depth 5 to depth 0.05 over the shutter grows a hundredfold
+    // on screen; most of its micropolygons bow far off their chords and cross many pixels
+    // within one time stratum. A point of the view at screen position (sx, sy) (the
+    // shorter side spanning [-1, 1]) is on the square while its depth z(t) = 5 - 4.95 t is
+    // at most 1 / (tan 20 max(|sx|, |sy|)), from a time on to the shutter's close: each
+    // pixel's alpha is that share of the shutter, averaged over the pixel.
+    let (w, h) = (80usize, 60usize);
+    let src = format!(
+        "Format {w} {h} 1\nPixelSamples 8 8\nPixelFilter \"box\" 1 1\n\
+         Projection \"perspective\" \"fov\" [40]\nShutter 0 1\nWorldBegin\n\
+         Surface \"constant\"\n\
+         MotionBegin [0 1] Translate 0 0 5 Translate 0 0 0.05 MotionEnd\n\
+         Polygon \"P\" [-1 -1 0  1 -1 0  1 1 0  -1 1 0]\nWorldEnd\n"
+    );
+    let f = render_ok(&src, 2);
+    assert_finite(&f);
+    let a = alpha(&f);
+    let tan = 20f64.to_radians().tan();
+    let half = h as f64 / 2.0;
+    let share = |x: f64, y: f64| {
+        let (sx, sy) = ((x - w as f64 / 2.0) / half, (y - half) / half);
+        let reach = 1.0 / (tan * sx.abs().max(sy.abs()));
+        1.0 - ((5.0 - reach) / 4.95).clamp(0.0, 1.0)
+    };
+    let (mut sum_err, mut worst) = (0.0f64, (0.0f64, 0usize));
+    for py in 0..h {
+        for px in 0..w {
+            let want: f64 = (0..64)
+                .map(|k| {
+                    let (i, j) = ((k % 8) as f64 + 0.5, (k / 8) as f64 + 0.5);
+                    share(px as f64 + i / 8.0, py as f64 + j / 8.0)
+                })
+                .sum::<f64>()
+                / 64.0;
+            let err = a[py * w + px] as f64 - want;
+            sum_err += err;
+            if err.abs() > worst.0 {
+                worst = (err.abs(), py * w + px);
+            }
+        }
+    }
+    let mean = sum_err / (w * h) as f64;
+    // With 64 samples a pixel, stratified in time, one pixel's alpha is off by up to about
+    // 0.03, and the mean over the frame by a few hundred-thousandths. A path 1% too slow
+    // moves the mean by 0.003; a lost stretch of the shutter moves it by its share.
+    assert!(mean.abs() < 0.001, "mean alpha off by {mean}");
+    assert!(
+        worst.0 < 0.1,
+        "pixel ({}, {}) off by {}",
+        worst.1 % w,
+        worst.1 / w,
+        worst.0
+    );
 }
