@@ -16,8 +16,8 @@ use streak::internals::motion::Motion;
 use streak::internals::reyes::camera::Camera;
 use streak::internals::reyes::grid::{Grid, GridInput, make_grid};
 use streak::internals::reyes::hider::Samples;
-use streak::internals::ri::transform::Op;
 use streak::internals::ri::options::MotionPaths;
+use streak::internals::ri::transform::Op;
 use streak::internals::ri::{Attributes, Chain, Options, Projection};
 use streak::internals::sample::Patterns;
 
@@ -145,8 +145,16 @@ fn bench(c: &mut Criterion) {
         ("static_grid", GridMotion::Still, all),
         // The earlier name of the 2-key transform slide (through the sheared index).
         ("moving_grid", GridMotion::Sliding(2), all),
-        ("moving_grid_strata", GridMotion::Sliding(2), MotionPaths::Lean),
-        ("moving_grid_general", GridMotion::Sliding(2), MotionPaths::General),
+        (
+            "moving_grid_strata",
+            GridMotion::Sliding(2),
+            MotionPaths::Lean,
+        ),
+        (
+            "moving_grid_general",
+            GridMotion::Sliding(2),
+            MotionPaths::General,
+        ),
         ("transform_5key", GridMotion::Sliding(5), all),
         ("deform_2key", GridMotion::Deforming(2), all),
         ("deform_5key", GridMotion::Deforming(5), all),
@@ -176,7 +184,10 @@ fn bench(c: &mut Criterion) {
         // draws another image, means nothing.
         if motion == GridMotion::Sliding(2) {
             let want = *slide_hits.get_or_insert(s.hits);
-            assert_eq!(s.hits, want, "hider/{name}: hits differ from hider/moving_grid");
+            assert_eq!(
+                s.hits, want,
+                "hider/{name}: hits differ from hider/moving_grid"
+            );
             assert_eq!(
                 s.frame_micropolygons > 0,
                 paths == all,
