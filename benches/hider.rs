@@ -96,6 +96,7 @@ fn setup(motion: GridMotion) -> (Camera, Grid) {
         key: 1,
         origin: 1,
         raster_radius: 32.0,
+        aovs: &streak::internals::reyes::aov::NO_AOVS,
     };
     let (grid, _, _) = make_grid(&cam, &input, 48, 48);
     (cam, grid)

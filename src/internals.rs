@@ -73,6 +73,10 @@ pub mod procedural {
 /// `crate::reyes`: the renderer's stages.
 pub mod reyes {
     pub use crate::reyes::{Counts, RenderConfig, render};
+    /// `crate::reyes::aov`.
+    pub mod aov {
+        pub use crate::reyes::aov::NO_AOVS;
+    }
     /// `crate::reyes::bound`.
     pub mod bound {
         pub use crate::reyes::bound::camera_bound;

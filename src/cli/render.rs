@@ -8,6 +8,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::output::{self, Channels, Encoding, Format, Provenance};
+use crate::reyes::aov::{AovSet, Mode};
 use crate::reyes::{Counts, RenderConfig, render};
 use crate::ri::{Context, Options, Scene};
 use crate::rib::{Diagnostics, Loc};
@@ -104,6 +105,9 @@ struct Target {
     path: PathBuf,
     format: Format,
     channels: Channels,
+    /// The arbitrary output variable it writes instead of channels: its first scalar in
+    /// a pixel's run (`Image::aov`) and its scalar count.
+    aov: Option<(usize, usize)>,
     /// Where messages point: the Display request, or `-o` when it replaced the name.
     here: String,
 }
@@ -171,7 +175,8 @@ impl State<'_> {
         if !self.window_has_pixels(&o, scene.frame) {
             return;
         }
-        let targets = self.targets(&o, scene.frame);
+        let (aovs, modes) = crate::reyes::aov::resolve(&o, &scene.prims);
+        let targets = self.targets(&o, scene.frame, (&aovs, &modes));
         if let Some(Window::Tile(_)) = self.window
             && let Some(t) = targets.iter().find(|t| t.format != Format::Exr)
         {
@@ -273,7 +278,12 @@ impl State<'_> {
 
     /// Where each Display of the frame goes; a Display of an unknown mode is reported and
     /// left out.
-    fn targets(&mut self, o: &Options, frame_no: i32) -> Vec<Target> {
+    fn targets(
+        &mut self,
+        o: &Options,
+        frame_no: i32,
+        (aovs, modes): (&AovSet, &[Mode]),
+    ) -> Vec<Target> {
         let mut displays = o.displays.clone();
         if displays.is_empty() {
             displays.push(crate::ri::Display {
@@ -282,6 +292,7 @@ impl State<'_> {
                 mode: "rgba".into(),
                 params: Default::default(),
                 loc: None,
+                declared: None,
             });
         }
         let mut targets = Vec::new();
@@ -332,20 +343,53 @@ impl State<'_> {
                 path = beside;
             }
             let format = output::format_for(&driver, &path);
-            let Some(channels) = Channels::parse(&d.mode) else {
-                eprintln!(
-                    "{here}: error: Display \"{name}\": unknown mode \"{}\" (Streak has {})",
-                    d.mode,
-                    Channels::names().collect::<Vec<_>>().join(", ")
-                );
-                self.failed = true;
-                continue;
+            let (channels, aov) = match modes.get(i) {
+                Some(Mode::Aov(k)) => {
+                    let a = &aovs.list[*k];
+                    if format != Format::Exr {
+                        eprintln!(
+                            "{here}: error: Display \"{name}\": the arbitrary output \"{}\" is \
+                             written as floats, to OpenEXR only; name the file .exr or the \
+                             driver \"exr\"",
+                            a.name
+                        );
+                        self.failed = true;
+                        continue;
+                    }
+                    let none = Channels {
+                        rgb: false,
+                        a: false,
+                        z: false,
+                    };
+                    (none, Some((a.at, a.comps)))
+                }
+                Some(Mode::Refused(why)) => {
+                    eprintln!(
+                        "{here}: error: Display \"{name}\": unknown mode \"{}\": {why}",
+                        d.mode
+                    );
+                    self.failed = true;
+                    continue;
+                }
+                _ => match Channels::parse(&d.mode) {
+                    Some(c) => (c, None),
+                    None => {
+                        eprintln!(
+                            "{here}: error: Display \"{name}\": unknown mode \"{}\" (Streak has {})",
+                            d.mode,
+                            Channels::names().collect::<Vec<_>>().join(", ")
+                        );
+                        self.failed = true;
+                        continue;
+                    }
+                },
             };
             targets.push(Target {
                 display: i,
                 path,
                 format,
                 channels,
+                aov,
                 here,
             });
         }
@@ -387,15 +431,19 @@ impl State<'_> {
                 settings: Provenance::settings_for(frame_no, t.display, self.args.no_exec),
             };
             let window = o.crop_pixels();
-            match output::write(
-                img,
-                &t.path,
-                t.format,
-                t.channels,
-                &enc,
-                window,
-                &provenance,
-            ) {
+            let written = match t.aov {
+                Some(aov) => output::write_aov(img, &t.path, aov, window, &provenance),
+                None => output::write(
+                    img,
+                    &t.path,
+                    t.format,
+                    t.channels,
+                    &enc,
+                    window,
+                    &provenance,
+                ),
+            };
+            match written {
                 Ok(()) => {
                     self.written.insert(t.path, frame_no);
                 }

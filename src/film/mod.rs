@@ -581,6 +581,10 @@ pub struct Image {
     pub height: u32,
     pub rgba: Vec<[f32; 4]>,
     pub z: Vec<f32>,
+    /// Arbitrary output variables, `aov_width` scalars a pixel, row by row (empty when
+    /// the frame has none; `reyes::aov` says which variable is where).
+    pub aov: Vec<f32>,
+    pub aov_width: usize,
 }
 
 impl Image {
@@ -591,6 +595,8 @@ impl Image {
             height,
             rgba: vec![[0.0; 4]; n],
             z: vec![background_z; n],
+            aov: Vec::new(),
+            aov_width: 0,
         }
     }
 }

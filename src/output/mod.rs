@@ -123,6 +123,47 @@ pub fn write(
     })
 }
 
+/// Writes arbitrary output variable `aov` of `img` (its `comps` scalars from scalar
+/// `at` of each pixel's run in `Image::aov`) over `window` to the OpenEXR file `path`,
+/// as floats just as they were filtered (no exposure, no quantization): a three-scalar
+/// variable as channels R, G and B, a float as Y.
+pub fn write_aov(
+    img: &Image,
+    path: &Path,
+    (at, comps): (usize, usize),
+    window: Window,
+    provenance: &Provenance,
+) -> Result<(), String> {
+    let names: &[&str] = if comps == 3 { &["R", "G", "B"] } else { &["Y"] };
+    let (x0, x1, y0, y1) = window;
+    let (w, k) = (img.width as usize, img.aov_width);
+    let channels = names
+        .iter()
+        .enumerate()
+        .map(|(c, name)| {
+            let mut v = Vec::with_capacity((x1 - x0) as usize * (y1 - y0) as usize);
+            for y in y0 as usize..y1 as usize {
+                for x in x0 as usize..x1 as usize {
+                    v.push(
+                        img.aov
+                            .get((y * w + x) * k + at + c)
+                            .copied()
+                            .unwrap_or(0.0),
+                    );
+                }
+            }
+            (name.to_string(), v)
+        })
+        .collect();
+    let planes = exr::Planes {
+        display: (img.width, img.height),
+        window,
+        channels,
+        provenance: Some(provenance.clone()),
+    };
+    write_via_temp(path, |tmp| exr::write_planes(planes, tmp))
+}
+
 /// Runs `write` on a temporary name beside `path`, then renames the result into place;
 /// on failure the temporary file is removed and `path` is left as it was.
 pub fn write_via_temp(

@@ -4,11 +4,13 @@
 //! split tree, so `node` can take it without depending on the scheduler (`render`),
 //! which holds one and hands it to every node.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 use crate::ri::{Light, Options, Prim, Procedural, Scene};
 use crate::rib::{Diagnostics, Loc};
 
+use super::aov::{AovSet, Mode, resolve};
 use super::camera::Camera;
 use super::check::{BoundSites, check_children};
 use super::id::Id;
@@ -38,13 +40,22 @@ pub struct FrameContext<'a> {
     pub(super) check_bounds: bool,
     /// With `check_bounds`, the children outside their bounds, per procedural request.
     pub(super) bound_sites: Mutex<BoundSites>,
+    /// The frame's arbitrary output variables (empty for most frames), what each
+    /// display's mode is, and per variable whether a shader of the frame wrote it.
+    pub aovs: AovSet,
+    pub(super) aov_modes: Vec<Mode>,
+    pub(super) aov_written: Vec<AtomicBool>,
 }
 
 impl<'a> FrameContext<'a> {
     pub fn new(scene: &'a Scene) -> FrameContext<'a> {
         let o = &scene.options;
         let view = View::new(o, scene.camera.clone());
+        let (aovs, aov_modes) = resolve(o, &scene.prims);
         FrameContext {
+            aov_written: aovs.list.iter().map(|_| AtomicBool::new(false)).collect(),
+            aovs,
+            aov_modes,
             options: o.clone(),
             camera: view.camera.clone(),
             view,
@@ -56,6 +67,37 @@ impl<'a> FrameContext<'a> {
             record_expansions: true,
             check_bounds: false,
             bound_sites: Mutex::default(),
+        }
+    }
+
+    /// Notes that a grid's shading wrote the output variables `wrote` says it did.
+    pub fn note_aovs_written(&self, wrote: &[bool]) {
+        for (flag, &w) in self.aov_written.iter().zip(wrote) {
+            if w {
+                flag.store(true, Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// Warns, at each display of an output variable no shader of the frame wrote, that
+    /// its channels are 0.
+    pub(super) fn warn_unwritten_aovs(&self) {
+        for (disp, mode) in self.options.displays.iter().zip(&self.aov_modes) {
+            let Mode::Aov(k) = *mode else { continue };
+            if self.aov_written[k].load(Ordering::Relaxed) {
+                continue;
+            }
+            if let Some(loc) = &disp.loc {
+                let mut d = self.diags.lock().unwrap_or_else(|e| e.into_inner());
+                d.warning(
+                    loc,
+                    format!(
+                        "Display \"{}\": no shader of the frame writes \"{}\" (no surface \
+                         shader has an output parameter of that name); its channels are 0",
+                        disp.name, self.aovs.list[k].name
+                    ),
+                );
+            }
         }
     }
 

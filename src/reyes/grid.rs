@@ -3,12 +3,14 @@
 
 use glam::{DMat3, DMat4, DVec3, Vec2, Vec3};
 use smallvec::SmallVec;
+use std::sync::Arc;
 
 use crate::geom::{Diced, Surface};
 use crate::ri::{Attributes, Chain, Handedness, Light};
 
+use super::aov::AovSet;
 use super::camera::Camera;
-use super::shade::{ShadeInput, shade};
+use super::shade::{AovPoints, ShadeInput, Shaded, aov_values, shade};
 use super::times::{grid_times, motion_times};
 
 pub(super) mod lean_boxes;
@@ -68,6 +70,13 @@ pub struct Grid {
     /// Every micropolygon is fully opaque and not matte: the hider's plain nearest-point
     /// path serves the whole grid.
     pub solid: bool,
+    /// Per micropolygon, in a frame with arbitrary outputs: the mean of its corners'
+    /// output variables (`AovSet::width` scalars each, micropolygon after micropolygon),
+    /// premultiplied as the shader left them, like `color`; None in other frames.
+    pub aov: Option<Arc<[f32]>>,
+    /// Which of the frame's output variables this grid's shading wrote; empty without
+    /// outputs.
+    pub aov_wrote: Vec<bool>,
 }
 
 impl Grid {
@@ -96,6 +105,7 @@ impl Grid {
             + self.hidden_depth.len() * 4
             + self.visible.len()
             + self.lean.bytes()
+            + self.aov.as_ref().map_or(0, |a| a.len() * 4)
     }
 }
 
@@ -121,6 +131,8 @@ pub struct GridInput<'a> {
     pub origin: u64,
     /// Half the diagonal of the node's raster rectangle, for choosing sub-keys.
     pub raster_radius: f64,
+    /// The frame's arbitrary output variables (usually none).
+    pub aovs: &'a AovSet,
 }
 
 /// Dices, moves and shades. Also returns the nanoseconds spent on geometry and shading.
@@ -136,8 +148,10 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
     let t1 = std::time::Instant::now();
     let n_at = |v: usize| diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n));
     let shaded_n = super::shade::displace(cam, g.attrs, g.xform, &diced, &mut pos, &n_at);
-    let (ci, oi) = shade_vertices(cam, g, &diced, &pos[0], &normals, shaded_n.as_ref());
-    let (color, opacity) = micropolygon_means(&ci, &oi, nu, nv);
+    let shaded = shade_vertices(cam, g, &diced, &pos[0], &normals, shaded_n.as_ref());
+    let (color, opacity) = micropolygon_means(&shaded.ci, &shaded.oi, nu, nv);
+    let aov = (!g.aovs.is_empty())
+        .then(|| Arc::from(micropolygon_aov_means(&shaded.aov, g.aovs.width, nu, nv)));
     let moving = times.len() > 1;
     let (visible, away_sign) = visibility(cam, g.attrs, &pos, &diced.kept, (nu, nv));
     let raster = if moving {
@@ -176,6 +190,8 @@ pub fn make_grid(cam: &Camera, g: &GridInput, nu: usize, nv: usize) -> (Grid, u6
         lean,
         matte: g.attrs.matte,
         solid,
+        aov,
+        aov_wrote: shaded.wrote,
     };
     let t2 = std::time::Instant::now();
     (
@@ -242,7 +258,7 @@ fn shade_vertices(
     p0: &[Vec3],
     normals: &NormalMap,
     displaced: Option<&super::shade::Displaced>,
-) -> (Vec<Vec3>, Vec<Vec3>) {
+) -> Shaded {
     let lights: Vec<&Light> = g
         .attrs
         .lights
@@ -253,8 +269,9 @@ fn shade_vertices(
         Some(d) => d.normals[v],
         None => diced.n.get(v).map_or(Vec3::ZERO, |&n| normals.apply(n)),
     };
-    let sl =
-        super::shade::shade_grid_sl(cam, g.attrs, g.xform, &lights, diced, p0, &n_at, displaced);
+    let sl = super::shade::shade_grid_sl(
+        cam, g.attrs, g.xform, &lights, diced, p0, &n_at, displaced, g.aovs,
+    );
     if let Some(shaded) = sl {
         return shaded;
     }
@@ -293,7 +310,59 @@ fn shade_vertices(
         ci.push(c);
         oi.push(o);
     }
-    (ci, oi)
+    if g.aovs.is_empty() {
+        return Shaded {
+            ci,
+            oi,
+            aov: Vec::new(),
+            wrote: Vec::new(),
+        };
+    }
+    builtin_aovs(cam, g, diced, p0, &n_at, (ci, oi))
+}
+
+/// A built-in surface's shading with the frame's output variables: it has no output
+/// parameters, so its outputs are Ci, Oi and the globals. Kept out of the per-vertex
+/// loop of `shade_vertices`, which frames without outputs run.
+#[cold]
+#[inline(never)]
+fn builtin_aovs(
+    cam: &Camera,
+    g: &GridInput,
+    diced: &Diced,
+    p0: &[Vec3],
+    n_at: &dyn Fn(usize) -> Vec3,
+    (ci, oi): (Vec<Vec3>, Vec<Vec3>),
+) -> Shaded {
+    let pts = AovPoints {
+        cam,
+        attrs: g.attrs,
+        diced,
+        p0,
+        n_at,
+    };
+    let (aov, wrote) = aov_values(g.aovs, &pts, (&ci, &oi), |_| None);
+    Shaded { ci, oi, aov, wrote }
+}
+
+/// Each micropolygon's output variables, `width` scalars a vertex in `vals`: the mean of
+/// its four corners', summed in the order `micropolygon_means` sums the colour (so that
+/// an output of `Ci` is the colour to the bit).
+#[cold]
+#[inline(never)]
+fn micropolygon_aov_means(vals: &[f32], width: usize, nu: usize, nv: usize) -> Vec<f32> {
+    let w = nu + 1;
+    let mut out = Vec::with_capacity(nu * nv * width);
+    for j in 0..nv {
+        for i in 0..nu {
+            let idx = corners(w, i, j);
+            for c in 0..width {
+                let sum = idx.iter().fold(0.0f32, |s, &k| s + vals[k * width + c]);
+                out.push(sum * 0.25);
+            }
+        }
+    }
+    out
 }
 
 /// Each micropolygon's colour and opacity: the mean of its four corners'.
@@ -670,6 +739,7 @@ mod tests {
             key: 1,
             origin: 1,
             raster_radius: 8.0,
+            aovs: &crate::reyes::aov::NO_AOVS,
         }
     }
 

@@ -15,7 +15,7 @@ use std::sync::{Arc, Mutex};
 
 use crate::film::IntFilter;
 
-use super::hider::{SampleTile, filter_tiles};
+use super::hider::{SampleTile, filter_aov_tiles, filter_tiles};
 
 /// `[x0, x1) x [y0, y1)` in pixels.
 pub type Rect = (i32, i32, i32, i32);
@@ -25,6 +25,8 @@ pub struct Tile {
     pub rect: Rect,
     pub rgba: Vec<[f32; 4]>,
     pub z: Vec<f32>,
+    /// The arbitrary output variables, `AovSet::width` scalars a pixel; empty without.
+    pub aov: Vec<f32>,
 }
 
 struct Piece {
@@ -223,6 +225,8 @@ impl Handover {
         let mut rgba = vec![[0.0; 4]; n];
         let mut z = vec![self.background_z; n];
         filter_tiles(filter, &refs, rect, &mut rgba, &mut z, self.background_z);
+        let mut aov = Vec::new();
+        filter_aov_tiles(filter, &refs, rect, &mut aov);
         drop(refs);
         drop(held);
         for nb in self.neighbours(c) {
@@ -235,6 +239,6 @@ impl Handover {
                 p.users > 0
             });
         }
-        Tile { rect, rgba, z }
+        Tile { rect, rgba, z, aov }
     }
 }

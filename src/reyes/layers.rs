@@ -57,6 +57,38 @@ impl Layers {
         self.pool.push((l, next));
     }
 
+    /// Sample `cell`'s layers in front of its opaque point (at depth `z` with tie-break
+    /// `key`), in (depth, key) order, one per sheet of a primitive: what is composited
+    /// over the opaque point. None when there are none.
+    #[inline]
+    fn in_front(&self, cell: usize, z: f32, key: u64) -> Option<SmallVec<[Layer; 8]>> {
+        let &head = self.head.get(cell)?;
+        let mut front: SmallVec<[Layer; 8]> = SmallVec::new();
+        let mut at = head;
+        while at != NO_LAYER {
+            let (l, next) = self.pool[at as usize];
+            // A layer recorded before a nearer opaque point arrived is hidden by it.
+            if l.z < z || (l.z == z && l.key < key) {
+                front.push(l);
+            }
+            at = next;
+        }
+        if front.is_empty() {
+            return None;
+        }
+        front.sort_by(|a, b| a.z.total_cmp(&b.z).then(a.key.cmp(&b.key)));
+        let mut kept: SmallVec<[Layer; 8]> = SmallVec::new();
+        for l in front {
+            let same_sheet = kept
+                .iter()
+                .any(|k| k.surface == l.surface && (l.z - k.z).abs() <= SAME_SHEET * l.z.abs());
+            if !same_sheet {
+                kept.push(l);
+            }
+        }
+        Some(kept)
+    }
+
     /// Sample `cell`'s colour and alpha: its layers in front of the opaque point (`opaque`
     /// at depth `z` with tie-break `key`), in (depth, key) order, composited front to back
     /// over it; and the nearest depth.
@@ -100,6 +132,51 @@ impl Layers {
         c += through * opaque.truncate();
         a += through.dot(Vec3::splat(1.0 / 3.0)) * opaque.w;
         (c.extend(a), kept[0].z.min(z))
+    }
+
+    /// Sample `cell`'s arbitrary output variables, composited as `composite` composites
+    /// the colour: `out` starts as the opaque point's values (premultiplied, as colours
+    /// are), and each layer in front adds its own (`values(key)`, None for none) through
+    /// what the layers in front of it let pass. `comps` gives each variable's scalar count
+    /// in order: a three-scalar one passes each channel's share, as the colour does, and
+    /// a float the channels' mean, as alpha does.
+    pub fn composite_values<'a>(
+        &self,
+        cell: usize,
+        (z, key): (f32, u64),
+        comps: &[u8],
+        values: impl Fn(u64) -> Option<&'a [f32]>,
+        out: &mut [f32],
+    ) {
+        let Some(kept) = self.in_front(cell, z, key) else {
+            return;
+        };
+        let mut acc: SmallVec<[f32; 16]> = SmallVec::from_elem(0.0, out.len());
+        let mut through = Vec3::ONE;
+        let spread = |acc: &mut [f32], through: Vec3, v: &[f32]| {
+            let mut at = 0;
+            for &n in comps {
+                if n == 3 {
+                    let add = through * Vec3::from_slice(&v[at..at + 3]);
+                    for (a, x) in acc[at..at + 3].iter_mut().zip(add.to_array()) {
+                        *a += x;
+                    }
+                } else {
+                    acc[at] += through.dot(Vec3::splat(1.0 / 3.0)) * v[at];
+                }
+                at += n as usize;
+            }
+        };
+        for l in &kept {
+            if !l.matte
+                && let Some(v) = values(l.key)
+            {
+                spread(&mut acc, through, v);
+            }
+            through *= Vec3::ONE - Vec3::from_array(l.opacity);
+        }
+        spread(&mut acc, through, out);
+        out.copy_from_slice(&acc);
     }
 }
 

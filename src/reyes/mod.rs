@@ -1,6 +1,7 @@
 //! The REYES pipeline: bucket scheduling, bound, cull, split, dice, shade, sample, filter.
 //! It reads the scene from `ri` and never the RIB text itself.
 
+pub mod aov;
 pub(crate) mod bound;
 pub(crate) mod camera;
 pub(crate) mod check;

@@ -238,8 +238,12 @@ impl Node {
             key: self.id.key(),
             origin: self.id.ancestor_key(self.split_depth as usize),
             raster_radius,
+            aovs: &ctx.aovs,
         };
         let (g, geo_ns, shade_ns) = make_grid(&ctx.camera, &input, nu as usize, nv as usize);
+        if !g.aov_wrote.is_empty() {
+            ctx.note_aovs_written(&g.aov_wrote);
+        }
         let g = Arc::new(g);
         bump(&ctx.stats.geometry_ns, geo_ns);
         bump(&ctx.stats.shading_ns, shade_ns);

@@ -15,6 +15,7 @@ use crate::ri::Scene;
 use crate::rib::Diagnostic;
 use crate::sample::Patterns;
 
+use super::aov::{AovSet, Mode};
 use super::context::{Expansion, FrameContext};
 use super::grid::Grid;
 use super::handover::{Handover, Tile};
@@ -64,6 +65,10 @@ pub struct RenderResult {
     /// the procedural's location (so the list is the same for any thread count); empty
     /// unless `RenderConfig::record_expansions`.
     pub expansions: Vec<Expansion>,
+    /// The frame's arbitrary output variables (where each is in `Image::aov`) and what
+    /// each display's mode was taken to be.
+    pub aovs: AovSet,
+    pub aov_modes: Vec<Mode>,
 }
 
 /// The frame's buckets and what they hold for one another, shared by all workers of one
@@ -619,7 +624,11 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     buckets.ctx.check_bounds = cfg.check_bounds;
     buckets.ctx.record_expansions = cfg.record_expansions;
     let o = &scene.options;
-    let image = Image::new(o.xres, o.yres, BACKGROUND_Z);
+    let mut image = Image::new(o.xres, o.yres, BACKGROUND_Z);
+    if !buckets.ctx.aovs.is_empty() {
+        image.aov_width = buckets.ctx.aovs.width;
+        image.aov = vec![0.0; image.rgba.len() * image.aov_width];
+    }
     let t0 = Instant::now();
     // Surfaces the scene builder dropped on arrival were culled by the same test a root
     // node makes (`reyes::view`), so they count as primitives culled by the frustum.
@@ -664,13 +673,19 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
                 let src = (y - y0) as usize * tw..(y - y0 + 1) as usize * tw;
                 let dst = y as usize * xres + x0 as usize;
                 image.rgba[dst..dst + tw].copy_from_slice(&t.rgba[src.clone()]);
-                image.z[dst..dst + tw].copy_from_slice(&t.z[src]);
+                image.z[dst..dst + tw].copy_from_slice(&t.z[src.clone()]);
+                let k = image.aov_width;
+                if k > 0 && !t.aov.is_empty() {
+                    image.aov[dst * k..(dst + tw) * k]
+                        .copy_from_slice(&t.aov[src.start * k..src.end * k]);
+                }
             }
         }
     };
     let threads = cfg.threads.max(1);
     let worker = || {
         let mut samples = Samples::new();
+        samples.aov_comps = buckets.ctx.aovs.comps();
         loop {
             let k = next.fetch_add(1, Ordering::Relaxed);
             if k >= nb {
@@ -714,6 +729,7 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     let filter_s = t1.elapsed().as_secs_f64();
     let sampling_s = t1.duration_since(t0).as_secs_f64();
     drop(roots);
+    buckets.ctx.warn_unwritten_aovs();
     let counts = buckets.ctx.stats.snapshot();
     let mut expansions = buckets
         .ctx
@@ -751,6 +767,8 @@ fn render_scene(scene: &Scene, cfg: &RenderConfig) -> RenderResult {
     });
     diagnostics.dedup();
     RenderResult {
+        aovs: buckets.ctx.aovs.clone(),
+        aov_modes: buckets.ctx.aov_modes.clone(),
         image,
         counts,
         diagnostics,

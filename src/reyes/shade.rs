@@ -3,6 +3,7 @@
 
 use glam::{DMat4, Vec2, Vec3};
 
+use super::aov::AovSet;
 use super::camera::Camera;
 use crate::geom::{Diced, Moves};
 use crate::ri::{Attributes, Chain, Light, LightKind, SurfaceShader};
@@ -145,7 +146,8 @@ pub fn shade_grid_sl(
     p0: &[Vec3],
     n_at: &dyn Fn(usize) -> Vec3,
     displaced: Option<&Displaced>,
-) -> Option<(Vec<Vec3>, Vec<Vec3>)> {
+    aovs: &AovSet,
+) -> Option<Shaded> {
     let sl_lights = lights
         .iter()
         .any(|l| matches!(l.kind, LightKind::Program(_)));
@@ -184,6 +186,13 @@ pub fn shade_grid_sl(
         &set.printed,
     );
     let n = p0.len();
+    // The surface's outputs, before the atmosphere runs (Ci and Oi are taken after it,
+    // as the image has them).
+    let outputs: Vec<Option<Vec<f32>>> = aovs
+        .list
+        .iter()
+        .map(|a| shader_output(&r, &a.name, a.comps))
+        .collect();
     let (mut ci, mut oi) = (r.global("Ci"), r.global("Oi"));
     // The atmosphere sees the surface's Ci and Oi and changes them, and reads the
     // surface's parameters with surface().
@@ -210,7 +219,132 @@ pub fn shade_grid_sl(
             _ => vec![default; n],
         }
     };
-    Some((read(ci, Vec3::ZERO), read(oi, Vec3::ONE)))
+    let (ci, oi) = (read(ci, Vec3::ZERO), read(oi, Vec3::ONE));
+    let (aov, wrote) = aov_values(
+        aovs,
+        &AovPoints {
+            cam,
+            attrs,
+            diced,
+            p0,
+            n_at,
+        },
+        (&ci, &oi),
+        |k| outputs[k].as_deref(),
+    );
+    Some(Shaded { ci, oi, aov, wrote })
+}
+
+/// What shading leaves at a grid's vertices: colour and opacity and, in a frame with
+/// arbitrary outputs, their values (`AovSet::width` a vertex, vertex after vertex) and
+/// which of the variables a shader wrote.
+pub struct Shaded {
+    pub ci: Vec<Vec3>,
+    pub oi: Vec<Vec3>,
+    pub aov: Vec<f32>,
+    pub wrote: Vec<bool>,
+}
+
+/// What a run left in variable `name` of `comps` scalars, component-major, one per
+/// point: an output parameter of that name and size, or else a global the shader used.
+fn shader_output(r: &sl::RunResult, name: &str, comps: usize) -> Option<Vec<f32>> {
+    if let Some(p) = r.program.param(name) {
+        let fits = p.output
+            && p.ty.array.is_none()
+            && p.ty.base != sl::types::Base::String
+            && p.ty.base.comps() == comps;
+        return if fits { r.param(name) } else { None };
+    }
+    if name == "Ci" || name == "Oi" {
+        return None;
+    }
+    r.global(name).filter(|v| v.len() == comps * r.n)
+}
+
+/// The grid a frame's outputs are read from when no shader wrote them: the globals as
+/// the grid's vertices have them at shutter open.
+pub struct AovPoints<'a> {
+    pub cam: &'a Camera,
+    pub attrs: &'a Attributes,
+    pub diced: &'a Diced,
+    pub p0: &'a [Vec3],
+    pub n_at: &'a dyn Fn(usize) -> Vec3,
+}
+
+impl AovPoints<'_> {
+    /// Global `name` at vertex `i` (three scalars; a float in the first), None for a name
+    /// that is not one of the globals an output can name (`aov::is_global`).
+    fn global(&self, name: &str, i: usize) -> Option<[f32; 3]> {
+        let d = self.diced;
+        let uv = || {
+            let w = d.nu + 1;
+            let [u0, u1, v0, v1] = d.uv.0;
+            let (du, dv) = (
+                (u1 - u0) / d.nu.max(1) as f32,
+                (v1 - v0) / d.nv.max(1) as f32,
+            );
+            (u0 + (i % w) as f32 * du, v0 + (i / w) as f32 * dv)
+        };
+        let v3 = |v: Vec3| Some(v.to_array());
+        let f = |x: f32| Some([x, 0.0, 0.0]);
+        match name {
+            "P" => v3(self.p0[i]),
+            "N" | "Ng" => v3((self.n_at)(i)),
+            "I" if self.cam.perspective => v3(self.p0[i]),
+            "I" => v3(Vec3::new(0.0, 0.0, self.p0[i].z)),
+            "Cs" => v3(d.cs.as_ref().map_or(self.attrs.color, |c| c[i])),
+            "Os" => v3(d.os.as_ref().map_or(self.attrs.opacity, |c| c[i])),
+            "s" => f(d.st_at(i).x),
+            "t" => f(d.st_at(i).y),
+            "u" => f(uv().0),
+            "v" => f(uv().1),
+            _ => None,
+        }
+    }
+}
+
+/// The frame's output variables at each vertex, vertex after vertex, and which a shader
+/// wrote: `Ci` and `Oi` as the image has them, what `from_shader(k)` gives for variable
+/// `k` (component-major), or else the global of that name; a variable none of these
+/// gives is 0 at every vertex.
+pub fn aov_values<'a>(
+    aovs: &AovSet,
+    pts: &AovPoints,
+    (ci, oi): (&[Vec3], &[Vec3]),
+    from_shader: impl Fn(usize) -> Option<&'a [f32]>,
+) -> (Vec<f32>, Vec<bool>) {
+    let (n, w) = (pts.p0.len(), aovs.width);
+    let mut out = vec![0.0f32; n * w];
+    let mut wrote = vec![false; aovs.list.len()];
+    for (k, a) in aovs.list.iter().enumerate() {
+        let slot = |i: usize| i * w + a.at..i * w + a.at + a.comps;
+        match a.name.as_str() {
+            name @ ("Ci" | "Oi") => {
+                let src = if name == "Ci" { ci } else { oi };
+                for (i, c) in src.iter().enumerate() {
+                    out[slot(i)].copy_from_slice(&c.to_array()[..a.comps]);
+                }
+            }
+            name => {
+                if let Some(v) = from_shader(k) {
+                    for i in 0..n {
+                        for (c, o) in out[slot(i)].iter_mut().enumerate() {
+                            *o = v[c * n + i];
+                        }
+                    }
+                } else if super::aov::is_global(name) {
+                    for i in 0..n {
+                        let g = pts.global(name, i).unwrap_or_default();
+                        out[slot(i)].copy_from_slice(&g[..a.comps]);
+                    }
+                } else {
+                    continue;
+                }
+            }
+        }
+        wrote[k] = true;
+    }
+    (out, wrote)
 }
 
 /// The surface's instance, compiled again with the parameters that primitive variables

@@ -78,6 +78,18 @@ impl Binds {
             if GEOMETRY_VARS.contains(&name) {
                 continue;
             }
+            // Strings reach string parameters through the primitive's shader instances
+            // (`with_string_vars`), which also warns about those that cannot.
+            if p.decl.ty == Type::String {
+                if programs
+                    .iter()
+                    .flatten()
+                    .any(|prog| prog.param(name).is_some())
+                {
+                    out.refused.push(name.to_string());
+                }
+                continue;
+            }
             let builtin = BINDABLE_PARAMS
                 .iter()
                 .find(|b| b.0 == name && surface.is_none());
@@ -129,6 +141,92 @@ impl Binds {
         }
         out
     }
+}
+
+/// The attributes of `req` with its string primitive variables given to the string
+/// parameters of the same name of its surface and displacement shaders, or None when it
+/// gives none. Strings are uniform in the Shading Language, so a string variable binds
+/// when it is one value over the primitive: constant, or uniform with every face's value
+/// the same. One that cannot bind (another parameter type, a varying class, faces that
+/// differ) is warned about once per request kind, name and shader, and the parameter
+/// keeps its value.
+pub(super) fn with_string_vars(
+    req: &Request,
+    attrs: &Attributes,
+    diags: &mut Diagnostics,
+) -> Option<Attributes> {
+    if !req.params.iter().any(|p| p.decl.ty == Type::String) {
+        return None;
+    }
+    let mut surface = match &*attrs.surface {
+        SurfaceShader::Program(b) => Some((**b).clone()),
+        _ => None,
+    };
+    let mut displacement = attrs.displacement_shader.as_ref().map(|b| (**b).clone());
+    let mut changed = false;
+    for p in req.params.iter().filter(|p| p.decl.ty == Type::String) {
+        let name = p.name.as_str();
+        for b in [surface.as_mut(), displacement.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            let prog = b.instance.program.clone();
+            let Some(sp) = prog.param(name) else {
+                continue;
+            };
+            let values = p.strings().unwrap_or(&[]);
+            let why = if sp.ty.base != Base::String {
+                Some(format!("a string is not a {}", sp.ty.base.name()))
+            } else if sp.ty.array.is_some() || p.decl.array.is_some() {
+                Some("string arrays are not bound to shader parameters".to_string())
+            } else if !matches!(p.decl.class, Class::Constant | Class::Uniform) {
+                Some(format!(
+                    "strings are uniform in the Shading Language and {} strings are not \
+                     supported",
+                    p.decl.class.name()
+                ))
+            } else if values.iter().any(|v| *v != values[0]) {
+                Some("its faces' values differ, and a shader takes one string a primitive".into())
+            } else {
+                None
+            };
+            let (kind, prog_name) = (prog.kind.name(), prog.name.clone());
+            let result = match (why, values.first()) {
+                (None, Some(v)) => b
+                    .instance
+                    .set(name, crate::sl::run::Value::Str(v.clone()))
+                    .map_err(|e| e.to_string()),
+                (None, None) => Err("it has no value".into()),
+                (Some(why), _) => Err(why),
+            };
+            match result {
+                Ok(()) => changed = true,
+                Err(why) => diags.warning_once(
+                    &format!("bind:{}:{name}:{prog_name}", req.kind.name()),
+                    &req.loc,
+                    format!(
+                        "{}: primitive variable \"{name}\" ({}) does not fit parameter \
+                         \"{name}\" ({}) of {kind} shader \"{prog_name}\": {why}; the \
+                         parameter keeps its value",
+                        req.kind.name(),
+                        p.decl,
+                        sp.ty,
+                    ),
+                ),
+            }
+        }
+    }
+    if !changed {
+        return None;
+    }
+    let mut out = attrs.clone();
+    if let Some(b) = surface {
+        out.surface = std::sync::Arc::new(SurfaceShader::Program(std::sync::Arc::new(b)));
+    }
+    if let Some(b) = displacement {
+        out.displacement_shader = Some(std::sync::Arc::new(b));
+    }
+    Some(out)
 }
 
 /// Whether a primitive variable declared `decl` can give shader parameter `sp` its values;

@@ -22,7 +22,7 @@ use super::scene::{
     ProcKind, Procedural, SavedState, Scene,
 };
 use super::transform::{Chain, RecentFactors};
-use super::{attributes, lights, options, prims, searchpath, transform};
+use super::{attributes, binds, lights, options, prims, searchpath, transform};
 
 /// The current space to camera at shutter open, from the parts of the state it needs
 /// (so that a caller may hold the attributes mutably meanwhile).
@@ -435,10 +435,15 @@ impl<'a> Context<'a> {
     }
 
     fn add_prim(&mut self, kind: PrimKind, loc: &Loc) {
+        self.add_prim_with(kind, loc, self.attrs.clone());
+    }
+
+    /// `add_prim` under `attrs` rather than the current attributes.
+    fn add_prim_with(&mut self, kind: PrimKind, loc: &Loc, attrs: Arc<Attributes>) {
         let prim = Prim {
             index: self.arrived,
             kind,
-            attrs: self.attrs.clone(),
+            attrs,
             xform: self.xform.clone(),
             loc: loc.clone(),
         };
@@ -453,7 +458,11 @@ impl<'a> Context<'a> {
     }
 
     fn geometry(&mut self, reqs: &[Request], times: &[f64], diags: &mut Diagnostics) {
-        let (attrs, xform) = (&self.attrs, &self.xform);
+        // String primitive variables set their shaders' string parameters: the primitive
+        // takes attributes of its own.
+        let strung = binds::with_string_vars(&reqs[0], &self.attrs, diags).map(Arc::new);
+        let attrs = strung.as_ref().unwrap_or(&self.attrs);
+        let xform = &self.xform;
         let cull = self.cull.as_deref().map(|c| {
             move |boxes: &[Aabb], keys: &[f64]| c.never_seen_boxes(boxes, keys, attrs, xform)
         });
@@ -465,7 +474,10 @@ impl<'a> Context<'a> {
             diags,
         );
         match built {
-            Ok(prims::Built::Surface(s)) => self.add_prim(PrimKind::Surface(s), &reqs[0].loc),
+            Ok(prims::Built::Surface(s)) => {
+                let attrs = strung.unwrap_or_else(|| self.attrs.clone());
+                self.add_prim_with(PrimKind::Surface(s), &reqs[0].loc, attrs)
+            }
             Ok(prims::Built::NeverSeen) => {
                 // What add_prim does with a surface its cull drops.
                 self.arrived = self.arrived.saturating_add(1);
@@ -1008,7 +1020,14 @@ impl<'a> Context<'a> {
             }
             Kind::Imager => self.imager(&req, diags),
             k if options::applies_to(k) => {
-                options::apply(&mut self.options, &req, self.in_world, diags)
+                options::apply(&mut self.options, &req, self.in_world, diags);
+                // An arbitrary output's mode is typed by the declarations as they stand
+                // at the request.
+                if k == Kind::Display
+                    && let Some(d) = self.options.displays.last_mut()
+                {
+                    d.type_mode(&self.decls);
+                }
             }
             Kind::Version | Kind::Declare | Kind::ErrorHandler | Kind::ArchiveRecord => {}
             Kind::FrameBegin => self.frame_begin(&req, diags),

@@ -3,7 +3,9 @@
 
 use super::searchpath;
 use crate::film::{Filter, FilterKind};
-use crate::rib::{Arg, Diagnostics, Kind, Loc, ParamList, Request, Typed, Values};
+use crate::rib::{
+    Arg, Decl, Declarations, Diagnostics, Kind, Loc, ParamList, Request, Typed, Values,
+};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
@@ -19,6 +21,21 @@ pub struct Display {
     pub params: ParamList,
     /// The Display request, for messages about writing the image.
     pub loc: Option<Loc>,
+    /// The variable the mode names and its type, when the mode carries an inline
+    /// declaration (`"color diffusecolor"`) or names a token `Declare` declared before
+    /// the request: what an arbitrary output display is typed by (`reyes::aov`).
+    pub declared: Option<(String, Decl)>,
+}
+
+impl Display {
+    /// Types the mode from its inline declaration or from `decls`, as the request
+    /// stands; a mode that is neither keeps `declared` empty.
+    pub fn type_mode(&mut self, decls: &Declarations) {
+        self.declared = decls
+            .resolve(&self.mode)
+            .ok()
+            .map(|(name, decl, _)| (name, decl));
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -460,6 +477,7 @@ pub fn apply(o: &mut Options, req: &Request, in_world: bool, diags: &mut Diagnos
                 mode: mode.to_string(),
                 params: req.params.clone(),
                 loc: Some(req.loc.clone()),
+                declared: None,
             };
             if !name.starts_with('+') {
                 o.displays.clear();

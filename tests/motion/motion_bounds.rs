@@ -176,6 +176,7 @@ fn check_grid_raster_boxes(src: &str, times: &[f64], lean: bool) -> Result<(), T
         key: 1,
         origin: 1,
         raster_radius: 32.0,
+        aovs: &streak::internals::reyes::aov::NO_AOVS,
     };
     let (g, _, _) = make_grid(&cam, &input, 8, 8);
     prop_assume!(g.is_moving());

@@ -5,6 +5,7 @@
 // Points are indexed across several parallel arrays at once.
 #![allow(clippy::needless_range_loop)]
 
+mod aov;
 mod cache;
 mod control;
 mod displacement;

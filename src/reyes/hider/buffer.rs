@@ -65,6 +65,72 @@ pub(super) struct SampleBuffer {
     cell_px: Vec<u32>,
     cell_py: Vec<u32>,
     pub(super) patterns: Arc<Patterns>,
+    /// The arbitrary output variables of the grids sampled here, found again from each
+    /// sample's key when the bucket is done; empty in a frame without outputs.
+    pub(super) aov: AovGrids,
+}
+
+/// The output variables of a bucket's grids, per micropolygon, found by the tie-break
+/// key a sample keeps: a grid's micropolygon `m` is recorded with key `Grid::key + m`.
+/// So the hider's record path (and the layers) need not carry them: they are looked up
+/// once per sample when the bucket is done, in frames that have outputs.
+#[derive(Default)]
+pub(super) struct AovGrids {
+    /// Each grid's first key, its micropolygon count and its values; sorted by first key
+    /// once the bucket is sampled.
+    grids: Vec<(u64, u64, Arc<[f32]>)>,
+    /// Scalars a micropolygon carries (`AovSet::width`).
+    pub(super) width: usize,
+    /// Each variable's scalar count.
+    pub(super) comps: Vec<u8>,
+}
+
+impl AovGrids {
+    pub(super) fn clear(&mut self) {
+        self.grids.clear();
+    }
+
+    /// Sets the frame's variables' scalar counts (`AovSet::comps`); none for a frame
+    /// without outputs.
+    pub(super) fn set_comps(&mut self, comps: &[u8]) {
+        if self.comps != comps {
+            self.comps = comps.to_vec();
+            self.width = comps.iter().map(|&c| c as usize).sum();
+        }
+    }
+
+    /// Adds a grid of first key `key` and `n` micropolygons, with its per-micropolygon
+    /// `values`.
+    pub(super) fn add(&mut self, key: u64, n: usize, values: &Arc<[f32]>) {
+        let n = n as u64;
+        // A range that wraps past the end of the keys is kept as its two halves.
+        let room = u64::MAX - key;
+        if n > 0 && room < n - 1 {
+            self.grids.push((key, room + 1, values.clone()));
+            let width = values.len() / n as usize;
+            let rest: Arc<[f32]> = Arc::from(&values[(room as usize + 1) * width..]);
+            self.grids.push((0, n - room - 1, rest));
+        } else {
+            self.grids.push((key, n, values.clone()));
+        }
+    }
+
+    /// Sorts the grids for `at`. A grid sampled twice (its node diced again) is the same
+    /// values under the same keys.
+    pub(super) fn prepare(&mut self) {
+        self.grids.sort_by_key(|g| g.0);
+        self.grids.dedup_by_key(|g| g.0);
+    }
+
+    /// The values of the micropolygon recorded with `key`, if one of the grids has it.
+    /// Two grids' keys are digests of their paths in the split tree, 64 bits apart at
+    /// random; their ranges meet with a chance far below one in a million million.
+    pub(super) fn at(&self, key: u64) -> Option<&[f32]> {
+        let i = self.grids.partition_point(|g| g.0 <= key).checked_sub(1)?;
+        let (first, n, v) = &self.grids[i];
+        let m = key - first;
+        (m < *n).then(|| &v[m as usize * self.width..(m as usize + 1) * self.width])
+    }
 }
 
 impl SampleBuffer {
@@ -87,6 +153,7 @@ impl SampleBuffer {
             cell_px: Vec::new(),
             cell_py: Vec::new(),
             patterns: Arc::new(Patterns::new(0, 1, 1, false)),
+            aov: AovGrids::default(),
         }
     }
 
@@ -122,6 +189,7 @@ impl SampleBuffer {
         self.cell_py
             .extend((0..ph as usize * sy as usize).map(|c| (c / sy as usize) as u32));
         self.patterns = patterns.clone();
+        self.aov.clear();
         self.fill_positions();
     }
 
@@ -257,6 +325,25 @@ impl SampleBuffer {
         let v = &self.vis[cell];
         self.layers
             .composite(cell, Vec4::from_array(v.rgba), self.depth[cell], v.key)
+    }
+
+    /// A sample's output variables (`aov.width` scalars into `out`), composited as
+    /// `resolve` composites its colour: the opaque point's, none for an empty sample or a
+    /// matte point, under the layers in front of it. `prepare` must have run.
+    pub(super) fn resolve_aov(&self, cell: usize, out: &mut [f32]) {
+        let v = &self.vis[cell];
+        let z = self.depth[cell];
+        // A matte opaque point shows nothing (alpha 0); an empty sample has no depth.
+        let shown = z != NO_DEPTH && v.rgba[3] != 0.0;
+        match self.aov.at(v.key).filter(|_| shown) {
+            Some(vals) => out.copy_from_slice(vals),
+            None => out.fill(0.0),
+        }
+        if !self.layers.is_empty() {
+            let aov = &self.aov;
+            self.layers
+                .composite_values(cell, (z, v.key), &aov.comps, |k| aov.at(k), out);
+        }
     }
 }
 

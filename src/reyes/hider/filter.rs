@@ -27,11 +27,6 @@ struct Spread {
     w: [f32; 9],
 }
 
-const NO_SPREAD: Spread = Spread {
-    rgba: [Vec4::ZERO; 9],
-    w: [0.0; 9],
-};
-
 /// A narrow filter's weights for every entry of a frame's position pattern table, so a
 /// bucket spreads its samples without looking a weight up. Per entry, the samples are
 /// grouped by the 2 x 2 block of pixels they reach (four groups), each with its four
@@ -124,6 +119,16 @@ pub struct SampleTile {
     data: TileData,
     /// Nearest depth per pixel (infinite where nothing was hit).
     zpix: Vec<f32>,
+    /// The arbitrary output variables, in a frame that has them.
+    aov: Option<AovTile>,
+}
+
+/// A tile's output variables, `width` scalars a value, laid out as its colours are: per
+/// pixel its nine spread sums (slot after slot), or per sample its composited values.
+#[derive(Debug)]
+struct AovTile {
+    width: usize,
+    vals: Vec<f32>,
 }
 
 impl SampleTile {
@@ -148,6 +153,16 @@ impl SampleTile {
                 }
             }
         };
+        let aov = self.aov.as_ref().map(|t| {
+            let per_row = match &self.data {
+                TileData::Spread(_) => pw * 9 * t.width,
+                TileData::Samples { sx, sy, .. } => pw * sx * sy * t.width,
+            };
+            AovTile {
+                width: t.width,
+                vals: t.vals[a * per_row..b * per_row].to_vec(),
+            }
+        });
         SampleTile {
             px0: self.px0,
             py0: y0,
@@ -155,6 +170,7 @@ impl SampleTile {
             ph: y1 - y0,
             data,
             zpix: self.zpix[a * pw..b * pw].to_vec(),
+            aov,
         }
     }
 }
@@ -175,7 +191,8 @@ impl SampleBuffer {
             }
         };
         let data = if let Some(table) = spread {
-            let mut out = vec![NO_SPREAD; pw * ph];
+            // Filled pixel by pixel: zeroing it first was a tenth of this function.
+            let mut out = Vec::with_capacity(pw * ph);
             if layered {
                 self.spread_pixels(table, &mut out, &mut zpix, |s, c| s.resolve(c));
             } else {
@@ -210,14 +227,84 @@ impl SampleBuffer {
             ph: self.ph,
             data,
             zpix,
+            aov: None,
         }
     }
+
+    /// Adds the bucket's output variables to `tile`, which `take_tile` made with
+    /// `spread`. Apart from `take_tile`, whose code is then what it is in a frame without
+    /// outputs: built in, they cost spheres400-static 3% more instructions (callgrind, 1
+    /// thread) where it has none, LLVM no longer turning the spread sums' zeroing into a
+    /// zeroed allocation.
+    #[cold]
+    #[inline(never)]
+    pub(super) fn add_aov_tile(&mut self, tile: &mut SampleTile, spread: Option<&SpreadTable>) {
+        tile.aov = Some(self.aov_tile(spread));
+    }
+
+    /// The bucket's output variables as `take_tile` lays out its colours: spread by
+    /// `spread` with the same weights in the same order (so that an output of `Ci` is
+    /// the colour to the bit), or kept per sample.
+    fn aov_tile(&mut self, spread: Option<&SpreadTable>) -> AovTile {
+        self.aov.prepare();
+        let wd = self.aov.width;
+        let (sx, sy) = (self.sx as usize, self.sy as usize);
+        let (pw, ph) = (self.pw as usize, self.ph as usize);
+        let mut term = vec![0.0f32; wd];
+        let vals = if let Some(table) = spread {
+            let mut out = vec![0.0f32; pw * ph * 9 * wd];
+            let mut acc = vec![0.0f32; 4 * wd];
+            let offset: Vec<usize> = (0..sx * sy).map(|k| (k / sx) * self.cw + k % sx).collect();
+            for (p, dst) in out.chunks_exact_mut(9 * wd).enumerate() {
+                let (px, py) = (p % pw, p / pw);
+                let base = py * sy * self.cw + px * sx;
+                let e = self.entry[p] as usize;
+                let (order, weights) = (
+                    &table.order[e * table.n..(e + 1) * table.n],
+                    &table.weights[e * table.n..(e + 1) * table.n],
+                );
+                let starts = table.starts[e];
+                for (g, &slot) in GROUP_SLOT.iter().enumerate() {
+                    let run = starts[g] as usize..starts[g + 1] as usize;
+                    acc.fill(0.0);
+                    for (&k, w) in order[run.clone()].iter().zip(&weights[run]) {
+                        self.resolve_aov(base + offset[k as usize], &mut term);
+                        for (c, &t) in term.iter().enumerate() {
+                            acc[c] += t * w.x;
+                            acc[wd + c] += t * w.y;
+                            acc[2 * wd + c] += t * w.z;
+                            acc[3 * wd + c] += t * w.w;
+                        }
+                    }
+                    for (q, s) in [slot, slot + 1, slot + 3, slot + 4].into_iter().enumerate() {
+                        for c in 0..wd {
+                            dst[s * wd + c] += acc[q * wd + c];
+                        }
+                    }
+                }
+            }
+            out
+        } else {
+            let mut out = Vec::with_capacity(self.vis.len() * wd);
+            for cy in 0..ph * sy {
+                for px in 0..pw {
+                    let row = cy * self.cw + px * sx;
+                    for c in row..row + sx {
+                        self.resolve_aov(c, &mut term);
+                        out.extend_from_slice(&term);
+                    }
+                }
+            }
+            out
+        };
+        AovTile { width: wd, vals }
+    }
     /// Weights each pixel's samples (colour and depth from `term`) into the 3 x 3 pixels
-    /// around it, and finds its nearest depth.
+    /// around it, pushed onto `spread` (empty), and finds its nearest depth.
     fn spread_pixels(
         &self,
         table: &SpreadTable,
-        spread: &mut [Spread],
+        spread: &mut Vec<Spread>,
         zpix: &mut [f32],
         term: impl Fn(&SampleBuffer, usize) -> (Vec4, f32),
     ) {
@@ -226,7 +313,7 @@ impl SampleBuffer {
         let pw = self.pw as usize;
         // Each sample's cell relative to its pixel's first.
         let offset: Vec<usize> = (0..sx * sy).map(|k| (k / sx) * self.cw + k % sx).collect();
-        for (p, (out, zout)) in spread.iter_mut().zip(zpix.iter_mut()).enumerate() {
+        for (p, zout) in zpix.iter_mut().enumerate() {
             let (px, py) = (p % pw, p / pw);
             let base = py * sy * self.cw + px * sx;
             let e = self.entry[p] as usize;
@@ -255,10 +342,10 @@ impl SampleBuffer {
                 rgba[slot + 3] += acc[2];
                 rgba[slot + 4] += acc[3];
             }
-            *out = Spread {
+            spread.push(Spread {
                 rgba,
                 w: table.wsum[e],
-            };
+            });
             *zout = z;
         }
     }
@@ -271,7 +358,7 @@ impl SampleBuffer {
 fn for_each_sample(
     tiles: &[&SampleTile],
     (x0, x1, y0, y1): (i32, i32, i32, i32),
-    mut f: impl FnMut(i32, i32, i32, i32, Vec4),
+    mut f: impl FnMut(i32, i32, i32, i32, Vec4, (&SampleTile, usize)),
 ) {
     let mut band = 0;
     while band < tiles.len() {
@@ -301,15 +388,16 @@ fn for_each_sample(
                     }
                     let row = cy * t.pw as usize * sx;
                     let span = row + clo as usize * sx..row + chi as usize * sx;
-                    let (cells, subs) = (&terms[span.clone()], &sub[span]);
+                    let (cells, subs) = (&terms[span.clone()], &sub[span.clone()]);
                     for (k, (terms, sub)) in cells
                         .chunks_exact(sx)
                         .zip(subs.chunks_exact(sx))
                         .enumerate()
                     {
                         let px = t.px0 + clo + k as i32;
-                        for (&v, &[fx, fy]) in terms.iter().zip(sub) {
-                            f(px, py0 + ly, fx as i32, fy as i32, v);
+                        let first = span.start + k * sx;
+                        for (i, (&v, &[fx, fy])) in terms.iter().zip(sub).enumerate() {
+                            f(px, py0 + ly, fx as i32, fy as i32, v, (t, first + i));
                         }
                     }
                 }
@@ -368,7 +456,7 @@ pub fn filter_tiles(
     } else {
         let separable = f.is_separable();
         let reach = (x0 - rx, x1 + rx, y0 - ry, y1 + ry);
-        for_each_sample(tiles, reach, |sx, sy, fx, fy, terms| {
+        for_each_sample(tiles, reach, |sx, sy, fx, fy, terms, _| {
             // Exactly the pixels inside the filter's support around this sample.
             let (lx, hx) = f.reach_x(fx);
             let (ly, hy) = f.reach_y(fy);
@@ -415,6 +503,92 @@ pub fn filter_tiles(
                     *o = z;
                 }
             }
+        }
+    }
+}
+
+/// Filters the output variables of `tiles` into pixels `[x0, x1) x [y0, y1)` as
+/// `filter_tiles` filters their colours (the same weights, summed in the same order),
+/// writing `width` scalars a pixel into `out`, row by row; a tile without variables adds
+/// zeros at its samples' weights. Does nothing when no tile has variables.
+pub fn filter_aov_tiles(
+    f: &IntFilter,
+    tiles: &[&SampleTile],
+    (x0, x1, y0, y1): (i32, i32, i32, i32),
+    out: &mut Vec<f32>,
+) {
+    let Some(wd) = tiles.iter().find_map(|t| t.aov.as_ref().map(|a| a.width)) else {
+        return;
+    };
+    let tw = (x1 - x0).max(0) as usize;
+    let th = (y1 - y0).max(0) as usize;
+    let (rx, ry) = (f.rx, f.ry);
+    let mut sum = vec![0.0f32; tw * th * wd];
+    let mut wsum = vec![0.0f32; tw * th];
+    let at = |x: i32, y: i32| (y - y0) as usize * tw + (x - x0) as usize;
+    if tiles.iter().any(|t| t.is_spread()) {
+        for slot in 0..9 {
+            let (ox, oy) = (slot as i32 % 3 - 1, slot as i32 / 3 - 1);
+            for t in tiles {
+                let TileData::Spread(spread) = &t.data else {
+                    continue;
+                };
+                let (sx0, sx1) = ((x0 - ox).max(t.px0), (x1 - ox).min(t.px0 + t.pw));
+                let (sy0, sy1) = ((y0 - oy).max(t.py0), (y1 - oy).min(t.py0 + t.ph));
+                if sx0 >= sx1 {
+                    continue;
+                }
+                let n = (sx1 - sx0) as usize;
+                for y in sy0..sy1 {
+                    let src = (y - t.py0) as usize * t.pw as usize + (sx0 - t.px0) as usize;
+                    let dst = at(sx0 + ox, y + oy);
+                    for i in 0..n {
+                        wsum[dst + i] += spread[src + i].w[slot];
+                        if let Some(a) = &t.aov {
+                            let from = &a.vals[((src + i) * 9 + slot) * wd..][..wd];
+                            for (s, v) in sum[(dst + i) * wd..][..wd].iter_mut().zip(from) {
+                                *s += v;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    } else {
+        let separable = f.is_separable();
+        let reach = (x0 - rx, x1 + rx, y0 - ry, y1 + ry);
+        for_each_sample(tiles, reach, |sx, sy, fx, fy, _, (t, idx)| {
+            let (lx, hx) = f.reach_x(fx);
+            let (ly, hy) = f.reach_y(fy);
+            let qx0 = (sx - hx).max(x0);
+            let qx1 = (sx - lx).min(x1 - 1);
+            let qy0 = (sy - hy).max(y0);
+            let qy1 = (sy - ly).min(y1 - 1);
+            let vals = t.aov.as_ref().map(|a| &a.vals[idx * wd..(idx + 1) * wd]);
+            for qy in qy0..=qy1 {
+                let wy = if separable { f.wy(sy - qy, fy) } else { 1.0 };
+                for qx in qx0..=qx1 {
+                    let w = if separable {
+                        f.wx(sx - qx, fx) * wy
+                    } else {
+                        f.weight(sx - qx, fx, sy - qy, fy)
+                    };
+                    let p = at(qx, qy);
+                    if let Some(vals) = vals {
+                        for (s, &v) in sum[p * wd..(p + 1) * wd].iter_mut().zip(vals) {
+                            *s += v * w;
+                        }
+                    }
+                    wsum[p] += w;
+                }
+            }
+        });
+    }
+    out.clear();
+    out.reserve(tw * th * wd);
+    for (p, &w) in wsum.iter().enumerate() {
+        for &s in &sum[p * wd..(p + 1) * wd] {
+            out.push(if w != 0.0 { s / w } else { 0.0 });
         }
     }
 }

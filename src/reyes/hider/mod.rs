@@ -18,7 +18,7 @@ mod buffer;
 mod edges;
 mod filter;
 mod general;
-pub use filter::{SampleTile, SpreadTable, filter_tiles};
+pub use filter::{SampleTile, SpreadTable, filter_aov_tiles, filter_tiles};
 mod lean;
 mod motion_math;
 mod moving;
@@ -50,6 +50,8 @@ pub struct Samples {
     /// micropolygons sampled through them (`hider::sheared`).
     pub frame_indices: u64,
     pub frame_micropolygons: u64,
+    /// The frame's output variables' scalar counts (`AovSet::comps`); empty without.
+    pub aov_comps: Vec<u8>,
 }
 
 impl Samples {
@@ -64,6 +66,7 @@ impl Samples {
             occluded: 0,
             frame_indices: 0,
             frame_micropolygons: 0,
+            aov_comps: Vec::new(),
         }
     }
 
@@ -104,11 +107,19 @@ impl Samples {
     /// This bucket's samples, composited, for filtering once its neighbours are done:
     /// spread by `spread` when the filter is narrow, or else kept per sample.
     pub fn take_tile(&mut self, spread: Option<&SpreadTable>) -> SampleTile {
-        self.buf.take_tile(spread)
+        let mut tile = self.buf.take_tile(spread);
+        if !self.aov_comps.is_empty() {
+            self.buf.aov.set_comps(&self.aov_comps);
+            self.buf.add_aov_tile(&mut tile, spread);
+        }
+        tile
     }
 
     /// Samples every micropolygon of a grid that falls in this region.
     pub fn sample_grid(&mut self, g: &Grid, cam: &Camera) {
+        if let Some(aov) = &g.aov {
+            self.buf.aov.add(g.key, g.micropolygons(), aov);
+        }
         if g.is_moving() || g.raster.is_empty() {
             self.sample_moving(g, cam);
         } else {
