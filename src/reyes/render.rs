@@ -573,6 +573,9 @@ fn run_bucket(
             Action::Dice(nu, nv) => {
                 if let Some((g, made)) = node.grid(&buckets.ctx, nu, nv) {
                     grid_units += g.micropolygons() * g.pos.len() / MICROPOLYGONS_PER_NODE;
+                    if g.aov.is_some() {
+                        samples.note_aovs(&g);
+                    }
                     samples.sample_grid(&g, &buckets.ctx.camera);
                     // A grid only this bucket samples goes now; one that others share is
                     // kept until the last of them is done, within the grid-memory limit

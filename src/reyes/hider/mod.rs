@@ -115,11 +115,19 @@ impl Samples {
         tile
     }
 
-    /// Samples every micropolygon of a grid that falls in this region.
-    pub fn sample_grid(&mut self, g: &Grid, cam: &Camera) {
+    /// Notes grid `g`'s arbitrary outputs, which it has, for the samples it will record
+    /// (`AovGrids`). Called by the bucket walk beside `sample_grid` rather than from it,
+    /// so that the sampling code is compiled as it is for frames without outputs.
+    #[cold]
+    #[inline(never)]
+    pub fn note_aovs(&mut self, g: &Grid) {
         if let Some(aov) = &g.aov {
             self.buf.aov.add(g.key, g.micropolygons(), aov);
         }
+    }
+
+    /// Samples every micropolygon of a grid that falls in this region.
+    pub fn sample_grid(&mut self, g: &Grid, cam: &Camera) {
         if g.is_moving() || g.raster.is_empty() {
             self.sample_moving(g, cam);
         } else {
