@@ -365,7 +365,7 @@ impl State<'_> {
                 }
                 Some(Mode::Refused(why)) => {
                     eprintln!(
-                        "{here}: error: Display \"{name}\": unknown mode \"{}\": {why}",
+                        "{here}: error: Display \"{name}\": unknown mode \"{}\"{why}",
                         d.mode
                     );
                     self.failed = true;

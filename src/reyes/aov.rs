@@ -67,7 +67,7 @@ pub enum Mode {
     Channels(Channels),
     /// Output variable `k` of the frame's `AovSet`.
     Aov(usize),
-    /// Neither: the reason, for the error at the display.
+    /// Neither: why, as the error at the display says it after the mode.
     Refused(String),
 }
 
@@ -124,8 +124,8 @@ pub fn resolve(options: &Options, prims: &[Prim]) -> (AovSet, Vec<Mode>) {
                 Some(r) => r.map(|c| (d.mode.clone(), c)),
                 None => {
                     modes.push(Mode::Refused(format!(
-                        "neither a channel set ({}) nor a declared variable, a global or \
-                         an output parameter of a surface shader of the frame",
+                        " (Streak has {}), and it names no declared variable, global or \
+                         output parameter of a surface shader of the frame",
                         Channels::names().collect::<Vec<_>>().join(", ")
                     )));
                     continue;
@@ -135,7 +135,7 @@ pub fn resolve(options: &Options, prims: &[Prim]) -> (AovSet, Vec<Mode>) {
         modes.push(match typed {
             Ok((name, comps)) => Mode::Aov(set.add(&name, comps)),
             Err(what) => Mode::Refused(format!(
-                "the variable is {what}; an arbitrary output is a float, color, point, \
+                ": the variable is {what}; an arbitrary output is a float, color, point, \
                  vector or normal"
             )),
         });

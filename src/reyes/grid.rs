@@ -802,7 +802,7 @@ mod tests {
         let diced = s.dice(1, 1);
         let g = input(&s, &attrs, &xform);
         let (pos, m) = camera_positions(&cam, &g, &diced, &[0.0]);
-        let (ci, oi) = shade_vertices(
+        let Shaded { ci, oi, .. } = shade_vertices(
             &cam,
             &g,
             &diced,
@@ -828,6 +828,14 @@ mod tests {
         let (c, o) = micropolygon_means(&ci, &oi, 2, 1);
         assert_eq!(c, vec![[2.0; 3], [3.0; 3]]);
         assert_eq!(o, vec![[1.0, 4.0, 0.0], [1.0, 6.0, 0.0]]);
+        // An output carried beside them (here Oi then Ci, six scalars a vertex) takes the
+        // same means.
+        let vals: Vec<f32> = (0..6)
+            .flat_map(|v| [oi[v], ci[v]])
+            .flat_map(|x| x.to_array())
+            .collect();
+        let m = micropolygon_aov_means(&vals, 6, 2, 1);
+        assert_eq!(m, [o[0], c[0], o[1], c[1]].concat());
     }
 
     #[test]

@@ -369,7 +369,9 @@ fn an_unknown_mode_is_an_error_naming_the_display() {
     ));
     assert!(!ok);
     assert!(
-        err.contains("scene.rib:6:1: error: Display \"bad.exr\": unknown mode \"wibble\""),
+        err.contains(
+            "scene.rib:6:1: error: Display \"bad.exr\": unknown mode \"wibble\" (Streak has rgb, "
+        ) && err.contains("no declared variable, global or output parameter"),
         "{err}"
     );
     // The other display is still written.

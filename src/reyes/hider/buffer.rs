@@ -381,6 +381,25 @@ mod tests {
     }
 
     #[test]
+    fn outputs_are_found_by_key_even_where_a_grid_s_keys_wrap() {
+        let mut g = AovGrids::default();
+        g.set_comps(&[1, 3]);
+        // A grid of three micropolygons whose keys run past u64::MAX, and another.
+        let wraps: Arc<[f32]> = (0..12).map(|v| v as f32).collect();
+        let other: Arc<[f32]> = (100..108).map(|v| v as f32).collect();
+        g.add(u64::MAX - 1, 3, &wraps);
+        g.add(1000, 2, &other);
+        g.prepare();
+        assert_eq!(g.at(u64::MAX - 1), Some(&[0.0, 1.0, 2.0, 3.0][..]));
+        assert_eq!(g.at(u64::MAX), Some(&[4.0, 5.0, 6.0, 7.0][..]));
+        assert_eq!(g.at(0), Some(&[8.0, 9.0, 10.0, 11.0][..]));
+        assert_eq!(g.at(1001), Some(&[104.0, 105.0, 106.0, 107.0][..]));
+        for missing in [1, 999, 1002, u64::MAX - 2] {
+            assert_eq!(g.at(missing), None, "{missing}");
+        }
+    }
+
+    #[test]
     fn every_sample_lies_in_its_own_cell() {
         // Far from the origin a pixel offset's rounding can land a sample on the next
         // cell's edge, where `cell_range` would not find it.
