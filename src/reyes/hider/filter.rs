@@ -269,16 +269,21 @@ impl SampleBuffer {
                     acc.fill(0.0);
                     for (&k, w) in order[run.clone()].iter().zip(&weights[run]) {
                         self.resolve_aov(base + offset[k as usize], &mut term);
-                        for (c, &t) in term.iter().enumerate() {
-                            acc[c] += t * w.x;
-                            acc[wd + c] += t * w.y;
-                            acc[2 * wd + c] += t * w.z;
-                            acc[3 * wd + c] += t * w.w;
+                        let (a0, rest) = acc.split_at_mut(wd);
+                        let (a1, rest) = rest.split_at_mut(wd);
+                        let (a2, a3) = rest.split_at_mut(wd);
+                        let lanes = a0.iter_mut().zip(a1).zip(a2.iter_mut().zip(a3));
+                        for (((x0, x1), (x2, x3)), &t) in lanes.zip(&term) {
+                            *x0 += t * w.x;
+                            *x1 += t * w.y;
+                            *x2 += t * w.z;
+                            *x3 += t * w.w;
                         }
                     }
                     for (q, s) in [slot, slot + 1, slot + 3, slot + 4].into_iter().enumerate() {
-                        for c in 0..wd {
-                            dst[s * wd + c] += acc[q * wd + c];
+                        let from = &acc[q * wd..(q + 1) * wd];
+                        for (d, &a) in dst[s * wd..(s + 1) * wd].iter_mut().zip(from) {
+                            *d += a;
                         }
                     }
                 }
