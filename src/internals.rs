@@ -93,6 +93,10 @@ pub mod reyes {
     pub mod item {
         pub use crate::reyes::item::Item;
     }
+    /// `crate::reyes::raster_rect`.
+    pub mod raster_rect {
+        pub use crate::reyes::raster_rect::RasterRect;
+    }
     /// `crate::reyes::view`.
     pub mod view {
         pub use crate::reyes::view::arrival_cull;

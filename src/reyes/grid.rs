@@ -8,6 +8,7 @@ use crate::geom::{Diced, Surface};
 use crate::ri::{Attributes, Chain, Handedness, Light};
 
 use super::camera::Camera;
+use super::raster_rect::RasterRect;
 use super::shade::{ShadeInput, shade};
 use super::times::{grid_times, motion_times};
 
@@ -50,12 +51,12 @@ pub struct Grid {
     /// straight segments), or an infinite box when a corner reaches the eye plane. Lets
     /// each bucket skip the micropolygons that never come near it. Empty when `lean`
     /// stands for it (`Grid::shutter_box`).
-    pub motion_box: Vec<[f32; 4]>,
+    pub motion_box: Vec<RasterRect>,
     /// Per key segment of a moving grid: the raster box of every vertex at the segment's
     /// two keys (infinite when one reaches the eye plane there, empty when all are behind
     /// the eye at both). Under long multi-key motion a bucket meets a grid in a few of its
     /// segments, and the hider does the per-key work of only those.
-    pub segment_box: Vec<[f32; 4]>,
+    pub segment_box: Vec<RasterRect>,
     /// Per micropolygon of a grid with two keys the lean moving path can take: its grown
     /// raster boxes at the keys and its facing (`grid::lean_boxes`); empty for other grids.
     pub lean: LeanBoxes,
@@ -80,7 +81,7 @@ impl Grid {
     /// Micropolygon `m`'s raster box over the shutter (`motion_box`), None for a grid that
     /// does not move.
     #[inline]
-    pub fn shutter_box(&self, m: usize) -> Option<[f32; 4]> {
+    pub fn shutter_box(&self, m: usize) -> Option<RasterRect> {
         match self.motion_box.get(m) {
             Some(b) => Some(*b),
             None => self.lean.shutter_box(m),
@@ -369,7 +370,7 @@ fn motion_tables(
     times: &[f32],
     (nu, nv): (usize, usize),
     away_sign: f32,
-) -> (LeanBoxes, Vec<[f32; 4]>, Vec<[f32; 4]>) {
+) -> (LeanBoxes, Vec<RasterRect>, Vec<RasterRect>) {
     let lean = lean_boxes(
         cam,
         (pos, times),
@@ -470,43 +471,11 @@ fn hidden_depths(pos: &[Vec<Vec3>], nu: usize, nv: usize) -> Vec<f32> {
     out
 }
 
-/// The box `[x0, x1, y0, y1]` holding boxes `a` and `b`. Plain comparisons, single
-/// instructions where `f32::min` is several; like `min` and `max` they keep `a`'s edge
-/// where `b`'s is NaN.
-#[inline]
-pub fn box_union(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
-    let lower = |p: f32, q: f32| if q < p { q } else { p };
-    let higher = |p: f32, q: f32| if q > p { q } else { p };
-    [
-        lower(a[0], b[0]),
-        higher(a[1], b[1]),
-        lower(a[2], b[2]),
-        higher(a[3], b[3]),
-    ]
-}
-
-/// The box holding every raster point: the motion box of a micropolygon that reaches the
-/// eye plane, whose projection is unbounded.
-const EVERYWHERE: [f32; 4] = [
-    f32::NEG_INFINITY,
-    f32::INFINITY,
-    f32::NEG_INFINITY,
-    f32::INFINITY,
-];
-
-/// The box that holds nothing, which any union replaces.
-pub const EMPTY: [f32; 4] = [
-    f32::INFINITY,
-    f32::NEG_INFINITY,
-    f32::INFINITY,
-    f32::NEG_INFINITY,
-];
-
 /// Vertex `v`'s raster box over the keys `pos`, or None if it reaches the eye plane at
 /// one: a motion box's piece.
 #[inline]
-fn vertex_motion_box(cam: &Camera, pos: &[Vec<Vec3>], v: usize) -> Option<[f32; 4]> {
-    let mut b = EMPTY;
+fn vertex_motion_box(cam: &Camera, pos: &[Vec<Vec3>], v: usize) -> Option<RasterRect> {
+    let mut b = RasterRect::EMPTY;
     for key in pos {
         let p = key[v];
         if cam.perspective && (p.z as f64) <= cam.eye_eps {
@@ -517,31 +486,30 @@ fn vertex_motion_box(cam: &Camera, pos: &[Vec<Vec3>], v: usize) -> Option<[f32; 
     Some(b)
 }
 
-/// Box `b` grown to hold projected point `r`. As `box_union` does, it keeps the box when
-/// a coordinate is NaN (a NaN vertex), so the boxes themselves are never NaN.
+/// Box `b` grown to hold projected point `r`. As `RasterRect::union` does, it keeps the
+/// box when a coordinate is NaN (a NaN vertex), so the boxes themselves are never NaN.
 #[inline]
-fn grow_to_point(b: [f32; 4], r: [f32; 3]) -> [f32; 4] {
-    box_union(b, [r[0], r[0], r[1], r[1]])
+fn grow_to_point(b: RasterRect, r: [f32; 3]) -> RasterRect {
+    b.union(RasterRect::at_point(r[0], r[1]))
 }
 
 /// A micropolygon's `Grid::motion_box` from its corners' boxes over the keys (None for
 /// one that reaches the eye plane): their union, with a hair of slack for the hider's
-/// f32 projection, or `EVERYWHERE`.
-fn quad_motion_box(corner_boxes: [Option<[f32; 4]>; 4]) -> [f32; 4] {
-    let mut b = EMPTY;
+/// f32 projection, or `RasterRect::EVERYWHERE`.
+fn quad_motion_box(corner_boxes: [Option<RasterRect>; 4]) -> RasterRect {
+    let mut b = RasterRect::EMPTY;
     for c in corner_boxes {
         match c {
-            Some(v) => b = box_union(b, v),
-            None => return EVERYWHERE,
+            Some(v) => b = b.union(v),
+            None => return RasterRect::EVERYWHERE,
         }
     }
-    let e = 1e-3 * (b[1] - b[0]).max(b[3] - b[2]).max(1.0);
-    [b[0] - e, b[1] + e, b[2] - e, b[3] + e]
+    b.grown(1e-3 * b.longer_side().max(1.0))
 }
 
 /// Micropolygon `quad`'s `Grid::motion_box`, its corners projected here: for the few
 /// micropolygons of a two-key grid that the lean path refuses.
-pub fn corner_motion_box(cam: &Camera, pos: &[Vec<Vec3>], quad: [usize; 4]) -> [f32; 4] {
+pub fn corner_motion_box(cam: &Camera, pos: &[Vec<Vec3>], quad: [usize; 4]) -> RasterRect {
     quad_motion_box(quad.map(|v| vertex_motion_box(cam, pos, v)))
 }
 
@@ -552,19 +520,18 @@ fn motion_boxes(
     pos: &[Vec<Vec3>],
     nu: usize,
     nv: usize,
-) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
+) -> (Vec<RasterRect>, Vec<RasterRect>) {
     let w = nu + 1;
     // Per vertex: its box over the keys, or None if it reaches the eye plane.
-    let per_vertex: Vec<Option<[f32; 4]>> = (0..pos[0].len())
+    let per_vertex: Vec<Option<RasterRect>> = (0..pos[0].len())
         .map(|v| vertex_motion_box(cam, pos, v))
         .collect();
-    let union = box_union;
     // Per key: the box of every vertex there, or None if one reaches the eye plane. (Most
     // two-key grids take `lean_boxes` instead; the ones here have keys too close for f32.)
-    let key_box: Vec<Option<[f32; 4]>> = pos
+    let key_box: Vec<Option<RasterRect>> = pos
         .iter()
         .map(|key| {
-            key.iter().try_fold(EMPTY, |acc, &p| {
+            key.iter().try_fold(RasterRect::EMPTY, |acc, &p| {
                 let in_front = !cam.perspective || (p.z as f64) > cam.eye_eps;
                 in_front.then(|| grow_to_point(acc, cam.project(p)))
             })
@@ -585,13 +552,12 @@ fn motion_boxes(
         .windows(2)
         .zip(behind.windows(2))
         .map(|(k, hidden)| match (k[0], k[1]) {
-            _ if hidden[0] && hidden[1] => EMPTY,
+            _ if hidden[0] && hidden[1] => RasterRect::EMPTY,
             (Some(a), Some(b)) => {
-                let u = union(a, b);
-                let e = 1e-3 * (u[1] - u[0]).max(u[3] - u[2]).max(1.0);
-                [u[0] - e, u[1] + e, u[2] - e, u[3] + e]
+                let u = a.union(b);
+                u.grown(1e-3 * u.longer_side().max(1.0))
             }
-            _ => EVERYWHERE,
+            _ => RasterRect::EVERYWHERE,
         })
         .collect();
     let mut out = Vec::with_capacity(nu * nv);
@@ -822,11 +788,11 @@ mod tests {
         for p in pos.iter().flatten() {
             let r = cam.project(*p);
             assert!(
-                r[0] >= b[0] && r[0] <= b[1] && r[1] >= b[2] && r[1] <= b[3],
+                r[0] >= b.x0 && r[0] <= b.x1 && r[1] >= b.y0 && r[1] <= b.y1,
                 "{r:?} {b:?}"
             );
         }
         let mbox = lean.shutter_box(0).expect("moving");
-        assert!(mbox[0] <= b[0] + 1e-3 && mbox[1] >= b[1] - 1e-3);
+        assert!(mbox.x0 <= b.x0 + 1e-3 && mbox.x1 >= b.x1 - 1e-3);
     }
 }

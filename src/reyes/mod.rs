@@ -15,6 +15,7 @@ pub(crate) mod item;
 pub(crate) mod layers;
 pub(crate) mod measure;
 pub(crate) mod node;
+pub(crate) mod raster_rect;
 pub(crate) mod render;
 pub(crate) mod shade;
 pub(crate) mod stats;

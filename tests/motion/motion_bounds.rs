@@ -10,6 +10,7 @@ use streak::internals::reyes::bound::camera_bound;
 use streak::internals::reyes::camera::Camera;
 use streak::internals::reyes::grid::{GridInput, corners, make_grid};
 use streak::internals::reyes::item::Item;
+use streak::internals::reyes::raster_rect::RasterRect;
 use streak::internals::ri::{Context, PrimKind, Scene};
 use streak::rib::Diagnostics;
 
@@ -190,10 +191,10 @@ fn check_grid_raster_boxes(src: &str, times: &[f64], lean: bool) -> Result<(), T
     prop_assert_eq!(g.segment_box.len(), g.times.len() - 1);
     // Each micropolygon's box over the shutter: its motion box, or for a grid the lean
     // path takes, the union of its lean boxes.
-    let shutter_box: Vec<[f32; 4]> = (0..g.nu * g.nv).filter_map(|m| g.shutter_box(m)).collect();
+    let shutter_box: Vec<RasterRect> = (0..g.nu * g.nv).filter_map(|m| g.shutter_box(m)).collect();
     prop_assert_eq!(shutter_box.len(), g.nu * g.nv);
     let inside =
-        |b: &[f32; 4], r: [f32; 3]| r[0] >= b[0] && r[0] <= b[1] && r[1] >= b[2] && r[1] <= b[3];
+        |b: &RasterRect, r: [f32; 3]| r[0] >= b.x0 && r[0] <= b.x1 && r[1] >= b.y0 && r[1] <= b.y1;
     let eye = cam.eye_eps as f32;
     for &t in times.iter().chain([0.0, 1.0].iter()) {
         // The grid as the hider moves it: camera-space positions lerped between keys.

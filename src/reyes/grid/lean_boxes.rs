@@ -3,12 +3,14 @@
 //! how far its projected corners can bow off their chords, and its facing. The grid makes
 //! them once (`make_grid`, for `Grid::lean`) and the hider's lean path reads them
 //! (`hider::lean`, and `hider::segments`, a segment at a time per bucket), so they sit
-//! here, below both: this module uses only the camera and its parent's box helpers.
+//! here, below both: this module uses only the camera, the raster rectangle and its
+//! parent's corner indices.
 
 use glam::{BVec4A, Mat4, Vec3, Vec4};
 
-use super::{EMPTY, box_union, corners};
+use super::corners;
 use crate::reyes::camera::Camera;
+use crate::reyes::raster_rect::RasterRect;
 
 /// How far, per pixel of distance from the raster origin, a box is grown beyond its hair
 /// (`hider::motion_math::raster_corner_box`)
@@ -38,15 +40,14 @@ pub(in crate::reyes) const LINEAR_BOW_PER_SIZE: f32 = 2.0;
 /// grid does not keep.
 #[derive(Debug, Default)]
 pub struct LeanBoxes {
-    /// Per micropolygon the lean path takes: its raster boxes `[x0, x1, y0, y1]` at the
-    /// two keys, each grown by how far its corners' projected paths can bow off their
-    /// chords over the segment (so the box at segment parameter u is the lerp of the two,
-    /// and their union holds it over the shutter). Per other micropolygon (a corner at or
-    /// behind the eye at a key, or a bow the lean path refuses): its motion box, twice.
-    /// Empty unless the grid has exactly two keys and the second is later (as
-    /// `hider::general::MovingFrame` decides which grids have a segment the lean path can
-    /// take).
-    pub boxes: Vec<[[f32; 4]; 2]>,
+    /// Per micropolygon the lean path takes: its raster boxes at the two keys, each grown
+    /// by how far its corners' projected paths can bow off their chords over the segment
+    /// (so the box at segment parameter u is the lerp of the two, and their union holds it
+    /// over the shutter). Per other micropolygon (a corner at or behind the eye at a key,
+    /// or a bow the lean path refuses): its motion box, twice. Empty unless the grid has
+    /// exactly two keys and the second is later (as `hider::general::MovingFrame` decides
+    /// which grids have a segment the lean path can take).
+    pub boxes: Vec<[RasterRect; 2]>,
     /// Per micropolygon: `LEAN` when the lean path takes it, and `AWAY` when its grid is
     /// two-sided and it faces away from the eye at the first key (`hider::faces_away`),
     /// for `hider::moving::hidden_behind`.
@@ -64,16 +65,16 @@ impl LeanBoxes {
 
     /// Micropolygon `m`'s box over the shutter, None past the table.
     #[inline]
-    pub fn shutter_box(&self, m: usize) -> Option<[f32; 4]> {
+    pub fn shutter_box(&self, m: usize) -> Option<RasterRect> {
         let [a, b] = self.boxes.get(m)?;
-        Some(box_union(*a, *b))
+        Some(a.union(*b))
     }
 
-    /// The box of every micropolygon's boxes (`EMPTY` for none).
-    pub fn grid_box(&self) -> [f32; 4] {
+    /// The box of every micropolygon's boxes (`RasterRect::EMPTY` for none).
+    pub fn grid_box(&self) -> RasterRect {
         self.boxes
             .iter()
-            .fold(EMPTY, |acc, [a, b]| box_union(acc, box_union(*a, *b)))
+            .fold(RasterRect::EMPTY, |acc, [a, b]| acc.union(a.union(*b)))
     }
 }
 
@@ -86,7 +87,7 @@ pub fn lean_boxes(
     cam: &Camera,
     (pos, times): (&[Vec<Vec3>], &[f32]),
     (nu, nv): (usize, usize),
-    motion_box: impl Fn([usize; 4]) -> [f32; 4],
+    motion_box: impl Fn([usize; 4]) -> RasterRect,
     away_sign: f32,
 ) -> LeanBoxes {
     let ([p0, p1], &[t0, t1]) = (pos, times) else {
@@ -103,7 +104,7 @@ pub(in crate::reyes) fn segment_lean_boxes(
     cam: &Camera,
     ([p0, p1], (t0, t1)): ([&[Vec3]; 2], (f32, f32)),
     (nu, nv): (usize, usize),
-    motion_box: impl Fn([usize; 4]) -> [f32; 4],
+    motion_box: impl Fn([usize; 4]) -> RasterRect,
     away_sign: f32,
 ) -> LeanBoxes {
     if t1 <= t0 {
@@ -159,9 +160,9 @@ pub(in crate::reyes) fn segment_lean_boxes(
                 corner_box([x0a, x0b, x0c, x0d], [y0a, y0b, y0c, y0d]),
                 corner_box(runs(&v.x[1]), runs(&v.y[1])),
             );
-            // Both keys' boxes take the hair for the larger reach: the box at a sample's
-            // time is lerped between them, in the larger one's coordinates
-            // (`hider::motion_math::lerp_hair`).
+            // Both keys' boxes take the hair for the larger reach (`RasterRect::reach`, a
+            // lane a micropolygon): the box at a sample's time is lerped between them, in
+            // the larger one's coordinates (`hider::motion_math::lerp_hair`).
             let reach_of = |bb: &[Vec4; 4]| {
                 bb[0]
                     .abs()
@@ -198,7 +199,10 @@ pub(in crate::reyes) fn segment_lean_boxes(
                     out.boxes.push([motion_box(idx); 2]);
                     out.flags.push(flags);
                 } else {
-                    out.boxes.push([k0.col(l).to_array(), k1.col(l).to_array()]);
+                    out.boxes.push([
+                        RasterRect::from_lanes(k0.col(l)),
+                        RasterRect::from_lanes(k1.col(l)),
+                    ]);
                     out.flags.push(flags | LeanBoxes::LEAN);
                 }
             }

@@ -8,8 +8,8 @@ use smallvec::SmallVec;
 
 use super::edges::SegmentEdges;
 use super::motion_math::{
-    corner_bow_rate, lerp_hair, live_interval, meets, outside_region_view, raster_box,
-    ray_quad_depth, triangle_depth, verts_at,
+    corner_bow_rate, lerp_hair, live_interval, outside_region_view, raster_box, ray_quad_depth,
+    triangle_depth, verts_at,
 };
 use super::moving::{FrontChecks, hidden_behind, stratum_all_nearer};
 use super::segments::SegmentStrata;
@@ -17,6 +17,7 @@ use super::time_sorted::live_window;
 use super::{Samples, faces_away, floor_i32, for_each_stratum_run_in};
 use crate::reyes::camera::{Camera, RasterMap};
 use crate::reyes::grid::Grid;
+use crate::reyes::raster_rect::RasterRect;
 
 /// What one bucket visit of a moving grid shares among its micropolygons, on the lean path
 /// and the general one.
@@ -41,7 +42,7 @@ pub(super) struct MovingFrame {
     inv_dt: f32,
     /// Sample times are f32 and may sit a hair outside their stratum.
     pub(super) pad: f32,
-    pub(super) region: [f32; 4],
+    pub(super) region: RasterRect,
     /// The raster point every micropolygon's edge functions are taken relative to in this
     /// visit (`edge_origin`).
     pub(super) origin: [f32; 2],
@@ -62,7 +63,7 @@ impl MovingFrame {
         cam: &Camera,
         shutter: (f64, f64),
         nstrata: usize,
-        region: [f32; 4],
+        region: RasterRect,
         npix: usize,
     ) -> MovingFrame {
         let times: Vec<f64> = if g.times.is_empty() {
@@ -101,12 +102,12 @@ impl MovingFrame {
                 let Some(b) = g.segment_box.get(s) else {
                     return true;
                 };
-                if !meets(b, region) {
+                if !b.meets(&region) {
                     return false;
                 }
                 // A vertex reaching the eye plane leaves the box unbounded; the grid can
                 // still be wholly out of this region's view over the segment.
-                if !cam.perspective || b.iter().all(|v| v.is_finite()) {
+                if !cam.perspective || b.is_finite() {
                     return true;
                 }
                 let points: Vec<Vec3> = g.pos[s]
@@ -187,10 +188,10 @@ impl MovingFrame {
 /// them. (Taken at each micropolygon's first corner at the first key, neighbours rounded
 /// their shared edges differently, and under a whip pan, where that corner is thousands of
 /// pixels from the samples of later keys, about one sample in a hundred was lost.)
-pub(super) fn edge_origin(region: [f32; 4]) -> [f32; 2] {
+pub(super) fn edge_origin(region: RasterRect) -> [f32; 2] {
     [
-        (0.5 * (region[0] + region[1])).floor(),
-        (0.5 * (region[2] + region[3])).floor(),
+        (0.5 * (region.x0 + region.x1)).floor(),
+        (0.5 * (region.y0 + region.y1)).floor(),
     ]
 }
 
@@ -250,17 +251,14 @@ impl ExactBoxes {
 /// ends with its bow, or none when it is out of the region's view.
 struct Piece {
     t: (f32, f32),
-    boxed: Option<([f32; 4], [f32; 4], f32)>,
+    boxed: Option<(RasterRect, RasterRect, f32)>,
 }
 
 impl Piece {
     /// The raster box the piece can reach over its times (its end boxes' union grown by its
     /// bow), or none when it holds no sample.
-    fn reach(&self) -> Option<[f32; 4]> {
-        self.boxed.map(|(a, b, bow)| {
-            let (x0, x1) = (a[0].min(b[0]) - bow, a[1].max(b[1]) + bow);
-            [x0, x1, a[2].min(b[2]) - bow, a[3].max(b[3]) + bow]
-        })
+    fn reach(&self) -> Option<RasterRect> {
+        self.boxed.map(|(a, b, bow)| a.union_past_nan(b).grown(bow))
     }
 
     /// Whether the sample at `(x, y)` and time `t` (held to the piece's ends) can be in
@@ -276,14 +274,13 @@ impl Piece {
         } else {
             0.0
         };
-        let at = |c: usize| a[c] + f * (b[c] - a[c]);
-        x >= at(0) - bow && x <= at(1) + bow && y >= at(2) - bow && y <= at(3) + bow
+        a.lerp(b, f).grown(bow).holds_point(x, y)
     }
 }
 
 /// A time in a stratum with keys inside it (its ends and those keys), the corners then and
 /// their raster box (none with a corner at or behind the eye plane).
-type Stop = (f32, [Vec3; 4], Option<[f32; 4]>);
+type Stop = (f32, [Vec3; 4], Option<RasterRect>);
 
 /// Fills `v` with the pieces between consecutive stops, each boxed or out of the region's
 /// view; false when one has no box and is in view. `bow` is None without perspective (no
@@ -292,7 +289,7 @@ type Stop = (f32, [Vec3; 4], Option<[f32; 4]>);
 fn pieces_between(
     stops: &[Stop],
     bow: Option<Option<f32>>,
-    region: [f32; 4],
+    region: RasterRect,
     eye_eps: f32,
     v: &mut Vec<Piece>,
 ) -> bool {
@@ -340,7 +337,7 @@ pub(super) struct GeneralScratch {
     kc: KeyCorners,
     /// The micropolygon's raster box at each stratum bound, and whether it has been made
     /// for this micropolygon.
-    ends: Vec<Option<[f32; 4]>>,
+    ends: Vec<Option<RasterRect>>,
     ends_made: Vec<bool>,
     /// The pieces of the stratum being sampled, when keys lie inside it.
     pieces: Vec<Piece>,
@@ -407,7 +404,7 @@ struct KeySource<'a> {
 /// the others would be wasted. Reused from one micropolygon to the next.
 struct KeyCorners {
     h: Vec<[Vec3; 4]>,
-    boxes: Vec<Option<[f32; 4]>>,
+    boxes: Vec<Option<RasterRect>>,
     rate: Vec<Option<f32>>,
     /// Which micropolygon key `k` (and segment `k`'s rate) was last made for.
     made: Vec<u32>,
@@ -536,14 +533,8 @@ impl Samples {
         let segment_of = |t: f32| fr.segment_of(t);
         let verts_at = |idx: &[usize; 4], t: f64| verts_at(&g.pos, &fr.times, idx, t);
         let raster_box = |h: &[Vec3; 4]| raster_box(h, perspective, eye_eps);
-        let union = |a: [f32; 4], b: [f32; 4]| {
-            [
-                a[0].min(b[0]),
-                a[1].max(b[1]),
-                a[2].min(b[2]),
-                a[3].max(b[3]),
-            ]
-        };
+        // Where a box has a NaN edge (a NaN corner), the other's is kept.
+        let union = RasterRect::union_past_nan;
         let (mut tests, mut hits, mut hidden) = (0u64, 0u64, false);
         // The loose pass only ever follows the plain one for the same micropolygon, and
         // keeps the keys that one made.
@@ -676,9 +667,7 @@ impl Samples {
                     let still_depth = keys >= 2 && kc.still_depth(sg);
                     ends[e] = match (still_depth, kc.boxes[sg], kc.boxes.get(sg + 1)) {
                         (true, Some(a), Some(Some(b))) => {
-                            let e = lerp_hair(&a, b);
-                            let out = [-e, e, -e, e];
-                            Some(std::array::from_fn(|k| a[k] + u * (b[k] - a[k]) + out[k]))
+                            Some(a.lerp(*b, u).grown(lerp_hair(&a, b)))
                         }
                         _ => raster_box(&kc.at((sg, u))),
                     };
@@ -746,7 +735,7 @@ impl Samples {
                     bb.unwrap_or(region)
                 }
             };
-            if !meets(&bb, region) {
+            if !bb.meets(&region) {
                 continue;
             }
             // The micropolygon's box at time t within the stratum: the lerp of its
@@ -782,10 +771,10 @@ impl Samples {
                 _ => None,
             };
             let t_start = bounds[st] as f32;
-            let px0 = (floor_i32(bb[0].max(region[0])) - self.buf.px0).max(0);
-            let px1 = (floor_i32(bb[1].min(region[1] - 0.5)) - self.buf.px0).min(self.buf.pw - 1);
-            let py0 = (floor_i32(bb[2].max(region[2])) - self.buf.py0).max(0);
-            let py1 = (floor_i32(bb[3].min(region[3] - 0.5)) - self.buf.py0).min(self.buf.ph - 1);
+            let px0 = (floor_i32(bb.x0.max(region.x0)) - self.buf.px0).max(0);
+            let px1 = (floor_i32(bb.x1.min(region.x1 - 0.5)) - self.buf.px0).min(self.buf.pw - 1);
+            let py0 = (floor_i32(bb.y0.max(region.y0)) - self.buf.py0).max(0);
+            let py1 = (floor_i32(bb.y1.min(region.y1 - 0.5)) - self.buf.py0).min(self.buf.ph - 1);
             if let Some(behind) = behind
                 && stratum_all_nearer(
                     &self.strata.z,
@@ -847,13 +836,11 @@ impl Samples {
                     let edges = SegmentEdges::new(&relative(&kc.h[s]), &relative(&kc.h[s + 1]));
                     ExactBoxes::new(edges, s, fr, origin)
                 });
-            // The time box as lanes: corner-box edges at the stratum's start and
-            // their change over it, and the bow.
+            // The time box as lanes: corner-box edges at the stratum's start, grown by the
+            // bow, and their change over it.
             let lanes = tb.filter(|_| exact.is_none()).map(|(a, b, bow)| {
-                let bow = bow + lerp_hair(&a, &b);
-                let start = [a[0] - bow, a[1] + bow, a[2] - bow, a[3] + bow];
-                let change = [b[0] - a[0], b[1] - a[1], b[2] - a[2], b[3] - a[3]];
-                (start, change)
+                let start = a.grown(bow + lerp_hair(&a, &b));
+                (start.to_array(), a.edge_steps(b))
             });
             let (rx0, ry0, pw) = (self.buf.px0, self.buf.py0, self.buf.pw as usize);
             let mut visit = |base: usize, n: usize| {
@@ -985,10 +972,10 @@ impl Samples {
                     let rect = |p: &Piece| {
                         p.reach().map(|b| {
                             [
-                                floor_i32(b[0]) - rx0,
-                                floor_i32(b[1]) - rx0,
-                                floor_i32(b[2]) - ry0,
-                                floor_i32(b[3]) - ry0,
+                                floor_i32(b.x0) - rx0,
+                                floor_i32(b.x1) - rx0,
+                                floor_i32(b.y0) - ry0,
+                                floor_i32(b.y1) - ry0,
                             ]
                         })
                     };

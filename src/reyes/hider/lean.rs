@@ -7,7 +7,7 @@ use glam::{Vec3, Vec4};
 
 use super::edges::SegmentEdges;
 use super::general::MovingFrame;
-use super::motion_math::{live_interval, meets, triangle_depth, verts_at};
+use super::motion_math::{live_interval, triangle_depth, verts_at};
 use super::moving::{hidden_behind, stratum_all_nearer};
 use super::segments::SegmentStrata;
 use super::sheared::SweepFrame;
@@ -15,14 +15,15 @@ use super::{Samples, for_each_stratum_run, small_floor};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 use crate::reyes::grid::lean_boxes::LeanBoxes;
+use crate::reyes::raster_rect::RasterRect;
 
 /// A micropolygon moving along one key segment, in front of the eye throughout, whose
 /// projected corners stay near enough their chords (`grid::lean_boxes::MAX_LINEAR_BOW`).
 pub(super) struct LinearMp<'g> {
-    /// Its raster boxes `[x0, x1, y0, y1]` at the two keys, grown by how far its corners
-    /// can stray from their chords (`LeanBoxes::boxes`). Read in place: a copy made
-    /// here is stored in pieces and then loaded whole, which stalls.
-    boxes: &'g [[f32; 4]; 2],
+    /// Its raster boxes at the two keys, grown by how far its corners can stray from
+    /// their chords (`LeanBoxes::boxes`). Read in place: a copy made here is stored in
+    /// pieces and then loaded whole, which stalls.
+    boxes: &'g [RasterRect; 2],
     /// The first key's time and one over the segment's length.
     t0: f32,
     inv: f32,
@@ -39,12 +40,12 @@ impl LinearMp<'_> {
     /// Its box over the segment (the box at segment parameter u is the lerp of the grown
     /// key boxes), with the range of u in which it meets `region`, and the grown box at
     /// the segment's end; None when it never meets the region. Both lean paths start here.
-    fn live_sweep(&self, region: [f32; 4]) -> Option<(Sweep, [f32; 4])> {
+    fn live_sweep(&self, region: RasterRect) -> Option<(Sweep, RasterRect)> {
         let [a, b] = *self.boxes;
         let live = live_interval(&a, &b, 0.0, region)?;
         let sweep = Sweep {
             a,
-            d: std::array::from_fn(|k| b[k] - a[k]),
+            d: a.edge_steps(b),
             t0: self.t0,
             inv: self.inv,
             live,
@@ -409,10 +410,11 @@ impl Samples {
     }
 }
 
-/// A box moving linearly in segment parameter u: `[x0, x1, y0, y1]` is `a + u d`, over
-/// the live part of the segment.
+/// A box moving linearly in segment parameter u: its edges are `a + u d`, over the live
+/// part of the segment.
 struct Sweep {
-    a: [f32; 4],
+    a: RasterRect,
+    /// Each edge's change over the segment, in `RasterRect::lanes` order.
     d: [f32; 4],
     /// The segment's first key time and one over its length.
     t0: f32,
@@ -423,9 +425,9 @@ struct Sweep {
     window: (f32, f32),
 }
 
-/// A box moving linearly in segment parameter u (`a + u d`, `[x0, x1, y0, y1]`) over a
-/// segment from `t0` with one over its length `inv`, in lanes for testing four samples at
-/// their own times.
+/// A box moving linearly in segment parameter u (`a + u d`, each edge `x0, x1, y0, y1`
+/// splat over four lanes) over a segment from `t0` with one over its length `inv`, for
+/// testing four samples at their own times.
 struct SweepLanes {
     a: [Vec4; 4],
     d: [Vec4; 4],
@@ -436,9 +438,14 @@ struct SweepLanes {
 }
 
 impl SweepLanes {
-    fn new(a: &[f32; 4], d: &[f32; 4], (t0, inv): (f32, f32), (lo, hi): (f32, f32)) -> SweepLanes {
+    fn new(
+        a: &RasterRect,
+        d: &[f32; 4],
+        (t0, inv): (f32, f32),
+        (lo, hi): (f32, f32),
+    ) -> SweepLanes {
         SweepLanes {
-            a: a.map(Vec4::splat),
+            a: a.to_array().map(Vec4::splat),
             d: d.map(Vec4::splat),
             t0: Vec4::splat(t0),
             inv: Vec4::splat(inv),
@@ -525,7 +532,7 @@ impl StratumSamples<'_> {
         let pad = f.pad * sw.inv;
         let bounds_u = &strata.bounds_u;
         let (lo_st, end_st) = strata.strata;
-        let (la, ld) = (Vec4::from_array(sw.a), Vec4::from_array(sw.d));
+        let (la, ld) = (sw.a.lanes(), Vec4::from_array(sw.d));
         let time_box = SweepLanes::new(&sw.a, &sw.d, (sw.t0, sw.inv), sw.window);
         let (mut tests, mut found, mut hidden) = (0u64, 0usize, false);
         // One length for the three arrays, so one bounds check serves all three loads.
@@ -544,10 +551,10 @@ impl StratumSamples<'_> {
         // A live stratum box meets the region, so clamping both its edges into the region
         // (the far side half a pixel in, so it floors to the last pixel) keeps its pixels.
         let (clip_lo, clip_hi) = (
-            Vec4::new(r[0], r[0], r[2], r[2]),
-            Vec4::new(r[1] - 0.5, r[1] - 0.5, r[3] - 0.5, r[3] - 0.5),
+            Vec4::new(r.x0, r.x0, r.y0, r.y0),
+            Vec4::new(r.x1 - 0.5, r.x1 - 0.5, r.y1 - 0.5, r.y1 - 0.5),
         );
-        let origin = Vec4::new(r[0], r[0], r[2], r[2]);
+        let origin = Vec4::new(r.x0, r.x0, r.y0, r.y0);
         for st in first..end_st {
             let (ua, ub) = (bounds_u[st] - pad, bounds_u[st + 1] + pad);
             if ua > u1 {
@@ -555,9 +562,9 @@ impl StratumSamples<'_> {
             }
             let (ba, bb) = (la + ld * ua, la + ld * ub);
             let (lo, hi) = (ba.min(bb), ba.max(bb));
-            // [x0, x1, y0, y1] of the box over the stratum.
+            // The box over the stratum, in `RasterRect::lanes` order.
             let sbox = Vec4::new(lo.x, hi.y, lo.z, hi.w);
-            if !meets(&sbox.to_array(), r) {
+            if !RasterRect::from_lanes(sbox).meets(&r) {
                 continue;
             }
             // Region pixels; the subtraction of the whole-pixel origin is exact.
@@ -645,12 +652,7 @@ mod tests {
             let key1: Vec<Vec3> = key0.iter().map(|&p| p + shift).collect();
             let (t0, t1) = (0.1, 0.1 + 0.9 * r().abs().max(0.05));
             let pos = vec![key0, key1];
-            let unbounded = [
-                f32::NEG_INFINITY,
-                f32::INFINITY,
-                f32::NEG_INFINITY,
-                f32::INFINITY,
-            ];
+            let unbounded = RasterRect::EVERYWHERE;
             // Either side may be the one facing away.
             let away_sign = if case % 2 == 0 { 1.0 } else { -1.0 };
             let lean = lean_boxes(&cam, (&pos, &[t0, t1]), (nu, nv), |_| unbounded, away_sign);
@@ -681,17 +683,17 @@ mod tests {
                     let idx = crate::reyes::grid::corners(nu + 1, i, j);
                     for k in 0..=16 {
                         let u = k as f32 / 16.0;
-                        let lerp = |q: usize| a[q] + u * (b[q] - a[q]);
+                        let at = a.lerp(b, u);
                         for &v in &idx {
                             let p = pos[0][v].lerp(pos[1][v], u);
                             let [x, y, _] = cam.project(p);
                             let hair = 1e-5 * (1.0 + x.abs().max(y.abs()));
                             assert!(
-                                x >= lerp(0) - hair && x <= lerp(1) + hair,
+                                x >= at.x0 - hair && x <= at.x1 + hair,
                                 "case {case}, micropolygon {m}, u {u}: x {x} outside"
                             );
                             assert!(
-                                y >= lerp(2) - hair && y <= lerp(3) + hair,
+                                y >= at.y0 - hair && y <= at.y1 + hair,
                                 "case {case}, micropolygon {m}, u {u}: y {y} outside"
                             );
                             checked += 1;

@@ -1,9 +1,9 @@
 //! The motion math the moving paths share, on a micropolygon's corners and raster boxes
-//! (`[x0, x1, y0, y1]`): where a linearly moving box meets a region (`live_interval`), raster
+//! (`RasterRect`): where a linearly moving box meets a region (`live_interval`), raster
 //! boxes of projected corners, how far a projected path bows off its chord, corners at a
 //! time, and the slow-path depths (a projected triangle's plane, or the eye ray's hit when
-//! a corner is at or behind the eye). A leaf: it uses only the camera, the key search and
-//! the triangle of `hider`.
+//! a corner is at or behind the eye). A leaf: it uses only the camera, the raster
+//! rectangle, the key search and the triangle of `hider`.
 
 use glam::{Vec3, Vec4};
 
@@ -11,24 +11,25 @@ use super::Tri;
 use crate::motion::segment;
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::lean_boxes::ROUNDING_PER_PIXEL;
+use crate::reyes::raster_rect::RasterRect;
 
-/// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`
-/// (`[x0, x1, y0, y1]`), grown by `grow`, overlaps `region`; None when it never does.
+/// The range of segment parameters u in [0, 1] where a box moving linearly from `a` to `b`,
+/// grown by `grow`, overlaps `region`; None when it never does.
 pub(super) fn live_interval(
-    a: &[f32; 4],
-    b: &[f32; 4],
+    a: &RasterRect,
+    b: &RasterRect,
     grow: f32,
-    region: [f32; 4],
+    region: RasterRect,
 ) -> Option<(f32, f32)> {
     // Each condition, a lane, is p + u q >= c: a half-line in u. The lanes are
     // hi_x(u) >= region x0, -lo_x(u) >= -region x1, and likewise in y.
     let (va, vb) = (
-        Vec4::new(a[1], -a[0], a[3], -a[2]),
-        Vec4::new(b[1], -b[0], b[3], -b[2]),
+        Vec4::new(a.x1, -a.x0, a.y1, -a.y0),
+        Vec4::new(b.x1, -b.x0, b.y1, -b.y0),
     );
     let p = va + Vec4::splat(grow);
     let q = vb - va;
-    let c = Vec4::new(region[0], -region[1], region[2], -region[3]);
+    let c = Vec4::new(region.x0, -region.x1, region.y0, -region.y1);
     let (rising, falling) = (q.cmpgt(Vec4::ZERO), q.cmplt(Vec4::ZERO));
     // A lane that does not move (or whose rate is NaN) either always holds or never does.
     if (!(rising | falling) & p.cmplt(c)).any() {
@@ -46,7 +47,7 @@ pub(super) fn live_interval(
 
 /// The raster box of four homogeneous corners, four lanes at a time; None when one is at
 /// or behind the eye.
-pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<[f32; 4]> {
+pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Option<RasterRect> {
     let (mut xs, mut ys) = (
         Vec4::new(h[0].x, h[1].x, h[2].x, h[3].x),
         Vec4::new(h[0].y, h[1].y, h[2].y, h[3].y),
@@ -63,19 +64,17 @@ pub(super) fn raster_box(h: &[Vec3; 4], perspective: bool, eye_eps: f32) -> Opti
     Some(raster_corner_box(xs, ys))
 }
 
-/// The box `[x0, x1, y0, y1]` of four projected corners (x and y in lanes), grown by a
-/// hair for rounding in the f32 projection, so it still holds the micropolygon the f64
-/// path would have drawn.
+/// The box of four projected corners (x and y in lanes), grown by a hair for rounding in
+/// the f32 projection, so it still holds the micropolygon the f64 path would have drawn.
 #[inline]
-pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
-    let bb = [
+pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> RasterRect {
+    let bb = RasterRect::new(
         xs.min_element(),
         xs.max_element(),
         ys.min_element(),
         ys.max_element(),
-    ];
-    let e = 1e-4 * (bb[1] - bb[0]).max(bb[3] - bb[2]).max(1.0) + ROUNDING_PER_PIXEL * reach(&bb);
-    [bb[0] - e, bb[1] + e, bb[2] - e, bb[3] + e]
+    );
+    bb.grown(1e-4 * bb.longer_side().max(1.0) + ROUNDING_PER_PIXEL * bb.reach())
 }
 
 /// The hair a box lerped between boxes `a` and `b` needs beyond theirs, for the lerp's
@@ -83,15 +82,8 @@ pub(super) fn raster_corner_box(xs: Vec4, ys: Vec4) -> [f32; 4] {
 /// can be out by units in the last place of the larger (a micropolygon that crosses
 /// thousands of pixels to end near the origin), more than that box's own hair allows.
 #[inline]
-pub(super) fn lerp_hair(a: &[f32; 4], b: &[f32; 4]) -> f32 {
-    ROUNDING_PER_PIXEL * reach(a).max(reach(b))
-}
-
-/// How far a raster box reaches from the raster origin on either axis: what its rounding
-/// hair scales with.
-#[inline]
-fn reach(b: &[f32; 4]) -> f32 {
-    b.iter().fold(0.0f32, |m, v| m.max(v.abs()))
+pub(super) fn lerp_hair(a: &RasterRect, b: &RasterRect) -> f32 {
+    ROUNDING_PER_PIXEL * a.reach().max(b.reach())
 }
 
 /// `general::segment_bow_rate` for one corner with homogeneous positions `a` and `b` at the ends of
@@ -136,8 +128,7 @@ pub(super) fn triangle_depth(r: [[f32; 3]; 4], in_first: bool, x: f32, y: f32) -
         Vec4::new(r[0][0], r[1][0], r[2][0], r[3][0]),
         Vec4::new(r[0][1], r[1][1], r[2][1], r[3][1]),
     );
-    let [x0, x1, y0, y1] = raster_corner_box(xs, ys);
-    if !(x >= x0 && x <= x1 && y >= y0 && y <= y1) {
+    if !raster_corner_box(xs, ys).holds_point(x, y) {
         return None;
     }
     let first = Tri::new(r[0], r[1], r[3]);
@@ -198,13 +189,8 @@ pub(super) fn ray_quad_depth(cam: &Camera, v: [Vec3; 4], x: f32, y: f32) -> Opti
 /// eye, where the pyramid's mirror image lies; a plane through the meeting line of a side
 /// plane and the eye plane, tilted towards the eye, can: the points are separated when, for
 /// one side, some λ >= 0 makes side(p) + λ (z - eye_eps) negative at all of them.
-pub(super) fn outside_region_view(points: &[Vec3], region: [f32; 4], eye_eps: f32) -> bool {
-    let [x0, x1, y0, y1] = [
-        region[0] - 1.0,
-        region[1] + 1.0,
-        region[2] - 1.0,
-        region[3] + 1.0,
-    ];
+pub(super) fn outside_region_view(points: &[Vec3], region: RasterRect, eye_eps: f32) -> bool {
+    let RasterRect { x0, x1, y0, y1 } = region.grown(1.0);
     let sides: [&dyn Fn(&Vec3) -> f32; 4] = [
         &|p| p.x - x0 * p.z,
         &|p| x1 * p.z - p.x,
@@ -236,32 +222,18 @@ pub(super) fn outside_region_view(points: &[Vec3], region: [f32; 4], eye_eps: f3
     })
 }
 
-/// Whether box `b` (`[x0, x1, y0, y1]`) meets the pixel region `r` (same layout, its upper
-/// edges exclusive).
-#[inline]
-pub(super) fn meets(b: &[f32; 4], r: [f32; 4]) -> bool {
-    // Without short cuts: a branch per comparison mispredicts where boxes straddle the
-    // region's edges.
-    !((b[1] < r[0]) | (b[0] >= r[1]) | (b[3] < r[2]) | (b[2] >= r[3]))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sample::Rng;
 
-    const REGION: [f32; 4] = [100.0, 116.0, 50.0, 66.0];
+    const REGION: RasterRect = RasterRect::new(100.0, 116.0, 50.0, 66.0);
     const EPS: f32 = 1e-3;
 
     /// Whether some convex combination of `points` that is in front of the eye projects
     /// into the region (with its pixel of slack), tried at random weights.
     fn seen(points: &[Vec3], rng: &mut Rng) -> bool {
-        let [x0, x1, y0, y1] = [
-            REGION[0] - 1.0,
-            REGION[1] + 1.0,
-            REGION[2] - 1.0,
-            REGION[3] + 1.0,
-        ];
+        let RasterRect { x0, x1, y0, y1 } = REGION.grown(1.0);
         (0..4000).any(|_| {
             // Sharp weights reach the corners and edges, where the view is usually met.
             let w: Vec<f32> = points.iter().map(|_| rng.next_f32().powi(8)).collect();
@@ -286,7 +258,7 @@ mod tests {
         // side's half-space (the pyramid's mirror image). That side alone does not
         // separate it, the side tilted towards the eye does.
         let (a, b) = (at(20.0, 58.0, 5.0), Vec3::new(-300.0, -290.0, -5.0));
-        assert!(b.x - (REGION[0] - 1.0) * b.z > 0.0);
+        assert!(b.x - (REGION.x0 - 1.0) * b.z > 0.0);
         assert!(outside_region_view(&[a, b], REGION, EPS));
         assert!(!seen(&[a, b], &mut Rng::new(1)));
     }
@@ -359,23 +331,24 @@ mod tests {
     #[test]
     fn live_interval_is_where_a_moving_box_meets_the_region() {
         // x from [0, 1] to [10, 11]; the region's x is [4, 6]: u from 0.3 to 0.6.
-        let (a, b) = ([0.0, 1.0, 0.0, 1.0], [10.0, 11.0, 0.0, 1.0]);
-        let (u0, u1) = live_interval(&a, &b, 0.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
+        let rect = RasterRect::new;
+        let (a, b) = (rect(0.0, 1.0, 0.0, 1.0), rect(10.0, 11.0, 0.0, 1.0));
+        let (u0, u1) = live_interval(&a, &b, 0.0, rect(4.0, 6.0, -5.0, 5.0)).unwrap();
         assert!(
             (u0 - 0.3).abs() < 1e-5 && (u1 - 0.6).abs() < 1e-5,
             "{u0} {u1}"
         );
         // Growing the box by 1 widens it by 0.1 each side.
-        let (u0, u1) = live_interval(&a, &b, 1.0, [4.0, 6.0, -5.0, 5.0]).unwrap();
+        let (u0, u1) = live_interval(&a, &b, 1.0, rect(4.0, 6.0, -5.0, 5.0)).unwrap();
         assert!(
             (u0 - 0.2).abs() < 1e-5 && (u1 - 0.7).abs() < 1e-5,
             "{u0} {u1}"
         );
         // Never in y; never reached in x; a still box inside.
-        assert!(live_interval(&a, &b, 0.0, [4.0, 6.0, 3.0, 5.0]).is_none());
-        assert!(live_interval(&a, &b, 0.0, [20.0, 30.0, -5.0, 5.0]).is_none());
+        assert!(live_interval(&a, &b, 0.0, rect(4.0, 6.0, 3.0, 5.0)).is_none());
+        assert!(live_interval(&a, &b, 0.0, rect(20.0, 30.0, -5.0, 5.0)).is_none());
         assert_eq!(
-            live_interval(&a, &a, 0.0, [0.5, 6.0, -5.0, 5.0]).map(|r| r.0 <= 0.0 && r.1 >= 1.0),
+            live_interval(&a, &a, 0.0, rect(0.5, 6.0, -5.0, 5.0)).map(|r| r.0 <= 0.0 && r.1 >= 1.0),
             Some(true)
         );
     }
@@ -401,7 +374,9 @@ mod tests {
             let grow = if case % 3 == 0 { 0.0 } else { r().abs() };
             let (x0, y0) = (3.0 * r(), 3.0 * r());
             let region = [x0, x0 + 1.0 + r().abs(), y0, y0 + 1.0 + r().abs()];
-            let live = live_interval(&a, &b, grow, region);
+            let rect = |e: [f32; 4]| RasterRect::new(e[0], e[1], e[2], e[3]);
+            let live = live_interval(&rect(a), &rect(b), grow, rect(region));
+            // Edge by edge, `[x0, x1, y0, y1]`.
             for k in 0..=64 {
                 let u = k as f32 / 64.0;
                 let at = |q: usize| a[q] + u * (b[q] - a[q]);

@@ -8,12 +8,12 @@ use glam::Vec4;
 use super::buffer::SampleBuffer;
 use super::general::{GeneralScratch, MovingFrame};
 use super::lean::TwoKeyVertices;
-use super::motion_math::meets;
 use super::sheared::{self, ShearedIndex};
 use super::strata::TimeStrata;
 use super::{Samples, record_cell};
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
+use crate::reyes::raster_rect::RasterRect;
 use crate::ri::options::MotionPaths;
 
 impl Samples {
@@ -44,12 +44,12 @@ impl Samples {
     /// transform and no divide.
     pub(super) fn sample_moving(&mut self, g: &Grid, cam: &Camera) {
         self.ensure_times();
-        let region = [
+        let region = RasterRect::new(
             self.buf.px0 as f32,
             (self.buf.px0 + self.buf.pw) as f32,
             self.buf.py0 as f32,
             (self.buf.py0 + self.buf.ph) as f32,
-        ];
+        );
         let nstrata = (self.buf.sx * self.buf.sy) as usize;
         let npix = (self.buf.pw * self.buf.ph) as usize;
         let fr = MovingFrame::new(g, cam, self.strata.shutter, nstrata, region, npix);
@@ -148,7 +148,7 @@ impl Samples {
                     continue;
                 }
                 if let Some(b) = g.shutter_box(m)
-                    && !meets(&b, region)
+                    && !b.meets(&region)
                 {
                     continue;
                 }
@@ -189,7 +189,7 @@ impl Samples {
 /// The rows `[j0, j1)` of micropolygons of grid `g` that can meet pixel region `region`
 /// (visible, with a shutter box that meets it), or None when none can: the lean path's
 /// vertex table is made only for their vertices.
-fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
+fn rows_meeting(g: &Grid, region: RasterRect) -> Option<(usize, usize)> {
     if !g.is_moving() {
         return (g.nv > 0).then_some((0, g.nv));
     }
@@ -197,7 +197,7 @@ fn rows_meeting(g: &Grid, region: [f32; 4]) -> Option<(usize, usize)> {
         (j * g.nu..(j + 1) * g.nu).any(|m| {
             // As `sample_mps` skips them: invisible, or with a box that misses the region.
             (g.visible.is_empty() || g.visible[m])
-                && g.shutter_box(m).is_none_or(|b| meets(&b, region))
+                && g.shutter_box(m).is_none_or(|b| b.meets(&region))
         })
     };
     let j0 = (0..g.nv).find(|&j| meets_row(j))?;

@@ -8,11 +8,11 @@
 use super::Samples;
 use super::general::{GeneralScratch, MovingFrame};
 use super::lean::TwoKeyVertices;
-use super::motion_math::meets;
 use super::sheared::ShearCache;
 use crate::reyes::camera::Camera;
 use crate::reyes::grid::Grid;
 use crate::reyes::grid::lean_boxes::{LeanBoxes, segment_lean_boxes};
+use crate::reyes::raster_rect::RasterRect;
 
 /// The time strata a key segment's samples lie in, and which sample times it owns.
 #[derive(Debug, Default)]
@@ -128,14 +128,7 @@ impl Samples {
                     (g.times[s], g.times[s + 1]),
                 ),
                 (g.nu, j1 - j0),
-                |_| {
-                    [
-                        f32::NEG_INFINITY,
-                        f32::INFINITY,
-                        f32::NEG_INFINITY,
-                        f32::INFINITY,
-                    ]
-                },
+                |_| RasterRect::EVERYWHERE,
                 g.away_sign,
             );
             work.segments.push(LiveSegment {
@@ -157,7 +150,7 @@ impl Samples {
         // As `sample_mps` passes them over: invisible, or out of the region all shutter.
         let wanted = |m: usize| {
             (g.visible.is_empty() || g.visible[m])
-                && g.shutter_box(m).is_none_or(|b| meets(&b, region))
+                && g.shutter_box(m).is_none_or(|b| b.meets(&region))
         };
         let (mut tests, mut hits) = (0u64, 0u64);
         let shutter = (self.strata.shutter.0 as f32, self.strata.shutter.1 as f32);

@@ -14,6 +14,8 @@
 
 use glam::Vec4;
 
+use crate::reyes::raster_rect::RasterRect;
+
 /// The finest cell width, in pixels.
 const CELL: f32 = 0.25;
 
@@ -223,13 +225,13 @@ impl ShearedIndex {
     }
 
     /// The cells that can hold a sample inside a box that moves linearly from `a` at
-    /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), over a segment from
-    /// `t0` with one over its length `inv` (see `SweepFrame::cells`).
+    /// segment parameter 0 to `b` at 1, over a segment from `t0` with one over its length
+    /// `inv` (see `SweepFrame::cells`).
     #[cfg(test)]
     fn cells_of_sweep(
         &self,
-        a: &[f32; 4],
-        b: &[f32; 4],
+        a: &RasterRect,
+        b: &RasterRect,
         segment: (f32, f32),
         window: (f32, f32),
     ) -> Option<CellRect> {
@@ -309,16 +311,15 @@ pub(super) struct SweepFrame<'a> {
 
 impl SweepFrame<'_> {
     /// The cells that can hold a sample inside a box that moves linearly from `a` at
-    /// segment parameter 0 to `b` at 1 (`[x0, x1, y0, y1]`, raster), the parameter held at
-    /// 0 and 1 outside the segment: the box in the moving frame is linear in time between
-    /// the segment's ends and the first and last sample times, so its corners there bound
-    /// it.
+    /// segment parameter 0 to `b` at 1, the parameter held at 0 and 1 outside the segment:
+    /// the box in the moving frame is linear in time between the segment's ends and the
+    /// first and last sample times, so its corners there bound it.
     #[inline]
-    pub(super) fn cells(&self, a: &[f32; 4], b: &[f32; 4]) -> Option<CellRect> {
+    pub(super) fn cells(&self, a: &RasterRect, b: &RasterRect) -> Option<CellRect> {
         let ix = self.ix;
         // Lanes x0, y0, x1, y1: the box's low corner, then its high one.
-        let la = Vec4::new(a[0], a[2], a[1], a[3]);
-        let ld = Vec4::new(b[0], b[2], b[1], b[3]) - la;
+        let la = a.corner_lanes();
+        let ld = b.corner_lanes() - la;
         let at = |(u, shift): (Vec4, Vec4)| (la + ld * u) - shift;
         let (p, q) = (at(self.points[0]), at(self.points[1]));
         let (mut lo, mut hi) = (p.min(q), p.max(q));
@@ -515,8 +516,8 @@ mod tests {
                 let u = ((ts[j] - t0) * inv).clamp(0.0, 1.0);
                 s0 = [xs[j] - u * d[0], ys[j] - u * d[1]];
             }
-            let a = [s0[0], s0[0] + size, s0[1], s0[1] + size];
-            let b = [a[0] + d[0], a[1] + d[0], a[2] + d[1], a[3] + d[1]];
+            let a = RasterRect::new(s0[0], s0[0] + size, s0[1], s0[1] + size);
+            let b = RasterRect::new(a.x0 + d[0], a.x1 + d[0], a.y0 + d[1], a.y1 + d[1]);
             // Some boxes are for a middle segment of a grid with more keys, which owns
             // only the samples in its own times.
             let window = if case % 7 == 6 {
@@ -537,8 +538,7 @@ mod tests {
             });
             for i in (0..n).filter(|&i| ts[i] >= window.0 && ts[i] < window.1) {
                 let u = ((ts[i] - t0) * inv).clamp(0.0, 1.0);
-                let e = |k: usize| a[k] + u * (b[k] - a[k]);
-                let inside = xs[i] >= e(0) && xs[i] <= e(1) && ys[i] >= e(2) && ys[i] <= e(3);
+                let inside = a.lerp(b, u).holds_point(xs[i], ys[i]);
                 assert!(!inside || seen[i], "case {case}: sample {i} missed");
             }
             if looked < n / 8 {

@@ -7,6 +7,8 @@
 
 use glam::{Vec3, Vec4};
 
+use crate::reyes::raster_rect::RasterRect;
+
 /// Per time stratum, its samples (stratum-array indices) in order of time, and their times.
 #[derive(Default)]
 pub(super) struct TimeSorted {
@@ -58,15 +60,10 @@ impl TimeSorted {
 pub(super) fn live_window(
     a: &[Vec3; 4],
     b: &[Vec3; 4],
-    region: [f32; 4],
+    region: RasterRect,
     perspective: bool,
 ) -> Option<(f32, f32)> {
-    let [x0, x1, y0, y1] = [
-        region[0] - 1.0,
-        region[1] + 1.0,
-        region[2] - 1.0,
-        region[3] + 1.0,
-    ];
+    let RasterRect { x0, x1, y0, y1 } = region.grown(1.0);
     // The corners' x, y and w (the depth under perspective, 1 without), a corner a lane.
     let lanes = |h: &[Vec3; 4]| {
         let f = |g: fn(&Vec3) -> f32| Vec4::new(g(&h[0]), g(&h[1]), g(&h[2]), g(&h[3]));
@@ -124,7 +121,7 @@ mod tests {
     use super::*;
     use crate::sample::Rng;
 
-    const REGION: [f32; 4] = [64.0, 80.0, 32.0, 48.0];
+    const REGION: RasterRect = RasterRect::new(64.0, 80.0, 32.0, 48.0);
 
     /// Homogeneous raster point of raster position (x, y) at depth z.
     fn at(x: f32, y: f32, z: f32) -> Vec3 {
@@ -137,7 +134,7 @@ mod tests {
     fn meets_region(h: &[Vec3; 4]) -> bool {
         let p: Vec<[f32; 2]> = h.iter().map(|v| [v.x / v.z, v.y / v.z]).collect();
         let inside = |q: &[f32; 2]| {
-            q[0] >= REGION[0] && q[0] <= REGION[1] && q[1] >= REGION[2] && q[1] <= REGION[3]
+            q[0] >= REGION.x0 && q[0] <= REGION.x1 && q[1] >= REGION.y0 && q[1] <= REGION.y1
         };
         if p.iter().any(inside) {
             return true;
