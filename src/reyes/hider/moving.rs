@@ -77,7 +77,9 @@ impl Samples {
             // samples in an index that moves with it, when it has enough micropolygons to
             // share one.
             let span = (self.strata.shutter.1 - self.strata.shutter.0) as f32;
-            let frame = two_key.and_then(|v| self.frame_for(&mut shear, v, (g.nu, rows), span));
+            let every = (0, fr.bounds.len() - 1);
+            let frame =
+                two_key.and_then(|v| self.frame_for(&mut shear, v, (g.nu, rows), span, every));
             let (slot, indexed) = match frame {
                 Some(f) => (Some(f.slot), f.index),
                 None => (None, None),
@@ -102,12 +104,16 @@ impl Samples {
     /// The moving frame, in `shear`, that the vertices `verts` of rows `rows` of a grid
     /// `nu` micropolygons wide follow over a time `span` (their key segment's within the
     /// shutter), when their velocities agree closely enough and indexed paths may be taken.
+    /// Its index holds the samples of time strata `[first, end)`: those whose times the
+    /// key segment can own (`SegmentStrata::strata`), which are all a segment's time boxes
+    /// keep, so a grid of three keys sorts half the bucket's samples a segment.
     pub(super) fn frame_for<'s>(
         &self,
         shear: &'s mut sheared::ShearCache,
         verts: &TwoKeyVertices,
         (nu, rows): (usize, (usize, usize)),
         span: f32,
+        (first, end): (usize, usize),
     ) -> Option<sheared::FollowedFrame<'s>> {
         if self.paths != MotionPaths::All {
             return None;
@@ -116,9 +122,11 @@ impl Samples {
         if stray > sheared::MAX_STRAY {
             return None;
         }
-        let nsamples = (self.buf.sx * self.buf.sy * (self.buf.pw * self.buf.ph) as u32) as usize;
+        // Strata are in time order, one sample a pixel each: their samples are one run.
+        let npix = (self.buf.pw * self.buf.ph) as usize;
+        let range = (first * npix, end * npix);
         let samples = (&self.strata.x[..], &self.strata.y[..], &self.strata.t[..]);
-        Some(shear.frame_for(vel, span, samples, nsamples, self.strata.times))
+        Some(shear.frame_for(vel, span, samples, range, self.strata.times))
     }
 
     /// Samples each micropolygon of a moving grid that meets the region, in its rows `rows`

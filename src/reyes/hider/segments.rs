@@ -162,7 +162,10 @@ impl Samples {
             let (lo, hi) = seg.strata.window;
             let span = hi.min(shutter.1) - lo.max(shutter.0);
             let frame = (span > 0.0)
-                .then(|| self.frame_for(shear, &work.verts, (g.nu, (j0, j1)), span))
+                .then(|| {
+                    let verts = &work.verts;
+                    self.frame_for(shear, verts, (g.nu, (j0, j1)), span, seg.strata.strata)
+                })
                 .flatten();
             let (slot, indexed) = match frame {
                 Some(f) => (Some(f.slot), f.index),

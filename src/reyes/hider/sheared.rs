@@ -59,6 +59,8 @@ pub(super) struct ShearedIndex {
     /// sample times (the frame is at rest at the earliest).
     vel: [f32; 2],
     times: (f32, f32),
+    /// The run `[lo, hi)` of the stratum arrays whose samples it holds (`Samples::frame_for`).
+    range: (usize, usize),
     /// The lowest moving-frame coordinates of any sample: cell (0, 0) starts there.
     origin: [f32; 2],
     /// One over the cells' width and height.
@@ -95,13 +97,14 @@ pub(super) struct CellRect {
 impl ShearedIndex {
     /// Sorts the `n` samples at `x`, `y`, `t` (each with at least `n` entries), whose times
     /// lie in `times`, by cell of the frame moving at `vel`, reusing this index's storage.
+    /// Sample `i` is entry `base + i` of the stratum arrays.
     // Inlined, with `ShearCache::frame_for`, into `Samples::frame_for`: built out of line
     // the index took 1.7% more of grid100's instructions, zeroing and copying its tables.
     #[inline(always)]
     fn build(
         &mut self,
         (x, y, t): (&[f32], &[f32], &[f32]),
-        n: usize,
+        (n, base): (usize, usize),
         vel: [f32; 2],
         times: (f32, f32),
     ) {
@@ -192,7 +195,7 @@ impl ShearedIndex {
             xs[at] = x[i];
             ys[at] = y[i];
             ts[at] = t[i];
-            ks[at] = i as u32;
+            ks[at] = (base + i) as u32;
         }
         self.start.truncate(cells + 1);
         self.scratch = (fx, fy, cell_of);
@@ -393,16 +396,17 @@ impl ShearCache {
     }
 
     /// The frame following velocity `vel` to within `SHARE_TOLERANCE` over `span` (the
-    /// shutter's length). Its index is made from the bucket's `n` samples, whose times lie
-    /// in `times`, once `BUILD_AFTER` micropolygons have followed it, here or in one of the
-    /// worker's last `FOLLOWED_FOR` buckets.
+    /// shutter's length), for the run `range` of the bucket's stratum samples `samples`,
+    /// whose times lie in `times`. Its index is made from those samples once `BUILD_AFTER`
+    /// micropolygons have followed it, here or in one of the worker's last `FOLLOWED_FOR`
+    /// buckets.
     #[inline(always)]
     pub(super) fn frame_for(
         &mut self,
         vel: [f32; 2],
         span: f32,
         samples: (&[f32], &[f32], &[f32]),
-        n: usize,
+        range: (usize, usize),
         times: (f32, f32),
     ) -> FollowedFrame<'_> {
         self.clock += 1;
@@ -410,7 +414,10 @@ impl ShearCache {
             (v[0] - vel[0]).abs() * span <= SHARE_TOLERANCE
                 && (v[1] - vel[1]).abs() * span <= SHARE_TOLERANCE
         };
-        let at = match self.frames[..self.live].iter().position(|f| near(f.vel)) {
+        let at = match self.frames[..self.live]
+            .iter()
+            .position(|f| f.range == range && near(f.vel))
+        {
             Some(at) => at,
             None => {
                 let at = if self.live < MAX_FRAMES {
@@ -426,7 +433,7 @@ impl ShearCache {
                 };
                 let followed_before = self.followed.iter().any(|&(v, _)| near(v));
                 let f = &mut self.frames[at];
-                (f.vel, f.built, f.seen) = (vel, false, 0);
+                (f.vel, f.range, f.built, f.seen) = (vel, range, false, 0);
                 if followed_before {
                     f.seen = BUILD_AFTER;
                 }
@@ -436,7 +443,10 @@ impl ShearCache {
         let f = &mut self.frames[at];
         f.last_used = self.clock;
         if !f.built && f.seen >= BUILD_AFTER {
-            f.build(samples, n, f.vel, times);
+            let (lo, hi) = range;
+            let (x, y, t) = samples;
+            let run = (&x[lo..hi], &y[lo..hi], &t[lo..hi]);
+            f.build(run, (hi - lo, lo), f.vel, times);
             f.built = true;
             self.built += 1;
         }
@@ -486,7 +496,7 @@ mod tests {
                 0.5 * speed * (2.0 * rng.next_f32() - 1.0),
             ];
             let mut ix = ShearedIndex::default();
-            ix.build((&xs, &ys, &ts), n, vel, (0.0, 1.0));
+            ix.build((&xs, &ys, &ts), (n, 0), vel, (0.0, 1.0));
             let (t0, t1) = if case % 3 == 0 {
                 (0.2 + 0.3 * rng.next_f32(), 0.6 + 0.4 * rng.next_f32())
             } else {
@@ -572,7 +582,7 @@ mod tests {
         let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 16.0, &mut Rng::new(9));
         for vel in [[1e9, 0.0], [0.0, -3e7], [2e6, 2e6], [1e30, 1e30]] {
             let mut ix = ShearedIndex::default();
-            ix.build((&xs, &ys, &ts), n, vel, (0.0, 1.0));
+            ix.build((&xs, &ys, &ts), (n, 0), vel, (0.0, 1.0));
             assert!(
                 ix.ncx * ix.ncy <= 3 * 8 * n + 1,
                 "{vel:?}: {} x {}",
@@ -594,7 +604,7 @@ mod tests {
             xs[n - 2] = f32::NAN;
             let vel = [5.0, -3.0];
             let mut ix = ShearedIndex::default();
-            ix.build((&xs, &ys, &ts), n, vel, (0.0, 1.0));
+            ix.build((&xs, &ys, &ts), (n, 0), vel, (0.0, 1.0));
             let frame = |i: usize| [xs[i] - vel[0] * ts[i], ys[i] - vel[1] * ts[i]];
             let finite: Vec<[f32; 2]> = (0..n).map(frame).filter(|p| p[0].is_finite()).collect();
             let lowest = |a: usize| finite.iter().map(|p| p[a]).fold(f32::INFINITY, f32::min);
@@ -631,10 +641,31 @@ mod tests {
         let n = 1000;
         let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 8.0, &mut Rng::new(3));
         let mut ix = ShearedIndex::default();
-        ix.build((&xs, &ys, &ts), n, [5.0, -3.0], (0.0, 1.0));
+        ix.build((&xs, &ys, &ts), (n, 0), [5.0, -3.0], (0.0, 1.0));
         let mut k: Vec<u32> = ix.k.clone();
         k.sort_unstable();
         assert_eq!(k, (0..n as u32).collect::<Vec<_>>());
+        for (p, &i) in ix.k.iter().enumerate() {
+            assert_eq!(
+                (ix.x[p], ix.y[p], ix.t[p]),
+                (xs[i as usize], ys[i as usize], ts[i as usize])
+            );
+        }
+    }
+
+    /// An index of a run of the stratum arrays (a key segment's strata) keeps each sample
+    /// of the run once, under its place in the whole arrays, and none outside it.
+    #[test]
+    fn an_index_of_a_run_keeps_its_places_in_the_whole_arrays() {
+        let n = 1000;
+        let [xs, ys, ts] = random_samples(n, [0.0, 0.0], 8.0, &mut Rng::new(5));
+        let (lo, hi) = (250, 750);
+        let mut ix = ShearedIndex::default();
+        let run = (&xs[lo..hi], &ys[lo..hi], &ts[lo..hi]);
+        ix.build(run, (hi - lo, lo), [5.0, -3.0], (0.0, 1.0));
+        let mut k: Vec<u32> = ix.k.clone();
+        k.sort_unstable();
+        assert_eq!(k, (lo as u32..hi as u32).collect::<Vec<_>>());
         for (p, &i) in ix.k.iter().enumerate() {
             assert_eq!(
                 (ix.x[p], ix.y[p], ix.t[p]),
