@@ -411,6 +411,73 @@ fn for_each_sample(
     }
 }
 
+/// Calls `f(slot, tile, spread, src, dst, n)` for each run of `n` spread sums that lands
+/// in the pixels `[x0, x1) x [y0, y1)` (`tw` wide): slot by slot, so that each pixel adds
+/// its neighbours' sums in the same order whichever tiles hold them (one source pixel a
+/// pixel and slot). `src` is the run's first source pixel in its tile's spread table and
+/// `dst` its first output pixel. `filter_tiles` and `filter_aov_tiles` share it, so an
+/// output variable is summed over exactly the colour's terms.
+#[inline(always)]
+fn for_each_spread_run(
+    tiles: &[&SampleTile],
+    (x0, x1, y0, y1): (i32, i32, i32, i32),
+    tw: usize,
+    mut f: impl FnMut(usize, &SampleTile, &[Spread], usize, usize, usize),
+) {
+    for slot in 0..9 {
+        let (ox, oy) = (slot as i32 % 3 - 1, slot as i32 / 3 - 1);
+        for t in tiles {
+            let TileData::Spread(spread) = &t.data else {
+                continue;
+            };
+            // Source pixels whose slot lands inside the output rectangle.
+            let (sx0, sx1) = ((x0 - ox).max(t.px0), (x1 - ox).min(t.px0 + t.pw));
+            let (sy0, sy1) = ((y0 - oy).max(t.py0), (y1 - oy).min(t.py0 + t.ph));
+            if sx0 >= sx1 {
+                continue;
+            }
+            let n = (sx1 - sx0) as usize;
+            for y in sy0..sy1 {
+                let src = (y - t.py0) as usize * t.pw as usize + (sx0 - t.px0) as usize;
+                let dst = (y + oy - y0) as usize * tw + (sx0 + ox - x0) as usize;
+                f(slot, t, spread, src, dst, n);
+            }
+        }
+    }
+}
+
+/// Calls `add(p, w)` for each pixel `p` (an index into the pixels `[x0, x1) x [y0, y1)`,
+/// `tw` wide) inside filter `f`'s support around the sample at pixel `(sx, sy)` and
+/// fraction `(fx, fy)`, with the sample's weight there: exactly the pixels the filter
+/// reaches, in rows.
+#[inline(always)]
+fn for_each_weight(
+    f: &IntFilter,
+    (x0, x1, y0, y1): (i32, i32, i32, i32),
+    tw: usize,
+    (sx, sy, fx, fy): (i32, i32, i32, i32),
+    mut add: impl FnMut(usize, f32),
+) {
+    let separable = f.is_separable();
+    let (lx, hx) = f.reach_x(fx);
+    let (ly, hy) = f.reach_y(fy);
+    let qx0 = (sx - hx).max(x0);
+    let qx1 = (sx - lx).min(x1 - 1);
+    let qy0 = (sy - hy).max(y0);
+    let qy1 = (sy - ly).min(y1 - 1);
+    for qy in qy0..=qy1 {
+        let wy = if separable { f.wy(sy - qy, fy) } else { 1.0 };
+        for qx in qx0..=qx1 {
+            let w = if separable {
+                f.wx(sx - qx, fx) * wy
+            } else {
+                f.weight(sx - qx, fx, sy - qy, fy)
+            };
+            add((qy - y0) as usize * tw + (qx - x0) as usize, w);
+        }
+    }
+}
+
 /// Filters the samples of `tiles` (every tile within the filter's reach of the pixels
 /// `[x0, x1) x [y0, y1)`, sorted by (py0, px0), all made by `take_tile` for `f`, all
 /// spread or none) into
@@ -431,57 +498,22 @@ pub fn filter_tiles(
     let mut acc = vec![(Vec4::ZERO, 0.0f32); tw * th];
     let at = |x: i32, y: i32| (y - y0) as usize * tw + (x - x0) as usize;
     // The tiles say which path made them: spread sums, or samples to weight here.
+    let rect = (x0, x1, y0, y1);
     if tiles.iter().any(|t| t.is_spread()) {
-        // Slot by slot, so each pixel adds its neighbours' sums in the same order
-        // whichever tiles hold them (one source pixel per pixel and slot).
-        for slot in 0..9 {
-            let (ox, oy) = (slot as i32 % 3 - 1, slot as i32 / 3 - 1);
-            for t in tiles {
-                let TileData::Spread(spread) = &t.data else {
-                    continue;
-                };
-                // Source pixels whose slot lands inside the output rectangle.
-                let (sx0, sx1) = ((x0 - ox).max(t.px0), (x1 - ox).min(t.px0 + t.pw));
-                let (sy0, sy1) = ((y0 - oy).max(t.py0), (y1 - oy).min(t.py0 + t.ph));
-                if sx0 >= sx1 {
-                    continue;
-                }
-                let n = (sx1 - sx0) as usize;
-                for y in sy0..sy1 {
-                    let src = (y - t.py0) as usize * t.pw as usize;
-                    let dst = at(sx0 + ox, y + oy);
-                    let from = &spread[src + (sx0 - t.px0) as usize..][..n];
-                    for (a, s) in acc[dst..dst + n].iter_mut().zip(from) {
-                        a.0 += s.rgba[slot];
-                        a.1 += s.w[slot];
-                    }
-                }
+        for_each_spread_run(tiles, rect, tw, |slot, _, spread, src, dst, n| {
+            for (a, s) in acc[dst..dst + n].iter_mut().zip(&spread[src..src + n]) {
+                a.0 += s.rgba[slot];
+                a.1 += s.w[slot];
             }
-        }
+        });
     } else {
-        let separable = f.is_separable();
         let reach = (x0 - rx, x1 + rx, y0 - ry, y1 + ry);
         for_each_sample(tiles, reach, |sx, sy, fx, fy, terms, _| {
-            // Exactly the pixels inside the filter's support around this sample.
-            let (lx, hx) = f.reach_x(fx);
-            let (ly, hy) = f.reach_y(fy);
-            let qx0 = (sx - hx).max(x0);
-            let qx1 = (sx - lx).min(x1 - 1);
-            let qy0 = (sy - hy).max(y0);
-            let qy1 = (sy - ly).min(y1 - 1);
-            for qy in qy0..=qy1 {
-                let wy = if separable { f.wy(sy - qy, fy) } else { 1.0 };
-                for qx in qx0..=qx1 {
-                    let w = if separable {
-                        f.wx(sx - qx, fx) * wy
-                    } else {
-                        f.weight(sx - qx, fx, sy - qy, fy)
-                    };
-                    let a = &mut acc[at(qx, qy)];
-                    a.0 += terms * w;
-                    a.1 += w;
-                }
-            }
+            for_each_weight(f, rect, tw, (sx, sy, fx, fy), |p, w| {
+                let a = &mut acc[p];
+                a.0 += terms * w;
+                a.1 += w;
+            });
         });
     }
     for (o, &(sum, wsum)) in out.iter_mut().zip(&acc) {
@@ -530,63 +562,31 @@ pub fn filter_aov_tiles(
     let (rx, ry) = (f.rx, f.ry);
     let mut sum = vec![0.0f32; tw * th * wd];
     let mut wsum = vec![0.0f32; tw * th];
-    let at = |x: i32, y: i32| (y - y0) as usize * tw + (x - x0) as usize;
+    let rect = (x0, x1, y0, y1);
     if tiles.iter().any(|t| t.is_spread()) {
-        for slot in 0..9 {
-            let (ox, oy) = (slot as i32 % 3 - 1, slot as i32 / 3 - 1);
-            for t in tiles {
-                let TileData::Spread(spread) = &t.data else {
-                    continue;
-                };
-                let (sx0, sx1) = ((x0 - ox).max(t.px0), (x1 - ox).min(t.px0 + t.pw));
-                let (sy0, sy1) = ((y0 - oy).max(t.py0), (y1 - oy).min(t.py0 + t.ph));
-                if sx0 >= sx1 {
-                    continue;
-                }
-                let n = (sx1 - sx0) as usize;
-                for y in sy0..sy1 {
-                    let src = (y - t.py0) as usize * t.pw as usize + (sx0 - t.px0) as usize;
-                    let dst = at(sx0 + ox, y + oy);
-                    for i in 0..n {
-                        wsum[dst + i] += spread[src + i].w[slot];
-                        if let Some(a) = &t.aov {
-                            let from = &a.vals[((src + i) * 9 + slot) * wd..][..wd];
-                            for (s, v) in sum[(dst + i) * wd..][..wd].iter_mut().zip(from) {
-                                *s += v;
-                            }
-                        }
+        for_each_spread_run(tiles, rect, tw, |slot, t, spread, src, dst, n| {
+            for i in 0..n {
+                wsum[dst + i] += spread[src + i].w[slot];
+                if let Some(a) = &t.aov {
+                    let from = &a.vals[((src + i) * 9 + slot) * wd..][..wd];
+                    for (s, v) in sum[(dst + i) * wd..][..wd].iter_mut().zip(from) {
+                        *s += v;
                     }
                 }
             }
-        }
+        });
     } else {
-        let separable = f.is_separable();
         let reach = (x0 - rx, x1 + rx, y0 - ry, y1 + ry);
         for_each_sample(tiles, reach, |sx, sy, fx, fy, _, (t, idx)| {
-            let (lx, hx) = f.reach_x(fx);
-            let (ly, hy) = f.reach_y(fy);
-            let qx0 = (sx - hx).max(x0);
-            let qx1 = (sx - lx).min(x1 - 1);
-            let qy0 = (sy - hy).max(y0);
-            let qy1 = (sy - ly).min(y1 - 1);
             let vals = t.aov.as_ref().map(|a| &a.vals[idx * wd..(idx + 1) * wd]);
-            for qy in qy0..=qy1 {
-                let wy = if separable { f.wy(sy - qy, fy) } else { 1.0 };
-                for qx in qx0..=qx1 {
-                    let w = if separable {
-                        f.wx(sx - qx, fx) * wy
-                    } else {
-                        f.weight(sx - qx, fx, sy - qy, fy)
-                    };
-                    let p = at(qx, qy);
-                    if let Some(vals) = vals {
-                        for (s, &v) in sum[p * wd..(p + 1) * wd].iter_mut().zip(vals) {
-                            *s += v * w;
-                        }
+            for_each_weight(f, rect, tw, (sx, sy, fx, fy), |p, w| {
+                if let Some(vals) = vals {
+                    for (s, &v) in sum[p * wd..(p + 1) * wd].iter_mut().zip(vals) {
+                        *s += v * w;
                     }
-                    wsum[p] += w;
                 }
-            }
+                wsum[p] += w;
+            });
         });
     }
     out.clear();
