@@ -15,6 +15,7 @@ use super::shade::{AovPoints, ShadeInput, Shaded, aov_values, shade};
 use super::times::{grid_times, motion_times};
 
 pub(super) mod lean_boxes;
+pub(super) mod swept_sides;
 pub use lean_boxes::LeanBoxes;
 use lean_boxes::lean_boxes;
 
@@ -95,6 +96,14 @@ impl Grid {
             Some(b) => Some(*b),
             None => self.lean.shutter_box(m),
         }
+    }
+    /// Whether micropolygon `m` can meet raster region `region` at some time in the
+    /// shutter: its shutter box meets it, and (where the grid keeps them) its swept sides
+    /// do too. True for a still grid.
+    #[inline]
+    pub fn may_meet(&self, m: usize, region: &RasterRect) -> bool {
+        self.shutter_box(m).is_none_or(|b| b.meets(region))
+            && self.lean.sides.get(m).is_none_or(|s| s.meets(region))
     }
     /// Bytes held, for the memory report.
     pub fn bytes(&self) -> usize {

@@ -9,6 +9,7 @@
 use glam::{BVec4A, Mat4, Vec3, Vec4};
 
 use super::corners;
+use super::swept_sides::SweptSides;
 use crate::reyes::camera::Camera;
 use crate::reyes::raster_rect::RasterRect;
 
@@ -52,6 +53,11 @@ pub struct LeanBoxes {
     /// two-sided and it faces away from the eye at the first key (`hider::faces_away`),
     /// for `hider::moving::hidden_behind`.
     pub flags: Vec<u8>,
+    /// Per micropolygon of a two-key grid when the lean path refuses some of them: for
+    /// each refused one the slanted sides of the hull it sweeps (`SweptSides`), which let
+    /// the buckets in the empty corners of its motion box pass it by before the general
+    /// path's set-up; `SweptSides::EVERYWHERE` for the others. Empty when none is refused.
+    pub sides: Vec<SweptSides>,
 }
 
 impl LeanBoxes {
@@ -60,7 +66,7 @@ impl LeanBoxes {
 
     /// Bytes held, for the memory report.
     pub fn bytes(&self) -> usize {
-        self.boxes.len() * 32 + self.flags.len()
+        self.boxes.len() * 32 + self.flags.len() + self.sides.len() * size_of::<SweptSides>()
     }
 
     /// Micropolygon `m`'s box over the shutter, None past the table.
@@ -93,7 +99,50 @@ pub fn lean_boxes(
     let ([p0, p1], &[t0, t1]) = (pos, times) else {
         return LeanBoxes::default();
     };
-    segment_lean_boxes(cam, ([p0, p1], (t0, t1)), (nu, nv), motion_box, away_sign)
+    let mut out = segment_lean_boxes(cam, ([p0, p1], (t0, t1)), (nu, nv), motion_box, away_sign);
+    if out.flags.iter().any(|&f| f & LeanBoxes::LEAN == 0) {
+        out.sides = refused_sides(cam, [p0, p1], (nu, nv), &out.flags);
+    }
+    out
+}
+
+/// `LeanBoxes::sides` of a two-key grid whose vertices are `p0` and `p1` at its keys, for
+/// the micropolygons that `flags` say the lean path refuses.
+fn refused_sides(
+    cam: &Camera,
+    [p0, p1]: [&[Vec3]; 2],
+    (nu, nv): (usize, usize),
+    flags: &[u8],
+) -> Vec<SweptSides> {
+    let raster = cam.raster_map();
+    let eye_eps = cam.eye_eps as f32;
+    // A corner at or behind the eye plane at a key is not finite here, which leaves its
+    // micropolygon's sides everywhere.
+    let project = |p: Vec3| {
+        let h = raster.homogeneous(p);
+        match cam.perspective {
+            true if h.z > eye_eps => [h.x / h.z, h.y / h.z],
+            true => [f32::NAN; 2],
+            false => [h.x, h.y],
+        }
+    };
+    let w = nu + 1;
+    let mut out = Vec::with_capacity(nu * nv);
+    for j in 0..nv {
+        for i in 0..nu {
+            if flags[j * nu + i] & LeanBoxes::LEAN != 0 {
+                out.push(SweptSides::EVERYWHERE);
+                continue;
+            }
+            let idx = corners(w, i, j);
+            let pts = std::array::from_fn(|k| {
+                let key = if k < 4 { p0 } else { p1 };
+                project(key[idx[k % 4]])
+            });
+            out.push(SweptSides::of_hull(&pts));
+        }
+    }
+    out
 }
 
 /// `lean_boxes` for one key segment from `t0` to `t1`, whose vertices are `p0` and `p1`
@@ -117,6 +166,7 @@ pub(in crate::reyes) fn segment_lean_boxes(
     let mut out = LeanBoxes {
         boxes: Vec::with_capacity(nu * nv),
         flags: Vec::with_capacity(nu * nv),
+        sides: Vec::new(),
     };
     // Four micropolygons of a row at a time, a micropolygon a lane: its corners are four
     // runs of the vertex arrays (this row's and the next one's, from its own column and

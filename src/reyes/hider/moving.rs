@@ -155,9 +155,7 @@ impl Samples {
                 if !g.visible.is_empty() && !g.visible[m] {
                     continue;
                 }
-                if let Some(b) = g.shutter_box(m)
-                    && !b.meets(&region)
-                {
+                if !g.may_meet(m, &region) {
                     continue;
                 }
                 let idx = crate::reyes::grid::corners(w, i, j);
@@ -195,7 +193,7 @@ impl Samples {
 }
 
 /// The rows `[j0, j1)` of micropolygons of grid `g` that can meet pixel region `region`
-/// (visible, with a shutter box that meets it), or None when none can: the lean path's
+/// (visible, and able to meet it: `Grid::may_meet`), or None when none can: the lean path's
 /// vertex table is made only for their vertices.
 fn rows_meeting(g: &Grid, region: RasterRect) -> Option<(usize, usize)> {
     if !g.is_moving() {
@@ -204,8 +202,7 @@ fn rows_meeting(g: &Grid, region: RasterRect) -> Option<(usize, usize)> {
     let meets_row = |j: usize| {
         (j * g.nu..(j + 1) * g.nu).any(|m| {
             // As `sample_mps` skips them: invisible, or with a box that misses the region.
-            (g.visible.is_empty() || g.visible[m])
-                && g.shutter_box(m).is_none_or(|b| b.meets(&region))
+            (g.visible.is_empty() || g.visible[m]) && g.may_meet(m, &region)
         })
     };
     let j0 = (0..g.nv).find(|&j| meets_row(j))?;
