@@ -320,6 +320,97 @@ fn pieces_between(
     true
 }
 
+/// Where a micropolygon of a two-key grid can be, row by row, over part of its segment.
+///
+/// A corner's homogeneous position is linear in the segment parameter u, so its raster
+/// position runs straight from its first key's to its second's, reaching fraction
+/// `s = u z1 / z(u)` of the way at u (z its depth; s = u without perspective), which rises
+/// with u. The micropolygon at u is then inside the lerp of its two key boxes at some s
+/// between its corners' least and greatest s then, and over a stretch of u inside the union
+/// of those lerped boxes over an interval of s: the hull of the boxes at its ends (a box
+/// whose edges move linearly sweeps the hull of where it starts and ends). Under a rush at
+/// the eye, or any path bowing hard, the stratum's box is the box of a long diagonal streak,
+/// mostly empty; the union's span in each pixel row is the streak itself.
+struct StreakRows {
+    /// The key boxes' edges at s = 0 and their change to s = 1, `RasterRect::lanes` order.
+    a: [f32; 4],
+    d: [f32; 4],
+    /// The interval of s the stretch reaches, widened for rounding.
+    s: (f32, f32),
+    /// Slack for rounding in the lerped edges, pixels.
+    slack: f32,
+}
+
+impl StreakRows {
+    /// For a micropolygon with key boxes `boxes` and homogeneous corners `h` at its two keys,
+    /// over segment parameters `(ua, ub)`.
+    fn new(
+        (a, b): (RasterRect, RasterRect),
+        (h0, h1): (&[Vec3; 4], &[Vec3; 4]),
+        (ua, ub): (f32, f32),
+        perspective: bool,
+    ) -> StreakRows {
+        let s_at = |u: f32, c: usize| {
+            if perspective {
+                let (z0, z1) = (h0[c].z, h1[c].z);
+                u * z1 / (z0 + u * (z1 - z0))
+            } else {
+                u
+            }
+        };
+        let (mut lo, mut hi) = (f32::INFINITY, f32::NEG_INFINITY);
+        for c in 0..4 {
+            lo = lo.min(s_at(ua, c));
+            hi = hi.max(s_at(ub, c));
+        }
+        let (ea, eb) = (a.to_array(), b.to_array());
+        let d: [f32; 4] = std::array::from_fn(|k| eb[k] - ea[k]);
+        let travel = d.iter().fold(0.0f32, |m, x| m.max(x.abs()));
+        let reach = ea.iter().chain(&eb).fold(0.0f32, |m, x| m.max(x.abs()));
+        StreakRows {
+            a: ea,
+            d,
+            // Eight units in the last place of s, and of the edges' reach.
+            s: ((lo - 1e-6).max(0.0), (hi + 1e-6).min(1.0)),
+            slack: 1e-6 * (travel + reach) + 1e-3,
+        }
+    }
+
+    /// The raster x-span the stretch can reach in the pixel row from `y` to `y + 1`, or
+    /// None when it cannot reach the row.
+    #[inline]
+    fn row_span(&self, y: f32) -> Option<(f32, f32)> {
+        let (mut lo, mut hi) = self.s;
+        let (e, d) = (self.slack, &self.d);
+        // The box's top edge at s no lower than the row's bottom, and its bottom edge no
+        // higher than the row's top: each holds on a half-line of s.
+        let mut keep = |a: f32, d: f32, bound: f32, below: bool| {
+            // a + s d <= bound when `below`, else >= bound.
+            let gap = bound - a;
+            if d == 0.0 {
+                if (below && gap < 0.0) || (!below && gap > 0.0) {
+                    hi = f32::NEG_INFINITY;
+                }
+            } else {
+                let at = gap / d;
+                if below == (d > 0.0) {
+                    hi = hi.min(at);
+                } else {
+                    lo = lo.max(at);
+                }
+            }
+        };
+        keep(self.a[2], d[2], y + 1.0 + e, true);
+        keep(self.a[3], d[3], y - e, false);
+        if lo.is_nan() || hi.is_nan() || lo > hi {
+            return None;
+        }
+        let x0 = (self.a[0] + lo * d[0]).min(self.a[0] + hi * d[0]);
+        let x1 = (self.a[1] + lo * d[1]).max(self.a[1] + hi * d[1]);
+        Some((x0 - e, x1 + e))
+    }
+}
+
 /// What a sample's edge test needs of the key segment holding its time.
 struct SegmentSetup {
     seg: usize,
@@ -793,7 +884,16 @@ impl Samples {
             // looked at, found by time.
             let pixels = ((px1 - px0 + 1).max(0) * (py1 - py0 + 1).max(0)) as usize;
             let mut by_time_window = None;
-            if pieces.is_none() && keys >= 2 && pixels >= BY_TIME_FROM {
+            // A loose stratum of a two-key grid in front of the eye at both keys: the
+            // pixels looked at are each row's span of the micropolygon's streak over the
+            // stratum (`StreakRows`), not its box's, and the corners' box at each sample's
+            // time is used (`exact`, below). The streak's rows already leave out what a
+            // time window would, for less than the window costs.
+            let streak_keys =
+                (LOOSE && keys == 2 && inner[st].is_empty() && bow.is_none_or(|b| b > LOOSE_BOW))
+                    .then(|| kc.boxes[0].zip(kc.boxes[1]))
+                    .flatten();
+            if streak_keys.is_none() && pieces.is_none() && keys >= 2 && pixels >= BY_TIME_FROM {
                 let (ta, tb) = (bounds[st] as f32, bounds[st + 1] as f32);
                 let (p, q) = (kc.at(segment_of(ta)), kc.at(segment_of(tb)));
                 let in_front = !perspective || p.iter().chain(&q).all(|h| h.z > eye_eps);
@@ -843,6 +943,11 @@ impl Samples {
                 (start.to_array(), a.edge_steps(b))
             });
             let (rx0, ry0, pw) = (self.buf.px0, self.buf.py0, self.buf.pw as usize);
+            let streak = streak_keys.map(|boxes| {
+                let u = |t: f32| ((t - times32[0]) * fr.inv_span[0]).clamp(0.0, 1.0);
+                let stretch = (u(bounds[st] as f32 - pad), u(bounds[st + 1] as f32 + pad));
+                StreakRows::new(boxes, (&kc.h[0], &kc.h[1]), stretch, perspective)
+            });
             let mut visit = |base: usize, n: usize| {
                 tests += n as u64;
                 // Which of the (up to) four samples the time box keeps.
@@ -991,7 +1096,20 @@ impl Samples {
                         }
                     }
                 }
-                None => looks.push([px0, px1, py0, py1]),
+                None => match &streak {
+                    Some(sr) => {
+                        for py in py0..=py1 {
+                            if let Some((x0, x1)) = sr.row_span((py + ry0) as f32) {
+                                let lo = (floor_i32(x0) - rx0).max(px0);
+                                let hi = (floor_i32(x1) - rx0).min(px1);
+                                if lo <= hi {
+                                    looks.push([lo, hi, py, py]);
+                                }
+                            }
+                        }
+                    }
+                    None => looks.push([px0, px1, py0, py1]),
+                },
             }
             for_each_stratum_run_in(looks, (npix, pw), st, visit);
         }
@@ -1003,5 +1121,107 @@ impl Samples {
             self.occluded += 1;
         }
         (tests, hits)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sample::Rng;
+
+    /// Containment: random two-key micropolygons in front of the eye (homogeneous raster
+    /// corners, some rushing at the eye, some receding, some sliding), over random stretches
+    /// of their segment; every point of either triangle of the corners at a time in the
+    /// stretch lies in its pixel row's span. And the spans are narrower than the stretch's
+    /// box for a diagonal streak, or they would not be worth their cost.
+    #[test]
+    fn every_point_a_streak_reaches_is_in_its_row_span() {
+        let mut rng = Rng::new(0x57_4ea6);
+        let mut narrower = 0;
+        for case in 0..3000 {
+            let mut r = || rng.next_f32();
+            let perspective = case % 5 != 0;
+            let z0 = 0.05 + 20.0 * r();
+            let z1 = if r() < 0.5 {
+                0.05 + 0.2 * r()
+            } else {
+                0.05 + 20.0 * r()
+            };
+            let centre = [(r() - 0.5) * 400.0, (r() - 0.5) * 400.0];
+            let travel = [(r() - 0.5) * 300.0, (r() - 0.5) * 300.0];
+            let size = 0.2 + 5.0 * r();
+            let corner = |k: usize, c: usize, r: &mut dyn FnMut() -> f32| {
+                let (x, y) = (
+                    centre[0] + travel[0] * k as f32 + size * (c % 2) as f32 + 0.3 * r(),
+                    centre[1] + travel[1] * k as f32 + size * (c / 2) as f32 + 0.3 * r(),
+                );
+                let z = if !perspective {
+                    1.0
+                } else if k == 0 {
+                    z0 * (1.0 + 0.1 * r())
+                } else {
+                    z1 * (1.0 + 0.1 * r())
+                };
+                // Homogeneous: raster position times depth.
+                Vec3::new(x * z, y * z, z)
+            };
+            let h0: [Vec3; 4] = std::array::from_fn(|c| corner(0, c, &mut r));
+            let h1: [Vec3; 4] = std::array::from_fn(|c| corner(1, c, &mut r));
+            let (Some(a), Some(b)) = (
+                raster_box(&h0, perspective, 1e-4),
+                raster_box(&h1, perspective, 1e-4),
+            ) else {
+                continue;
+            };
+            let (mut ua, mut ub) = (r(), r());
+            if ua > ub {
+                (ua, ub) = (ub, ua);
+            }
+            let rows = StreakRows::new((a, b), (&h0, &h1), (ua, ub), perspective);
+            let project = |h: Vec3| {
+                if perspective {
+                    [h.x / h.z, h.y / h.z]
+                } else {
+                    [h.x, h.y]
+                }
+            };
+            let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+            for _ in 0..40 {
+                let u = ua + r() * (ub - ua);
+                let at: [[f32; 2]; 4] = std::array::from_fn(|c| project(h0[c].lerp(h1[c], u)));
+                let (mut p, mut q) = (r(), r());
+                if p + q > 1.0 {
+                    (p, q) = (1.0 - p, 1.0 - q);
+                }
+                let tri = if r() < 0.5 { [0, 1, 3] } else { [0, 3, 2] };
+                let pt: [f32; 2] = std::array::from_fn(|k| {
+                    at[tri[0]][k]
+                        + p * (at[tri[1]][k] - at[tri[0]][k])
+                        + q * (at[tri[2]][k] - at[tri[0]][k])
+                });
+                for k in 0..2 {
+                    lo[k] = lo[k].min(pt[k]);
+                    hi[k] = hi[k].max(pt[k]);
+                }
+                let y = pt[1].floor();
+                let span = rows.row_span(y);
+                assert!(
+                    span.is_some_and(|(x0, x1)| x0 <= pt[0] && pt[0] <= x1),
+                    "case {case}: point {pt:?} at u {u} is outside its row's span {span:?}"
+                );
+            }
+            // The widest row span against the width of the points' box.
+            let widest = (lo[1].floor() as i32..=hi[1].floor() as i32)
+                .filter_map(|y| rows.row_span(y as f32))
+                .map(|(x0, x1)| x1 - x0)
+                .fold(0.0f32, f32::max);
+            if widest < 0.5 * (hi[0] - lo[0]) {
+                narrower += 1;
+            }
+        }
+        assert!(
+            narrower > 500,
+            "only {narrower} streaks had narrower rows than their box"
+        );
     }
 }
