@@ -1,6 +1,7 @@
 //! Whole frames: the bundled bench scenes, the like-for-like scenes in ../shared/bench when
 //! that folder is present, the crowd in scenes/crowd/crowd-dra.rib at a few image sizes,
-//! and a generated crowd of N DelayedReadArchive figures. See docs/benchmarks.md.
+//! a generated crowd of N DelayedReadArchive figures, and the moving hider's hard cases
+//! beside their still frames. See docs/benchmarks.md.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -158,6 +159,31 @@ fn bench_crowds(c: &mut Criterion) {
     g.finish();
 }
 
+/// The moving hider's hard cases (`scenes/tests/motion`), each beside its still frame (the
+/// same file with `Shutter 0 0`), on two threads: what their motion costs as a multiple of
+/// the still frame.
+fn bench_hard_motion(c: &mut Criterion) {
+    let mut g = c.benchmark_group("frame");
+    g.sample_size(10);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/tests/motion");
+    for (name, scene) in [
+        ("rush_at_eye", "rush-at-eye.rib"),
+        ("pan_inside_sphere", "pan-inside-sphere.rib"),
+    ] {
+        let path = dir.join(scene);
+        let file = path.to_string_lossy().into_owned();
+        let rib = std::fs::read_to_string(&path).unwrap();
+        assert!(rib.contains("Shutter 0 1"), "{scene} has moved off its shutter");
+        let still = rib.replace("Shutter 0 1", "Shutter 0 0");
+        for (case, src) in [(name.to_string(), rib), (format!("{name}_still"), still)] {
+            let src = src.into_bytes();
+            checked(&case, &src, &file);
+            g.bench_function(case, |b| b.iter(|| render_rib(&src, &file, 2).0.len()));
+        }
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     // Frames take up to a second or so: ten samples in a short window keep the set within
@@ -167,6 +193,6 @@ criterion_group! {
         .measurement_time(Duration::from_secs(3))
         .sample_size(10)
         .without_plots();
-    targets = bench_scenes, bench_crowds
+    targets = bench_scenes, bench_crowds, bench_hard_motion
 }
 criterion_main!(benches);
