@@ -533,7 +533,7 @@ impl<'a> Context<'a> {
             );
             let mut first = block.reqs.into_iter().next().expect("non-empty");
             first.loc = block.loc;
-            self.execute(first, diags);
+            self.execute(&first, diags);
         }
     }
 
@@ -992,7 +992,7 @@ impl<'a> Context<'a> {
     /// Applies one request that is not being recorded or gathered into a motion block:
     /// options, attributes and transforms in the modules of the state they change, the
     /// rest (blocks, lights, shaders, definitions, archives, geometry) here.
-    fn execute(&mut self, req: Request, diags: &mut Diagnostics) {
+    fn execute(&mut self, req: &Request, diags: &mut Diagnostics) {
         if !req.kind.supported() {
             diags.warning_once(
                 req.kind.name(),
@@ -1005,22 +1005,22 @@ impl<'a> Context<'a> {
         match req.kind {
             // The groups most requests of a large scene belong to come first: geometry,
             // then transforms and attributes (a crowd's), then options.
-            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(&req), &[], diags),
+            k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(req), &[], diags),
             k if transform::applies_to(k) => transform::apply(
                 &mut self.xform,
                 &mut self.recent_factors,
-                std::slice::from_ref(&req),
+                std::slice::from_ref(req),
                 &[],
                 diags,
             ),
             k if attributes::applies_to(k) => {
                 let (o, c, x, w) = (&self.options, &self.camera, &self.xform, self.in_world);
                 let to_camera = || to_camera_open(o, c, x, w);
-                attributes::apply(&mut self.attrs, &req, to_camera, diags)
+                attributes::apply(&mut self.attrs, req, to_camera, diags)
             }
-            Kind::Imager => self.imager(&req, diags),
+            Kind::Imager => self.imager(req, diags),
             k if options::applies_to(k) => {
-                options::apply(&mut self.options, &req, self.in_world, diags);
+                options::apply(&mut self.options, req, self.in_world, diags);
                 // An arbitrary output's mode is typed by the declarations as they stand
                 // at the request.
                 if k == Kind::Display
@@ -1030,53 +1030,53 @@ impl<'a> Context<'a> {
                 }
             }
             Kind::Version | Kind::Declare | Kind::ErrorHandler | Kind::ArchiveRecord => {}
-            Kind::FrameBegin => self.frame_begin(&req, diags),
-            Kind::FrameEnd => self.pop(Scope::Frame, &req, diags),
-            Kind::WorldBegin => self.world_begin(&req, diags),
+            Kind::FrameBegin => self.frame_begin(req, diags),
+            Kind::FrameEnd => self.pop(Scope::Frame, req, diags),
+            Kind::WorldBegin => self.world_begin(req, diags),
             Kind::WorldEnd => {
                 if !self.in_world || self.expanding {
                     diags.error(loc, "WorldEnd without WorldBegin");
                     return;
                 }
-                self.world_end(&req, diags);
+                self.world_end(req, diags);
             }
             Kind::AttributeBegin => self.push(Scope::Attribute, loc),
-            Kind::AttributeEnd => self.pop(Scope::Attribute, &req, diags),
+            Kind::AttributeEnd => self.pop(Scope::Attribute, req, diags),
             Kind::TransformBegin => self.push(Scope::Transform, loc),
-            Kind::TransformEnd => self.pop(Scope::Transform, &req, diags),
-            Kind::RelativeDetail => self.relative_detail(&req, diags),
+            Kind::TransformEnd => self.pop(Scope::Transform, req, diags),
+            Kind::RelativeDetail => self.relative_detail(req, diags),
             Kind::LightSource | Kind::AreaLightSource | Kind::Light => {
-                self.light_source(&req, diags)
+                self.light_source(req, diags)
             }
-            Kind::Illuminate => self.illuminate(&req, diags),
-            Kind::Surface => self.surface(&req, diags),
+            Kind::Illuminate => self.illuminate(req, diags),
+            Kind::Surface => self.surface(req, diags),
             Kind::Displacement | Kind::Atmosphere | Kind::Interior | Kind::Exterior => {
-                self.volume_or_displacement(&req, diags)
+                self.volume_or_displacement(req, diags)
             }
-            Kind::Bxdf => self.bxdf(&req, diags),
+            Kind::Bxdf => self.bxdf(req, diags),
             Kind::Pattern
             | Kind::Integrator
             | Kind::LightFilter
             | Kind::DisplayFilter
-            | Kind::SampleFilter => self.ris_not_run(&req, diags),
-            Kind::Camera => self.camera(&req),
-            Kind::CoordinateSystem | Kind::ScopedCoordinateSystem => self.coordinate_system(&req),
-            Kind::CoordSysTransform => self.coord_sys_transform(&req, diags),
-            Kind::MotionBegin => self.motion_begin(&req, diags),
-            Kind::MotionEnd => self.motion_end(&req, diags),
-            Kind::ObjectBegin | Kind::ArchiveBegin => self.record(&req),
+            | Kind::SampleFilter => self.ris_not_run(req, diags),
+            Kind::Camera => self.camera(req),
+            Kind::CoordinateSystem | Kind::ScopedCoordinateSystem => self.coordinate_system(req),
+            Kind::CoordSysTransform => self.coord_sys_transform(req, diags),
+            Kind::MotionBegin => self.motion_begin(req, diags),
+            Kind::MotionEnd => self.motion_end(req, diags),
+            Kind::ObjectBegin | Kind::ArchiveBegin => self.record(req),
             Kind::ObjectEnd => diags.error(loc, "ObjectEnd without ObjectBegin"),
-            Kind::ObjectInstance => self.object_instance(&req, diags),
+            Kind::ObjectInstance => self.object_instance(req, diags),
             Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
-            Kind::ReadArchive => self.read_archive(&req, diags),
-            Kind::Procedural | Kind::Procedural2 => self.procedural(&req, diags),
-            Kind::Resource => self.resource(&req, diags),
+            Kind::ReadArchive => self.read_archive(req, diags),
+            Kind::Procedural | Kind::Procedural2 => self.procedural(req, diags),
+            Kind::Resource => self.resource(req, diags),
             Kind::ResourceBegin => self.resources.push(self.resource_handles.clone()),
             Kind::ResourceEnd => match self.resources.pop() {
                 Some(saved) => self.resource_handles = saved,
                 None => diags.error(loc, "ResourceEnd without ResourceBegin"),
             },
-            Kind::Geometry => self.named_geometry(&req, diags),
+            Kind::Geometry => self.named_geometry(req, diags),
             k => diags.warning_once(
                 k.name(),
                 loc,
@@ -1553,8 +1553,8 @@ impl RiHandler for Context<'_> {
         self.receive(req, false, diags);
     }
 
-    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) {
-        self.receive(req, true, diags);
+    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) -> Option<Request> {
+        self.receive(req, true, diags)
     }
 
     fn declarations(&mut self) -> &mut Declarations {
@@ -1570,13 +1570,15 @@ impl Context<'_> {
     /// One request, from the parser (`parsed`: it conforms to the request table by
     /// construction, so its shapes are not checked again: 2% of a crowd's front end) or
     /// from elsewhere (the C API), whose shapes are checked before anything reads them.
-    fn receive(&mut self, req: Request, parsed: bool, diags: &mut Diagnostics) {
+    /// Gives the request back unless it was kept (recorded, or gathered into a motion
+    /// block).
+    fn receive(&mut self, req: Request, parsed: bool, diags: &mut Diagnostics) -> Option<Request> {
         // A world not selected ends at its WorldEnd, whatever comes before it.
         if self.skipping_world {
             if req.kind == Kind::WorldEnd {
                 self.end_skipped_world(&req, diags);
             }
-            return;
+            return Some(req);
         }
         // Conditionals come first: a request in a branch not taken is not recorded into an
         // object or archive, nor gathered into a motion block.
@@ -1585,10 +1587,10 @@ impl Context<'_> {
             Kind::IfBegin | Kind::ElseIf | Kind::Else | Kind::IfEnd
         ) {
             self.conditional(&req, diags);
-            return;
+            return Some(req);
         }
         if !self.conditionals.active() {
-            return;
+            return Some(req);
         }
         if let Some(rec) = self.recording.as_mut() {
             let ends = if rec.is_object {
@@ -1608,11 +1610,11 @@ impl Context<'_> {
             };
             if rec.is_object && req.kind == Kind::ObjectBegin {
                 diags.error(&req.loc, "ObjectBegin: objects cannot nest");
-                return;
+                return Some(req);
             }
             if !ends {
                 rec.reqs.push(req);
-                return;
+                return None;
             }
             let rec = self.recording.take().expect("checked");
             let map = if rec.is_object {
@@ -1621,7 +1623,7 @@ impl Context<'_> {
                 &mut self.shared.inline_archives
             };
             map.insert(rec.name, Arc::new(rec.reqs));
-            return;
+            return Some(req);
         }
         debug_assert!(!parsed || req.conforms(), "the parser built {req:?}");
         if !parsed && !req.conforms() {
@@ -1632,14 +1634,19 @@ impl Context<'_> {
                     req.kind.name()
                 ),
             );
-            return;
+            return Some(req);
         }
-        if !Self::check_finite(&req) {
+        // The lexer refuses every number that is not finite, so a parsed request's are.
+        debug_assert!(
+            !parsed || Self::check_finite(&req),
+            "the parser built {req:?}"
+        );
+        if !parsed && !Self::check_finite(&req) {
             diags.error(
                 &req.loc,
                 format!("{}: a value is NaN or infinite", req.kind.name()),
             );
-            return;
+            return Some(req);
         }
         if let Some(block) = self.motion.as_mut()
             && req.kind != Kind::MotionEnd
@@ -1656,12 +1663,14 @@ impl Context<'_> {
                         req.kind.name()
                     ),
                 );
-                return;
+                return Some(req);
             }
             block.reqs.push(req);
-            return;
+            return None;
         }
-        self.execute(req, diags);
+        self.execute(&req, diags);
+        // Given back only when the parser can reuse its buffers: a move costs a copy.
+        req.holds_buffers().then_some(req)
     }
 }
 

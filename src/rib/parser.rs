@@ -1,21 +1,26 @@
 //! Turns tokens into [`Request`]s by the request table, and feeds them to a [`RiHandler`].
 //! On a bad request it reports one located error, skips to the next request name and goes on.
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use super::diag::{Diagnostics, ErrorMode, Loc};
 use super::lexer::{Carried, LexError, Lexer, Mark, Tok, Token};
 use super::params::{Class, Decl, Declarations, Param, ParamList, Type, Values, parse_decl};
-use super::requests::{Arg, ArgSpec, Kind, Request, Typed};
+use super::requests::{Arg, ArgSpec, Args, Kind, Request, Typed};
 
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
 pub trait RiHandler {
     fn request(&mut self, req: Request, diags: &mut Diagnostics);
     /// `request` for one the parser built. That one conforms to the request table by
     /// construction (each argument is read by its spec), so a handler that checks the
-    /// shapes of what it is given may skip the check here.
-    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) {
-        self.request(req, diags)
+    /// shapes of what it is given may skip the check here, and so may one of its values:
+    /// every number in it is finite (the lexer refuses a number, ASCII or binary, that is
+    /// not). A handler that has finished with the request gives it back, so that the
+    /// parser reads the next request of its kind into its buffers (`Parser::spare`).
+    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) -> Option<Request> {
+        self.request(req, diags);
+        None
     }
     /// The declaration table the parser types parameters with. It belongs to the handler so
     /// that archives read from inside a stream share the declarations of that stream.
@@ -107,6 +112,12 @@ struct Parser<'a> {
     before: Mark,
     /// The end of the input was met since the current request began.
     hit_end: bool,
+    /// The arguments of requests the handler gave back, by kind (`Kind as usize`; empty
+    /// until one is kept): a request reads its strings and long arrays into the buffers of
+    /// the last of its kind rather than allocating them. A crowd's Procedural has four
+    /// (its generator, its data array and string, its bound), each otherwise allocated
+    /// and freed per figure.
+    spare: Vec<Args>,
 }
 
 /// Why a request could not be parsed: a message and where.
@@ -129,7 +140,26 @@ impl<'a> Parser<'a> {
             nums: Vec::new(),
             partial: false,
             hit_end: false,
+            spare: Vec::new(),
         }
+    }
+
+    /// The argument at `i` kept from the last request of `kind` (taken out of the list),
+    /// or `Arg::None`.
+    #[inline(always)]
+    fn take_spare(&mut self, kind: Kind, i: usize) -> Arg {
+        match self.spare.get_mut(kind as usize).and_then(|a| a.get_mut(i)) {
+            Some(a) => std::mem::take(a),
+            None => Arg::None,
+        }
+    }
+
+    /// Keeps a given-back request's arguments for the next request of its kind.
+    fn keep_spare(&mut self, req: Request) {
+        if self.spare.is_empty() {
+            self.spare = (0..Kind::ALL.len()).map(|_| Args::new()).collect();
+        }
+        self.spare[req.kind as usize] = req.args;
     }
 
     fn loc(&self, line: u32, col: u32) -> Loc {
@@ -363,7 +393,9 @@ impl<'a> Parser<'a> {
             }
             _ => {}
         }
-        handler.parsed_request(req, diags);
+        if let Some(back) = handler.parsed_request(req, diags) {
+            self.keep_spare(back);
+        }
     }
 
     fn bad_at(t: &Token, message: String) -> Bad {
@@ -381,9 +413,10 @@ impl<'a> Parser<'a> {
         handler: &mut dyn RiHandler,
         diags: &mut Diagnostics,
     ) -> PResult<Request> {
-        let mut args = super::requests::Args::new();
+        let mut args = Args::new();
         for (i, spec) in kind.signature().iter().enumerate() {
-            let arg = self.arg(*spec, diags).map_err(|mut b| {
+            let reuse = self.take_spare(kind, i);
+            let arg = self.arg(*spec, reuse, diags).map_err(|mut b| {
                 if b.message.is_empty() {
                     b.message = format!("argument {} should be {}", i + 1, spec_name(*spec));
                 }
@@ -424,17 +457,19 @@ impl<'a> Parser<'a> {
 
     /// One positional argument by its spec. The readers of the common specs are inlined
     /// here: as calls they cost crowd RIB 1.4% more instructions.
-    fn arg(&mut self, spec: ArgSpec, diags: &mut Diagnostics) -> PResult<Arg> {
+    /// `reuse` is the argument at the same place in the last request of the kind, whose
+    /// buffer a string or long array is read into.
+    fn arg(&mut self, spec: ArgSpec, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
         match spec {
             ArgSpec::Int => self.int_arg(diags),
             ArgSpec::OptInt => self.opt_int_arg(diags),
             ArgSpec::Float => self.float_arg(diags),
-            ArgSpec::Str => self.string_arg(diags),
+            ArgSpec::Str => self.string_arg(reuse, diags),
             ArgSpec::Handle => self.handle_arg(diags),
-            ArgSpec::Floats(n) => self.floats_arg(n, diags),
-            ArgSpec::FloatArray => self.float_array_arg(diags),
+            ArgSpec::Floats(n) => self.floats_arg(n, reuse, diags),
+            ArgSpec::FloatArray => self.float_array_arg(reuse, diags),
             ArgSpec::IntArray => self.int_array_arg(diags),
-            ArgSpec::StrArray => self.string_array_arg(diags),
+            ArgSpec::StrArray => self.string_array_arg(reuse, diags),
             ArgSpec::Basis => self.basis_arg(diags),
             ArgSpec::Rest => self.rest_arg(diags),
         }
@@ -496,17 +531,21 @@ impl<'a> Parser<'a> {
 
     /// A string, bare or bracketed alone.
     #[inline(always)]
-    fn string_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+    fn string_arg(&mut self, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
         let t = self.next(diags);
+        let buf = match reuse {
+            Arg::Str(s) => s,
+            _ => String::new(),
+        };
         match t.tok {
-            Tok::Str(s) => Ok(Arg::Str(s.into_owned())),
+            Tok::Str(s) => Ok(Arg::Str(own_into(s, buf))),
             Tok::Open => {
                 let inner = self.next(diags);
                 let Tok::Str(s) = inner.tok else {
                     return Err(Self::bad_at(&inner, "expected a string".into()));
                 };
                 self.close(&t, diags)?;
-                Ok(Arg::Str(s.into_owned()))
+                Ok(Arg::Str(own_into(s, buf)))
             }
             ref other => Err(Self::bad_at(
                 &t,
@@ -536,7 +575,7 @@ impl<'a> Parser<'a> {
     /// Exactly `n` numbers, bracketed or bare. Read into `nums` either way, so that the
     /// argument is made once at its size (inline when short: `Arg::floats`).
     #[inline(always)]
-    fn floats_arg(&mut self, n: usize, diags: &mut Diagnostics) -> PResult<Arg> {
+    fn floats_arg(&mut self, n: usize, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
         let (first, open) = self.peek_open(diags);
         if open {
             self.next(diags);
@@ -554,17 +593,17 @@ impl<'a> Parser<'a> {
                 format!("expected {n} numbers, found {}", self.nums.len()),
             ));
         }
-        Ok(Arg::floats(&self.nums))
+        Ok(floats_into(&self.nums, reuse))
     }
 
     /// A bracketed array of numbers, or a bare run of them.
     #[inline(always)]
-    fn float_array_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+    fn float_array_arg(&mut self, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
         let (first, open) = self.peek_open(diags);
         if open {
             self.next(diags);
             self.float_array_body(&first, diags)?;
-            Ok(Arg::floats(&self.nums))
+            Ok(floats_into(&self.nums, reuse))
         } else {
             self.nums.clear();
             while let Tok::Num(x, _) = self.peek(diags).tok {
@@ -579,7 +618,7 @@ impl<'a> Parser<'a> {
                     format!("expected an array of numbers, found {found}"),
                 ));
             }
-            Ok(Arg::floats(&self.nums))
+            Ok(floats_into(&self.nums, reuse))
         }
     }
 
@@ -608,33 +647,40 @@ impl<'a> Parser<'a> {
 
     /// A bracketed array of strings, or one bare string.
     #[inline(always)]
-    fn string_array_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+    fn string_array_arg(&mut self, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
         let first = self.next(diags);
+        // The last array's strings, each refilled in turn; those left over are dropped.
+        let mut v = match reuse {
+            Arg::Strs(v) => v,
+            _ => Vec::new(),
+        };
+        let mut filled = 0;
         match first.tok {
-            Tok::Str(s) => Ok(Arg::Strs(vec![s.into_owned()])),
-            Tok::Open => {
-                let mut v = Vec::new();
-                loop {
-                    let t = self.next(diags);
-                    match t.tok {
-                        Tok::Str(s) => v.push(s.into_owned()),
-                        Tok::Close => return Ok(Arg::Strs(v)),
-                        Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_) => {
-                            self.peeked = Some(t);
-                            return Err(Self::bad_at(&first, "unterminated array".into()));
-                        }
-                        ref other => {
-                            return Err(Self::bad_at(
-                                &t,
-                                format!(
-                                    "expected a string in the array, found {}",
-                                    describe(other)
-                                ),
-                            ));
-                        }
+            Tok::Str(s) => {
+                refill(&mut v, &mut filled, s);
+                v.truncate(1);
+                Ok(Arg::Strs(v))
+            }
+            Tok::Open => loop {
+                let t = self.next(diags);
+                match t.tok {
+                    Tok::Str(s) => refill(&mut v, &mut filled, s),
+                    Tok::Close => {
+                        v.truncate(filled);
+                        return Ok(Arg::Strs(v));
+                    }
+                    Tok::Name(_) | Tok::Eof | Tok::ReplyEnd | Tok::Structure(_) => {
+                        self.peeked = Some(t);
+                        return Err(Self::bad_at(&first, "unterminated array".into()));
+                    }
+                    ref other => {
+                        return Err(Self::bad_at(
+                            &t,
+                            format!("expected a string in the array, found {}", describe(other)),
+                        ));
                     }
                 }
-            }
+            },
             ref other => Err(Self::bad_at(
                 &first,
                 format!("expected an array of strings, found {}", describe(other)),
@@ -646,8 +692,8 @@ impl<'a> Parser<'a> {
     fn basis_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
         let t = self.peek(diags).clone();
         match t.tok {
-            Tok::Str(_) => self.string_arg(diags),
-            _ => self.floats_arg(16, diags),
+            Tok::Str(_) => self.string_arg(Arg::None, diags),
+            _ => self.floats_arg(16, Arg::None, diags),
         }
     }
 
@@ -861,6 +907,43 @@ impl<'a> Parser<'a> {
                 values,
             });
         }
+    }
+}
+
+/// A token's text as an owned string, in `buf`'s allocation when it has to be copied.
+fn own_into(s: Cow<'_, str>, mut buf: String) -> String {
+    match s {
+        Cow::Borrowed(b) => {
+            buf.clear();
+            buf.push_str(b);
+            buf
+        }
+        Cow::Owned(o) => o,
+    }
+}
+
+/// Sets `v[*filled]` to `s` (in that string's allocation) or pushes it, and counts it.
+fn refill(v: &mut Vec<String>, filled: &mut usize, s: Cow<'_, str>) {
+    match v.get_mut(*filled) {
+        Some(buf) => *buf = own_into(s, std::mem::take(buf)),
+        None => v.push(s.into_owned()),
+    }
+    *filled += 1;
+}
+
+/// `Arg::floats(nums)`, in `reuse`'s allocation when the numbers do not fit inline.
+#[inline(always)]
+fn floats_into(nums: &[f64], reuse: Arg) -> Arg {
+    if nums.len() <= Arg::INLINE_FLOATS {
+        return Arg::floats(nums);
+    }
+    match reuse {
+        Arg::Floats(mut v) => {
+            v.clear();
+            v.extend_from_slice(nums);
+            Arg::Floats(v)
+        }
+        _ => Arg::Floats(nums.to_vec()),
     }
 }
 
@@ -1100,6 +1183,64 @@ mod tests {
         let end = parse_framed(src, "reply", &mut rec, &mut d);
         assert_eq!(end, ParseEnd::ReplyEnd(19));
         assert_eq!(rec.requests.len(), 1);
+    }
+
+    /// A handler that keeps a copy of each request and gives every one back, so that the
+    /// parser reads each request into the buffers of the last of its kind.
+    #[derive(Default)]
+    struct GivesBack {
+        rec: Recorder,
+    }
+
+    impl RiHandler for GivesBack {
+        fn request(&mut self, req: Request, d: &mut Diagnostics) {
+            self.rec.request(req, d);
+        }
+        fn parsed_request(&mut self, req: Request, d: &mut Diagnostics) -> Option<Request> {
+            self.rec.request(req.clone(), d);
+            Some(req)
+        }
+        fn declarations(&mut self) -> &mut Declarations {
+            &mut self.rec.decls
+        }
+    }
+
+    /// Requests read into the buffers of earlier ones (longer and shorter strings and
+    /// arrays, escaped strings, a bare string for a string array) are the requests read
+    /// into fresh ones.
+    #[test]
+    fn requests_read_into_reused_buffers_are_the_same() {
+        let src = concat!(
+            "Procedural \"DelayedReadArchive\" [\"a-long-file-name.rib\" \"x\"] [-1 1 -1 1 -1 1]\n",
+            "Procedural \"RunProgram\" [\"p\"] [-2 2 -2 2 -2 2]\n",
+            "Procedural \"DynamicLoad\" [\"esc\\\"aped\" \"b\" \"third\"] [0 1 0 1 0 1]\n",
+            "Procedural \"DelayedReadArchive\" \"bare.rib\" [-3 3 -3 3 -3 3]\n",
+            "Procedural \"DelayedReadArchive\" [] [-3 3 -3 3 -3 3]\n",
+            "Surface \"plastic\"\nSurface \"m\"\nSurface \"\"\n",
+            "Polygon \"P\" [0 0 0 1 0 0 1 1 0]\nPolygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n",
+            "Color [1 0 0]\nColor [0 1 0]\nBasis \"bezier\" 3 \"catmull-rom\" 1\n",
+        );
+        let (fresh, d) = run(src);
+        assert!(d.items.is_empty(), "{:?}", messages(&d));
+        let mut h = GivesBack::default();
+        let mut d = Diagnostics::new();
+        parse(src.as_bytes(), "t.rib", &mut h, &mut d);
+        assert!(d.items.is_empty(), "{:?}", messages(&d));
+        assert_eq!(h.rec.requests, fresh);
+        let Typed::Procedural { data, .. } = h.rec.requests[2].typed() else {
+            panic!("not a Procedural");
+        };
+        assert_eq!(data, ["esc\"aped", "b", "third"]);
+        let Typed::Procedural { data, bound, .. } = h.rec.requests[3].typed() else {
+            panic!("not a Procedural");
+        };
+        assert_eq!(
+            (data, bound),
+            (
+                &["bare.rib".to_string()][..],
+                &[-3.0, 3.0, -3.0, 3.0, -3.0, 3.0]
+            )
+        );
     }
 
     /// A handler that skips every request from WorldBegin to WorldEnd, as the scene

@@ -90,6 +90,13 @@ impl Arg {
     }
 }
 
+/// `Arg::None`, so that an argument can be taken out of a list (`std::mem::take`).
+impl Default for Arg {
+    fn default() -> Arg {
+        Arg::None
+    }
+}
+
 /// Arguments compare by value: a float array is the same argument inline or not.
 impl PartialEq for Arg {
     fn eq(&self, other: &Arg) -> bool {
@@ -558,6 +565,14 @@ impl Request {
             args: t.to_args(),
             params,
         }
+    }
+
+    /// Whether an argument holds a buffer (a string, a long float array, an array of
+    /// strings) that the parser may read the next request of the kind into.
+    pub fn holds_buffers(&self) -> bool {
+        self.args
+            .iter()
+            .any(|a| matches!(a, Arg::Str(_) | Arg::Floats(_) | Arg::Strs(_)))
     }
 
     /// Whether the arguments have the shapes the request table gives. The parser only builds
