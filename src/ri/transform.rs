@@ -634,7 +634,8 @@ fn apply_keys(
     times: &[f64],
     diags: &mut Diagnostics,
 ) {
-    let ops: Result<Vec<Op>, String> = reqs
+    // Inline for the two keys most blocks have: a crowd has one block a figure.
+    let ops: Result<SmallVec<[Op; 2]>, String> = reqs
         .iter()
         .map(|r| op_of(r).map(|o| o.expect("transform kind")))
         .collect();
@@ -659,10 +660,15 @@ fn apply_keys(
             ),
         );
     }
-    let f = if ops.len() == 1 {
-        Motion::Static(ops[0].clone())
+    // What `Motion::from_keys` makes (one key, or keys all the same, are static), from
+    // keys already in the motion's own small vector.
+    let f = if ops.len() == 1 || ops.windows(2).all(|w| w[0] == w[1]) {
+        Motion::Static(ops.swap_remove(0))
     } else {
-        Motion::from_keys(times, ops)
+        Motion::Keyed {
+            times: times.iter().copied().collect(),
+            values: ops,
+        }
     };
     if reqs[0].kind == Kind::Transform {
         // Transform replaces the current transform (object to world inside the world).

@@ -174,11 +174,18 @@ impl<'a> Parser<'a> {
         diags.error(&loc, e.message);
     }
 
-    /// Next token; lexer errors are reported and skipped.
+    /// Next token; lexer errors are reported and skipped. The peeked token is taken here,
+    /// inline: a request's name mostly is one, peeked at the end of the request before.
+    #[inline(always)]
     fn next(&mut self, diags: &mut Diagnostics) -> Token<'a> {
         if let Some(t) = self.peeked.take() {
             return t;
         }
+        self.lex(diags)
+    }
+
+    /// `next` when no token is peeked.
+    fn lex(&mut self, diags: &mut Diagnostics) -> Token<'a> {
         self.before = self.lexer.mark();
         loop {
             if self.dead {
@@ -576,6 +583,19 @@ impl<'a> Parser<'a> {
     /// argument is made once at its size (inline when short: `Arg::floats`).
     #[inline(always)]
     fn floats_arg(&mut self, n: usize, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
+        // Bare numbers (`Translate 0 0 1`), the first read without a token as the rest are.
+        if n > 0
+            && self.peeked.is_none()
+            && let Some(v) = self.lexer.bare_number()
+        {
+            self.nums.clear();
+            self.nums.push(v);
+            for _ in 1..n {
+                let v = self.number(diags)?;
+                self.nums.push(v);
+            }
+            return Ok(floats_into(&self.nums, reuse));
+        }
         let (first, open) = self.peek_open(diags);
         if open {
             self.next(diags);
