@@ -1550,11 +1550,11 @@ impl<'a> Context<'a> {
 
 impl RiHandler for Context<'_> {
     fn request(&mut self, req: Request, diags: &mut Diagnostics) {
-        self.receive(req, false, diags);
+        self.receive(&mut Some(req), false, diags);
     }
 
-    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) -> Option<Request> {
-        self.receive(req, true, diags)
+    fn parsed_request(&mut self, slot: &mut Option<Request>, diags: &mut Diagnostics) {
+        self.receive(slot, true, diags)
     }
 
     fn declarations(&mut self) -> &mut Declarations {
@@ -1570,15 +1570,18 @@ impl Context<'_> {
     /// One request, from the parser (`parsed`: it conforms to the request table by
     /// construction, so its shapes are not checked again: 2% of a crowd's front end) or
     /// from elsewhere (the C API), whose shapes are checked before anything reads them.
-    /// Gives the request back unless it was kept (recorded, or gathered into a motion
-    /// block).
-    fn receive(&mut self, req: Request, parsed: bool, diags: &mut Diagnostics) -> Option<Request> {
+    /// The request is taken from `slot` when it is kept (recorded, or gathered into a
+    /// motion block), and left there otherwise.
+    fn receive(&mut self, slot: &mut Option<Request>, parsed: bool, diags: &mut Diagnostics) {
+        let Some(req) = slot.as_ref() else {
+            return;
+        };
         // A world not selected ends at its WorldEnd, whatever comes before it.
         if self.skipping_world {
             if req.kind == Kind::WorldEnd {
-                self.end_skipped_world(&req, diags);
+                self.end_skipped_world(req, diags);
             }
-            return Some(req);
+            return;
         }
         // Conditionals come first: a request in a branch not taken is not recorded into an
         // object or archive, nor gathered into a motion block.
@@ -1586,11 +1589,11 @@ impl Context<'_> {
             req.kind,
             Kind::IfBegin | Kind::ElseIf | Kind::Else | Kind::IfEnd
         ) {
-            self.conditional(&req, diags);
-            return Some(req);
+            self.conditional(req, diags);
+            return;
         }
         if !self.conditionals.active() {
-            return Some(req);
+            return;
         }
         if let Some(rec) = self.recording.as_mut() {
             let ends = if rec.is_object {
@@ -1610,11 +1613,11 @@ impl Context<'_> {
             };
             if rec.is_object && req.kind == Kind::ObjectBegin {
                 diags.error(&req.loc, "ObjectBegin: objects cannot nest");
-                return Some(req);
+                return;
             }
             if !ends {
-                rec.reqs.push(req);
-                return None;
+                rec.reqs.push(slot.take().expect("checked"));
+                return;
             }
             let rec = self.recording.take().expect("checked");
             let map = if rec.is_object {
@@ -1623,7 +1626,7 @@ impl Context<'_> {
                 &mut self.shared.inline_archives
             };
             map.insert(rec.name, Arc::new(rec.reqs));
-            return Some(req);
+            return;
         }
         debug_assert!(!parsed || req.conforms(), "the parser built {req:?}");
         if !parsed && !req.conforms() {
@@ -1634,19 +1637,19 @@ impl Context<'_> {
                     req.kind.name()
                 ),
             );
-            return Some(req);
+            return;
         }
         // The lexer refuses every number that is not finite, so a parsed request's are.
         debug_assert!(
-            !parsed || Self::check_finite(&req),
+            !parsed || Self::check_finite(req),
             "the parser built {req:?}"
         );
-        if !parsed && !Self::check_finite(&req) {
+        if !parsed && !Self::check_finite(req) {
             diags.error(
                 &req.loc,
                 format!("{}: a value is NaN or infinite", req.kind.name()),
             );
-            return Some(req);
+            return;
         }
         if let Some(block) = self.motion.as_mut()
             && req.kind != Kind::MotionEnd
@@ -1663,14 +1666,12 @@ impl Context<'_> {
                         req.kind.name()
                     ),
                 );
-                return Some(req);
+                return;
             }
-            block.reqs.push(req);
-            return None;
+            block.reqs.push(slot.take().expect("checked"));
+            return;
         }
-        self.execute(&req, diags);
-        // Given back only when the parser can reuse its buffers: a move costs a copy.
-        req.holds_buffers().then_some(req)
+        self.execute(req, diags);
     }
 }
 

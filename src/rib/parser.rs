@@ -16,11 +16,13 @@ pub trait RiHandler {
     /// construction (each argument is read by its spec), so a handler that checks the
     /// shapes of what it is given may skip the check here, and so may one of its values:
     /// every number in it is finite (the lexer refuses a number, ASCII or binary, that is
-    /// not). A handler that has finished with the request gives it back, so that the
-    /// parser reads the next request of its kind into its buffers (`Parser::spare`).
-    fn parsed_request(&mut self, req: Request, diags: &mut Diagnostics) -> Option<Request> {
-        self.request(req, diags);
-        None
+    /// not). The request is lent in `slot`: a handler that keeps it takes it; one that
+    /// only reads it leaves it, and the parser reads the next request of its kind into its
+    /// buffers (`Parser::spare`). Lent rather than moved: a move copies it.
+    fn parsed_request(&mut self, slot: &mut Option<Request>, diags: &mut Diagnostics) {
+        if let Some(req) = slot.take() {
+            self.request(req, diags)
+        }
     }
     /// The declaration table the parser types parameters with. It belongs to the handler so
     /// that archives read from inside a stream share the declarations of that stream.
@@ -293,7 +295,7 @@ impl<'a> Parser<'a> {
             self.hit_end = false;
             let t = self.next(diags);
             let at_end = t.tok == Tok::Eof;
-            let request = match t.tok {
+            let mut request = match t.tok {
                 Tok::Eof => None,
                 Tok::ReplyEnd => return PieceEnd::Done(ParseEnd::ReplyEnd(self.lexer.offset())),
                 Tok::Structure(text) => {
@@ -364,7 +366,7 @@ impl<'a> Parser<'a> {
                 };
             }
             match request {
-                Some(req) => self.dispatch(req, handler, diags),
+                Some(_) => self.dispatch(&mut request, handler, diags),
                 None if at_end => return PieceEnd::Done(ParseEnd::Eof),
                 None => {}
             }
@@ -373,7 +375,15 @@ impl<'a> Parser<'a> {
 
     /// Requests that change how the rest of the stream is read are applied here, before
     /// the handler sees them.
-    fn dispatch(&mut self, req: Request, handler: &mut dyn RiHandler, diags: &mut Diagnostics) {
+    fn dispatch(
+        &mut self,
+        slot: &mut Option<Request>,
+        handler: &mut dyn RiHandler,
+        diags: &mut Diagnostics,
+    ) {
+        let Some(req) = slot.as_ref() else {
+            return;
+        };
         match req.typed() {
             Typed::Declare { name, declaration } => match parse_decl(declaration) {
                 Ok((decl, None)) => handler.declarations().declare(name, decl),
@@ -400,8 +410,9 @@ impl<'a> Parser<'a> {
             }
             _ => {}
         }
-        if let Some(back) = handler.parsed_request(req, diags) {
-            self.keep_spare(back);
+        handler.parsed_request(slot, diags);
+        if slot.as_ref().is_some_and(Request::holds_buffers) {
+            self.keep_spare(slot.take().expect("checked"));
         }
     }
 
@@ -1205,7 +1216,7 @@ mod tests {
         assert_eq!(rec.requests.len(), 1);
     }
 
-    /// A handler that keeps a copy of each request and gives every one back, so that the
+    /// A handler that keeps a copy of each request and leaves every one, so that the
     /// parser reads each request into the buffers of the last of its kind.
     #[derive(Default)]
     struct GivesBack {
@@ -1216,9 +1227,10 @@ mod tests {
         fn request(&mut self, req: Request, d: &mut Diagnostics) {
             self.rec.request(req, d);
         }
-        fn parsed_request(&mut self, req: Request, d: &mut Diagnostics) -> Option<Request> {
-            self.rec.request(req.clone(), d);
-            Some(req)
+        fn parsed_request(&mut self, slot: &mut Option<Request>, d: &mut Diagnostics) {
+            if let Some(req) = slot {
+                self.rec.request(req.clone(), d);
+            }
         }
         fn declarations(&mut self) -> &mut Declarations {
             &mut self.rec.decls
