@@ -1,5 +1,6 @@
 //! Parameter declarations (`Declare` and inline forms) and token/value parameter lists.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::fmt;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -309,25 +310,35 @@ impl Declarations {
     /// Resolves a parameter token, which may carry an inline declaration.
     /// Returns the bare name, its declaration and whether it was inline.
     pub fn resolve(&self, token: &str) -> Result<(String, Decl, bool), String> {
+        self.resolve_borrowed(token)
+            .map(|(name, decl, inline)| (name.into_owned(), decl, inline))
+    }
+
+    /// `resolve`, with the name borrowed from the token unless an inline declaration
+    /// made it: the parser copies it into a buffer it reuses.
+    pub fn resolve_borrowed<'t>(
+        &self,
+        token: &'t str,
+    ) -> Result<(Cow<'t, str>, Decl, bool), String> {
         // The usual token, a bare name, needs neither trimming nor a look for spaces.
         if token
             .bytes()
             .all(|b| b.is_ascii_alphanumeric() || b == b'_')
         {
             return match self.get(token) {
-                Some(decl) => Ok((token.to_string(), decl, false)),
+                Some(decl) => Ok((Cow::Borrowed(token), decl, false)),
                 None => Err(format!("undeclared parameter `{token}`")),
             };
         }
         let trimmed = token.trim();
         if trimmed.contains(|c: char| c.is_whitespace() || c == '[') {
             match parse_decl(trimmed)? {
-                (decl, Some(name)) => Ok((name, decl, true)),
+                (decl, Some(name)) => Ok((Cow::Owned(name), decl, true)),
                 (_, None) => Err(format!("inline declaration `{token}` has no name")),
             }
         } else {
             match self.get(trimmed) {
-                Some(decl) => Ok((trimmed.to_string(), decl, false)),
+                Some(decl) => Ok((Cow::Borrowed(trimmed), decl, false)),
                 None => Err(format!("undeclared parameter `{token}`")),
             }
         }

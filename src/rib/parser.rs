@@ -7,6 +7,14 @@ use std::sync::Arc;
 use super::diag::{Diagnostics, ErrorMode, Loc};
 use super::lexer::{Carried, LexError, Lexer, Mark, Tok, Token};
 use super::params::{Class, Decl, Declarations, Param, ParamList, Type, Values, parse_decl};
+
+/// What the parser keeps of the last request of a kind the handler left: its arguments
+/// when one holds a buffer, and its parameters, whose names and values are read into.
+#[derive(Default)]
+struct Spare {
+    args: Args,
+    params: Vec<Param>,
+}
 use super::requests::{Arg, ArgSpec, Args, Kind, Request, Typed};
 
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
@@ -119,7 +127,7 @@ struct Parser<'a> {
     /// the last of its kind rather than allocating them. A crowd's Procedural has four
     /// (its generator, its data array and string, its bound), each otherwise allocated
     /// and freed per figure.
-    spare: Vec<Args>,
+    spare: Vec<Spare>,
 }
 
 /// Why a request could not be parsed: a message and where.
@@ -150,18 +158,38 @@ impl<'a> Parser<'a> {
     /// or `Arg::None`.
     #[inline(always)]
     fn take_spare(&mut self, kind: Kind, i: usize) -> Arg {
-        match self.spare.get_mut(kind as usize).and_then(|a| a.get_mut(i)) {
+        match self
+            .spare
+            .get_mut(kind as usize)
+            .and_then(|s| s.args.get_mut(i))
+        {
             Some(a) => std::mem::take(a),
             None => Arg::None,
         }
     }
 
-    /// Keeps a given-back request's arguments for the next request of its kind.
-    fn keep_spare(&mut self, req: Request) {
-        if self.spare.is_empty() {
-            self.spare = (0..Kind::ALL.len()).map(|_| Args::new()).collect();
+    /// The parameters kept from the last request of `kind`, or none.
+    fn take_spare_params(&mut self, kind: Kind) -> Vec<Param> {
+        match self.spare.get_mut(kind as usize) {
+            Some(s) => std::mem::take(&mut s.params),
+            None => Vec::new(),
         }
-        self.spare[req.kind as usize] = req.args;
+    }
+
+    /// Keeps the buffers of a request the handler left for the next request of its kind.
+    #[inline(never)]
+    fn keep_spare(&mut self, req: &mut Request) {
+        let args = req.args.iter().any(holds_buffer);
+        if self.spare.is_empty() {
+            self.spare = (0..Kind::ALL.len()).map(|_| Spare::default()).collect();
+        }
+        let spare = &mut self.spare[req.kind as usize];
+        if args {
+            spare.args = std::mem::take(&mut req.args);
+        }
+        if !req.params.0.is_empty() {
+            spare.params = std::mem::take(&mut req.params.0);
+        }
     }
 
     fn loc(&self, line: u32, col: u32) -> Loc {
@@ -411,8 +439,10 @@ impl<'a> Parser<'a> {
             _ => {}
         }
         handler.parsed_request(slot, diags);
-        if slot.as_ref().is_some_and(Request::holds_buffers) {
-            self.keep_spare(slot.take().expect("checked"));
+        if let Some(req) = slot.as_mut()
+            && (!req.params.0.is_empty() || req.args.iter().any(holds_buffer))
+        {
+            self.keep_spare(req);
         }
     }
 
@@ -443,7 +473,8 @@ impl<'a> Parser<'a> {
             args.push(arg);
         }
         let params = if kind.takes_params() {
-            self.params(kind, handler.declarations(), diags)?
+            let reuse = self.take_spare_params(kind);
+            self.params(kind, handler.declarations(), reuse, diags)?
         } else {
             ParamList::default()
         };
@@ -486,7 +517,7 @@ impl<'a> Parser<'a> {
             ArgSpec::Handle => self.handle_arg(diags),
             ArgSpec::Floats(n) => self.floats_arg(n, reuse, diags),
             ArgSpec::FloatArray => self.float_array_arg(reuse, diags),
-            ArgSpec::IntArray => self.int_array_arg(diags),
+            ArgSpec::IntArray => self.int_array_arg(reuse, diags),
             ArgSpec::StrArray => self.string_array_arg(reuse, diags),
             ArgSpec::Basis => self.basis_arg(diags),
             ArgSpec::Rest => self.rest_arg(diags),
@@ -655,7 +686,7 @@ impl<'a> Parser<'a> {
 
     /// A bracketed array of integers, or one bare integer.
     #[inline(always)]
-    fn int_array_arg(&mut self, diags: &mut Diagnostics) -> PResult<Arg> {
+    fn int_array_arg(&mut self, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
         let (first, open) = self.peek_open(diags);
         if open {
             self.next(diags);
@@ -671,7 +702,11 @@ impl<'a> Parser<'a> {
                 format!("expected an array of integers, found {found}"),
             ));
         }
-        ints_of(&self.nums)
+        let buf = match reuse {
+            Arg::Ints(v) => v,
+            _ => Vec::new(),
+        };
+        ints_into(&self.nums, buf)
             .map(Arg::Ints)
             .ok_or_else(|| Self::bad_at(&first, "expected integers in the array".into()))
     }
@@ -826,9 +861,13 @@ impl<'a> Parser<'a> {
         &mut self,
         kind: Kind,
         decls: &Declarations,
+        reuse: Vec<Param>,
         diags: &mut Diagnostics,
     ) -> PResult<ParamList> {
-        let mut list = Vec::new();
+        // The last list of the kind: its parameters are refilled in turn, their names
+        // and values read into their buffers, and those left over dropped.
+        let mut list = reuse;
+        let mut filled = 0;
         loop {
             let t = self.next(diags);
             let (line, col) = (t.line, t.col);
@@ -836,6 +875,7 @@ impl<'a> Parser<'a> {
                 Tok::Str(s) => s,
                 b if Self::at_request_boundary(&b) => {
                     self.peeked = Some(Token { tok: b, line, col });
+                    list.truncate(filled);
                     return Ok(ParamList(list));
                 }
                 other => {
@@ -850,7 +890,7 @@ impl<'a> Parser<'a> {
             // Options, attributes and shader parameters the renderer does not know are
             // typed from their values, so the consumer can warn and skip them; on
             // geometry an undeclared parameter is an error, since its class matters.
-            let resolved = match decls.resolve(&token) {
+            let resolved = match decls.resolve_borrowed(&token) {
                 Err(_) if infers_types(kind) && !token.trim().contains(char::is_whitespace) => None,
                 r => Some(r.map_err(at_token)?),
             };
@@ -888,11 +928,19 @@ impl<'a> Parser<'a> {
                     Type::String
                 };
                 (
-                    token.trim().to_string(),
+                    Cow::Borrowed(token.trim()),
                     Decl::new(Class::Uniform, ty),
                     false,
                 )
             });
+            let (name_buf, old_values) = match list.get_mut(filled) {
+                Some(p) => (
+                    std::mem::take(&mut p.name),
+                    std::mem::replace(&mut p.values, Values::Float(Vec::new())),
+                ),
+                None => (String::new(), Values::Float(Vec::new())),
+            };
+            let name = own_into(name, name_buf);
             let values =
                 match decl.ty {
                     Type::String => {
@@ -910,7 +958,11 @@ impl<'a> Parser<'a> {
                                 decl.ty.name()
                             )));
                         }
-                        Values::Int(ints_of(nums).ok_or_else(|| {
+                        let buf = match old_values {
+                            Values::Int(v) => v,
+                            _ => Vec::new(),
+                        };
+                        Values::Int(ints_into(nums, buf).ok_or_else(|| {
                             at_value(format!("parameter `{name}` needs integers"))
                         })?)
                     }
@@ -921,7 +973,14 @@ impl<'a> Parser<'a> {
                                 decl.ty.name()
                             )));
                         }
-                        Values::Float(nums.to_vec())
+                        Values::Float(match old_values {
+                            Values::Float(mut v) => {
+                                v.clear();
+                                v.extend_from_slice(nums);
+                                v
+                            }
+                            _ => nums.to_vec(),
+                        })
                     }
                 };
             let size = decl.size();
@@ -931,14 +990,29 @@ impl<'a> Parser<'a> {
                     values.len()
                 )));
             }
-            list.push(Param {
+            let p = Param {
                 name,
                 decl,
                 inline,
                 values,
-            });
+            };
+            match list.get_mut(filled) {
+                Some(old) => *old = p,
+                None => list.push(p),
+            }
+            filled += 1;
         }
     }
+}
+
+/// Whether an argument holds a buffer (a string, a float array longer than
+/// `Arg::INLINE_FLOATS`, an integer array, an array of strings) that the next request of
+/// its kind may be read into.
+fn holds_buffer(a: &Arg) -> bool {
+    matches!(
+        a,
+        Arg::Str(_) | Arg::Floats(_) | Arg::Ints(_) | Arg::Strs(_)
+    )
 }
 
 /// A token's text as an owned string, in `buf`'s allocation when it has to be copied.
@@ -1010,9 +1084,10 @@ fn infers_types(kind: Kind) -> bool {
     )
 }
 
-/// The numbers as integers, if they all are.
-fn ints_of(nums: &[f64]) -> Option<Vec<i32>> {
-    let mut out = Vec::with_capacity(nums.len());
+/// The numbers as integers, if they all are, in `out`'s allocation.
+fn ints_into(nums: &[f64], mut out: Vec<i32>) -> Option<Vec<i32>> {
+    out.clear();
+    out.reserve(nums.len());
     for &x in nums {
         out.push(to_int(x)?);
     }
@@ -1251,6 +1326,13 @@ mod tests {
             "Surface \"plastic\"\nSurface \"m\"\nSurface \"\"\n",
             "Polygon \"P\" [0 0 0 1 0 0 1 1 0]\nPolygon \"P\" [0 0 0 1 0 0 1 1 0 0 1 0]\n",
             "Color [1 0 0]\nColor [0 1 0]\nBasis \"bezier\" 3 \"catmull-rom\" 1\n",
+            // Parameter lists longer, shorter and of other types than the last of the kind.
+            "PointsPolygons [3] [0 1 2] \"P\" [0 0 0 1 0 0 1 1 0] \"Cs\" [1 0 0 0 1 0 0 0 1]\n",
+            "PointsPolygons [4 3] [0 1 2 3 0 2 4] \"P\" [0 0 0 1 0 0 1 1 0 0 1 0 2 2 0]\n",
+            "PointsPolygons [3] [2 1 0] \"uniform float Kd\" [0.5] \"P\" [0 0 0 1 0 0 1 1 0]\n",
+            "Surface \"plastic\" \"Ks\" 0.5 \"string texturename\" \"long-texture-name.tx\"\n",
+            "Surface \"m\" \"uniform integer n\" [3 4] \"Ks\" [0.25]\n",
+            "Surface \"m\" \"texturename\" \"b.tx\" \"uniform integer n\" 5 \"Kd\" 1\n",
         );
         let (fresh, d) = run(src);
         assert!(d.items.is_empty(), "{:?}", messages(&d));
@@ -1272,6 +1354,48 @@ mod tests {
                 &["bare.rib".to_string()][..],
                 &[-3.0, 3.0, -3.0, 3.0, -3.0, 3.0]
             )
+        );
+        // The parameter lists, by name and value, against what was written.
+        let params = |i: usize| -> Vec<(String, Values)> {
+            let r: &Request = &h.rec.requests[i];
+            r.params
+                .iter()
+                .map(|p| (p.name.clone(), p.values.clone()))
+                .collect()
+        };
+        let floats = |v: &[f64]| Values::Float(v.to_vec());
+        assert_eq!(h.rec.requests[13].kind, Kind::PointsPolygons);
+        assert_eq!(
+            params(14),
+            [(
+                "P".to_string(),
+                floats(&[0., 0., 0., 1., 0., 0., 1., 1., 0., 0., 1., 0., 2., 2., 0.])
+            )]
+        );
+        assert_eq!(
+            params(15),
+            [
+                ("Kd".to_string(), floats(&[0.5])),
+                (
+                    "P".to_string(),
+                    floats(&[0., 0., 0., 1., 0., 0., 1., 1., 0.])
+                )
+            ]
+        );
+        assert_eq!(
+            params(17),
+            [
+                ("n".to_string(), Values::Int(vec![3, 4])),
+                ("Ks".to_string(), floats(&[0.25]))
+            ]
+        );
+        assert_eq!(
+            params(18),
+            [
+                ("texturename".to_string(), Values::Str(vec!["b.tx".into()])),
+                ("n".to_string(), Values::Int(vec![5])),
+                ("Kd".to_string(), floats(&[1.0]))
+            ]
         );
     }
 

@@ -567,14 +567,6 @@ impl Request {
         }
     }
 
-    /// Whether an argument holds a buffer (a string, a long float array, an array of
-    /// strings) that the parser may read the next request of the kind into.
-    pub fn holds_buffers(&self) -> bool {
-        self.args
-            .iter()
-            .any(|a| matches!(a, Arg::Str(_) | Arg::Floats(_) | Arg::Strs(_)))
-    }
-
     /// Whether the arguments have the shapes the request table gives. The parser only builds
     /// conforming requests; requests made elsewhere (the C API) are checked with this before
     /// anything indexes into them.
