@@ -1003,8 +1003,14 @@ impl<'a> Context<'a> {
         }
         let loc = &req.loc;
         match req.kind {
-            // The groups most requests of a large scene belong to come first: geometry,
-            // then transforms and attributes (a crowd's), then options.
+            // A crowd's own requests first, each a single kind, then the groups most
+            // requests of a large scene belong to: geometry, then transforms and
+            // attributes, then options.
+            Kind::AttributeBegin => self.push(Scope::Attribute, loc),
+            Kind::AttributeEnd => self.pop(Scope::Attribute, req, diags),
+            Kind::MotionBegin => self.motion_begin(req, diags),
+            Kind::MotionEnd => self.motion_end(req, diags),
+            Kind::Procedural | Kind::Procedural2 => self.procedural(req, diags),
             k if prims::is_geometry(k) => self.geometry(std::slice::from_ref(req), &[], diags),
             k if transform::applies_to(k) => transform::apply(
                 &mut self.xform,
@@ -1040,8 +1046,6 @@ impl<'a> Context<'a> {
                 }
                 self.world_end(req, diags);
             }
-            Kind::AttributeBegin => self.push(Scope::Attribute, loc),
-            Kind::AttributeEnd => self.pop(Scope::Attribute, req, diags),
             Kind::TransformBegin => self.push(Scope::Transform, loc),
             Kind::TransformEnd => self.pop(Scope::Transform, req, diags),
             Kind::RelativeDetail => self.relative_detail(req, diags),
@@ -1062,14 +1066,11 @@ impl<'a> Context<'a> {
             Kind::Camera => self.camera(req),
             Kind::CoordinateSystem | Kind::ScopedCoordinateSystem => self.coordinate_system(req),
             Kind::CoordSysTransform => self.coord_sys_transform(req, diags),
-            Kind::MotionBegin => self.motion_begin(req, diags),
-            Kind::MotionEnd => self.motion_end(req, diags),
             Kind::ObjectBegin | Kind::ArchiveBegin => self.record(req),
             Kind::ObjectEnd => diags.error(loc, "ObjectEnd without ObjectBegin"),
             Kind::ObjectInstance => self.object_instance(req, diags),
             Kind::ArchiveEnd => diags.error(loc, "ArchiveEnd without ArchiveBegin"),
             Kind::ReadArchive => self.read_archive(req, diags),
-            Kind::Procedural | Kind::Procedural2 => self.procedural(req, diags),
             Kind::Resource => self.resource(req, diags),
             Kind::ResourceBegin => self.resources.push(self.resource_handles.clone()),
             Kind::ResourceEnd => match self.resources.pop() {

@@ -354,6 +354,25 @@ impl<'a> Lexer<'a> {
     /// having consumed only blanks, which `next_token` skips the same way, for it to read
     /// with all its rules and errors.
     pub fn bare_number(&mut self) -> Option<f64> {
+        self.bare_number_inline()
+    }
+
+    /// Up to `n` bare numbers, read into `out` one after another as `bare_number` reads
+    /// each, in one call (a Translate's three): how many were read.
+    pub fn bare_numbers(&mut self, n: usize, out: &mut Vec<f64>) -> usize {
+        let mut got = 0;
+        while got < n {
+            match self.bare_number_inline() {
+                Some(v) => out.push(v),
+                None => break,
+            }
+            got += 1;
+        }
+        got
+    }
+
+    #[inline(always)]
+    fn bare_number_inline(&mut self) -> Option<f64> {
         if self.held != Held::Nothing {
             return None;
         }

@@ -625,18 +625,18 @@ impl<'a> Parser<'a> {
     /// argument is made once at its size (inline when short: `Arg::floats`).
     #[inline(always)]
     fn floats_arg(&mut self, n: usize, reuse: Arg, diags: &mut Diagnostics) -> PResult<Arg> {
-        // Bare numbers (`Translate 0 0 1`), the first read without a token as the rest are.
-        if n > 0
-            && self.peeked.is_none()
-            && let Some(v) = self.lexer.bare_number()
-        {
+        // Bare numbers (`Translate 0 0 1`), read in one call and without tokens.
+        if self.peeked.is_none() {
             self.nums.clear();
-            self.nums.push(v);
-            for _ in 1..n {
-                let v = self.number(diags)?;
-                self.nums.push(v);
+            let got = self.lexer.bare_numbers(n, &mut self.nums);
+            if got > 0 {
+                // Stopped short at something that is not a bare number: read as a token.
+                for _ in got..n {
+                    let v = self.number(diags)?;
+                    self.nums.push(v);
+                }
+                return Ok(floats_into(&self.nums, reuse));
             }
-            return Ok(floats_into(&self.nums, reuse));
         }
         let (first, open) = self.peek_open(diags);
         if open {
