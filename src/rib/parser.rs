@@ -7,14 +7,6 @@ use std::sync::Arc;
 use super::diag::{Diagnostics, ErrorMode, Loc};
 use super::lexer::{Carried, LexError, Lexer, Mark, Tok, Token};
 use super::params::{Class, Decl, Declarations, Param, ParamList, Type, Values, parse_decl};
-
-/// What the parser keeps of the last request of a kind the handler left: its arguments
-/// when one holds a buffer, and its parameters, whose names and values are read into.
-#[derive(Default)]
-struct Spare {
-    args: Args,
-    params: Vec<Param>,
-}
 use super::requests::{Arg, ArgSpec, Args, Kind, Request, Typed};
 
 /// Anything that consumes requests: the scene builder, `streak cat`, a validator, a test mock.
@@ -40,6 +32,14 @@ pub trait RiHandler {
     fn skips(&self, _kind: Kind) -> bool {
         false
     }
+}
+
+/// What the parser keeps of the last request of a kind the handler left: its arguments
+/// when one holds a buffer, and its parameters, whose names and values are read into.
+#[derive(Default)]
+struct Spare {
+    args: Args,
+    params: Vec<Param>,
 }
 
 /// How a parse ended.
@@ -122,11 +122,11 @@ struct Parser<'a> {
     before: Mark,
     /// The end of the input was met since the current request began.
     hit_end: bool,
-    /// The arguments of requests the handler gave back, by kind (`Kind as usize`; empty
-    /// until one is kept): a request reads its strings and long arrays into the buffers of
-    /// the last of its kind rather than allocating them. A crowd's Procedural has four
-    /// (its generator, its data array and string, its bound), each otherwise allocated
-    /// and freed per figure.
+    /// The buffers of the last request of each kind the handler left (`Kind as usize`;
+    /// empty until one is kept): a request reads its strings, long arrays and parameters
+    /// into those of the last of its kind rather than allocating them. A crowd's
+    /// Procedural has four (its generator, its data array and string, its bound), and a
+    /// culled PointsPolygons five, each otherwise allocated and freed per request.
     spare: Vec<Spare>,
 }
 
