@@ -173,7 +173,10 @@ fn bench_hard_motion(c: &mut Criterion) {
         let path = dir.join(scene);
         let file = path.to_string_lossy().into_owned();
         let rib = std::fs::read_to_string(&path).unwrap();
-        assert!(rib.contains("Shutter 0 1"), "{scene} has moved off its shutter");
+        assert!(
+            rib.contains("Shutter 0 1"),
+            "{scene} has moved off its shutter"
+        );
         let still = rib.replace("Shutter 0 1", "Shutter 0 0");
         for (case, src) in [(name.to_string(), rib), (format!("{name}_still"), still)] {
             let src = src.into_bytes();
