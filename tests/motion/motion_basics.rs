@@ -436,7 +436,9 @@ fn the_hidden_half_of_a_moving_sphere_costs_few_tests_and_changes_nothing() {
                  {motion}\nSphere 0.8 -0.8 0.8 360\nWorldEnd\n"
             )
         };
-        let (two, one) = (render_ok(&scene(2), 2), render_ok(&scene(1), 2));
+        // One thread: with two, which buckets a worker did before moves the sheared
+        // index's choices and so the counts (by up to a seventh, on a loaded machine).
+        let (two, one) = (render_ok(&scene(2), 1), render_ok(&scene(1), 1));
         assert_hidden_half_is_cheap(&two, &one, 1.3, motion);
     }
 }
