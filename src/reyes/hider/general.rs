@@ -575,6 +575,105 @@ impl KeyCorners {
     }
 }
 
+/// Micropolygon `idx`'s runs of live strata in bucket visit `fr`, disjoint and in order,
+/// and the greatest bow rate of its path over the key segments they reach (None where a
+/// corner reaches the eye plane there), making its keys in `kc` as it goes.
+///
+/// Within a key segment the box moves linearly (within the bow), so the times at which it
+/// can meet the region form one run per segment, solved for directly; only strata in those
+/// runs are visited (a micropolygon crosses a bucket in a few of its strata).
+// Inlined into `sample_general`: out of line, the rushing square took 2% more instructions.
+#[inline(always)]
+fn live_strata(
+    kc: &mut KeyCorners,
+    src: &KeySource,
+    idx: &[usize; 4],
+    fr: &MovingFrame,
+) -> (SmallVec<[(usize, usize); 4]>, Option<f32>) {
+    let MovingFrame {
+        keys,
+        nstrata,
+        pad,
+        region,
+        perspective,
+        eye_eps,
+        ..
+    } = *fr;
+    let (times32, bounds) = (&fr.times32, &fr.bounds);
+    let segment_of = |t: f32| fr.segment_of(t);
+    // Runs of live strata, one per live segment (neighbours may share strata).
+    let mut runs: SmallVec<[(usize, usize); 4]> = SmallVec::new();
+    if keys < 2 {
+        kc.key(src, idx, 0);
+        runs.push((0, nstrata - 1));
+    } else {
+        let to_st = |t: f32| fr.stratum_of(t);
+        for &s in &fr.live_segs {
+            let rate = kc.segment(src, idx, s);
+            let (ta, tb) = (times32[s], times32[s + 1]);
+            let seg_bow = rate.map(|r| r * (tb - ta) * (tb - ta));
+            let u = match (kc.boxes[s], kc.boxes[s + 1], seg_bow) {
+                // Boxed at both keys, so in front of the eye throughout. Grown by a
+                // large bow the lerped boxes are loose; the side planes of the
+                // region's view are exact for straight homogeneous motion.
+                (Some(a), Some(b), Some(bw)) if bw > LOCAL_BOW_FROM => {
+                    live_interval(&a, &b, bw, region).and_then(|(u0, u1)| {
+                        let (w0, w1) = live_window(&kc.h[s], &kc.h[s + 1], region, perspective)?;
+                        let (lo, hi) = (u0.max(w0), u1.min(w1));
+                        (lo <= hi).then_some((lo, hi))
+                    })
+                }
+                (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
+                _ if perspective => {
+                    let (a, b) = (&kc.h[s], &kc.h[s + 1]);
+                    let corners = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
+                    (!outside_region_view(&corners, region, eye_eps)).then_some((0.0, 1.0))
+                }
+                _ => Some((0.0, 1.0)),
+            };
+            if let Some((u0, u1)) = u {
+                // Before the first key and after the last, the ends are held.
+                let x = if s == 0 && u0 <= 0.0 {
+                    f32::NEG_INFINITY
+                } else {
+                    ta + u0.max(0.0) * (tb - ta)
+                };
+                let y = if s == keys - 2 && u1 >= 1.0 {
+                    f32::INFINITY
+                } else {
+                    ta + u1.min(1.0) * (tb - ta)
+                };
+                runs.push((to_st(x - pad), to_st(y + pad)));
+            }
+        }
+    }
+    // Many short key segments can share a stratum (sub-keys of a fast turn): merged,
+    // the runs are disjoint, and each stratum and key is visited once below.
+    runs.sort_unstable();
+    let mut merged: SmallVec<[(usize, usize); 4]> = SmallVec::new();
+    for (a, b) in runs {
+        match merged.last_mut() {
+            Some(last) if a <= last.1 + 1 => last.1 = last.1.max(b),
+            _ => merged.push((a, b)),
+        }
+    }
+    let runs = merged;
+    // The keys the live strata reach (their ends, inner keys and samples, with
+    // the samples' pad), and how far a path can bow there.
+    let mut bow_rate = Some(0.0f32);
+    if keys >= 2 {
+        for &(a, b) in &runs {
+            let lo = segment_of(bounds[a] as f32 - pad).0;
+            let hi = segment_of(bounds[b + 1] as f32 + pad).0;
+            for s in lo..=hi {
+                let r = kc.segment(src, idx, s);
+                bow_rate = bow_rate.zip(r).map(|(a, b)| a.max(b));
+            }
+        }
+    }
+    (runs, bow_rate)
+}
+
 /// The bow (pixels) past which a stratum's time box counts as loose in `sample_general`.
 const LOOSE_BOW: f32 = 1.0;
 
@@ -637,89 +736,12 @@ impl Samples {
         if !LOOSE {
             kc.next();
         }
-        // Within a key segment the box moves linearly (within the bow), so the
-        // times at which it can meet the region form one run per segment, solved
-        // for directly; only strata in those runs are visited (a micropolygon
-        // crosses a bucket in a few of its strata).
         // The loose pass follows the plain one for the same micropolygon at once, and takes
-        // the live strata and the bow rate it found (`GeneralScratch::live`).
-        let (runs, bow_rate) = if LOOSE {
-            live.clone()
-        } else {
-            // Runs of live strata, one per live segment (neighbours may share strata).
-            let mut runs: SmallVec<[(usize, usize); 4]> = SmallVec::new();
-            if keys < 2 {
-                kc.key(&src, &idx, 0);
-                runs.push((0, nstrata - 1));
-            } else {
-                let to_st = |t: f32| fr.stratum_of(t);
-                for &s in &fr.live_segs {
-                    let rate = kc.segment(&src, &idx, s);
-                    let (ta, tb) = (times32[s], times32[s + 1]);
-                    let seg_bow = rate.map(|r| r * (tb - ta) * (tb - ta));
-                    let u = match (kc.boxes[s], kc.boxes[s + 1], seg_bow) {
-                        // Boxed at both keys, so in front of the eye throughout. Grown by a
-                        // large bow the lerped boxes are loose; the side planes of the
-                        // region's view are exact for straight homogeneous motion.
-                        (Some(a), Some(b), Some(bw)) if bw > LOCAL_BOW_FROM => {
-                            live_interval(&a, &b, bw, region).and_then(|(u0, u1)| {
-                                let (w0, w1) =
-                                    live_window(&kc.h[s], &kc.h[s + 1], region, perspective)?;
-                                let (lo, hi) = (u0.max(w0), u1.min(w1));
-                                (lo <= hi).then_some((lo, hi))
-                            })
-                        }
-                        (Some(a), Some(b), Some(bw)) => live_interval(&a, &b, bw, region),
-                        _ if perspective => {
-                            let (a, b) = (&kc.h[s], &kc.h[s + 1]);
-                            let corners = [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]];
-                            (!outside_region_view(&corners, region, eye_eps)).then_some((0.0, 1.0))
-                        }
-                        _ => Some((0.0, 1.0)),
-                    };
-                    if let Some((u0, u1)) = u {
-                        // Before the first key and after the last, the ends are held.
-                        let x = if s == 0 && u0 <= 0.0 {
-                            f32::NEG_INFINITY
-                        } else {
-                            ta + u0.max(0.0) * (tb - ta)
-                        };
-                        let y = if s == keys - 2 && u1 >= 1.0 {
-                            f32::INFINITY
-                        } else {
-                            ta + u1.min(1.0) * (tb - ta)
-                        };
-                        runs.push((to_st(x - pad), to_st(y + pad)));
-                    }
-                }
-            }
-            // Many short key segments can share a stratum (sub-keys of a fast turn): merged,
-            // the runs are disjoint, and each stratum and key is visited once below.
-            runs.sort_unstable();
-            let mut merged: SmallVec<[(usize, usize); 4]> = SmallVec::new();
-            for (a, b) in runs {
-                match merged.last_mut() {
-                    Some(last) if a <= last.1 + 1 => last.1 = last.1.max(b),
-                    _ => merged.push((a, b)),
-                }
-            }
-            let runs = merged;
-            // The keys the live strata reach (their ends, inner keys and samples, with
-            // the samples' pad), and how far a path can bow there.
-            let mut bow_rate = Some(0.0f32);
-            if keys >= 2 {
-                for &(a, b) in &runs {
-                    let lo = segment_of(bounds[a] as f32 - pad).0;
-                    let hi = segment_of(bounds[b + 1] as f32 + pad).0;
-                    for s in lo..=hi {
-                        let r = kc.segment(&src, &idx, s);
-                        bow_rate = bow_rate.zip(r).map(|(a, b)| a.max(b));
-                    }
-                }
-            }
-            *live = (runs.clone(), bow_rate);
-            (runs, bow_rate)
-        };
+        // the live strata and the bow rate it found.
+        if !LOOSE {
+            *live = live_strata(kc, &src, &idx, fr);
+        }
+        let (runs, bow_rate) = live.clone();
         kc.key(&src, &idx, 0);
         // The first key's projected corners, for the facing test of `hidden_behind`.
         let behind = if g.hidden_depth.is_empty() {
