@@ -254,16 +254,9 @@ impl SampleBuffer {
         let vals = if let Some(table) = spread {
             let mut out = vec![0.0f32; pw * ph * 9 * wd];
             let mut acc = vec![0.0f32; 4 * wd];
-            let offset: Vec<usize> = (0..sx * sy).map(|k| (k / sx) * self.cw + k % sx).collect();
+            let offset = self.cell_offsets();
             for (p, dst) in out.chunks_exact_mut(9 * wd).enumerate() {
-                let (px, py) = (p % pw, p / pw);
-                let base = py * sy * self.cw + px * sx;
-                let e = self.entry[p] as usize;
-                let (order, weights) = (
-                    &table.order[e * table.n..(e + 1) * table.n],
-                    &table.weights[e * table.n..(e + 1) * table.n],
-                );
-                let starts = table.starts[e];
+                let (base, _, order, weights, starts) = self.spread_entry(table, p);
                 for (g, &slot) in GROUP_SLOT.iter().enumerate() {
                     let run = starts[g] as usize..starts[g + 1] as usize;
                     acc.fill(0.0);
@@ -304,6 +297,35 @@ impl SampleBuffer {
         };
         AovTile { width: wd, vals }
     }
+    /// Each sample's cell relative to its pixel's first, in pattern order.
+    fn cell_offsets(&self) -> Vec<usize> {
+        let sx = self.sx as usize;
+        (0..sx * self.sy as usize)
+            .map(|k| (k / sx) * self.cw + k % sx)
+            .collect()
+    }
+
+    /// Pixel `p`'s first cell and its spread entry in `table`: the entry, its samples'
+    /// order and weights, and where each block's group of them starts.
+    #[inline(always)]
+    fn spread_entry<'t>(
+        &self,
+        table: &'t SpreadTable,
+        p: usize,
+    ) -> (usize, usize, &'t [u16], &'t [Vec4], [u16; 5]) {
+        let (pw, sx, sy) = (self.pw as usize, self.sx as usize, self.sy as usize);
+        let (px, py) = (p % pw, p / pw);
+        let e = self.entry[p] as usize;
+        let span = e * table.n..(e + 1) * table.n;
+        (
+            py * sy * self.cw + px * sx,
+            e,
+            &table.order[span.clone()],
+            &table.weights[span],
+            table.starts[e],
+        )
+    }
+
     /// Weights each pixel's samples (colour and depth from `term`) into the 3 x 3 pixels
     /// around it, pushed onto `spread` (empty), and finds its nearest depth.
     fn spread_pixels(
@@ -315,18 +337,9 @@ impl SampleBuffer {
     ) {
         let (sx, sy) = (self.sx as usize, self.sy as usize);
         debug_assert_eq!((table.n, table.sx), (sx * sy, sx));
-        let pw = self.pw as usize;
-        // Each sample's cell relative to its pixel's first.
-        let offset: Vec<usize> = (0..sx * sy).map(|k| (k / sx) * self.cw + k % sx).collect();
+        let offset = self.cell_offsets();
         for (p, zout) in zpix.iter_mut().enumerate() {
-            let (px, py) = (p % pw, p / pw);
-            let base = py * sy * self.cw + px * sx;
-            let e = self.entry[p] as usize;
-            let (order, weights) = (
-                &table.order[e * table.n..(e + 1) * table.n],
-                &table.weights[e * table.n..(e + 1) * table.n],
-            );
-            let starts = table.starts[e];
+            let (base, e, order, weights, starts) = self.spread_entry(table, p);
             let mut rgba = [Vec4::ZERO; 9];
             let mut z = f32::INFINITY;
             for (g, &slot) in GROUP_SLOT.iter().enumerate() {
