@@ -4,35 +4,10 @@
 
 use std::process::Command;
 
-use streak::session::{RenderedFrame, render_rib};
+use streak::session::RenderedFrame;
 
-/// Renders `body` with the shaders `files` in a folder on the searchpath, in a `w` x `h`
-/// orthographic view of [-1, 1]^2 at 16 samples a pixel and shading rate 0.25, with
-/// `options` (the displays, the filter) before WorldBegin, on `threads` workers. Returns
-/// the frame and the messages.
-fn render(
-    files: &[(&str, &str)],
-    (w, h): (u32, u32),
-    options: &str,
-    body: &str,
-    threads: usize,
-) -> (RenderedFrame, Vec<String>) {
-    let dir = tempfile::tempdir().unwrap();
-    for (name, src) in files {
-        std::fs::write(dir.path().join(name), src).unwrap();
-    }
-    let rib = format!(
-        "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat {w} {h} 1\nPixelSamples 4 4\n\
-         ShadingRate 0.25\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\n{options}\n\
-         WorldBegin\n{body}\nWorldEnd\n",
-        dir.path().display()
-    );
-    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", threads);
-    let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
-    assert_eq!(d.errors, 0, "{msgs:?}");
-    assert_eq!(frames.len(), 1);
-    (frames.remove(0), msgs)
-}
+// The frames here are `helpers::render_in_square`'s.
+use crate::helpers::render_in_square as render;
 
 /// Output variable `name`'s values at pixel `(x, y)` of a rendered frame.
 fn aov<'a>(f: &'a RenderedFrame, name: &str, x: usize, y: usize) -> &'a [f32] {

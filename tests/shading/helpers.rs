@@ -203,17 +203,29 @@ pub fn render_with_shaders(
     h: u32,
     body: &str,
 ) -> (RenderedFrame, Vec<String>) {
+    render_in_square(files, (w, h), "PixelFilter \"box\" 1 1", body, 1)
+}
+
+/// `render_with_shaders` with `options` (displays, the filter) before WorldBegin, in place
+/// of the box filter, on `threads` workers.
+pub fn render_in_square(
+    files: &[(&str, &str)],
+    (w, h): (u32, u32),
+    options: &str,
+    body: &str,
+    threads: usize,
+) -> (RenderedFrame, Vec<String>) {
     let dir = tempfile::tempdir().unwrap();
     for (name, src) in files {
         std::fs::write(dir.path().join(name), src).unwrap();
     }
     let rib = format!(
         "Option \"searchpath\" \"shader\" [\"{}\"]\nFormat {w} {h} 1\nPixelSamples 4 4\n\
-         PixelFilter \"box\" 1 1\nShadingRate 0.25\nProjection \"orthographic\"\n\
-         ScreenWindow -1 1 -1 1\nWorldBegin\n{body}\nWorldEnd\n",
+         ShadingRate 0.25\nProjection \"orthographic\"\nScreenWindow -1 1 -1 1\n{options}\n\
+         WorldBegin\n{body}\nWorldEnd\n",
         dir.path().display()
     );
-    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", 1);
+    let (mut frames, d) = render_rib(rib.as_bytes(), "test.rib", threads);
     let msgs: Vec<String> = d.items.iter().map(|x| x.to_string()).collect();
     assert_eq!(d.errors, 0, "{msgs:?}");
     assert_eq!(frames.len(), 1);
