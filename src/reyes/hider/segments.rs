@@ -148,10 +148,7 @@ impl Samples {
         }
         let region = fr.region;
         // As `sample_mps` passes them over: invisible, or out of the region all shutter.
-        let wanted = |m: usize| {
-            (g.visible.is_empty() || g.visible[m])
-                && g.shutter_box(m).is_none_or(|b| b.meets(&region))
-        };
+        let wanted = |m: usize| (g.visible.is_empty() || g.visible[m]) && g.may_meet(m, &region);
         let (mut tests, mut hits) = (0u64, 0u64);
         let shutter = (self.strata.shutter.0 as f32, self.strata.shutter.1 as f32);
         for seg in &work.segments {
